@@ -1,0 +1,9 @@
+//! Vehicle5Dof: a 5-DOF vehicle vibration model (half car plus seat) excited by a road,
+//! packaged as an FMI 2.0 Co-Simulation FMU.
+//!
+//! - [`model`] holds the physics, the roads and the aggregates: plain safe Rust that
+//!   knows nothing of FMI.
+//! - `fmi2` is the C ABI: the only `unsafe` code in the crate.
+
+pub mod fmi2;
+pub mod model;

@@ -1,0 +1,175 @@
+//! The vehicle model, its roads and its aggregates (SPEC §1-4). Safe Rust, no FMI.
+//!
+//! CONTRACT between the model and the FMI layer (keep these names and signatures;
+//! add what you need, but do not change them without updating both sides):
+//!
+//! - [`Parameters`]: every parameter of SPEC §4 as a typed field, `Default` = the SPEC
+//!   values.
+//! - [`Simulator`]: one per FMU instance. `initialize` (re)starts at a start time with
+//!   a parameter set and reuses the cached road when the road parameters did not change;
+//!   `do_step(h)` advances by any positive `h`; `outputs()` reads every output of SPEC §4.
+//! - [`SimState`]: everything needed to resume a simulation bit for bit (the FMU
+//!   state), with a versioned byte format checked on the way in.
+
+/// Which road drives the wheels (SPEC §2). FMI Enumeration values 0, 1, 2.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RoadType {
+    /// Non-stationary random road generated from `road_seed` (SPEC §2.1).
+    Random = 0,
+    /// Two (1 - cos) bumps (SPEC §2.2).
+    DoubleBump = 1,
+    /// Road heights from the FMU inputs `z_p1_in`, `z_p2_in` (SPEC §2.3).
+    External = 2,
+}
+
+/// Every parameter of the FMU, SI units. `Default` gives the SPEC values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Parameters {
+    /// Seat stiffness, N/m.
+    pub k_ss: f64,
+    /// Seat damping, N s/m.
+    pub c_ss: f64,
+    /// Front suspension stiffness, N/m.
+    pub k_s1: f64,
+    /// Front suspension damping, N s/m.
+    pub c_s1: f64,
+    /// Rear suspension stiffness, N/m.
+    pub k_s2: f64,
+    /// Rear suspension damping, N s/m.
+    pub c_s2: f64,
+    /// Seat position from the centre of mass, m.
+    pub r: f64,
+    /// Front unsprung mass, kg.
+    pub m_1: f64,
+    /// Rear unsprung mass, kg.
+    pub m_2: f64,
+    /// Seat plus driver mass, kg.
+    pub m_c: f64,
+    /// Sprung mass, kg.
+    pub m_s: f64,
+    /// Sprung-mass pitch inertia, kg m^2.
+    pub i_s: f64,
+    /// Front tyre stiffness, N/m.
+    pub k_p1: f64,
+    /// Rear tyre stiffness, N/m.
+    pub k_p2: f64,
+    /// Centre of mass to front axle, m.
+    pub l_1: f64,
+    /// Centre of mass to rear axle, m.
+    pub l_2: f64,
+    pub road_type: RoadType,
+    /// Seed of the random road; the same seed gives the same road everywhere.
+    pub road_seed: i32,
+    /// Cut-off spatial frequency, 1/m.
+    pub n_c: f64,
+    /// Reference spatial frequency, 1/m.
+    pub n_0: f64,
+    /// Road roughness G_q(n_0), m^3.
+    pub g_q: f64,
+    /// Initial speed, m/s.
+    pub v_0: f64,
+    /// Acceleration, m/s^2.
+    pub a: f64,
+    /// Spatial grid of the random road, m.
+    pub road_dx: f64,
+    /// Bump height, m.
+    pub bump_height: f64,
+    /// Bump length, m.
+    pub bump_length: f64,
+    /// Position of the first bump, m.
+    pub bump_start: f64,
+    /// Distance from the first bump to the second, m.
+    pub bump_spacing: f64,
+    /// Internal integration step, s.
+    pub h_internal: f64,
+}
+
+/// Road heights supplied by the master for `RoadType::External`, with optional time
+/// derivatives (FMI `fmi2SetRealInputDerivatives`); within a step the height is
+/// `z + dz * (t - t_step_start)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ExternalRoad {
+    pub z_p1: f64,
+    pub z_p2: f64,
+    pub dz_p1: f64,
+    pub dz_p2: f64,
+}
+
+/// Every output of SPEC §4 at the current time, plus the running aggregates since the
+/// start time.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Outputs {
+    pub acc_seat: f64,
+    pub z_c: f64,
+    pub z_s: f64,
+    pub theta: f64,
+    pub z_1: f64,
+    pub z_2: f64,
+    pub v_c: f64,
+    pub v_s: f64,
+    pub omega: f64,
+    pub v_1: f64,
+    pub v_2: f64,
+    pub d_1: f64,
+    pub d_2: f64,
+    pub z_p1: f64,
+    pub z_p2: f64,
+    pub x: f64,
+    pub speed: f64,
+    pub peak_acc_seat: f64,
+    pub peak_v_1: f64,
+    pub peak_v_2: f64,
+    pub peak_d_1: f64,
+    pub peak_d_2: f64,
+    pub rms_acc_seat: f64,
+    pub rms_v_1: f64,
+    pub rms_v_2: f64,
+    pub rms_d_1: f64,
+    pub rms_d_2: f64,
+    pub min_acc_seat: f64,
+    pub max_acc_seat: f64,
+}
+
+/// Why the model refused to do something. The message names the problem and the fix.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelError(pub String);
+
+impl std::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+/*
+Still to be written by the model's author, with these signatures:
+
+impl Default for Parameters { /* SPEC values */ }
+
+/// The state needed to resume bit for bit (the FMU state), including the parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimState { .. }
+impl SimState {
+    /// Versioned little-endian byte format (magic, version, length-checked payload).
+    pub fn to_bytes(&self) -> Vec<u8>;
+    /// Rejects a wrong magic, version or length, and non-finite values, with a message.
+    pub fn from_bytes(bytes: &[u8]) -> Result<SimState, ModelError>;
+}
+
+pub struct Simulator { .. }   // caches the generated road and the discretisation
+impl Simulator {
+    pub fn new() -> Simulator;
+    /// Starts (or restarts) at `start_time` with `params`: zero state, aggregates reset.
+    /// Reuses the cached road and discretisation when their inputs are unchanged.
+    /// Errors on invalid parameters (non-physical masses, h_internal <= 0, ...).
+    pub fn initialize(&mut self, params: &Parameters, start_time: f64) -> Result<(), ModelError>;
+    /// Advances by `h > 0` (any length, not only multiples of h_internal), using
+    /// `external` when road_type is External (ignored otherwise).
+    pub fn do_step(&mut self, h: f64, external: &ExternalRoad) -> Result<(), ModelError>;
+    pub fn time(&self) -> f64;
+    pub fn outputs(&self) -> Outputs;
+    pub fn state(&self) -> SimState;
+    pub fn set_state(&mut self, state: &SimState) -> Result<(), ModelError>;
+}
+*/

@@ -1,0 +1,13 @@
+//! mfde: multi-objective differential evolution with a fuzzy adaptive mutation factor,
+//! driving FMI 2.0 Co-Simulation FMUs.
+//!
+//! The crate is layered so that each part is usable alone:
+//! - [`fmi`]: an FMI 2.0 Co-Simulation importer (archive → model description → library →
+//!   instance → simulation), independent of the optimizer;
+//! - [`optim`]: the optimizer (problems, operators, the fuzzy controller, MFDE and its
+//!   baselines, indicators), independent of FMI;
+//! - the command line in `src/main.rs` and [`cli`] joins them.
+
+pub mod cli;
+pub mod fmi;
+pub mod optim;

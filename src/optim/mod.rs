@@ -1,0 +1,4 @@
+//! The optimizer: problems, operators, the fuzzy controller, algorithms and indicators.
+//! It knows nothing of FMI.
+
+pub mod problem;

@@ -1,0 +1,43 @@
+//! The [`Problem`] trait: what an algorithm needs to know about what it optimises.
+
+use std::fmt;
+
+/// Why one individual could not be evaluated. The individual is ranked last and the
+/// run goes on.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EvalError {
+    /// What went wrong, for the run log (e.g. the FMU's logged message).
+    pub message: String,
+}
+
+impl fmt::Display for EvalError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for EvalError {}
+
+/// A box-constrained multi-objective minimisation problem.
+///
+/// Evaluation must be a pure function of the decision vector, so that results do not
+/// depend on how a batch is split across threads.
+pub trait Problem: Sync {
+    /// A short identifier, e.g. `zdt1`.
+    fn name(&self) -> &str;
+    /// `(lower, upper)` for each decision variable; `lower <= upper`.
+    fn bounds(&self) -> &[(f64, f64)];
+    /// Number of objectives, all minimised.
+    fn n_objectives(&self) -> usize;
+    /// Names of the decision variables, for result files.
+    fn variable_names(&self) -> Vec<String> {
+        (1..=self.bounds().len()).map(|i| format!("x{i}")).collect()
+    }
+    /// Names of the objectives, for result files.
+    fn objective_names(&self) -> Vec<String> {
+        (1..=self.n_objectives()).map(|i| format!("f{i}")).collect()
+    }
+    /// Evaluates a batch of decision vectors; one result per input, in order.
+    /// Each result holds `n_objectives()` values or says why it failed.
+    fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>>;
+}
