@@ -1,1 +1,26 @@
-//! Terminal views of mfde.
+//! Terminal views of mfde: the Pareto fronts, the fuzzy controller of F, the run's
+//! progress and the selected design, drawn live from snapshots an optimiser thread sends.
+//!
+//! The crate does not know the optimiser: the `mfde` side converts its state into the
+//! plain data of [`model`], sends it as [`UiEvent`]s and receives [`Action`]s back.
+//! [`run_terminal`] owns the terminal; [`App`] and [`ui::draw`] can be driven alone
+//! (e.g. on a `TestBackend`).
+
+pub mod app;
+mod format;
+pub mod model;
+mod panels;
+mod plot;
+mod terminal;
+mod theme;
+pub mod ui;
+
+#[cfg(test)]
+mod testing;
+
+pub use app::{Action, App, Panel, ResponseRequest, UiEvent};
+pub use model::{
+    DesignVariable, FrontMember, FuzzySet, FuzzyState, GenerationSnapshot, LiteraturePoint,
+    ProblemInfo, Quantity, RankedPoint, Road, RunState, TimeResponse, Triangle,
+};
+pub use terminal::run_terminal;

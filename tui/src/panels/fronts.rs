@@ -1,0 +1,235 @@
+//! The population in one objective plane: the first front bright, dominated points dim,
+//! the literature designs and the trade-off point marked and labelled.
+
+use super::{panel_block, placeholder};
+use crate::app::App;
+use crate::format;
+use crate::model::GenerationSnapshot;
+use crate::plot::{self, Axis, LabelPlacer, Plot};
+use crate::theme;
+use ratatui::{
+    buffer::Buffer,
+    layout::{Constraint, Layout, Rect},
+    style::{Modifier, Style},
+    text::{Line, Span},
+    widgets::{Paragraph, Widget, canvas::Points},
+};
+
+const LITERATURE_MARK: char = '+';
+const TRADE_OFF_MARK: char = '◆';
+const SELECTED_MARK: char = '◎';
+/// Share of each axis span left empty on both sides of the data.
+const PADDING: f64 = 0.06;
+
+pub fn render(app: &App, area: Rect, buf: &mut Buffer, focused: bool) {
+    let block = panel_block(1, "Fronts", "x/y axes  ←→ select", focused);
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let Some(snapshot) = &app.snapshot else {
+        return placeholder(buf, inner, "waiting for the first generation…");
+    };
+    let [legend_area, plot_area, info_area] = Layout::vertical([
+        Constraint::Length(1),
+        Constraint::Fill(1),
+        Constraint::Length(1),
+    ])
+    .areas(inner);
+    render_legend(app, snapshot, legend_area, buf);
+    let (x, y) = (app.x_objective, app.y_objective);
+    let x_axis = axis(app, snapshot, x, plot_area.width / 9);
+    let y_axis = axis(app, snapshot, y, plot_area.height / 3);
+    let Some(plot) = plot::draw_axes(buf, plot_area, &x_axis, &y_axis) else {
+        return;
+    };
+    render_points(snapshot, &plot, (x, y), buf);
+    render_markers(app, snapshot, &plot, buf);
+    render_selection_info(app, info_area, buf);
+}
+
+/// An objective's axis: name and unit, bounds over everything drawn, padded.
+fn axis(app: &App, snapshot: &GenerationSnapshot, objective: usize, max_ticks: u16) -> Axis {
+    let values = snapshot
+        .population
+        .iter()
+        .map(|p| &p.objectives)
+        .chain(app.problem.literature.iter().map(|l| &l.objectives))
+        .filter_map(|objectives| objectives.get(objective).copied());
+    let bounds = plot::range(values).unwrap_or([0.0, 1.0]);
+    let title = app
+        .problem
+        .objectives
+        .get(objective)
+        .map_or_else(|| format!("objective {objective}"), |q| q.label());
+    Axis::new(plot::padded(bounds, PADDING), usize::from(max_ticks.max(2))).titled(title)
+}
+
+fn point_in_plane(objectives: &[f64], (x, y): (usize, usize)) -> Option<(f64, f64)> {
+    Some((*objectives.get(x)?, *objectives.get(y)?))
+}
+
+fn render_points(
+    snapshot: &GenerationSnapshot,
+    plot: &Plot,
+    plane: (usize, usize),
+    buf: &mut Buffer,
+) {
+    let split = |first: bool| -> Vec<(f64, f64)> {
+        snapshot
+            .population
+            .iter()
+            .filter(|p| (p.rank == 0) == first)
+            .filter_map(|p| point_in_plane(&p.objectives, plane))
+            .collect()
+    };
+    let (front, dominated) = (split(true), split(false));
+    plot.render(buf, |ctx| {
+        ctx.draw(&Points {
+            coords: &dominated,
+            color: theme::MUTED,
+        });
+        // A new layer so a front dot never shares a cell colour with a dominated one.
+        ctx.layer();
+        ctx.draw(&Points {
+            coords: &front,
+            color: theme::FRONT,
+        });
+    });
+}
+
+/// Literature points, the trade-off point and the selection, with labels placed so that
+/// none overlaps another or a marker.
+fn render_markers(app: &App, snapshot: &GenerationSnapshot, plot: &Plot, buf: &mut Buffer) {
+    let plane = (app.x_objective, app.y_objective);
+    let cell_of =
+        |objectives: &[f64]| point_in_plane(objectives, plane).and_then(|(x, y)| plot.cell(x, y));
+    let mut placer = LabelPlacer::new(plot.area);
+    for point in &snapshot.population {
+        if let Some(cell) = cell_of(&point.objectives) {
+            placer.mark_data(cell);
+        }
+    }
+    // Coincident literature designs (C2 and C4 are printed identical) share one label.
+    let mut groups: Vec<((u16, u16), Vec<&str>)> = Vec::new();
+    for point in &app.problem.literature {
+        let Some(cell) = cell_of(&point.objectives) else {
+            continue;
+        };
+        match groups.iter_mut().find(|(c, _)| *c == cell) {
+            Some((_, labels)) => labels.push(&point.label),
+            None => groups.push((cell, vec![&point.label])),
+        }
+    }
+    let trade_off = snapshot
+        .trade_off
+        .and_then(|i| snapshot.first_front.get(i))
+        .and_then(|m| cell_of(&m.objectives));
+    let selected = app
+        .selected_member()
+        .and_then(|(_, m)| cell_of(&m.objectives));
+    let mut marks: Vec<((u16, u16), char, Style)> = groups
+        .iter()
+        .map(|(cell, _)| (*cell, LITERATURE_MARK, Style::new().fg(theme::LITERATURE)))
+        .collect();
+    let bold = Modifier::BOLD;
+    marks.extend(trade_off.map(|c| {
+        (
+            c,
+            TRADE_OFF_MARK,
+            Style::new().fg(theme::TRADE_OFF).add_modifier(bold),
+        )
+    }));
+    // On the trade-off point itself the selection highlights its marker instead.
+    marks.extend(selected.map(|c| {
+        match trade_off == Some(c) {
+            true => (
+                c,
+                TRADE_OFF_MARK,
+                Style::new()
+                    .fg(theme::TRADE_OFF)
+                    .add_modifier(bold | Modifier::REVERSED),
+            ),
+            false => (
+                c,
+                SELECTED_MARK,
+                Style::new().fg(theme::SELECTED).add_modifier(bold),
+            ),
+        }
+    }));
+    for &(cell, mark, style) in &marks {
+        placer.reserve(cell);
+        buf[cell].set_char(mark).set_style(style);
+    }
+    let mut labels: Vec<((u16, u16), String, Style)> = Vec::new();
+    if let Some(cell) = trade_off {
+        labels.push((cell, "trade-off".into(), Style::new().fg(theme::TRADE_OFF)));
+    }
+    labels.extend(
+        groups
+            .iter()
+            .map(|(cell, names)| (*cell, names.join(","), Style::new().fg(theme::LITERATURE))),
+    );
+    for (cell, text, style) in labels {
+        if let Some(at) = placer.place(cell, text.chars().count() as u16) {
+            buf.set_string(at.0, at.1, text, style);
+        }
+    }
+}
+
+fn render_legend(app: &App, snapshot: &GenerationSnapshot, area: Rect, buf: &mut Buffer) {
+    let front = snapshot.population.iter().filter(|p| p.rank == 0).count();
+    let dominated = snapshot.population.len() - front;
+    let mut spans = vec![
+        Span::styled("⣿ ", Style::new().fg(theme::FRONT)),
+        Span::styled(format!("first front {front}  "), theme::text()),
+        Span::styled("⣿ ", theme::muted()),
+        Span::styled(format!("dominated {dominated}  "), theme::text()),
+    ];
+    if !app.problem.literature.is_empty() {
+        spans.push(Span::styled(
+            format!("{LITERATURE_MARK} "),
+            Style::new().fg(theme::LITERATURE),
+        ));
+        spans.push(Span::styled("literature  ", theme::text()));
+    }
+    spans.extend([
+        Span::styled(
+            format!("{TRADE_OFF_MARK} "),
+            Style::new().fg(theme::TRADE_OFF),
+        ),
+        Span::styled("trade-off  ", theme::text()),
+        Span::styled(
+            format!("{SELECTED_MARK} "),
+            Style::new().fg(theme::SELECTED),
+        ),
+        Span::styled("selected", theme::text()),
+    ]);
+    Paragraph::new(Line::from(spans)).render(area, buf);
+}
+
+fn render_selection_info(app: &App, area: Rect, buf: &mut Buffer) {
+    let (Some(position), Some((_, member))) = (app.selected_position(), app.selected_member())
+    else {
+        return;
+    };
+    let total = app.snapshot.as_ref().map_or(0, |s| s.first_front.len());
+    let mut spans = vec![Span::styled(
+        format!("{SELECTED_MARK} {}/{total} ", position + 1),
+        Style::new()
+            .fg(theme::SELECTED)
+            .add_modifier(Modifier::BOLD),
+    )];
+    for objective in [app.x_objective, app.y_objective] {
+        let (Some(quantity), Some(value)) = (
+            app.problem.objectives.get(objective),
+            member.objectives.get(objective),
+        ) else {
+            continue;
+        };
+        spans.push(Span::styled(format!(" {} ", quantity.name), theme::muted()));
+        spans.push(Span::styled(
+            format!("{} {}", format::compact(*value), quantity.unit),
+            theme::text(),
+        ));
+    }
+    Paragraph::new(Line::from(spans)).render(area, buf);
+}
