@@ -7,6 +7,7 @@
 //! (e.g. on a `TestBackend`).
 
 pub mod app;
+pub mod demo;
 mod format;
 pub mod model;
 mod panels;
