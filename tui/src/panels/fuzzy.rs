@@ -208,7 +208,8 @@ fn filled_columns(plot: &Plot, breakpoints: &[(f64, f64)]) -> Vec<(f64, f64)> {
     let columns = usize::from(plot.area.width) * 2;
     (0..columns)
         .map(|k| {
-            let x = k as f64 / (columns - 1) as f64;
+            // The middle of dot column k, so float rounding cannot put two in one column.
+            let x = ((k as f64 + 0.5) / (columns - 1) as f64).min(1.0);
             (x, interpolate(breakpoints, x))
         })
         .filter(|&(_, mu)| mu > 0.0)
