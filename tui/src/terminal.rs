@@ -18,6 +18,8 @@ use std::time::{Duration, Instant};
 
 /// At most 30 frames a second: snapshots can arrive far faster than anyone can read them.
 const FRAME_INTERVAL: Duration = Duration::from_millis(33);
+/// Events handled before the next key poll, so a flooding worker cannot starve the keys.
+const MAX_EVENTS_PER_POLL: usize = 1024;
 
 /// The thread that put the terminal in raw mode on the alternate screen, if any. Only a
 /// panic on that thread restores it: a panicking worker must not pull the screen from
@@ -59,7 +61,10 @@ fn event_loop(
     let mut dirty = true;
     let mut last_frame = Instant::now() - FRAME_INTERVAL;
     loop {
-        while worker_connected {
+        for _ in 0..MAX_EVENTS_PER_POLL {
+            if !worker_connected {
+                break;
+            }
             match events.try_recv() {
                 Ok(event) => {
                     send(app.apply(event));

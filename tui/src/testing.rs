@@ -74,6 +74,46 @@ mod screens {
     }
 
     #[test]
+    fn fronts_in_the_suspension_travel_plane_80x24() {
+        let mut app = showing(app(80, 24), Panel::Fronts);
+        for key in ['y', 'y', 'y', 'x', 'x', 'x'] {
+            app.handle_key(crossterm::event::KeyEvent::from(
+                crossterm::event::KeyCode::Char(key),
+            ));
+        }
+        assert_eq!(
+            (app.x_objective, app.y_objective),
+            (3, 4),
+            "peak_d_1 against peak_d_2"
+        );
+        assert_snapshot!(screen(&app));
+    }
+
+    #[test]
+    fn notice_and_failure_take_the_footer_80x24() {
+        let mut app = showing(app(80, 24), Panel::Progress);
+        app.apply(UiEvent::Notice(
+            "exported to results/run-1 (front.csv, history.csv)".into(),
+        ));
+        let text = screen(&app);
+        let footer = text.lines().last().unwrap_or_default();
+        assert!(
+            footer.contains("exported to results/run-1") && footer.contains("q quit"),
+            "{footer}"
+        );
+        app.apply(UiEvent::Error(
+            "FMU instantiation failed: Vehicle5Dof.so not found".into(),
+        ));
+        let text = screen(&app);
+        let footer = text.lines().last().unwrap_or_default();
+        assert!(
+            footer.contains("error: FMU instantiation failed"),
+            "{footer}"
+        );
+        assert!(text.lines().next().unwrap_or_default().contains("failed"));
+    }
+
+    #[test]
     fn help_overlay_80x24() {
         let mut app = showing(app(80, 24), Panel::Fronts);
         app.help_visible = true;

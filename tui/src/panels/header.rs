@@ -5,7 +5,7 @@ use crate::model::RunState;
 use crate::{format, theme};
 use ratatui::{
     buffer::Buffer,
-    layout::Rect,
+    layout::{Constraint, Layout, Rect},
     style::{Modifier, Style},
     text::{Line, Span},
     widgets::{Paragraph, Tabs, Widget},
@@ -89,35 +89,49 @@ pub fn render_tabs(app: &App, area: Rect, buf: &mut Buffer) {
         .render(area, buf);
 }
 
-/// Key hints, or the failure message / the latest notice when there is one.
+/// Key hints; a failure or the latest notice takes their place, leaving help and quit.
 pub fn render_footer(app: &App, area: Rect, buf: &mut Buffer) {
-    let line = if let RunState::Failed(message) = &app.run_state {
-        Line::from(Span::styled(
-            format!(" error: {message}"),
-            Style::new().fg(theme::FAILURE),
-        ))
-    } else {
-        let pause = if app.is_paused() { "resume" } else { "pause" };
-        let mut spans = Vec::new();
-        let hints = [
-            ("space", pause),
-            ("n", "step"),
-            ("tab", "panel"),
-            ("x/y", "axes"),
-            ("←→", "design"),
-            ("b", "bump"),
-            ("e", "export"),
-            ("?", "help"),
-            ("q", "quit"),
-        ];
-        for (key, what) in hints {
-            spans.push(Span::styled(format!(" {key}"), theme::key()));
-            spans.push(Span::styled(format!(" {what}"), theme::muted()));
+    let message = match &app.run_state {
+        RunState::Failed(message) => {
+            Some((format!("error: {message}"), Style::new().fg(theme::FAILURE)))
         }
-        if let Some(notice) = &app.notice {
-            spans.push(Span::styled(format!("  · {notice}"), theme::text()));
-        }
-        Line::from(spans)
+        _ => app
+            .notice
+            .as_ref()
+            .map(|notice| (notice.clone(), theme::text())),
     };
-    Paragraph::new(line).render(area, buf);
+    let pause = if app.is_paused() { "resume" } else { "pause" };
+    let all = [
+        ("space", pause),
+        ("n", "step"),
+        ("tab", "panel"),
+        ("x/y", "axes"),
+        ("←→", "design"),
+        ("b", "bump"),
+        ("e", "export"),
+        ("?", "help"),
+        ("q", "quit"),
+    ];
+    let hints = if message.is_some() {
+        &all[7..]
+    } else {
+        &all[..]
+    };
+    let hint_spans: Vec<Span> = hints
+        .iter()
+        .flat_map(|(key, what)| {
+            [
+                Span::styled(format!(" {key}"), theme::key()),
+                Span::styled(format!(" {what}"), theme::muted()),
+            ]
+        })
+        .collect();
+    let hints_width: u16 = hint_spans.iter().map(|s| s.width() as u16).sum();
+    let Some((text, style)) = message else {
+        return Paragraph::new(Line::from(hint_spans)).render(area, buf);
+    };
+    let [message_area, hints_area] =
+        Layout::horizontal([Constraint::Fill(1), Constraint::Length(hints_width + 1)]).areas(area);
+    Paragraph::new(Line::from(Span::styled(format!(" {text}"), style))).render(message_area, buf);
+    Paragraph::new(Line::from(hint_spans)).render(hints_area, buf);
 }
