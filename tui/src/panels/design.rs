@@ -15,6 +15,9 @@ use ratatui::{
     widgets::{Paragraph, Widget, canvas::Line as Segment},
 };
 
+/// Wider bars add no information and push the bounds away from the values.
+const MAX_BAR_WIDTH: usize = 40;
+
 pub fn render(app: &App, area: Rect, buf: &mut Buffer, focused: bool) {
     let keys = match app.response_road {
         Road::Optimisation => "←→ design  b double bump",
@@ -112,8 +115,9 @@ fn render_variables(app: &App, member: &FrontMember, area: Rect, buf: &mut Buffe
         .map(|v| format!("{}…{}", format::compact(v.lower), format::compact(v.upper)))
         .collect();
     let bounds_width = bounds.iter().map(|b| b.chars().count()).max().unwrap_or(0);
-    let bar_width =
-        usize::from(area.width).saturating_sub(name_width + unit_width + bounds_width + 13);
+    let bar_width = usize::from(area.width)
+        .saturating_sub(name_width + unit_width + bounds_width + 13)
+        .min(MAX_BAR_WIDTH);
     let mut lines = vec![Line::from(Span::styled(
         format!(
             "{:<w$}  {:>7} {:<u$}  bounds",
@@ -170,7 +174,9 @@ fn render_objectives(app: &App, member: &FrontMember, area: Rect, buf: &mut Buff
         .map(|q| q.unit.chars().count())
         .max()
         .unwrap_or(0);
-    let bar_width = usize::from(area.width).saturating_sub(name_width + unit_width + 13);
+    let bar_width = usize::from(area.width)
+        .saturating_sub(name_width + unit_width + 13)
+        .min(MAX_BAR_WIDTH);
     let mut lines = vec![Line::from(Span::styled(
         format!(
             "{:<name_width$}  {:>7} {:<unit_width$}  front",
@@ -232,7 +238,7 @@ fn render_response(response: &TimeResponse, area: Rect, buf: &mut Buffer) {
     let x = Axis::new(plot::padded(time, 0.0), usize::from(area.width / 8)).titled("time (s)");
     let y = Axis::new(
         plot::padded(acceleration, 0.08),
-        usize::from(area.height / 2),
+        usize::from((area.height / 3).max(3)),
     )
     .titled(title);
     let Some(plot) = plot::draw_axes(buf, area, &x, &y) else {

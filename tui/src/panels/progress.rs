@@ -164,8 +164,11 @@ fn render_hypervolume(app: &App, max_generations: usize, area: Rect, buf: &mut B
         usize::from(area.width / 8),
     )
     .titled("generation");
-    let y = Axis::new(plot::padded(range, 0.08), usize::from(area.height / 2))
-        .titled("hypervolume of the first front");
+    let y = Axis::new(
+        plot::padded(range, 0.08),
+        usize::from((area.height / 3).max(3)),
+    )
+    .titled("hypervolume of the first front");
     let Some(plot) = plot::draw_axes(buf, area, &x, &y) else {
         return;
     };
