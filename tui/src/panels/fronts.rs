@@ -96,8 +96,16 @@ fn render_points(
     });
 }
 
+/// A symbol drawn on a cell of the plot, with an optional label beside it.
+struct Marker {
+    cell: (u16, u16),
+    symbol: char,
+    style: Style,
+    label: Option<(String, Style)>,
+}
+
 /// Literature points, the trade-off point and the selection, with labels placed so that
-/// none overlaps another or a marker.
+/// none overlaps another or a marker, in the order of [`markers`].
 fn render_markers(app: &App, snapshot: &GenerationSnapshot, plot: &Plot, buf: &mut Buffer) {
     let plane = (app.x_objective, app.y_objective);
     let cell_of =
@@ -108,6 +116,46 @@ fn render_markers(app: &App, snapshot: &GenerationSnapshot, plot: &Plot, buf: &m
             placer.mark_data(cell);
         }
     }
+    let markers = markers(app, snapshot, cell_of);
+    for marker in markers.iter().rev() {
+        placer.reserve(marker.cell);
+        buf[marker.cell]
+            .set_char(marker.symbol)
+            .set_style(marker.style);
+    }
+    for marker in &markers {
+        let Some((text, style)) = &marker.label else {
+            continue;
+        };
+        if let Some((column, row)) = placer.place(marker.cell, text.chars().count() as u16) {
+            buf.set_string(column, row, text, *style);
+        }
+    }
+}
+
+/// Markers by priority, for drawing (an earlier one wins a shared cell) and labelling:
+/// the selection, the trade-off point, then the literature.
+fn markers(
+    app: &App,
+    snapshot: &GenerationSnapshot,
+    cell_of: impl Fn(&[f64]) -> Option<(u16, u16)>,
+) -> Vec<Marker> {
+    let trade_off_style = Style::new()
+        .fg(theme::TRADE_OFF)
+        .add_modifier(Modifier::BOLD);
+    let trade_off = snapshot
+        .trade_off
+        .and_then(|i| snapshot.first_front.get(i))
+        .and_then(|m| cell_of(&m.objectives));
+    let mut markers: Vec<Marker> = trade_off
+        .map(|cell| Marker {
+            cell,
+            symbol: TRADE_OFF_MARK,
+            style: trade_off_style,
+            label: Some(("trade-off".into(), Style::new().fg(theme::TRADE_OFF))),
+        })
+        .into_iter()
+        .collect();
     // Coincident literature designs (C2 and C4 are printed identical) share one label.
     let mut groups: Vec<((u16, u16), Vec<&str>)> = Vec::new();
     for point in &app.problem.literature {
@@ -119,60 +167,42 @@ fn render_markers(app: &App, snapshot: &GenerationSnapshot, plot: &Plot, buf: &m
             None => groups.push((cell, vec![&point.label])),
         }
     }
-    let trade_off = snapshot
-        .trade_off
-        .and_then(|i| snapshot.first_front.get(i))
-        .and_then(|m| cell_of(&m.objectives));
-    let selected = app
+    let literature = Style::new().fg(theme::LITERATURE);
+    markers.extend(groups.into_iter().map(|(cell, names)| Marker {
+        cell,
+        symbol: LITERATURE_MARK,
+        style: literature,
+        label: Some((names.join(","), literature)),
+    }));
+    if let Some(cell) = app
         .selected_member()
-        .and_then(|(_, m)| cell_of(&m.objectives));
-    let mut marks: Vec<((u16, u16), char, Style)> = groups
-        .iter()
-        .map(|(cell, _)| (*cell, LITERATURE_MARK, Style::new().fg(theme::LITERATURE)))
-        .collect();
-    let bold = Modifier::BOLD;
-    marks.extend(trade_off.map(|c| {
-        (
-            c,
-            TRADE_OFF_MARK,
-            Style::new().fg(theme::TRADE_OFF).add_modifier(bold),
-        )
-    }));
-    // On the trade-off point itself the selection highlights its marker instead.
-    marks.extend(selected.map(|c| {
-        match trade_off == Some(c) {
-            true => (
-                c,
+        .and_then(|(_, m)| cell_of(&m.objectives))
+    {
+        // On the trade-off point itself the selection highlights its marker instead.
+        let (symbol, style) = if trade_off == Some(cell) {
+            (
                 TRADE_OFF_MARK,
-                Style::new()
-                    .fg(theme::TRADE_OFF)
-                    .add_modifier(bold | Modifier::REVERSED),
-            ),
-            false => (
-                c,
+                trade_off_style.add_modifier(Modifier::REVERSED),
+            )
+        } else {
+            (
                 SELECTED_MARK,
-                Style::new().fg(theme::SELECTED).add_modifier(bold),
-            ),
-        }
-    }));
-    for &(cell, mark, style) in &marks {
-        placer.reserve(cell);
-        buf[cell].set_char(mark).set_style(style);
+                Style::new()
+                    .fg(theme::SELECTED)
+                    .add_modifier(Modifier::BOLD),
+            )
+        };
+        markers.insert(
+            0,
+            Marker {
+                cell,
+                symbol,
+                style,
+                label: None,
+            },
+        );
     }
-    let mut labels: Vec<((u16, u16), String, Style)> = Vec::new();
-    if let Some(cell) = trade_off {
-        labels.push((cell, "trade-off".into(), Style::new().fg(theme::TRADE_OFF)));
-    }
-    labels.extend(
-        groups
-            .iter()
-            .map(|(cell, names)| (*cell, names.join(","), Style::new().fg(theme::LITERATURE))),
-    );
-    for (cell, text, style) in labels {
-        if let Some(at) = placer.place(cell, text.chars().count() as u16) {
-            buf.set_string(at.0, at.1, text, style);
-        }
-    }
+    markers
 }
 
 fn render_legend(app: &App, snapshot: &GenerationSnapshot, area: Rect, buf: &mut Buffer) {
