@@ -126,7 +126,7 @@ impl App {
             selection: None,
             response_road: Road::Optimisation,
             help_visible: false,
-            terminal_size: GRID_SIZE,
+            terminal_size: MIN_SIZE,
             notice: None,
             last_request: None,
         }

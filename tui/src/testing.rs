@@ -136,6 +136,54 @@ mod screens {
     }
 }
 
+/// Every panel at sizes between the snapshot sizes, and tiny terminals: no panic, and the
+/// frame a user relies on is there.
+mod sizes {
+    use super::*;
+
+    #[test]
+    fn every_panel_renders_at_every_size_from_80x24_up() {
+        for (width, height) in [
+            (80, 24),
+            (97, 31),
+            (120, 30),
+            (159, 47),
+            (160, 48),
+            (213, 61),
+            (300, 24),
+            (80, 70),
+        ] {
+            for panel in Panel::ALL {
+                let mut app = showing(app(width, height), panel);
+                for help_visible in [false, true] {
+                    app.help_visible = help_visible;
+                    let text = screen(&app);
+                    let first = text.lines().next().unwrap_or_default();
+                    assert!(
+                        first.contains("MFDE") && first.contains("running"),
+                        "{width}x{height}: {first}"
+                    );
+                    assert!(text.contains(panel.title()), "{width}x{height} {panel:?}");
+                    assert_eq!(
+                        text.contains("Keys"),
+                        help_visible,
+                        "{width}x{height} {panel:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn tiny_terminals_get_the_size_message() {
+        for (width, height) in [(1, 1), (10, 3), (79, 40), (200, 23)] {
+            let text = screen(&app(width, height));
+            assert!(text.contains("terminal") || width < 20, "{width}x{height}");
+            assert!(!text.contains("MFDE"), "{width}x{height}");
+        }
+    }
+}
+
 /// What the text snapshots cannot show: the colors that carry meaning.
 mod colors {
     use super::*;

@@ -15,8 +15,6 @@ use ratatui::{
     widgets::{Cell, Paragraph, Row, Table, Widget, canvas::Line as Segment},
 };
 
-const LEVELS: [&str; 3] = ["Low", "Medium", "High"];
-
 pub fn render(app: &App, area: Rect, buf: &mut Buffer, focused: bool) {
     let block = panel_block(2, "Fuzzy F", "F = centroid of the fired rules", focused);
     let inner = block.inner(area);
@@ -94,9 +92,9 @@ fn render_input(input: Input, fuzzy: &FuzzyState, area: Rect, buf: &mut Buffer) 
     let narrow = area.width < 44;
     for (level, degree) in input.degrees.iter().enumerate() {
         let name = if narrow {
-            &LEVELS[level][..1]
+            initials(&fuzzy.input_sets[level].name)
         } else {
-            LEVELS[level]
+            fuzzy.input_sets[level].name.clone()
         };
         spans.push(Span::styled(
             format!("  {name} "),
@@ -137,7 +135,8 @@ fn render_rules(fuzzy: &FuzzyState, area: Rect, buf: &mut Buffer) {
         ],
     );
     let header = Row::new(
-        std::iter::once(Cell::from("gen╲div")).chain(LEVELS.iter().map(|l| Cell::from(*l))),
+        std::iter::once(Cell::from("gen╲div"))
+            .chain(fuzzy.input_sets.iter().map(|s| Cell::from(s.name.as_str()))),
     )
     .style(theme::muted());
     let rows = (0..3).map(|g| {
@@ -154,8 +153,11 @@ fn render_rules(fuzzy: &FuzzyState, area: Rect, buf: &mut Buffer) {
             Cell::from(format!(" {output:<2} {strength:.2}")).style(style)
         });
         Row::new(
-            std::iter::once(Cell::from(LEVELS[g]).style(Style::new().fg(theme::LEVELS[g])))
-                .chain(cells),
+            std::iter::once(
+                Cell::from(fuzzy.input_sets[g].name.as_str())
+                    .style(Style::new().fg(theme::LEVELS[g])),
+            )
+            .chain(cells),
         )
     });
     let widths = [
