@@ -55,6 +55,14 @@ impl Plot {
         ))
     }
 
+    /// The data extent of one Braille dot, along x and along y.
+    pub fn dot_size(&self) -> (f64, f64) {
+        (
+            (self.x[1] - self.x[0]) / (f64::from(self.area.width) * 2.0 - 1.0),
+            (self.y[1] - self.y[0]) / (f64::from(self.area.height) * 4.0 - 1.0),
+        )
+    }
+
     fn dot(&self, x: f64, y: f64) -> Option<(usize, usize)> {
         let [left, right] = self.x;
         let [bottom, top] = self.y;

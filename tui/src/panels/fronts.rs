@@ -81,7 +81,14 @@ fn render_points(
             .filter_map(|p| point_in_plane(&p.objectives, plane))
             .collect()
     };
-    let (front, dominated) = (split(true), split(false));
+    let (dx, dy) = plot.dot_size();
+    // First-front points are 2x2 dots, dominated ones single dots: the front stands out
+    // by shape too, for monochrome terminals and colour-blind eyes.
+    let front: Vec<(f64, f64)> = split(true)
+        .into_iter()
+        .flat_map(|(x, y)| [(x, y), (x + dx, y), (x, y - dy), (x + dx, y - dy)])
+        .collect();
+    let dominated = split(false);
     plot.render(buf, |ctx| {
         ctx.draw(&Points {
             coords: &dominated,
@@ -209,9 +216,9 @@ fn render_legend(app: &App, snapshot: &GenerationSnapshot, area: Rect, buf: &mut
     let front = snapshot.population.iter().filter(|p| p.rank == 0).count();
     let dominated = snapshot.population.len() - front;
     let mut spans = vec![
-        Span::styled("⣿ ", Style::new().fg(theme::FRONT)),
+        Span::styled("⠛ ", Style::new().fg(theme::FRONT)),
         Span::styled(format!("first front {front}  "), theme::text()),
-        Span::styled("⣿ ", theme::muted()),
+        Span::styled("⠂ ", theme::muted()),
         Span::styled(format!("dominated {dominated}  "), theme::text()),
     ];
     if !app.problem.literature.is_empty() {
