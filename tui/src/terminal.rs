@@ -9,7 +9,10 @@ use crossterm::{
     execute,
     terminal::{EnterAlternateScreen, LeaveAlternateScreen, disable_raw_mode, enable_raw_mode},
 };
-use ratatui::{Terminal, backend::CrosstermBackend};
+use ratatui::{
+    Terminal,
+    backend::{Backend, CrosstermBackend},
+};
 use std::io::{self, Stdout};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError};
 use std::sync::{Mutex, MutexGuard, Once};
@@ -38,16 +41,24 @@ pub fn run_terminal(
 ) -> io::Result<()> {
     install_panic_hook();
     let mut terminal = take_terminal()?;
-    let result = event_loop(&mut terminal, App::new(problem), &events, &actions);
+    let result = event_loop(
+        &mut terminal,
+        App::new(problem),
+        &events,
+        &actions,
+        |timeout| event::poll(timeout)?.then(event::read).transpose(),
+    );
     let restored = restore_terminal();
     result.and(restored)
 }
 
-fn event_loop(
-    terminal: &mut Terminal<CrosstermBackend<Stdout>>,
+/// The UI loop on any backend; `next_input` waits up to its timeout for a terminal event.
+fn event_loop<B: Backend>(
+    terminal: &mut Terminal<B>,
     mut app: App,
     events: &Receiver<UiEvent>,
     actions: &Sender<Action>,
+    mut next_input: impl FnMut(Duration) -> io::Result<Option<Event>>,
 ) -> io::Result<()> {
     let send = |action: Option<Action>| {
         if let Some(action) = action {
@@ -59,50 +70,63 @@ fn event_loop(
     send(app.resize(size.width, size.height));
     let mut worker_connected = true;
     let mut dirty = true;
-    let mut last_frame = Instant::now() - FRAME_INTERVAL;
+    let mut last_frame: Option<Instant> = None;
     loop {
-        for _ in 0..MAX_EVENTS_PER_POLL {
-            if !worker_connected {
-                break;
-            }
-            match events.try_recv() {
-                Ok(event) => {
-                    send(app.apply(event));
-                    dirty = true;
-                }
-                Err(TryRecvError::Empty) => break,
-                Err(TryRecvError::Disconnected) => {
-                    app.worker_disconnected();
-                    worker_connected = false;
-                    dirty = true;
-                }
-            }
-        }
-        if dirty && last_frame.elapsed() >= FRAME_INTERVAL {
+        dirty |= drain_events(&mut app, events, &mut worker_connected, &send);
+        let since_frame = last_frame.map_or(FRAME_INTERVAL, |t| t.elapsed());
+        if dirty && since_frame >= FRAME_INTERVAL {
             terminal.draw(|frame| ui::draw(frame, &app))?;
-            last_frame = Instant::now();
+            last_frame = Some(Instant::now());
             dirty = false;
         }
-        if event::poll(
-            FRAME_INTERVAL
-                .saturating_sub(last_frame.elapsed())
-                .max(Duration::from_millis(5)),
-        )? {
-            match event::read()? {
-                Event::Key(key) => {
-                    let action = app.handle_key(key);
-                    if action == Some(Action::Quit) {
-                        send(action);
-                        return Ok(());
-                    }
-                    send(action);
+        // Idle: check the channel once a frame. Throttled: wake when the frame is due.
+        let timeout = match (dirty, last_frame) {
+            (true, Some(t)) => FRAME_INTERVAL.saturating_sub(t.elapsed()),
+            _ => FRAME_INTERVAL,
+        }
+        .max(Duration::from_millis(1));
+        let Some(input) = next_input(timeout)? else {
+            continue;
+        };
+        dirty = true;
+        match input {
+            Event::Key(key) => match app.handle_key(key) {
+                Some(Action::Quit) => {
+                    send(Some(Action::Quit));
+                    return Ok(());
                 }
-                Event::Resize(width, height) => send(app.resize(width, height)),
-                _ => {}
-            }
-            dirty = true;
+                action => send(action),
+            },
+            Event::Resize(width, height) => send(app.resize(width, height)),
+            _ => {}
         }
     }
+}
+
+/// Applies the worker's pending events (at most [`MAX_EVENTS_PER_POLL`]); true if any
+/// changed the state.
+fn drain_events(
+    app: &mut App,
+    events: &Receiver<UiEvent>,
+    worker_connected: &mut bool,
+    send: &impl Fn(Option<Action>),
+) -> bool {
+    let mut changed = false;
+    for _ in 0..MAX_EVENTS_PER_POLL {
+        if !*worker_connected {
+            break;
+        }
+        match events.try_recv() {
+            Ok(event) => send(app.apply(event)),
+            Err(TryRecvError::Empty) => break,
+            Err(TryRecvError::Disconnected) => {
+                app.worker_disconnected();
+                *worker_connected = false;
+            }
+        }
+        changed = true;
+    }
+    changed
 }
 
 fn take_terminal() -> io::Result<Terminal<CrosstermBackend<Stdout>>> {
@@ -146,4 +170,96 @@ fn ui_thread() -> MutexGuard<'static, Option<ThreadId>> {
     UI_THREAD
         .lock()
         .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::demo;
+    use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+    use ratatui::backend::TestBackend;
+    use std::collections::VecDeque;
+    use std::sync::mpsc;
+
+    fn key(c: char) -> Option<Event> {
+        Some(Event::Key(KeyEvent::new(
+            KeyCode::Char(c),
+            KeyModifiers::NONE,
+        )))
+    }
+
+    /// Runs the loop on a 100x30 test terminal with scripted input (`None` = a timeout);
+    /// returns the actions sent and the last screen.
+    fn run(events: Receiver<UiEvent>, script: Vec<Option<Event>>) -> (Vec<Action>, String) {
+        let mut terminal = Terminal::new(TestBackend::new(100, 30)).expect("test backend");
+        let (actions_tx, actions_rx) = mpsc::channel();
+        let mut script = VecDeque::from(script);
+        // A scripted timeout waits like a real poll, so throttled frames get drawn.
+        let input = |timeout| {
+            let next = script.pop_front().expect("the script ends with q");
+            if next.is_none() {
+                std::thread::sleep(timeout);
+            }
+            Ok(next)
+        };
+        event_loop(
+            &mut terminal,
+            App::new(demo::problem()),
+            &events,
+            &actions_tx,
+            input,
+        )
+        .expect("loop");
+        (
+            actions_rx.try_iter().collect(),
+            terminal.backend().to_string(),
+        )
+    }
+
+    #[test]
+    fn the_loop_shows_the_latest_snapshot_forwards_actions_and_quits_on_q() {
+        let (events_tx, events_rx) = mpsc::channel();
+        for generation in 0..=10 {
+            events_tx
+                .send(UiEvent::Snapshot(Box::new(demo::snapshot(generation))))
+                .expect("send");
+        }
+        let (actions, screen) = run(
+            events_rx,
+            vec![None, key(' '), key('4'), None, None, key('q')],
+        );
+        assert_eq!(actions.first(), Some(&Action::Pause));
+        assert!(matches!(actions.get(1), Some(Action::RequestResponse(r)) if r.generation == 10));
+        assert_eq!(actions.last(), Some(&Action::Quit));
+        assert_eq!(actions.len(), 3, "{actions:?}");
+        assert!(screen.contains("gen 10/240"), "{screen}");
+        assert!(screen.contains("paused"), "{screen}");
+    }
+
+    #[test]
+    fn the_loop_stays_open_after_the_worker_hangs_up_and_says_so() {
+        let (events_tx, events_rx) = mpsc::channel();
+        events_tx
+            .send(UiEvent::Snapshot(Box::new(demo::snapshot(3))))
+            .expect("send");
+        drop(events_tx);
+        let (actions, screen) = run(events_rx, vec![None, None, key('x'), key('q')]);
+        assert_eq!(actions, vec![Action::Quit]);
+        assert!(
+            screen.contains("error: the optimisation worker stopped"),
+            "{screen}"
+        );
+    }
+
+    #[test]
+    fn the_loop_follows_a_resize_below_the_minimum() {
+        let (_events_tx, events_rx) = mpsc::channel();
+        let script = vec![Some(Event::Resize(70, 20)), None, None, key('q')];
+        let (actions, screen) = run(events_rx, script);
+        assert_eq!(actions, vec![Action::Quit]);
+        assert!(
+            screen.contains("terminal too small: 80x24 needed"),
+            "{screen}"
+        );
+    }
 }
