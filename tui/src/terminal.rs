@@ -262,4 +262,30 @@ mod tests {
             "{screen}"
         );
     }
+
+    #[test]
+    fn only_a_panic_on_the_ui_thread_restores_the_terminal() {
+        install_panic_hook();
+        let (start_tx, start_rx) = mpsc::channel::<()>();
+        let ui = thread::spawn(move || {
+            *ui_thread() = Some(thread::current().id());
+            start_rx.recv().expect("go");
+            panic!("a UI bug (expected by this test)");
+        });
+        while ui_thread().is_none() {
+            thread::yield_now();
+        }
+        let worker = thread::spawn(|| panic!("a worker bug (expected by this test)"));
+        assert!(worker.join().is_err());
+        assert!(
+            ui_thread().is_some(),
+            "a worker panic must leave the UI's terminal alone"
+        );
+        start_tx.send(()).expect("go");
+        assert!(ui.join().is_err());
+        assert!(
+            ui_thread().is_none(),
+            "the UI thread's panic restored the terminal"
+        );
+    }
 }
