@@ -21,7 +21,7 @@ mod testing;
 
 pub use app::{Action, App, Panel, ResponseRequest, UiEvent};
 pub use model::{
-    DesignVariable, FrontMember, FuzzySet, FuzzyState, GenerationSnapshot, LiteraturePoint,
-    ProblemInfo, Quantity, RankedPoint, Road, RunState, TimeResponse, Triangle,
+    DesignVariable, FrontMember, FuzzySet, FuzzyState, GenerationSnapshot, History,
+    LiteraturePoint, ProblemInfo, Quantity, RankedPoint, Road, RunState, TimeResponse, Triangle,
 };
 pub use terminal::run_terminal;

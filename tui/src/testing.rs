@@ -114,6 +114,13 @@ mod screens {
     }
 
     #[test]
+    fn design_without_its_response_says_it_is_waiting() {
+        let mut app = app(80, 24);
+        app.panel = Panel::Design;
+        assert!(screen(&app).contains("waiting for the worker to simulate this design on the"));
+    }
+
+    #[test]
     fn help_overlay_80x24() {
         let mut app = showing(app(80, 24), Panel::Fronts);
         app.help_visible = true;

@@ -60,7 +60,7 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer, focused: bool) {
             buf,
             response_area,
             &format!(
-                "simulating this design on the {}…",
+                "waiting for the worker to simulate this design on the {}…",
                 app.response_road.title()
             ),
         ),
