@@ -1,0 +1,293 @@
+//! Snapshot tests of every screen, rendered on a `TestBackend` from the synthetic run of
+//! [`crate::demo`] after generation 96 of 240.
+
+use crate::app::{App, Panel, UiEvent};
+pub use crate::demo::{FRONT_SIZE, problem, response, snapshot};
+use crate::model::Road;
+use crate::ui;
+use ratatui::{Terminal, backend::TestBackend, buffer::Buffer};
+
+pub const GENERATION: usize = 96;
+
+/// An app that has seen generations 0..=GENERATION, at `width` x `height`.
+pub fn app(width: u16, height: u16) -> App {
+    let mut app = App::new(problem());
+    app.resize(width, height);
+    for generation in 0..=GENERATION {
+        app.apply(UiEvent::Snapshot(Box::new(snapshot(generation))));
+    }
+    app
+}
+
+/// The text of the screen; also used for docs/TUI.md.
+pub fn screen(app: &App) -> String {
+    let (width, height) = app.terminal_size;
+    let mut terminal = Terminal::new(TestBackend::new(width, height)).expect("test backend");
+    terminal.draw(|frame| ui::draw(frame, app)).expect("draw");
+    terminal.backend().to_string()
+}
+
+/// `app` showing `panel`, with the selected design's response already received.
+pub fn showing(mut app: App, panel: Panel) -> App {
+    app.panel = panel;
+    if let Some((_, member)) = app.selected_member() {
+        let response = response(&member.variables, app.response_road);
+        app.apply(UiEvent::Response(response));
+    }
+    app
+}
+
+mod screens {
+    use super::*;
+    use insta::assert_snapshot;
+
+    #[test]
+    fn fronts_80x24() {
+        assert_snapshot!(screen(&showing(app(80, 24), Panel::Fronts)));
+    }
+
+    #[test]
+    fn fuzzy_80x24() {
+        assert_snapshot!(screen(&showing(app(80, 24), Panel::Fuzzy)));
+    }
+
+    #[test]
+    fn progress_80x24() {
+        assert_snapshot!(screen(&showing(app(80, 24), Panel::Progress)));
+    }
+
+    #[test]
+    fn design_80x24() {
+        assert_snapshot!(screen(&showing(app(80, 24), Panel::Design)));
+    }
+
+    #[test]
+    fn design_double_bump_80x24() {
+        let mut app = app(80, 24);
+        app.response_road = Road::DoubleBump;
+        assert_snapshot!(screen(&showing(app, Panel::Design)));
+    }
+
+    #[test]
+    fn grid_160x48() {
+        assert_snapshot!(screen(&showing(app(160, 48), Panel::Fronts)));
+    }
+
+    #[test]
+    fn fronts_in_the_suspension_travel_plane_80x24() {
+        let mut app = showing(app(80, 24), Panel::Fronts);
+        for key in ['y', 'y', 'y', 'x', 'x', 'x'] {
+            app.handle_key(crossterm::event::KeyEvent::from(
+                crossterm::event::KeyCode::Char(key),
+            ));
+        }
+        assert_eq!(
+            (app.x_objective, app.y_objective),
+            (3, 4),
+            "peak_d_1 against peak_d_2"
+        );
+        assert_snapshot!(screen(&app));
+    }
+
+    #[test]
+    fn notice_and_failure_take_the_footer_80x24() {
+        let mut app = showing(app(80, 24), Panel::Progress);
+        app.apply(UiEvent::Notice(
+            "exported to results/run-1 (front.csv, history.csv)".into(),
+        ));
+        let text = screen(&app);
+        let footer = text.lines().last().unwrap_or_default();
+        assert!(
+            footer.contains("exported to results/run-1") && footer.contains("q quit"),
+            "{footer}"
+        );
+        app.apply(UiEvent::Error(
+            "FMU instantiation failed: Vehicle5Dof.so not found".into(),
+        ));
+        let text = screen(&app);
+        let footer = text.lines().last().unwrap_or_default();
+        assert!(
+            footer.contains("error: FMU instantiation failed"),
+            "{footer}"
+        );
+        assert!(text.lines().next().unwrap_or_default().contains("failed"));
+    }
+
+    #[test]
+    fn design_without_its_response_says_it_is_waiting() {
+        let mut app = app(80, 24);
+        app.panel = Panel::Design;
+        assert!(screen(&app).contains("waiting for the worker to simulate this design on the"));
+    }
+
+    #[test]
+    fn help_overlay_80x24() {
+        let mut app = showing(app(80, 24), Panel::Fronts);
+        app.help_visible = true;
+        assert_snapshot!(screen(&app));
+    }
+
+    #[test]
+    fn too_small_79x24() {
+        let app = app(79, 24);
+        let text = screen(&app);
+        assert!(text.contains("terminal too small: 80x24 needed, have 79x24"));
+        assert_snapshot!(text);
+    }
+
+    #[test]
+    fn waiting_for_the_first_generation_80x24() {
+        let mut app = App::new(problem());
+        app.resize(80, 24);
+        assert_snapshot!(screen(&app));
+    }
+}
+
+/// Every panel at sizes between the snapshot sizes, and tiny terminals: no panic, and the
+/// frame a user relies on is there.
+mod sizes {
+    use super::*;
+
+    #[test]
+    fn every_panel_renders_at_every_size_from_80x24_up() {
+        for (width, height) in [
+            (80, 24),
+            (97, 31),
+            (120, 30),
+            (159, 47),
+            (160, 48),
+            (213, 61),
+            (300, 24),
+            (80, 70),
+        ] {
+            for panel in Panel::ALL {
+                let mut app = showing(app(width, height), panel);
+                for help_visible in [false, true] {
+                    app.help_visible = help_visible;
+                    let text = screen(&app);
+                    let first = text.lines().next().unwrap_or_default();
+                    assert!(
+                        first.contains("MFDE") && first.contains("running"),
+                        "{width}x{height}: {first}"
+                    );
+                    assert!(text.contains(panel.title()), "{width}x{height} {panel:?}");
+                    assert_eq!(
+                        text.contains("Keys"),
+                        help_visible,
+                        "{width}x{height} {panel:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn tiny_terminals_get_the_size_message() {
+        for (width, height) in [(1, 1), (10, 3), (79, 40), (200, 23)] {
+            let text = screen(&app(width, height));
+            assert!(text.contains("terminal") || width < 20, "{width}x{height}");
+            assert!(!text.contains("MFDE"), "{width}x{height}");
+        }
+    }
+}
+
+/// What the text snapshots cannot show: the colors that carry meaning.
+mod colors {
+    use super::*;
+    use crate::theme;
+
+    fn cells_with(buf: &Buffer, keep: impl Fn(&ratatui::buffer::Cell) -> bool) -> usize {
+        buf.content.iter().filter(|c| keep(c)).count()
+    }
+
+    fn rendered(app: &App) -> Buffer {
+        let (width, height) = app.terminal_size;
+        let mut terminal = Terminal::new(TestBackend::new(width, height)).expect("test backend");
+        terminal.draw(|frame| ui::draw(frame, app)).expect("draw");
+        terminal.backend().buffer().clone()
+    }
+
+    fn braille(cell: &ratatui::buffer::Cell) -> bool {
+        cell.symbol()
+            .chars()
+            .all(|c| ('\u{2801}'..='\u{28ff}').contains(&c))
+    }
+
+    #[test]
+    fn first_front_and_dominated_points_differ_in_color() {
+        let buf = rendered(&showing(app(80, 24), Panel::Fronts));
+        let front = cells_with(&buf, |c| braille(c) && c.fg == theme::FRONT);
+        let dominated = cells_with(&buf, |c| braille(c) && c.fg == theme::MUTED);
+        assert!(front >= 10, "{front} first-front cells");
+        assert!(dominated >= 10, "{dominated} dominated cells");
+        // The selection starts on the trade-off point, whose marker it then highlights.
+        let highlighted = |c: &ratatui::buffer::Cell| {
+            c.symbol() == "◆"
+                && c.fg == theme::TRADE_OFF
+                && c.modifier.contains(ratatui::style::Modifier::REVERSED)
+        };
+        assert_eq!(cells_with(&buf, highlighted), 1);
+    }
+
+    #[test]
+    fn rule_cells_are_shaded_by_firing_strength() {
+        let app = showing(app(80, 24), Panel::Fuzzy);
+        let buf = rendered(&app);
+        let fuzzy = app
+            .snapshot
+            .as_ref()
+            .and_then(|s| s.fuzzy.clone())
+            .expect("fuzzy");
+        for strengths in fuzzy.firing_strengths {
+            for strength in strengths {
+                let background = theme::strength_background(strength).bg;
+                assert!(
+                    cells_with(&buf, |c| Some(c.bg) == background) >= 6,
+                    "strength {strength}"
+                );
+            }
+        }
+        let [weak, strong] = [0.0, 1.0].map(|s| theme::strength_background(s).bg);
+        assert_ne!(weak, strong);
+    }
+}
+
+/// Each panel alone in a 160x48 area, as documented in docs/TUI.md.
+mod panels_160x48 {
+    use super::*;
+    use crate::panels::{design, fronts, fuzzy, progress};
+    use insta::assert_snapshot;
+    use ratatui::layout::Rect;
+
+    fn panel(render: fn(&App, Rect, &mut Buffer, bool), panel: Panel) -> String {
+        let app = showing(app(160, 48), panel);
+        let mut terminal = Terminal::new(TestBackend::new(160, 48)).expect("test backend");
+        terminal
+            .draw(|frame| {
+                let area = frame.area();
+                render(&app, area, frame.buffer_mut(), true)
+            })
+            .expect("draw");
+        terminal.backend().to_string()
+    }
+
+    #[test]
+    fn fronts() {
+        assert_snapshot!(panel(fronts::render, Panel::Fronts));
+    }
+
+    #[test]
+    fn fuzzy() {
+        assert_snapshot!(panel(fuzzy::render, Panel::Fuzzy));
+    }
+
+    #[test]
+    fn progress() {
+        assert_snapshot!(panel(progress::render, Panel::Progress));
+    }
+
+    #[test]
+    fn design() {
+        assert_snapshot!(panel(design::render, Panel::Design));
+    }
+}
