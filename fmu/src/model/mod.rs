@@ -57,6 +57,7 @@ pub struct Parameters {
     pub l_1: f64,
     /// Centre of mass to rear axle, m.
     pub l_2: f64,
+    /// Which road drives the wheels.
     pub road_type: RoadType,
     /// Seed of the random road; the same seed gives the same road everywhere.
     pub road_seed: i32,
@@ -142,34 +143,12 @@ impl std::fmt::Display for ModelError {
 
 impl std::error::Error for ModelError {}
 
-/*
-Still to be written by the model's author, with these signatures:
+mod aggregates;
+mod dynamics;
+mod params;
+mod road;
+mod simulator;
+mod state;
 
-impl Default for Parameters { /* SPEC values */ }
-
-/// The state needed to resume bit for bit (the FMU state), including the parameters.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SimState { .. }
-impl SimState {
-    /// Versioned little-endian byte format (magic, version, length-checked payload).
-    pub fn to_bytes(&self) -> Vec<u8>;
-    /// Rejects a wrong magic, version or length, and non-finite values, with a message.
-    pub fn from_bytes(bytes: &[u8]) -> Result<SimState, ModelError>;
-}
-
-pub struct Simulator { .. }   // caches the generated road and the discretisation
-impl Simulator {
-    pub fn new() -> Simulator;
-    /// Starts (or restarts) at `start_time` with `params`: zero state, aggregates reset.
-    /// Reuses the cached road and discretisation when their inputs are unchanged.
-    /// Errors on invalid parameters (non-physical masses, h_internal <= 0, ...).
-    pub fn initialize(&mut self, params: &Parameters, start_time: f64) -> Result<(), ModelError>;
-    /// Advances by `h > 0` (any length, not only multiples of h_internal), using
-    /// `external` when road_type is External (ignored otherwise).
-    pub fn do_step(&mut self, h: f64, external: &ExternalRoad) -> Result<(), ModelError>;
-    pub fn time(&self) -> f64;
-    pub fn outputs(&self) -> Outputs;
-    pub fn state(&self) -> SimState;
-    pub fn set_state(&mut self, state: &SimState) -> Result<(), ModelError>;
-}
-*/
+pub use simulator::Simulator;
+pub use state::SimState;

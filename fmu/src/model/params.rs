@@ -1,0 +1,306 @@
+//! The parameter set: SPEC defaults, validation with messages that name the fix, and the
+//! keys that decide when a cached road or discretisation can be reused.
+
+use super::{ModelError, Parameters, RoadType};
+
+impl Default for Parameters {
+    /// SPEC §1-2 values: the paper's Table 2 with the fixed units, design point in the
+    /// middle of the bounds, ISO 8608 class C random road.
+    fn default() -> Self {
+        Parameters {
+            k_ss: 100_000.0,
+            c_ss: 2_500.0,
+            k_s1: 15_000.0,
+            c_s1: 1_250.0,
+            k_s2: 15_000.0,
+            c_s2: 1_250.0,
+            r: 0.25,
+            m_1: 40.0,
+            m_2: 40.0,
+            m_c: 75.0,
+            m_s: 730.0,
+            i_s: 1230.0,
+            k_p1: 175_500.0,
+            k_p2: 175_500.0,
+            l_1: 1.011,
+            l_2: 1.803,
+            road_type: RoadType::Random,
+            road_seed: 1,
+            n_c: 0.01,
+            n_0: 0.1,
+            g_q: 256e-6,
+            v_0: 0.0,
+            a: 3.6,
+            road_dx: 0.01,
+            bump_height: 0.05,
+            bump_length: 1.0,
+            bump_start: 5.0,
+            bump_spacing: 5.0,
+            h_internal: 1e-3,
+        }
+    }
+}
+
+/// The largest internal step accepted, s: beyond it the 1 ms road sampling of the
+/// default set-up is lost and nothing checks the road's bandwidth any more.
+pub(crate) const MAX_H_INTERNAL: f64 = 0.1;
+
+/// How many Real parameters there are (all but `road_type` and `road_seed`).
+pub(crate) const REAL_FIELD_COUNT: usize = 27;
+
+impl Parameters {
+    /// Every field as (name, value), in one fixed order: the single list used by
+    /// validation and by the state's byte format.
+    pub(crate) fn real_fields(&self) -> [(&'static str, f64); REAL_FIELD_COUNT] {
+        [
+            ("k_ss", self.k_ss),
+            ("c_ss", self.c_ss),
+            ("k_s1", self.k_s1),
+            ("c_s1", self.c_s1),
+            ("k_s2", self.k_s2),
+            ("c_s2", self.c_s2),
+            ("r", self.r),
+            ("m_1", self.m_1),
+            ("m_2", self.m_2),
+            ("m_c", self.m_c),
+            ("m_s", self.m_s),
+            ("I_s", self.i_s),
+            ("k_p1", self.k_p1),
+            ("k_p2", self.k_p2),
+            ("l_1", self.l_1),
+            ("l_2", self.l_2),
+            ("n_c", self.n_c),
+            ("n_0", self.n_0),
+            ("G_q", self.g_q),
+            ("v_0", self.v_0),
+            ("a", self.a),
+            ("road_dx", self.road_dx),
+            ("bump_height", self.bump_height),
+            ("bump_length", self.bump_length),
+            ("bump_start", self.bump_start),
+            ("bump_spacing", self.bump_spacing),
+            ("h_internal", self.h_internal),
+        ]
+    }
+
+    /// Builds a parameter set from the values of [`Parameters::real_fields`] (same order)
+    /// plus the two discrete fields.
+    pub(crate) fn from_real_fields(
+        values: &[f64; REAL_FIELD_COUNT],
+        road_type: RoadType,
+        road_seed: i32,
+    ) -> Parameters {
+        let [
+            k_ss,
+            c_ss,
+            k_s1,
+            c_s1,
+            k_s2,
+            c_s2,
+            r,
+            m_1,
+            m_2,
+            m_c,
+            m_s,
+            i_s,
+            k_p1,
+            k_p2,
+            l_1,
+            l_2,
+            n_c,
+            n_0,
+            g_q,
+            v_0,
+            a,
+            road_dx,
+            bump_height,
+            bump_length,
+            bump_start,
+            bump_spacing,
+            h_internal,
+        ] = *values;
+        Parameters {
+            k_ss,
+            c_ss,
+            k_s1,
+            c_s1,
+            k_s2,
+            c_s2,
+            r,
+            m_1,
+            m_2,
+            m_c,
+            m_s,
+            i_s,
+            k_p1,
+            k_p2,
+            l_1,
+            l_2,
+            road_type,
+            road_seed,
+            n_c,
+            n_0,
+            g_q,
+            v_0,
+            a,
+            road_dx,
+            bump_height,
+            bump_length,
+            bump_start,
+            bump_spacing,
+            h_internal,
+        }
+    }
+
+    /// Checks that the parameters describe a physical, computable model.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        for (name, value) in self.real_fields() {
+            if !value.is_finite() {
+                return Err(ModelError(format!(
+                    "parameter {name} = {value} is not a finite number; set it to a finite value"
+                )));
+            }
+        }
+        let positive = [
+            ("m_1", self.m_1, "kg"),
+            ("m_2", self.m_2, "kg"),
+            ("m_c", self.m_c, "kg"),
+            ("m_s", self.m_s, "kg"),
+            ("I_s", self.i_s, "kg m^2"),
+            ("k_ss", self.k_ss, "N/m"),
+            ("k_s1", self.k_s1, "N/m"),
+            ("k_s2", self.k_s2, "N/m"),
+            ("k_p1", self.k_p1, "N/m"),
+            ("k_p2", self.k_p2, "N/m"),
+            ("road_dx", self.road_dx, "m"),
+            ("n_c", self.n_c, "1/m"),
+            ("bump_length", self.bump_length, "m"),
+        ];
+        for (name, value, unit) in positive {
+            if value <= 0.0 {
+                return Err(ModelError(format!(
+                    "parameter {name} = {value} must be > 0 ({unit}); set a positive value"
+                )));
+            }
+        }
+        let non_negative = [
+            ("c_ss", self.c_ss, "N s/m"),
+            ("c_s1", self.c_s1, "N s/m"),
+            ("c_s2", self.c_s2, "N s/m"),
+            ("l_1", self.l_1, "m"),
+            ("l_2", self.l_2, "m"),
+            ("n_0", self.n_0, "1/m"),
+            ("G_q", self.g_q, "m^3"),
+            ("bump_spacing", self.bump_spacing, "m"),
+        ];
+        for (name, value, unit) in non_negative {
+            if value < 0.0 {
+                return Err(ModelError(format!(
+                    "parameter {name} = {value} must be >= 0 ({unit}); set a non-negative value"
+                )));
+            }
+        }
+        if !(self.h_internal > 0.0 && self.h_internal <= MAX_H_INTERNAL) {
+            return Err(ModelError(format!(
+                "parameter h_internal = {} s must be in (0, {MAX_H_INTERNAL}]; \
+                 the default 0.001 s suits the SPEC roads",
+                self.h_internal
+            )));
+        }
+        Ok(())
+    }
+
+    /// What the discretisation depends on: the mechanics and the internal step.
+    pub(crate) fn dynamics_key(&self) -> [u64; 17] {
+        let f = self.real_fields();
+        let mut key = [0; 17];
+        for (slot, (_, value)) in key.iter_mut().zip(f[..16].iter()) {
+            *slot = value.to_bits();
+        }
+        key[16] = self.h_internal.to_bits();
+        key
+    }
+
+    /// What the random road profile depends on.
+    pub(crate) fn random_road_key(&self) -> [u64; 5] {
+        [
+            u64::from(self.road_seed as u32),
+            self.n_c.to_bits(),
+            self.n_0.to_bits(),
+            self.g_q.to_bits(),
+            self.road_dx.to_bits(),
+        ]
+    }
+
+    /// What the wheel inputs on the internal grid depend on, besides the start time:
+    /// the road, the kinematics, the wheelbase and the grid step.
+    pub(crate) fn wheel_input_key(&self) -> [u64; 15] {
+        let road = self.random_road_key();
+        [
+            self.road_type as u64,
+            road[0],
+            road[1],
+            road[2],
+            road[3],
+            road[4],
+            self.bump_height.to_bits(),
+            self.bump_length.to_bits(),
+            self.bump_start.to_bits(),
+            self.bump_spacing.to_bits(),
+            self.v_0.to_bits(),
+            self.a.to_bits(),
+            self.l_1.to_bits(),
+            self.l_2.to_bits(),
+            self.h_internal.to_bits(),
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_match_the_spec_table() {
+        let p = Parameters::default();
+        assert_eq!(p.validate(), Ok(()));
+        assert_eq!(
+            (p.m_1, p.m_c, p.m_s, p.i_s, p.k_p1),
+            (40.0, 75.0, 730.0, 1230.0, 175_500.0)
+        );
+        assert_eq!(
+            (p.road_type, p.road_seed, p.h_internal),
+            (RoadType::Random, 1, 1e-3)
+        );
+    }
+
+    #[test]
+    fn invalid_values_are_named_in_the_error() {
+        let cases: [(fn(&mut Parameters), &str); 5] = [
+            (|p| p.m_s = 0.0, "m_s"),
+            (|p| p.k_ss = f64::NAN, "k_ss"),
+            (|p| p.h_internal = 0.5, "h_internal"),
+            (|p| p.road_dx = -1.0, "road_dx"),
+            (|p| p.l_2 = -0.1, "l_2"),
+        ];
+        for (spoil, name) in cases {
+            let mut p = Parameters::default();
+            spoil(&mut p);
+            let err = p.validate().expect_err(name);
+            assert!(err.0.contains(name), "{err} should name {name}");
+        }
+    }
+
+    #[test]
+    fn real_fields_round_trip() {
+        let mut p = Parameters::default();
+        p.road_seed = -7;
+        p.road_type = RoadType::External;
+        let fields = p.real_fields();
+        let values: [f64; REAL_FIELD_COUNT] = std::array::from_fn(|i| fields[i].1);
+        assert_eq!(
+            Parameters::from_real_fields(&values, p.road_type, p.road_seed),
+            p
+        );
+    }
+}
