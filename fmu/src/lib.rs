@@ -3,7 +3,13 @@
 //!
 //! - [`model`] holds the physics, the roads and the aggregates: plain safe Rust that
 //!   knows nothing of FMI.
-//! - `fmi2` is the C ABI: the only `unsafe` code in the crate.
+//! - [`model_description`] is the variable table generated from
+//!   `modelDescription/modelDescription.xml`, with its [`guid`].
+//! - [`variables`] gets and sets model values by value reference, with bounds checks.
+//! - [`fmi2`] is the C ABI: the only `unsafe` code in the crate.
 
 pub mod fmi2;
+pub mod guid;
 pub mod model;
+pub mod model_description;
+pub mod variables;

@@ -1,0 +1,282 @@
+//! The FMU state of `fmi2GetFMUstate`/`fmi2SetFMUstate`: the model's [`SimState`] plus what
+//! the FMI layer owns (state machine, start time, parameters and inputs), and its
+//! versioned byte format. A buffer is checked field by field on the way in, so a corrupt
+//! one is an error, never undefined behaviour.
+
+use super::machine::MachineState;
+use crate::model::SimState;
+use crate::model_description::{Causality, VARIABLES, VariableType};
+use crate::variables::{SetPhase, VariableValues};
+
+const MAGIC: &[u8; 8] = b"V5DOFMI2";
+const VERSION: u32 = 1;
+
+/// Everything needed to resume an instance bit for bit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FmuState {
+    pub machine: MachineState,
+    pub start_time: f64,
+    /// Whether the parameters changed since the simulator was last initialized.
+    pub needs_initialize: bool,
+    pub values: VariableValues,
+    pub simulation: SimState,
+}
+
+impl FmuState {
+    /// Little-endian: magic, version, machine state, flag, start time, then every
+    /// parameter and input in value-reference order as (value reference, f64), the two
+    /// input derivatives, and the length-prefixed model state.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut bytes = MAGIC.to_vec();
+        bytes.extend(VERSION.to_le_bytes());
+        bytes.push(self.machine.to_byte());
+        bytes.push(u8::from(self.needs_initialize));
+        bytes.extend(self.start_time.to_le_bytes());
+        let settable: Vec<_> = VARIABLES
+            .iter()
+            .filter(|v| v.causality != Causality::Output)
+            .collect();
+        bytes.extend((settable.len() as u32).to_le_bytes());
+        for variable in settable {
+            let value = match variable.variable_type {
+                VariableType::Real => self
+                    .values
+                    .get_real(&Default::default(), variable.value_reference),
+                _ => self
+                    .values
+                    .get_integer(variable.value_reference)
+                    .map(f64::from),
+            }
+            .expect("every settable variable of the table has an accessor");
+            bytes.extend(variable.value_reference.to_le_bytes());
+            bytes.extend(value.to_le_bytes());
+        }
+        bytes.extend(self.values.external.dz_p1.to_le_bytes());
+        bytes.extend(self.values.external.dz_p2.to_le_bytes());
+        let simulation = self.simulation.to_bytes();
+        bytes.extend((simulation.len() as u64).to_le_bytes());
+        bytes.extend(simulation);
+        bytes
+    }
+
+    pub fn from_bytes(bytes: &[u8]) -> Result<FmuState, String> {
+        let mut reader = Reader { bytes, position: 0 };
+        if reader.take(MAGIC.len())? != MAGIC {
+            return Err(
+                "it does not start with the Vehicle5Dof magic bytes; was it made by this FMU?"
+                    .to_owned(),
+            );
+        }
+        let version = reader.u32()?;
+        if version != VERSION {
+            return Err(format!(
+                "format version {version}, this FMU reads version {VERSION}"
+            ));
+        }
+        let machine_byte = reader.u8()?;
+        let machine = MachineState::from_byte(machine_byte)
+            .ok_or(format!("{machine_byte} is not a machine state"))?;
+        let needs_initialize = match reader.u8()? {
+            0 => false,
+            1 => true,
+            other => return Err(format!("{other} is not a boolean flag")),
+        };
+        let start_time = reader.finite_f64("start time")?;
+        let values = read_values(&mut reader)?;
+        let length = reader.u64()?;
+        let length = usize::try_from(length)
+            .map_err(|_| format!("model state length {length} is too large"))?;
+        let simulation = SimState::from_bytes(reader.take(length)?).map_err(|e| e.to_string())?;
+        if reader.position != bytes.len() {
+            return Err(format!(
+                "{} trailing bytes after the model state",
+                bytes.len() - reader.position
+            ));
+        }
+        Ok(FmuState {
+            machine,
+            start_time,
+            needs_initialize,
+            values,
+            simulation,
+        })
+    }
+}
+
+/// Reads the parameters and inputs through the same checked setters as `fmi2SetXXX`.
+fn read_values(reader: &mut Reader) -> Result<VariableValues, String> {
+    let settable: Vec<_> = VARIABLES
+        .iter()
+        .filter(|v| v.causality != Causality::Output)
+        .collect();
+    let count = reader.u32()? as usize;
+    if count != settable.len() {
+        return Err(format!(
+            "{count} variables, this FMU has {}",
+            settable.len()
+        ));
+    }
+    let mut values = VariableValues::default();
+    for variable in settable {
+        let value_reference = reader.u32()?;
+        if value_reference != variable.value_reference {
+            return Err(format!(
+                "value reference {value_reference} where {} ({}) belongs",
+                variable.value_reference, variable.name
+            ));
+        }
+        let value = reader.finite_f64(variable.name)?;
+        let set = match variable.variable_type {
+            VariableType::Real => {
+                values.set_real(value_reference, value, SetPhase::BeforeInitializationEnd)
+            }
+            _ => {
+                if value.fract() != 0.0
+                    || value < f64::from(i32::MIN)
+                    || value > f64::from(i32::MAX)
+                {
+                    return Err(format!(
+                        "{} = {value} is not a 32-bit integer",
+                        variable.name
+                    ));
+                }
+                values.set_integer(
+                    value_reference,
+                    value as i32,
+                    SetPhase::BeforeInitializationEnd,
+                )
+            }
+        };
+        set.map_err(|e| e.to_string())?;
+    }
+    values.external.dz_p1 = reader.finite_f64("dz_p1")?;
+    values.external.dz_p2 = reader.finite_f64("dz_p2")?;
+    Ok(values)
+}
+
+struct Reader<'a> {
+    bytes: &'a [u8],
+    position: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, length: usize) -> Result<&'a [u8], String> {
+        let end = self
+            .position
+            .checked_add(length)
+            .filter(|end| *end <= self.bytes.len())
+            .ok_or_else(|| {
+                format!(
+                    "it ends after {} bytes, {} more were expected",
+                    self.bytes.len(),
+                    length
+                )
+            })?;
+        let slice = &self.bytes[self.position..end];
+        self.position = end;
+        Ok(slice)
+    }
+
+    fn array<const N: usize>(&mut self) -> Result<[u8; N], String> {
+        Ok(self
+            .take(N)?
+            .try_into()
+            .expect("take returns exactly N bytes"))
+    }
+
+    fn u8(&mut self) -> Result<u8, String> {
+        Ok(self.array::<1>()?[0])
+    }
+
+    fn u32(&mut self) -> Result<u32, String> {
+        Ok(u32::from_le_bytes(self.array()?))
+    }
+
+    fn u64(&mut self) -> Result<u64, String> {
+        Ok(u64::from_le_bytes(self.array()?))
+    }
+
+    fn finite_f64(&mut self, what: &str) -> Result<f64, String> {
+        let value = f64::from_le_bytes(self.array()?);
+        if value.is_finite() {
+            Ok(value)
+        } else {
+            Err(format!("{what} = {value} is not finite"))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Parameters, Simulator};
+    use crate::model_description::vr;
+
+    fn sample_state() -> FmuState {
+        let mut simulator = Simulator::new();
+        simulator.initialize(&Parameters::default(), 0.0).unwrap();
+        simulator.do_step(0.01, &Default::default()).unwrap();
+        let mut values = VariableValues::default();
+        values
+            .set_real(vr::K_SS, 60_000.0, SetPhase::BeforeInitializationEnd)
+            .unwrap();
+        values
+            .set_integer(vr::ROAD_SEED, 42, SetPhase::BeforeInitializationEnd)
+            .unwrap();
+        values.external.dz_p1 = 0.5;
+        FmuState {
+            machine: MachineState::StepComplete,
+            start_time: 0.0,
+            needs_initialize: false,
+            values,
+            simulation: simulator.state(),
+        }
+    }
+
+    #[test]
+    fn bytes_round_trip() {
+        let state = sample_state();
+        assert_eq!(FmuState::from_bytes(&state.to_bytes()), Ok(state));
+    }
+
+    #[test]
+    fn every_truncation_and_every_flipped_structural_byte_is_an_error() {
+        let bytes = sample_state().to_bytes();
+        for length in 0..bytes.len() {
+            assert!(
+                FmuState::from_bytes(&bytes[..length]).is_err(),
+                "truncated to {length}"
+            );
+        }
+        // Skip the start time (bytes 14..22): flipping it yields another valid time.
+        for index in (0..14).chain(22..30) {
+            let mut corrupt = bytes.clone();
+            corrupt[index] ^= 0x5a;
+            assert!(
+                FmuState::from_bytes(&corrupt).is_err(),
+                "byte {index} flipped"
+            );
+        }
+        let mut longer = bytes.clone();
+        longer.push(0);
+        assert!(
+            FmuState::from_bytes(&longer)
+                .unwrap_err()
+                .contains("trailing")
+        );
+    }
+
+    #[test]
+    fn an_out_of_bounds_parameter_in_the_buffer_is_refused() {
+        let mut bytes = sample_state().to_bytes();
+        // The first variable is k_ss: after the 22-byte header, the 4-byte count and its
+        // 4-byte value reference.
+        let value_offset = 8 + 4 + 1 + 1 + 8 + 4 + 4;
+        bytes[value_offset..value_offset + 8].copy_from_slice(&1.0f64.to_le_bytes());
+        let error = FmuState::from_bytes(&bytes).unwrap_err();
+        assert!(
+            error.contains("k_ss") && error.contains("[50000, 150000]"),
+            "{error}"
+        );
+    }
+}

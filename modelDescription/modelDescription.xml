@@ -1,0 +1,351 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- The single source of the Vehicle5Dof variable list. fmu/build.rs generates the Rust
+     variable table from this file; cargo xtask fmu substitutes the GUID placeholder with
+     the FNV-1a-128 hash of this text (fmu/src/guid.rs) when packaging. -->
+<fmiModelDescription fmiVersion="2.0" modelName="Vehicle5Dof" guid="{@GUID@}"
+  description="5-DOF vehicle vibration model (half car plus seat) excited by a non-stationary random road, a double bump or an external road; running peak and RMS aggregates as outputs"
+  generationTool="mfde vehicle5dof (Rust)" version="0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="Vehicle5Dof" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true"/>
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/></Unit>
+    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
+    <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="m3"><BaseUnit m="3"/></Unit>
+    <Unit name="1/m"><BaseUnit m="-1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="RoadType" description="Road driving the wheels">
+      <Enumeration>
+        <Item name="random" value="0" description="Non-stationary random road from road_seed"/>
+        <Item name="double_bump" value="1" description="Two (1 - cos) bumps"/>
+        <Item name="external" value="2" description="Road heights from the inputs z_p1_in, z_p2_in"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logStatusWarning" description="Warnings"/>
+    <Category name="logStatusDiscard" description="Discarded calls"/>
+    <Category name="logStatusError" description="Errors (always reported)"/>
+    <Category name="logStatusFatal" description="Fatal errors (always reported)"/>
+    <Category name="logCalls" description="Every FMI function call"/>
+    <Category name="logAll" description="All of the above"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="5" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- 1 -->
+    <ScalarVariable name="k_ss" valueReference="1" description="Seat stiffness (design variable)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="50000" max="150000" start="100000"/>
+    </ScalarVariable>
+    <!-- 2 -->
+    <ScalarVariable name="c_ss" valueReference="2" description="Seat damping (design variable)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" min="1000" max="4000" start="2500"/>
+    </ScalarVariable>
+    <!-- 3 -->
+    <ScalarVariable name="k_s1" valueReference="3" description="Front suspension stiffness (design variable)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="10000" max="20000" start="15000"/>
+    </ScalarVariable>
+    <!-- 4 -->
+    <ScalarVariable name="c_s1" valueReference="4" description="Front suspension damping (design variable)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" min="500" max="2000" start="1250"/>
+    </ScalarVariable>
+    <!-- 5 -->
+    <ScalarVariable name="k_s2" valueReference="5" description="Rear suspension stiffness (design variable)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="10000" max="20000" start="15000"/>
+    </ScalarVariable>
+    <!-- 6 -->
+    <ScalarVariable name="c_s2" valueReference="6" description="Rear suspension damping (design variable)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.s/m" min="500" max="2000" start="1250"/>
+    </ScalarVariable>
+    <!-- 7 -->
+    <ScalarVariable name="r" valueReference="7" description="Seat position ahead of the sprung-mass centre of mass (design variable)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" max="0.5" start="0.25"/>
+    </ScalarVariable>
+    <!-- 8 -->
+    <ScalarVariable name="m_1" valueReference="8" description="Front unsprung mass (must be > 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="40"/>
+    </ScalarVariable>
+    <!-- 9 -->
+    <ScalarVariable name="m_2" valueReference="9" description="Rear unsprung mass (must be > 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="40"/>
+    </ScalarVariable>
+    <!-- 10 -->
+    <ScalarVariable name="m_c" valueReference="10" description="Seat plus driver mass (must be > 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="75"/>
+    </ScalarVariable>
+    <!-- 11 -->
+    <ScalarVariable name="m_s" valueReference="11" description="Sprung mass (must be > 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="730"/>
+    </ScalarVariable>
+    <!-- 12 -->
+    <ScalarVariable name="I_s" valueReference="12" description="Sprung-mass pitch moment of inertia (must be > 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="0" start="1230"/>
+    </ScalarVariable>
+    <!-- 13 -->
+    <ScalarVariable name="k_p1" valueReference="13" description="Front tyre stiffness (must be > 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="175500"/>
+    </ScalarVariable>
+    <!-- 14 -->
+    <ScalarVariable name="k_p2" valueReference="14" description="Rear tyre stiffness (must be > 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="0" start="175500"/>
+    </ScalarVariable>
+    <!-- 15 -->
+    <ScalarVariable name="l_1" valueReference="15" description="Distance from the centre of mass to the front axle" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="1.011"/>
+    </ScalarVariable>
+    <!-- 16 -->
+    <ScalarVariable name="l_2" valueReference="16" description="Distance from the centre of mass to the rear axle" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="1.803"/>
+    </ScalarVariable>
+    <!-- 17 -->
+    <ScalarVariable name="road_type" valueReference="17" description="Road driving the wheels: 0 random, 1 double bump, 2 external (inputs z_p1_in, z_p2_in)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="RoadType" start="0"/>
+    </ScalarVariable>
+    <!-- 18 -->
+    <ScalarVariable name="road_seed" valueReference="18" description="Seed of the random road; the same seed gives the same road on every platform and for every step size" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1"/>
+    </ScalarVariable>
+    <!-- 19 -->
+    <ScalarVariable name="n_c" valueReference="19" description="Cut-off spatial frequency of the random road (must be > 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/m" min="0" start="0.01"/>
+    </ScalarVariable>
+    <!-- 20 -->
+    <ScalarVariable name="n_0" valueReference="20" description="Reference spatial frequency of the random road (must be > 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/m" min="0" start="0.1"/>
+    </ScalarVariable>
+    <!-- 21 -->
+    <ScalarVariable name="G_q" valueReference="21" description="Road roughness G_q(n_0); 256e-6 m3 is ISO 8608 class C" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m3" min="0" start="0.000256"/>
+    </ScalarVariable>
+    <!-- 22 -->
+    <ScalarVariable name="v_0" valueReference="22" description="Vehicle speed at the start time" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="0" start="0"/>
+    </ScalarVariable>
+    <!-- 23 -->
+    <ScalarVariable name="a" valueReference="23" description="Vehicle acceleration (constant)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s2" start="3.6"/>
+    </ScalarVariable>
+    <!-- 24 -->
+    <ScalarVariable name="road_dx" valueReference="24" description="Spatial grid spacing of the random road (must be > 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.01"/>
+    </ScalarVariable>
+    <!-- 25 -->
+    <ScalarVariable name="bump_height" valueReference="25" description="Height of each bump of the double-bump road" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.05"/>
+    </ScalarVariable>
+    <!-- 26 -->
+    <ScalarVariable name="bump_length" valueReference="26" description="Length of each bump of the double-bump road (must be > 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="1"/>
+    </ScalarVariable>
+    <!-- 27 -->
+    <ScalarVariable name="bump_start" valueReference="27" description="Position of the first bump, measured along the road from the front wheel start" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="5"/>
+    </ScalarVariable>
+    <!-- 28 -->
+    <ScalarVariable name="bump_spacing" valueReference="28" description="Distance from the start of the first bump to the start of the second" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="5"/>
+    </ScalarVariable>
+    <!-- 29 -->
+    <ScalarVariable name="h_internal" valueReference="29" description="Internal integration step of the exact discretisation (must be > 0); any communication step works" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="0" start="0.001"/>
+    </ScalarVariable>
+    <!-- 30 -->
+    <ScalarVariable name="fault_time" valueReference="30" description="Fault injection for testing masters: a communication step that ends after this time fails with fmi2Error; a negative value disables it" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" start="-1"/>
+    </ScalarVariable>
+    <!-- 31 -->
+    <ScalarVariable name="z_p1_in" valueReference="101" description="Road height under the front wheel, used when road_type = 2 (external)" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 32 -->
+    <ScalarVariable name="z_p2_in" valueReference="102" description="Road height under the rear wheel, used when road_type = 2 (external)" causality="input" variability="continuous">
+      <Real unit="m" start="0"/>
+    </ScalarVariable>
+    <!-- 33 -->
+    <ScalarVariable name="acc_seat" valueReference="201" description="Seat (driver) vertical acceleration" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- 34 -->
+    <ScalarVariable name="z_c" valueReference="202" description="Seat vertical displacement" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 35 -->
+    <ScalarVariable name="z_s" valueReference="203" description="Sprung-mass bounce displacement" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 36 -->
+    <ScalarVariable name="theta" valueReference="204" description="Sprung-mass pitch angle" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <!-- 37 -->
+    <ScalarVariable name="z_1" valueReference="205" description="Front unsprung-mass displacement" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 38 -->
+    <ScalarVariable name="z_2" valueReference="206" description="Rear unsprung-mass displacement" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 39 -->
+    <ScalarVariable name="v_c" valueReference="207" description="Seat vertical velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 40 -->
+    <ScalarVariable name="v_s" valueReference="208" description="Sprung-mass bounce velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 41 -->
+    <ScalarVariable name="omega" valueReference="209" description="Sprung-mass pitch rate" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <!-- 42 -->
+    <ScalarVariable name="v_1" valueReference="210" description="Front unsprung-mass velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 43 -->
+    <ScalarVariable name="v_2" valueReference="211" description="Rear unsprung-mass velocity" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 44 -->
+    <ScalarVariable name="d_1" valueReference="212" description="Front suspension travel z_s1 - z_1" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 45 -->
+    <ScalarVariable name="d_2" valueReference="213" description="Rear suspension travel z_s2 - z_2" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 46 -->
+    <ScalarVariable name="z_p1" valueReference="214" description="Road height under the front wheel" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 47 -->
+    <ScalarVariable name="z_p2" valueReference="215" description="Road height under the rear wheel" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 48 -->
+    <ScalarVariable name="x" valueReference="216" description="Distance travelled by the front wheel" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 49 -->
+    <ScalarVariable name="speed" valueReference="217" description="Vehicle speed" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 50 -->
+    <ScalarVariable name="peak_acc_seat" valueReference="218" description="Peak absolute seat acceleration since the start time (objective)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- 51 -->
+    <ScalarVariable name="peak_v_1" valueReference="219" description="Peak absolute front unsprung-mass velocity since the start time (objective)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 52 -->
+    <ScalarVariable name="peak_v_2" valueReference="220" description="Peak absolute rear unsprung-mass velocity since the start time (objective)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 53 -->
+    <ScalarVariable name="peak_d_1" valueReference="221" description="Peak absolute front suspension travel since the start time (objective)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 54 -->
+    <ScalarVariable name="peak_d_2" valueReference="222" description="Peak absolute rear suspension travel since the start time (objective)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 55 -->
+    <ScalarVariable name="rms_acc_seat" valueReference="223" description="RMS seat acceleration since the start time" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- 56 -->
+    <ScalarVariable name="rms_v_1" valueReference="224" description="RMS front unsprung-mass velocity since the start time" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 57 -->
+    <ScalarVariable name="rms_v_2" valueReference="225" description="RMS rear unsprung-mass velocity since the start time" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <!-- 58 -->
+    <ScalarVariable name="rms_d_1" valueReference="226" description="RMS front suspension travel since the start time" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 59 -->
+    <ScalarVariable name="rms_d_2" valueReference="227" description="RMS rear suspension travel since the start time" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <!-- 60 -->
+    <ScalarVariable name="min_acc_seat" valueReference="228" description="Minimum (signed) seat acceleration since the start time" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- 61 -->
+    <ScalarVariable name="max_acc_seat" valueReference="229" description="Maximum (signed) seat acceleration since the start time" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
