@@ -1,5 +1,129 @@
-//! Project automation: `cargo xtask fmu` builds and packages `target/fmu/Vehicle5Dof.fmu`.
+//! Project automation.
+//!
+//! - `cargo xtask fmu` builds the `vehicle5dof` cdylib in release mode and packages
+//!   `target/fmu/Vehicle5Dof.fmu`: `modelDescription.xml` with its GUID filled in,
+//!   `binaries/linux64/Vehicle5Dof.so` and `documentation/index.html`.
+//! - `cargo xtask test` packages the FMU, makes sure the Python test dependencies are
+//!   installed, then runs `cargo test --workspace` and the fmpy tests in `tests/python`.
+//!
+//! Every external command is printed before it runs.
 
-fn main() -> anyhow::Result<()> {
-    anyhow::bail!("usage: cargo xtask fmu")
+mod documentation;
+
+use anyhow::{Context, Result, bail};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use vehicle5dof::model_description::packaged_model_description;
+use zip::write::SimpleFileOptions;
+
+const MODEL_IDENTIFIER: &str = "Vehicle5Dof";
+
+fn main() -> Result<()> {
+    let task = std::env::args().nth(1);
+    match task.as_deref() {
+        Some("fmu") => package_fmu().map(|path| println!("packaged {}", path.display())),
+        Some("test") => test(),
+        _ => bail!(
+            "usage: cargo xtask <fmu|test>\n  fmu   build and package target/fmu/{MODEL_IDENTIFIER}.fmu\n  test  package the FMU, then run the Rust and the fmpy tests"
+        ),
+    }
+}
+
+fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace root")
+        .to_path_buf()
+}
+
+fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace_root().join("target"))
+}
+
+/// Prints and runs a command in the workspace root; fails if it does not succeed.
+fn run(program: &str, arguments: &[&str]) -> Result<()> {
+    println!("+ {program} {}", arguments.join(" "));
+    let status = Command::new(program)
+        .args(arguments)
+        .current_dir(workspace_root())
+        .status()
+        .with_context(|| format!("cannot start {program}; is it installed and on PATH?"))?;
+    if !status.success() {
+        bail!("`{program} {}` failed ({status})", arguments.join(" "));
+    }
+    Ok(())
+}
+
+fn package_fmu() -> Result<PathBuf> {
+    if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
+        bail!("only the linux64 platform is packaged; run this on x86_64 Linux");
+    }
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    run(
+        &cargo,
+        &["build", "-p", "vehicle5dof", "--release", "--lib"],
+    )?;
+    let library = target_dir().join("release").join("libvehicle5dof.so");
+    let binary = std::fs::read(&library)
+        .with_context(|| format!("cannot read the built library {}", library.display()))?;
+
+    let fmu_path = target_dir()
+        .join("fmu")
+        .join(format!("{MODEL_IDENTIFIER}.fmu"));
+    std::fs::create_dir_all(fmu_path.parent().expect("the path has a parent"))?;
+    let file = std::fs::File::create(&fmu_path)
+        .with_context(|| format!("cannot create {}", fmu_path.display()))?;
+    let mut archive = zip::ZipWriter::new(file);
+    let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let entries: [(String, Vec<u8>, u32); 3] = [
+        (
+            "modelDescription.xml".to_owned(),
+            packaged_model_description().into_bytes(),
+            0o644,
+        ),
+        (
+            format!("binaries/linux64/{MODEL_IDENTIFIER}.so"),
+            binary,
+            0o755,
+        ),
+        (
+            "documentation/index.html".to_owned(),
+            documentation::index_html().into_bytes(),
+            0o644,
+        ),
+    ];
+    for (name, bytes, mode) in entries {
+        archive.start_file(name.as_str(), options.unix_permissions(mode))?;
+        archive.write_all(&bytes)?;
+    }
+    archive.finish()?;
+    Ok(fmu_path)
+}
+
+fn test() -> Result<()> {
+    let fmu = package_fmu()?;
+    println!("packaged {}", fmu.display());
+    if run("python3", &["-c", "import fmpy, pytest"]).is_err() {
+        run(
+            "python3",
+            &["-m", "pip", "install", "-r", "tests/requirements.txt"],
+        )?;
+    }
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    let rust = run(&cargo, &["test", "--workspace"]);
+    let python = run("python3", &["-m", "pytest", "-q", "tests/python"]);
+    match (rust, python) {
+        (Ok(()), Ok(())) => Ok(()),
+        (rust, python) => {
+            let failures: Vec<String> = [rust.err(), python.err()]
+                .into_iter()
+                .flatten()
+                .map(|e| e.to_string())
+                .collect();
+            bail!("tests failed:\n  {}", failures.join("\n  "))
+        }
+    }
 }
