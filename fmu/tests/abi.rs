@@ -1,0 +1,914 @@
+//! The FMU as a master sees it: the built cdylib loaded with `libloading` and driven
+//! through the raw FMI 2.0 C ABI. Requires the library built by `cargo xtask fmu` (path
+//! from `MFDE_VEHICLE_FMU_SO`, default `target/release/libvehicle5dof.so`); a missing
+//! library fails the tests, it never skips them.
+//!
+//! The logger is `tests/support/test_logger.c`, compiled by `build.rs` and linked into
+//! test targets only: stable Rust cannot define the C-variadic logger, and a C logger
+//! that formats with `vsnprintf` is what a real master does.
+#![allow(non_snake_case)] // the API table's fields carry the FMI function names
+
+use std::ffi::{CStr, CString, c_char, c_void};
+use std::path::PathBuf;
+use std::ptr::{null, null_mut};
+use std::sync::{Mutex, OnceLock};
+use vehicle5dof::model::{ExternalRoad, Parameters, Simulator};
+use vehicle5dof::model_description::{GUID, vr};
+
+const OK: i32 = 0;
+const DISCARD: i32 = 2;
+const ERROR: i32 = 3;
+const CO_SIMULATION: i32 = 1;
+const MODEL_EXCHANGE: i32 = 0;
+
+type Logger =
+    unsafe extern "C" fn(*mut c_void, *const c_char, i32, *const c_char, *const c_char, ...);
+
+#[repr(C)]
+struct CallbackFunctions {
+    logger: Option<Logger>,
+    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    step_finished: Option<unsafe extern "C" fn(*mut c_void, i32)>,
+    component_environment: *mut c_void,
+}
+
+unsafe extern "C" {
+    fn vehicle5dof_test_logger(
+        environment: *mut c_void,
+        instance_name: *const c_char,
+        status: i32,
+        category: *const c_char,
+        format: *const c_char,
+        ...
+    );
+}
+
+/// The environment given to the C shim: its first member is the sink it calls.
+#[repr(C)]
+struct Recorder {
+    sink: extern "C" fn(*mut c_void, *const c_char, i32, *const c_char, *const c_char),
+    lines: Mutex<Vec<LogLine>>,
+}
+
+#[derive(Clone, Debug)]
+struct LogLine {
+    instance: String,
+    status: i32,
+    category: String,
+    message: String,
+}
+
+extern "C" fn record(
+    environment: *mut c_void,
+    instance: *const c_char,
+    status: i32,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let text = |p: *const c_char| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned();
+    let recorder = unsafe { &*(environment as *const Recorder) };
+    recorder.lines.lock().unwrap().push(LogLine {
+        instance: text(instance),
+        status,
+        category: text(category),
+        message: text(message),
+    });
+}
+
+impl Recorder {
+    fn new() -> Box<Recorder> {
+        Box::new(Recorder {
+            sink: record,
+            lines: Mutex::new(Vec::new()),
+        })
+    }
+
+    fn callbacks(&self) -> CallbackFunctions {
+        CallbackFunctions {
+            logger: Some(vehicle5dof_test_logger),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: self as *const Recorder as *mut c_void,
+        }
+    }
+
+    fn messages(&self) -> Vec<LogLine> {
+        self.lines.lock().unwrap().clone()
+    }
+
+    fn last_error(&self) -> String {
+        self.messages()
+            .into_iter()
+            .rev()
+            .find(|line| line.status == ERROR)
+            .map(|line| line.message)
+            .unwrap_or_default()
+    }
+}
+
+macro_rules! api {
+    ($($name:ident: $type:ty;)+) => {
+        #[allow(non_snake_case)]
+        struct Api {
+            _library: libloading::Library,
+            $($name: $type,)+
+        }
+
+        fn load(path: &PathBuf) -> Api {
+            let library = unsafe { libloading::Library::new(path) }
+                .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
+            $(let $name = *unsafe { library.get::<$type>(concat!(stringify!($name), "\0").as_bytes()) }
+                .unwrap_or_else(|e| panic!("{} is not exported: {e}", stringify!($name)));)+
+            Api { _library: library, $($name,)+ }
+        }
+    };
+}
+
+type C = *mut c_void;
+api! {
+    fmi2Instantiate: unsafe extern "C" fn(*const c_char, i32, *const c_char, *const c_char, *const CallbackFunctions, i32, i32) -> C;
+    fmi2FreeInstance: unsafe extern "C" fn(C);
+    fmi2SetDebugLogging: unsafe extern "C" fn(C, i32, usize, *const *const c_char) -> i32;
+    fmi2SetupExperiment: unsafe extern "C" fn(C, i32, f64, f64, i32, f64) -> i32;
+    fmi2EnterInitializationMode: unsafe extern "C" fn(C) -> i32;
+    fmi2ExitInitializationMode: unsafe extern "C" fn(C) -> i32;
+    fmi2Terminate: unsafe extern "C" fn(C) -> i32;
+    fmi2Reset: unsafe extern "C" fn(C) -> i32;
+    fmi2GetReal: unsafe extern "C" fn(C, *const u32, usize, *mut f64) -> i32;
+    fmi2SetReal: unsafe extern "C" fn(C, *const u32, usize, *const f64) -> i32;
+    fmi2GetInteger: unsafe extern "C" fn(C, *const u32, usize, *mut i32) -> i32;
+    fmi2SetInteger: unsafe extern "C" fn(C, *const u32, usize, *const i32) -> i32;
+    fmi2GetBoolean: unsafe extern "C" fn(C, *const u32, usize, *mut i32) -> i32;
+    fmi2GetFMUstate: unsafe extern "C" fn(C, *mut *mut c_void) -> i32;
+    fmi2SetFMUstate: unsafe extern "C" fn(C, *mut c_void) -> i32;
+    fmi2FreeFMUstate: unsafe extern "C" fn(C, *mut *mut c_void) -> i32;
+    fmi2SerializedFMUstateSize: unsafe extern "C" fn(C, *mut c_void, *mut usize) -> i32;
+    fmi2SerializeFMUstate: unsafe extern "C" fn(C, *mut c_void, *mut c_char, usize) -> i32;
+    fmi2DeSerializeFMUstate: unsafe extern "C" fn(C, *const c_char, usize, *mut *mut c_void) -> i32;
+    fmi2SetRealInputDerivatives: unsafe extern "C" fn(C, *const u32, usize, *const i32, *const f64) -> i32;
+    fmi2DoStep: unsafe extern "C" fn(C, f64, f64, i32) -> i32;
+    fmi2GetStatus: unsafe extern "C" fn(C, i32, *mut i32) -> i32;
+    fmi2GetRealStatus: unsafe extern "C" fn(C, i32, *mut f64) -> i32;
+    fmi2GetBooleanStatus: unsafe extern "C" fn(C, i32, *mut i32) -> i32;
+    fmi2SetTime: unsafe extern "C" fn(C, f64) -> i32;
+    fmi2CancelStep: unsafe extern "C" fn(C) -> i32;
+}
+
+fn library_path() -> PathBuf {
+    let default =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/release/libvehicle5dof.so");
+    let path = std::env::var_os("MFDE_VEHICLE_FMU_SO")
+        .map(PathBuf::from)
+        .unwrap_or(default);
+    assert!(
+        path.exists(),
+        "{} does not exist: run `cargo xtask fmu` first (or set MFDE_VEHICLE_FMU_SO)",
+        path.display()
+    );
+    path
+}
+
+fn api() -> &'static Api {
+    static API: OnceLock<Api> = OnceLock::new();
+    API.get_or_init(|| load(&library_path()))
+}
+
+/// One FMU instance with its recorder; freed on drop.
+struct Fmu {
+    c: C,
+    recorder: Box<Recorder>,
+    _callbacks: Box<CallbackFunctions>,
+}
+
+// The standard allows different instances on different threads.
+unsafe impl Send for Fmu {}
+
+const DESIGN: [(u32, f64); 7] = [
+    (vr::K_SS, 60_000.0),
+    (vr::C_SS, 1_800.0),
+    (vr::K_S1, 12_000.0),
+    (vr::C_S1, 900.0),
+    (vr::K_S2, 18_000.0),
+    (vr::C_S2, 1_100.0),
+    (vr::R, 0.4),
+];
+const OBJECTIVES: [u32; 5] = [
+    vr::PEAK_ACC_SEAT,
+    vr::PEAK_V_1,
+    vr::PEAK_V_2,
+    vr::PEAK_D_1,
+    vr::PEAK_D_2,
+];
+
+fn instantiate_with(name: &str, fmu_type: i32, guid: &str, recorder: &Recorder) -> C {
+    let callbacks = recorder.callbacks();
+    let name = CString::new(name).unwrap();
+    let guid = CString::new(guid).unwrap();
+    unsafe {
+        (api().fmi2Instantiate)(
+            name.as_ptr(),
+            fmu_type,
+            guid.as_ptr(),
+            null(),
+            &callbacks,
+            0,
+            0,
+        )
+    }
+}
+
+impl Fmu {
+    fn new() -> Fmu {
+        let recorder = Recorder::new();
+        let callbacks = Box::new(recorder.callbacks());
+        let name = CString::new("vehicle").unwrap();
+        let guid = CString::new(GUID).unwrap();
+        let c = unsafe {
+            (api().fmi2Instantiate)(
+                name.as_ptr(),
+                CO_SIMULATION,
+                guid.as_ptr(),
+                null(),
+                &*callbacks,
+                0,
+                0,
+            )
+        };
+        assert!(
+            !c.is_null(),
+            "instantiate failed: {:?}",
+            recorder.messages()
+        );
+        Fmu {
+            c,
+            recorder,
+            _callbacks: callbacks,
+        }
+    }
+
+    fn set_real(&self, pairs: &[(u32, f64)]) -> i32 {
+        let (refs, values): (Vec<u32>, Vec<f64>) = pairs.iter().copied().unzip();
+        unsafe { (api().fmi2SetReal)(self.c, refs.as_ptr(), refs.len(), values.as_ptr()) }
+    }
+
+    fn set_integer(&self, pairs: &[(u32, i32)]) -> i32 {
+        let (refs, values): (Vec<u32>, Vec<i32>) = pairs.iter().copied().unzip();
+        unsafe { (api().fmi2SetInteger)(self.c, refs.as_ptr(), refs.len(), values.as_ptr()) }
+    }
+
+    fn get_real(&self, refs: &[u32]) -> Result<Vec<f64>, i32> {
+        let mut values = vec![f64::NAN; refs.len()];
+        let status =
+            unsafe { (api().fmi2GetReal)(self.c, refs.as_ptr(), refs.len(), values.as_mut_ptr()) };
+        if status == OK {
+            Ok(values)
+        } else {
+            Err(status)
+        }
+    }
+
+    fn setup(&self, start: f64) -> i32 {
+        unsafe { (api().fmi2SetupExperiment)(self.c, 0, 0.0, start, 0, 0.0) }
+    }
+
+    fn enter(&self) -> i32 {
+        unsafe { (api().fmi2EnterInitializationMode)(self.c) }
+    }
+
+    fn exit(&self) -> i32 {
+        unsafe { (api().fmi2ExitInitializationMode)(self.c) }
+    }
+
+    fn step(&self, t: f64, h: f64) -> i32 {
+        unsafe { (api().fmi2DoStep)(self.c, t, h, 1) }
+    }
+
+    fn reset(&self) -> i32 {
+        unsafe { (api().fmi2Reset)(self.c) }
+    }
+
+    /// Set up with `design` and the double bump or random road, and initialise at 0.
+    fn initialize(&self, design: &[(u32, f64)]) {
+        assert_eq!(self.setup(0.0), OK);
+        assert_eq!(self.set_real(design), OK, "{}", self.recorder.last_error());
+        assert_eq!(self.enter(), OK);
+        assert_eq!(self.exit(), OK, "{}", self.recorder.last_error());
+    }
+
+    /// One evaluation as the optimiser does it: one 5 s step, then the objectives.
+    fn evaluate(&self, design: &[(u32, f64)]) -> Vec<f64> {
+        self.initialize(design);
+        assert_eq!(self.step(0.0, 5.0), OK, "{}", self.recorder.last_error());
+        self.get_real(&OBJECTIVES)
+            .expect("objectives are readable after a step")
+    }
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        unsafe { (api().fmi2FreeInstance)(self.c) }
+    }
+}
+
+fn reference_objectives(design: &[(u32, f64)], step: f64, stop: f64) -> Vec<f64> {
+    let mut parameters = Parameters::default();
+    for &(value_reference, value) in design {
+        match value_reference {
+            vr::K_SS => parameters.k_ss = value,
+            vr::C_SS => parameters.c_ss = value,
+            vr::K_S1 => parameters.k_s1 = value,
+            vr::C_S1 => parameters.c_s1 = value,
+            vr::K_S2 => parameters.k_s2 = value,
+            vr::C_S2 => parameters.c_s2 = value,
+            vr::R => parameters.r = value,
+            _ => unreachable!("only design variables are set here"),
+        }
+    }
+    let mut simulator = Simulator::new();
+    simulator.initialize(&parameters, 0.0).unwrap();
+    let mut time = 0.0;
+    while time < stop {
+        simulator.do_step(step, &ExternalRoad::default()).unwrap();
+        time += step;
+    }
+    let o = simulator.outputs();
+    vec![
+        o.peak_acc_seat,
+        o.peak_v_1,
+        o.peak_v_2,
+        o.peak_d_1,
+        o.peak_d_2,
+    ]
+}
+
+const ALL_FUNCTIONS: [&str; 44] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+#[test]
+fn the_library_exports_every_fmi2_function_and_no_other_fmi2_symbol() {
+    let output = std::process::Command::new("nm")
+        .args(["-D", "--defined-only"])
+        .arg(library_path())
+        .output()
+        .expect("nm (binutils) runs");
+    assert!(output.status.success());
+    let listing = String::from_utf8_lossy(&output.stdout);
+    let exported: Vec<&str> = listing
+        .lines()
+        .filter_map(|line| line.split_whitespace().nth(2))
+        .filter(|s| s.starts_with("fmi2"))
+        .collect();
+    for name in ALL_FUNCTIONS {
+        assert!(exported.contains(&name), "{name} is not exported");
+    }
+    assert_eq!(
+        exported.len(),
+        ALL_FUNCTIONS.len(),
+        "unexpected fmi2 symbols: {exported:?}"
+    );
+}
+
+#[test]
+fn a_full_lifecycle_twice_through_reset_matches_the_model() {
+    let fmu = Fmu::new();
+    let first = fmu.evaluate(&DESIGN);
+    assert_eq!(unsafe { (api().fmi2Terminate)(fmu.c) }, OK);
+    assert!(
+        fmu.get_real(&OBJECTIVES).is_ok(),
+        "outputs stay readable after terminate"
+    );
+    assert_eq!(fmu.reset(), OK);
+    let second = fmu.evaluate(&DESIGN);
+    assert_eq!(first, second);
+    assert_eq!(first, reference_objectives(&DESIGN, 5.0, 5.0));
+    assert!(first.iter().all(|v| v.is_finite() && *v > 0.0), "{first:?}");
+}
+
+#[test]
+fn reset_restores_the_start_values() {
+    let fmu = Fmu::new();
+    fmu.initialize(&DESIGN);
+    assert_eq!(fmu.reset(), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(
+        fmu.get_real(&[vr::K_SS, vr::FAULT_TIME]),
+        Ok(vec![100_000.0, -1.0])
+    );
+    let mut seed = 0;
+    assert_eq!(
+        unsafe { (api().fmi2GetInteger)(fmu.c, &vr::ROAD_SEED, 1, &mut seed) },
+        OK
+    );
+    assert_eq!(seed, 1);
+}
+
+#[test]
+fn illegal_call_sequences_are_refused_with_the_function_and_the_state() {
+    let fmu = Fmu::new();
+    assert_eq!(fmu.step(0.0, 0.1), ERROR);
+    let message = fmu.recorder.last_error();
+    assert!(
+        message.contains("fmi2DoStep")
+            && message.contains("instantiated")
+            && message.contains("stepComplete"),
+        "{message}"
+    );
+    // The error state allows reading and resetting, nothing that advances the model.
+    assert_eq!(fmu.enter(), ERROR);
+    assert!(fmu.recorder.last_error().contains("state error"));
+    assert_eq!(fmu.reset(), OK);
+
+    assert_eq!(fmu.get_real(&[vr::K_SS]), Err(ERROR));
+    assert!(fmu.recorder.last_error().contains("fmi2GetReal"));
+    assert_eq!(fmu.reset(), OK);
+
+    fmu.initialize(&DESIGN);
+    assert_eq!(fmu.set_real(&[(vr::K_SS, 70_000.0)]), ERROR);
+    let message = fmu.recorder.last_error();
+    assert!(
+        message.contains("k_ss") && message.contains("fixed parameter"),
+        "{message}"
+    );
+    assert_eq!(fmu.reset(), OK);
+
+    fmu.initialize(&DESIGN);
+    assert_eq!(unsafe { (api().fmi2CancelStep)(fmu.c) }, ERROR);
+    assert!(fmu.recorder.last_error().contains("fmi2CancelStep"));
+
+    let mut state = null_mut();
+    assert_eq!(
+        unsafe { (api().fmi2GetFMUstate)(null_mut(), &mut state) },
+        ERROR,
+        "no instance, no state"
+    );
+    assert_eq!(
+        unsafe { (api().fmi2DoStep)(null_mut(), 0.0, 1.0, 0) },
+        ERROR
+    );
+}
+
+#[test]
+fn a_wrong_guid_an_empty_name_and_model_exchange_are_refused() {
+    let recorder = Recorder::new();
+    assert!(
+        instantiate_with(
+            "vehicle",
+            CO_SIMULATION,
+            "{00000000-0000-0000-0000-000000000000}",
+            &recorder
+        )
+        .is_null()
+    );
+    assert!(
+        recorder.last_error().contains("cargo xtask fmu"),
+        "{}",
+        recorder.last_error()
+    );
+    assert!(instantiate_with("vehicle", MODEL_EXCHANGE, GUID, &recorder).is_null());
+    assert!(recorder.last_error().contains("only Co-Simulation"));
+    assert!(instantiate_with("", CO_SIMULATION, GUID, &recorder).is_null());
+    assert!(recorder.last_error().contains("instanceName"));
+    let callbacks = recorder.callbacks();
+    let name = CString::new("vehicle").unwrap();
+    assert!(
+        unsafe {
+            (api().fmi2Instantiate)(
+                name.as_ptr(),
+                CO_SIMULATION,
+                null(),
+                null(),
+                &callbacks,
+                0,
+                0,
+            )
+        }
+        .is_null()
+    );
+}
+
+#[test]
+fn out_of_range_and_non_finite_parameters_are_refused_with_their_bounds() {
+    let fmu = Fmu::new();
+    assert_eq!(fmu.set_real(&[(vr::K_SS, 200_000.0)]), ERROR);
+    assert!(
+        fmu.recorder
+            .last_error()
+            .contains("k_ss = 200000 is outside its bounds [50000, 150000]"),
+        "{}",
+        fmu.recorder.last_error()
+    );
+    assert_eq!(fmu.reset(), OK);
+    assert_eq!(fmu.set_real(&[(vr::R, f64::NAN)]), ERROR);
+    assert!(
+        fmu.recorder
+            .last_error()
+            .contains("r = NaN is not a finite number")
+    );
+    assert_eq!(fmu.reset(), OK);
+    assert_eq!(fmu.set_integer(&[(vr::ROAD_TYPE, 7)]), ERROR);
+    assert!(fmu.recorder.last_error().contains("road_type = 7"));
+}
+
+#[test]
+fn bad_steps_and_unknown_references_are_errors() {
+    let fmu = Fmu::new();
+    for (t, h, expected) in [
+        (0.0, 0.0, "must be positive"),
+        (0.0, -1.0, "must be positive"),
+        (0.0, f64::NAN, "must be positive"),
+        (0.5, 0.1, "is not the FMU time"),
+    ] {
+        fmu.initialize(&DESIGN);
+        assert_eq!(fmu.step(t, h), ERROR, "t = {t}, h = {h}");
+        assert!(
+            fmu.recorder.last_error().contains(expected),
+            "{}",
+            fmu.recorder.last_error()
+        );
+        assert_eq!(fmu.reset(), OK);
+    }
+    fmu.initialize(&DESIGN);
+    assert_eq!(fmu.step(0.0, 0.1), OK);
+    assert_eq!(
+        fmu.step(0.1 + 1e-12, 0.1),
+        OK,
+        "a rounding difference in the master's time is tolerated"
+    );
+    assert_eq!(fmu.get_real(&[vr::PEAK_D_1, 4242]), Err(ERROR));
+    assert!(fmu.recorder.last_error().contains("value reference 4242"));
+    assert_eq!(fmu.reset(), OK);
+    fmu.initialize(&DESIGN);
+    let mut flag = 0;
+    assert_eq!(
+        unsafe { (api().fmi2GetBoolean)(fmu.c, [vr::K_SS].as_ptr(), 1, &mut flag) },
+        ERROR
+    );
+    assert!(fmu.recorder.last_error().contains("no Boolean variable"));
+    assert_eq!(
+        unsafe { (api().fmi2GetBoolean)(fmu.c, null(), 0, null_mut()) },
+        OK,
+        "reading is allowed in the error state"
+    );
+    assert_eq!(
+        unsafe { (api().fmi2GetReal)(fmu.c, [vr::K_SS].as_ptr(), 1, null_mut()) },
+        ERROR
+    );
+    assert!(
+        fmu.recorder
+            .last_error()
+            .contains("value[] must not be NULL")
+    );
+}
+
+#[test]
+fn null_callbacks_environment_and_logger_are_tolerated() {
+    let name = CString::new("quiet").unwrap();
+    let guid = CString::new(GUID).unwrap();
+    let no_logger = CallbackFunctions {
+        logger: None,
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: null_mut(),
+    };
+    for callbacks in [&no_logger as *const CallbackFunctions, null()] {
+        let c = unsafe {
+            (api().fmi2Instantiate)(
+                name.as_ptr(),
+                CO_SIMULATION,
+                guid.as_ptr(),
+                null(),
+                callbacks,
+                0,
+                1,
+            )
+        };
+        assert!(!c.is_null());
+        unsafe {
+            assert_eq!(
+                (api().fmi2DoStep)(c, 0.0, 1.0, 0),
+                ERROR,
+                "errors are still returned without a logger"
+            );
+            assert_eq!((api().fmi2Reset)(c), OK);
+            assert_eq!((api().fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!((api().fmi2EnterInitializationMode)(c), OK);
+            assert_eq!((api().fmi2ExitInitializationMode)(c), OK);
+            assert_eq!((api().fmi2DoStep)(c, 0.0, 0.5, 0), OK);
+            (api().fmi2FreeInstance)(c);
+        }
+    }
+    let recorder = Recorder::new();
+    let mut callbacks = recorder.callbacks();
+    callbacks.component_environment = null_mut();
+    let c = unsafe {
+        (api().fmi2Instantiate)(
+            name.as_ptr(),
+            CO_SIMULATION,
+            guid.as_ptr(),
+            null(),
+            &callbacks,
+            0,
+            1,
+        )
+    };
+    assert!(!c.is_null());
+    unsafe {
+        assert_eq!(
+            (api().fmi2DoStep)(c, 0.0, 1.0, 0),
+            ERROR,
+            "the logger gets a NULL environment and copes"
+        );
+        (api().fmi2FreeInstance)(c);
+    }
+}
+
+#[test]
+fn a_percent_sign_in_a_message_arrives_intact() {
+    let fmu = Fmu::new();
+    let category = CString::new("log%s%n%d").unwrap();
+    let categories = [category.as_ptr()];
+    assert_eq!(
+        unsafe { (api().fmi2SetDebugLogging)(fmu.c, 1, 1, categories.as_ptr()) },
+        ERROR
+    );
+    let line = fmu.recorder.messages().pop().unwrap();
+    assert!(line.message.contains("\"log%s%n%d\""), "{}", line.message);
+    assert_eq!(
+        (line.instance.as_str(), line.category.as_str()),
+        ("vehicle", "logStatusError")
+    );
+}
+
+#[test]
+fn debug_logging_switches_categories() {
+    let fmu = Fmu::new();
+    fmu.initialize(&DESIGN);
+    assert!(
+        fmu.recorder.messages().is_empty(),
+        "logging is off: {:?}",
+        fmu.recorder.messages()
+    );
+    let calls = CString::new("logCalls").unwrap();
+    assert_eq!(
+        unsafe { (api().fmi2SetDebugLogging)(fmu.c, 1, 1, [calls.as_ptr()].as_ptr()) },
+        OK
+    );
+    assert_eq!(fmu.step(0.0, 0.1), OK);
+    let lines = fmu.recorder.messages();
+    assert_eq!(
+        lines
+            .last()
+            .map(|l| (l.category.as_str(), l.message.as_str())),
+        Some(("logCalls", "fmi2DoStep"))
+    );
+    assert_eq!(
+        unsafe { (api().fmi2SetDebugLogging)(fmu.c, 0, 0, null()) },
+        OK
+    );
+    assert_eq!(fmu.step(0.1, 0.1), OK);
+    assert_eq!(
+        fmu.recorder.messages().len(),
+        lines.len() + 1,
+        "only the SetDebugLogging call itself was logged"
+    );
+}
+
+#[test]
+fn fmu_state_round_trips_in_memory_and_serialized_and_refuses_corrupt_buffers() {
+    let fmu = Fmu::new();
+    fmu.initialize(&DESIGN);
+    assert_eq!(fmu.step(0.0, 1.0), OK);
+    let mut state = null_mut();
+    assert_eq!(unsafe { (api().fmi2GetFMUstate)(fmu.c, &mut state) }, OK);
+    assert_eq!(fmu.step(1.0, 1.0), OK);
+    let expected = fmu.get_real(&OBJECTIVES).unwrap();
+
+    assert_eq!(unsafe { (api().fmi2SetFMUstate)(fmu.c, state) }, OK);
+    assert_eq!(
+        fmu.step(1.0, 1.0),
+        OK,
+        "time is restored to 1 s: {}",
+        fmu.recorder.last_error()
+    );
+    assert_eq!(fmu.get_real(&OBJECTIVES).unwrap(), expected);
+
+    let mut size = 0;
+    assert_eq!(
+        unsafe { (api().fmi2SerializedFMUstateSize)(fmu.c, state, &mut size) },
+        OK
+    );
+    let mut buffer = vec![0 as c_char; size];
+    assert_eq!(
+        unsafe { (api().fmi2SerializeFMUstate)(fmu.c, state, buffer.as_mut_ptr(), size) },
+        OK
+    );
+    assert_eq!(unsafe { (api().fmi2FreeFMUstate)(fmu.c, &mut state) }, OK);
+    assert!(state.is_null());
+
+    let other = Fmu::new();
+    let mut restored = null_mut();
+    assert_eq!(
+        unsafe { (api().fmi2DeSerializeFMUstate)(other.c, buffer.as_ptr(), size, &mut restored) },
+        OK
+    );
+    assert_eq!(unsafe { (api().fmi2SetFMUstate)(other.c, restored) }, OK);
+    assert_eq!(other.step(1.0, 1.0), OK);
+    assert_eq!(
+        other.get_real(&OBJECTIVES).unwrap(),
+        expected,
+        "another instance resumes bit for bit"
+    );
+    assert_eq!(
+        unsafe { (api().fmi2FreeFMUstate)(other.c, &mut restored) },
+        OK
+    );
+
+    let mut corrupt = null_mut();
+    let mut flipped = buffer.clone();
+    flipped[0] ^= 1;
+    for bytes in [&buffer[..size - 1], &buffer[..10], &flipped[..]] {
+        assert_eq!(
+            unsafe {
+                (api().fmi2DeSerializeFMUstate)(other.c, bytes.as_ptr(), bytes.len(), &mut corrupt)
+            },
+            ERROR
+        );
+        assert!(
+            other
+                .recorder
+                .last_error()
+                .contains("FMU state buffer is invalid")
+        );
+        assert!(corrupt.is_null());
+        assert_eq!(other.reset(), OK);
+    }
+    assert_eq!(
+        unsafe { (api().fmi2SerializeFMUstate)(fmu.c, null_mut(), buffer.as_mut_ptr(), size) },
+        ERROR
+    );
+}
+
+#[test]
+fn two_instances_on_two_threads_give_the_serial_results() {
+    let other_design: Vec<(u32, f64)> = DESIGN
+        .iter()
+        .map(|&(r, v)| if r == vr::R { (r, 0.1) } else { (r, v) })
+        .collect();
+    let serial = [
+        Fmu::new().evaluate(&DESIGN),
+        Fmu::new().evaluate(&other_design),
+    ];
+    let designs = [DESIGN.to_vec(), other_design];
+    let parallel: Vec<Vec<f64>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = designs
+            .iter()
+            .map(|design| {
+                scope.spawn(move || {
+                    let fmu = Fmu::new();
+                    (0..3)
+                        .map(|_| {
+                            let v = fmu.evaluate(design);
+                            assert_eq!(fmu.reset(), OK);
+                            v
+                        })
+                        .last()
+                        .unwrap()
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(parallel, serial);
+    assert_ne!(serial[0], serial[1]);
+}
+
+#[test]
+fn fault_injection_fails_the_step_that_passes_fault_time() {
+    let fmu = Fmu::new();
+    assert_eq!(fmu.set_real(&[(vr::FAULT_TIME, 0.25)]), OK);
+    fmu.initialize(&DESIGN);
+    assert_eq!(fmu.step(0.0, 0.2), OK);
+    assert_eq!(fmu.step(0.2, 0.1), ERROR);
+    assert!(fmu.recorder.last_error().contains("injected fault"));
+}
+
+#[test]
+fn status_queries_answer_honestly() {
+    let fmu = Fmu::new();
+    fmu.initialize(&DESIGN);
+    assert_eq!(fmu.step(0.0, 0.3), OK);
+    let mut time = 0.0;
+    assert_eq!(
+        unsafe { (api().fmi2GetRealStatus)(fmu.c, 2, &mut time) },
+        OK
+    );
+    assert_eq!(time, 0.3);
+    let mut terminated = -1;
+    assert_eq!(
+        unsafe { (api().fmi2GetBooleanStatus)(fmu.c, 3, &mut terminated) },
+        OK
+    );
+    assert_eq!(terminated, 0);
+    let mut status = -1;
+    assert_eq!(
+        unsafe { (api().fmi2GetStatus)(fmu.c, 0, &mut status) },
+        DISCARD
+    );
+    assert_eq!(
+        fmu.step(0.3, 0.1),
+        OK,
+        "a discard does not leave stepComplete"
+    );
+    assert_eq!(unsafe { (api().fmi2SetTime)(fmu.c, 1.0) }, ERROR);
+    assert!(
+        fmu.recorder.last_error().contains("fmi2SetTime")
+            && fmu.recorder.last_error().contains("only Co-Simulation")
+    );
+}
+
+#[test]
+fn external_road_inputs_follow_their_derivatives_within_a_step() {
+    let fmu = Fmu::new();
+    assert_eq!(fmu.set_integer(&[(vr::ROAD_TYPE, 2)]), OK);
+    fmu.initialize(&DESIGN);
+    assert_eq!(fmu.set_real(&[(vr::Z_P1_IN, 0.01), (vr::Z_P2_IN, 0.0)]), OK);
+    let (refs, orders, slopes) = ([vr::Z_P1_IN, vr::Z_P2_IN], [1, 1], [0.1, -0.05]);
+    assert_eq!(
+        unsafe {
+            (api().fmi2SetRealInputDerivatives)(
+                fmu.c,
+                refs.as_ptr(),
+                2,
+                orders.as_ptr(),
+                slopes.as_ptr(),
+            )
+        },
+        OK
+    );
+    assert_eq!(fmu.step(0.0, 0.2), OK);
+    let heights = fmu.get_real(&[vr::Z_P1, vr::Z_P2]).unwrap();
+    assert!(
+        (heights[0] - 0.03).abs() < 1e-12 && (heights[1] + 0.01).abs() < 1e-12,
+        "{heights:?}"
+    );
+    let second_order = [2, 2];
+    assert_eq!(
+        unsafe {
+            (api().fmi2SetRealInputDerivatives)(
+                fmu.c,
+                refs.as_ptr(),
+                2,
+                second_order.as_ptr(),
+                slopes.as_ptr(),
+            )
+        },
+        ERROR
+    );
+}
