@@ -32,9 +32,14 @@ impl Aggregates {
 
     #[inline(always)]
     pub fn record(&mut self, signals: [f64; SIGNALS]) {
-        for i in 0..SIGNALS {
-            self.peak[i] = self.peak[i].max(signals[i].abs());
-            self.sum_of_squares[i] += signals[i] * signals[i];
+        for ((peak, sum), s) in self
+            .peak
+            .iter_mut()
+            .zip(&mut self.sum_of_squares)
+            .zip(signals)
+        {
+            *peak = peak.max(s.abs());
+            *sum += s * s;
         }
         self.min_acc_seat = self.min_acc_seat.min(signals[0]);
         self.max_acc_seat = self.max_acc_seat.max(signals[0]);

@@ -144,24 +144,37 @@ impl Discretisation {
         Discretisation { columns }
     }
 
-    /// One step: `Phi x + G0 u0 + G1 u1`. The state part is summed as a shallow tree
-    /// so the dependency chain from one step to the next stays a few additions long.
+    /// One step: `Phi x + G0 u0 + G1 u1`. Whole columns are combined (the row loops
+    /// vectorise), and the state part is summed as a shallow tree so the dependency
+    /// chain from one step to the next stays a few additions long.
     #[inline(always)]
     pub fn step(&self, x: &State, u0: RoadInput, u1: RoadInput) -> State {
         let c = &self.columns;
-        let mut next = [0.0; STATES];
-        for (i, slot) in next.iter_mut().enumerate() {
-            let forced =
-                (c[10][i] * u0[0] + c[11][i] * u0[1]) + (c[12][i] * u1[0] + c[13][i] * u1[1]);
-            let s01 = c[0][i] * x[0] + c[1][i] * x[1];
-            let s23 = c[2][i] * x[2] + c[3][i] * x[3];
-            let s45 = c[4][i] * x[4] + c[5][i] * x[5];
-            let s67 = c[6][i] * x[6] + c[7][i] * x[7];
-            let s89 = c[8][i] * x[8] + c[9][i] * x[9];
-            *slot = ((s01 + s23) + (s45 + s67)) + (s89 + forced);
-        }
-        next
+        let forced = add(
+            &pair(&c[10], u0[0], &c[11], u0[1]),
+            &pair(&c[12], u1[0], &c[13], u1[1]),
+        );
+        let s01 = pair(&c[0], x[0], &c[1], x[1]);
+        let s23 = pair(&c[2], x[2], &c[3], x[3]);
+        let s45 = pair(&c[4], x[4], &c[5], x[5]);
+        let s67 = pair(&c[6], x[6], &c[7], x[7]);
+        let s89 = pair(&c[8], x[8], &c[9], x[9]);
+        add(
+            &add(&add(&s01, &s23), &add(&s45, &s67)),
+            &add(&s89, &forced),
+        )
     }
+}
+
+/// `a * wa + b * wb`, element-wise.
+#[inline(always)]
+fn pair(a: &State, wa: f64, b: &State, wb: f64) -> State {
+    std::array::from_fn(|i| a[i] * wa + b[i] * wb)
+}
+
+#[inline(always)]
+fn add(a: &State, b: &State) -> State {
+    std::array::from_fn(|i| a[i] + b[i])
 }
 
 /// The outputs that are linear in the state: seat acceleration and suspension travels.
@@ -230,8 +243,10 @@ pub(crate) mod tests {
 
     #[test]
     fn stiffness_and_damping_are_symmetric() {
-        let mut p = Parameters::default();
-        p.r = 0.37;
+        let p = Parameters {
+            r: 0.37,
+            ..Parameters::default()
+        };
         let m = MechanicalMatrices::new(&p);
         assert_eq!(m.stiffness, transpose(&m.stiffness));
         assert_eq!(m.damping, transpose(&m.damping));

@@ -276,7 +276,8 @@ mod tests {
 
     #[test]
     fn invalid_values_are_named_in_the_error() {
-        let cases: [(fn(&mut Parameters), &str); 5] = [
+        type Spoil = fn(&mut Parameters);
+        let cases: [(Spoil, &str); 5] = [
             (|p| p.m_s = 0.0, "m_s"),
             (|p| p.k_ss = f64::NAN, "k_ss"),
             (|p| p.h_internal = 0.5, "h_internal"),
@@ -293,9 +294,11 @@ mod tests {
 
     #[test]
     fn real_fields_round_trip() {
-        let mut p = Parameters::default();
-        p.road_seed = -7;
-        p.road_type = RoadType::External;
+        let p = Parameters {
+            road_seed: -7,
+            road_type: RoadType::External,
+            ..Parameters::default()
+        };
         let fields = p.real_fields();
         let values: [f64; REAL_FIELD_COUNT] = std::array::from_fn(|i| fields[i].1);
         assert_eq!(

@@ -333,3 +333,337 @@ fn check_run_length(p: &Parameters, start_time: f64, end_time: f64) -> Result<()
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::dynamics::tests::rk4_step;
+    use crate::model::road::double_bump_height;
+
+    const NO_INPUT: ExternalRoad = ExternalRoad {
+        z_p1: 0.0,
+        z_p2: 0.0,
+        dz_p1: 0.0,
+        dz_p2: 0.0,
+    };
+
+    fn started(params: &Parameters) -> Simulator {
+        let mut sim = Simulator::new();
+        sim.initialize(params, 0.0).expect("valid parameters");
+        sim
+    }
+
+    fn run_in_steps(params: &Parameters, steps: &[f64]) -> Simulator {
+        let mut sim = started(params);
+        for &h in steps {
+            sim.do_step(h, &NO_INPUT).expect("valid step");
+        }
+        sim
+    }
+
+    fn bump_run() -> Parameters {
+        Parameters {
+            road_type: RoadType::DoubleBump,
+            v_0: 10.0,
+            a: 0.0,
+            ..Parameters::default()
+        }
+    }
+
+    #[test]
+    fn a_flat_road_gives_exactly_zero_response() {
+        let flat_roads = [
+            Parameters {
+                g_q: 0.0,
+                ..Parameters::default()
+            },
+            Parameters {
+                bump_height: 0.0,
+                ..bump_run()
+            },
+            Parameters {
+                road_type: RoadType::External,
+                ..Parameters::default()
+            },
+        ];
+        for params in flat_roads {
+            let sim = run_in_steps(&params, &[1.2345, 2.0, 1.7655]);
+            assert_eq!(
+                sim.outputs(),
+                Outputs {
+                    x: sim.outputs().x,
+                    speed: sim.outputs().speed,
+                    ..Outputs::default()
+                }
+            );
+            assert!(sim.outputs().x > 0.0);
+        }
+    }
+
+    /// `q'^T M q' / 2 + q^T K q / 2` of a state with the road flat.
+    fn mechanical_energy(m: &MechanicalMatrices, x: &State) -> f64 {
+        let mut energy = 0.0;
+        for i in 0..5 {
+            energy += 0.5 * m.mass[i][i] * x[5 + i] * x[5 + i];
+            for j in 0..5 {
+                energy += 0.5 * x[i] * m.stiffness[i][j] * x[j];
+            }
+        }
+        energy
+    }
+
+    #[test]
+    fn free_response_loses_energy_and_decays() {
+        let params = Parameters {
+            road_type: RoadType::External,
+            ..Parameters::default()
+        };
+        let mut sim = started(&params);
+        let mut displaced = sim.state();
+        displaced.grid_state[1] = 0.02;
+        displaced.grid_state[2] = 0.01;
+        displaced.current_state = displaced.grid_state;
+        sim.set_state(&displaced).expect("consistent state");
+        let matrices = MechanicalMatrices::new(&params);
+        let initial = mechanical_energy(&matrices, &sim.state().grid_state);
+        let mut previous = initial;
+        for _ in 0..5000 {
+            sim.do_step(1e-3, &NO_INPUT).expect("valid step");
+            let energy = mechanical_energy(&matrices, &sim.state().grid_state);
+            assert!(
+                energy <= previous * (1.0 + 1e-12),
+                "energy grew: {previous} -> {energy}"
+            );
+            previous = energy;
+        }
+        assert!(
+            previous < 1e-4 * initial,
+            "energy left after 5 s: {}",
+            previous / initial
+        );
+        assert!(sim.outputs().peak_acc_seat > 0.1, "the seat moved");
+    }
+
+    /// Peaks of the five objective signals of a classical RK4 run over `duration` with
+    /// `substeps` RK4 steps per `h_internal`, sampled on the internal grid.
+    fn rk4_peaks(
+        params: &Parameters,
+        duration: f64,
+        substeps: usize,
+        road: &dyn Fn(f64) -> RoadInput,
+    ) -> [f64; 5] {
+        let (a, b) = MechanicalMatrices::new(params).state_space();
+        let map = OutputMap::new(params);
+        let grid_points = (duration / params.h_internal).round() as usize;
+        let dt = params.h_internal / substeps as f64;
+        let (mut x, mut peaks) = ([0.0; 10], [0.0f64; 5]);
+        for k in 0..grid_points * substeps {
+            x = rk4_step(&a, &b, &x, k as f64 * dt, dt, road);
+            if (k + 1) % substeps == 0 {
+                for (peak, s) in peaks.iter_mut().zip(map.objective_signals(&x)) {
+                    *peak = peak.max(s.abs());
+                }
+            }
+        }
+        peaks
+    }
+
+    /// Largest relative difference of the peaks of acc_seat, v_1 and d_1.
+    fn worst_peak_difference(out: &Outputs, reference: &[f64; 5]) -> f64 {
+        [
+            (out.peak_acc_seat, reference[0]),
+            (out.peak_v_1, reference[1]),
+            (out.peak_d_1, reference[3]),
+        ]
+        .iter()
+        .map(|(exact, rk4)| (exact / rk4 - 1.0).abs())
+        .fold(0.0, f64::max)
+    }
+
+    fn bump_under_wheels(params: &Parameters, t: f64) -> RoadInput {
+        let x = front_wheel_position(params, t);
+        let rear = x - (params.l_1 + params.l_2);
+        [
+            double_bump_height(params, x),
+            double_bump_height(params, rear),
+        ]
+    }
+
+    #[test]
+    fn discretisation_matches_rk4_on_the_same_sampled_bump() {
+        // Same input as the grid model (the bump sampled every h_internal, linear in
+        // between): only the integrator differs, so the agreement must be tight.
+        let params = bump_run();
+        let sim = run_in_steps(&params, &[3.0]);
+        let h = params.h_internal;
+        let sampled = |t: f64| -> RoadInput {
+            let k = (t / h).floor();
+            let (u0, u1) = (
+                bump_under_wheels(&params, k * h),
+                bump_under_wheels(&params, (k + 1.0) * h),
+            );
+            let w = t / h - k;
+            [u0[0] + w * (u1[0] - u0[0]), u0[1] + w * (u1[1] - u0[1])]
+        };
+        let difference =
+            worst_peak_difference(&sim.outputs(), &rk4_peaks(&params, 3.0, 8, &sampled));
+        assert!(
+            difference < 1e-8,
+            "relative peak difference {difference:.2e}"
+        );
+        assert!(
+            sim.outputs().peak_acc_seat > 0.5,
+            "the bump excites the seat"
+        );
+    }
+
+    #[test]
+    fn exact_discretisation_matches_fine_rk4_on_the_true_bump() {
+        // Against the bump itself, the first-order hold of the input is the only error.
+        // Measured: 2.4e-4 at the default 1 ms, 8.4e-5 at 0.5 ms, 2.1e-5 at 0.25 ms.
+        let params = Parameters {
+            h_internal: 0.25e-3,
+            ..bump_run()
+        };
+        let sim = run_in_steps(&params, &[3.0]);
+        let exact_road = |t: f64| bump_under_wheels(&params, t);
+        let difference =
+            worst_peak_difference(&sim.outputs(), &rk4_peaks(&params, 3.0, 10, &exact_road));
+        assert!(
+            difference < 1e-4,
+            "relative peak difference {difference:.2e}"
+        );
+    }
+
+    #[test]
+    fn aggregates_do_not_depend_on_the_communication_steps() {
+        let params = Parameters::default();
+        let one_step = run_in_steps(&params, &[5.0]).outputs();
+        let fine = run_in_steps(&params, &vec![1e-3; 5000]).outputs();
+        let mut uneven = vec![1.5e-3; 3333];
+        uneven.push(5.0 - 3333.0 * 1.5e-3);
+        let uneven = run_in_steps(&params, &uneven).outputs();
+        assert!(one_step.peak_acc_seat > 0.1);
+        let aggregates = |o: &Outputs| {
+            [
+                o.peak_acc_seat,
+                o.peak_v_1,
+                o.peak_v_2,
+                o.peak_d_1,
+                o.peak_d_2,
+                o.rms_acc_seat,
+                o.rms_v_1,
+                o.rms_v_2,
+                o.rms_d_1,
+                o.rms_d_2,
+                o.min_acc_seat,
+                o.max_acc_seat,
+                o.acc_seat,
+                o.d_1,
+            ]
+        };
+        assert_eq!(aggregates(&one_step), aggregates(&fine));
+        assert_eq!(aggregates(&one_step), aggregates(&uneven));
+    }
+
+    #[test]
+    fn fractional_outputs_are_exact_between_grid_points() {
+        // A linear road input is reproduced exactly by any first-order hold, so grids of
+        // 1 ms and 0.25 ms must agree at 0.5005 s, which is between two 1 ms points.
+        let coarse = Parameters {
+            road_type: RoadType::External,
+            ..Parameters::default()
+        };
+        let fine = Parameters {
+            h_internal: 0.25e-3,
+            ..coarse.clone()
+        };
+        let ramp = ExternalRoad {
+            z_p1: 0.01,
+            z_p2: -0.005,
+            dz_p1: 0.02,
+            dz_p2: 0.03,
+        };
+        let mut states = [coarse, fine].map(|p| {
+            let mut sim = started(&p);
+            sim.do_step(0.5005, &ramp).expect("valid step");
+            sim.state()
+        });
+        assert_eq!(states[0].grid_index, 500);
+        assert_eq!(states[1].grid_index, 2002);
+        let [coarse, fine] = &mut states;
+        for i in 0..10 {
+            let (c, f) = (coarse.current_state[i], fine.current_state[i]);
+            assert!(
+                (c - f).abs() <= 1e-10 * f.abs().max(1e-6),
+                "state {i}: {c} vs {f}"
+            );
+        }
+        assert!((coarse.current_input[0] - (0.01 + 0.02 * 0.5005)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_restored_state_resumes_bit_for_bit() {
+        let params = Parameters::default();
+        let mut original = run_in_steps(&params, &[2.5003]);
+        let bytes = original.state().to_bytes();
+        let mut restored = Simulator::new();
+        restored
+            .set_state(&SimState::from_bytes(&bytes).expect("valid bytes"))
+            .expect("consistent");
+        assert_eq!(restored.outputs(), original.outputs());
+        for sim in [&mut original, &mut restored] {
+            sim.do_step(0.7, &NO_INPUT).expect("valid step");
+            sim.do_step(1.8, &NO_INPUT).expect("valid step");
+        }
+        assert_eq!(restored.outputs(), original.outputs());
+        assert_eq!(restored.time(), original.time());
+    }
+
+    #[test]
+    fn repeated_runs_reuse_the_road_and_give_the_same_result() {
+        let params = Parameters::default();
+        let mut sim = run_in_steps(&params, &[5.0]);
+        let first = sim.outputs();
+        let generated = sim.road.grid_inputs(&params, 0.0, 0).as_ptr();
+        let stiffer = Parameters {
+            k_ss: 120_000.0,
+            ..params.clone()
+        };
+        sim.initialize(&stiffer, 0.0).expect("valid");
+        sim.do_step(5.0, &NO_INPUT).expect("valid step");
+        assert_ne!(sim.outputs().peak_acc_seat, first.peak_acc_seat);
+        assert_eq!(
+            sim.road.grid_inputs(&stiffer, 0.0, 0).as_ptr(),
+            generated,
+            "road regenerated"
+        );
+        sim.initialize(&params, 0.0).expect("valid");
+        sim.do_step(5.0, &NO_INPUT).expect("valid step");
+        assert_eq!(sim.outputs(), first);
+    }
+
+    #[test]
+    fn invalid_steps_and_parameters_are_refused() {
+        let mut sim = started(&Parameters::default());
+        for h in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+            assert!(sim.do_step(h, &NO_INPUT).is_err(), "step {h}");
+        }
+        let err = sim
+            .initialize(
+                &Parameters {
+                    i_s: 0.0,
+                    ..Parameters::default()
+                },
+                0.0,
+            )
+            .unwrap_err();
+        assert!(err.0.contains("I_s"));
+        assert!(
+            sim.do_step(1e6, &NO_INPUT)
+                .unwrap_err()
+                .0
+                .contains("h_internal")
+        );
+    }
+}
