@@ -11,8 +11,7 @@ use std::time::Instant;
 use vehicle5dof::model::{ExternalRoad, Parameters, RoadType, Simulator};
 
 const HORIZON: f64 = 5.0;
-const EVALUATIONS: usize = 2000;
-const REPEATS: usize = 7;
+const EVALUATIONS: usize = 20_000;
 
 fn design_f() -> Parameters {
     Parameters {
@@ -27,28 +26,28 @@ fn design_f() -> Parameters {
     }
 }
 
-/// Median over `REPEATS` of the time of `EVALUATIONS` evaluations, in seconds per
-/// evaluation.
-fn median_seconds_per_evaluation(sim: &mut Simulator, vary_design: bool) -> f64 {
+/// (median, best) time of one evaluation (initialize, one 5 s step, read the outputs)
+/// over `EVALUATIONS` evaluations timed one by one, in seconds. Timing each one alone
+/// keeps the figures meaningful on a shared machine, where a long batch always
+/// includes other processes' time slices.
+fn seconds_per_evaluation(sim: &mut Simulator, vary_design: bool) -> (f64, f64) {
     let base = design_f();
-    let mut times: Vec<f64> = (0..REPEATS)
-        .map(|_| {
-            let start = Instant::now();
-            for i in 0..EVALUATIONS {
-                let mut p = base.clone();
-                if vary_design {
-                    p.k_ss += i as f64;
-                }
-                sim.initialize(&p, 0.0).expect("valid design");
-                sim.do_step(HORIZON, &ExternalRoad::default())
-                    .expect("valid step");
-                black_box(sim.outputs());
+    let mut times: Vec<f64> = (0..EVALUATIONS)
+        .map(|i| {
+            let mut p = base.clone();
+            if vary_design {
+                p.k_ss += i as f64;
             }
-            start.elapsed().as_secs_f64() / EVALUATIONS as f64
+            let start = Instant::now();
+            sim.initialize(&p, 0.0).expect("valid design");
+            sim.do_step(HORIZON, &ExternalRoad::default())
+                .expect("valid step");
+            black_box(sim.outputs());
+            start.elapsed().as_secs_f64()
         })
         .collect();
     times.sort_by(f64::total_cmp);
-    times[REPEATS / 2]
+    (times[EVALUATIONS / 2], times[0])
 }
 
 fn print_objectives(label: &str, p: &Parameters) {
@@ -83,13 +82,15 @@ fn main() {
 
     let steps = (HORIZON / design_f().h_internal).round();
     let mut sim = Simulator::new();
-    let cached = median_seconds_per_evaluation(&mut sim, false);
-    let fresh = median_seconds_per_evaluation(&mut sim, true);
-    println!(
-        "cached design: {:.1} ns/step, {:.4} ms/eval; new design each eval: {:.4} ms/eval \
-         (median of {REPEATS} x {EVALUATIONS} evaluations of {steps} steps)",
-        cached / steps * 1e9,
-        cached * 1e3,
-        fresh * 1e3
-    );
+    for (label, vary_design) in [("cached design", false), ("new design each eval", true)] {
+        let (median, best) = seconds_per_evaluation(&mut sim, vary_design);
+        println!(
+            "{label}: median {:.1} ns/step = {:.4} ms/eval, best {:.1} ns/step = {:.4} ms/eval \
+             ({EVALUATIONS} evaluations of {steps} steps)",
+            median / steps * 1e9,
+            median * 1e3,
+            best / steps * 1e9,
+            best * 1e3
+        );
+    }
 }
