@@ -6,12 +6,14 @@
 //! The logger is `tests/support/test_logger.c`, compiled by `build.rs` and linked into
 //! test targets only: stable Rust cannot define the C-variadic logger, and a C logger
 //! that formats with `vsnprintf` is what a real master does.
-#![allow(non_snake_case)] // the API table's fields carry the FMI function names
 
 use std::ffi::{CStr, CString, c_char, c_void};
-use std::path::PathBuf;
 use std::ptr::{null, null_mut};
-use std::sync::{Mutex, OnceLock};
+use std::sync::Mutex;
+#[path = "support/cabi.rs"]
+mod cabi;
+
+use cabi::{C, CallbackFunctions, api, library_path};
 use vehicle5dof::model::{ExternalRoad, Parameters, Simulator};
 use vehicle5dof::model_description::{GUID, vr};
 
@@ -20,18 +22,6 @@ const DISCARD: i32 = 2;
 const ERROR: i32 = 3;
 const CO_SIMULATION: i32 = 1;
 const MODEL_EXCHANGE: i32 = 0;
-
-type Logger =
-    unsafe extern "C" fn(*mut c_void, *const c_char, i32, *const c_char, *const c_char, ...);
-
-#[repr(C)]
-struct CallbackFunctions {
-    logger: Option<Logger>,
-    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    step_finished: Option<unsafe extern "C" fn(*mut c_void, i32)>,
-    component_environment: *mut c_void,
-}
 
 unsafe extern "C" {
     fn vehicle5dof_test_logger(
@@ -106,73 +96,6 @@ impl Recorder {
             .map(|line| line.message)
             .unwrap_or_default()
     }
-}
-
-macro_rules! api {
-    ($($name:ident: $type:ty;)+) => {
-        #[allow(non_snake_case)]
-        struct Api {
-            _library: libloading::Library,
-            $($name: $type,)+
-        }
-
-        fn load(path: &PathBuf) -> Api {
-            let library = unsafe { libloading::Library::new(path) }
-                .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
-            $(let $name = *unsafe { library.get::<$type>(concat!(stringify!($name), "\0").as_bytes()) }
-                .unwrap_or_else(|e| panic!("{} is not exported: {e}", stringify!($name)));)+
-            Api { _library: library, $($name,)+ }
-        }
-    };
-}
-
-type C = *mut c_void;
-api! {
-    fmi2Instantiate: unsafe extern "C" fn(*const c_char, i32, *const c_char, *const c_char, *const CallbackFunctions, i32, i32) -> C;
-    fmi2FreeInstance: unsafe extern "C" fn(C);
-    fmi2SetDebugLogging: unsafe extern "C" fn(C, i32, usize, *const *const c_char) -> i32;
-    fmi2SetupExperiment: unsafe extern "C" fn(C, i32, f64, f64, i32, f64) -> i32;
-    fmi2EnterInitializationMode: unsafe extern "C" fn(C) -> i32;
-    fmi2ExitInitializationMode: unsafe extern "C" fn(C) -> i32;
-    fmi2Terminate: unsafe extern "C" fn(C) -> i32;
-    fmi2Reset: unsafe extern "C" fn(C) -> i32;
-    fmi2GetReal: unsafe extern "C" fn(C, *const u32, usize, *mut f64) -> i32;
-    fmi2SetReal: unsafe extern "C" fn(C, *const u32, usize, *const f64) -> i32;
-    fmi2GetInteger: unsafe extern "C" fn(C, *const u32, usize, *mut i32) -> i32;
-    fmi2SetInteger: unsafe extern "C" fn(C, *const u32, usize, *const i32) -> i32;
-    fmi2GetBoolean: unsafe extern "C" fn(C, *const u32, usize, *mut i32) -> i32;
-    fmi2GetFMUstate: unsafe extern "C" fn(C, *mut *mut c_void) -> i32;
-    fmi2SetFMUstate: unsafe extern "C" fn(C, *mut c_void) -> i32;
-    fmi2FreeFMUstate: unsafe extern "C" fn(C, *mut *mut c_void) -> i32;
-    fmi2SerializedFMUstateSize: unsafe extern "C" fn(C, *mut c_void, *mut usize) -> i32;
-    fmi2SerializeFMUstate: unsafe extern "C" fn(C, *mut c_void, *mut c_char, usize) -> i32;
-    fmi2DeSerializeFMUstate: unsafe extern "C" fn(C, *const c_char, usize, *mut *mut c_void) -> i32;
-    fmi2SetRealInputDerivatives: unsafe extern "C" fn(C, *const u32, usize, *const i32, *const f64) -> i32;
-    fmi2DoStep: unsafe extern "C" fn(C, f64, f64, i32) -> i32;
-    fmi2GetStatus: unsafe extern "C" fn(C, i32, *mut i32) -> i32;
-    fmi2GetRealStatus: unsafe extern "C" fn(C, i32, *mut f64) -> i32;
-    fmi2GetBooleanStatus: unsafe extern "C" fn(C, i32, *mut i32) -> i32;
-    fmi2SetTime: unsafe extern "C" fn(C, f64) -> i32;
-    fmi2CancelStep: unsafe extern "C" fn(C) -> i32;
-}
-
-fn library_path() -> PathBuf {
-    let default =
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/release/libvehicle5dof.so");
-    let path = std::env::var_os("MFDE_VEHICLE_FMU_SO")
-        .map(PathBuf::from)
-        .unwrap_or(default);
-    assert!(
-        path.exists(),
-        "{} does not exist: run `cargo xtask fmu` first (or set MFDE_VEHICLE_FMU_SO)",
-        path.display()
-    );
-    path
-}
-
-fn api() -> &'static Api {
-    static API: OnceLock<Api> = OnceLock::new();
-    API.get_or_init(|| load(&library_path()))
 }
 
 /// One FMU instance with its recorder; freed on drop.
@@ -811,15 +734,17 @@ fn two_instances_on_two_threads_give_the_serial_results() {
             .iter()
             .map(|design| {
                 scope.spawn(move || {
+                    // Repeated evaluations on one instance keep both threads busy at once.
                     let fmu = Fmu::new();
-                    (0..3)
+                    let runs: Vec<Vec<f64>> = (0..3)
                         .map(|_| {
-                            let v = fmu.evaluate(design);
+                            let objectives = fmu.evaluate(design);
                             assert_eq!(fmu.reset(), OK);
-                            v
+                            objectives
                         })
-                        .last()
-                        .unwrap()
+                        .collect();
+                    assert!(runs.windows(2).all(|pair| pair[0] == pair[1]));
+                    runs[0].clone()
                 })
             })
             .collect();

@@ -144,7 +144,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let text = |s: fmi2String| unsafe { s.as_ref() }.map(|_| unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned());
         let name = text(instance_name).unwrap_or_default();
         let refuse = |message: String| {
-            log_to(logger, environment, &c_string(&name), fmi2Status::fmi2Error, LOG_STATUS_ERROR, &format!("fmi2Instantiate: {message}"));
+            let message = format!("fmi2Instantiate: {message}");
+            // SAFETY: the logger and environment are the master's pair (FMI contract).
+            unsafe { log_to(logger, environment, &c_string(&name), fmi2Status::fmi2Error, LOG_STATUS_ERROR, &message) };
             std::ptr::null_mut()
         };
         if name.is_empty() {
@@ -163,7 +165,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 "fmuType = {fmu_type} requested; Vehicle5Dof supports only Co-Simulation (fmi2CoSimulation = {FMI2_COSIMULATION})"
             ));
         }
-        let instance = Instance::new(Logger::new(logger, environment, &name, logging_on != FMI2_FALSE));
+        // SAFETY: the master keeps its callbacks valid until fmi2FreeInstance (FMI contract).
+        let logger = unsafe { Logger::new(logger, environment, &name, logging_on != FMI2_FALSE) };
+        let instance = Instance::new(logger);
         Box::into_raw(Box::new(instance)).cast::<c_void>()
     })
     .unwrap_or(std::ptr::null_mut())

@@ -27,7 +27,10 @@ pub fn c_string(text: &str) -> CString {
 }
 
 impl Logger {
-    pub fn new(
+    /// # Safety
+    /// `callback`, if any, must be safe to call with `environment` for as long as the
+    /// logger lives (the master's promise for the callbacks given to fmi2Instantiate).
+    pub unsafe fn new(
         callback: Option<fmi2CallbackLogger>,
         environment: fmi2ComponentEnvironment,
         instance_name: &str,
@@ -85,21 +88,27 @@ impl Logger {
 
     pub fn log(&self, status: fmi2Status, category: &str, message: &str) {
         if self.reports(status, category) {
-            log_to(
-                self.callback,
-                self.environment,
-                &self.instance_name,
-                status,
-                category,
-                message,
-            );
+            // SAFETY: the pair was promised valid for the logger's lifetime in `new`.
+            unsafe {
+                log_to(
+                    self.callback,
+                    self.environment,
+                    &self.instance_name,
+                    status,
+                    category,
+                    message,
+                )
+            };
         }
     }
 }
 
 /// Calls the master's logger, if there is one, with `"%s"` as the format so that a `%`
 /// in the message is printed, never interpreted.
-pub fn log_to(
+///
+/// # Safety
+/// `callback`, if any, must be safe to call with `environment`.
+pub unsafe fn log_to(
     callback: Option<fmi2CallbackLogger>,
     environment: fmi2ComponentEnvironment,
     instance_name: &CString,
@@ -110,9 +119,9 @@ pub fn log_to(
     let Some(callback) = callback else { return };
     let category = c_string(category);
     let message = c_string(message);
-    // SAFETY: the master gave this logger for this environment at fmi2Instantiate; every
-    // argument is a valid NUL-terminated string that outlives the call, and the format
-    // "%s" consumes exactly the one string argument passed.
+    // SAFETY: the pair is valid (the caller's promise); every argument is a valid
+    // NUL-terminated string that outlives the call, and the format "%s" consumes exactly
+    // the one string argument passed.
     unsafe {
         callback(
             environment,
@@ -130,7 +139,8 @@ mod tests {
     use super::*;
 
     fn silent_logger() -> Logger {
-        Logger::new(None, std::ptr::null_mut(), "test", false)
+        // SAFETY: there is no callback to call.
+        unsafe { Logger::new(None, std::ptr::null_mut(), "test", false) }
     }
 
     #[test]
