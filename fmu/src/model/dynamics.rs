@@ -144,6 +144,15 @@ impl Discretisation {
         Discretisation { columns }
     }
 
+    /// `(Phi, G0, G1)` as matrices.
+    pub fn blocks(&self) -> (SystemMatrix, InputMatrix, InputMatrix) {
+        let c = &self.columns;
+        let phi = SystemMatrix::from_fn(|r, j| c[j][r]);
+        let g0 = InputMatrix::from_fn(|r, j| c[STATES + j][r]);
+        let g1 = InputMatrix::from_fn(|r, j| c[STATES + INPUTS + j][r]);
+        (phi, g0, g1)
+    }
+
     /// One step: `Phi x + G0 u0 + G1 u1`. Whole columns are combined (the row loops
     /// vectorise), and the state part is summed as a shallow tree so the dependency
     /// chain from one step to the next stays a few additions long.
@@ -168,12 +177,12 @@ impl Discretisation {
 
 /// `a * wa + b * wb`, element-wise.
 #[inline(always)]
-fn pair(a: &State, wa: f64, b: &State, wb: f64) -> State {
+pub(crate) fn pair(a: &State, wa: f64, b: &State, wb: f64) -> State {
     std::array::from_fn(|i| a[i] * wa + b[i] * wb)
 }
 
 #[inline(always)]
-fn add(a: &State, b: &State) -> State {
+pub(crate) fn add(a: &State, b: &State) -> State {
     std::array::from_fn(|i| a[i] + b[i])
 }
 
@@ -218,6 +227,14 @@ impl OutputMap {
     #[inline(always)]
     pub fn rear_travel(&self, x: &State) -> f64 {
         x[1] + self.l_2 * x[2] - x[4]
+    }
+
+    /// The rows `C` of the five objective signals, `signals = C x`.
+    pub fn signal_rows(&self) -> SMatrix<f64, 5, STATES> {
+        SMatrix::from_fn(|i, j| {
+            let unit: State = std::array::from_fn(|k| if k == j { 1.0 } else { 0.0 });
+            self.objective_signals(&unit)[i]
+        })
     }
 
     /// The five objective signals in aggregate order `(acc_seat, v_1, v_2, d_1, d_2)`.

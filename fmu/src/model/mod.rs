@@ -145,6 +145,7 @@ impl std::error::Error for ModelError {}
 
 mod aggregates;
 mod dynamics;
+mod modal;
 mod params;
 mod road;
 mod simulator;

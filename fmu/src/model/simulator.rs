@@ -13,6 +13,7 @@ use super::aggregates::Aggregates;
 use super::dynamics::{
     Discretisation, InputMatrix, MechanicalMatrices, OutputMap, RoadInput, State, SystemMatrix,
 };
+use super::modal::ModalStep;
 use super::road::{RoadCache, front_wheel_position, speed};
 use super::{ExternalRoad, ModelError, Outputs, Parameters, RoadType, SimState};
 
@@ -37,6 +38,8 @@ struct Dynamics {
     b: InputMatrix,
     grid_step: Discretisation,
     outputs: OutputMap,
+    /// The faster modal recurrence, when the modes are well conditioned.
+    modal: Option<ModalStep>,
     /// `(fraction in units of 2^-FRACTION_BITS steps, discretisation)`, newest last.
     fractional: Vec<(u64, Discretisation)>,
 }
@@ -44,14 +47,57 @@ struct Dynamics {
 impl Dynamics {
     fn new(p: &Parameters) -> Self {
         let (a, b) = MechanicalMatrices::new(p).state_space();
+        let grid_step = Discretisation::new(&a, &b, p.h_internal);
+        let outputs = OutputMap::new(p);
         Dynamics {
             key: p.dynamics_key(),
-            grid_step: Discretisation::new(&a, &b, p.h_internal),
+            modal: ModalStep::new(&a, &grid_step, &outputs, p.h_internal),
+            grid_step,
             a,
             b,
-            outputs: OutputMap::new(p),
+            outputs,
             fractional: Vec::with_capacity(FRACTION_CACHE),
         }
+    }
+
+    /// The recurrence's coordinates of the physical state `x` with road input `u`.
+    fn coordinates(&self, x: &State, u: RoadInput) -> State {
+        self.modal
+            .as_ref()
+            .map_or(*x, |modal| modal.coordinates(x, u))
+    }
+
+    /// The physical state from the recurrence's coordinates.
+    fn physical_state(&self, coordinates: &State, u: RoadInput) -> State {
+        self.modal
+            .as_ref()
+            .map_or(*coordinates, |modal| modal.physical_state(coordinates, u))
+    }
+
+    /// The hot loop: one exact step per grid interval, the aggregates sampled at its
+    /// end. `inputs[i]` is the road input at the `i`-th grid point from the current one.
+    fn advance_on_grid(
+        &self,
+        coordinates: &mut State,
+        aggregates: &mut Aggregates,
+        inputs: &[RoadInput],
+    ) {
+        let (mut z, mut agg) = (*coordinates, *aggregates);
+        match &self.modal {
+            Some(modal) => {
+                for pair in inputs.windows(2) {
+                    z = modal.step(&z, pair[0]);
+                    agg.record(modal.signals(&z, pair[1]));
+                }
+            }
+            None => {
+                for pair in inputs.windows(2) {
+                    z = self.grid_step.step(&z, pair[0], pair[1]);
+                    agg.record(self.outputs.objective_signals(&z));
+                }
+            }
+        }
+        (*coordinates, *aggregates) = (z, agg);
     }
 
     /// The discretisation over `quantum * 2^-FRACTION_BITS` internal steps.
@@ -83,23 +129,6 @@ fn grid_position(p: &Parameters, start_time: f64, time: f64) -> (u64, u64) {
     let index = steps.floor();
     let quantum = ((steps - index) * (FRACTION_BITS as f64).exp2()).round() as u64;
     (index as u64, quantum)
-}
-
-/// The hot loop: one exact step per grid interval, the aggregates sampled at its end.
-/// `inputs[i]` is the road input at the `i`-th grid point from the current one.
-fn advance_on_grid(
-    step: &Discretisation,
-    outputs: &OutputMap,
-    state: &mut State,
-    aggregates: &mut Aggregates,
-    inputs: &[RoadInput],
-) {
-    let (mut x, mut agg) = (*state, *aggregates);
-    for pair in inputs.windows(2) {
-        x = step.step(&x, pair[0], pair[1]);
-        agg.record(outputs.objective_signals(&x));
-    }
-    (*state, *aggregates) = (x, agg);
 }
 
 /// One simulator per FMU instance. It caches the generated road and the
@@ -170,6 +199,9 @@ impl Simulator {
             let input = self.road.grid_inputs(params, start_time, 0)[0];
             (self.run.grid_input, self.run.current_input) = (input, input);
         }
+        self.run.grid_state = self
+            .dynamics
+            .coordinates(&self.run.current_state, self.run.grid_input);
         Ok(())
     }
 
@@ -190,9 +222,12 @@ impl Simulator {
         let needed = last as usize + usize::from(quantum > 0);
         let inputs: &[RoadInput] = if p.road_type == RoadType::External {
             let on_grid = grid_position(p, run.start_time, run.time).1 == 0;
-            if on_grid {
+            let new_input = [external.z_p1, external.z_p2];
+            if on_grid && new_input != run.grid_input {
                 // From a grid point on, the master's new input holds: it is the left end.
-                run.grid_input = [external.z_p1, external.z_p2];
+                let x = dynamics.physical_state(&run.grid_state, run.grid_input);
+                run.grid_state = dynamics.coordinates(&x, new_input);
+                run.grid_input = new_input;
             }
             self.external_inputs.clear();
             self.external_inputs.push(run.grid_input);
@@ -206,17 +241,16 @@ impl Simulator {
             &self.road.grid_inputs(p, run.start_time, needed)[first..]
         };
         let grid_points = last as usize - first;
-        advance_on_grid(
-            &dynamics.grid_step,
-            &dynamics.outputs,
+        dynamics.advance_on_grid(
             &mut run.grid_state,
             &mut run.aggregates,
             &inputs[..=grid_points],
         );
         run.grid_index = last;
         run.grid_input = inputs[grid_points];
+        let grid_state = dynamics.physical_state(&run.grid_state, run.grid_input);
         if quantum == 0 {
-            (run.current_state, run.current_input) = (run.grid_state, run.grid_input);
+            (run.current_state, run.current_input) = (grid_state, run.grid_input);
         } else {
             let end_input = if p.road_type == RoadType::External {
                 external_at(external, h)
@@ -230,7 +264,7 @@ impl Simulator {
                 ]
             };
             let step = dynamics.fractional_step(quantum, p.h_internal);
-            run.current_state = step.step(&run.grid_state, run.grid_input, end_input);
+            run.current_state = step.step(&grid_state, run.grid_input, end_input);
             run.current_input = end_input;
         }
         run.time = end_time;
@@ -420,16 +454,18 @@ mod tests {
         };
         let mut sim = started(&params);
         let mut displaced = sim.state();
-        displaced.grid_state[1] = 0.02;
-        displaced.grid_state[2] = 0.01;
-        displaced.current_state = displaced.grid_state;
+        displaced.current_state[1] = 0.02;
+        displaced.current_state[2] = 0.01;
+        displaced.grid_state = sim
+            .dynamics
+            .coordinates(&displaced.current_state, displaced.grid_input);
         sim.set_state(&displaced).expect("consistent state");
         let matrices = MechanicalMatrices::new(&params);
-        let initial = mechanical_energy(&matrices, &sim.state().grid_state);
+        let initial = mechanical_energy(&matrices, &sim.state().current_state);
         let mut previous = initial;
         for _ in 0..5000 {
             sim.do_step(1e-3, &NO_INPUT).expect("valid step");
-            let energy = mechanical_energy(&matrices, &sim.state().grid_state);
+            let energy = mechanical_energy(&matrices, &sim.state().current_state);
             assert!(
                 energy <= previous * (1.0 + 1e-12),
                 "energy grew: {previous} -> {energy}"
@@ -641,6 +677,56 @@ mod tests {
         sim.initialize(&params, 0.0).expect("valid");
         sim.do_step(5.0, &NO_INPUT).expect("valid step");
         assert_eq!(sim.outputs(), first);
+    }
+
+    /// Every corner of the design box of SPEC §1, on the default random road.
+    fn design_box_corners() -> Vec<Parameters> {
+        (0..128u32)
+            .map(|corner| {
+                let pick =
+                    |bit: u32, low: f64, high: f64| if corner >> bit & 1 == 1 { high } else { low };
+                Parameters {
+                    k_ss: pick(0, 50_000.0, 150_000.0),
+                    c_ss: pick(1, 1_000.0, 4_000.0),
+                    k_s1: pick(2, 10_000.0, 20_000.0),
+                    c_s1: pick(3, 500.0, 2_000.0),
+                    k_s2: pick(4, 10_000.0, 20_000.0),
+                    c_s2: pick(5, 500.0, 2_000.0),
+                    r: pick(6, 0.0, 0.5),
+                    ..Parameters::default()
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn modal_and_dense_forms_agree_over_the_design_box() {
+        for params in design_box_corners() {
+            let modal = run_in_steps(&params, &[5.0]);
+            assert!(
+                modal.dynamics.modal.is_some(),
+                "dense fallback at {params:?}"
+            );
+            let mut dense = started(&params);
+            dense.dynamics.modal = None;
+            dense.do_step(5.0, &NO_INPUT).expect("valid step");
+            let (m, d) = (modal.outputs(), dense.outputs());
+            let pairs = [
+                (m.peak_acc_seat, d.peak_acc_seat),
+                (m.peak_v_1, d.peak_v_1),
+                (m.peak_d_2, d.peak_d_2),
+                (m.rms_acc_seat, d.rms_acc_seat),
+                (m.min_acc_seat, d.min_acc_seat),
+                (m.z_s, d.z_s),
+            ];
+            for (modal_value, dense_value) in pairs {
+                let relative = (modal_value - dense_value).abs() / dense_value.abs().max(1e-6);
+                assert!(
+                    relative < 1e-9,
+                    "{modal_value} vs {dense_value} at {params:?}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -27,6 +27,9 @@ pub struct SimState {
     pub(crate) time: f64,
     /// Index of the last grid point at or before `time`.
     pub(crate) grid_index: u64,
+    /// The recurrence's coordinates at that grid point: the state itself in the dense
+    /// form, modal coordinates of the shifted state in the modal form (both are fixed
+    /// functions of the parameters, so a state resumes in any simulator).
     pub(crate) grid_state: State,
     pub(crate) grid_input: RoadInput,
     /// The state and road input at `time` (equal to the grid ones on a grid point).
