@@ -23,6 +23,8 @@ const BLOCKS: usize = STATES / 2;
 /// Largest accepted condition number (Frobenius) of the mode matrix `W`: beyond it the
 /// change of basis could cost more than a few digits.
 const MAX_CONDITION: f64 = 1e8;
+/// Deflation threshold of the Schur iteration that locates the eigenvalues.
+const SCHUR_TOLERANCE: f64 = 1e-12;
 
 type ComplexMatrix = SMatrix<Complex<f64>, STATES, STATES>;
 type ComplexVector = SVector<Complex<f64>, STATES>;
@@ -56,7 +58,9 @@ enum EigenBlock {
 /// The eigenvalues of `A` grouped in 2x2 blocks: complex pairs (the one with positive
 /// imaginary part) and real eigenvalues two by two.
 fn eigen_blocks(a: &SystemMatrix) -> Option<Vec<EigenBlock>> {
-    let schur = Schur::try_new(*a, f64::EPSILON, 10_000)?;
+    // A loose deflation threshold is several times faster; the inverse iteration and
+    // the Rayleigh quotient of `eigenvector` restore full accuracy.
+    let schur = Schur::try_new(*a, SCHUR_TOLERANCE, 10_000)?;
     let eigenvalues = schur.complex_eigenvalues();
     let mut blocks: Vec<_> = eigenvalues
         .iter()
@@ -77,8 +81,9 @@ fn eigen_blocks(a: &SystemMatrix) -> Option<Vec<EigenBlock>> {
     (blocks.len() == BLOCKS).then_some(blocks)
 }
 
-/// The eigenvector of `A` for `lambda`, by inverse iteration with a shift just off it.
-fn eigenvector(a: &SystemMatrix, lambda: Complex<f64>) -> Option<ComplexVector> {
+/// The eigenvector of `A` for the eigenvalue near `lambda`, by inverse iteration with a
+/// shift just off it, and the eigenvalue refined as its Rayleigh quotient.
+fn eigenpair(a: &SystemMatrix, lambda: Complex<f64>) -> Option<(ComplexVector, Complex<f64>)> {
     let complex_a: ComplexMatrix = a.map(|v| Complex::new(v, 0.0));
     let shift = lambda * (1.0 + 1e-9);
     let mut shifted = complex_a;
@@ -95,8 +100,10 @@ fn eigenvector(a: &SystemMatrix, lambda: Complex<f64>) -> Option<ComplexVector> 
         }
         v.unscale_mut(norm);
     }
-    let residual = (complex_a * v - v * lambda).norm();
-    (residual <= 1e-9 * a.norm()).then_some(v)
+    let av = complex_a * v;
+    let refined = v.dotc(&av);
+    let residual = (av - v * refined).norm();
+    (residual <= 1e-12 * a.norm()).then_some((v, refined))
 }
 
 fn frobenius_condition(w: &SystemMatrix, inverse: &SystemMatrix) -> f64 {
@@ -116,18 +123,19 @@ impl ModalStep {
         let mut blocks = [[0.0; 4]; BLOCKS];
         for (m, block) in eigen_blocks(a)?.into_iter().enumerate() {
             let (first, second, matrix) = match block {
-                EigenBlock::Oscillatory(lambda) => {
-                    let v = eigenvector(a, lambda)?;
+                EigenBlock::Oscillatory(estimate) => {
+                    let (v, lambda) = eigenpair(a, estimate)?;
                     // A [a b] = [a b] [[sigma, omega], [-omega, sigma]] for v = a + i b.
                     let rho = (lambda.re * h).exp();
                     let (cos, sin) = (rho * (lambda.im * h).cos(), rho * (lambda.im * h).sin());
                     (v.map(|c| c.re), v.map(|c| c.im), [cos, sin, -sin, cos])
                 }
-                EigenBlock::Decaying(l1, l2) => {
+                EigenBlock::Decaying(estimate1, estimate2) => {
                     // A real shift keeps the inverse iteration real.
-                    let v1 = eigenvector(a, Complex::new(l1, 0.0))?.map(|c| c.re);
-                    let v2 = eigenvector(a, Complex::new(l2, 0.0))?.map(|c| c.re);
-                    (v1, v2, [(l1 * h).exp(), 0.0, 0.0, (l2 * h).exp()])
+                    let (v1, l1) = eigenpair(a, Complex::new(estimate1, 0.0))?;
+                    let (v2, l2) = eigenpair(a, Complex::new(estimate2, 0.0))?;
+                    let decays = [(l1.re * h).exp(), 0.0, 0.0, (l2.re * h).exp()];
+                    (v1.map(|c| c.re), v2.map(|c| c.re), decays)
                 }
             };
             modes.set_column(2 * m, &first);
