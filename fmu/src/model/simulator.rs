@@ -8,6 +8,10 @@
 //! step, which does not feed back into the grid trajectory. A communication point
 //! within `GRID_SNAP` internal steps of a grid point counts as that grid point, so
 //! times accumulated by a master in floating point land on the grid.
+//!
+//! The grid recurrence runs in the modal form of [`super::modal`] when the design's
+//! modes are well conditioned (every design of the SPEC box is), in the dense form
+//! otherwise; the fractional steps always use the dense form.
 
 use super::aggregates::Aggregates;
 use super::dynamics::{
@@ -677,6 +681,43 @@ mod tests {
         sim.initialize(&params, 0.0).expect("valid");
         sim.do_step(5.0, &NO_INPUT).expect("valid step");
         assert_eq!(sim.outputs(), first);
+    }
+
+    #[test]
+    fn an_external_road_fed_with_the_bump_reproduces_the_built_in_bump() {
+        let bump = bump_run();
+        let external = Parameters {
+            road_type: RoadType::External,
+            ..bump.clone()
+        };
+        let (mut built_in, mut fed) = (started(&bump), started(&external));
+        let h = bump.h_internal;
+        for k in 0..2000 {
+            let (now, next) = (
+                bump_under_wheels(&bump, k as f64 * h),
+                bump_under_wheels(&bump, (k + 1) as f64 * h),
+            );
+            let input = ExternalRoad {
+                z_p1: now[0],
+                z_p2: now[1],
+                dz_p1: (next[0] - now[0]) / h,
+                dz_p2: (next[1] - now[1]) / h,
+            };
+            built_in.do_step(h, &NO_INPUT).expect("valid step");
+            fed.do_step(h, &input).expect("valid step");
+        }
+        let (b, f) = (built_in.outputs(), fed.outputs());
+        assert!(b.peak_acc_seat > 1.0);
+        for (built, external) in [
+            (b.peak_acc_seat, f.peak_acc_seat),
+            (b.peak_d_2, f.peak_d_2),
+            (b.z_s, f.z_s),
+        ] {
+            assert!(
+                (built - external).abs() <= 1e-9 * built.abs(),
+                "{built} vs {external}"
+            );
+        }
     }
 
     /// Every corner of the design box of SPEC §1, on the default random road.
