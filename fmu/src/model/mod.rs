@@ -10,6 +10,12 @@
 //!   `do_step(h)` advances by any positive `h`; `outputs()` reads every output of SPEC §4.
 //! - [`SimState`]: everything needed to resume a simulation bit for bit (the FMU
 //!   state), with a versioned byte format checked on the way in.
+//!
+//! Inside: `params` (defaults, validation, cache keys), `dynamics` (M, C, K, the
+//! state space, the exact first-order-hold discretisation, the linear outputs),
+//! `modal` (the same recurrence in real modal form, the fast path), `road` (random
+//! road, double bump, wheel inputs on the grid), `aggregates` (peaks, RMS, extremes),
+//! `simulator` (grid, communication steps, caches) and `state` (the V5DS bytes).
 
 /// Which road drives the wheels (SPEC §2). FMI Enumeration values 0, 1, 2.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
