@@ -116,7 +116,7 @@
       <Real unit="1/m" min="0" start="0.01"/>
     </ScalarVariable>
     <!-- 20 -->
-    <ScalarVariable name="n_0" valueReference="20" description="Reference spatial frequency of the random road (must be > 0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="n_0" valueReference="20" description="Reference spatial frequency of the random road" causality="parameter" variability="fixed" initial="exact">
       <Real unit="1/m" min="0" start="0.1"/>
     </ScalarVariable>
     <!-- 21 -->
@@ -153,7 +153,7 @@
     </ScalarVariable>
     <!-- 29 -->
     <ScalarVariable name="h_internal" valueReference="29" description="Internal integration step of the exact discretisation (must be > 0); any communication step works" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0" start="0.001"/>
+      <Real unit="s" min="0" max="0.1" start="0.001"/>
     </ScalarVariable>
     <!-- 30 -->
     <ScalarVariable name="fault_time" valueReference="30" description="Fault injection for testing masters: a communication step that ends after this time fails with fmi2Error; a negative value disables it" causality="parameter" variability="fixed" initial="exact">

@@ -479,6 +479,29 @@ fn out_of_range_and_non_finite_parameters_are_refused_with_their_bounds() {
 }
 
 #[test]
+fn a_parameter_set_the_model_refuses_fails_initialization_with_its_message() {
+    let fmu = Fmu::new();
+    assert_eq!(fmu.setup(0.0), OK);
+    assert_eq!(
+        fmu.set_real(&[(vr::M_S, 0.0)]),
+        OK,
+        "0 is within the declared bounds"
+    );
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), ERROR);
+    let message = fmu.recorder.last_error();
+    assert!(
+        message.contains("fmi2ExitInitializationMode") && message.contains("m_s"),
+        "{message}"
+    );
+    assert_eq!(
+        fmu.step(0.0, 0.1),
+        ERROR,
+        "the instance is in the error state"
+    );
+}
+
+#[test]
 fn bad_steps_and_unknown_references_are_errors() {
     let fmu = Fmu::new();
     for (t, h, expected) in [
@@ -716,6 +739,33 @@ fn fmu_state_round_trips_in_memory_and_serialized_and_refuses_corrupt_buffers() 
         unsafe { (api().fmi2SerializeFMUstate)(fmu.c, null_mut(), buffer.as_mut_ptr(), size) },
         ERROR
     );
+}
+
+#[test]
+fn an_fmu_state_taken_before_initialization_restores_the_instantiated_state() {
+    let fmu = Fmu::new();
+    let mut state = null_mut();
+    assert_eq!(
+        unsafe { (api().fmi2GetFMUstate)(fmu.c, &mut state) },
+        OK,
+        "{}",
+        fmu.recorder.last_error()
+    );
+    let first = fmu.evaluate(&DESIGN);
+    assert_eq!(
+        unsafe { (api().fmi2SetFMUstate)(fmu.c, state) },
+        OK,
+        "{}",
+        fmu.recorder.last_error()
+    );
+    assert_eq!(
+        fmu.step(5.0, 0.1),
+        ERROR,
+        "back in instantiated, stepping is illegal"
+    );
+    assert_eq!(unsafe { (api().fmi2SetFMUstate)(fmu.c, state) }, OK);
+    assert_eq!(fmu.evaluate(&DESIGN), first);
+    assert_eq!(unsafe { (api().fmi2FreeFMUstate)(fmu.c, &mut state) }, OK);
 }
 
 #[test]
