@@ -31,6 +31,8 @@ const FRACTION_BITS: i32 = 40;
 const FRACTION_CACHE: usize = 4;
 /// Upper limit of the grid index: the per-grid road inputs take 16 bytes a point.
 const MAX_GRID_POINTS: f64 = 1e8;
+/// Upper limit of `max |A_ij| h_internal` (about 5 for the SPEC vehicle).
+const MAX_RATE_PER_STEP: f64 = 1e6;
 /// Upper limit of the random road profile, 8 bytes a point.
 const MAX_ROAD_POINTS: f64 = 1e8;
 
@@ -181,10 +183,12 @@ impl Simulator {
         }
     }
 
-    fn prepare_dynamics(&mut self, p: &Parameters) {
+    fn prepare_dynamics(&mut self, p: &Parameters) -> Result<(), ModelError> {
         if self.dynamics.key != p.dynamics_key() {
+            check_rates(p)?;
             self.dynamics = Dynamics::new(p);
         }
+        Ok(())
     }
 
     /// Starts (or restarts) at `start_time` with `params`: zero state, aggregates reset.
@@ -197,7 +201,7 @@ impl Simulator {
                 "start time {start_time} is not finite; give a finite start time"
             )));
         }
-        self.prepare_dynamics(params);
+        self.prepare_dynamics(params)?;
         self.run = state_at_rest(params, start_time);
         if params.road_type != RoadType::External {
             let input = self.road.grid_inputs(params, start_time, 0)[0];
@@ -334,7 +338,7 @@ impl Simulator {
                 state.grid_index, state.time
             )));
         }
-        self.prepare_dynamics(&state.params);
+        self.prepare_dynamics(&state.params)?;
         self.run = state.clone();
         Ok(())
     }
@@ -346,6 +350,21 @@ fn external_at(external: &ExternalRoad, dt: f64) -> RoadInput {
         external.z_p1 + external.dz_p1 * dt,
         external.z_p2 + external.dz_p2 * dt,
     ]
+}
+
+/// Refuses parameter sets whose fastest rate, relative to the internal step, is beyond
+/// any vehicle (the matrix exponential would overflow long before it is inaccurate).
+fn check_rates(p: &Parameters) -> Result<(), ModelError> {
+    let (a, _) = MechanicalMatrices::new(p).state_space();
+    let rate_per_step = a.amax() * p.h_internal;
+    if rate_per_step.is_finite() && rate_per_step <= MAX_RATE_PER_STEP {
+        return Ok(());
+    }
+    Err(ModelError(format!(
+        "the model's fastest rate times h_internal is {rate_per_step:e}, above \
+         {MAX_RATE_PER_STEP:e}: a stiffness or damping is far too large for its mass; \
+         check the masses, stiffnesses and dampings (SI units) or reduce h_internal"
+    )))
 }
 
 /// Refuses runs whose cached grid inputs or road profile would not fit in memory.
@@ -786,6 +805,16 @@ mod tests {
             )
             .unwrap_err();
         assert!(err.0.contains("I_s"));
+        let absurd = Parameters {
+            m_1: 1e-300,
+            ..Parameters::default()
+        };
+        assert!(
+            sim.initialize(&absurd, 0.0)
+                .unwrap_err()
+                .0
+                .contains("fastest rate")
+        );
         assert!(
             sim.do_step(1e6, &NO_INPUT)
                 .unwrap_err()
