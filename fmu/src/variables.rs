@@ -160,12 +160,11 @@ impl VariableValues {
         value_reference: u32,
         derivative: f64,
     ) -> Result<(), VariableError> {
-        let variable = find(value_reference, VariableType::Real)
-            .filter(|variable| variable.causality == Causality::Input)
-            .ok_or(VariableError::UnknownReference {
-                value_reference,
-                variable_type: VariableType::Real,
-            })?;
+        let unknown = VariableError::UnknownReference {
+            value_reference,
+            variable_type: VariableType::Real,
+        };
+        let variable = find(value_reference, VariableType::Real).ok_or(unknown.clone())?;
         if !derivative.is_finite() {
             return Err(VariableError::NotFinite {
                 name: variable.name,
@@ -174,16 +173,18 @@ impl VariableValues {
         }
         match value_reference {
             vr::Z_P1_IN => self.external.dz_p1 = derivative,
-            _ => self.external.dz_p2 = derivative,
+            vr::Z_P2_IN => self.external.dz_p2 = derivative,
+            _ => return Err(unknown),
         }
         Ok(())
     }
 
     /// The value of an Integer or Enumeration variable (both travel as `fmi2Integer`).
     pub fn get_integer(&self, value_reference: u32) -> Result<i32, VariableError> {
-        match integer_variable(value_reference)?.value_reference {
+        match value_reference {
             vr::ROAD_TYPE => Ok(self.parameters.road_type as i32),
-            _ => Ok(self.parameters.road_seed),
+            vr::ROAD_SEED => Ok(self.parameters.road_seed),
+            _ => Err(unknown_integer(value_reference)),
         }
     }
 
@@ -198,19 +199,25 @@ impl VariableValues {
         settable(value_reference, variable.variable_type, phase)?;
         match value_reference {
             vr::ROAD_TYPE => self.parameters.road_type = road_type(variable, value)?,
-            _ => self.parameters.road_seed = value,
+            vr::ROAD_SEED => self.parameters.road_seed = value,
+            _ => return Err(unknown_integer(value_reference)),
         }
         Ok(())
     }
 }
 
+/// Integer and Enumeration variables both travel as `fmi2Integer`.
 fn integer_variable(value_reference: u32) -> Result<&'static Variable, VariableError> {
     find(value_reference, VariableType::Integer)
         .or_else(|| find(value_reference, VariableType::Enumeration))
-        .ok_or(VariableError::UnknownReference {
-            value_reference,
-            variable_type: VariableType::Integer,
-        })
+        .ok_or(unknown_integer(value_reference))
+}
+
+fn unknown_integer(value_reference: u32) -> VariableError {
+    VariableError::UnknownReference {
+        value_reference,
+        variable_type: VariableType::Integer,
+    }
 }
 
 fn settable(

@@ -31,6 +31,8 @@ pub enum FmiError {
     Variable(#[from] VariableError),
     #[error("the model refused: {0}")]
     Model(#[from] ModelError),
+    #[error("startTime = {0} s must be a finite number")]
+    NonFiniteStartTime(f64),
     #[error("communicationStepSize = {0} s must be positive and finite")]
     NonPositiveStep(f64),
     #[error(
