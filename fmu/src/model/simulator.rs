@@ -222,31 +222,17 @@ impl Simulator {
                 "communication step {h} s must be finite and > 0"
             )));
         }
-        let p = &run.params;
         let end_time = run.time + h;
-        check_run_length(p, run.start_time, end_time)?;
-        let (last, quantum) = grid_position(p, run.start_time, end_time);
+        check_run_length(&run.params, run.start_time, end_time)?;
+        let (last, quantum) = grid_position(&run.params, run.start_time, end_time);
+        let (road_type, h_internal) = (run.params.road_type, run.params.h_internal);
         let first = run.grid_index as usize;
         let needed = last as usize + usize::from(quantum > 0);
-        let inputs: &[RoadInput] = if p.road_type == RoadType::External {
-            let on_grid = grid_position(p, run.start_time, run.time).1 == 0;
-            let new_input = [external.z_p1, external.z_p2];
-            if on_grid && new_input != run.grid_input {
-                // From a grid point on, the master's new input holds: it is the left end.
-                let x = dynamics.physical_state(&run.grid_state, run.grid_input);
-                run.grid_state = dynamics.coordinates(&x, new_input);
-                run.grid_input = new_input;
-            }
-            self.external_inputs.clear();
-            self.external_inputs.push(run.grid_input);
-            for j in first + 1..=last as usize {
-                let t = run.start_time + j as f64 * p.h_internal;
-                self.external_inputs
-                    .push(external_at(external, t - run.time));
-            }
+        let inputs: &[RoadInput] = if road_type == RoadType::External {
+            fill_external_inputs(&mut self.external_inputs, run, dynamics, external, last);
             &self.external_inputs
         } else {
-            &self.road.grid_inputs(p, run.start_time, needed)[first..]
+            &self.road.grid_inputs(&run.params, run.start_time, needed)[first..]
         };
         let grid_points = last as usize - first;
         dynamics.advance_on_grid(
@@ -260,18 +246,15 @@ impl Simulator {
         if quantum == 0 {
             (run.current_state, run.current_input) = (grid_state, run.grid_input);
         } else {
-            let end_input = if p.road_type == RoadType::External {
+            let end_input = if road_type == RoadType::External {
                 external_at(external, h)
             } else {
                 // The first-order hold between the grid points: the grid model's own input.
                 let fraction = quantum as f64 * (-FRACTION_BITS as f64).exp2();
                 let (u0, u1) = (inputs[grid_points], inputs[grid_points + 1]);
-                [
-                    u0[0] + fraction * (u1[0] - u0[0]),
-                    u0[1] + fraction * (u1[1] - u0[1]),
-                ]
+                std::array::from_fn(|i| u0[i] + fraction * (u1[i] - u0[i]))
             };
-            let step = dynamics.fractional_step(quantum, p.h_internal);
+            let step = dynamics.fractional_step(quantum, h_internal);
             run.current_state = step.step(&grid_state, run.grid_input, end_input);
             run.current_input = end_input;
         }
@@ -341,6 +324,33 @@ impl Simulator {
         self.prepare_dynamics(&state.params)?;
         self.run = state.clone();
         Ok(())
+    }
+}
+
+/// The inputs at the grid points from the current one to `last` on an external road:
+/// the current grid input, then the master's input extrapolated with its derivative.
+/// On a grid point the master's new input replaces the stored one (the physical state
+/// is kept), since from there on the master's input holds.
+fn fill_external_inputs(
+    buffer: &mut Vec<RoadInput>,
+    run: &mut SimState,
+    dynamics: &Dynamics,
+    external: &ExternalRoad,
+    last: u64,
+) {
+    let p = &run.params;
+    let on_grid = grid_position(p, run.start_time, run.time).1 == 0;
+    let new_input = [external.z_p1, external.z_p2];
+    if on_grid && new_input != run.grid_input {
+        let x = dynamics.physical_state(&run.grid_state, run.grid_input);
+        run.grid_state = dynamics.coordinates(&x, new_input);
+        run.grid_input = new_input;
+    }
+    buffer.clear();
+    buffer.push(run.grid_input);
+    for j in run.grid_index + 1..=last {
+        let t = run.start_time + j as f64 * p.h_internal;
+        buffer.push(external_at(external, t - run.time));
     }
 }
 
