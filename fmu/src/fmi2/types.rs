@@ -15,7 +15,6 @@ pub type fmi2Char = c_char;
 pub type fmi2String = *const fmi2Char;
 pub type fmi2Byte = c_char;
 
-pub const FMI2_TRUE: fmi2Boolean = 1;
 pub const FMI2_FALSE: fmi2Boolean = 0;
 
 /// `fmi2Status`. Returned by value; never read from the master (it could be any int).
