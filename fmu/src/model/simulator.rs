@@ -1,0 +1,835 @@
+//! The simulator: the trajectory on the internal grid, communication steps of any
+//! length on top of it, and the caches that make repeated runs cheap.
+//!
+//! The trajectory and the aggregates live on the absolute grid
+//! `t_k = start_time + k h_internal` only, so they do not depend on how the master cuts
+//! time into communication steps. A communication point between two grid points gets
+//! its outputs by exact propagation from the last grid point over the fraction of a
+//! step, which does not feed back into the grid trajectory. A communication point
+//! within `GRID_SNAP` internal steps of a grid point counts as that grid point, so
+//! times accumulated by a master in floating point land on the grid.
+//!
+//! The grid recurrence runs in the modal form of [`super::modal`] when the design's
+//! modes are well conditioned (every design of the SPEC box is), in the dense form
+//! otherwise; the fractional steps always use the dense form.
+
+use super::aggregates::Aggregates;
+use super::dynamics::{
+    Discretisation, InputMatrix, MechanicalMatrices, OutputMap, RoadInput, State, SystemMatrix,
+};
+use super::modal::ModalStep;
+use super::road::{RoadCache, front_wheel_position, speed};
+use super::{ExternalRoad, ModelError, Outputs, Parameters, RoadType, SimState};
+
+/// Distance to a grid point, in internal steps, below which a time is on that point.
+const GRID_SNAP: f64 = 1e-7;
+/// Fractions of a step are rounded to multiples of `2^-FRACTION_BITS` (below the time
+/// resolution of an f64 at a few seconds for the default step), so masters that
+/// repeat a step pattern reuse the cached fractional discretisations.
+const FRACTION_BITS: i32 = 40;
+/// How many fractional discretisations are kept.
+const FRACTION_CACHE: usize = 4;
+/// Upper limit of the grid index: the per-grid road inputs take 16 bytes a point.
+const MAX_GRID_POINTS: f64 = 1e8;
+/// Upper limit of `max |A_ij| h_internal` (about 5 for the SPEC vehicle).
+const MAX_RATE_PER_STEP: f64 = 1e6;
+/// Upper limit of the random road profile, 8 bytes a point.
+const MAX_ROAD_POINTS: f64 = 1e8;
+
+/// The discretisation of one parameter set, with the fractional steps met so far.
+#[derive(Clone, Debug)]
+struct Dynamics {
+    key: [u64; 17],
+    a: SystemMatrix,
+    b: InputMatrix,
+    grid_step: Discretisation,
+    outputs: OutputMap,
+    /// The faster modal recurrence, when the modes are well conditioned.
+    modal: Option<ModalStep>,
+    /// `(fraction in units of 2^-FRACTION_BITS steps, discretisation)`, newest last.
+    fractional: Vec<(u64, Discretisation)>,
+}
+
+impl Dynamics {
+    fn new(p: &Parameters) -> Self {
+        let (a, b) = MechanicalMatrices::new(p).state_space();
+        let grid_step = Discretisation::new(&a, &b, p.h_internal);
+        let outputs = OutputMap::new(p);
+        Dynamics {
+            key: p.dynamics_key(),
+            modal: ModalStep::new(&a, &grid_step, &outputs, p.h_internal),
+            grid_step,
+            a,
+            b,
+            outputs,
+            fractional: Vec::with_capacity(FRACTION_CACHE),
+        }
+    }
+
+    /// The recurrence's coordinates of the physical state `x` with road input `u`.
+    fn coordinates(&self, x: &State, u: RoadInput) -> State {
+        self.modal
+            .as_ref()
+            .map_or(*x, |modal| modal.coordinates(x, u))
+    }
+
+    /// The physical state from the recurrence's coordinates.
+    fn physical_state(&self, coordinates: &State, u: RoadInput) -> State {
+        self.modal
+            .as_ref()
+            .map_or(*coordinates, |modal| modal.physical_state(coordinates, u))
+    }
+
+    /// The hot loop: one exact step per grid interval, the aggregates sampled at its
+    /// end. `inputs[i]` is the road input at the `i`-th grid point from the current one.
+    fn advance_on_grid(
+        &self,
+        coordinates: &mut State,
+        aggregates: &mut Aggregates,
+        inputs: &[RoadInput],
+    ) {
+        let (mut z, mut agg) = (*coordinates, *aggregates);
+        match &self.modal {
+            Some(modal) => {
+                for pair in inputs.windows(2) {
+                    z = modal.step(&z, pair[0]);
+                    agg.record(modal.signals(&z, pair[1]));
+                }
+            }
+            None => {
+                for pair in inputs.windows(2) {
+                    z = self.grid_step.step(&z, pair[0], pair[1]);
+                    agg.record(self.outputs.objective_signals(&z));
+                }
+            }
+        }
+        (*coordinates, *aggregates) = (z, agg);
+    }
+
+    /// The discretisation over `quantum * 2^-FRACTION_BITS` internal steps.
+    fn fractional_step(&mut self, quantum: u64, h_internal: f64) -> &Discretisation {
+        let position = match self.fractional.iter().position(|(q, _)| *q == quantum) {
+            Some(position) => position,
+            None => {
+                if self.fractional.len() == FRACTION_CACHE {
+                    self.fractional.remove(0);
+                }
+                let delta = quantum as f64 * (-FRACTION_BITS as f64).exp2() * h_internal;
+                self.fractional
+                    .push((quantum, Discretisation::new(&self.a, &self.b, delta)));
+                self.fractional.len() - 1
+            }
+        };
+        &self.fractional[position].1
+    }
+}
+
+/// Where a time lies on the grid: the last grid index at or before it and the fraction
+/// of a step beyond it, in units of `2^-FRACTION_BITS` (0 on a grid point).
+fn grid_position(p: &Parameters, start_time: f64, time: f64) -> (u64, u64) {
+    let steps = (time - start_time) / p.h_internal;
+    let nearest = steps.round();
+    if (steps - nearest).abs() <= GRID_SNAP {
+        return (nearest as u64, 0);
+    }
+    let index = steps.floor();
+    let quantum = ((steps - index) * (FRACTION_BITS as f64).exp2()).round() as u64;
+    (index as u64, quantum)
+}
+
+/// One simulator per FMU instance. It caches the generated road and the
+/// discretisation across [`Simulator::initialize`] calls.
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    road: RoadCache,
+    dynamics: Dynamics,
+    run: SimState,
+    /// Inputs of the grid points of one step on an external road (reused buffer).
+    external_inputs: Vec<RoadInput>,
+}
+
+impl Default for Simulator {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// The state at the start time: at rest, one aggregate sample.
+fn state_at_rest(params: &Parameters, start_time: f64) -> SimState {
+    let zero = [0.0; 10];
+    SimState {
+        params: params.clone(),
+        start_time,
+        time: start_time,
+        grid_index: 0,
+        grid_state: zero,
+        grid_input: [0.0; 2],
+        current_state: zero,
+        current_input: [0.0; 2],
+        aggregates: Aggregates::starting_at(OutputMap::new(params).objective_signals(&zero)),
+    }
+}
+
+impl Simulator {
+    /// A simulator at rest at t = 0 with the default parameters, ready to be
+    /// initialized with the real ones.
+    pub fn new() -> Simulator {
+        let params = Parameters::default();
+        Simulator {
+            road: RoadCache::default(),
+            dynamics: Dynamics::new(&params),
+            run: state_at_rest(&params, 0.0),
+            external_inputs: Vec::new(),
+        }
+    }
+
+    fn prepare_dynamics(&mut self, p: &Parameters) -> Result<(), ModelError> {
+        if self.dynamics.key != p.dynamics_key() {
+            check_rates(p)?;
+            self.dynamics = Dynamics::new(p);
+        }
+        Ok(())
+    }
+
+    /// Starts (or restarts) at `start_time` with `params`: zero state, aggregates reset.
+    /// Reuses the cached road and discretisation when their inputs are unchanged.
+    /// Errors on invalid parameters (non-physical masses, h_internal <= 0, ...).
+    pub fn initialize(&mut self, params: &Parameters, start_time: f64) -> Result<(), ModelError> {
+        params.validate()?;
+        if !start_time.is_finite() {
+            return Err(ModelError(format!(
+                "start time {start_time} is not finite; give a finite start time"
+            )));
+        }
+        self.prepare_dynamics(params)?;
+        self.run = state_at_rest(params, start_time);
+        if params.road_type != RoadType::External {
+            let input = self.road.grid_inputs(params, start_time, 0)[0];
+            (self.run.grid_input, self.run.current_input) = (input, input);
+        }
+        self.run.grid_state = self
+            .dynamics
+            .coordinates(&self.run.current_state, self.run.grid_input);
+        Ok(())
+    }
+
+    /// Advances by `h > 0` (any length, not only multiples of h_internal), using
+    /// `external` when road_type is External (ignored otherwise).
+    pub fn do_step(&mut self, h: f64, external: &ExternalRoad) -> Result<(), ModelError> {
+        let (run, dynamics) = (&mut self.run, &mut self.dynamics);
+        if !(h.is_finite() && h > 0.0) {
+            return Err(ModelError(format!(
+                "communication step {h} s must be finite and > 0"
+            )));
+        }
+        let end_time = run.time + h;
+        check_run_length(&run.params, run.start_time, end_time)?;
+        let (last, quantum) = grid_position(&run.params, run.start_time, end_time);
+        let (road_type, h_internal) = (run.params.road_type, run.params.h_internal);
+        let first = run.grid_index as usize;
+        let needed = last as usize + usize::from(quantum > 0);
+        let inputs: &[RoadInput] = if road_type == RoadType::External {
+            fill_external_inputs(&mut self.external_inputs, run, dynamics, external, last);
+            &self.external_inputs
+        } else {
+            &self.road.grid_inputs(&run.params, run.start_time, needed)[first..]
+        };
+        let grid_points = last as usize - first;
+        dynamics.advance_on_grid(
+            &mut run.grid_state,
+            &mut run.aggregates,
+            &inputs[..=grid_points],
+        );
+        run.grid_index = last;
+        run.grid_input = inputs[grid_points];
+        let grid_state = dynamics.physical_state(&run.grid_state, run.grid_input);
+        if quantum == 0 {
+            (run.current_state, run.current_input) = (grid_state, run.grid_input);
+        } else {
+            let end_input = if road_type == RoadType::External {
+                external_at(external, h)
+            } else {
+                // The first-order hold between the grid points: the grid model's own input.
+                let fraction = quantum as f64 * (-FRACTION_BITS as f64).exp2();
+                let (u0, u1) = (inputs[grid_points], inputs[grid_points + 1]);
+                std::array::from_fn(|i| u0[i] + fraction * (u1[i] - u0[i]))
+            };
+            let step = dynamics.fractional_step(quantum, h_internal);
+            run.current_state = step.step(&grid_state, run.grid_input, end_input);
+            run.current_input = end_input;
+        }
+        run.time = end_time;
+        Ok(())
+    }
+
+    /// The master's current time (start time plus the communication steps), s.
+    pub fn time(&self) -> f64 {
+        self.run.time
+    }
+
+    /// Every output of SPEC §4 at the current time.
+    pub fn outputs(&self) -> Outputs {
+        let run = &self.run;
+        let (x, map, agg) = (&run.current_state, &self.dynamics.outputs, &run.aggregates);
+        let rms = agg.rms();
+        Outputs {
+            acc_seat: map.seat_acceleration(x),
+            z_c: x[0],
+            z_s: x[1],
+            theta: x[2],
+            z_1: x[3],
+            z_2: x[4],
+            v_c: x[5],
+            v_s: x[6],
+            omega: x[7],
+            v_1: x[8],
+            v_2: x[9],
+            d_1: map.front_travel(x),
+            d_2: map.rear_travel(x),
+            z_p1: run.current_input[0],
+            z_p2: run.current_input[1],
+            x: front_wheel_position(&run.params, run.time),
+            speed: speed(&run.params, run.time),
+            peak_acc_seat: agg.peak[0],
+            peak_v_1: agg.peak[1],
+            peak_v_2: agg.peak[2],
+            peak_d_1: agg.peak[3],
+            peak_d_2: agg.peak[4],
+            rms_acc_seat: rms[0],
+            rms_v_1: rms[1],
+            rms_v_2: rms[2],
+            rms_d_1: rms[3],
+            rms_d_2: rms[4],
+            min_acc_seat: agg.min_acc_seat,
+            max_acc_seat: agg.max_acc_seat,
+        }
+    }
+
+    /// The resumable state.
+    pub fn state(&self) -> SimState {
+        self.run.clone()
+    }
+
+    /// Resumes from `state`, rebuilding (or reusing) the caches for its parameters.
+    pub fn set_state(&mut self, state: &SimState) -> Result<(), ModelError> {
+        state.check()?;
+        let (index, _) = grid_position(&state.params, state.start_time, state.time);
+        if index != state.grid_index {
+            return Err(ModelError(format!(
+                "the state's grid index {} does not match its time {} s (grid point {index}); \
+                 pass a state produced by this FMU",
+                state.grid_index, state.time
+            )));
+        }
+        self.prepare_dynamics(&state.params)?;
+        self.run = state.clone();
+        Ok(())
+    }
+}
+
+/// The inputs at the grid points from the current one to `last` on an external road:
+/// the current grid input, then the master's input extrapolated with its derivative.
+/// On a grid point the master's new input replaces the stored one (the physical state
+/// is kept), since from there on the master's input holds.
+fn fill_external_inputs(
+    buffer: &mut Vec<RoadInput>,
+    run: &mut SimState,
+    dynamics: &Dynamics,
+    external: &ExternalRoad,
+    last: u64,
+) {
+    let p = &run.params;
+    let on_grid = grid_position(p, run.start_time, run.time).1 == 0;
+    let new_input = [external.z_p1, external.z_p2];
+    if on_grid && new_input != run.grid_input {
+        let x = dynamics.physical_state(&run.grid_state, run.grid_input);
+        run.grid_state = dynamics.coordinates(&x, new_input);
+        run.grid_input = new_input;
+    }
+    buffer.clear();
+    buffer.push(run.grid_input);
+    for j in run.grid_index + 1..=last {
+        let t = run.start_time + j as f64 * p.h_internal;
+        buffer.push(external_at(external, t - run.time));
+    }
+}
+
+/// The master's external input `dt` after the start of its step.
+fn external_at(external: &ExternalRoad, dt: f64) -> RoadInput {
+    [
+        external.z_p1 + external.dz_p1 * dt,
+        external.z_p2 + external.dz_p2 * dt,
+    ]
+}
+
+/// Refuses parameter sets whose fastest rate, relative to the internal step, is beyond
+/// any vehicle (the matrix exponential would overflow long before it is inaccurate).
+fn check_rates(p: &Parameters) -> Result<(), ModelError> {
+    let (a, _) = MechanicalMatrices::new(p).state_space();
+    let rate_per_step = a.amax() * p.h_internal;
+    if rate_per_step.is_finite() && rate_per_step <= MAX_RATE_PER_STEP {
+        return Ok(());
+    }
+    Err(ModelError(format!(
+        "the model's fastest rate times h_internal is {rate_per_step:e}, above \
+         {MAX_RATE_PER_STEP:e}: a stiffness or damping is far too large for its mass; \
+         check the masses, stiffnesses and dampings (SI units) or reduce h_internal"
+    )))
+}
+
+/// Refuses runs whose cached grid inputs or road profile would not fit in memory.
+fn check_run_length(p: &Parameters, start_time: f64, end_time: f64) -> Result<(), ModelError> {
+    if (end_time - start_time) / p.h_internal > MAX_GRID_POINTS {
+        return Err(ModelError(format!(
+            "the run to t = {end_time} s needs more than {MAX_GRID_POINTS:e} internal steps of \
+             {} s; increase h_internal or shorten the run",
+            p.h_internal
+        )));
+    }
+    let mut farthest = front_wheel_position(p, end_time).abs();
+    let turning_time = if p.a != 0.0 { -p.v_0 / p.a } else { f64::NAN };
+    if turning_time > start_time && turning_time < end_time {
+        farthest = farthest.max(front_wheel_position(p, turning_time).abs());
+    }
+    if p.road_type == RoadType::Random && farthest / p.road_dx > MAX_ROAD_POINTS {
+        return Err(ModelError(format!(
+            "the vehicle would travel {farthest:.0} m, more than {MAX_ROAD_POINTS:e} road points \
+             of {} m; increase road_dx, lower v_0 or a, or shorten the run",
+            p.road_dx
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::dynamics::tests::rk4_step;
+    use crate::model::road::double_bump_height;
+
+    const NO_INPUT: ExternalRoad = ExternalRoad {
+        z_p1: 0.0,
+        z_p2: 0.0,
+        dz_p1: 0.0,
+        dz_p2: 0.0,
+    };
+
+    fn started(params: &Parameters) -> Simulator {
+        let mut sim = Simulator::new();
+        sim.initialize(params, 0.0).expect("valid parameters");
+        sim
+    }
+
+    fn run_in_steps(params: &Parameters, steps: &[f64]) -> Simulator {
+        let mut sim = started(params);
+        for &h in steps {
+            sim.do_step(h, &NO_INPUT).expect("valid step");
+        }
+        sim
+    }
+
+    fn bump_run() -> Parameters {
+        Parameters {
+            road_type: RoadType::DoubleBump,
+            v_0: 10.0,
+            a: 0.0,
+            ..Parameters::default()
+        }
+    }
+
+    #[test]
+    fn a_flat_road_gives_exactly_zero_response() {
+        let flat_roads = [
+            Parameters {
+                g_q: 0.0,
+                ..Parameters::default()
+            },
+            Parameters {
+                bump_height: 0.0,
+                ..bump_run()
+            },
+            Parameters {
+                road_type: RoadType::External,
+                ..Parameters::default()
+            },
+        ];
+        for params in flat_roads {
+            let sim = run_in_steps(&params, &[1.2345, 2.0, 1.7655]);
+            assert_eq!(
+                sim.outputs(),
+                Outputs {
+                    x: sim.outputs().x,
+                    speed: sim.outputs().speed,
+                    ..Outputs::default()
+                }
+            );
+            assert!(sim.outputs().x > 0.0);
+        }
+    }
+
+    /// `q'^T M q' / 2 + q^T K q / 2` of a state with the road flat.
+    fn mechanical_energy(m: &MechanicalMatrices, x: &State) -> f64 {
+        let mut energy = 0.0;
+        for i in 0..5 {
+            energy += 0.5 * m.mass[i][i] * x[5 + i] * x[5 + i];
+            for j in 0..5 {
+                energy += 0.5 * x[i] * m.stiffness[i][j] * x[j];
+            }
+        }
+        energy
+    }
+
+    #[test]
+    fn free_response_loses_energy_and_decays() {
+        let params = Parameters {
+            road_type: RoadType::External,
+            ..Parameters::default()
+        };
+        let mut sim = started(&params);
+        let mut displaced = sim.state();
+        displaced.current_state[1] = 0.02;
+        displaced.current_state[2] = 0.01;
+        displaced.grid_state = sim
+            .dynamics
+            .coordinates(&displaced.current_state, displaced.grid_input);
+        sim.set_state(&displaced).expect("consistent state");
+        let matrices = MechanicalMatrices::new(&params);
+        let initial = mechanical_energy(&matrices, &sim.state().current_state);
+        let mut previous = initial;
+        for _ in 0..5000 {
+            sim.do_step(1e-3, &NO_INPUT).expect("valid step");
+            let energy = mechanical_energy(&matrices, &sim.state().current_state);
+            assert!(
+                energy <= previous * (1.0 + 1e-12),
+                "energy grew: {previous} -> {energy}"
+            );
+            previous = energy;
+        }
+        assert!(
+            previous < 1e-4 * initial,
+            "energy left after 5 s: {}",
+            previous / initial
+        );
+        assert!(sim.outputs().peak_acc_seat > 0.1, "the seat moved");
+    }
+
+    /// Peaks of the five objective signals of a classical RK4 run over `duration` with
+    /// `substeps` RK4 steps per `h_internal`, sampled on the internal grid.
+    fn rk4_peaks(
+        params: &Parameters,
+        duration: f64,
+        substeps: usize,
+        road: &dyn Fn(f64) -> RoadInput,
+    ) -> [f64; 5] {
+        let (a, b) = MechanicalMatrices::new(params).state_space();
+        let map = OutputMap::new(params);
+        let grid_points = (duration / params.h_internal).round() as usize;
+        let dt = params.h_internal / substeps as f64;
+        let (mut x, mut peaks) = ([0.0; 10], [0.0f64; 5]);
+        for k in 0..grid_points * substeps {
+            x = rk4_step(&a, &b, &x, k as f64 * dt, dt, road);
+            if (k + 1) % substeps == 0 {
+                for (peak, s) in peaks.iter_mut().zip(map.objective_signals(&x)) {
+                    *peak = peak.max(s.abs());
+                }
+            }
+        }
+        peaks
+    }
+
+    /// Largest relative difference of the peaks of acc_seat, v_1 and d_1.
+    fn worst_peak_difference(out: &Outputs, reference: &[f64; 5]) -> f64 {
+        [
+            (out.peak_acc_seat, reference[0]),
+            (out.peak_v_1, reference[1]),
+            (out.peak_d_1, reference[3]),
+        ]
+        .iter()
+        .map(|(exact, rk4)| (exact / rk4 - 1.0).abs())
+        .fold(0.0, f64::max)
+    }
+
+    fn bump_under_wheels(params: &Parameters, t: f64) -> RoadInput {
+        let x = front_wheel_position(params, t);
+        let rear = x - (params.l_1 + params.l_2);
+        [
+            double_bump_height(params, x),
+            double_bump_height(params, rear),
+        ]
+    }
+
+    #[test]
+    fn discretisation_matches_rk4_on_the_same_sampled_bump() {
+        // Same input as the grid model (the bump sampled every h_internal, linear in
+        // between): only the integrator differs, so the agreement must be tight.
+        let params = bump_run();
+        let sim = run_in_steps(&params, &[3.0]);
+        let h = params.h_internal;
+        let sampled = |t: f64| -> RoadInput {
+            let k = (t / h).floor();
+            let (u0, u1) = (
+                bump_under_wheels(&params, k * h),
+                bump_under_wheels(&params, (k + 1.0) * h),
+            );
+            let w = t / h - k;
+            [u0[0] + w * (u1[0] - u0[0]), u0[1] + w * (u1[1] - u0[1])]
+        };
+        let difference =
+            worst_peak_difference(&sim.outputs(), &rk4_peaks(&params, 3.0, 8, &sampled));
+        assert!(
+            difference < 1e-8,
+            "relative peak difference {difference:.2e}"
+        );
+        assert!(
+            sim.outputs().peak_acc_seat > 0.5,
+            "the bump excites the seat"
+        );
+    }
+
+    #[test]
+    fn exact_discretisation_matches_fine_rk4_on_the_true_bump() {
+        // Against the bump itself, the first-order hold of the input is the only error.
+        // Measured: 2.4e-4 at the default 1 ms, 8.4e-5 at 0.5 ms, 2.1e-5 at 0.25 ms.
+        let params = Parameters {
+            h_internal: 0.25e-3,
+            ..bump_run()
+        };
+        let sim = run_in_steps(&params, &[3.0]);
+        let exact_road = |t: f64| bump_under_wheels(&params, t);
+        let difference =
+            worst_peak_difference(&sim.outputs(), &rk4_peaks(&params, 3.0, 10, &exact_road));
+        assert!(
+            difference < 1e-4,
+            "relative peak difference {difference:.2e}"
+        );
+    }
+
+    #[test]
+    fn aggregates_do_not_depend_on_the_communication_steps() {
+        let params = Parameters::default();
+        let one_step = run_in_steps(&params, &[5.0]).outputs();
+        let fine = run_in_steps(&params, &vec![1e-3; 5000]).outputs();
+        let mut uneven = vec![1.5e-3; 3333];
+        uneven.push(5.0 - 3333.0 * 1.5e-3);
+        let uneven = run_in_steps(&params, &uneven).outputs();
+        assert!(one_step.peak_acc_seat > 0.1);
+        let aggregates = |o: &Outputs| {
+            [
+                o.peak_acc_seat,
+                o.peak_v_1,
+                o.peak_v_2,
+                o.peak_d_1,
+                o.peak_d_2,
+                o.rms_acc_seat,
+                o.rms_v_1,
+                o.rms_v_2,
+                o.rms_d_1,
+                o.rms_d_2,
+                o.min_acc_seat,
+                o.max_acc_seat,
+                o.acc_seat,
+                o.d_1,
+            ]
+        };
+        assert_eq!(aggregates(&one_step), aggregates(&fine));
+        assert_eq!(aggregates(&one_step), aggregates(&uneven));
+    }
+
+    #[test]
+    fn fractional_outputs_are_exact_between_grid_points() {
+        // A linear road input is reproduced exactly by any first-order hold, so grids of
+        // 1 ms and 0.25 ms must agree at 0.5005 s, which is between two 1 ms points.
+        let coarse = Parameters {
+            road_type: RoadType::External,
+            ..Parameters::default()
+        };
+        let fine = Parameters {
+            h_internal: 0.25e-3,
+            ..coarse.clone()
+        };
+        let ramp = ExternalRoad {
+            z_p1: 0.01,
+            z_p2: -0.005,
+            dz_p1: 0.02,
+            dz_p2: 0.03,
+        };
+        let mut states = [coarse, fine].map(|p| {
+            let mut sim = started(&p);
+            sim.do_step(0.5005, &ramp).expect("valid step");
+            sim.state()
+        });
+        assert_eq!(states[0].grid_index, 500);
+        assert_eq!(states[1].grid_index, 2002);
+        let [coarse, fine] = &mut states;
+        for i in 0..10 {
+            let (c, f) = (coarse.current_state[i], fine.current_state[i]);
+            assert!(
+                (c - f).abs() <= 1e-10 * f.abs().max(1e-6),
+                "state {i}: {c} vs {f}"
+            );
+        }
+        assert!((coarse.current_input[0] - (0.01 + 0.02 * 0.5005)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_restored_state_resumes_bit_for_bit() {
+        let params = Parameters::default();
+        let mut original = run_in_steps(&params, &[2.5003]);
+        let bytes = original.state().to_bytes();
+        let mut restored = Simulator::new();
+        restored
+            .set_state(&SimState::from_bytes(&bytes).expect("valid bytes"))
+            .expect("consistent");
+        assert_eq!(restored.outputs(), original.outputs());
+        for sim in [&mut original, &mut restored] {
+            sim.do_step(0.7, &NO_INPUT).expect("valid step");
+            sim.do_step(1.8, &NO_INPUT).expect("valid step");
+        }
+        assert_eq!(restored.outputs(), original.outputs());
+        assert_eq!(restored.time(), original.time());
+    }
+
+    #[test]
+    fn repeated_runs_reuse_the_road_and_give_the_same_result() {
+        let params = Parameters::default();
+        let mut sim = run_in_steps(&params, &[5.0]);
+        let first = sim.outputs();
+        let generated = sim.road.grid_inputs(&params, 0.0, 0).as_ptr();
+        let stiffer = Parameters {
+            k_ss: 120_000.0,
+            ..params.clone()
+        };
+        sim.initialize(&stiffer, 0.0).expect("valid");
+        sim.do_step(5.0, &NO_INPUT).expect("valid step");
+        assert_ne!(sim.outputs().peak_acc_seat, first.peak_acc_seat);
+        assert_eq!(
+            sim.road.grid_inputs(&stiffer, 0.0, 0).as_ptr(),
+            generated,
+            "road regenerated"
+        );
+        sim.initialize(&params, 0.0).expect("valid");
+        sim.do_step(5.0, &NO_INPUT).expect("valid step");
+        assert_eq!(sim.outputs(), first);
+    }
+
+    #[test]
+    fn an_external_road_fed_with_the_bump_reproduces_the_built_in_bump() {
+        let bump = bump_run();
+        let external = Parameters {
+            road_type: RoadType::External,
+            ..bump.clone()
+        };
+        let (mut built_in, mut fed) = (started(&bump), started(&external));
+        let h = bump.h_internal;
+        for k in 0..2000 {
+            let (now, next) = (
+                bump_under_wheels(&bump, k as f64 * h),
+                bump_under_wheels(&bump, (k + 1) as f64 * h),
+            );
+            let input = ExternalRoad {
+                z_p1: now[0],
+                z_p2: now[1],
+                dz_p1: (next[0] - now[0]) / h,
+                dz_p2: (next[1] - now[1]) / h,
+            };
+            built_in.do_step(h, &NO_INPUT).expect("valid step");
+            fed.do_step(h, &input).expect("valid step");
+        }
+        let (b, f) = (built_in.outputs(), fed.outputs());
+        assert!(b.peak_acc_seat > 1.0);
+        for (built, external) in [
+            (b.peak_acc_seat, f.peak_acc_seat),
+            (b.peak_d_2, f.peak_d_2),
+            (b.z_s, f.z_s),
+        ] {
+            assert!(
+                (built - external).abs() <= 1e-9 * built.abs(),
+                "{built} vs {external}"
+            );
+        }
+    }
+
+    /// Every corner of the design box of SPEC §1, on the default random road.
+    fn design_box_corners() -> Vec<Parameters> {
+        (0..128u32)
+            .map(|corner| {
+                let pick =
+                    |bit: u32, low: f64, high: f64| if corner >> bit & 1 == 1 { high } else { low };
+                Parameters {
+                    k_ss: pick(0, 50_000.0, 150_000.0),
+                    c_ss: pick(1, 1_000.0, 4_000.0),
+                    k_s1: pick(2, 10_000.0, 20_000.0),
+                    c_s1: pick(3, 500.0, 2_000.0),
+                    k_s2: pick(4, 10_000.0, 20_000.0),
+                    c_s2: pick(5, 500.0, 2_000.0),
+                    r: pick(6, 0.0, 0.5),
+                    ..Parameters::default()
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn modal_and_dense_forms_agree_over_the_design_box() {
+        for params in design_box_corners() {
+            let modal = run_in_steps(&params, &[5.0]);
+            assert!(
+                modal.dynamics.modal.is_some(),
+                "dense fallback at {params:?}"
+            );
+            let mut dense = started(&params);
+            dense.dynamics.modal = None;
+            dense.do_step(5.0, &NO_INPUT).expect("valid step");
+            let (m, d) = (modal.outputs(), dense.outputs());
+            let pairs = [
+                (m.peak_acc_seat, d.peak_acc_seat),
+                (m.peak_v_1, d.peak_v_1),
+                (m.peak_d_2, d.peak_d_2),
+                (m.rms_acc_seat, d.rms_acc_seat),
+                (m.min_acc_seat, d.min_acc_seat),
+                (m.z_s, d.z_s),
+            ];
+            for (modal_value, dense_value) in pairs {
+                let relative = (modal_value - dense_value).abs() / dense_value.abs().max(1e-6);
+                assert!(
+                    relative < 1e-9,
+                    "{modal_value} vs {dense_value} at {params:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn invalid_steps_and_parameters_are_refused() {
+        let mut sim = started(&Parameters::default());
+        for h in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+            assert!(sim.do_step(h, &NO_INPUT).is_err(), "step {h}");
+        }
+        let err = sim
+            .initialize(
+                &Parameters {
+                    i_s: 0.0,
+                    ..Parameters::default()
+                },
+                0.0,
+            )
+            .unwrap_err();
+        assert!(err.0.contains("I_s"));
+        let absurd = Parameters {
+            m_1: 1e-300,
+            ..Parameters::default()
+        };
+        assert!(
+            sim.initialize(&absurd, 0.0)
+                .unwrap_err()
+                .0
+                .contains("fastest rate")
+        );
+        assert!(
+            sim.do_step(1e6, &NO_INPUT)
+                .unwrap_err()
+                .0
+                .contains("h_internal")
+        );
+    }
+}
