@@ -1,0 +1,74 @@
+//! An opened FMU: its unpacked archive, its model description and its loaded library,
+//! ready to create instances. This is the usual entry point from Rust:
+//! `Fmu::open(path)?.instantiate("name")?`.
+
+use super::archive::{ArchiveError, ExtractLimits, FmuArchive};
+use super::instance::{Instance, InstanceError};
+use super::library::{FmuLibrary, LibraryError};
+use super::model_description::{ModelDescription, ModelDescriptionError};
+use std::path::Path;
+use std::sync::Arc;
+
+#[derive(Debug, thiserror::Error)]
+pub enum OpenError {
+    #[error(transparent)]
+    Archive(#[from] ArchiveError),
+    #[error(transparent)]
+    ModelDescription(#[from] ModelDescriptionError),
+    #[error(transparent)]
+    Library(#[from] LibraryError),
+}
+
+/// An FMU whose library is loaded. Cheap to share: instances keep the archive (for
+/// their resources) and the library alive through `Arc`s.
+#[derive(Debug, Clone)]
+pub struct Fmu {
+    archive: Arc<FmuArchive>,
+    model: Arc<ModelDescription>,
+    library: Arc<FmuLibrary>,
+}
+
+impl Fmu {
+    /// Opens an `.fmu` file or extracted directory with the default extraction limits.
+    pub fn open(path: &Path) -> Result<Self, OpenError> {
+        Self::open_with_limits(path, ExtractLimits::default())
+    }
+
+    pub fn open_with_limits(path: &Path, limits: ExtractLimits) -> Result<Self, OpenError> {
+        let archive = FmuArchive::open_with_limits(path, limits)?;
+        let model = ModelDescription::from_file(&archive.model_description_path())?;
+        let library = FmuLibrary::load(archive.root(), &model.co_simulation().model_identifier)?;
+        Ok(Self {
+            archive: Arc::new(archive),
+            model: Arc::new(model),
+            library: Arc::new(library),
+        })
+    }
+
+    pub fn model_description(&self) -> &ModelDescription {
+        &self.model
+    }
+
+    pub fn library(&self) -> &FmuLibrary {
+        &self.library
+    }
+
+    /// A new Co-Simulation instance with FMU logging on (messages go to its log).
+    pub fn instantiate(&self, instance_name: &str) -> Result<Instance, InstanceError> {
+        Instance::instantiate(
+            Arc::clone(&self.library),
+            Arc::clone(&self.model),
+            Arc::clone(&self.archive),
+            instance_name,
+            true,
+        )
+    }
+}
+
+/// Reads only the model description of an `.fmu` file or directory (no library load).
+pub fn read_model_description(path: &Path) -> Result<ModelDescription, OpenError> {
+    let archive = FmuArchive::open(path)?;
+    Ok(ModelDescription::from_file(
+        &archive.model_description_path(),
+    )?)
+}

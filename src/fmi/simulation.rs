@@ -1,0 +1,718 @@
+//! Running a Co-Simulation FMU over a time span, in the manner of fmpy's
+//! `simulate_fmu`: set start values, initialise, step from one communication point to
+//! the next while feeding interpolated inputs, record outputs, and write them as CSV in
+//! fmpy's `write_csv` layout so the two tools' result files can be compared line by line.
+//!
+//! Communication points are `t0 + k*h`, each computed by one multiplication (summing
+//! `h` would drift); the last step is shortened to end exactly at the stop time when
+//! the FMU can handle a variable step size.
+
+use super::fmu::Fmu;
+use super::instance::{FmiStatus, Instance, InstanceError, LogMessage};
+use super::model_description::{
+    Causality, ModelDescription, ModelDescriptionError, ScalarVariable, Value, Variability,
+    VariableType,
+};
+use std::io::Write;
+use std::path::Path;
+
+#[derive(Debug, thiserror::Error)]
+pub enum SimulationError {
+    #[error("{0}")]
+    Settings(String),
+    #[error(transparent)]
+    Variable(#[from] ModelDescriptionError),
+    #[error("cannot set start value '{assignment}': {reason}")]
+    StartValue { assignment: String, reason: String },
+    #[error("input file {path}: {reason}")]
+    Input { path: String, reason: String },
+    #[error("{stage} failed: {source}")]
+    Fmu {
+        stage: String,
+        #[source]
+        source: InstanceError,
+    },
+    #[error("cannot write the result: {0}; check the output path and free space")]
+    Write(#[from] std::io::Error),
+}
+
+type Result<T> = std::result::Result<T, SimulationError>;
+
+/// What to simulate; `None` fields fall back to the model's DefaultExperiment.
+#[derive(Clone, Debug, Default)]
+pub struct SimulationSettings {
+    /// Start time, s (default: DefaultExperiment startTime, else 0).
+    pub start_time: Option<f64>,
+    /// Stop time, s (default: DefaultExperiment stopTime, else start + 1).
+    pub stop_time: Option<f64>,
+    /// Communication and output interval, s (default: DefaultExperiment stepSize, else
+    /// (stop - start) / 500).
+    pub output_interval: Option<f64>,
+    /// Relative tolerance passed to fmi2SetupExperiment (default: DefaultExperiment's).
+    pub tolerance: Option<f64>,
+    /// Typed start values, set before initialisation.
+    pub start_values: Vec<(String, Value)>,
+    /// Input signals, applied at every communication point.
+    pub input: Option<InputSignals>,
+    /// Variables to record (default: every output that is not a String).
+    pub output_variables: Option<Vec<String>>,
+    /// Pass input slopes with fmi2SetRealInputDerivatives (needs canInterpolateInputs).
+    pub set_input_derivatives: bool,
+}
+
+/// Parses `NAME=VALUE` with the variable's type; enumerations take the item's number or
+/// its name.
+pub fn parse_start_value(model: &ModelDescription, assignment: &str) -> Result<(String, Value)> {
+    let fail = |reason: String| SimulationError::StartValue {
+        assignment: assignment.to_owned(),
+        reason,
+    };
+    let (name, text) = assignment
+        .split_once('=')
+        .ok_or_else(|| fail("expected NAME=VALUE, e.g. k_ss=60000".to_owned()))?;
+    let (name, text) = (name.trim(), text.trim());
+    let variable = model.variable(name)?;
+    if variable.variability == Variability::Constant || variable.causality == Causality::Independent
+    {
+        return Err(fail(format!(
+            "'{name}' is {:?}/{:?}, which FMI 2.0 does not allow to set",
+            variable.causality, variable.variability
+        )));
+    }
+    let value = parse_typed(model, variable, text).map_err(fail)?;
+    Ok((name.to_owned(), value))
+}
+
+fn parse_typed(
+    model: &ModelDescription,
+    variable: &ScalarVariable,
+    text: &str,
+) -> std::result::Result<Value, String> {
+    match variable.kind() {
+        VariableType::Real => text
+            .parse()
+            .map(Value::Real)
+            .map_err(|_| format!("'{text}' is not a number (Real variable)")),
+        VariableType::Integer => text
+            .parse()
+            .map(Value::Integer)
+            .map_err(|_| format!("'{text}' is not a 32-bit integer (Integer variable)")),
+        VariableType::Boolean => parse_bool(text)
+            .map(Value::Boolean)
+            .ok_or_else(|| format!("'{text}' is not a Boolean: use true/false or 1/0")),
+        VariableType::String => Ok(Value::String(text.to_owned())),
+        VariableType::Enumeration => {
+            let items = model.enumeration_items(variable);
+            if let Ok(number) = text.parse::<i32>() {
+                return Ok(Value::Integer(number));
+            }
+            let names: Vec<String> = items
+                .iter()
+                .map(|i| format!("{}={}", i.value, i.name))
+                .collect();
+            items
+                .iter()
+                .find(|item| item.name == text)
+                .map(|item| Value::Integer(item.value))
+                .ok_or_else(|| {
+                    format!(
+                        "'{text}' is not an item of this enumeration; use one of: {}",
+                        names.join(", ")
+                    )
+                })
+        }
+    }
+}
+
+fn parse_bool(text: &str) -> Option<bool> {
+    match text.to_ascii_lowercase().as_str() {
+        "true" | "1" => Some(true),
+        "false" | "0" => Some(false),
+        _ => None,
+    }
+}
+
+/// Sampled input signals: a time column and one column per input variable.
+#[derive(Clone, Debug)]
+pub struct InputSignals {
+    time: Vec<f64>,
+    channels: Vec<InputChannel>,
+}
+
+#[derive(Clone, Debug)]
+struct InputChannel {
+    value_reference: u32,
+    kind: VariableType,
+    /// Held piecewise constant (discrete variables) rather than interpolated.
+    discrete: bool,
+    samples: Vec<f64>,
+}
+
+impl InputSignals {
+    /// Reads a CSV file: a header row, the first column time (s, non-decreasing; a
+    /// repeated time marks a jump), then one column per input variable name.
+    pub fn from_csv(model: &ModelDescription, path: &Path) -> Result<Self> {
+        let fail = |reason: String| SimulationError::Input {
+            path: path.display().to_string(),
+            reason,
+        };
+        let mut reader = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_path(path)
+            .map_err(|e| fail(e.to_string()))?;
+        let header = reader.headers().map_err(|e| fail(e.to_string()))?.clone();
+        if header.len() < 2 {
+            return Err(fail(
+                "need a header with the time column followed by at least one input name".into(),
+            ));
+        }
+        let mut channels = header
+            .iter()
+            .skip(1)
+            .map(|name| input_channel(model, name).map_err(&fail))
+            .collect::<Result<Vec<_>>>()?;
+        let mut time = Vec::new();
+        for (row, record) in reader.records().enumerate() {
+            let record = record.map_err(|e| fail(e.to_string()))?;
+            let line = row + 2;
+            let number = |column: usize| -> Result<f64> {
+                let text = record.get(column).unwrap_or("");
+                text.parse::<f64>()
+                    .ok()
+                    .or_else(|| parse_bool(text).map(f64::from))
+                    .ok_or_else(|| {
+                        fail(format!(
+                            "line {line}, column {}: '{text}' is not a number",
+                            column + 1
+                        ))
+                    })
+            };
+            let t = number(0)?;
+            if time.last().is_some_and(|last| t < *last) || !t.is_finite() {
+                return Err(fail(format!(
+                    "line {line}: time {t} is not finite or goes backwards; times must be non-decreasing"
+                )));
+            }
+            time.push(t);
+            for (index, channel) in channels.iter_mut().enumerate() {
+                channel.samples.push(number(index + 1)?);
+            }
+        }
+        if time.is_empty() {
+            return Err(fail("the file has a header but no data rows".into()));
+        }
+        Ok(Self { time, channels })
+    }
+
+    /// Continuous inputs are linearly interpolated (slope returned too); discrete ones
+    /// take the last sample at or before `t`. Outside the sampled span the first or last
+    /// value is held. At a repeated time the value after the jump is used.
+    fn sample(&self, channel: &InputChannel, t: f64) -> (f64, f64) {
+        let after = self
+            .time
+            .partition_point(|&sample_time| sample_time < t || is_close(sample_time, t));
+        if after == 0 {
+            return (channel.samples[0], 0.0);
+        }
+        if after == self.time.len() || channel.discrete {
+            return (channel.samples[after - 1], 0.0);
+        }
+        let (t0, t1) = (self.time[after - 1], self.time[after]);
+        let (v0, v1) = (channel.samples[after - 1], channel.samples[after]);
+        let w0 = (t1 - t) / (t1 - t0);
+        (w0 * v0 + (1.0 - w0) * v1, (v1 - v0) / (t1 - t0))
+    }
+
+    fn apply(
+        &self,
+        instance: &mut Instance,
+        t: f64,
+        with_derivatives: bool,
+    ) -> std::result::Result<(), InstanceError> {
+        for channel in &self.channels {
+            let reference = [channel.value_reference];
+            let (value, slope) = self.sample(channel, t);
+            match channel.kind {
+                VariableType::Real => {
+                    instance.set_real(&reference, &[value])?;
+                    if with_derivatives && !channel.discrete {
+                        instance.set_real_input_derivatives(&reference, &[slope])?;
+                    }
+                }
+                VariableType::Boolean => instance.set_boolean(&reference, &[value != 0.0])?,
+                _ => instance.set_integer(&reference, &[value.round() as i32])?,
+            }
+        }
+        Ok(())
+    }
+}
+
+fn input_channel(
+    model: &ModelDescription,
+    name: &str,
+) -> std::result::Result<InputChannel, String> {
+    let variable = model.variable(name).map_err(|e| e.to_string())?;
+    if variable.causality != Causality::Input {
+        return Err(format!(
+            "column '{name}' is not an input of the model (its causality is {:?})",
+            variable.causality
+        ));
+    }
+    let kind = variable.kind();
+    if kind == VariableType::String {
+        return Err(format!(
+            "input '{name}' is a String, which input files cannot carry"
+        ));
+    }
+    Ok(InputChannel {
+        value_reference: variable.value_reference,
+        kind,
+        discrete: kind != VariableType::Real || variable.variability == Variability::Discrete,
+        samples: Vec::new(),
+    })
+}
+
+/// Python's `math.isclose` with its default relative tolerance, as fmpy uses it to
+/// decide whether a step reaches the stop time.
+fn is_close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
+}
+
+/// The recorded variables, grouped by type as fmpy does (Real, then Integer and
+/// Enumeration, then Boolean; model order within a group).
+#[derive(Clone, Debug, Default)]
+pub struct SimulationResult {
+    pub real_names: Vec<String>,
+    pub integer_names: Vec<String>,
+    pub boolean_names: Vec<String>,
+    /// Time of each row, s.
+    pub time: Vec<f64>,
+    /// Row-major: `real[row * real_names.len() + column]`.
+    pub real: Vec<f64>,
+    pub integer: Vec<i32>,
+    pub boolean: Vec<bool>,
+    /// Warnings the FMU logged or returned during the run, and any run-level notes.
+    pub warnings: Vec<LogMessage>,
+}
+
+impl SimulationResult {
+    pub fn rows(&self) -> usize {
+        self.time.len()
+    }
+
+    /// One Real column by name (Integer/Boolean columns are converted to f64).
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let rows = 0..self.rows();
+        if let Some(c) = self.real_names.iter().position(|n| n == name) {
+            let n = self.real_names.len();
+            return Some(rows.map(|r| self.real[r * n + c]).collect());
+        }
+        if let Some(c) = self.integer_names.iter().position(|n| n == name) {
+            let n = self.integer_names.len();
+            return Some(rows.map(|r| f64::from(self.integer[r * n + c])).collect());
+        }
+        let c = self.boolean_names.iter().position(|n| n == name)?;
+        let n = self.boolean_names.len();
+        Some(
+            rows.map(|r| f64::from(u8::from(self.boolean[r * n + c])))
+                .collect(),
+        )
+    }
+
+    /// Writes fmpy's `write_csv` layout: a quoted header starting with `"time"`, values
+    /// as Python prints them (shortest round-trip floats, `True`/`False`).
+    pub fn write_csv(&self, out: &mut impl Write) -> std::io::Result<()> {
+        let mut header = vec!["\"time\"".to_owned()];
+        for name in self
+            .real_names
+            .iter()
+            .chain(&self.integer_names)
+            .chain(&self.boolean_names)
+        {
+            header.push(format!("\"{name}\""));
+        }
+        writeln!(out, "{}", header.join(","))?;
+        let (nr, ni, nb) = (
+            self.real_names.len(),
+            self.integer_names.len(),
+            self.boolean_names.len(),
+        );
+        let mut line = String::new();
+        for (row, t) in self.time.iter().enumerate() {
+            line.clear();
+            line.push_str(&python_float(*t));
+            for v in &self.real[row * nr..(row + 1) * nr] {
+                line.push(',');
+                line.push_str(&python_float(*v));
+            }
+            for v in &self.integer[row * ni..(row + 1) * ni] {
+                line.push(',');
+                line.push_str(&v.to_string());
+            }
+            for v in &self.boolean[row * nb..(row + 1) * nb] {
+                line.push_str(if *v { ",True" } else { ",False" });
+            }
+            line.push('\n');
+            out.write_all(line.as_bytes())?;
+        }
+        Ok(())
+    }
+
+    pub fn write_csv_file(&self, path: &Path) -> Result<()> {
+        let mut file = std::io::BufWriter::new(std::fs::File::create(path)?);
+        self.write_csv(&mut file)?;
+        file.flush()?;
+        Ok(())
+    }
+}
+
+/// Python's `repr(float)`: the shortest digits that round-trip (which Rust's formatting
+/// also produces), positional for exponents -4..16, else `d.ddde+XX`.
+pub fn python_float(value: f64) -> String {
+    if value.is_nan() {
+        return "nan".to_owned();
+    }
+    if value.is_infinite() {
+        return if value > 0.0 { "inf" } else { "-inf" }.to_owned();
+    }
+    let scientific = format!("{value:e}");
+    let (mantissa, exponent) = scientific
+        .split_once('e')
+        .expect("Rust's {:e} output always has an exponent");
+    let exponent: i32 = exponent
+        .parse()
+        .expect("Rust's {:e} exponent is an integer");
+    let (sign, mantissa) = mantissa
+        .strip_prefix('-')
+        .map_or(("", mantissa), |m| ("-", m));
+    let digits: String = mantissa.chars().filter(|c| *c != '.').collect();
+    if (-4..16).contains(&exponent) {
+        let point = exponent + 1;
+        let body = if point <= 0 {
+            format!("0.{}{digits}", "0".repeat((-point) as usize))
+        } else if point as usize >= digits.len() {
+            format!("{digits}{}.0", "0".repeat(point as usize - digits.len()))
+        } else {
+            let (whole, fraction) = digits.split_at(point as usize);
+            format!("{whole}.{fraction}")
+        };
+        format!("{sign}{body}")
+    } else {
+        let exponent_sign = if exponent < 0 { '-' } else { '+' };
+        format!("{sign}{mantissa}e{exponent_sign}{:02}", exponent.abs())
+    }
+}
+
+/// The resolved time grid of a run.
+#[derive(Clone, Copy, Debug)]
+struct TimeGrid {
+    start: f64,
+    stop: f64,
+    interval: f64,
+}
+
+impl TimeGrid {
+    fn resolve(model: &ModelDescription, settings: &SimulationSettings) -> Result<Self> {
+        let experiment = model.default_experiment.clone().unwrap_or_default();
+        let start = settings.start_time.or(experiment.start_time).unwrap_or(0.0);
+        let stop = settings
+            .stop_time
+            .or(experiment.stop_time)
+            .unwrap_or(start + 1.0);
+        let interval = settings
+            .output_interval
+            .or(experiment.step_size)
+            .unwrap_or((stop - start) / 500.0);
+        if !(start.is_finite() && stop.is_finite() && stop > start) {
+            return Err(SimulationError::Settings(format!(
+                "the stop time ({stop}) must be finite and after the start time ({start})"
+            )));
+        }
+        if !(interval.is_finite() && interval > 0.0) {
+            return Err(SimulationError::Settings(format!(
+                "the output interval must be a positive number of seconds, got {interval}"
+            )));
+        }
+        Ok(Self {
+            start,
+            stop,
+            interval,
+        })
+    }
+
+    /// Communication point `k`, clamped to the stop time when within rounding of it.
+    fn point(&self, k: u64) -> f64 {
+        let t = self.start + k as f64 * self.interval;
+        if t > self.stop || is_close(t, self.stop) {
+            self.stop
+        } else {
+            t
+        }
+    }
+}
+
+/// Which variables to record, by type, with their value references.
+struct Recorder {
+    real: Vec<u32>,
+    integer: Vec<u32>,
+    boolean: Vec<u32>,
+    real_buffer: Vec<f64>,
+    integer_buffer: Vec<i32>,
+    boolean_buffer: Vec<bool>,
+}
+
+impl Recorder {
+    fn new(
+        model: &ModelDescription,
+        requested: Option<&[String]>,
+        result: &mut SimulationResult,
+    ) -> Result<Self> {
+        let selected: Vec<&ScalarVariable> = match requested {
+            Some(names) => {
+                let mut chosen = Vec::new();
+                for name in names {
+                    let variable = model.variable(name)?;
+                    if variable.kind() == VariableType::String {
+                        return Err(SimulationError::Settings(format!(
+                            "'{name}' is a String variable, which result files cannot hold; leave it out of the output variables"
+                        )));
+                    }
+                    chosen.push(variable);
+                }
+                // fmpy's order: model order within each type group.
+                model
+                    .variables()
+                    .iter()
+                    .filter(|v| chosen.iter().any(|c| std::ptr::eq(*c, *v)))
+                    .collect()
+            }
+            None => model
+                .outputs()
+                .filter(|v| v.kind() != VariableType::String)
+                .collect(),
+        };
+        let mut recorder = Recorder {
+            real: Vec::new(),
+            integer: Vec::new(),
+            boolean: Vec::new(),
+            real_buffer: Vec::new(),
+            integer_buffer: Vec::new(),
+            boolean_buffer: Vec::new(),
+        };
+        for variable in selected.into_iter().filter(|v| v.name != "time") {
+            let (names, references) = match variable.kind() {
+                VariableType::Real => (&mut result.real_names, &mut recorder.real),
+                VariableType::Boolean => (&mut result.boolean_names, &mut recorder.boolean),
+                _ => (&mut result.integer_names, &mut recorder.integer),
+            };
+            names.push(variable.name.clone());
+            references.push(variable.value_reference);
+        }
+        recorder.real_buffer = vec![0.0; recorder.real.len()];
+        recorder.integer_buffer = vec![0; recorder.integer.len()];
+        recorder.boolean_buffer = vec![false; recorder.boolean.len()];
+        Ok(recorder)
+    }
+
+    fn sample(
+        &mut self,
+        instance: &mut Instance,
+        t: f64,
+        result: &mut SimulationResult,
+    ) -> std::result::Result<(), InstanceError> {
+        if !self.real.is_empty() {
+            instance.get_real(&self.real, &mut self.real_buffer)?;
+        }
+        if !self.integer.is_empty() {
+            instance.get_integer(&self.integer, &mut self.integer_buffer)?;
+        }
+        if !self.boolean.is_empty() {
+            instance.get_boolean(&self.boolean, &mut self.boolean_buffer)?;
+        }
+        result.time.push(t);
+        result.real.extend_from_slice(&self.real_buffer);
+        result.integer.extend_from_slice(&self.integer_buffer);
+        result.boolean.extend_from_slice(&self.boolean_buffer);
+        Ok(())
+    }
+}
+
+fn at_stage(stage: impl Into<String>) -> impl FnOnce(InstanceError) -> SimulationError {
+    let stage = stage.into();
+    move |source| SimulationError::Fmu { stage, source }
+}
+
+/// Simulates one fresh instance of `fmu` with `settings`.
+pub fn simulate(fmu: &Fmu, settings: &SimulationSettings) -> Result<SimulationResult> {
+    let model = fmu.model_description();
+    let grid = TimeGrid::resolve(model, settings)?;
+    let capabilities = model.co_simulation();
+    if settings.set_input_derivatives && !capabilities.can_interpolate_inputs {
+        return Err(SimulationError::Settings(
+            "input derivatives were requested but the FMU does not declare canInterpolateInputs; run without them".into(),
+        ));
+    }
+    let mut result = SimulationResult::default();
+    let mut recorder = Recorder::new(model, settings.output_variables.as_deref(), &mut result)?;
+    let mut instance = fmu.instantiate("mfde").map_err(at_stage("instantiation"))?;
+    let tolerance = settings
+        .tolerance
+        .or(model.default_experiment.as_ref().and_then(|e| e.tolerance));
+    instance
+        .setup_experiment(tolerance, grid.start, Some(grid.stop))
+        .map_err(at_stage("fmi2SetupExperiment"))?;
+    for (name, value) in &settings.start_values {
+        instance
+            .set_value(name, value)
+            .map_err(at_stage(format!("setting start value {name}={value}")))?;
+    }
+    instance
+        .enter_initialization_mode()
+        .map_err(at_stage("initialization"))?;
+    let with_derivatives = settings.set_input_derivatives;
+    if let Some(input) = &settings.input {
+        input
+            .apply(&mut instance, grid.start, false)
+            .map_err(at_stage("applying inputs at the start time"))?;
+    }
+    instance
+        .exit_initialization_mode()
+        .map_err(at_stage("initialization"))?;
+    recorder
+        .sample(&mut instance, grid.start, &mut result)
+        .map_err(at_stage("recording"))?;
+    step_until_stop(
+        &mut instance,
+        grid,
+        settings.input.as_ref(),
+        with_derivatives,
+        &mut recorder,
+        &mut result,
+    )?;
+    instance.terminate().map_err(at_stage("fmi2Terminate"))?;
+    result.warnings = instance.warnings();
+    Ok(result)
+}
+
+fn step_until_stop(
+    instance: &mut Instance,
+    grid: TimeGrid,
+    input: Option<&InputSignals>,
+    with_derivatives: bool,
+    recorder: &mut Recorder,
+    result: &mut SimulationResult,
+) -> Result<()> {
+    let variable_step = instance
+        .model_description()
+        .co_simulation()
+        .can_handle_variable_communication_step_size;
+    let mut time = grid.start;
+    let mut k = 0u64;
+    while time < grid.stop {
+        let next = grid.point(k + 1);
+        let full_step = grid.start + (k + 1) as f64 * grid.interval;
+        if next != full_step && !is_close(next, full_step) && !variable_step {
+            result.warnings.push(LogMessage {
+                status: FmiStatus::Warning,
+                category: "mfde".into(),
+                message: format!(
+                    "stopped at t = {time}: the last step would be shorter than the output interval and the FMU cannot handle a variable step size; choose a stop time that is a multiple of the interval"
+                ),
+            });
+            break;
+        }
+        if let Some(input) = input {
+            input
+                .apply(instance, time, with_derivatives)
+                .map_err(at_stage(format!("applying inputs at t = {time}")))?;
+        }
+        match instance.do_step(time, next - time, true) {
+            Ok(()) => time = next,
+            Err(InstanceError::Call {
+                status: FmiStatus::Discard,
+                ..
+            }) if instance.is_terminated().unwrap_or(false) => {
+                let last = instance
+                    .last_successful_time()
+                    .map_err(at_stage("reading the last successful time"))?;
+                recorder
+                    .sample(instance, last, result)
+                    .map_err(at_stage("recording"))?;
+                return Ok(());
+            }
+            Err(error) => return Err(at_stage(format!("fmi2DoStep at t = {time}"))(error)),
+        }
+        k += 1;
+        recorder
+            .sample(instance, time, result)
+            .map_err(at_stage("recording"))?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn python_float_matches_repr() {
+        let cases = [
+            (1e16, "1e+16"),
+            (1e-5, "1e-05"),
+            (1e-4, "0.0001"),
+            (123.0, "123.0"),
+            (0.0, "0.0"),
+            (-0.0, "-0.0"),
+            (0.1 + 0.2, "0.30000000000000004"),
+            (1.2345678901234567e16, "1.2345678901234568e+16"),
+            (1e15, "1000000000000000.0"),
+            (-2.5e-7, "-2.5e-07"),
+            (5e-324, "5e-324"),
+            (f64::INFINITY, "inf"),
+        ];
+        for (value, expected) in cases {
+            assert_eq!(python_float(value), expected, "{value:e}");
+        }
+    }
+
+    #[test]
+    fn grid_points_are_multiplied_and_clamped() {
+        let grid = TimeGrid {
+            start: 0.0,
+            stop: 0.25,
+            interval: 0.1,
+        };
+        assert_eq!(grid.point(3), 0.25);
+        assert_eq!(grid.point(2), 2.0 * 0.1);
+        let exact = TimeGrid {
+            start: 0.0,
+            stop: 1.0,
+            interval: 1e-3,
+        };
+        assert_eq!(exact.point(1000), 1.0);
+    }
+
+    #[test]
+    fn interpolation_holds_ends_and_takes_value_after_jump() {
+        let signals = InputSignals {
+            time: vec![0.0, 1.0, 1.0, 2.0],
+            channels: vec![],
+        };
+        let channel = InputChannel {
+            value_reference: 0,
+            kind: VariableType::Real,
+            discrete: false,
+            samples: vec![0.0, 10.0, 20.0, 40.0],
+        };
+        assert_eq!(signals.sample(&channel, -1.0), (0.0, 0.0));
+        assert_eq!(signals.sample(&channel, 0.5), (5.0, 10.0));
+        assert_eq!(signals.sample(&channel, 1.0).0, 20.0);
+        assert_eq!(signals.sample(&channel, 1.5), (30.0, 20.0));
+        assert_eq!(signals.sample(&channel, 3.0), (40.0, 0.0));
+        let held = InputChannel {
+            discrete: true,
+            ..channel
+        };
+        assert_eq!(signals.sample(&held, 0.5).0, 0.0);
+    }
+}
