@@ -1,5 +1,8 @@
 //! Command-line front end: argument parsing (clap) and one module per subcommand.
 
+pub mod inspect;
+pub mod simulate;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -15,7 +18,12 @@ pub struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Show an FMU's model description: capabilities, default experiment, variables.
+    Inspect(inspect::InspectArgs),
+    /// Simulate an FMI 2.0 Co-Simulation FMU and write the result as CSV.
+    Simulate(simulate::SimulateArgs),
+}
 
 /// Runs the command line and maps any error to a one-paragraph message on stderr.
 pub fn main() -> ExitCode {
@@ -40,5 +48,8 @@ pub fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {}
+    match cli.command {
+        Command::Inspect(args) => inspect::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
+    }
 }
