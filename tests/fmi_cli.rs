@@ -1,0 +1,375 @@
+//! `mfde inspect` and `mfde simulate` on the TestOscillator FMU and its broken variants,
+//! driven through the real binary.
+
+#[path = "fixtures/testfmu/builder.rs"]
+mod builder;
+
+use builder::{
+    Recipe, XML, assert_clean_failure, build_fmu, mfde, oscillator, read_csv, stderr, stdout,
+};
+
+fn temp() -> tempfile::TempDir {
+    tempfile::tempdir().expect("a temporary directory")
+}
+
+fn path_str(path: &std::path::Path) -> &str {
+    path.to_str().expect("temporary paths are UTF-8")
+}
+
+/// The model description with its `<CoSimulation .../>` element replaced.
+fn with_co_simulation_replaced(replacement: &str) -> String {
+    let start = XML.find("<CoSimulation").unwrap();
+    let end = start + XML[start..].find("/>").unwrap() + 2;
+    format!("{}{replacement}{}", &XML[..start], &XML[end..])
+}
+
+#[test]
+fn inspect_lists_model_capabilities_and_variables() {
+    let dir = temp();
+    let fmu = oscillator(dir.path());
+    let output = mfde(&["inspect", path_str(&fmu)]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = stdout(&output);
+    for fragment in [
+        "TestOscillator",
+        builder::GUID,
+        "hand-written",
+        "canInterpolateInputs",
+        "canSerializeFMUstate",
+        "stop 2 s, step 0.01 s",
+        "Variables (11)",
+    ] {
+        assert!(text.contains(fragment), "missing {fragment:?} in:\n{text}");
+    }
+    let k_line = text
+        .lines()
+        .find(|l| l.starts_with("k "))
+        .expect("a row for k");
+    for cell in [
+        "parameter",
+        "fixed",
+        "Real",
+        "N/m",
+        "1000000",
+        "Stiffness per mass",
+    ] {
+        assert!(k_line.contains(cell), "missing {cell:?} in {k_line:?}");
+    }
+    let x_line = text
+        .lines()
+        .find(|l| l.starts_with("x "))
+        .expect("a row for x");
+    assert!(
+        x_line.contains(" m "),
+        "unit from the declared type: {x_line:?}"
+    );
+}
+
+#[test]
+fn inspect_json_is_machine_readable() {
+    let dir = temp();
+    let fmu = oscillator(dir.path());
+    let output = mfde(&["inspect", "--json", path_str(&fmu)]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).expect("valid JSON");
+    assert_eq!(json["model_name"], "TestOscillator");
+    assert_eq!(json["capabilities"]["can_get_and_set_fmu_state"], true);
+    let variables = json["variables"].as_array().unwrap();
+    let integrator = variables
+        .iter()
+        .find(|v| v["name"] == "integrator")
+        .unwrap();
+    assert_eq!(integrator["type"], "Enumeration");
+    assert_eq!(integrator["start"], 1);
+    assert_eq!(json["default_experiment"]["stop_time"], 2.0);
+}
+
+#[test]
+fn simulate_follows_the_oscillator_solution() {
+    let dir = temp();
+    let fmu = oscillator(dir.path());
+    let output = mfde(&[
+        "simulate",
+        path_str(&fmu),
+        "--stop-time",
+        "3.14159",
+        "--output-interval",
+        "0.01",
+        "--set",
+        "d=0",
+        "--set",
+        "integrator=semi_implicit_euler",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let (header, rows) = read_csv(&stdout(&output));
+    assert_eq!(header, ["time", "x", "v", "steps", "positive"]);
+    assert_eq!(
+        rows.len(),
+        316,
+        "t = 0, 0.01, ..., 3.14 and the shortened last step"
+    );
+    let last = rows.last().unwrap();
+    assert_eq!(
+        last[0], 3.14159,
+        "the last step ends exactly at the stop time"
+    );
+    assert!((rows[100][0] - 1.0).abs() < 1e-15);
+    for row in &rows {
+        assert!(
+            (row[1] - row[0].cos()).abs() < 2e-3,
+            "x({}) = {} vs cos",
+            row[0],
+            row[1]
+        );
+    }
+    assert_eq!(last[3], 315.0, "one step per communication point");
+    assert_eq!(last[4], 0.0, "x(pi) = -1 is not positive");
+}
+
+#[test]
+fn simulate_reads_inputs_and_writes_selected_outputs() {
+    let dir = temp();
+    let fmu = oscillator(dir.path());
+    let input = dir.path().join("in.csv");
+    // A ramp u = t on a critically damped oscillator (k = 100, d = 20): after the
+    // transient x = (t - d/k) / k; once u is held at 1, x settles at 1/k.
+    std::fs::write(&input, "time,u\n0,0\n1,1\n").unwrap();
+    let out = dir.path().join("out.csv");
+    let output = mfde(&[
+        "simulate",
+        path_str(&fmu),
+        "--stop-time",
+        "2",
+        "--output-interval",
+        "0.01",
+        "--set",
+        "k=100",
+        "--set",
+        "d=20",
+        "--set",
+        "x0=0",
+        "--input",
+        path_str(&input),
+        "--input-derivatives",
+        "--output-variables",
+        "steps,x",
+        "--output",
+        path_str(&out),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.starts_with("\"time\",\"x\",\"steps\"\n"),
+        "fmpy order: Real before Integer"
+    );
+    let (_, rows) = read_csv(&text);
+    let at = |t: f64| rows.iter().find(|r| (r[0] - t).abs() < 1e-9).unwrap()[1];
+    assert!((at(0.9) - 0.7 / 100.0).abs() < 2e-4, "x(0.9) = {}", at(0.9));
+    assert!(
+        (at(2.0) - 1.0 / 100.0).abs() < 2e-4,
+        "input held after its last sample"
+    );
+}
+
+#[test]
+fn fmu_error_mid_run_carries_its_logged_message() {
+    let dir = temp();
+    let fmu = oscillator(dir.path());
+    let output = mfde(&["simulate", path_str(&fmu), "--set", "fail_at_time=0.5"]);
+    assert_clean_failure(
+        &output,
+        &[
+            "fmi2DoStep at t = 0.5",
+            "fmi2Error",
+            "100% of the budget used (fail_at_time=0.5)",
+        ],
+    );
+    // 1500 characters of tail prove that long messages are not truncated.
+    assert!(stderr(&output).contains(&format!("{}|end", "x".repeat(1500))));
+}
+
+#[test]
+fn unknown_variable_suggests_a_name() {
+    let dir = temp();
+    let fmu = oscillator(dir.path());
+    let output = mfde(&["simulate", path_str(&fmu), "--set", "fail_at_tim=1"]);
+    assert_clean_failure(
+        &output,
+        &[
+            "no variable named 'fail_at_tim'",
+            "did you mean fail_at_time",
+        ],
+    );
+}
+
+#[test]
+fn start_values_are_parsed_with_the_variable_type() {
+    let dir = temp();
+    let fmu = oscillator(dir.path());
+    let output = mfde(&["simulate", path_str(&fmu), "--set", "k=stiff"]);
+    assert_clean_failure(&output, &["'stiff' is not a number"]);
+    let output = mfde(&["simulate", path_str(&fmu), "--set", "integrator=rk4"]);
+    assert_clean_failure(&output, &["1=semi_implicit_euler, 2=reserved"]);
+    let output = mfde(&["simulate", path_str(&fmu), "--set", "k"]);
+    assert_clean_failure(&output, &["expected NAME=VALUE"]);
+}
+
+#[test]
+fn missing_symbol_is_named() {
+    let dir = temp();
+    let recipe = Recipe {
+        cflags: &["-DOMIT_CANCEL_STEP"],
+        ..Recipe::default()
+    };
+    let fmu = build_fmu(dir.path(), "NoCancel", recipe);
+    assert_clean_failure(
+        &mfde(&["simulate", path_str(&fmu)]),
+        &["does not export fmi2CancelStep"],
+    );
+}
+
+#[test]
+fn guid_mismatch_reports_the_fmu_message() {
+    let dir = temp();
+    let xml = XML.replace(builder::GUID, "{00000000-0000-0000-0000-000000000000}");
+    let fmu = build_fmu(
+        dir.path(),
+        "OtherGuid",
+        Recipe {
+            xml: Some(xml),
+            ..Recipe::default()
+        },
+    );
+    assert_clean_failure(
+        &mfde(&["simulate", path_str(&fmu)]),
+        &[
+            "fmi2Instantiate",
+            "returned no instance",
+            "does not match the compiled GUID",
+        ],
+    );
+}
+
+#[test]
+fn missing_platform_lists_the_platforms_present() {
+    let dir = temp();
+    let fmu = build_fmu(
+        dir.path(),
+        "WinOnly",
+        Recipe {
+            platform: "win64",
+            ..Recipe::default()
+        },
+    );
+    assert_clean_failure(
+        &mfde(&["simulate", path_str(&fmu)]),
+        &["no binary for linux64", "platforms present: win64"],
+    );
+}
+
+#[test]
+fn model_exchange_only_is_refused() {
+    let dir = temp();
+    let xml = with_co_simulation_replaced(r#"<ModelExchange modelIdentifier="TestOscillator"/>"#);
+    let fmu = build_fmu(
+        dir.path(),
+        "MeOnly",
+        Recipe {
+            xml: Some(xml),
+            ..Recipe::default()
+        },
+    );
+    assert_clean_failure(
+        &mfde(&["inspect", path_str(&fmu)]),
+        &["Model Exchange only", "Co-Simulation"],
+    );
+}
+
+#[test]
+fn other_fmi_versions_are_refused_by_name() {
+    for version in ["1.0", "3.0"] {
+        let dir = temp();
+        let xml = XML.replace("fmiVersion=\"2.0\"", &format!("fmiVersion=\"{version}\""));
+        let fmu = build_fmu(
+            dir.path(),
+            "OtherVersion",
+            Recipe {
+                xml: Some(xml),
+                ..Recipe::default()
+            },
+        );
+        assert_clean_failure(
+            &mfde(&["simulate", path_str(&fmu)]),
+            &[&format!(
+                "unsupported FMI version {version}: mfde imports FMI 2.0 only"
+            )],
+        );
+    }
+}
+
+#[test]
+fn malformed_xml_reports_line_and_column() {
+    let dir = temp();
+    let xml = XML.replace("</ModelVariables>", "</ModelVariablez>");
+    let line = XML
+        .lines()
+        .position(|l| l.contains("</ModelVariables>"))
+        .unwrap()
+        + 1;
+    let fmu = build_fmu(
+        dir.path(),
+        "Malformed",
+        Recipe {
+            xml: Some(xml),
+            ..Recipe::default()
+        },
+    );
+    assert_clean_failure(
+        &mfde(&["inspect", path_str(&fmu)]),
+        &["not well-formed XML", &format!("at line {line}, column")],
+    );
+}
+
+#[test]
+fn missing_model_description_is_reported() {
+    let dir = temp();
+    let fmu = build_fmu(
+        dir.path(),
+        "NoXml",
+        Recipe {
+            xml: None,
+            ..Recipe::default()
+        },
+    );
+    assert_clean_failure(
+        &mfde(&["inspect", path_str(&fmu)]),
+        &["no modelDescription.xml"],
+    );
+}
+
+#[test]
+fn a_file_that_is_not_a_zip_is_reported() {
+    let dir = temp();
+    let fmu = dir.path().join("text.fmu");
+    std::fs::write(&fmu, "this is not a zip archive").unwrap();
+    assert_clean_failure(
+        &mfde(&["simulate", path_str(&fmu)]),
+        &["not a valid FMU (zip) archive"],
+    );
+    let missing = dir.path().join("missing.fmu");
+    assert_clean_failure(&mfde(&["inspect", path_str(&missing)]), &["cannot open"]);
+}
+
+#[test]
+fn an_entry_escaping_the_directory_is_refused() {
+    let dir = temp();
+    let recipe = Recipe {
+        extra_entries: vec![("../evil".to_owned(), b"owned".to_vec())],
+        ..Recipe::default()
+    };
+    let fmu = build_fmu(dir.path(), "Evil", recipe);
+    assert_clean_failure(
+        &mfde(&["inspect", path_str(&fmu)]),
+        &["'../evil'", "outside"],
+    );
+}
