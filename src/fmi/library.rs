@@ -65,7 +65,7 @@ macro_rules! fmi2_functions {
                             .map_err(|e| LibraryError::MissingSymbol {
                                 symbol: $symbol,
                                 path: path.to_path_buf(),
-                                reason: e.to_string(),
+                                reason: with_cause(&e),
                             })?
                     },)*
                 })
@@ -182,7 +182,7 @@ impl FmuLibrary {
         let library =
             unsafe { libloading::Library::new(path) }.map_err(|e| LibraryError::Load {
                 path: path.to_path_buf(),
-                reason: e.to_string(),
+                reason: with_cause(&e),
             })?;
         // SAFETY: the symbols are those of the FMI 2.0 standard, with its signatures.
         let functions = unsafe { Functions::resolve(&library, path)? };
@@ -216,6 +216,14 @@ impl FmuLibrary {
     pub fn types_platform(&self) -> String {
         // SAFETY: as for `version`.
         unsafe { c_text((self.functions.get_types_platform)()) }
+    }
+}
+
+/// libloading's message plus the system's (`dlerror`) reason, which it keeps as source.
+fn with_cause(error: &libloading::Error) -> String {
+    match std::error::Error::source(error) {
+        Some(cause) => format!("{error}: {cause}"),
+        None => error.to_string(),
     }
 }
 
