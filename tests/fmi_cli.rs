@@ -92,7 +92,7 @@ fn simulate_follows_the_oscillator_solution() {
         "simulate",
         path_str(&fmu),
         "--stop-time",
-        "3.14159",
+        "3.145",
         "--output-interval",
         "0.01",
         "--set",
@@ -110,7 +110,7 @@ fn simulate_follows_the_oscillator_solution() {
     );
     let last = rows.last().unwrap();
     assert_eq!(
-        last[0], 3.14159,
+        last[0], 3.145,
         "the last step ends exactly at the stop time"
     );
     assert!((rows[100][0] - 1.0).abs() < 1e-15);
@@ -369,7 +369,7 @@ fn an_entry_escaping_the_directory_is_refused() {
     };
     let fmu = build_fmu(dir.path(), "Evil", recipe);
     assert_clean_failure(
-        &mfde(&["inspect", path_str(&fmu)]),
+        &mfde(&["simulate", path_str(&fmu)]),
         &["'../evil'", "outside"],
     );
 }

@@ -114,6 +114,43 @@ impl FmuArchive {
     }
 }
 
+/// Reads only `modelDescription.xml` of an `.fmu` file or extracted directory, without
+/// unpacking the binaries (for inspection).
+pub fn read_model_description_xml(
+    path: &Path,
+    limits: ExtractLimits,
+) -> Result<String, ArchiveError> {
+    let missing = || ArchiveError::NoModelDescription(path.to_path_buf());
+    let open_error = |source| ArchiveError::Open {
+        path: path.to_path_buf(),
+        source,
+    };
+    if path.is_dir() {
+        let xml = path.join("modelDescription.xml");
+        if !xml.is_file() {
+            return Err(missing());
+        }
+        return std::fs::read_to_string(xml).map_err(open_error);
+    }
+    let file = File::open(path).map_err(open_error)?;
+    let mut zip = zip::ZipArchive::new(file).map_err(|e| ArchiveError::NotZip {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    let entry = zip.by_name("modelDescription.xml").map_err(|_| missing())?;
+    let mut text = String::new();
+    let read = entry
+        .take(limits.max_unpacked_bytes + 1)
+        .read_to_string(&mut text)
+        .map_err(open_error)?;
+    if read as u64 > limits.max_unpacked_bytes {
+        return Err(ArchiveError::TooLarge {
+            limit: limits.max_unpacked_bytes,
+        });
+    }
+    Ok(text)
+}
+
 fn extract(path: &Path, limits: ExtractLimits) -> Result<FmuArchive, ArchiveError> {
     let file = File::open(path).map_err(|source| ArchiveError::Open {
         path: path.to_path_buf(),

@@ -2,7 +2,7 @@
 //! ready to create instances. This is the usual entry point from Rust:
 //! `Fmu::open(path)?.instantiate("name")?`.
 
-use super::archive::{ArchiveError, ExtractLimits, FmuArchive};
+use super::archive::{self, ArchiveError, ExtractLimits, FmuArchive};
 use super::instance::{Instance, InstanceError};
 use super::library::{FmuLibrary, LibraryError};
 use super::model_description::{ModelDescription, ModelDescriptionError};
@@ -65,10 +65,9 @@ impl Fmu {
     }
 }
 
-/// Reads only the model description of an `.fmu` file or directory (no library load).
+/// Reads only the model description of an `.fmu` file or directory: nothing else is
+/// unpacked and no library is loaded.
 pub fn read_model_description(path: &Path) -> Result<ModelDescription, OpenError> {
-    let archive = FmuArchive::open(path)?;
-    Ok(ModelDescription::from_file(
-        &archive.model_description_path(),
-    )?)
+    let xml = archive::read_model_description_xml(path, ExtractLimits::default())?;
+    Ok(ModelDescription::from_xml(&xml)?)
 }

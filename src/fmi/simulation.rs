@@ -340,14 +340,14 @@ impl SimulationResult {
         let mut line = String::new();
         for (row, t) in self.time.iter().enumerate() {
             line.clear();
-            line.push_str(&python_float(*t));
+            push_python_float(&mut line, *t);
             for v in &self.real[row * nr..(row + 1) * nr] {
                 line.push(',');
-                line.push_str(&python_float(*v));
+                push_python_float(&mut line, *v);
             }
             for v in &self.integer[row * ni..(row + 1) * ni] {
-                line.push(',');
-                line.push_str(&v.to_string());
+                use std::fmt::Write as _;
+                let _ = write!(line, ",{v}");
             }
             for v in &self.boolean[row * nb..(row + 1) * nb] {
                 line.push_str(if *v { ",True" } else { ",False" });
@@ -369,37 +369,62 @@ impl SimulationResult {
 /// Python's `repr(float)`: the shortest digits that round-trip (which Rust's formatting
 /// also produces), positional for exponents -4..16, else `d.ddde+XX`.
 pub fn python_float(value: f64) -> String {
+    let mut text = String::new();
+    push_python_float(&mut text, value);
+    text
+}
+
+/// [`python_float`] appended to `out` without allocating (result files hold millions).
+fn push_python_float(out: &mut String, value: f64) {
     if value.is_nan() {
-        return "nan".to_owned();
+        return out.push_str("nan");
     }
     if value.is_infinite() {
-        return if value > 0.0 { "inf" } else { "-inf" }.to_owned();
+        return out.push_str(if value > 0.0 { "inf" } else { "-inf" });
     }
-    let scientific = format!("{value:e}");
-    let (mantissa, exponent) = scientific
-        .split_once('e')
-        .expect("Rust's {:e} output always has an exponent");
-    let exponent: i32 = exponent
-        .parse()
-        .expect("Rust's {:e} exponent is an integer");
-    let (sign, mantissa) = mantissa
-        .strip_prefix('-')
-        .map_or(("", mantissa), |m| ("-", m));
-    let digits: String = mantissa.chars().filter(|c| *c != '.').collect();
-    if (-4..16).contains(&exponent) {
-        let point = exponent + 1;
-        let body = if point <= 0 {
-            format!("0.{}{digits}", "0".repeat((-point) as usize))
-        } else if point as usize >= digits.len() {
-            format!("{digits}{}.0", "0".repeat(point as usize - digits.len()))
-        } else {
-            let (whole, fraction) = digits.split_at(point as usize);
-            format!("{whole}.{fraction}")
-        };
-        format!("{sign}{body}")
+    // Shortest round-trip digits in scientific form, e.g. "-1.2345e-5"; 17 digits,
+    // sign, point and a 4-character exponent fit in 32 bytes.
+    let mut buffer = std::io::Cursor::new([0u8; 32]);
+    write!(buffer, "{value:e}").expect("a formatted f64 fits in 32 bytes");
+    let length = buffer.position() as usize;
+    let scientific = std::str::from_utf8(&buffer.get_ref()[..length]).expect("ASCII digits");
+    let (mantissa, exponent) = scientific.split_once('e').expect("{:e} has an exponent");
+    let exponent: i32 = exponent.parse().expect("{:e} exponent is an integer");
+    let mantissa = match mantissa.strip_prefix('-') {
+        Some(unsigned) => {
+            out.push('-');
+            unsigned
+        }
+        None => mantissa,
+    };
+    if !(-4..16).contains(&exponent) {
+        out.push_str(mantissa);
+        out.push_str(if exponent < 0 { "e-" } else { "e+" });
+        if exponent.abs() < 10 {
+            out.push('0');
+        }
+        out.push_str(&exponent.abs().to_string());
+        return;
+    }
+    let digits = mantissa.bytes().filter(|b| *b != b'.');
+    let n_digits = mantissa.len() - usize::from(mantissa.len() > 1);
+    let point = exponent + 1;
+    if point <= 0 {
+        out.push_str("0.");
+        (0..-point).for_each(|_| out.push('0'));
+        digits.for_each(|d| out.push(d as char));
     } else {
-        let exponent_sign = if exponent < 0 { '-' } else { '+' };
-        format!("{sign}{mantissa}e{exponent_sign}{:02}", exponent.abs())
+        let point = point as usize;
+        for (index, digit) in digits.enumerate() {
+            if index == point {
+                out.push('.');
+            }
+            out.push(digit as char);
+        }
+        if point >= n_digits {
+            (n_digits..point).for_each(|_| out.push('0'));
+            out.push_str(".0");
+        }
     }
 }
 
@@ -668,10 +693,25 @@ mod tests {
             (1e15, "1000000000000000.0"),
             (-2.5e-7, "-2.5e-07"),
             (5e-324, "5e-324"),
+            (1.5, "1.5"),
+            (123456789012345.6, "123456789012345.6"),
+            (1e22, "1e+22"),
+            (1.5e-300, "1.5e-300"),
+            (-7.0, "-7.0"),
             (f64::INFINITY, "inf"),
         ];
         for (value, expected) in cases {
             assert_eq!(python_float(value), expected, "{value:e}");
+        }
+    }
+
+    #[test]
+    fn python_float_round_trips() {
+        for i in 1..20_000u64 {
+            let value = f64::from_bits(i.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            if value.is_finite() {
+                assert_eq!(python_float(value).parse::<f64>().unwrap(), value);
+            }
         }
     }
 
