@@ -1,4 +1,5 @@
 //! The optimizer: problems, operators, the fuzzy controller, algorithms and indicators.
 //! It knows nothing of FMI.
 
+pub mod indicators;
 pub mod problem;

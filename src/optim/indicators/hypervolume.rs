@@ -1,0 +1,284 @@
+//! Exact hypervolume of a set of objective vectors (minimisation) with respect to a
+//! reference point: the Lebesgue measure of the region dominated by the set and bounded
+//! by the reference.
+//!
+//! Two objectives use a sort and a sweep (O(n log n)); three objectives sweep slices along
+//! the third objective keeping the two-dimensional front sorted (O(n^2), exact); four or
+//! more use WFG (While, Bradstreet, Barone 2012): the total is the sum of exclusive
+//! contributions, each computed from the "limited" set one dimension lower, which is then
+//! solved by the same function.
+
+/// The hypervolume dominated by `points` and bounded by `reference`, all objectives
+/// minimised.
+///
+/// Points that do not strictly dominate the reference in every objective contribute
+/// nothing and are ignored, as are points with a non-finite objective. Dominated and
+/// duplicate points are allowed. An empty (or fully ignored) set has hypervolume 0.
+///
+/// # Panics
+/// If a point's length differs from the reference's: that is a caller's bug, not data.
+pub fn hypervolume(points: &[Vec<f64>], reference: &[f64]) -> f64 {
+    for point in points {
+        assert_eq!(
+            point.len(),
+            reference.len(),
+            "hypervolume: a point has {} objectives but the reference point has {}",
+            point.len(),
+            reference.len()
+        );
+    }
+    let inside: Vec<Vec<f64>> = points
+        .iter()
+        .filter(|p| p.iter().zip(reference).all(|(v, r)| v.is_finite() && v < r))
+        .cloned()
+        .collect();
+    volume(non_dominated(inside), reference)
+}
+
+/// Hypervolume of a set whose points all strictly dominate the reference and are
+/// mutually non-dominated and distinct.
+fn volume(points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
+    match (points.len(), reference.len()) {
+        (0, _) | (_, 0) => 0.0,
+        (1, _) => box_volume(&points[0], reference),
+        (_, 1) => reference[0] - points[0][0],
+        (_, 2) => volume_2d(points, reference),
+        (_, 3) => volume_3d(points, reference),
+        _ => volume_wfg(points, reference),
+    }
+}
+
+/// Volume of the box between one point and the reference.
+fn box_volume(point: &[f64], reference: &[f64]) -> f64 {
+    point.iter().zip(reference).map(|(p, r)| r - p).product()
+}
+
+/// Two objectives: sorted by the first objective, a non-dominated set has the second
+/// objective decreasing, so the dominated region is a staircase of rectangles.
+fn volume_2d(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
+    points.sort_by(|a, b| a[0].total_cmp(&b[0]));
+    let mut area = 0.0;
+    let mut ceiling = reference[1];
+    for p in &points {
+        if p[1] < ceiling {
+            area += (reference[0] - p[0]) * (ceiling - p[1]);
+            ceiling = p[1];
+        }
+    }
+    area
+}
+
+/// Three objectives: sweep upwards along the third objective. Between two consecutive
+/// third-objective values the dominated cross-section is the 2-D hypervolume of the points
+/// seen so far, kept as a staircase sorted by the first objective.
+fn volume_3d(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
+    points.sort_by(|a, b| a[2].total_cmp(&b[2]));
+    let mut staircase: Vec<[f64; 2]> = Vec::with_capacity(points.len());
+    let mut total = 0.0;
+    for (k, p) in points.iter().enumerate() {
+        insert_into_staircase(&mut staircase, [p[0], p[1]]);
+        let next_level = points.get(k + 1).map_or(reference[2], |q| q[2]);
+        if next_level > p[2] {
+            total += staircase_area(&staircase, reference) * (next_level - p[2]);
+        }
+    }
+    total
+}
+
+/// Inserts a 2-D point into a staircase (first objective increasing, second strictly
+/// decreasing), dropping the steps it dominates; a dominated point changes nothing.
+fn insert_into_staircase(staircase: &mut Vec<[f64; 2]>, point: [f64; 2]) {
+    let at = staircase.partition_point(|s| s[0] < point[0]);
+    // The step just left of `at` (or at `at`, if equal in the first objective) is the
+    // only one that can dominate the new point.
+    let dominated_by_left = at > 0 && staircase[at - 1][1] <= point[1];
+    let dominated_by_equal =
+        at < staircase.len() && staircase[at][0] == point[0] && staircase[at][1] <= point[1];
+    if dominated_by_left || dominated_by_equal {
+        return;
+    }
+    let end = at + staircase[at..].partition_point(|s| s[1] >= point[1]);
+    staircase.splice(at..end, [point]);
+}
+
+fn staircase_area(staircase: &[[f64; 2]], reference: &[f64]) -> f64 {
+    let mut area = 0.0;
+    let mut ceiling = reference[1];
+    for s in staircase {
+        area += (reference[0] - s[0]) * (ceiling - s[1]);
+        ceiling = s[1];
+    }
+    area
+}
+
+/// WFG for four or more objectives. Sorting by the last objective, worst first, makes
+/// every point after `k` no worse than point `k` in that objective, so the set limited
+/// by point `k` lies in the hyperplane of point `k`'s last objective: each exclusive
+/// contribution is a slab of height `reference - p_k` over an (m-1)-objective problem.
+fn volume_wfg(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
+    let last = reference.len() - 1;
+    points.sort_by(|a, b| b[last].total_cmp(&a[last]));
+    let lower_reference = &reference[..last];
+    let mut total = 0.0;
+    for (k, p) in points.iter().enumerate() {
+        let limited: Vec<Vec<f64>> = points[k + 1..]
+            .iter()
+            .map(|q| {
+                q[..last]
+                    .iter()
+                    .zip(&p[..last])
+                    .map(|(a, b)| a.max(*b))
+                    .collect()
+            })
+            .collect();
+        let exclusive = box_volume(&p[..last], lower_reference)
+            - volume(non_dominated(limited), lower_reference);
+        total += (reference[last] - p[last]) * exclusive;
+    }
+    total
+}
+
+/// The points that no other point weakly dominates, one copy of each duplicate.
+fn non_dominated(mut points: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
+    // Lexicographic order puts every dominating point before the points it dominates
+    // and duplicates next to each other, so one forward pass against the kept set works.
+    points.sort_by(|a, b| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| x.total_cmp(y))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let mut kept: Vec<Vec<f64>> = Vec::with_capacity(points.len());
+    for p in points {
+        if !kept.iter().any(|k| weakly_dominates(k, &p)) {
+            kept.push(p);
+        }
+    }
+    kept
+}
+
+fn weakly_dominates(a: &[f64], b: &[f64]) -> bool {
+    a.iter().zip(b).all(|(x, y)| x <= y)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Inclusion-exclusion over every non-empty subset: the union's volume is the
+    /// alternating sum of the volumes of the boxes' intersections.
+    fn brute_force(points: &[Vec<f64>], reference: &[f64]) -> f64 {
+        let inside: Vec<&Vec<f64>> = points
+            .iter()
+            .filter(|p| p.iter().zip(reference).all(|(v, r)| v < r))
+            .collect();
+        let mut total = 0.0;
+        for mask in 1u32..(1 << inside.len()) {
+            let mut corner = vec![f64::NEG_INFINITY; reference.len()];
+            for (i, p) in inside.iter().enumerate() {
+                if mask & (1 << i) != 0 {
+                    for (c, v) in corner.iter_mut().zip(p.iter()) {
+                        *c = c.max(*v);
+                    }
+                }
+            }
+            let sign = if mask.count_ones() % 2 == 1 {
+                1.0
+            } else {
+                -1.0
+            };
+            total += sign * box_volume(&corner, reference);
+        }
+        total
+    }
+
+    fn random_set(rng: &mut ChaCha8Rng, n: usize, m: usize) -> Vec<Vec<f64>> {
+        // Coarse values make ties and duplicates common, which the sweeps must handle.
+        (0..n)
+            .map(|_| {
+                (0..m)
+                    .map(|_| f64::from(rng.random_range(0..8u8)) / 7.0)
+                    .collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn matches_inclusion_exclusion_on_random_sets_for_two_to_five_objectives() {
+        let mut rng = ChaCha8Rng::from_seed([7; 32]);
+        for m in 2..=5 {
+            for trial in 0..60 {
+                let n = 1 + trial % 10;
+                let points = random_set(&mut rng, n, m);
+                let reference = vec![1.05; m];
+                let exact = brute_force(&points, &reference);
+                let fast = hypervolume(&points, &reference);
+                assert!(
+                    (exact - fast).abs() < 1e-12,
+                    "m={m} n={n}: brute force {exact}, hypervolume {fast}, points {points:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn matches_inclusion_exclusion_on_continuous_random_sets() {
+        let mut rng = ChaCha8Rng::from_seed([11; 32]);
+        for m in 2..=5 {
+            for _ in 0..30 {
+                let points: Vec<Vec<f64>> = (0..10)
+                    .map(|_| (0..m).map(|_| rng.random::<f64>()).collect())
+                    .collect();
+                let reference = vec![0.9; m];
+                let exact = brute_force(&points, &reference);
+                assert!((exact - hypervolume(&points, &reference)).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn ignores_points_not_strictly_dominating_the_reference() {
+        let reference = [1.0, 1.0, 1.0];
+        let points = vec![
+            vec![0.5, 0.5, 0.5],
+            vec![1.0, 0.0, 0.0],
+            vec![0.0, 2.0, 0.0],
+            vec![f64::NAN, 0.0, 0.0],
+        ];
+        assert!((hypervolume(&points, &reference) - 0.125).abs() < 1e-15);
+        assert_eq!(hypervolume(&[], &reference), 0.0);
+    }
+
+    #[test]
+    fn dense_zdt1_front_tends_to_the_analytic_value() {
+        // HV of f2 = 1 - sqrt(f1) at (1.1, 1.1) = 1.1 * 0.1 + integral of (0.1 + sqrt f1)
+        // over [0, 1] = 0.11 + 0.1 + 2/3.
+        let n = 10_001;
+        let front: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                let f1 = i as f64 / (n - 1) as f64;
+                vec![f1, 1.0 - f1.sqrt()]
+            })
+            .collect();
+        let analytic = 0.11 + 0.1 + 2.0 / 3.0;
+        assert!((hypervolume(&front, &[1.1, 1.1]) - analytic).abs() < 1e-4);
+    }
+
+    #[test]
+    fn simplex_front_in_four_objectives_agrees_between_wfg_and_brute_force() {
+        let points = vec![
+            vec![0.1, 0.2, 0.3, 0.4],
+            vec![0.4, 0.3, 0.2, 0.1],
+            vec![0.25, 0.25, 0.25, 0.25],
+            vec![0.3, 0.1, 0.4, 0.2],
+            vec![0.3, 0.1, 0.4, 0.2],
+        ];
+        let reference = [1.0; 4];
+        assert!(
+            (brute_force(&points, &reference) - hypervolume(&points, &reference)).abs() < 1e-12
+        );
+    }
+}
