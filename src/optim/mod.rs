@@ -3,3 +3,4 @@
 
 pub mod indicators;
 pub mod problem;
+pub mod problems;
