@@ -1,0 +1,438 @@
+//! The executor (argmin-style): [`Runner`] drives an [`Algorithm`] over a [`Problem`] one
+//! generation at a time — propose (select base → mutate → cross → repair), evaluate in
+//! parallel, survive — informs [`Observer`]s, and saves and resumes [`Checkpoint`]s.
+//!
+//! ```no_run
+//! # use mfde::optim::{problem::Problem, run::{RunConfig, Runner}};
+//! # fn demo(problem: &dyn Problem) -> Result<(), mfde::optim::run::RunError> {
+//! let config = RunConfig { population_size: 80, generations: 240, seed: 1, ..RunConfig::default() };
+//! let mut runner = Runner::new(problem, config)?;
+//! runner.run(&mut |s: &mfde::optim::observer::GenerationSnapshot| {
+//!     println!("generation {} F {:?}", s.generation, s.control.mutation_factor);
+//!     std::ops::ControlFlow::Continue(())
+//! });
+//! let front = runner.first_front();
+//! # Ok(()) }
+//! ```
+
+use std::path::Path;
+use std::time::Instant;
+
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::algorithms::{
+    Algorithm, AlgorithmConfig, AlgorithmState, ControlInfo, GenerationContext,
+};
+use super::indicators::hypervolume;
+use super::observer::{FrontMember, GenerationSnapshot, Observer};
+use super::parallel::ParallelEvaluator;
+use super::population::Individual;
+use super::problem::{EvalError, Problem};
+use super::rng::{RngState, seeded};
+use super::survival::nsga2_survival;
+
+/// Everything that defines a run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RunConfig {
+    /// Algorithm and its parameters.
+    pub algorithm: AlgorithmConfig,
+    /// Population size `N` (at least 4 for DE's distinct donors).
+    pub population_size: usize,
+    /// Number of generations `G_max` after the initial population.
+    pub generations: usize,
+    /// Seed of the run's `ChaCha8Rng`.
+    pub seed: u64,
+    /// Reference point for the per-generation hypervolume (2-3 objectives only).
+    pub hv_reference: Option<Vec<f64>>,
+    /// Evaluation threads; results do not depend on it.
+    pub threads: usize,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig {
+            algorithm: AlgorithmConfig::default(),
+            population_size: 80,
+            generations: 240,
+            seed: 1,
+            hv_reference: None,
+            threads: 1,
+        }
+    }
+}
+
+/// Why a run cannot start or resume.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// DE needs a target and three distinct others.
+    #[error("population size {0} is too small: use at least 4")]
+    PopulationTooSmall(usize),
+    /// Nothing to optimise.
+    #[error(
+        "problem `{0}` has no decision variables or no objectives: define at least one of each"
+    )]
+    EmptyProblem(String),
+    /// Bounds must be finite and ordered.
+    #[error(
+        "variable {index} has bounds [{lower}, {upper}]: bounds must be finite with lower <= upper"
+    )]
+    InvalidBounds {
+        /// Index of the variable.
+        index: usize,
+        /// Its lower bound.
+        lower: f64,
+        /// Its upper bound.
+        upper: f64,
+    },
+    /// The hypervolume reference point has the wrong dimension.
+    #[error(
+        "hypervolume reference point has {found} values but the problem has {expected} objectives"
+    )]
+    ReferenceDimension {
+        /// Number of objectives.
+        expected: usize,
+        /// Length of the reference point.
+        found: usize,
+    },
+    /// The checkpoint belongs to another problem or is inconsistent.
+    #[error("checkpoint does not fit this run: {0}")]
+    CheckpointMismatch(String),
+    /// The checkpoint file could not be read or written.
+    #[error("checkpoint file {path}: {source}")]
+    CheckpointIo {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The checkpoint file is not valid JSON for a checkpoint.
+    #[error(
+        "checkpoint file {path} is not a valid checkpoint ({source}); was it written by this version of mfde?"
+    )]
+    CheckpointFormat {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: serde_json::Error,
+    },
+}
+
+/// How [`Runner::run`] ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RunOutcome {
+    /// All generations were made.
+    Finished,
+    /// An observer asked to stop after this generation.
+    Stopped {
+        /// The last completed generation.
+        generation: usize,
+    },
+}
+
+/// The complete, serialisable state of a run between two generations.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Name of the problem, checked on resume.
+    pub problem: String,
+    /// The run's configuration.
+    pub config: RunConfig,
+    /// Completed generations.
+    pub generation: usize,
+    /// The current parents, ranked.
+    pub population: Vec<Individual>,
+    /// Exact position of the run's random number generator.
+    pub rng: RngState,
+    /// The algorithm's own state (e.g. MFDE's `D(0)`).
+    pub algorithm: AlgorithmState,
+    /// Evaluations so far.
+    pub evaluations: usize,
+    /// Failed evaluations so far.
+    pub failed_evaluations: usize,
+    /// Adaptive parameters of the last generation.
+    pub control: ControlInfo,
+}
+
+impl Checkpoint {
+    /// Writes the checkpoint as JSON.
+    pub fn save(&self, path: &Path) -> Result<(), RunError> {
+        let io = |source| RunError::CheckpointIo {
+            path: path.display().to_string(),
+            source,
+        };
+        let json = serde_json::to_string(self).map_err(|e| io(std::io::Error::other(e)))?;
+        std::fs::write(path, json).map_err(io)
+    }
+
+    /// Reads a checkpoint written by [`save`](Self::save).
+    pub fn load(path: &Path) -> Result<Checkpoint, RunError> {
+        let text = std::fs::read_to_string(path).map_err(|source| RunError::CheckpointIo {
+            path: path.display().to_string(),
+            source,
+        })?;
+        serde_json::from_str(&text).map_err(|source| RunError::CheckpointFormat {
+            path: path.display().to_string(),
+            source,
+        })
+    }
+}
+
+/// Runs one algorithm on one problem.
+pub struct Runner<'p> {
+    problem: &'p dyn Problem,
+    config: RunConfig,
+    algorithm: Box<dyn Algorithm>,
+    rng: ChaCha8Rng,
+    evaluator: ParallelEvaluator,
+    generation: usize,
+    population: Vec<Individual>,
+    evaluations: usize,
+    failed_evaluations: usize,
+    control: ControlInfo,
+    started: Instant,
+}
+
+impl<'p> Runner<'p> {
+    /// Checks the configuration, samples and evaluates the initial population and ranks
+    /// it (generation 0).
+    pub fn new(problem: &'p dyn Problem, config: RunConfig) -> Result<Runner<'p>, RunError> {
+        validate(problem, &config)?;
+        let mut runner = Runner {
+            problem,
+            algorithm: config.algorithm.build(),
+            rng: seeded(config.seed),
+            evaluator: ParallelEvaluator::new(config.threads),
+            generation: 0,
+            population: Vec::new(),
+            evaluations: 0,
+            failed_evaluations: 0,
+            control: ControlInfo::default(),
+            started: Instant::now(),
+            config,
+        };
+        let n = runner.config.population_size;
+        let xs = runner
+            .algorithm
+            .initial_population(problem.bounds(), n, &mut runner.rng);
+        let initial = runner.evaluate(xs);
+        runner.population = nsga2_survival(initial, n);
+        Ok(runner)
+    }
+
+    /// Continues a run from a checkpoint; it then ends bit-identical to the uninterrupted
+    /// run. The thread count may be changed in `checkpoint.config` beforehand.
+    pub fn resume(
+        problem: &'p dyn Problem,
+        checkpoint: Checkpoint,
+    ) -> Result<Runner<'p>, RunError> {
+        validate(problem, &checkpoint.config)?;
+        if checkpoint.problem != problem.name() {
+            return Err(RunError::CheckpointMismatch(format!(
+                "it was made for problem `{}`, not `{}`",
+                checkpoint.problem,
+                problem.name()
+            )));
+        }
+        if checkpoint.population.len() != checkpoint.config.population_size {
+            return Err(RunError::CheckpointMismatch(format!(
+                "it holds {} individuals but its population size is {}",
+                checkpoint.population.len(),
+                checkpoint.config.population_size
+            )));
+        }
+        let mut algorithm = checkpoint.config.algorithm.build();
+        algorithm.restore(checkpoint.algorithm);
+        Ok(Runner {
+            problem,
+            algorithm,
+            rng: checkpoint.rng.restore(),
+            evaluator: ParallelEvaluator::new(checkpoint.config.threads),
+            generation: checkpoint.generation,
+            population: checkpoint.population,
+            evaluations: checkpoint.evaluations,
+            failed_evaluations: checkpoint.failed_evaluations,
+            control: checkpoint.control,
+            started: Instant::now(),
+            config: checkpoint.config,
+        })
+    }
+
+    /// True once `generations` generations have been made.
+    pub fn is_finished(&self) -> bool {
+        self.generation >= self.config.generations
+    }
+
+    /// Makes one generation: propose, evaluate, survive.
+    pub fn step(&mut self) {
+        let ctx = GenerationContext {
+            bounds: self.problem.bounds(),
+            generation: self.generation,
+            generations: self.config.generations,
+        };
+        let proposal = self
+            .algorithm
+            .propose(&ctx, &self.population, &mut self.rng);
+        self.control = proposal.control;
+        let children = self.evaluate(proposal.children);
+        let parents = std::mem::take(&mut self.population);
+        self.population = self
+            .algorithm
+            .survive(parents, children, self.config.population_size);
+        self.generation += 1;
+    }
+
+    /// Shows the current state to `observer`, then makes generations until the end or
+    /// until the observer asks to stop.
+    pub fn run(&mut self, observer: &mut dyn Observer) -> RunOutcome {
+        loop {
+            if observer.observe(&self.snapshot()).is_break() {
+                return RunOutcome::Stopped {
+                    generation: self.generation,
+                };
+            }
+            if self.is_finished() {
+                return RunOutcome::Finished;
+            }
+            self.step();
+        }
+    }
+
+    /// The current state for observers.
+    pub fn snapshot(&self) -> GenerationSnapshot {
+        let first_front: Vec<FrontMember> = self
+            .first_front()
+            .into_iter()
+            .filter_map(|i| {
+                i.objectives().map(|f| FrontMember {
+                    x: i.x.clone(),
+                    objectives: f.to_vec(),
+                })
+            })
+            .collect();
+        let hypervolume = self.front_hypervolume(&first_front);
+        GenerationSnapshot {
+            generation: self.generation,
+            generations: self.config.generations,
+            evaluations: self.evaluations,
+            failed_evaluations: self.failed_evaluations,
+            control: self.control.clone(),
+            objectives: self
+                .population
+                .iter()
+                .map(|i| i.objectives().map(<[f64]>::to_vec))
+                .collect(),
+            ranks: self.population.iter().map(|i| i.rank).collect(),
+            first_front,
+            hypervolume,
+            elapsed: self.started.elapsed(),
+        }
+    }
+
+    /// The run's state, to save and resume later.
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            problem: self.problem.name().to_owned(),
+            config: self.config.clone(),
+            generation: self.generation,
+            population: self.population.clone(),
+            rng: RngState::capture(&self.rng),
+            algorithm: self.algorithm.state(),
+            evaluations: self.evaluations,
+            failed_evaluations: self.failed_evaluations,
+            control: self.control.clone(),
+        }
+    }
+
+    /// The current parents, ordered by front.
+    pub fn population(&self) -> &[Individual] {
+        &self.population
+    }
+
+    /// Successfully evaluated members of the first front.
+    pub fn first_front(&self) -> Vec<&Individual> {
+        self.population
+            .iter()
+            .filter(|i| i.rank == 0 && i.objectives().is_some())
+            .collect()
+    }
+
+    /// Completed generations.
+    pub fn generation(&self) -> usize {
+        self.generation
+    }
+
+    /// The run's configuration.
+    pub fn config(&self) -> &RunConfig {
+        &self.config
+    }
+
+    fn front_hypervolume(&self, front: &[FrontMember]) -> Option<f64> {
+        let reference = self.config.hv_reference.as_deref()?;
+        if reference.len() > 3 {
+            return None;
+        }
+        let points: Vec<Vec<f64>> = front.iter().map(|m| m.objectives.clone()).collect();
+        Some(hypervolume(&points, reference))
+    }
+
+    /// Evaluates in parallel and turns malformed results into failures, so survival only
+    /// ever sees finite objective vectors of the right length.
+    fn evaluate(&mut self, xs: Vec<Vec<f64>>) -> Vec<Individual> {
+        let results = self.evaluator.evaluate(self.problem, &xs);
+        let m = self.problem.n_objectives();
+        let individuals: Vec<Individual> = xs
+            .into_iter()
+            .zip(results)
+            .map(|(x, result)| Individual::new(x, result.and_then(|f| checked_objectives(f, m))))
+            .collect();
+        self.evaluations += individuals.len();
+        self.failed_evaluations += individuals
+            .iter()
+            .filter(|i| i.objectives().is_none())
+            .count();
+        individuals
+    }
+}
+
+fn checked_objectives(f: Vec<f64>, m: usize) -> Result<Vec<f64>, EvalError> {
+    if f.len() != m {
+        Err(EvalError {
+            message: format!(
+                "the problem returned {} objective values, expected {m}",
+                f.len()
+            ),
+        })
+    } else if f.iter().any(|v| !v.is_finite()) {
+        Err(EvalError {
+            message: format!("the problem returned a non-finite objective vector {f:?}"),
+        })
+    } else {
+        Ok(f)
+    }
+}
+
+fn validate(problem: &dyn Problem, config: &RunConfig) -> Result<(), RunError> {
+    if config.population_size < 4 {
+        return Err(RunError::PopulationTooSmall(config.population_size));
+    }
+    if problem.bounds().is_empty() || problem.n_objectives() == 0 {
+        return Err(RunError::EmptyProblem(problem.name().to_owned()));
+    }
+    for (index, &(lower, upper)) in problem.bounds().iter().enumerate() {
+        if !(lower.is_finite() && upper.is_finite() && lower <= upper) {
+            return Err(RunError::InvalidBounds {
+                index,
+                lower,
+                upper,
+            });
+        }
+    }
+    match &config.hv_reference {
+        Some(r) if r.len() != problem.n_objectives() => Err(RunError::ReferenceDimension {
+            expected: problem.n_objectives(),
+            found: r.len(),
+        }),
+        _ => Ok(()),
+    }
+}

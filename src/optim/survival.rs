@@ -1,0 +1,298 @@
+//! NSGA-II survival (Deb et al. 2002): non-dominated sorting, crowding distance and the
+//! truncation of a merged population to its best `n` members.
+//!
+//! Two sorts give the same fronts: Deb's `O(M N^2)` fast non-dominated sort, used for
+//! three or more objectives and kept as the test oracle, and for two objectives a sort by
+//! `f1` followed by a sweep that places each point in its front by binary search
+//! (Jensen 2003), `O(N log N)`. Failed evaluations form one extra, worst front.
+
+use std::cmp::Ordering;
+
+use super::population::{Individual, dominates};
+
+/// Fronts of `points` (all of the same dimension) as lists of indices, best first; each
+/// front in increasing index order.
+pub fn non_dominated_fronts(points: &[&[f64]]) -> Vec<Vec<usize>> {
+    let mut fronts = if points.first().is_some_and(|p| p.len() == 2) {
+        two_objective_fronts(points)
+    } else {
+        deb_fronts(points)
+    };
+    for front in &mut fronts {
+        front.sort_unstable();
+    }
+    fronts
+}
+
+/// Deb's fast non-dominated sort.
+pub fn deb_fronts(points: &[&[f64]]) -> Vec<Vec<usize>> {
+    let n = points.len();
+    let mut dominated_by_count = vec![0usize; n];
+    let mut dominates_list: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for i in 0..n {
+        for j in i + 1..n {
+            if dominates(points[i], points[j]) {
+                dominates_list[i].push(j);
+                dominated_by_count[j] += 1;
+            } else if dominates(points[j], points[i]) {
+                dominates_list[j].push(i);
+                dominated_by_count[i] += 1;
+            }
+        }
+    }
+    let mut fronts = Vec::new();
+    let mut current: Vec<usize> = (0..n).filter(|&i| dominated_by_count[i] == 0).collect();
+    while !current.is_empty() {
+        let mut next = Vec::new();
+        for &i in &current {
+            for &j in &dominates_list[i] {
+                dominated_by_count[j] -= 1;
+                if dominated_by_count[j] == 0 {
+                    next.push(j);
+                }
+            }
+        }
+        fronts.push(std::mem::replace(&mut current, next));
+    }
+    fronts
+}
+
+/// Two-objective sort: in lexicographic `(f1, f2)` order, a point joins the first front
+/// whose last member (its smallest `f2`) does not dominate it. "Front k dominates p" is
+/// monotone in k, so that front is found by binary search.
+fn two_objective_fronts(points: &[&[f64]]) -> Vec<Vec<usize>> {
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| {
+        points[a][0]
+            .total_cmp(&points[b][0])
+            .then(points[a][1].total_cmp(&points[b][1]))
+    });
+    let mut fronts: Vec<Vec<usize>> = Vec::new();
+    for &p in &order {
+        let k = fronts.partition_point(|front| {
+            let last = points[*front.last().expect("fronts are never empty")];
+            dominates(last, points[p])
+        });
+        match fronts.get_mut(k) {
+            Some(front) => front.push(p),
+            None => fronts.push(vec![p]),
+        }
+    }
+    fronts
+}
+
+/// Crowding distance of each member of one front (Deb 2002): the sum over objectives of
+/// the normalised gap between its neighbours; the extremes of each objective are infinite.
+/// A constant objective adds nothing (no division by a zero range), so duplicates never
+/// produce NaN. Ties in an objective are broken by position, deterministically.
+pub fn crowding_distances(front: &[&[f64]]) -> Vec<f64> {
+    let n = front.len();
+    if n <= 2 {
+        return vec![f64::INFINITY; n];
+    }
+    let mut distance = vec![0.0; n];
+    let mut order: Vec<usize> = (0..n).collect();
+    for m in 0..front[0].len() {
+        order.sort_by(|&a, &b| front[a][m].total_cmp(&front[b][m]).then(a.cmp(&b)));
+        let (low, high) = (front[order[0]][m], front[order[n - 1]][m]);
+        distance[order[0]] = f64::INFINITY;
+        distance[order[n - 1]] = f64::INFINITY;
+        let range = high - low;
+        if range <= 0.0 {
+            continue;
+        }
+        for w in order.windows(3) {
+            distance[w[1]] += (front[w[2]][m] - front[w[0]][m]) / range;
+        }
+    }
+    distance
+}
+
+/// Ranks `population` and keeps its best `n` members: whole fronts while they fit, then
+/// the most crowded-apart members of the next front (ties by position). Every survivor
+/// gets its rank and crowding distance; failures come last with rank = number of
+/// successful fronts. Survivors are ordered by front, then as kept.
+pub fn nsga2_survival(population: Vec<Individual>, n: usize) -> Vec<Individual> {
+    let mut fronts = rank_fronts(&population);
+    let mut slots: Vec<Option<Individual>> = population.into_iter().map(Some).collect();
+    let mut survivors = Vec::with_capacity(n);
+    for (rank, front) in fronts.iter_mut().enumerate() {
+        if survivors.len() >= n {
+            break;
+        }
+        let distances = front_crowding(&slots, front);
+        let room = n - survivors.len();
+        let mut order: Vec<usize> = (0..front.len()).collect();
+        if front.len() > room {
+            order.sort_by(|&a, &b| {
+                distances[b]
+                    .partial_cmp(&distances[a])
+                    .unwrap_or(Ordering::Equal)
+                    .then(a.cmp(&b))
+            });
+            order.truncate(room);
+        }
+        for k in order {
+            let mut member = slots[front[k]].take().expect("each index is in one front");
+            member.rank = rank;
+            member.crowding = distances[k];
+            survivors.push(member);
+        }
+    }
+    survivors
+}
+
+/// Fronts of successful evaluations, then one front of failures (if any).
+pub fn rank_fronts(population: &[Individual]) -> Vec<Vec<usize>> {
+    let (ok, failed): (Vec<usize>, Vec<usize>) =
+        (0..population.len()).partition(|&i| population[i].objectives().is_some());
+    let points: Vec<&[f64]> = ok
+        .iter()
+        .filter_map(|&i| population[i].objectives())
+        .collect();
+    let mut fronts: Vec<Vec<usize>> = non_dominated_fronts(&points)
+        .into_iter()
+        .map(|front| front.into_iter().map(|k| ok[k]).collect())
+        .collect();
+    if !failed.is_empty() {
+        fronts.push(failed);
+    }
+    fronts
+}
+
+fn front_crowding(slots: &[Option<Individual>], front: &[usize]) -> Vec<f64> {
+    let points: Option<Vec<&[f64]>> = front
+        .iter()
+        .map(|&i| slots[i].as_ref().and_then(Individual::objectives))
+        .collect();
+    match points {
+        Some(points) => crowding_distances(&points),
+        None => vec![0.0; front.len()],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optim::problem::EvalError;
+    use crate::optim::rng::seeded;
+    use rand::Rng;
+
+    fn random_points(rng: &mut impl Rng, n: usize, m: usize, levels: u32) -> Vec<Vec<f64>> {
+        // Few distinct levels force duplicates and ties in every objective.
+        (0..n)
+            .map(|_| {
+                (0..m)
+                    .map(|_| f64::from(rng.random_range(0..levels)))
+                    .collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn fast_sort_matches_deb_on_random_sets_with_duplicates() {
+        let mut rng = seeded(3);
+        for &m in &[2usize, 3, 5] {
+            for trial in 0..60 {
+                let levels = if trial % 2 == 0 { 4 } else { 1000 };
+                let pts = random_points(&mut rng, 1 + trial * 3, m, levels);
+                let refs: Vec<&[f64]> = pts.iter().map(Vec::as_slice).collect();
+                let mut oracle = deb_fronts(&refs);
+                oracle.iter_mut().for_each(|f| f.sort_unstable());
+                assert_eq!(non_dominated_fronts(&refs), oracle, "m={m} trial={trial}");
+                if m == 2 {
+                    let mut fast = two_objective_fronts(&refs);
+                    fast.iter_mut().for_each(|f| f.sort_unstable());
+                    assert_eq!(fast, oracle);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn fronts_respect_dominance() {
+        let pts = [
+            vec![1.0, 1.0],
+            vec![2.0, 2.0],
+            vec![0.0, 3.0],
+            vec![1.0, 1.0],
+            vec![3.0, 3.0],
+        ];
+        let refs: Vec<&[f64]> = pts.iter().map(Vec::as_slice).collect();
+        assert_eq!(
+            non_dominated_fronts(&refs),
+            vec![vec![0, 2, 3], vec![1], vec![4]]
+        );
+    }
+
+    #[test]
+    fn crowding_on_a_known_front() {
+        let pts = [
+            vec![0.0, 4.0],
+            vec![1.0, 3.0],
+            vec![3.0, 1.0],
+            vec![4.0, 0.0],
+        ];
+        let refs: Vec<&[f64]> = pts.iter().map(Vec::as_slice).collect();
+        let d = crowding_distances(&refs);
+        assert_eq!(d[0], f64::INFINITY);
+        assert_eq!(d[3], f64::INFINITY);
+        assert!((d[1] - 1.5).abs() < 1e-12, "{d:?}");
+        assert!((d[2] - 1.5).abs() < 1e-12, "{d:?}");
+    }
+
+    #[test]
+    fn crowding_with_duplicates_and_constant_objective_has_no_nan() {
+        let pts = [
+            vec![1.0, 1.0],
+            vec![1.0, 1.0],
+            vec![1.0, 1.0],
+            vec![1.0, 1.0],
+        ];
+        let refs: Vec<&[f64]> = pts.iter().map(Vec::as_slice).collect();
+        let d = crowding_distances(&refs);
+        assert!(d.iter().all(|v| !v.is_nan()));
+        assert_eq!(d.iter().filter(|v| v.is_infinite()).count(), 2);
+    }
+
+    #[test]
+    fn survival_keeps_best_fronts_and_ranks_failures_last() {
+        let mk = |f: Option<[f64; 2]>| {
+            Individual::new(
+                vec![0.0],
+                f.map(|v| v.to_vec()).ok_or(EvalError {
+                    message: "failed".into(),
+                }),
+            )
+        };
+        let pop = vec![
+            mk(None),
+            mk(Some([3.0, 3.0])),
+            mk(Some([0.0, 2.0])),
+            mk(Some([1.0, 1.0])),
+            mk(Some([2.0, 0.0])),
+            mk(Some([1.5, 1.5])),
+        ];
+        let kept = nsga2_survival(pop.clone(), 4);
+        let objs: Vec<_> = kept
+            .iter()
+            .map(|i| i.objectives().map(|o| o.to_vec()))
+            .collect();
+        assert_eq!(
+            objs[..3],
+            [
+                Some(vec![0.0, 2.0]),
+                Some(vec![1.0, 1.0]),
+                Some(vec![2.0, 0.0])
+            ]
+        );
+        assert_eq!(objs[3], Some(vec![1.5, 1.5]));
+        assert_eq!(
+            kept.iter().map(|i| i.rank).collect::<Vec<_>>(),
+            vec![0, 0, 0, 1]
+        );
+        let all = nsga2_survival(pop, 6);
+        assert!(all[5].objectives().is_none());
+        assert_eq!(all[5].rank, 3);
+    }
+}
