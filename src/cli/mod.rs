@@ -1,5 +1,9 @@
 //! Command-line front end: argument parsing (clap) and one module per subcommand.
 
+mod bench_suite;
+mod optimize;
+pub mod output;
+
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -15,7 +19,13 @@ pub struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Run one algorithm on one benchmark problem and write front.csv, history.csv, run.json.
+    Optimize(optimize::OptimizeArgs),
+    /// Run every algorithm on the benchmark problems over many seeds; write suite.csv and
+    /// suite.md (medians and IQRs of HV and IGD beside pymoo 0.6.2's).
+    BenchSuite(bench_suite::BenchSuiteArgs),
+}
 
 /// Runs the command line and maps any error to a one-paragraph message on stderr.
 pub fn main() -> ExitCode {
@@ -40,5 +50,8 @@ pub fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {}
+    match cli.command {
+        Command::Optimize(args) => optimize::run(args),
+        Command::BenchSuite(args) => bench_suite::run(args),
+    }
 }

@@ -19,7 +19,10 @@ fn assert_objectives(name: &str, x: &[f64], expected: &[f64]) {
 
 /// Values computed by pymoo 0.6.2 (`get_problem(name).evaluate(x)`) at random points.
 #[test]
-#[allow(clippy::approx_constant, reason = "a random coordinate happens to be 0.318")]
+#[allow(
+    clippy::approx_constant,
+    reason = "a random coordinate happens to be 0.318"
+)]
 fn objectives_match_pymoo_at_random_points() {
     #[rustfmt::skip]
     let cases: [(&str, &[f64], &[f64]); 8] = [

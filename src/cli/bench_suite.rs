@@ -1,0 +1,399 @@
+//! `mfde bench-suite`: every algorithm on every benchmark problem for seeds `1..=N`,
+//! HV and IGD of each final non-dominated set, and a Markdown table of medians and
+//! interquartile ranges beside pymoo 0.6.2's medians (`data/pymoo_nsga2_baseline.csv`,
+//! embedded at build time; `--baseline` reads another copy).
+//!
+//! Runs are spread over `--threads` worker threads, one run per thread at a time, each
+//! run single-threaded; each run depends only on its seed, so the tables do not depend
+//! on the thread count (the wall times do).
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Args;
+use serde::Deserialize;
+
+use super::optimize::{algorithm_by_name, final_quality, run_config};
+use super::output::{ensure_directory, write_atomically, write_csv_atomically};
+use crate::optim::algorithms::AlgorithmConfig;
+use crate::optim::problem::Problem;
+use crate::optim::problems::Benchmark;
+use crate::optim::run::Runner;
+
+/// pymoo 0.6.2 medians over 31 seeds, copied from `/work/shared/data`.
+const EMBEDDED_BASELINE: &str = include_str!("../../data/pymoo_nsga2_baseline.csv");
+
+/// The problems of the pymoo baseline, in report order.
+const SUITE_PROBLEMS: [&str; 7] = ["zdt1", "zdt2", "zdt3", "zdt4", "zdt6", "dtlz1", "dtlz2"];
+
+/// Arguments of `mfde bench-suite`.
+#[derive(Debug, Args)]
+pub struct BenchSuiteArgs {
+    /// Number of seeds; runs use seeds 1..=N.
+    #[arg(long, default_value_t = 31)]
+    pub seeds: u64,
+    /// Output directory for suite.csv and suite.md (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Generations per run.
+    #[arg(long, default_value_t = 240)]
+    pub generations: usize,
+    /// Population size.
+    #[arg(long, default_value_t = 80)]
+    pub population: usize,
+    /// Runs in parallel (default: the number of CPUs).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Problems, comma-separated (default: the seven of the pymoo baseline).
+    #[arg(long, value_delimiter = ',')]
+    pub problems: Vec<String>,
+    /// Algorithms, comma-separated (default: all).
+    #[arg(long, value_delimiter = ',')]
+    pub algorithms: Vec<String>,
+    /// Baseline CSV to compare with, instead of the embedded pymoo 0.6.2 table.
+    #[arg(long)]
+    pub baseline: Option<PathBuf>,
+}
+
+/// One finished run.
+#[derive(Clone, Debug)]
+struct SuiteRun {
+    problem: String,
+    algorithm: String,
+    seed: u64,
+    hypervolume: f64,
+    igd: f64,
+    wall_seconds: f64,
+}
+
+/// One row of the baseline CSV.
+#[derive(Clone, Debug, Deserialize)]
+struct BaselineRow {
+    algorithm: String,
+    problem: String,
+    hv_reference_point: String,
+    hv_median: f64,
+    igd_median: f64,
+    wall_median_s: f64,
+}
+
+/// Runs `mfde bench-suite`.
+pub fn run(args: BenchSuiteArgs) -> anyhow::Result<()> {
+    let problems = if args.problems.is_empty() {
+        SUITE_PROBLEMS.map(String::from).to_vec()
+    } else {
+        args.problems.clone()
+    };
+    let algorithms = if args.algorithms.is_empty() {
+        AlgorithmConfig::NAMES.map(String::from).to_vec()
+    } else {
+        args.algorithms.clone()
+    };
+    let benchmarks = problems
+        .iter()
+        .map(|p| Benchmark::by_name(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    for a in &algorithms {
+        algorithm_by_name(a)?;
+    }
+    if args.seeds == 0 {
+        anyhow::bail!("--seeds 0 runs nothing; give at least 1");
+    }
+    let baseline = load_baseline(args.baseline.as_ref())?;
+    check_reference_points(&baseline, &benchmarks)?;
+    ensure_directory(&args.out)?;
+
+    let jobs: Vec<(usize, &str, u64)> = (0..benchmarks.len())
+        .flat_map(|p| algorithms.iter().map(move |a| (p, a.as_str())))
+        .flat_map(|(p, a)| (1..=args.seeds).map(move |seed| (p, a, seed)))
+        .collect();
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let started = Instant::now();
+    let runs = run_jobs(&jobs, &benchmarks, &args, threads)?;
+    eprintln!(
+        "{} runs in {:.1} s on {threads} threads",
+        runs.len(),
+        started.elapsed().as_secs_f64()
+    );
+
+    write_suite_csv(&args, &runs)?;
+    let table = markdown(&args, &problems, &algorithms, &runs, &baseline);
+    write_atomically(&args.out.join("suite.md"), |out| {
+        out.write_all(table.as_bytes())
+    })?;
+    println!("{table}");
+    Ok(())
+}
+
+/// Runs every job on a pool of `threads` workers; results come back in job order.
+fn run_jobs(
+    jobs: &[(usize, &str, u64)],
+    benchmarks: &[Benchmark],
+    args: &BenchSuiteArgs,
+    threads: usize,
+) -> anyhow::Result<Vec<SuiteRun>> {
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<anyhow::Result<SuiteRun>>>> =
+        Mutex::new((0..jobs.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..threads.min(jobs.len()) {
+            scope.spawn(|| {
+                loop {
+                    let index = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&(p, algorithm, seed)) = jobs.get(index) else {
+                        break;
+                    };
+                    let outcome = one_run(&benchmarks[p], algorithm, seed, args);
+                    let mut results = results.lock().unwrap_or_else(|e| e.into_inner());
+                    results[index] = Some(outcome);
+                    let done = results.iter().filter(|r| r.is_some()).count();
+                    eprint!("\r{done}/{} runs", jobs.len());
+                }
+            });
+        }
+    });
+    eprintln!();
+    results
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+        .into_iter()
+        .map(|r| r.context("a benchmark worker stopped before finishing its run")?)
+        .collect()
+}
+
+fn one_run(
+    benchmark: &Benchmark,
+    algorithm: &str,
+    seed: u64,
+    args: &BenchSuiteArgs,
+) -> anyhow::Result<SuiteRun> {
+    let config = run_config(
+        benchmark,
+        algorithm_by_name(algorithm)?,
+        args.population,
+        args.generations,
+        seed,
+        1,
+    );
+    let started = Instant::now();
+    let mut runner = Runner::new(benchmark, config)?;
+    while !runner.is_finished() {
+        runner.step();
+    }
+    let wall_seconds = started.elapsed().as_secs_f64();
+    let (hypervolume, igd) = final_quality(&runner, benchmark);
+    Ok(SuiteRun {
+        problem: benchmark.name().to_owned(),
+        algorithm: algorithm.to_owned(),
+        seed,
+        hypervolume,
+        igd,
+        wall_seconds,
+    })
+}
+
+fn load_baseline(path: Option<&PathBuf>) -> anyhow::Result<Vec<BaselineRow>> {
+    let text = match path {
+        Some(path) => std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read the baseline {}", path.display()))?,
+        None => EMBEDDED_BASELINE.to_owned(),
+    };
+    parse_baseline(&text)
+}
+
+fn parse_baseline(text: &str) -> anyhow::Result<Vec<BaselineRow>> {
+    csv::Reader::from_reader(text.as_bytes())
+        .deserialize()
+        .collect::<Result<_, _>>()
+        .context(
+            "the baseline CSV needs the columns algorithm, problem, hv_median, igd_median, \
+             wall_median_s (as data/pymoo_nsga2_baseline.csv)",
+        )
+}
+
+impl BaselineRow {
+    /// The reference point, written as `"(1.1, 1.1)"` in the CSV.
+    fn reference_point(&self) -> anyhow::Result<Vec<f64>> {
+        self.hv_reference_point
+            .trim_matches(|c| c == '(' || c == ')')
+            .split(',')
+            .map(|v| v.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .with_context(|| {
+                format!(
+                    "baseline reference point `{}` is not of the form (a, b, ...)",
+                    self.hv_reference_point
+                )
+            })
+    }
+}
+
+/// HV medians are only comparable at the same reference point.
+fn check_reference_points(
+    baseline: &[BaselineRow],
+    benchmarks: &[Benchmark],
+) -> anyhow::Result<()> {
+    for row in baseline {
+        let Some(benchmark) = benchmarks.iter().find(|b| Problem::name(*b) == row.problem) else {
+            continue;
+        };
+        let ours = benchmark.hypervolume_reference();
+        if row.reference_point()? != ours {
+            anyhow::bail!(
+                "the baseline's {} HV reference point {} differs from ours {ours:?}; \
+                 its HV medians would not be comparable: fix the baseline file",
+                row.problem,
+                row.hv_reference_point
+            );
+        }
+    }
+    Ok(())
+}
+
+fn write_suite_csv(args: &BenchSuiteArgs, runs: &[SuiteRun]) -> anyhow::Result<()> {
+    let header = [
+        "problem",
+        "algorithm",
+        "seed",
+        "population",
+        "generations",
+        "hv",
+        "igd",
+        "wall_s",
+    ]
+    .map(String::from);
+    let rows = runs.iter().map(|r| {
+        vec![
+            r.problem.clone(),
+            r.algorithm.clone(),
+            r.seed.to_string(),
+            args.population.to_string(),
+            args.generations.to_string(),
+            r.hypervolume.to_string(),
+            r.igd.to_string(),
+            format!("{:.4}", r.wall_seconds),
+        ]
+    });
+    write_csv_atomically(&args.out.join("suite.csv"), &header, rows)
+}
+
+/// The `q`-quantile with linear interpolation between order statistics (numpy's
+/// default), so medians compare with pymoo's `np.median`.
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    let position = q * (sorted.len() - 1) as f64;
+    let (low, high) = (position.floor() as usize, position.ceil() as usize);
+    sorted[low] + (sorted[high] - sorted[low]) * (position - low as f64)
+}
+
+/// Median and interquartile range.
+fn median_iqr(mut values: Vec<f64>) -> (f64, f64) {
+    values.sort_by(f64::total_cmp);
+    (
+        quantile(&values, 0.5),
+        quantile(&values, 0.75) - quantile(&values, 0.25),
+    )
+}
+
+fn markdown(
+    args: &BenchSuiteArgs,
+    problems: &[String],
+    algorithms: &[String],
+    runs: &[SuiteRun],
+    baseline: &[BaselineRow],
+) -> String {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Population {}, {} generations, seeds 1-{} ({} runs per cell{}). HV at the pymoo \
+         baseline's reference points, IGD against pymoo's sampled fronts; median [IQR].\n",
+        args.population,
+        args.generations,
+        args.seeds,
+        args.seeds,
+        if args.seeds < 31 {
+            "; fewer than the baseline's 31 seeds"
+        } else {
+            ""
+        },
+    );
+    md.push_str(
+        "| problem | algorithm | HV median | HV IQR | IGD median | IGD IQR | wall median (s) |\n",
+    );
+    md.push_str("|---|---|---:|---:|---:|---:|---:|\n");
+    for problem in problems {
+        let problem = problem.to_ascii_lowercase();
+        for algorithm in algorithms {
+            let cell: Vec<&SuiteRun> = runs
+                .iter()
+                .filter(|r| r.problem == problem && &r.algorithm == algorithm)
+                .collect();
+            let (hv, hv_iqr) = median_iqr(cell.iter().map(|r| r.hypervolume).collect());
+            let (igd, igd_iqr) = median_iqr(cell.iter().map(|r| r.igd).collect());
+            let (wall, _) = median_iqr(cell.iter().map(|r| r.wall_seconds).collect());
+            let _ = writeln!(
+                md,
+                "| {problem} | {algorithm} | {hv:.6} | {hv_iqr:.6} | {igd:.6} | {igd_iqr:.6} | {wall:.2} |"
+            );
+        }
+        for row in baseline.iter().filter(|b| b.problem == problem) {
+            let _ = writeln!(
+                md,
+                "| {problem} | *{}* | *{:.6}* | | *{:.6}* | | *{:.2}* |",
+                row.algorithm, row.hv_median, row.igd_median, row.wall_median_s
+            );
+        }
+    }
+    md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_interpolate_like_numpy() {
+        // numpy: np.percentile([1, 2, 4, 8], [25, 50, 75]) = [1.75, 3.0, 5.0].
+        let (median, iqr) = median_iqr(vec![8.0, 1.0, 4.0, 2.0]);
+        assert_eq!(median, 3.0);
+        assert_eq!(iqr, 5.0 - 1.75);
+        assert_eq!(median_iqr(vec![2.5]), (2.5, 0.0));
+    }
+
+    #[test]
+    fn embedded_baseline_covers_the_suite_with_our_reference_points() {
+        let rows = parse_baseline(EMBEDDED_BASELINE).unwrap();
+        for problem in SUITE_PROBLEMS {
+            for algorithm in ["pymoo-0.6.2-nsga2", "pymoo-0.6.2-gde3"] {
+                assert!(
+                    rows.iter()
+                        .any(|r| r.problem == problem && r.algorithm == algorithm),
+                    "{algorithm} on {problem} missing"
+                );
+            }
+        }
+        for row in &rows {
+            let reference: Vec<f64> = row
+                .hv_reference_point
+                .trim_matches(|c| c == '(' || c == ')')
+                .split(',')
+                .map(|v| v.trim().parse().unwrap())
+                .collect();
+            let benchmark = Benchmark::by_name(&row.problem).unwrap();
+            assert_eq!(
+                benchmark.hypervolume_reference(),
+                reference,
+                "{}",
+                row.problem
+            );
+        }
+        let zdt1 = rows.iter().find(|r| r.problem == "zdt1").unwrap();
+        assert_eq!(zdt1.hv_median, 0.867341);
+    }
+}

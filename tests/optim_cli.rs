@@ -1,0 +1,186 @@
+//! The `mfde optimize` and `mfde bench-suite` commands, run as a user runs them: the
+//! built binary on a small budget, checking the files it writes and its errors.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn mfde(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mfde"))
+        .args(args)
+        .output()
+        .expect("the mfde binary runs")
+}
+
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut reader = csv::Reader::from_path(path).expect("readable CSV");
+    let header = reader.headers().unwrap().iter().map(String::from).collect();
+    let rows = reader
+        .records()
+        .map(|r| r.unwrap().iter().map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+fn optimize(problem: &str, algorithm: &str, threads: &str, out: &Path) -> Output {
+    mfde(&[
+        "optimize",
+        "--problem",
+        problem,
+        "--algorithm",
+        algorithm,
+        "--population",
+        "12",
+        "--generations",
+        "6",
+        "--seed",
+        "3",
+        "--threads",
+        threads,
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
+#[test]
+fn optimize_writes_front_history_and_run_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = optimize("zdt1", "mfde", "2", dir.path());
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+
+    let (header, rows) = read_csv(&dir.path().join("front.csv"));
+    assert_eq!(header.len(), 30 + 2 + 2);
+    assert_eq!(&header[..2], ["x1", "x2"]);
+    assert_eq!(&header[30..], ["f1", "f2", "rank", "crowding"]);
+    assert_eq!(rows.len(), 12, "the whole final population");
+    assert_eq!(rows[0][32], "0", "first front first");
+    for row in &rows {
+        let f1: f64 = row[30].parse().unwrap();
+        assert_eq!(f1, row[0].parse::<f64>().unwrap(), "ZDT1's f1 is x1");
+    }
+
+    let (header, rows) = read_csv(&dir.path().join("history.csv"));
+    assert_eq!(header.len(), 4 + 6 + 9 + 2);
+    assert_eq!(
+        &header[..4],
+        ["generation", "evaluations", "F", "diversity"]
+    );
+    assert_eq!(header[4], "mu_gen_low");
+    assert_eq!(header[10], "rule_gen_low_div_low");
+    assert_eq!(&header[19..], ["hv", "elapsed_s"]);
+    assert_eq!(rows.len(), 7, "generation 0 and six more");
+    let last = &rows[6];
+    assert_eq!(last[0], "6");
+    assert_eq!(last[1], "84");
+    let f: f64 = last[2].parse().expect("MFDE records its fuzzy F");
+    assert!((0.0..=1.0).contains(&f));
+    let strengths: Vec<f64> = last[10..19].iter().map(|v| v.parse().unwrap()).collect();
+    assert!(strengths.iter().any(|s| *s > 0.0), "some rule fires");
+
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("run.json")).unwrap())
+            .unwrap();
+    assert_eq!(run["problem"], "zdt1");
+    assert_eq!(run["config"]["seed"], 3);
+    assert_eq!(run["config"]["population_size"], 12);
+    assert_eq!(run["mfde_version"], env!("CARGO_PKG_VERSION"));
+    assert!(run["wall_seconds"].as_f64().unwrap() >= 0.0);
+    assert_eq!(run["evaluations"], 84);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_front_whatever_the_thread_count() {
+    let a = tempfile::tempdir().unwrap();
+    let b = tempfile::tempdir().unwrap();
+    assert!(optimize("dtlz2", "nsga2", "2", a.path()).status.success());
+    assert!(optimize("dtlz2", "nsga2", "1", b.path()).status.success());
+    let front = |d: &Path| std::fs::read_to_string(d.join("front.csv")).unwrap();
+    assert_eq!(front(a.path()), front(b.path()));
+}
+
+#[test]
+fn an_unknown_problem_fails_with_the_valid_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = optimize("zdt7", "mfde", "1", dir.path());
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("zdt7") && stderr.contains("zdt1, zdt2"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!dir.path().join("front.csv").exists());
+}
+
+#[test]
+fn an_unknown_algorithm_fails_with_the_valid_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = optimize("zdt1", "nsga3", "1", dir.path());
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("nsga3") && stderr.contains("mfde, "),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn bench_suite_writes_one_row_per_run_and_a_table_beside_pymoo() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = mfde(&[
+        "bench-suite",
+        "--seeds",
+        "2",
+        "--generations",
+        "3",
+        "--population",
+        "8",
+        "--threads",
+        "2",
+        "--problems",
+        "zdt1,dtlz1",
+        "--algorithms",
+        "mfde,gde3",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let (header, rows) = read_csv(&dir.path().join("suite.csv"));
+    assert_eq!(
+        header,
+        [
+            "problem",
+            "algorithm",
+            "seed",
+            "population",
+            "generations",
+            "hv",
+            "igd",
+            "wall_s"
+        ]
+    );
+    assert_eq!(rows.len(), 2 * 2 * 2);
+    assert_eq!(&rows[0][..3], ["zdt1", "mfde", "1"]);
+    assert_eq!(&rows[7][..3], ["dtlz1", "gde3", "2"]);
+    for row in &rows {
+        let igd: f64 = row[6].parse().unwrap();
+        assert!(igd.is_finite() && igd > 0.0);
+    }
+    let table = std::fs::read_to_string(dir.path().join("suite.md")).unwrap();
+    assert!(table.contains("| zdt1 | mfde |"), "{table}");
+    assert!(
+        table.contains("*pymoo-0.6.2-nsga2* | *0.867341*"),
+        "{table}"
+    );
+    assert!(
+        table.contains("fewer than the baseline's 31 seeds"),
+        "{table}"
+    );
+}
