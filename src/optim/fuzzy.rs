@@ -285,13 +285,16 @@ mod tests {
             let (mut area, mut moment) = (0.0, 0.0);
             for k in 0..=n {
                 let x = k as f64 / n as f64;
-                let mu = aggregated_membership(&state.output_activations, x);
+                let weight = if k == 0 || k == n { 0.5 } else { 1.0 }; // trapezoid rule
+                let mu = weight * aggregated_membership(&state.output_activations, x);
                 area += mu;
                 moment += mu * x;
             }
+            let grid = moment / area;
+            let exact = state.mutation_factor;
             assert!(
-                (state.mutation_factor - moment / area).abs() < 1e-6,
-                "g {g} d {d}"
+                (exact - grid).abs() < 1e-8,
+                "g {g} d {d}: exact {exact} grid {grid}"
             );
         }
     }

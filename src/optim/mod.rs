@@ -1,5 +1,11 @@
 //! The optimizer: problems, operators, the fuzzy controller, algorithms and indicators.
 //! It knows nothing of FMI.
+//!
+//! Entry point: [`run::Runner`] with a [`run::RunConfig`] (algorithm as an
+//! [`algorithms::AlgorithmConfig`], population size, generations, seed, HV reference,
+//! threads) over any [`problem::Problem`]; `Runner::run` takes an [`observer::Observer`]
+//! (closures work; [`observer::ChannelObserver`] feeds another thread), and
+//! `Runner::checkpoint` / `Runner::resume` save and continue runs bit-identically.
 
 pub mod algorithms;
 pub mod fuzzy;

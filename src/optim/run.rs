@@ -436,3 +436,201 @@ fn validate(problem: &dyn Problem, config: &RunConfig) -> Result<(), RunError> {
         _ => Ok(()),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optim::algorithms::{Gde3Config, MfdeConfig, MfdePlusConfig, Nsga2Config};
+    use crate::optim::problems::Benchmark;
+    use std::ops::ControlFlow;
+
+    fn config(algorithm: AlgorithmConfig, generations: usize, threads: usize) -> RunConfig {
+        RunConfig {
+            algorithm,
+            population_size: 40,
+            generations,
+            seed: 42,
+            hv_reference: Some(vec![1.1, 1.1]),
+            threads,
+        }
+    }
+
+    fn all_algorithms() -> Vec<AlgorithmConfig> {
+        vec![
+            AlgorithmConfig::Mfde(MfdeConfig::default()),
+            AlgorithmConfig::MfdePlus(MfdePlusConfig::default()),
+            AlgorithmConfig::Nsga2(Nsga2Config::default()),
+            AlgorithmConfig::Gde3(Gde3Config::default()),
+        ]
+    }
+
+    fn final_population(problem: &dyn Problem, config: RunConfig) -> Vec<Individual> {
+        let mut runner = Runner::new(problem, config).expect("valid config");
+        let outcome = runner.run(&mut |_: &GenerationSnapshot| ControlFlow::Continue(()));
+        assert_eq!(outcome, RunOutcome::Finished);
+        runner.population().to_vec()
+    }
+
+    #[test]
+    fn identical_results_for_one_and_four_threads() {
+        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
+        for algorithm in all_algorithms() {
+            let one = final_population(&zdt1, config(algorithm.clone(), 15, 1));
+            let four = final_population(&zdt1, config(algorithm.clone(), 15, 4));
+            assert_eq!(one, four, "{}", algorithm.name());
+        }
+    }
+
+    #[test]
+    fn resumed_run_ends_bit_identical() {
+        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
+        for algorithm in all_algorithms() {
+            let uninterrupted = final_population(&zdt1, config(algorithm.clone(), 20, 1));
+            let mut first = Runner::new(&zdt1, config(algorithm.clone(), 20, 1)).expect("valid");
+            for _ in 0..7 {
+                first.step();
+            }
+            let json = serde_json::to_string(&first.checkpoint()).expect("serialise");
+            drop(first);
+            let checkpoint: Checkpoint = serde_json::from_str(&json).expect("parse");
+            let mut resumed = Runner::resume(&zdt1, checkpoint).expect("resume");
+            assert_eq!(resumed.generation(), 7);
+            resumed.run(&mut |_: &GenerationSnapshot| ControlFlow::Continue(()));
+            assert_eq!(
+                resumed.population(),
+                uninterrupted.as_slice(),
+                "{}",
+                algorithm.name()
+            );
+        }
+    }
+
+    #[test]
+    fn mfde_on_zdt1_reaches_a_hypervolume_a_broken_operator_would_miss() {
+        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
+        let run = RunConfig {
+            population_size: 60,
+            ..config(AlgorithmConfig::default(), 100, 2)
+        };
+        let mut runner = Runner::new(&zdt1, run).expect("valid");
+        let initial_hv = runner.snapshot().hypervolume.expect("reference given");
+        runner.run(&mut |_: &GenerationSnapshot| ControlFlow::Continue(()));
+        let hv = runner.snapshot().hypervolume.expect("reference given");
+        // Random search stays near 0 at this budget; the true front's HV is 0.8700.
+        assert!(initial_hv < 0.2, "initial HV {initial_hv}");
+        assert!(
+            hv > 0.6,
+            "MFDE reached only HV {hv} on ZDT1 in 100 generations"
+        );
+    }
+
+    #[test]
+    fn observer_sees_every_generation_and_can_stop() {
+        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
+        let mut runner =
+            Runner::new(&zdt1, config(AlgorithmConfig::default(), 30, 1)).expect("valid");
+        let mut seen = Vec::new();
+        let outcome = runner.run(&mut |s: &GenerationSnapshot| {
+            seen.push((s.generation, s.evaluations, s.control.fuzzy.is_some()));
+            if s.generation == 5 {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        });
+        assert_eq!(outcome, RunOutcome::Stopped { generation: 5 });
+        assert_eq!(seen.len(), 6);
+        assert_eq!(seen[5], (5, 6 * 40, true));
+        assert!(!seen[0].2, "generation 0 used no controller");
+    }
+
+    #[test]
+    fn channel_observer_never_blocks_and_honours_the_stop_flag() {
+        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
+        let mut runner =
+            Runner::new(&zdt1, config(AlgorithmConfig::default(), 10, 1)).expect("valid");
+        let (mut observer, receiver) = crate::optim::observer::ChannelObserver::new(2);
+        assert_eq!(runner.run(&mut observer), RunOutcome::Finished);
+        assert_eq!(
+            receiver
+                .try_iter()
+                .map(|s| s.generation)
+                .collect::<Vec<_>>(),
+            vec![0, 1]
+        );
+        observer
+            .stop_flag()
+            .store(true, std::sync::atomic::Ordering::Relaxed);
+        let mut runner =
+            Runner::new(&zdt1, config(AlgorithmConfig::default(), 10, 1)).expect("valid");
+        assert_eq!(
+            runner.run(&mut observer),
+            RunOutcome::Stopped { generation: 0 }
+        );
+    }
+
+    struct FailsLeftHalf;
+    impl Problem for FailsLeftHalf {
+        fn name(&self) -> &str {
+            "fails-left-half"
+        }
+        fn bounds(&self) -> &[(f64, f64)] {
+            &[(0.0, 1.0), (0.0, 1.0)]
+        }
+        fn n_objectives(&self) -> usize {
+            2
+        }
+        fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>> {
+            xs.iter()
+                .map(|x| match x[0] {
+                    v if v < 0.3 => Err(EvalError {
+                        message: "solver diverged".into(),
+                    }),
+                    v if v < 0.35 => Ok(vec![f64::NAN, 0.0]),
+                    v => Ok(vec![v, 1.0 - v + x[1]]),
+                })
+                .collect()
+        }
+    }
+
+    #[test]
+    fn failed_and_non_finite_evaluations_are_counted_and_ranked_last() {
+        let mut runner =
+            Runner::new(&FailsLeftHalf, config(AlgorithmConfig::default(), 10, 1)).expect("valid");
+        let first = runner.snapshot();
+        assert!(
+            first.failed_evaluations > 0,
+            "about a third of a uniform sample fails"
+        );
+        runner.run(&mut |_: &GenerationSnapshot| ControlFlow::Continue(()));
+        let pop = runner.population();
+        let worst_ok = pop
+            .iter()
+            .filter(|i| i.objectives().is_some())
+            .map(|i| i.rank)
+            .max();
+        for failed in pop.iter().filter(|i| i.objectives().is_none()) {
+            assert!(Some(failed.rank) > worst_ok);
+        }
+        assert!(runner.first_front().iter().all(|i| i.x[0] >= 0.35));
+    }
+
+    #[test]
+    fn invalid_configurations_are_rejected_with_a_reason() {
+        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
+        let small = RunConfig {
+            population_size: 3,
+            ..RunConfig::default()
+        };
+        assert!(matches!(
+            Runner::new(&zdt1, small),
+            Err(RunError::PopulationTooSmall(3))
+        ));
+        let bad_ref = RunConfig {
+            hv_reference: Some(vec![1.0]),
+            ..RunConfig::default()
+        };
+        let err = Runner::new(&zdt1, bad_ref).err().expect("rejected");
+        assert!(err.to_string().contains("2 objectives"), "{err}");
+    }
+}

@@ -121,7 +121,7 @@ mod tests {
     }
 
     #[test]
-    fn sbx_children_stay_in_bounds_and_preserve_the_mean_when_unclipped() {
+    fn sbx_children_stay_in_bounds() {
         let bounds = vec![(0.0, 1.0); 8];
         let mut rng = seeded(11);
         let params = SbxParameters {
@@ -132,13 +132,41 @@ mod tests {
             let p1: Vec<f64> = (0..8).map(|_| rng.random()).collect();
             let p2: Vec<f64> = (0..8).map(|_| rng.random()).collect();
             let (c1, c2) = sbx(&p1, &p2, &bounds, &params, &mut rng);
-            for j in 0..8 {
-                assert!((0.0..=1.0).contains(&c1[j]) && (0.0..=1.0).contains(&c2[j]));
-                let inside = c1[j] > 0.0 && c1[j] < 1.0 && c2[j] > 0.0 && c2[j] < 1.0;
-                if inside {
-                    assert!(((c1[j] + c2[j]) - (p1[j] + p2[j])).abs() < 1e-12);
-                }
-            }
+            assert!(c1.iter().chain(&c2).all(|v| (0.0..=1.0).contains(v)));
         }
+    }
+
+    #[test]
+    fn sbx_far_from_bounds_is_symmetric_about_the_parents_mean() {
+        // With distant bounds both sides get the same spread factor.
+        let bounds = vec![(-1e6, 1e6); 8];
+        let mut rng = seeded(12);
+        let params = SbxParameters {
+            prob: 1.0,
+            prob_var: 1.0,
+            ..SbxParameters::default()
+        };
+        let (p1, p2) = (vec![0.2; 8], vec![0.7; 8]);
+        let (c1, c2) = sbx(&p1, &p2, &bounds, &params, &mut rng);
+        for j in 0..8 {
+            assert!((c1[j] + c2[j] - 0.9).abs() < 1e-9, "{} {}", c1[j], c2[j]);
+            assert_ne!(c1[j], 0.2);
+        }
+    }
+
+    #[test]
+    fn sbx_without_crossover_copies_the_parents() {
+        let params = SbxParameters {
+            prob: 0.0,
+            ..SbxParameters::default()
+        };
+        let (c1, c2) = sbx(
+            &[0.1, 0.2],
+            &[0.3, 0.4],
+            &[(0.0, 1.0); 2],
+            &params,
+            &mut seeded(1),
+        );
+        assert_eq!((c1, c2), (vec![0.1, 0.2], vec![0.3, 0.4]));
     }
 }
