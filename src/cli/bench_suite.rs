@@ -140,6 +140,8 @@ fn run_jobs(
     threads: usize,
 ) -> anyhow::Result<Vec<SuiteRun>> {
     let next = AtomicUsize::new(0);
+    // About twenty progress lines, whatever the number of runs.
+    let progress_step = jobs.len().div_ceil(20).max(1);
     let results: Mutex<Vec<Option<anyhow::Result<SuiteRun>>>> =
         Mutex::new((0..jobs.len()).map(|_| None).collect());
     std::thread::scope(|scope| {
@@ -154,12 +156,13 @@ fn run_jobs(
                     let mut results = results.lock().unwrap_or_else(|e| e.into_inner());
                     results[index] = Some(outcome);
                     let done = results.iter().filter(|r| r.is_some()).count();
-                    eprint!("\r{done}/{} runs", jobs.len());
+                    if done % progress_step == 0 || done == jobs.len() {
+                        eprintln!("{done}/{} runs", jobs.len());
+                    }
                 }
             });
         }
     });
-    eprintln!();
     results
         .into_inner()
         .unwrap_or_else(|e| e.into_inner())
@@ -349,6 +352,54 @@ fn markdown(
                 row.algorithm, row.hv_median, row.igd_median, row.wall_median_s
             );
         }
+    }
+    md.push_str(&wins_table(problems, algorithms, runs, baseline));
+    md
+}
+
+/// For each algorithm, on how many problems its median HV is above each baseline
+/// algorithm's median HV.
+fn wins_table(
+    problems: &[String],
+    algorithms: &[String],
+    runs: &[SuiteRun],
+    baseline: &[BaselineRow],
+) -> String {
+    let mut references: Vec<&str> = baseline.iter().map(|b| b.algorithm.as_str()).collect();
+    references.dedup();
+    let mut md = String::from(
+        "\nProblems where the median HV is above the baseline's median HV:\n\n| algorithm |",
+    );
+    for reference in &references {
+        let _ = write!(md, " vs {reference} |");
+    }
+    md.push_str("\n|---|");
+    md.push_str(&"---:|".repeat(references.len()));
+    md.push('\n');
+    for algorithm in algorithms {
+        let _ = write!(md, "| {algorithm} |");
+        for reference in &references {
+            let mut compared = 0;
+            let mut wins = 0;
+            for problem in problems {
+                let problem = problem.to_ascii_lowercase();
+                let Some(target) = baseline
+                    .iter()
+                    .find(|b| b.problem == problem && b.algorithm == *reference)
+                else {
+                    continue;
+                };
+                let hvs: Vec<f64> = runs
+                    .iter()
+                    .filter(|r| r.problem == problem && &r.algorithm == algorithm)
+                    .map(|r| r.hypervolume)
+                    .collect();
+                compared += 1;
+                wins += usize::from(median_iqr(hvs).0 > target.hv_median);
+            }
+            let _ = write!(md, " {wins} of {compared} |");
+        }
+        md.push('\n');
     }
     md
 }
