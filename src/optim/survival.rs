@@ -92,18 +92,9 @@ pub fn crowding_distances(front: &[&[f64]]) -> Vec<f64> {
     }
     let mut distance = vec![0.0; n];
     let mut order: Vec<usize> = (0..n).collect();
-    for m in 0..front[0].len() {
-        order.sort_by(|&a, &b| front[a][m].total_cmp(&front[b][m]).then(a.cmp(&b)));
-        let (low, high) = (front[order[0]][m], front[order[n - 1]][m]);
-        distance[order[0]] = f64::INFINITY;
-        distance[order[n - 1]] = f64::INFINITY;
-        let range = high - low;
-        if range <= 0.0 {
-            continue;
-        }
-        for w in order.windows(3) {
-            distance[w[1]] += (front[w[2]][m] - front[w[0]][m]) / range;
-        }
+    for objective in 0..front[0].len() {
+        let values: Vec<f64> = front.iter().map(|p| p[objective]).collect();
+        add_normalised_gaps(&values, &mut order, &mut distance);
     }
     distance
 }
@@ -140,6 +131,20 @@ pub fn nsga2_survival(population: Vec<Individual>, n: usize) -> Vec<Individual> 
         }
     }
     survivors
+}
+
+/// Adds one objective's contribution to the crowding distances.
+fn add_normalised_gaps(values: &[f64], order: &mut [usize], distance: &mut [f64]) {
+    let n = values.len();
+    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b)));
+    distance[order[0]] = f64::INFINITY;
+    distance[order[n - 1]] = f64::INFINITY;
+    let range = values[order[n - 1]] - values[order[0]];
+    if range > 0.0 {
+        for w in order.windows(3) {
+            distance[w[1]] += (values[w[2]] - values[w[0]]) / range;
+        }
+    }
 }
 
 /// Fronts of successful evaluations, then one front of failures (if any).

@@ -2,8 +2,11 @@
 //! first front with one `F` per generation; on ZDT-like problems that loses spread and
 //! stalls on multimodal landscapes (SPEC §6). MFDE-plus keeps the fuzzy controller but
 //! (1) builds on a random base vector (DE/rand/1), (2) spreads `F` per child uniformly
-//! around the fuzzy `F`, (3) adds polynomial mutation to escape local fronts, and
-//! (4) uses GDE3's one-to-one selection before NSGA-II truncation. Each is an option.
+//! around the fuzzy `F` (±50 %), (3) uses a low crossover rate (0.2), which suits
+//! near-separable problems and keeps children close to their targets, and (4) adds
+//! polynomial mutation (eta 20, 1/n) to escape local fronts (ZDT4, DTLZ1). Survival stays
+//! NSGA-II on the merged set; GDE3's one-to-one rule is an option. Defaults were chosen
+//! with `examples/algorithm_comparison.rs` against pymoo's NSGA-II medians.
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -69,11 +72,11 @@ impl Default for MfdePlusConfig {
             mutation_factor: MutationFactor::Fuzzy,
             diversity: DiversityMeasure::Init,
             f_spread: 0.5,
-            cr: 0.5,
+            cr: 0.2,
             base: BaseVector::Rand,
             repair: BoundRepair::Midpoint,
             pm_eta: Some(20.0),
-            survival: SurvivalRule::OneToOne,
+            survival: SurvivalRule::Merged,
         }
     }
 }

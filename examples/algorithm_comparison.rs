@@ -1,0 +1,68 @@
+//! Median final hypervolume of each algorithm on the pymoo baseline problems
+//! (population 80, 240 generations), to compare with `data/pymoo_nsga2_baseline.csv`.
+//!
+//! `cargo run --release --example algorithm_comparison -- [seeds] [algorithm or JSON config ...]`
+
+use std::ops::ControlFlow;
+
+use mfde::optim::algorithms::AlgorithmConfig;
+use mfde::optim::indicators::hypervolume;
+use mfde::optim::observer::GenerationSnapshot;
+use mfde::optim::problems::Benchmark;
+use mfde::optim::run::{RunConfig, Runner};
+
+const PROBLEMS: [&str; 7] = ["zdt1", "zdt2", "zdt3", "zdt4", "zdt6", "dtlz1", "dtlz2"];
+
+fn main() -> anyhow::Result<()> {
+    let mut args = std::env::args().skip(1);
+    let seeds: u64 = args.next().map(|s| s.parse()).transpose()?.unwrap_or(11);
+    let mut names: Vec<String> = args.collect();
+    if names.is_empty() {
+        names = AlgorithmConfig::NAMES
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+    }
+    println!("algorithm,problem,hv_median,hv_min,hv_max");
+    for name in &names {
+        // A name, or an algorithm configuration in JSON such as `{"mfde-plus":{"cr":0.2}}`.
+        let algorithm = match AlgorithmConfig::from_name(name) {
+            Some(config) => config,
+            None => serde_json::from_str(name).map_err(|e| {
+                anyhow::anyhow!("{name} is neither an algorithm name nor a JSON configuration: {e}")
+            })?,
+        };
+        for problem_name in PROBLEMS {
+            let problem = Benchmark::by_name(problem_name)?;
+            let reference = problem.hypervolume_reference();
+            let mut hvs: Vec<f64> = (1..=seeds)
+                .map(|seed| {
+                    let config = RunConfig {
+                        algorithm: algorithm.clone(),
+                        population_size: 80,
+                        generations: 240,
+                        seed,
+                        hv_reference: None,
+                        threads: 1,
+                    };
+                    let mut runner = Runner::new(&problem, config)?;
+                    runner.run(&mut |_: &GenerationSnapshot| ControlFlow::Continue(()));
+                    let front: Vec<Vec<f64>> = runner
+                        .first_front()
+                        .iter()
+                        .filter_map(|i| i.objectives().map(<[f64]>::to_vec))
+                        .collect();
+                    Ok(hypervolume(&front, &reference))
+                })
+                .collect::<anyhow::Result<_>>()?;
+            hvs.sort_by(f64::total_cmp);
+            let median = hvs[hvs.len() / 2];
+            println!(
+                "{name},{problem_name},{median:.6},{:.6},{:.6}",
+                hvs[0],
+                hvs[hvs.len() - 1]
+            );
+        }
+    }
+    Ok(())
+}
