@@ -40,8 +40,8 @@ pub fn hypervolume(points: &[Vec<f64>], reference: &[f64]) -> f64 {
 fn volume(points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
     match (points.len(), reference.len()) {
         (0, _) | (_, 0) => 0.0,
+        // One objective always leaves a single non-dominated point.
         (1, _) => box_volume(&points[0], reference),
-        (_, 1) => reference[0] - points[0][0],
         (_, 2) => volume_2d(points, reference),
         (_, 3) => volume_3d(points, reference),
         _ => volume_wfg(points, reference),
@@ -250,6 +250,12 @@ mod tests {
         ];
         assert!((hypervolume(&points, &reference) - 0.125).abs() < 1e-15);
         assert_eq!(hypervolume(&[], &reference), 0.0);
+    }
+
+    #[test]
+    fn one_objective_is_the_distance_from_the_best_point_to_the_reference() {
+        let points = vec![vec![0.5], vec![0.2], vec![0.2], vec![1.5]];
+        assert!((hypervolume(&points, &[1.0]) - 0.8).abs() < 1e-15);
     }
 
     #[test]
