@@ -184,3 +184,41 @@ fn bench_suite_writes_one_row_per_run_and_a_table_beside_pymoo() {
         "{table}"
     );
 }
+
+#[test]
+fn bench_suite_results_do_not_depend_on_the_thread_count() {
+    let suite = |threads: &str| {
+        let dir = tempfile::tempdir().unwrap();
+        let output = mfde(&[
+            "bench-suite",
+            "--seeds",
+            "3",
+            "--generations",
+            "4",
+            "--population",
+            "8",
+            "--threads",
+            threads,
+            "--problems",
+            "zdt3",
+            "--algorithms",
+            "mfde-plus,nsga2",
+            "--out",
+            dir.path().to_str().unwrap(),
+        ]);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let (_, rows) = read_csv(&dir.path().join("suite.csv"));
+        // Everything but the wall time.
+        rows.into_iter()
+            .map(|mut r| {
+                r.pop();
+                r
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(suite("1"), suite("2"));
+}
