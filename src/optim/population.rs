@@ -47,6 +47,24 @@ pub fn dominates(a: &[f64], b: &[f64]) -> bool {
     strictly_better
 }
 
+/// Which of `a` and `b` dominates the other, in one pass over the objectives.
+pub fn dominance(a: &[f64], b: &[f64]) -> std::cmp::Ordering {
+    use std::cmp::Ordering;
+    let (mut a_better, mut b_better) = (false, false);
+    for (x, y) in a.iter().zip(b) {
+        a_better |= x < y;
+        b_better |= y < x;
+        if a_better && b_better {
+            return Ordering::Equal;
+        }
+    }
+    match (a_better, b_better) {
+        (true, false) => Ordering::Less,
+        (false, true) => Ordering::Greater,
+        _ => Ordering::Equal,
+    }
+}
+
 /// Dominance between two individuals where a failed evaluation is worse than any success.
 pub fn individual_dominates(a: &Individual, b: &Individual) -> bool {
     match (a.objectives(), b.objectives()) {
@@ -108,6 +126,11 @@ mod tests {
         assert!(dominates(&[1.0, 2.0], &[1.0, 3.0]));
         assert!(!dominates(&[1.0, 2.0], &[1.0, 2.0]));
         assert!(!dominates(&[0.0, 3.0], &[1.0, 2.0]));
+        use std::cmp::Ordering::*;
+        assert_eq!(dominance(&[1.0, 2.0], &[1.0, 3.0]), Less);
+        assert_eq!(dominance(&[1.0, 3.0], &[1.0, 2.0]), Greater);
+        assert_eq!(dominance(&[0.0, 3.0], &[1.0, 2.0]), Equal);
+        assert_eq!(dominance(&[1.0, 2.0], &[1.0, 2.0]), Equal);
     }
 
     #[test]

@@ -440,7 +440,9 @@ fn validate(problem: &dyn Problem, config: &RunConfig) -> Result<(), RunError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::optim::algorithms::{Gde3Config, MfdeConfig, MfdePlusConfig, Nsga2Config};
+    use crate::optim::algorithms::{
+        Gde3Config, MfdeConfig, MfdePlusConfig, MutationFactor, Nsga2Config,
+    };
     use crate::optim::problems::Benchmark;
     use std::ops::ControlFlow;
 
@@ -505,22 +507,39 @@ mod tests {
         }
     }
 
-    #[test]
-    fn mfde_on_zdt1_reaches_a_hypervolume_a_broken_operator_would_miss() {
+    fn zdt1_final_hv(algorithm: AlgorithmConfig) -> (f64, f64) {
         let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
         let run = RunConfig {
             population_size: 60,
-            ..config(AlgorithmConfig::default(), 100, 2)
+            ..config(algorithm, 100, 2)
         };
         let mut runner = Runner::new(&zdt1, run).expect("valid");
-        let initial_hv = runner.snapshot().hypervolume.expect("reference given");
+        let initial = runner.snapshot().hypervolume.expect("reference given");
         runner.run(&mut |_: &GenerationSnapshot| ControlFlow::Continue(()));
-        let hv = runner.snapshot().hypervolume.expect("reference given");
-        // Random search stays near 0 at this budget; the true front's HV is 0.8700.
-        assert!(initial_hv < 0.2, "initial HV {initial_hv}");
+        (
+            initial,
+            runner.snapshot().hypervolume.expect("reference given"),
+        )
+    }
+
+    #[test]
+    fn mfde_on_zdt1_reaches_a_hypervolume_a_broken_operator_would_miss() {
+        let (initial, hv) = zdt1_final_hv(AlgorithmConfig::default());
+        // The true front's HV is 0.8700; a random sample scores about 0.
+        assert!(initial < 0.2, "initial HV {initial}");
         assert!(
-            hv > 0.6,
+            hv > 0.8,
             "MFDE reached only HV {hv} on ZDT1 in 100 generations"
+        );
+        // Negative control: without the difference vector (F = 0) the same budget fails.
+        let no_difference = MfdeConfig {
+            mutation_factor: MutationFactor::Fixed(0.0),
+            ..MfdeConfig::default()
+        };
+        let (_, broken) = zdt1_final_hv(AlgorithmConfig::Mfde(no_difference));
+        assert!(
+            broken < 0.8,
+            "the threshold does not discriminate: F = 0 reached {broken}"
         );
     }
 

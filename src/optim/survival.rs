@@ -1,14 +1,16 @@
 //! NSGA-II survival (Deb et al. 2002): non-dominated sorting, crowding distance and the
 //! truncation of a merged population to its best `n` members.
 //!
-//! Two sorts give the same fronts: Deb's `O(M N^2)` fast non-dominated sort, used for
-//! three or more objectives and kept as the test oracle, and for two objectives a sort by
-//! `f1` followed by a sweep that places each point in its front by binary search
-//! (Jensen 2003), `O(N log N)`. Failed evaluations form one extra, worst front.
+//! Three sorts give the same fronts: Deb's `O(M N^2)` fast non-dominated sort, kept as the
+//! test oracle; for two objectives a sort by `f1` followed by a sweep that places each
+//! point in its front by binary search (Jensen 2003), `O(N log N)`; for more objectives
+//! the efficient non-dominated sort with sequential search (ENS-SS, Zhang et al. 2015),
+//! which needs only one-way dominance checks and no dominance lists. Failed evaluations
+//! form one extra, worst front.
 
 use std::cmp::Ordering;
 
-use super::population::{Individual, dominates};
+use super::population::{Individual, dominance, dominates};
 
 /// Fronts of `points` (all of the same dimension) as lists of indices, best first; each
 /// front in increasing index order.
@@ -16,7 +18,7 @@ pub fn non_dominated_fronts(points: &[&[f64]]) -> Vec<Vec<usize>> {
     let mut fronts = if points.first().is_some_and(|p| p.len() == 2) {
         two_objective_fronts(points)
     } else {
-        deb_fronts(points)
+        ens_fronts(points)
     };
     for front in &mut fronts {
         front.sort_unstable();
@@ -31,12 +33,16 @@ pub fn deb_fronts(points: &[&[f64]]) -> Vec<Vec<usize>> {
     let mut dominates_list: Vec<Vec<usize>> = vec![Vec::new(); n];
     for i in 0..n {
         for j in i + 1..n {
-            if dominates(points[i], points[j]) {
-                dominates_list[i].push(j);
-                dominated_by_count[j] += 1;
-            } else if dominates(points[j], points[i]) {
-                dominates_list[j].push(i);
-                dominated_by_count[i] += 1;
+            match dominance(points[i], points[j]) {
+                Ordering::Less => {
+                    dominates_list[i].push(j);
+                    dominated_by_count[j] += 1;
+                }
+                Ordering::Greater => {
+                    dominates_list[j].push(i);
+                    dominated_by_count[i] += 1;
+                }
+                Ordering::Equal => {}
             }
         }
     }
@@ -57,18 +63,43 @@ pub fn deb_fronts(points: &[&[f64]]) -> Vec<Vec<usize>> {
     fronts
 }
 
+/// Lexicographic order of the points: a dominating point always comes first.
+fn lexicographic_order(points: &[&[f64]]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| {
+        points[a]
+            .iter()
+            .zip(points[b])
+            .map(|(x, y)| x.total_cmp(y))
+            .find(|o| o.is_ne())
+            .unwrap_or(Ordering::Equal)
+    });
+    order
+}
+
+/// ENS-SS: in lexicographic order only earlier points can dominate a point, so it joins
+/// the first front none of whose members dominates it. Members are checked newest first,
+/// as they are the likeliest dominators.
+fn ens_fronts(points: &[&[f64]]) -> Vec<Vec<usize>> {
+    let mut fronts: Vec<Vec<usize>> = Vec::new();
+    for p in lexicographic_order(points) {
+        let k = fronts
+            .iter()
+            .position(|front| !front.iter().rev().any(|&q| dominates(points[q], points[p])));
+        match k {
+            Some(k) => fronts[k].push(p),
+            None => fronts.push(vec![p]),
+        }
+    }
+    fronts
+}
+
 /// Two-objective sort: in lexicographic `(f1, f2)` order, a point joins the first front
 /// whose last member (its smallest `f2`) does not dominate it. "Front k dominates p" is
 /// monotone in k, so that front is found by binary search.
 fn two_objective_fronts(points: &[&[f64]]) -> Vec<Vec<usize>> {
-    let mut order: Vec<usize> = (0..points.len()).collect();
-    order.sort_by(|&a, &b| {
-        points[a][0]
-            .total_cmp(&points[b][0])
-            .then(points[a][1].total_cmp(&points[b][1]))
-    });
     let mut fronts: Vec<Vec<usize>> = Vec::new();
-    for &p in &order {
+    for p in lexicographic_order(points) {
         let k = fronts.partition_point(|front| {
             let last = points[*front.last().expect("fronts are never empty")];
             dominates(last, points[p])
@@ -205,10 +236,13 @@ mod tests {
                 let mut oracle = deb_fronts(&refs);
                 oracle.iter_mut().for_each(|f| f.sort_unstable());
                 assert_eq!(non_dominated_fronts(&refs), oracle, "m={m} trial={trial}");
+                let mut ens = ens_fronts(&refs);
+                ens.iter_mut().for_each(|f| f.sort_unstable());
+                assert_eq!(ens, oracle, "ENS m={m} trial={trial}");
                 if m == 2 {
-                    let mut fast = two_objective_fronts(&refs);
-                    fast.iter_mut().for_each(|f| f.sort_unstable());
-                    assert_eq!(fast, oracle);
+                    let mut sweep = two_objective_fronts(&refs);
+                    sweep.iter_mut().for_each(|f| f.sort_unstable());
+                    assert_eq!(sweep, oracle);
                 }
             }
         }
