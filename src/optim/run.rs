@@ -588,6 +588,26 @@ mod tests {
         );
     }
 
+    #[test]
+    fn checkpoint_files_round_trip_and_bad_files_say_why() {
+        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
+        let mut runner =
+            Runner::new(&zdt1, config(AlgorithmConfig::default(), 5, 1)).expect("valid");
+        runner.step();
+        let dir = tempfile::tempdir().expect("temporary directory");
+        let path = dir.path().join("run.json");
+        runner.checkpoint().save(&path).expect("save");
+        assert_eq!(Checkpoint::load(&path).expect("load"), runner.checkpoint());
+        std::fs::write(&path, "{ not json").expect("write");
+        let err = Checkpoint::load(&path).err().expect("rejected");
+        assert!(matches!(err, RunError::CheckpointFormat { .. }), "{err}");
+        let zdt2 = Benchmark::by_name("zdt2").expect("zdt2");
+        let err = Runner::resume(&zdt2, runner.checkpoint())
+            .err()
+            .expect("rejected");
+        assert!(err.to_string().contains("`zdt1`"), "{err}");
+    }
+
     struct FailsLeftHalf;
     impl Problem for FailsLeftHalf {
         fn name(&self) -> &str {

@@ -139,3 +139,106 @@ impl Algorithm for Mfde {
         self.state = state;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optim::algorithms::uniform_sample;
+    use crate::optim::rng::seeded;
+
+    fn population(points: Vec<Vec<f64>>) -> Vec<Individual> {
+        points
+            .into_iter()
+            .map(|x| Individual::new(x, Ok(vec![0.0])))
+            .collect()
+    }
+
+    fn ctx(bounds: &[(f64, f64)], generation: usize) -> GenerationContext<'_> {
+        GenerationContext {
+            bounds,
+            generation,
+            generations: 100,
+        }
+    }
+
+    #[test]
+    fn first_fuzzy_generation_sees_full_diversity() {
+        let bounds = vec![(0.0, 1.0); 5];
+        let parents = population(uniform_sample(&bounds, 20, &mut seeded(1)));
+        let mut state = AlgorithmState::default();
+        let info = MutationFactor::Fuzzy.control(
+            DiversityMeasure::Init,
+            &ctx(&bounds, 0),
+            &parents,
+            &mut state,
+        );
+        assert_eq!(info.diversity, Some(1.0));
+        // gen = 0, div = 1: only (Low, High) -> Very High fires; centroid of (0.75, 1, 1).
+        assert!((info.mutation_factor.expect("F") - 0.9166667).abs() < 1e-6);
+        assert!(state.initial_diversity.is_some_and(|d| d > 0.0));
+    }
+
+    #[test]
+    fn collapsed_population_lowers_diversity_against_d0() {
+        let bounds = vec![(0.0, 1.0); 3];
+        let mut state = AlgorithmState {
+            initial_diversity: Some(0.4),
+        };
+        let parents = population(vec![vec![0.5; 3]; 10]);
+        let info = MutationFactor::Fuzzy.control(
+            DiversityMeasure::Init,
+            &ctx(&bounds, 50),
+            &parents,
+            &mut state,
+        );
+        assert_eq!(info.diversity, Some(0.0));
+        let diag = MutationFactor::Fixed(0.3).control(
+            DiversityMeasure::Diag,
+            &ctx(&bounds, 50),
+            &parents,
+            &mut state,
+        );
+        assert_eq!(
+            (diag.mutation_factor, diag.diversity, diag.fuzzy),
+            (Some(0.3), Some(0.0), None)
+        );
+    }
+
+    #[test]
+    fn linear_decreasing_factor_interpolates_over_the_run() {
+        let bounds = vec![(0.0, 1.0)];
+        let parents = population(vec![vec![0.1], vec![0.9]]);
+        let mode = MutationFactor::LinearDecreasing { from: 0.9, to: 0.1 };
+        let at = |g| {
+            mode.control(
+                DiversityMeasure::Init,
+                &ctx(&bounds, g),
+                &parents,
+                &mut AlgorithmState::default(),
+            )
+        };
+        assert_eq!(at(0).mutation_factor, Some(0.9));
+        assert!((at(50).mutation_factor.expect("F") - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn children_stay_in_bounds_and_differ_from_their_targets() {
+        let bounds = vec![(-1.0, 1.0); 6];
+        let mut rng = seeded(3);
+        let mut parents = population(uniform_sample(&bounds, 12, &mut rng));
+        parents.iter_mut().for_each(|p| p.rank = 0);
+        let mut mfde = Mfde::new(MfdeConfig {
+            mutation_factor: MutationFactor::Fixed(2.0),
+            ..MfdeConfig::default()
+        });
+        let proposal = mfde.propose(&ctx(&bounds, 0), &parents, &mut rng);
+        assert_eq!(proposal.children.len(), 12);
+        for (child, parent) in proposal.children.iter().zip(&parents) {
+            assert!(child.iter().all(|v| (-1.0..=1.0).contains(v)), "{child:?}");
+            assert_ne!(
+                child, &parent.x,
+                "j_rand forces at least one mutant coordinate"
+            );
+        }
+    }
+}
