@@ -12,7 +12,12 @@ import sys
 
 from scipy.stats import mannwhitneyu
 
-PAIRS = [("nsga2", "pymoo-0.6.2-nsga2"), ("gde3", "pymoo-0.6.2-gde3")]
+PAIRS = [
+    ("nsga2", "pymoo-0.6.2-nsga2"),
+    ("gde3", "pymoo-0.6.2-gde3"),
+    ("mfde-plus", "pymoo-0.6.2-nsga2"),
+    ("mfde", "pymoo-0.6.2-nsga2"),
+]
 
 
 def load(path):
@@ -38,7 +43,7 @@ def main(suite_path, pymoo_path):
             for k in (0, 1):
                 x, y = [r[k] for r in a], [r[k] for r in b]
                 p = mannwhitneyu(x, y, alternative="two-sided").pvalue if set(x) | set(y) != {0.0} else 1.0
-                cells += [f"{statistics.median(x):.6f}", f"{statistics.median(y):.6f}", f"{p:.2f}"]
+                cells += [f"{statistics.median(x):.6f}", f"{statistics.median(y):.6f}", f"{p:.2g}"]
             print(f"| {problem} | {mine} | {reference} | {len(a)}/{len(b)} | " + " | ".join(cells) + " |")
 
 
