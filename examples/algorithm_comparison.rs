@@ -1,7 +1,7 @@
 //! Median final hypervolume of each algorithm on the pymoo baseline problems
 //! (population 80, 240 generations), to compare with `data/pymoo_nsga2_baseline.csv`.
 //!
-//! `cargo run --release --example algorithm_comparison -- [seeds] [algorithm or JSON config ...]`
+//! `cargo run --release --example algorithm_comparison -- [seeds | first..=last] [algorithm or JSON config ...]`
 
 use std::ops::ControlFlow;
 
@@ -15,7 +15,12 @@ const PROBLEMS: [&str; 7] = ["zdt1", "zdt2", "zdt3", "zdt4", "zdt6", "dtlz1", "d
 
 fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
-    let seeds: u64 = args.next().map(|s| s.parse()).transpose()?.unwrap_or(11);
+    // `31` means seeds 1..=31; `32..=62` names a range (held-out seeds for tuned defaults).
+    let seeds_arg = args.next().unwrap_or_else(|| "11".to_owned());
+    let seeds: Vec<u64> = match seeds_arg.split_once("..=") {
+        Some((first, last)) => (first.parse()?..=last.parse()?).collect(),
+        None => (1..=seeds_arg.parse()?).collect(),
+    };
     let mut names: Vec<String> = args.collect();
     if names.is_empty() {
         names = AlgorithmConfig::NAMES
@@ -35,8 +40,9 @@ fn main() -> anyhow::Result<()> {
         for problem_name in PROBLEMS {
             let problem = Benchmark::by_name(problem_name)?;
             let reference = problem.hypervolume_reference();
-            let mut hvs: Vec<f64> = (1..=seeds)
-                .map(|seed| {
+            let mut hvs: Vec<f64> = seeds
+                .iter()
+                .map(|&seed| {
                     let config = RunConfig {
                         algorithm: algorithm.clone(),
                         population_size: 80,

@@ -4,7 +4,7 @@
 //! (1) builds on a random base vector (DE/rand/1), (2) spreads `F` per child uniformly
 //! around the fuzzy `F` (±50 %), (3) uses a low crossover rate (0.2), which suits
 //! near-separable problems and keeps children close to their targets, and (4) adds
-//! polynomial mutation (eta 20, 1/n) to escape local fronts (ZDT4, DTLZ1). Survival stays
+//! polynomial mutation (eta 40, 1/n) to escape local fronts (ZDT4, DTLZ1). Survival stays
 //! NSGA-II on the merged set; GDE3's one-to-one rule is an option. Defaults were chosen
 //! with `examples/algorithm_comparison.rs` against pymoo's NSGA-II medians.
 
@@ -75,7 +75,7 @@ impl Default for MfdePlusConfig {
             cr: 0.2,
             base: BaseVector::Rand,
             repair: BoundRepair::Midpoint,
-            pm_eta: Some(20.0),
+            pm_eta: Some(40.0),
             survival: SurvivalRule::Merged,
         }
     }
