@@ -599,7 +599,7 @@ mod tests {
         runner.checkpoint().save(&path).expect("save");
         assert_eq!(Checkpoint::load(&path).expect("load"), runner.checkpoint());
         std::fs::write(&path, "{ not json").expect("write");
-        let err = Checkpoint::load(&path).err().expect("rejected");
+        let err = Checkpoint::load(&path).expect_err("rejected");
         assert!(matches!(err, RunError::CheckpointFormat { .. }), "{err}");
         let zdt2 = Benchmark::by_name("zdt2").expect("zdt2");
         let err = Runner::resume(&zdt2, runner.checkpoint())
