@@ -11,7 +11,8 @@ use serde::{Deserialize, Serialize};
 
 /// A triangular fuzzy set `(a, b, c)`: 0 outside `[a, c]`, 1 at `b`, linear in between.
 /// `a == b` or `b == c` gives a shoulder.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+/// Serialisable for a UI that draws the sets (not deserialisable: the sets are constants).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct TriangularSet {
     /// Linguistic label, e.g. `Low`.
     pub name: &'static str,
