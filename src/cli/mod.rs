@@ -2,6 +2,9 @@
 
 pub mod inspect;
 pub mod simulate;
+mod bench_suite;
+mod optimize;
+pub mod output;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -23,6 +26,11 @@ pub enum Command {
     Inspect(inspect::InspectArgs),
     /// Simulate an FMI 2.0 Co-Simulation FMU and write the result as CSV.
     Simulate(simulate::SimulateArgs),
+    /// Run one algorithm on one benchmark problem and write front.csv, history.csv, run.json.
+    Optimize(optimize::OptimizeArgs),
+    /// Run every algorithm on the benchmark problems over many seeds; write suite.csv and
+    /// suite.md (medians and IQRs of HV and IGD beside pymoo 0.6.2's).
+    BenchSuite(bench_suite::BenchSuiteArgs),
 }
 
 /// Runs the command line and maps any error to a one-paragraph message on stderr.
@@ -51,5 +59,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Inspect(args) => inspect::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Optimize(args) => optimize::run(args),
+        Command::BenchSuite(args) => bench_suite::run(args),
     }
 }
