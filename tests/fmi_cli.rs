@@ -373,3 +373,26 @@ fn an_entry_escaping_the_directory_is_refused() {
         &["'../evil'", "outside"],
     );
 }
+
+#[test]
+fn bad_settings_and_input_files_are_explained() {
+    let dir = temp();
+    let fmu = oscillator(dir.path());
+    let fmu = path_str(&fmu);
+    let backwards = mfde(&["simulate", fmu, "--start-time", "2", "--stop-time", "1"]);
+    assert_clean_failure(&backwards, &["must be finite and after the start time"]);
+    let zero_interval = mfde(&["simulate", fmu, "--output-interval", "0"]);
+    assert_clean_failure(
+        &zero_interval,
+        &["output interval must be a positive number"],
+    );
+    let input = dir.path().join("in.csv");
+    std::fs::write(&input, "time,k\n0,1\n").unwrap();
+    let not_an_input = mfde(&["simulate", fmu, "--input", path_str(&input)]);
+    assert_clean_failure(&not_an_input, &["column 'k' is not an input", "Parameter"]);
+    std::fs::write(&input, "time,u\n1,1\n0,2\n").unwrap();
+    let backwards_time = mfde(&["simulate", fmu, "--input", path_str(&input)]);
+    assert_clean_failure(&backwards_time, &["line 3", "non-decreasing"]);
+    let string_output = mfde(&["simulate", fmu, "--output-variables", "label"]);
+    assert_clean_failure(&string_output, &["'label' is a String variable"]);
+}

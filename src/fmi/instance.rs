@@ -20,6 +20,7 @@ use super::model_description::{ModelDescription, ModelDescriptionError, Value, V
 use std::collections::VecDeque;
 use std::ffi::{CString, c_char, c_int, c_void};
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// `fmi2Status`.
@@ -140,6 +141,9 @@ const MAX_KEPT_MESSAGES: usize = 10_000;
 struct LogSink {
     callback: unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
     messages: Mutex<VecDeque<LogMessage>>,
+    /// Messages received since instantiation, including those dropped from `messages`;
+    /// lets a call find its own messages without taking the lock when all is well.
+    received: AtomicUsize,
 }
 
 unsafe extern "C" {
@@ -187,6 +191,7 @@ unsafe extern "C" fn receive_log_message(
         category,
         message,
     });
+    sink.received.fetch_add(1, Ordering::Relaxed);
 }
 
 /// A snapshot of an FMU's internal state (`fmi2FMUstate`). Give it back to
@@ -238,6 +243,7 @@ impl Instance {
         let sink = Box::new(LogSink {
             callback: receive_log_message,
             messages: Mutex::new(VecDeque::new()),
+            received: AtomicUsize::new(0),
         });
         let callbacks = Box::new(CallbackFunctions {
             logger: mfde_fmi2_logger,
@@ -314,8 +320,8 @@ impl Instance {
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
-    /// Runs one FMI call and maps its status; `messages_before` marks where this call's
-    /// messages start in the log.
+    /// Runs one FMI call and maps its status; an error carries the messages logged
+    /// during the call.
     fn call(
         &mut self,
         function: &'static str,
@@ -324,7 +330,7 @@ impl Instance {
         if self.fatal {
             return Err(InstanceError::Unusable);
         }
-        let messages_before = self.lock_messages().len();
+        let received_before = self.sink.received.load(Ordering::Relaxed);
         let status = FmiStatus::from_raw(run(&self.functions, self.component));
         match status {
             FmiStatus::Ok => Ok(()),
@@ -338,8 +344,9 @@ impl Instance {
             }
             _ => {
                 self.fatal = status == FmiStatus::Fatal;
+                let during_call = self.sink.received.load(Ordering::Relaxed) - received_before;
                 let messages = self.lock_messages();
-                let start = messages_before.min(messages.len());
+                let start = messages.len().saturating_sub(during_call);
                 let messages = messages.range(start..).cloned().collect();
                 Err(InstanceError::Call {
                     function,
