@@ -212,6 +212,8 @@ fn start_values_are_parsed_with_the_variable_type() {
     assert_clean_failure(&output, &["1=semi_implicit_euler, 2=reserved"]);
     let output = mfde(&["simulate", path_str(&fmu), "--set", "k"]);
     assert_clean_failure(&output, &["expected NAME=VALUE"]);
+    let output = mfde(&["simulate", path_str(&fmu), "--set", "x=1"]);
+    assert_clean_failure(&output, &["'x' is calculated by the FMU"]);
 }
 
 #[test]
@@ -395,4 +397,65 @@ fn bad_settings_and_input_files_are_explained() {
     assert_clean_failure(&backwards_time, &["line 3", "non-decreasing"]);
     let string_output = mfde(&["simulate", fmu, "--output-variables", "label"]);
     assert_clean_failure(&string_output, &["'label' is a String variable"]);
+}
+
+#[test]
+fn inputs_match_fmpy_on_the_test_fmu() {
+    let dir = temp();
+    let fmu = oscillator(dir.path());
+    let input = dir.path().join("in.csv");
+    // Samples off the output grid, a jump at t = 0.5 (repeated time) and a hold after 0.9.
+    std::fs::write(&input, "time,u\n0,0\n0.123,1.5\n0.5,-1\n0.5,2\n0.9,0.25\n").unwrap();
+    let ours = dir.path().join("mfde.csv");
+    let theirs = dir.path().join("fmpy.csv");
+    // Plain inputs only: fmpy 0.3.32 cannot pass input derivatives for a single input
+    // (its buffer has 9 slots and `derivatives[:] = d` raises).
+    {
+        let args = [
+            "simulate",
+            path_str(&fmu),
+            "--stop-time",
+            "1.2",
+            "--output-interval",
+            "0.01",
+            "--set",
+            "k=40",
+            "--input",
+            path_str(&input),
+            "--output",
+            path_str(&ours),
+        ];
+        let output = mfde(&args);
+        assert!(output.status.success(), "{}", stderr(&output));
+        let script = format!(
+            "import sys\ntry:\n    import fmpy, fmpy.util\nexcept ImportError:\n    sys.exit('fmpy is missing: pip install fmpy==0.3.32')\n\
+             signals = fmpy.util.read_csv({input:?})\n\
+             r = fmpy.simulate_fmu({fmu:?}, stop_time=1.2, output_interval=0.01, start_values={{'k': 40.0}}, input=signals, set_input_derivatives=False)\n\
+             fmpy.util.write_csv({out:?}, r)\n",
+            input = path_str(&input),
+            fmu = path_str(&fmu),
+            out = path_str(&theirs),
+        );
+        let python = std::process::Command::new("python3")
+            .args(["-c", &script])
+            .output()
+            .expect("python3");
+        assert!(
+            python.status.success(),
+            "fmpy failed: {}",
+            String::from_utf8_lossy(&python.stderr)
+        );
+        let (header, a) = read_csv(&std::fs::read_to_string(&ours).unwrap());
+        let (_, b) = read_csv(&std::fs::read_to_string(&theirs).unwrap());
+        assert_eq!(a.len(), b.len());
+        for (row, (x, y)) in a.iter().zip(&b).enumerate() {
+            for (column, (p, q)) in x.iter().zip(y).enumerate() {
+                assert!(
+                    (p - q).abs() <= 1e-12,
+                    "row {row} {}: {p} vs {q}",
+                    header[column]
+                );
+            }
+        }
+    }
 }

@@ -79,6 +79,13 @@ pub fn parse_start_value(model: &ModelDescription, assignment: &str) -> Result<(
             variable.causality, variable.variability
         )));
     }
+    if variable.causality != Causality::Input
+        && variable.effective_initial() == Some(super::model_description::Initial::Calculated)
+    {
+        return Err(fail(format!(
+            "'{name}' is calculated by the FMU (initial=calculated); only parameters, inputs and variables with initial exact or approx can be set"
+        )));
+    }
     let value = parse_typed(model, variable, text).map_err(fail)?;
     Ok((name.to_owned(), value))
 }
