@@ -459,3 +459,36 @@ fn inputs_match_fmpy_on_the_test_fmu() {
         }
     }
 }
+
+#[test]
+fn fixed_step_fmu_stops_at_the_last_full_step_with_a_warning() {
+    let dir = temp();
+    let xml = XML.replace(
+        "canHandleVariableCommunicationStepSize=\"true\"",
+        "canHandleVariableCommunicationStepSize=\"false\"",
+    );
+    let fmu = build_fmu(
+        dir.path(),
+        "FixedStep",
+        Recipe {
+            xml: Some(xml),
+            ..Recipe::default()
+        },
+    );
+    let output = mfde(&[
+        "simulate",
+        path_str(&fmu),
+        "--stop-time",
+        "0.255",
+        "--output-interval",
+        "0.01",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let (_, rows) = read_csv(&stdout(&output));
+    assert_eq!(rows.last().unwrap()[0], 0.25);
+    assert!(
+        stderr(&output).contains("warning: [fmi2Warning] mfde: stopped at t = 0.25"),
+        "{}",
+        stderr(&output)
+    );
+}

@@ -622,7 +622,9 @@ pub fn simulate(fmu: &Fmu, settings: &SimulationSettings) -> Result<SimulationRe
         &mut result,
     )?;
     instance.terminate().map_err(at_stage("fmi2Terminate"))?;
+    let run_notes = std::mem::take(&mut result.warnings);
     result.warnings = instance.warnings();
+    result.warnings.extend(run_notes);
     Ok(result)
 }
 
