@@ -3,6 +3,9 @@
 //! - `cargo xtask fmu` builds the `vehicle5dof` cdylib in release mode and packages
 //!   `target/fmu/Vehicle5Dof.fmu`: `modelDescription.xml` with its GUID filled in,
 //!   `binaries/linux64/Vehicle5Dof.so` and `documentation/index.html`.
+//! - `cargo xtask tui [ARGS]` packages the FMU, then opens the terminal optimizer
+//!   (`mfde tui`, release build) on the paper's five-objective problem; ARGS go to
+//!   `mfde tui` unchanged (e.g. `--seed 2`, `--preset paper-acc-v1`).
 //! - `cargo xtask test` packages the FMU, makes sure the Python test dependencies are
 //!   installed, then runs `cargo test --workspace` and the fmpy tests in `tests/python`.
 //!
@@ -24,8 +27,9 @@ fn main() -> Result<()> {
     match task.as_deref() {
         Some("fmu") => package_fmu().map(|path| println!("packaged {}", path.display())),
         Some("test") => test(),
+        Some("tui") => tui(&std::env::args().skip(2).collect::<Vec<_>>()),
         _ => bail!(
-            "usage: cargo xtask <fmu|test>\n  fmu   build and package target/fmu/{MODEL_IDENTIFIER}.fmu\n  test  package the FMU, then run the Rust and the fmpy tests"
+            "usage: cargo xtask <fmu|tui|test>\n  fmu   build and package target/fmu/{MODEL_IDENTIFIER}.fmu\n  tui   package the FMU, then open the terminal optimizer (arguments go to `mfde tui`)\n  test  package the FMU, then run the Rust and the fmpy tests"
         ),
     }
 }
@@ -101,6 +105,14 @@ fn package_fmu() -> Result<PathBuf> {
     }
     archive.finish()?;
     Ok(fmu_path)
+}
+
+fn tui(arguments: &[String]) -> Result<()> {
+    package_fmu()?;
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
+    let mut command = vec!["run", "--quiet", "--release", "--bin", "mfde", "--", "tui"];
+    command.extend(arguments.iter().map(String::as_str));
+    run(&cargo, &command)
 }
 
 fn test() -> Result<()> {
