@@ -1,7 +1,7 @@
 //! GDE3 as in pymoo 0.6.2 (`GDE3(variant="DE/rand/1/bin", CR=0.5, F=(0, 1))`): Latin
 //! hypercube start; per child a uniform `F` in (0, 1) with a small per-coordinate jitter;
-//! bounce-back repair against the base vector, then binomial crossover with the target;
-//! a child replaces its parent if it dominates it, is dropped if dominated, and otherwise
+//! bounce-back repair against the base vector, then pymoo's binomial crossover with the
+//! target (a coordinate is forced from the mutant only when none was drawn); a child replaces its parent if it dominates it, is dropped if dominated, and otherwise
 //! joins the pool, which NSGA-II survival truncates.
 
 use rand::Rng;
@@ -9,7 +9,6 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::{Algorithm, ControlInfo, GenerationContext, Proposal, latin_hypercube};
-use crate::optim::operators::crossover::binomial;
 use crate::optim::operators::mutation::de_mutant;
 use crate::optim::operators::repair::BoundRepair;
 use crate::optim::operators::selection::distinct_donors;
@@ -76,6 +75,30 @@ pub fn one_to_one_survival(
     nsga2_survival(pool, n)
 }
 
+/// pymoo's binomial crossover (`mut_binomial(..., at_least_once=True)`): each coordinate
+/// comes from the mutant with probability `cr`, and one uniform coordinate is forced only
+/// when none did. Classic DE always forces its `j_rand`, which raises the rate to about
+/// `cr + (1 - cr) / n`: at `cr = 0.5` on the 7-variable DTLZ1 that is 0.57 instead of
+/// 0.50, enough to make GDE3 converge much worse than pymoo's.
+fn binomial_at_least_once(
+    target: &[f64],
+    mutant: &[f64],
+    cr: f64,
+    rng: &mut ChaCha8Rng,
+) -> Vec<f64> {
+    let mut from_mutant: Vec<bool> = (0..target.len())
+        .map(|_| rng.random::<f64>() < cr)
+        .collect();
+    if !from_mutant.contains(&true) {
+        from_mutant[rng.random_range(0..target.len())] = true;
+    }
+    from_mutant
+        .iter()
+        .zip(target.iter().zip(mutant))
+        .map(|(&take, (&t, &m))| if take { m } else { t })
+        .collect()
+}
+
 impl Algorithm for Gde3 {
     fn initial_population(
         &mut self,
@@ -103,7 +126,7 @@ impl Algorithm for Gde3 {
                 let base = &parents[d[0]].x;
                 let mut mutant = de_mutant(base, &parents[d[1]].x, &parents[d[2]].x, |j| jitter[j]);
                 c.repair.apply(&mut mutant, base, ctx.bounds, rng);
-                binomial(&parents[i].x, &mutant, c.cr, rng)
+                binomial_at_least_once(&parents[i].x, &mutant, c.cr, rng)
             })
             .collect();
         Proposal {
@@ -119,5 +142,48 @@ impl Algorithm for Gde3 {
         n: usize,
     ) -> Vec<Individual> {
         one_to_one_survival(parents, children, n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optim::rng::seeded;
+
+    /// Share of coordinates taken from the mutant over many crossovers of 7 variables.
+    fn mutant_share(cr: f64) -> f64 {
+        let mut rng = seeded(21);
+        let (target, mutant) = ([0.0; 7], [1.0; 7]);
+        let draws = 20_000;
+        let taken: f64 = (0..draws)
+            .map(|_| {
+                binomial_at_least_once(&target, &mutant, cr, &mut rng)
+                    .iter()
+                    .sum::<f64>()
+            })
+            .sum();
+        taken / (draws * 7) as f64
+    }
+
+    #[test]
+    fn pymoo_crossover_keeps_the_rate_at_cr_where_classic_de_raises_it() {
+        // pymoo: 0.5 + 0.5^7 / 7 = 0.501; an always-forced j_rand would give 0.571.
+        let share = mutant_share(0.5);
+        assert!((0.49..0.512).contains(&share), "mutant share {share}");
+    }
+
+    #[test]
+    fn pymoo_crossover_with_zero_cr_takes_exactly_one_coordinate() {
+        let mut rng = seeded(3);
+        for _ in 0..200 {
+            let child = binomial_at_least_once(&[0.0; 5], &[1.0; 5], 0.0, &mut rng);
+            assert_eq!(child.iter().sum::<f64>(), 1.0);
+        }
+    }
+
+    #[test]
+    fn pymoo_crossover_with_full_cr_is_the_mutant() {
+        let child = binomial_at_least_once(&[0.0; 3], &[1.0, 2.0, 3.0], 1.0, &mut seeded(1));
+        assert_eq!(child, vec![1.0, 2.0, 3.0]);
     }
 }
