@@ -9,5 +9,6 @@
 //! - the command line in `src/main.rs` and [`cli`] joins them.
 
 pub mod cli;
+pub mod experiment;
 pub mod fmi;
 pub mod optim;

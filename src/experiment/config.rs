@@ -1,0 +1,600 @@
+//! Experiment configuration: the TOML file of `mfde optimize --config` (and of the
+//! built-in presets), parsed strictly and checked against the FMU's model description.
+//!
+//! ```toml
+//! [fmu]
+//! path = "Vehicle5Dof.fmu"          # optional; relative to the config file
+//!
+//! [simulation]
+//! stop_time = 5.0                   # s; default: the FMU's default experiment
+//! step = 0.001                      # communication step for stepped aggregates
+//!
+//! [parameters]                      # fixed overrides, set before every evaluation
+//! road_seed = 1
+//!
+//! [[design]]                        # bounds default to the FMU's min/max
+//! name = "k_ss"
+//! lower = 50000.0
+//! upper = 150000.0
+//!
+//! [[objective]]                     # minimised
+//! output = "peak_acc_seat"
+//! aggregate = "fmu"                 # fmu | peak | rms | min | max | final
+//! label = "peak_acc_seat"           # optional column name
+//! unit = "m/s2"                     # optional; default: the FMU's unit
+//!
+//! [optimizer]
+//! algorithm = "mfde"                # mfde | mfde-plus | nsga2 | gde3
+//! population = 80
+//! generations = 240
+//! cr = 0.9
+//! mutation = "fuzzy"                # or { fixed = 0.5 } or { linear = [0.9, 0.1] }
+//! diversity = "init"                # init | diag
+//! repair = "midpoint"               # midpoint | clip | reflect | random | bounce-back
+//! seed = 1
+//! hv_reference = [30.0, 2.0]        # optional, 2-3 objectives
+//!
+//! [output]
+//! checkpoint_every = 10             # generations; 0 = only at the end
+//! ```
+//!
+//! Every table rejects unknown keys, so a typo is an error that shows its line. Names
+//! are then checked against the model description: an unknown name lists the close
+//! names or all of them, a design variable must be a Real parameter whose bounds are
+//! ordered and inside the FMU's min/max, an objective must be a Real output.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use super::fmu_problem::{DesignVariable, Objective, ProblemSpec};
+use super::pool::{Aggregate, Plan, PlanError, Probe, Settable, SettableKind};
+use crate::fmi::model_description::{ModelDescription, ScalarVariable};
+use crate::optim::algorithms::{AlgorithmConfig, MutationFactor};
+use crate::optim::operators::diversity::DiversityMeasure;
+use crate::optim::operators::repair::BoundRepair;
+use crate::optim::run::RunConfig;
+
+/// The whole configuration file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// Where the FMU is.
+    #[serde(default)]
+    pub fmu: FmuSection,
+    /// Horizon and communication step.
+    #[serde(default)]
+    pub simulation: SimulationSection,
+    /// Fixed parameter overrides.
+    #[serde(default)]
+    pub parameters: BTreeMap<String, ParameterValue>,
+    /// Design variables.
+    #[serde(default)]
+    pub design: Vec<DesignEntry>,
+    /// Objectives.
+    #[serde(default)]
+    pub objective: Vec<ObjectiveEntry>,
+    /// Algorithm and budget.
+    #[serde(default)]
+    pub optimizer: OptimizerSection,
+    /// Result files.
+    #[serde(default)]
+    pub output: OutputSection,
+}
+
+/// `[fmu]`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FmuSection {
+    /// Path of the `.fmu`; relative paths are relative to the config file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path: Option<PathBuf>,
+}
+
+/// `[simulation]`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSection {
+    /// End of the simulated interval, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stop_time: Option<f64>,
+    /// Communication step, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step: Option<f64>,
+}
+
+/// A parameter value as written in TOML.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ParameterValue {
+    /// `true` / `false`.
+    Boolean(bool),
+    /// A whole number.
+    Integer(i64),
+    /// A real number.
+    Real(f64),
+}
+
+impl ParameterValue {
+    fn as_f64(self) -> f64 {
+        match self {
+            ParameterValue::Boolean(b) => f64::from(u8::from(b)),
+            ParameterValue::Integer(i) => i as f64,
+            ParameterValue::Real(r) => r,
+        }
+    }
+}
+
+/// One `[[design]]` entry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignEntry {
+    /// Parameter name.
+    pub name: String,
+    /// Lower bound; default: the FMU's min.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lower: Option<f64>,
+    /// Upper bound; default: the FMU's max.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub upper: Option<f64>,
+}
+
+/// One `[[objective]]` entry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectiveEntry {
+    /// Output name.
+    pub output: String,
+    /// How the output becomes one number.
+    pub aggregate: Aggregate,
+    /// Column name in result files.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    /// Unit for plots and tables.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+}
+
+/// How `F` is set, as written in TOML.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MutationSetting {
+    /// The fuzzy controller.
+    Fuzzy,
+    /// A constant `F`.
+    Fixed(f64),
+    /// Linear from the first value at generation 0 to the second at the last.
+    Linear([f64; 2]),
+}
+
+impl From<MutationSetting> for MutationFactor {
+    fn from(setting: MutationSetting) -> MutationFactor {
+        match setting {
+            MutationSetting::Fuzzy => MutationFactor::Fuzzy,
+            MutationSetting::Fixed(f) => MutationFactor::Fixed(f),
+            MutationSetting::Linear([from, to]) => MutationFactor::LinearDecreasing { from, to },
+        }
+    }
+}
+
+/// `[optimizer]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OptimizerSection {
+    /// `mfde`, `mfde-plus`, `nsga2` or `gde3`.
+    pub algorithm: String,
+    /// Population size.
+    pub population: usize,
+    /// Generations after the initial population.
+    pub generations: usize,
+    /// Seed of the run.
+    pub seed: u64,
+    /// Crossover rate (MFDE variants).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cr: Option<f64>,
+    /// Diversity input of the controller (MFDE variants).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub diversity: Option<DiversityMeasure>,
+    /// Bound repair (MFDE variants).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub repair: Option<BoundRepair>,
+    /// Hypervolume reference point for history.csv.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hv_reference: Option<Vec<f64>>,
+    /// How `F` is set (MFDE variants); last, because TOML writes it as a sub-table.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mutation: Option<MutationSetting>,
+}
+
+impl Default for OptimizerSection {
+    fn default() -> Self {
+        OptimizerSection {
+            algorithm: "mfde".to_owned(),
+            population: 80,
+            generations: 240,
+            seed: 1,
+            cr: None,
+            diversity: None,
+            repair: None,
+            hv_reference: None,
+            mutation: None,
+        }
+    }
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSection {
+    /// Write checkpoint.json every this many generations (0 = only at the end).
+    pub checkpoint_every: usize,
+}
+
+impl Default for OutputSection {
+    fn default() -> Self {
+        OutputSection {
+            checkpoint_every: 10,
+        }
+    }
+}
+
+/// Why a configuration cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// Not valid TOML, or a key or value the schema does not have.
+    #[error("{origin}: {source}")]
+    Parse {
+        /// The file or preset.
+        origin: String,
+        /// toml's error, with line, column and the offending text.
+        source: toml::de::Error,
+    },
+    /// A name that does not fit the model description.
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    /// `lower > upper`.
+    #[error(
+        "design variable `{name}`: lower bound {lower} is above upper bound {upper}; swap them"
+    )]
+    InvertedBounds {
+        /// Variable.
+        name: String,
+        /// Lower bound.
+        lower: f64,
+        /// Upper bound.
+        upper: f64,
+    },
+    /// A bound outside the FMU's declared range.
+    #[error(
+        "design variable `{name}`: bounds [{lower}, {upper}] leave the FMU's range [{min}, {max}]; choose bounds inside it"
+    )]
+    OutsideModelRange {
+        /// Variable.
+        name: String,
+        /// Lower bound.
+        lower: f64,
+        /// Upper bound.
+        upper: f64,
+        /// The FMU's min (-inf if none).
+        min: f64,
+        /// The FMU's max (inf if none).
+        max: f64,
+    },
+    /// No bound given and none declared by the FMU.
+    #[error(
+        "design variable `{name}` has no {which} bound and the FMU declares none; set `{which}` in its [[design]] entry"
+    )]
+    MissingBound {
+        /// Variable.
+        name: String,
+        /// `lower` or `upper`.
+        which: &'static str,
+    },
+    /// Design variables must be Real.
+    #[error(
+        "design variable `{name}` is not a Real parameter; DE varies only Real parameters (fix it in [parameters] instead)"
+    )]
+    DesignNotReal {
+        /// Variable.
+        name: String,
+    },
+    /// Something listed twice.
+    #[error("{what} `{name}` appears twice; keep one")]
+    Duplicate {
+        /// What kind of entry.
+        what: &'static str,
+        /// The name.
+        name: String,
+    },
+    /// A fixed parameter that is also varied.
+    #[error(
+        "`{name}` is both a design variable and a fixed [parameters] entry; remove one of them"
+    )]
+    FixedAndVaried {
+        /// The name.
+        name: String,
+    },
+    /// Nothing to vary or nothing to minimise.
+    #[error("the configuration has no {0}; add at least one [[{0}]] entry")]
+    Empty(&'static str),
+    /// No horizon.
+    #[error("set [simulation] stop_time: the FMU's model description has no default stop time")]
+    MissingStopTime,
+    /// An algorithm option for another algorithm.
+    #[error("[optimizer] {option} applies to mfde and mfde-plus, not to {algorithm}; remove it")]
+    NotForAlgorithm {
+        /// The option.
+        option: &'static str,
+        /// The algorithm.
+        algorithm: String,
+    },
+    /// An unknown algorithm name.
+    #[error("[optimizer] algorithm `{0}` is unknown; use one of mfde, mfde-plus, nsga2, gde3")]
+    UnknownAlgorithm(String),
+}
+
+impl ExperimentConfig {
+    /// Parses TOML; `origin` names the file or preset in errors.
+    pub fn parse(text: &str, origin: &str) -> Result<ExperimentConfig, ConfigError> {
+        toml::from_str(text).map_err(|source| ConfigError::Parse {
+            origin: origin.to_owned(),
+            source,
+        })
+    }
+
+    /// The configuration as TOML (what `run_dir` saves as `config.toml`).
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self)
+            .expect("every field of the configuration is TOML-representable")
+    }
+
+    /// Checks every name and bound against `model` and builds the problem.
+    pub fn problem_spec(&self, model: &ModelDescription) -> Result<ProblemSpec, ConfigError> {
+        if self.design.is_empty() {
+            return Err(ConfigError::Empty("design"));
+        }
+        if self.objective.is_empty() {
+            return Err(ConfigError::Empty("objective"));
+        }
+        let design = self.design_variables(model)?;
+        let objectives = self.objectives(model)?;
+        let plan = self.plan(model, &design, &objectives)?;
+        Ok(ProblemSpec {
+            name: format!("fmu:{}", model.model_name),
+            design,
+            objectives,
+            plan,
+        })
+    }
+
+    fn design_variables(
+        &self,
+        model: &ModelDescription,
+    ) -> Result<Vec<DesignVariable>, ConfigError> {
+        let mut design = Vec::with_capacity(self.design.len());
+        for entry in &self.design {
+            if design.iter().any(|d: &DesignVariable| d.name == entry.name) {
+                return Err(duplicate("design variable", &entry.name));
+            }
+            if self.parameters.contains_key(&entry.name) {
+                return Err(ConfigError::FixedAndVaried {
+                    name: entry.name.clone(),
+                });
+            }
+            let settable = Settable::parameter_for(model, &entry.name, "design variable")?;
+            if settable.kind != SettableKind::Real {
+                return Err(ConfigError::DesignNotReal {
+                    name: entry.name.clone(),
+                });
+            }
+            let variable =
+                model
+                    .variable(&entry.name)
+                    .map_err(|source| PlanError::UnknownVariable {
+                        role: "design variable",
+                        name: entry.name.clone(),
+                        source,
+                    })?;
+            design.push(design_variable(model, variable, entry)?);
+        }
+        Ok(design)
+    }
+
+    fn objectives(&self, model: &ModelDescription) -> Result<Vec<Objective>, ConfigError> {
+        let mut objectives: Vec<Objective> = Vec::with_capacity(self.objective.len());
+        for entry in &self.objective {
+            Probe::output(model, &entry.output, entry.aggregate)?;
+            let label = entry
+                .label
+                .clone()
+                .unwrap_or_else(|| match entry.aggregate {
+                    Aggregate::Fmu => entry.output.clone(),
+                    other => format!("{}_{}", aggregate_name(other), entry.output),
+                });
+            if objectives.iter().any(|o| o.label == label) {
+                return Err(duplicate("objective label", &label));
+            }
+            let unit = entry.unit.clone().or_else(|| {
+                let variable = model.variable(&entry.output).ok()?;
+                model.unit(variable).map(str::to_owned)
+            });
+            objectives.push(Objective {
+                output: entry.output.clone(),
+                aggregate: entry.aggregate,
+                label,
+                unit,
+            });
+        }
+        Ok(objectives)
+    }
+
+    fn plan(
+        &self,
+        model: &ModelDescription,
+        design: &[DesignVariable],
+        objectives: &[Objective],
+    ) -> Result<Plan, ConfigError> {
+        let fixed = self
+            .parameters
+            .iter()
+            .map(|(name, value)| Ok((Settable::parameter(model, name)?, value.as_f64())))
+            .collect::<Result<Vec<_>, PlanError>>()?;
+        let inputs = design
+            .iter()
+            .map(|d| Settable::parameter_for(model, &d.name, "design variable"))
+            .collect::<Result<Vec<_>, _>>()?;
+        let probes = objectives
+            .iter()
+            .map(|o| Probe::output(model, &o.output, o.aggregate))
+            .collect::<Result<Vec<_>, _>>()?;
+        let experiment = model.default_experiment.as_ref();
+        let stop_time = self
+            .simulation
+            .stop_time
+            .or(experiment.and_then(|e| e.stop_time))
+            .ok_or(ConfigError::MissingStopTime)?;
+        // Without a stepped aggregate the step is unused (one large step).
+        let step = self
+            .simulation
+            .step
+            .or(experiment.and_then(|e| e.step_size))
+            .unwrap_or(stop_time / 1000.0);
+        Ok(Plan {
+            fixed,
+            inputs,
+            probes,
+            stop_time,
+            step,
+        })
+    }
+
+    /// The optimizer's settings. `threads` is 1: the FMU pool parallelises instead.
+    pub fn run_config(&self) -> Result<RunConfig, ConfigError> {
+        let o = &self.optimizer;
+        let mut algorithm = AlgorithmConfig::from_name(&o.algorithm)
+            .ok_or_else(|| ConfigError::UnknownAlgorithm(o.algorithm.clone()))?;
+        match &mut algorithm {
+            AlgorithmConfig::Mfde(c) => {
+                apply_option(&mut c.cr, o.cr);
+                apply_option(&mut c.diversity, o.diversity);
+                apply_option(&mut c.repair, o.repair);
+                apply_option(&mut c.mutation_factor, o.mutation.map(Into::into));
+            }
+            AlgorithmConfig::MfdePlus(c) => {
+                apply_option(&mut c.cr, o.cr);
+                apply_option(&mut c.diversity, o.diversity);
+                apply_option(&mut c.repair, o.repair);
+                apply_option(&mut c.mutation_factor, o.mutation.map(Into::into));
+            }
+            AlgorithmConfig::Nsga2(_) | AlgorithmConfig::Gde3(_) => self.refuse_mfde_options()?,
+        }
+        Ok(RunConfig {
+            algorithm,
+            population_size: o.population,
+            generations: o.generations,
+            seed: o.seed,
+            hv_reference: o.hv_reference.clone(),
+            threads: 1,
+        })
+    }
+
+    fn refuse_mfde_options(&self) -> Result<(), ConfigError> {
+        let o = &self.optimizer;
+        let given = [
+            ("cr", o.cr.is_some()),
+            ("diversity", o.diversity.is_some()),
+            ("repair", o.repair.is_some()),
+            ("mutation", o.mutation.is_some()),
+        ];
+        match given.iter().find(|(_, set)| *set) {
+            Some((option, _)) => Err(ConfigError::NotForAlgorithm {
+                option,
+                algorithm: o.algorithm.clone(),
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+fn apply_option<T>(target: &mut T, value: Option<T>) {
+    if let Some(value) = value {
+        *target = value;
+    }
+}
+
+fn duplicate(what: &'static str, name: &str) -> ConfigError {
+    ConfigError::Duplicate {
+        what,
+        name: name.to_owned(),
+    }
+}
+
+/// The name of an aggregate as written in TOML.
+pub fn aggregate_name(aggregate: Aggregate) -> &'static str {
+    match aggregate {
+        Aggregate::Fmu => "fmu",
+        Aggregate::Peak => "peak",
+        Aggregate::Rms => "rms",
+        Aggregate::Min => "min",
+        Aggregate::Max => "max",
+        Aggregate::Final => "final",
+    }
+}
+
+/// The FMU's min and max of a Real variable, falling back to its declared type.
+fn model_range(model: &ModelDescription, variable: &ScalarVariable) -> (Option<f64>, Option<f64>) {
+    let Some(real) = &variable.real else {
+        return (None, None);
+    };
+    let declared = real
+        .declared_type
+        .as_deref()
+        .and_then(|t| model.simple_type(t))
+        .and_then(|t| t.real.as_ref());
+    (
+        real.min.or(declared.and_then(|d| d.min)),
+        real.max.or(declared.and_then(|d| d.max)),
+    )
+}
+
+fn design_variable(
+    model: &ModelDescription,
+    variable: &ScalarVariable,
+    entry: &DesignEntry,
+) -> Result<DesignVariable, ConfigError> {
+    let name = &entry.name;
+    let (min, max) = model_range(model, variable);
+    let missing = |which| ConfigError::MissingBound {
+        name: name.clone(),
+        which,
+    };
+    let lower = entry.lower.or(min).ok_or_else(|| missing("lower"))?;
+    let upper = entry.upper.or(max).ok_or_else(|| missing("upper"))?;
+    if lower > upper {
+        return Err(ConfigError::InvertedBounds {
+            name: name.clone(),
+            lower,
+            upper,
+        });
+    }
+    let (min, max) = (
+        min.unwrap_or(f64::NEG_INFINITY),
+        max.unwrap_or(f64::INFINITY),
+    );
+    if lower < min || upper > max || !lower.is_finite() || !upper.is_finite() {
+        return Err(ConfigError::OutsideModelRange {
+            name: name.clone(),
+            lower,
+            upper,
+            min,
+            max,
+        });
+    }
+    Ok(DesignVariable {
+        name: name.clone(),
+        lower,
+        upper,
+        unit: model.unit(variable).map(str::to_owned),
+    })
+}

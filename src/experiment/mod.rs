@@ -1,0 +1,9 @@
+//! The paper's experiments through the FMU: configurations and presets, the FMU-backed
+//! optimisation problem, the parallel evaluation pool, run directories and the
+//! trade-off point.
+
+pub mod config;
+pub mod fmu_problem;
+pub mod pool;
+pub mod presets;
+pub mod tradeoff;

@@ -1,0 +1,837 @@
+//! Parallel FMU evaluation: a pool of persistent worker threads, each owning one FMU
+//! [`Instance`] instantiated once and reset before every evaluation.
+//!
+//! A [`Plan`] says what one evaluation is: which parameters are fixed, which are set per
+//! job (design variables, a per-job `road_seed`, ...), which outputs are read and how
+//! they are aggregated, the stop time and the communication step. Its names are resolved
+//! to value references once, when the pool is made; the per-evaluation path only sets
+//! and gets by reference into reused buffers.
+//!
+//! Work is handed out dynamically (an atomic job index shared by the workers) and every
+//! result is stored at its job's index, so the results are bit-identical whatever the
+//! thread count: each evaluation starts from `fmi2Reset` and depends on its job only.
+//! A failed evaluation (an FMU error status, with the messages the FMU logged during
+//! the call) is an `Err(EvalError)` for that job; the other jobs go on.
+//!
+//! ```no_run
+//! use mfde::experiment::pool::{Aggregate, FmuPool, Plan, Probe, Settable};
+//! use mfde::fmi::Fmu;
+//! # fn demo() -> Result<(), Box<dyn std::error::Error>> {
+//! let fmu = Fmu::open("target/fmu/Vehicle5Dof.fmu".as_ref())?;
+//! let model = fmu.model_description();
+//! let plan = Plan {
+//!     fixed: vec![],
+//!     inputs: vec![Settable::parameter(model, "k_ss")?, Settable::parameter(model, "road_seed")?],
+//!     probes: vec![
+//!         Probe::output(model, "min_acc_seat", Aggregate::Fmu)?,
+//!         Probe::output(model, "max_acc_seat", Aggregate::Fmu)?,
+//!     ],
+//!     stop_time: 5.0,
+//!     step: 1e-3,
+//! };
+//! let pool = FmuPool::new(&fmu, plan, 0)?; // 0 = all cores
+//! // One job per (design, road): values in `plan.inputs` order.
+//! let jobs: Vec<Vec<f64>> = (1..=1000).map(|seed| vec![100_000.0, f64::from(seed)]).collect();
+//! let extremes = pool.evaluate_jobs(&jobs); // one Ok([min, max]) or Err per job
+//! let series = pool.time_series(&jobs[..1]); // t = 0, step, 2 step, ..., stop_time
+//! # Ok(()) }
+//! ```
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
+use std::thread::JoinHandle;
+
+use serde::{Deserialize, Serialize};
+
+use crate::fmi::library::ValueReference;
+use crate::fmi::model_description::{
+    Causality, ModelDescription, ModelDescriptionError, VariableType,
+};
+use crate::fmi::{Fmu, Instance, InstanceError};
+use crate::optim::problem::EvalError;
+
+/// How an output becomes one number per evaluation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Aggregate {
+    /// The output's own value at `stop_time` (e.g. the FMU's running `peak_acc_seat`).
+    /// When every probe is `fmu`, the evaluation is one large step to `stop_time`.
+    Fmu,
+    /// `max |y|` over the communication points.
+    Peak,
+    /// `sqrt(mean y^2)` over the communication points.
+    Rms,
+    /// Smallest value over the communication points.
+    Min,
+    /// Largest value over the communication points.
+    Max,
+    /// The value at `stop_time` after stepping at the communication step.
+    Final,
+}
+
+impl Aggregate {
+    /// Names accepted in configuration files.
+    pub const NAMES: [&'static str; 6] = ["fmu", "peak", "rms", "min", "max", "final"];
+
+    /// True when the master must step at the communication step to compute it.
+    pub fn needs_steps(self) -> bool {
+        self != Aggregate::Fmu
+    }
+}
+
+/// The base type of a parameter the pool can set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum SettableKind {
+    /// `fmi2SetReal`.
+    Real,
+    /// `fmi2SetInteger` (Integer and Enumeration); job values must be whole numbers.
+    Integer,
+    /// `fmi2SetBoolean`; a job value is true when it is not 0.
+    Boolean,
+}
+
+/// A parameter resolved against the model description.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Settable {
+    /// Its name in the model description.
+    pub name: String,
+    /// Its value reference.
+    pub reference: ValueReference,
+    /// Which setter it needs.
+    pub kind: SettableKind,
+}
+
+/// An output resolved against the model description, with its aggregate.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Probe {
+    /// Its name in the model description.
+    pub name: String,
+    /// Its value reference.
+    pub reference: ValueReference,
+    /// How it becomes one number (ignored by [`FmuPool::time_series`]).
+    pub aggregate: Aggregate,
+}
+
+/// Why a name cannot be used the way a plan asks.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    /// The model has no variable of that name.
+    #[error("{role} `{name}`: {source}")]
+    UnknownVariable {
+        /// Where the name was used ("design variable", "objective", "parameter").
+        role: &'static str,
+        /// The name.
+        name: String,
+        /// The lookup error, with "did you mean" or the list of names.
+        source: ModelDescriptionError,
+    },
+    /// Only parameters may be set before initialisation.
+    #[error(
+        "`{name}` has causality {causality:?}, not parameter, so it cannot be set per evaluation; use one of the model's parameters ({parameters})"
+    )]
+    NotAParameter {
+        /// The name.
+        name: String,
+        /// Its causality.
+        causality: Causality,
+        /// The model's parameters.
+        parameters: String,
+    },
+    /// Only outputs are read as results.
+    #[error(
+        "`{name}` has causality {causality:?}, not output, so it cannot be an objective; use one of the model's outputs ({outputs})"
+    )]
+    NotAnOutput {
+        /// The name.
+        name: String,
+        /// Its causality.
+        causality: Causality,
+        /// The model's outputs.
+        outputs: String,
+    },
+    /// A String parameter or a non-Real output.
+    #[error("`{name}` is of type {kind:?}; {what}")]
+    WrongType {
+        /// The name.
+        name: String,
+        /// Its type.
+        kind: VariableType,
+        /// What is supported instead.
+        what: &'static str,
+    },
+    /// Stop time or step not positive and finite, or the step longer than the run.
+    #[error(
+        "simulation stop_time {stop_time} and step {step}: both must be finite and > 0 with step <= stop_time"
+    )]
+    BadTimes {
+        /// Stop time, s.
+        stop_time: f64,
+        /// Communication step, s.
+        step: f64,
+    },
+    /// The FMU allows only one instance per process but several threads were asked for.
+    #[error(
+        "the FMU declares canBeInstantiatedOnlyOncePerProcess, so it cannot run on {threads} threads; use --threads 1"
+    )]
+    SingleInstance {
+        /// Threads asked for.
+        threads: usize,
+    },
+    /// A fixed Integer parameter given a fraction.
+    #[error("`{name}` is an Integer parameter but was given {value}; give a whole number")]
+    NotWhole {
+        /// The name.
+        name: String,
+        /// The value given.
+        value: f64,
+    },
+    /// The operating system refused a worker thread.
+    #[error("cannot start an evaluation thread: {0}; try fewer --threads")]
+    Spawn(#[source] std::io::Error),
+    /// `fmi2Instantiate` failed.
+    #[error("cannot create an FMU instance for the evaluation pool: {0}")]
+    Instantiate(#[source] InstanceError),
+}
+
+fn lookup<'m>(
+    model: &'m ModelDescription,
+    name: &str,
+    role: &'static str,
+) -> Result<&'m crate::fmi::model_description::ScalarVariable, PlanError> {
+    model
+        .variable(name)
+        .map_err(|source| PlanError::UnknownVariable {
+            role,
+            name: name.to_owned(),
+            source,
+        })
+}
+
+fn names_with(model: &ModelDescription, causality: Causality) -> String {
+    let names: Vec<&str> = model
+        .variables()
+        .iter()
+        .filter(|v| v.causality == causality)
+        .map(|v| v.name.as_str())
+        .collect();
+    names.join(", ")
+}
+
+impl Settable {
+    /// Resolves a parameter (causality `parameter`, type Real, Integer, Enumeration or
+    /// Boolean).
+    pub fn parameter(model: &ModelDescription, name: &str) -> Result<Settable, PlanError> {
+        Self::parameter_for(model, name, "parameter")
+    }
+
+    /// As [`parameter`](Self::parameter), naming the role in errors.
+    pub fn parameter_for(
+        model: &ModelDescription,
+        name: &str,
+        role: &'static str,
+    ) -> Result<Settable, PlanError> {
+        let variable = lookup(model, name, role)?;
+        if variable.causality != Causality::Parameter {
+            return Err(PlanError::NotAParameter {
+                name: name.to_owned(),
+                causality: variable.causality,
+                parameters: names_with(model, Causality::Parameter),
+            });
+        }
+        let kind = match variable.kind() {
+            VariableType::Real => SettableKind::Real,
+            VariableType::Integer | VariableType::Enumeration => SettableKind::Integer,
+            VariableType::Boolean => SettableKind::Boolean,
+            kind @ VariableType::String => {
+                return Err(PlanError::WrongType {
+                    name: name.to_owned(),
+                    kind,
+                    what: "only Real, Integer, Enumeration and Boolean parameters can be set",
+                });
+            }
+        };
+        Ok(Settable {
+            name: name.to_owned(),
+            reference: variable.value_reference,
+            kind,
+        })
+    }
+}
+
+impl Probe {
+    /// Resolves a Real output.
+    pub fn output(
+        model: &ModelDescription,
+        name: &str,
+        aggregate: Aggregate,
+    ) -> Result<Probe, PlanError> {
+        let variable = lookup(model, name, "objective")?;
+        if variable.causality != Causality::Output {
+            return Err(PlanError::NotAnOutput {
+                name: name.to_owned(),
+                causality: variable.causality,
+                outputs: names_with(model, Causality::Output),
+            });
+        }
+        if variable.kind() != VariableType::Real {
+            return Err(PlanError::WrongType {
+                name: name.to_owned(),
+                kind: variable.kind(),
+                what: "only Real outputs can be read as results",
+            });
+        }
+        Ok(Probe {
+            name: name.to_owned(),
+            reference: variable.value_reference,
+            aggregate,
+        })
+    }
+}
+
+/// What one evaluation does; see the module documentation.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Plan {
+    /// Set before every evaluation, before the job's own values.
+    pub fixed: Vec<(Settable, f64)>,
+    /// Set per job: a job is one value per entry, in this order.
+    pub inputs: Vec<Settable>,
+    /// Read per evaluation: a result is one value per entry, in this order.
+    pub probes: Vec<Probe>,
+    /// End of the simulated interval (from 0), s.
+    pub stop_time: f64,
+    /// Communication step for stepped aggregates and time series, s; the last step is
+    /// shortened to end at `stop_time`.
+    pub step: f64,
+}
+
+impl Plan {
+    fn check(&self) -> Result<(), PlanError> {
+        let ok = |v: f64| v.is_finite() && v > 0.0;
+        if !(ok(self.stop_time) && ok(self.step) && self.step <= self.stop_time) {
+            return Err(PlanError::BadTimes {
+                stop_time: self.stop_time,
+                step: self.step,
+            });
+        }
+        for (settable, value) in &self.fixed {
+            if settable.kind == SettableKind::Integer && whole(&settable.name, *value).is_err() {
+                return Err(PlanError::NotWhole {
+                    name: settable.name.clone(),
+                    value: *value,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn needs_steps(&self) -> bool {
+        self.probes.iter().any(|p| p.aggregate.needs_steps())
+    }
+}
+
+/// Sampled outputs of one evaluation at `t = 0` (after initialisation) and every
+/// communication point.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TimeSeries {
+    /// The probes' names, one per column of `values`.
+    pub names: Vec<String>,
+    /// Sample times, s.
+    pub time: Vec<f64>,
+    /// `values[k][i]`: probe `k` at `time[i]`.
+    pub values: Vec<Vec<f64>>,
+}
+
+/// Something that evaluates jobs; the FMU pool in-process, or (later) child processes
+/// that survive a crashing FMU (`--isolate`).
+pub trait Evaluator: Send + Sync {
+    /// One result per job, in order. A job holds one value per plan input; a result one
+    /// value per plan probe, or why the evaluation failed.
+    fn evaluate(&self, jobs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>>;
+    /// Number of evaluations that can run at once.
+    fn threads(&self) -> usize;
+}
+
+/// Threads to use for `requested` (0 = all cores).
+pub fn resolve_threads(requested: usize) -> usize {
+    if requested > 0 {
+        requested
+    } else {
+        std::thread::available_parallelism().map_or(1, usize::from)
+    }
+}
+
+enum Task {
+    Aggregates,
+    TimeSeries,
+}
+
+enum Outcome {
+    Values(Result<Vec<f64>, EvalError>),
+    Series(Result<TimeSeries, EvalError>),
+}
+
+/// One batch shared by all workers; jobs are stored flat, `width` values each.
+struct Batch {
+    task: Task,
+    jobs: Vec<f64>,
+    width: usize,
+    count: usize,
+    next: AtomicUsize,
+    results: mpsc::Sender<(usize, Outcome)>,
+}
+
+/// The evaluation pool; see the module documentation.
+pub struct FmuPool {
+    senders: Vec<mpsc::Sender<Arc<Batch>>>,
+    workers: Vec<JoinHandle<()>>,
+    width: usize,
+    // One batch at a time: a batch is handed to every worker.
+    dispatch: Mutex<()>,
+}
+
+impl std::fmt::Debug for FmuPool {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FmuPool")
+            .field("threads", &self.workers.len())
+            .finish()
+    }
+}
+
+impl FmuPool {
+    /// Starts `threads` workers (0 = all cores), each with its own instance of `fmu`.
+    pub fn new(fmu: &Fmu, plan: Plan, threads: usize) -> Result<FmuPool, PlanError> {
+        plan.check()?;
+        let threads = resolve_threads(threads);
+        let single = fmu
+            .model_description()
+            .co_simulation()
+            .can_be_instantiated_only_once_per_process;
+        if single && threads > 1 {
+            return Err(PlanError::SingleInstance { threads });
+        }
+        let plan = Arc::new(plan);
+        let mut senders = Vec::with_capacity(threads);
+        let mut workers = Vec::with_capacity(threads);
+        for index in 0..threads {
+            let name = format!("mfde-worker-{index}");
+            let instance = fmu.instantiate(&name).map_err(PlanError::Instantiate)?;
+            let mut worker = Worker::new(fmu.clone(), name.clone(), instance, Arc::clone(&plan));
+            let (sender, receiver) = mpsc::channel::<Arc<Batch>>();
+            let handle = std::thread::Builder::new()
+                .name(name)
+                .spawn(move || {
+                    for batch in receiver {
+                        worker.work_on(&batch);
+                    }
+                })
+                .map_err(PlanError::Spawn)?;
+            senders.push(sender);
+            workers.push(handle);
+        }
+        Ok(FmuPool {
+            senders,
+            workers,
+            width: plan.inputs.len(),
+            dispatch: Mutex::new(()),
+        })
+    }
+
+    /// Number of worker threads.
+    pub fn threads(&self) -> usize {
+        self.workers.len()
+    }
+
+    /// One aggregate vector (one value per probe) per job, in job order.
+    pub fn evaluate_jobs(&self, jobs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>> {
+        self.run(Task::Aggregates, jobs)
+            .into_iter()
+            .map(|outcome| match outcome {
+                Outcome::Values(values) => values,
+                Outcome::Series(_) => unreachable!("an aggregate batch yields values"),
+            })
+            .collect()
+    }
+
+    /// The probes' raw values at every communication point, one series per job.
+    pub fn time_series(&self, jobs: &[Vec<f64>]) -> Vec<Result<TimeSeries, EvalError>> {
+        self.run(Task::TimeSeries, jobs)
+            .into_iter()
+            .map(|outcome| match outcome {
+                Outcome::Series(series) => series,
+                Outcome::Values(_) => unreachable!("a time-series batch yields series"),
+            })
+            .collect()
+    }
+
+    fn run(&self, task: Task, jobs: &[Vec<f64>]) -> Vec<Outcome> {
+        let _one_batch_at_a_time = self
+            .dispatch
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        let mut flat = Vec::with_capacity(jobs.len() * self.width);
+        let mut results: Vec<Option<Outcome>> = Vec::with_capacity(jobs.len());
+        for (index, job) in jobs.iter().enumerate() {
+            if job.len() == self.width {
+                flat.extend_from_slice(job);
+            } else {
+                // Keep the flat layout; the worker skips this job.
+                flat.extend(std::iter::repeat_n(f64::NAN, self.width));
+            }
+            results.push((job.len() != self.width).then(|| {
+                let message = format!(
+                    "job {index} has {} values but the plan sets {} inputs",
+                    job.len(),
+                    self.width
+                );
+                let error = EvalError { message };
+                match task {
+                    Task::Aggregates => Outcome::Values(Err(error)),
+                    Task::TimeSeries => Outcome::Series(Err(error)),
+                }
+            }));
+        }
+        let (sender, receiver) = mpsc::channel();
+        let batch = Arc::new(Batch {
+            task,
+            jobs: flat,
+            width: self.width,
+            count: jobs.len(),
+            next: AtomicUsize::new(0),
+            results: sender,
+        });
+        for worker in &self.senders {
+            worker
+                .send(Arc::clone(&batch))
+                .expect("evaluation workers live as long as the pool");
+        }
+        drop(batch);
+        for (index, outcome) in receiver {
+            if results[index].is_none() {
+                results[index] = Some(outcome);
+            }
+        }
+        results
+            .into_iter()
+            .map(|r| r.expect("an evaluation worker stopped before finishing its batch"))
+            .collect()
+    }
+}
+
+impl Evaluator for FmuPool {
+    fn evaluate(&self, jobs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>> {
+        self.evaluate_jobs(jobs)
+    }
+
+    fn threads(&self) -> usize {
+        FmuPool::threads(self)
+    }
+}
+
+impl Drop for FmuPool {
+    fn drop(&mut self) {
+        self.senders.clear();
+        for worker in self.workers.drain(..) {
+            // A worker that panicked already reported through its batch; nothing to add.
+            let _ = worker.join();
+        }
+    }
+}
+
+/// Value references and values grouped by setter, reused across evaluations.
+#[derive(Default)]
+struct SetBuffers {
+    real_refs: Vec<ValueReference>,
+    real: Vec<f64>,
+    integer_refs: Vec<ValueReference>,
+    integer: Vec<i32>,
+    boolean_refs: Vec<ValueReference>,
+    boolean: Vec<bool>,
+}
+
+impl SetBuffers {
+    fn for_settables<'a>(settables: impl Iterator<Item = &'a Settable>) -> SetBuffers {
+        let mut buffers = SetBuffers::default();
+        for s in settables {
+            match s.kind {
+                SettableKind::Real => buffers.real_refs.push(s.reference),
+                SettableKind::Integer => buffers.integer_refs.push(s.reference),
+                SettableKind::Boolean => buffers.boolean_refs.push(s.reference),
+            }
+        }
+        buffers.real = vec![0.0; buffers.real_refs.len()];
+        buffers.integer = vec![0; buffers.integer_refs.len()];
+        buffers.boolean = vec![false; buffers.boolean_refs.len()];
+        buffers
+    }
+
+    /// Sorts `values` (one per settable, in order) into the typed buffers.
+    fn fill(&mut self, settables: &[Settable], values: &[f64]) -> Result<(), EvalError> {
+        let (mut r, mut i, mut b) = (0, 0, 0);
+        for (s, &v) in settables.iter().zip(values) {
+            match s.kind {
+                SettableKind::Real => {
+                    self.real[r] = v;
+                    r += 1;
+                }
+                SettableKind::Integer => {
+                    self.integer[i] = whole(&s.name, v)?;
+                    i += 1;
+                }
+                SettableKind::Boolean => {
+                    self.boolean[b] = v != 0.0;
+                    b += 1;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn apply(&self, instance: &mut Instance) -> Result<(), InstanceError> {
+        if !self.real_refs.is_empty() {
+            instance.set_real(&self.real_refs, &self.real)?;
+        }
+        if !self.integer_refs.is_empty() {
+            instance.set_integer(&self.integer_refs, &self.integer)?;
+        }
+        if !self.boolean_refs.is_empty() {
+            instance.set_boolean(&self.boolean_refs, &self.boolean)?;
+        }
+        Ok(())
+    }
+}
+
+fn whole(name: &str, value: f64) -> Result<i32, EvalError> {
+    if value.fract() == 0.0 && value >= f64::from(i32::MIN) && value <= f64::from(i32::MAX) {
+        Ok(value as i32)
+    } else {
+        Err(EvalError {
+            message: format!("`{name}` is an Integer parameter but was given {value}"),
+        })
+    }
+}
+
+/// Running aggregate of one probe over the communication points.
+#[derive(Clone, Copy)]
+struct Accumulator {
+    peak: f64,
+    sum_of_squares: f64,
+    min: f64,
+    max: f64,
+    last: f64,
+    samples: usize,
+}
+
+impl Accumulator {
+    const EMPTY: Accumulator = Accumulator {
+        peak: 0.0,
+        sum_of_squares: 0.0,
+        min: f64::INFINITY,
+        max: f64::NEG_INFINITY,
+        last: f64::NAN,
+        samples: 0,
+    };
+
+    fn add(&mut self, y: f64) {
+        self.peak = self.peak.max(y.abs());
+        self.sum_of_squares += y * y;
+        self.min = self.min.min(y);
+        self.max = self.max.max(y);
+        self.last = y;
+        self.samples += 1;
+    }
+
+    fn value(&self, aggregate: Aggregate) -> f64 {
+        match aggregate {
+            Aggregate::Peak => self.peak,
+            Aggregate::Rms => (self.sum_of_squares / self.samples.max(1) as f64).sqrt(),
+            Aggregate::Min => self.min,
+            Aggregate::Max => self.max,
+            Aggregate::Fmu | Aggregate::Final => self.last,
+        }
+    }
+}
+
+/// One worker's instance and buffers.
+struct Worker {
+    fmu: Fmu,
+    name: String,
+    instance: Option<Instance>,
+    plan: Arc<Plan>,
+    fixed: SetBuffers,
+    job: SetBuffers,
+    probe_refs: Vec<ValueReference>,
+    probe_values: Vec<f64>,
+    accumulators: Vec<Accumulator>,
+    needs_reset: bool,
+}
+
+impl Worker {
+    fn new(fmu: Fmu, name: String, instance: Instance, plan: Arc<Plan>) -> Worker {
+        let mut fixed = SetBuffers::for_settables(plan.fixed.iter().map(|(s, _)| s));
+        let settables: Vec<Settable> = plan.fixed.iter().map(|(s, _)| s.clone()).collect();
+        let values: Vec<f64> = plan.fixed.iter().map(|(_, v)| *v).collect();
+        fixed
+            .fill(&settables, &values)
+            .expect("Plan::check accepted only whole Integer values");
+        let probe_refs: Vec<ValueReference> = plan.probes.iter().map(|p| p.reference).collect();
+        let n = probe_refs.len();
+        Worker {
+            fmu,
+            name,
+            instance: Some(instance),
+            job: SetBuffers::for_settables(plan.inputs.iter()),
+            fixed,
+            probe_refs,
+            probe_values: vec![0.0; n],
+            accumulators: vec![Accumulator::EMPTY; n],
+            needs_reset: false,
+            plan,
+        }
+    }
+
+    fn work_on(&mut self, batch: &Batch) {
+        loop {
+            let index = batch.next.fetch_add(1, Ordering::Relaxed);
+            if index >= batch.count {
+                return;
+            }
+            let job = &batch.jobs[index * batch.width..(index + 1) * batch.width];
+            let outcome = match batch.task {
+                Task::Aggregates => Outcome::Values(self.evaluate(job)),
+                Task::TimeSeries => Outcome::Series(self.record(job)),
+            };
+            if batch.results.send((index, outcome)).is_err() {
+                return;
+            }
+        }
+    }
+
+    /// One evaluation's aggregates.
+    fn evaluate(&mut self, job: &[f64]) -> Result<Vec<f64>, EvalError> {
+        self.accumulators.fill(Accumulator::EMPTY);
+        let stepped = self.plan.needs_steps();
+        self.simulate(job, stepped, |_, _| {})?;
+        if !stepped {
+            return Ok(self.probe_values.clone());
+        }
+        let probes = &self.plan.probes;
+        Ok(self
+            .accumulators
+            .iter()
+            .zip(probes)
+            .map(|(a, p)| a.value(p.aggregate))
+            .collect())
+    }
+
+    /// One evaluation's sampled probes.
+    fn record(&mut self, job: &[f64]) -> Result<TimeSeries, EvalError> {
+        let n = self.probe_refs.len();
+        let mut time = Vec::new();
+        let mut values = vec![Vec::new(); n];
+        self.simulate(job, true, |t, sample| {
+            time.push(t);
+            for (column, &v) in values.iter_mut().zip(sample) {
+                column.push(v);
+            }
+        })?;
+        Ok(TimeSeries {
+            names: self.plan.probes.iter().map(|p| p.name.clone()).collect(),
+            time,
+            values,
+        })
+    }
+
+    /// Resets (or recreates) the instance, sets the values, initialises and runs to the
+    /// stop time, in one step or at the communication step calling `sample` at every
+    /// communication point; `probe_values` holds the last sample.
+    fn simulate(
+        &mut self,
+        job: &[f64],
+        stepped: bool,
+        mut sample: impl FnMut(f64, &[f64]),
+    ) -> Result<(), EvalError> {
+        self.job.fill(&self.plan.inputs, job)?;
+        self.prepare_instance()?;
+        let plan = Arc::clone(&self.plan);
+        let Some(instance) = self.instance.as_mut() else {
+            unreachable!("prepare_instance leaves an instance or fails");
+        };
+        self.needs_reset = true;
+        let result = run_instance(
+            instance,
+            &plan,
+            &self.fixed,
+            &self.job,
+            &self.probe_refs,
+            &mut self.probe_values,
+            stepped,
+            |t, values| {
+                for (a, &v) in self.accumulators.iter_mut().zip(values) {
+                    a.add(v);
+                }
+                sample(t, values);
+            },
+        );
+        // Warnings accumulate in the instance log otherwise; errors already carry theirs.
+        instance.take_messages();
+        result.map_err(|e| EvalError {
+            message: e.to_string(),
+        })
+    }
+
+    fn prepare_instance(&mut self) -> Result<(), EvalError> {
+        if let Some(instance) = self.instance.as_mut() {
+            if !self.needs_reset || instance.reset().is_ok() {
+                return Ok(());
+            }
+        }
+        // After fmi2Fatal (or a failed reset) only a new instance is usable.
+        self.instance = None;
+        let instance = self.fmu.instantiate(&self.name).map_err(|e| EvalError {
+            message: format!("cannot recreate the FMU instance after a failure: {e}"),
+        })?;
+        self.instance = Some(instance);
+        self.needs_reset = false;
+        Ok(())
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_instance(
+    instance: &mut Instance,
+    plan: &Plan,
+    fixed: &SetBuffers,
+    job: &SetBuffers,
+    probe_refs: &[ValueReference],
+    probe_values: &mut [f64],
+    stepped: bool,
+    mut sample: impl FnMut(f64, &[f64]),
+) -> Result<(), InstanceError> {
+    fixed.apply(instance)?;
+    job.apply(instance)?;
+    instance.setup_experiment(None, 0.0, Some(plan.stop_time))?;
+    instance.enter_initialization_mode()?;
+    instance.exit_initialization_mode()?;
+    if !stepped {
+        instance.do_step(0.0, plan.stop_time, true)?;
+        return instance.get_real(probe_refs, probe_values);
+    }
+    instance.get_real(probe_refs, probe_values)?;
+    sample(0.0, probe_values);
+    let mut t = 0.0;
+    let mut k = 0u64;
+    while t < plan.stop_time {
+        k += 1;
+        // From the step index, not by summing, so no round-off drift over long runs;
+        // a remainder below a millionth of a step is merged into the last step.
+        let mut next = (k as f64 * plan.step).min(plan.stop_time);
+        if plan.stop_time - next <= plan.step * 1e-6 {
+            next = plan.stop_time;
+        }
+        instance.do_step(t, next - t, true)?;
+        t = next;
+        instance.get_real(probe_refs, probe_values)?;
+        sample(t, probe_values);
+    }
+    Ok(())
+}
