@@ -1,48 +1,87 @@
-//! `mfde optimize`: one run of one algorithm on one benchmark problem, writing
-//! `front.csv` (the final population, ranked), `history.csv` (one row per generation)
-//! and `run.json` (settings, version, timings) into the output directory.
+//! `mfde optimize`: one optimisation run, of the vehicle FMU (a built-in `--preset` or a
+//! `--config` file) or of a benchmark `--problem`, writing its run directory
+//! ([`crate::experiment::run_dir`]). `--print-config` prints a preset's TOML, `--resume`
+//! continues a run from its checkpoint.
+//!
+//! Ctrl-C stops after the current generation, writes the results and a checkpoint, says
+//! where, and exits with code 130; `--resume <dir>` then ends with the same results as
+//! an uninterrupted run.
 
-use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use anyhow::Context;
-use clap::Args;
-use serde::Serialize;
+use anyhow::{Context, bail};
+use clap::{ArgGroup, Args};
 
-use super::output::{ensure_directory, write_csv_atomically, write_json_atomically};
+use crate::experiment::config::ExperimentConfig;
+use crate::experiment::fmu_problem::{FailureLog, FmuProblem};
+use crate::experiment::interrupt::{INTERRUPTED_EXIT_CODE, stop_flag};
+use crate::experiment::presets::{locate_fmu, preset};
+use crate::experiment::progress::Progress;
+use crate::experiment::run_dir::{FmuRecord, RunDirectory, RunRecord, files};
+use crate::fmi::Fmu;
 use crate::optim::algorithms::AlgorithmConfig;
-use crate::optim::fuzzy::{FuzzyState, INPUT_SETS};
 use crate::optim::indicators::{hypervolume, igd};
-use crate::optim::observer::GenerationSnapshot;
 use crate::optim::problem::Problem;
 use crate::optim::problems::Benchmark;
-use crate::optim::run::{RunConfig, RunOutcome, Runner};
+use crate::optim::run::{Checkpoint, RunConfig, RunOutcome, Runner};
 
 /// Arguments of `mfde optimize`.
 #[derive(Debug, Args)]
+#[command(group(
+    ArgGroup::new("source")
+        .required(true)
+        .args(["problem", "preset", "config", "resume", "print_config"])
+))]
 pub struct OptimizeArgs {
+    /// Built-in experiment on the vehicle FMU: paper-acc-v1, paper-acc-v2, paper-acc-d1,
+    /// paper-acc-d2, paper-5obj.
+    #[arg(long)]
+    pub preset: Option<String>,
+    /// Experiment configuration file (TOML; see `--print-config paper-5obj`).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
     /// Benchmark problem: zdt1, zdt2, zdt3, zdt4, zdt6, dtlz1, dtlz2, dtlz2-5.
     #[arg(long)]
-    pub problem: String,
-    /// Algorithm: mfde (faithful), mfde-plus (improved), nsga2, gde3.
-    #[arg(long, default_value = "mfde")]
-    pub algorithm: String,
-    /// Population size.
-    #[arg(long, default_value_t = 80)]
-    pub population: usize,
-    /// Generations after the initial population.
-    #[arg(long, default_value_t = 240)]
-    pub generations: usize,
-    /// Seed of the run's random number generator.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Evaluation threads (results do not depend on it).
-    #[arg(long, default_value_t = 1)]
-    pub threads: usize,
-    /// Output directory (created if missing).
+    pub problem: Option<String>,
+    /// Continue the run in this directory from its checkpoint.json.
+    #[arg(long, value_name = "DIR")]
+    pub resume: Option<PathBuf>,
+    /// Print a preset's TOML configuration and exit.
+    #[arg(long, value_name = "PRESET")]
+    pub print_config: Option<String>,
+    /// The FMU (default for presets: $MFDE_FMU, then <exe dir>/../fmu/Vehicle5Dof.fmu,
+    /// then ./target/fmu/Vehicle5Dof.fmu).
+    #[arg(long, value_name = "FILE")]
+    pub fmu: Option<PathBuf>,
+    /// Algorithm: mfde (faithful), mfde-plus (improved), nsga2, gde3 [default: mfde, or
+    /// the configuration's].
     #[arg(long)]
-    pub out: PathBuf,
+    pub algorithm: Option<String>,
+    /// Population size [default: 80, or the configuration's].
+    #[arg(long)]
+    pub population: Option<usize>,
+    /// Generations after the initial population [default: 240, or the configuration's].
+    #[arg(long)]
+    pub generations: Option<usize>,
+    /// Seed of the run's random number generator [default: 1, or the configuration's].
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Evaluation threads; results do not depend on it [default: all cores for FMU runs,
+    /// 1 for benchmarks].
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Write checkpoint.json every K generations (0: only at the end) [default: 10, or
+    /// the configuration's].
+    #[arg(long, value_name = "K")]
+    pub checkpoint_every: Option<usize>,
+    /// No progress output.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR", required_unless_present_any = ["print_config", "resume"])]
+    pub out: Option<PathBuf>,
 }
 
 /// The default configuration of a named algorithm, or an error listing the valid names.
@@ -88,139 +127,354 @@ pub fn final_quality(runner: &Runner<'_>, benchmark: &Benchmark) -> (f64, f64) {
     )
 }
 
-#[derive(Serialize)]
-struct RunRecord<'a> {
-    mfde_version: &'static str,
-    problem: &'a str,
-    n_variables: usize,
-    n_objectives: usize,
-    config: &'a RunConfig,
-    outcome: &'static str,
-    generations_completed: usize,
-    evaluations: usize,
-    final_hypervolume: f64,
-    final_igd: f64,
-    wall_seconds: f64,
-    seconds_per_generation: f64,
-}
-
-/// Runs `mfde optimize`.
+/// Runs `mfde optimize`; a run stopped by Ctrl-C exits with code 130 once its files are
+/// written and every FMU instance and temporary directory is released.
 pub fn run(args: OptimizeArgs) -> anyhow::Result<()> {
-    let benchmark = Benchmark::by_name(&args.problem)?;
-    let algorithm = algorithm_by_name(&args.algorithm)?;
-    let config = run_config(
-        &benchmark,
-        algorithm,
-        args.population,
-        args.generations,
-        args.seed,
-        args.threads,
-    );
-    ensure_directory(&args.out)?;
-    let started = Instant::now();
-    let mut runner = Runner::new(&benchmark, config.clone())?;
-    let mut history = Vec::with_capacity(args.generations + 1);
-    let outcome = runner.run(&mut |s: &GenerationSnapshot| {
-        history.push(history_row(s));
-        ControlFlow::Continue(())
-    });
-    let wall_seconds = started.elapsed().as_secs_f64();
-    let (final_hypervolume, final_igd) = final_quality(&runner, &benchmark);
-    let snapshot = runner.snapshot();
+    if let Some(name) = &args.print_config {
+        print!("{}", preset(name)?);
+        return Ok(());
+    }
+    if run_session(&args)? == RunOutcome::Finished {
+        Ok(())
+    } else {
+        std::process::exit(INTERRUPTED_EXIT_CODE)
+    }
+}
 
-    write_front(&args.out.join("front.csv"), &benchmark, &runner)?;
-    write_csv_atomically(&args.out.join("history.csv"), &history_header(), history)?;
-    let record = RunRecord {
-        mfde_version: env!("CARGO_PKG_VERSION"),
-        problem: benchmark.name(),
-        n_variables: benchmark.bounds().len(),
-        n_objectives: benchmark.n_objectives(),
-        config: &config,
-        outcome: match outcome {
-            RunOutcome::Finished => "finished",
-            RunOutcome::Stopped { .. } => "stopped",
-        },
-        generations_completed: runner.generation(),
-        evaluations: snapshot.evaluations,
-        final_hypervolume,
-        final_igd,
-        wall_seconds,
-        seconds_per_generation: wall_seconds / runner.generation().max(1) as f64,
+/// Where a session's problem comes from.
+enum Source {
+    Benchmark(Benchmark),
+    Fmu {
+        config: Box<ExperimentConfig>,
+        origin: String,
+    },
+}
+
+/// What one session does besides the problem.
+struct Session {
+    out: PathBuf,
+    source: Source,
+    /// `None` = a new run; else the checkpoint to continue from.
+    checkpoint: Option<Checkpoint>,
+    threads: Option<usize>,
+    checkpoint_every: usize,
+    quiet: bool,
+}
+
+fn run_session(args: &OptimizeArgs) -> anyhow::Result<RunOutcome> {
+    let session = match &args.resume {
+        Some(dir) => resumed_session(args, dir)?,
+        None => new_session(args)?,
     };
-    write_json_atomically(&args.out.join("run.json"), &record)?;
-    println!(
-        "{} on {}: {} generations, HV {final_hypervolume:.6}, IGD {final_igd:.6}, {wall_seconds:.2} s; results in {}",
-        config.algorithm.name(),
-        benchmark.name(),
-        runner.generation(),
-        args.out.display()
-    );
-    Ok(())
+    match &session.source {
+        Source::Benchmark(benchmark) => run_benchmark(&session, benchmark, args),
+        Source::Fmu { config, origin } => run_fmu(&session, config, origin),
+    }
 }
 
-/// The final population, first front first: variables, objectives, rank, crowding.
-fn write_front(path: &Path, problem: &dyn Problem, runner: &Runner<'_>) -> anyhow::Result<()> {
-    let mut header = problem.variable_names();
-    header.extend(problem.objective_names());
-    header.extend(["rank".to_owned(), "crowding".to_owned()]);
-    let m = problem.n_objectives();
-    let rows = runner.population().iter().map(|individual| {
-        let mut row: Vec<String> = individual.x.iter().map(f64::to_string).collect();
-        match individual.objectives() {
-            Some(f) => row.extend(f.iter().map(f64::to_string)),
-            None => row.extend(std::iter::repeat_n(String::new(), m)),
+fn new_session(args: &OptimizeArgs) -> anyhow::Result<Session> {
+    let out = args.out.clone().context("--out is required")?;
+    let (source, checkpoint_every) = if let Some(name) = &args.problem {
+        (Source::Benchmark(Benchmark::by_name(name)?), 10)
+    } else {
+        let (config, origin) = experiment_config(args)?;
+        let every = config.output.checkpoint_every;
+        (
+            Source::Fmu {
+                config: Box::new(config),
+                origin,
+            },
+            every,
+        )
+    };
+    Ok(Session {
+        out,
+        source,
+        checkpoint: None,
+        threads: args.threads,
+        checkpoint_every: args.checkpoint_every.unwrap_or(checkpoint_every),
+        quiet: args.quiet,
+    })
+}
+
+/// The preset or file, with the command line's overrides applied.
+fn experiment_config(args: &OptimizeArgs) -> anyhow::Result<(ExperimentConfig, String)> {
+    let (mut config, origin) = if let Some(name) = &args.preset {
+        let origin = format!("preset {name}");
+        (ExperimentConfig::parse(preset(name)?, &origin)?, origin)
+    } else {
+        let path = args.config.as_ref().context("give --preset or --config")?;
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read the configuration {}", path.display()))?;
+        let mut config = ExperimentConfig::parse(&text, &path.display().to_string())?;
+        // A relative FMU path in a config file is relative to the file.
+        if let Some(fmu) = &config.fmu.path {
+            let base = path.parent().unwrap_or(Path::new("."));
+            config.fmu.path = Some(base.join(fmu));
         }
-        row.push(individual.rank.to_string());
-        row.push(individual.crowding.to_string());
-        row
-    });
-    write_csv_atomically(path, &header, rows)
+        (config, path.display().to_string())
+    };
+    let o = &mut config.optimizer;
+    if let Some(algorithm) = &args.algorithm {
+        algorithm_by_name(algorithm)?;
+        o.algorithm = algorithm.clone();
+    }
+    o.population = args.population.unwrap_or(o.population);
+    o.generations = args.generations.unwrap_or(o.generations);
+    o.seed = args.seed.unwrap_or(o.seed);
+    if let Some(every) = args.checkpoint_every {
+        config.output.checkpoint_every = every;
+    }
+    if let Some(fmu) = &args.fmu {
+        config.fmu.path = Some(fmu.clone());
+    }
+    Ok((config, origin))
 }
 
-fn history_header() -> Vec<String> {
-    let mut header: Vec<String> = ["generation", "evaluations", "F", "diversity"]
-        .map(String::from)
-        .to_vec();
-    let set_name = |name: &str| name.to_ascii_lowercase().replace(' ', "_");
-    for input in ["gen", "div"] {
-        header.extend(
-            INPUT_SETS
-                .iter()
-                .map(|s| format!("mu_{input}_{}", set_name(s.name))),
+fn resumed_session(args: &OptimizeArgs, dir: &Path) -> anyhow::Result<Session> {
+    let changed = [
+        ("--algorithm", args.algorithm.is_some()),
+        ("--population", args.population.is_some()),
+        ("--generations", args.generations.is_some()),
+        ("--seed", args.seed.is_some()),
+    ];
+    if let Some((flag, _)) = changed.iter().find(|(_, given)| *given) {
+        bail!(
+            "{flag} cannot change a resumed run (its results would no longer match the uninterrupted run); start a new run with --out instead"
         );
     }
-    for g in &INPUT_SETS {
-        for d in &INPUT_SETS {
-            header.push(format!(
-                "rule_gen_{}_div_{}",
-                set_name(g.name),
-                set_name(d.name)
-            ));
+    let checkpoint = RunDirectory::load_checkpoint(dir)?;
+    let (source, every) = if checkpoint.problem.starts_with("fmu:") {
+        let path = dir.join(files::CONFIG);
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {} to resume", path.display()))?;
+        let mut config = ExperimentConfig::parse(&text, &path.display().to_string())?;
+        if let Some(fmu) = &args.fmu {
+            config.fmu.path = Some(fmu.clone());
         }
-    }
-    header.extend(["hv", "elapsed_s"].map(String::from));
-    header
+        let every = config.output.checkpoint_every;
+        let origin = format!("resumed {}", dir.display());
+        (
+            Source::Fmu {
+                config: Box::new(config),
+                origin,
+            },
+            every,
+        )
+    } else {
+        (
+            Source::Benchmark(Benchmark::by_name(&checkpoint.problem)?),
+            10,
+        )
+    };
+    Ok(Session {
+        out: dir.to_owned(),
+        source,
+        checkpoint: Some(checkpoint),
+        threads: args.threads,
+        checkpoint_every: args.checkpoint_every.unwrap_or(every),
+        quiet: args.quiet,
+    })
 }
 
-/// One `history.csv` row; cells the algorithm does not define (e.g. `F` of NSGA-II) are
-/// empty.
-fn history_row(s: &GenerationSnapshot) -> Vec<String> {
-    let cell = |v: Option<f64>| v.map_or_else(String::new, |v| v.to_string());
-    let mut row = vec![
-        s.generation.to_string(),
-        s.evaluations.to_string(),
-        cell(s.control.mutation_factor),
-        cell(s.control.diversity),
-    ];
-    let fuzzy = s.control.fuzzy.as_ref();
-    let memberships =
-        |pick: fn(&FuzzyState) -> [f64; 3]| (0..3).map(move |k| cell(fuzzy.map(|f| pick(f)[k])));
-    row.extend(memberships(|f| f.generation_memberships));
-    row.extend(memberships(|f| f.diversity_memberships));
-    for g in 0..3 {
-        row.extend((0..3).map(|d| cell(fuzzy.map(|f| f.firing_strengths[g][d]))));
+fn run_benchmark(
+    session: &Session,
+    benchmark: &Benchmark,
+    args: &OptimizeArgs,
+) -> anyhow::Result<RunOutcome> {
+    let threads = session.threads.unwrap_or(1);
+    let runner = match &session.checkpoint {
+        Some(checkpoint) => {
+            let mut checkpoint = checkpoint.clone();
+            checkpoint.config.threads = threads;
+            Runner::resume(benchmark, checkpoint)?
+        }
+        None => {
+            let algorithm = algorithm_by_name(args.algorithm.as_deref().unwrap_or("mfde"))?;
+            let config = run_config(
+                benchmark,
+                algorithm,
+                args.population.unwrap_or(80),
+                args.generations.unwrap_or(240),
+                args.seed.unwrap_or(1),
+                threads,
+            );
+            Runner::new(benchmark, config)?
+        }
+    };
+    let context = RecordContext {
+        source: "benchmark".to_owned(),
+        fmu: None,
+        threads,
+    };
+    drive(session, benchmark, runner, &context, &|runner, record| {
+        let (hv, igd) = final_quality(runner, benchmark);
+        record.final_hypervolume = Some(hv);
+        record.final_igd = Some(igd);
+    })
+}
+
+fn run_fmu(
+    session: &Session,
+    config: &ExperimentConfig,
+    origin: &str,
+) -> anyhow::Result<RunOutcome> {
+    let fmu_path = locate_fmu(config.fmu.path.as_deref())?;
+    let fmu = Fmu::open(&fmu_path)
+        .with_context(|| format!("cannot open the FMU {}", fmu_path.display()))?;
+    let model = fmu.model_description();
+    let spec = config.problem_spec(model)?;
+    let problem = FmuProblem::new(&fmu, spec, session.threads.unwrap_or(0))?;
+    let runner = match &session.checkpoint {
+        Some(checkpoint) => Runner::resume(&problem, checkpoint.clone())?,
+        None => {
+            std::fs::create_dir_all(&session.out).with_context(|| {
+                format!(
+                    "cannot create the output directory {}",
+                    session.out.display()
+                )
+            })?;
+            let mut saved = config.clone();
+            saved.fmu.path = Some(std::path::absolute(&fmu_path).unwrap_or(fmu_path.clone()));
+            crate::cli::output::write_atomically(&session.out.join(files::CONFIG), |out| {
+                std::io::Write::write_all(out, saved.to_toml().as_bytes())
+            })?;
+            Runner::new(&problem, config.run_config()?)?
+        }
+    };
+    let context = RecordContext {
+        source: origin.to_owned(),
+        fmu: Some(FmuRecord {
+            path: fmu_path.clone(),
+            guid: model.guid.clone(),
+            model_name: model.model_name.clone(),
+        }),
+        threads: problem.threads(),
+    };
+    drive(session, &problem, runner, &context, &|_, record| {
+        record.failures = problem.failures();
+        record.final_hypervolume = None;
+    })
+}
+
+/// What run.json needs beyond the runner.
+struct RecordContext {
+    source: String,
+    fmu: Option<FmuRecord>,
+    threads: usize,
+}
+
+/// Runs generations until the end or Ctrl-C, checkpointing on the way, then writes the
+/// results; `finish_record` adds problem-specific figures to run.json.
+fn drive(
+    session: &Session,
+    problem: &dyn Problem,
+    mut runner: Runner<'_>,
+    context: &RecordContext,
+    finish_record: &dyn Fn(&Runner<'_>, &mut RunRecord),
+) -> anyhow::Result<RunOutcome> {
+    let started = Instant::now();
+    let start_generation = runner.generation();
+    let evaluations_before = runner.snapshot().evaluations;
+    let resumed = session.checkpoint.as_ref().map(|c| c.generation);
+    let mut dir = match resumed {
+        Some(generation) => RunDirectory::resume(&session.out, problem, generation)?,
+        None => RunDirectory::create(&session.out, problem)?,
+    };
+    let stop = stop_flag();
+    let total = runner.snapshot().generations;
+    let mut progress = Progress::new(total, start_generation, session.quiet);
+    let outcome = generations(&mut runner, &mut dir, &mut progress, session, &stop)?;
+    progress.finish();
+    let snapshot = runner.snapshot();
+    let wall_seconds = started.elapsed().as_secs_f64();
+    let session_evaluations = snapshot.evaluations - evaluations_before;
+    let mut record = RunRecord {
+        mfde_version: env!("CARGO_PKG_VERSION"),
+        problem: problem.name().to_owned(),
+        source: context.source.clone(),
+        fmu: context.fmu.clone(),
+        config: runner.checkpoint().config,
+        seed: runner.checkpoint().config.seed,
+        threads: context.threads,
+        outcome: match outcome {
+            RunOutcome::Finished => "finished",
+            RunOutcome::Stopped { .. } => "interrupted",
+        },
+        generations_completed: runner.generation(),
+        resumed_from_generation: resumed,
+        evaluations: snapshot.evaluations,
+        failed_evaluations: snapshot.failed_evaluations,
+        failures: FailureLog::default(),
+        wall_seconds,
+        evaluations_per_second: session_evaluations as f64 / wall_seconds.max(1e-9),
+        final_hypervolume: snapshot.hypervolume,
+        final_igd: None,
+    };
+    finish_record(&runner, &mut record);
+    if record.final_hypervolume.is_none() {
+        record.final_hypervolume = snapshot.hypervolume;
     }
-    row.push(cell(s.hypervolume));
-    row.push(s.elapsed.as_secs_f64().to_string());
-    row
+    dir.write_results(problem, &runner, &record)?;
+    report(&record, &session.out, outcome);
+    Ok(outcome)
+}
+
+/// The generation loop: record, checkpoint, stop on request, step.
+fn generations(
+    runner: &mut Runner<'_>,
+    dir: &mut RunDirectory,
+    progress: &mut Progress,
+    session: &Session,
+    stop: &AtomicBool,
+) -> anyhow::Result<RunOutcome> {
+    let start = runner.generation();
+    loop {
+        let snapshot = runner.snapshot();
+        dir.record(runner, &snapshot);
+        progress.update(&snapshot);
+        let generation = snapshot.generation;
+        let every = session.checkpoint_every;
+        if every > 0 && generation > start && generation % every == 0 && !runner.is_finished() {
+            dir.write_tables()?;
+            dir.write_checkpoint(runner)?;
+        }
+        if stop.load(Ordering::SeqCst) {
+            return Ok(RunOutcome::Stopped { generation });
+        }
+        if runner.is_finished() {
+            return Ok(RunOutcome::Finished);
+        }
+        runner.step();
+    }
+}
+
+fn report(record: &RunRecord, out: &Path, outcome: RunOutcome) {
+    let failures = if record.failed_evaluations > 0 {
+        format!(", {} failed evaluations", record.failed_evaluations)
+    } else {
+        String::new()
+    };
+    let hv = record
+        .final_hypervolume
+        .map_or_else(String::new, |hv| format!(", HV {hv:.6}"));
+    let igd = record
+        .final_igd
+        .map_or_else(String::new, |igd| format!(", IGD {igd:.6}"));
+    match outcome {
+        RunOutcome::Finished => println!(
+            "{} on {}: {} generations, {} evaluations{failures}{hv}{igd}, {:.2} s; results in {}",
+            record.config.algorithm.name(),
+            record.problem,
+            record.generations_completed,
+            record.evaluations,
+            record.wall_seconds,
+            out.display()
+        ),
+        RunOutcome::Stopped { generation } => eprintln!(
+            "interrupted after generation {generation}: results and checkpoint written to {}; continue with `mfde optimize --resume {}`",
+            out.display(),
+            out.display()
+        ),
+    }
 }

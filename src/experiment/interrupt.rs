@@ -1,0 +1,35 @@
+//! Ctrl-C as a request to stop: the first SIGINT (or SIGTERM) raises a flag that the run
+//! loop reads between generations, so the current generation finishes and the results
+//! and a checkpoint are written; a second one ends the process at once with exit code
+//! 130 (128 + SIGINT, the shell convention).
+
+use std::sync::Arc;
+use std::sync::OnceLock;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Exit code of a run stopped by Ctrl-C.
+pub const INTERRUPTED_EXIT_CODE: i32 = 130;
+
+static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+
+/// The process-wide stop flag, with the signal handler installed on first use. If the
+/// handler cannot be installed (another one is already set), the flag still works when
+/// raised by other means and Ctrl-C keeps its default behaviour.
+pub fn stop_flag() -> Arc<AtomicBool> {
+    Arc::clone(FLAG.get_or_init(|| {
+        let flag = Arc::new(AtomicBool::new(false));
+        let raised = Arc::clone(&flag);
+        let installed = ctrlc::set_handler(move || {
+            if raised.swap(true, Ordering::SeqCst) {
+                std::process::exit(INTERRUPTED_EXIT_CODE);
+            }
+            eprintln!(
+                "\ninterrupt: finishing the current generation, then writing results and a checkpoint (Ctrl-C again to quit at once)"
+            );
+        });
+        if let Err(e) = installed {
+            eprintln!("warning: Ctrl-C will not save results: {e}");
+        }
+        flag
+    }))
+}
