@@ -4,6 +4,9 @@
 
 pub mod config;
 pub mod fmu_problem;
+pub mod interrupt;
 pub mod pool;
 pub mod presets;
+pub mod progress;
+pub mod run_dir;
 pub mod tradeoff;
