@@ -5,6 +5,8 @@
 pub mod config;
 pub mod fmu_problem;
 pub mod interrupt;
+pub mod literature;
+pub mod plots;
 pub mod pool;
 pub mod presets;
 pub mod progress;
