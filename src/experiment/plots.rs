@@ -140,9 +140,10 @@ pub fn quantity_unit(name: &str) -> Option<&'static str> {
     }
 }
 
-/// An axis label: the name with its unit in brackets when the unit is known.
-pub fn axis_label(name: &str) -> String {
-    match quantity_unit(name) {
+/// An axis label: the name with its unit in brackets; without a unit, the unit of a
+/// known Vehicle5Dof quantity ([`quantity_unit`]) if there is one.
+pub fn axis_label(name: &str, unit: Option<&str>) -> String {
+    match unit.or_else(|| quantity_unit(name)) {
         Some(unit) => format!("{name} [{unit}]"),
         None => name.to_owned(),
     }
@@ -164,10 +165,10 @@ pub struct NamedPoint {
 pub struct FrontPlot {
     /// Caption, e.g. the preset's name.
     pub title: String,
-    /// Objective on the horizontal axis (its unit is looked up).
-    pub x_objective: String,
-    /// Objective on the vertical axis.
-    pub y_objective: String,
+    /// Horizontal axis: objective and unit, e.g. from [`axis_label`].
+    pub x_label: String,
+    /// Vertical axis: objective and unit.
+    pub y_label: String,
     /// Members of the population that are not on the first front.
     pub dominated: Vec<(f64, f64)>,
     /// The first non-dominated front.
@@ -183,8 +184,8 @@ pub struct FrontPlot {
 pub fn front_plot_svg(plot: &FrontPlot) -> Result<String, PlotError> {
     let panel = ScatterPanel {
         title: plot.title.clone(),
-        x_label: axis_label(&plot.x_objective),
-        y_label: axis_label(&plot.y_objective),
+        x_label: plot.x_label.clone(),
+        y_label: plot.y_label.clone(),
         layers: front_layers(plot),
     };
     render(&plot.title, (900, 650), |root| draw_scatter(root, &panel))
@@ -329,6 +330,20 @@ pub fn scatter_svg(panel: &ScatterPanel, size: (u32, u32)) -> Result<String, Plo
 /// Renders one line panel.
 pub fn line_svg(panel: &LinePanel, size: (u32, u32)) -> Result<String, PlotError> {
     render(&panel.title, size, |root| draw_lines(root, panel))
+}
+
+/// Renders a [`FrontPlot`] into `path`.
+pub fn write_front_plot(path: &Path, plot: &FrontPlot) -> Result<(), PlotError> {
+    write_svg(path, &front_plot_svg(plot)?)
+}
+
+/// Renders a run's history into `path`.
+pub fn write_history_plot(
+    path: &Path,
+    title: &str,
+    history: &[HistoryPoint],
+) -> Result<(), PlotError> {
+    write_svg(path, &history_plot_svg(title, history)?)
 }
 
 /// Writes an SVG text atomically (a reader never sees half a figure).
@@ -550,8 +565,8 @@ mod tests {
     fn sample_front() -> FrontPlot {
         FrontPlot {
             title: "paper-acc-v1".into(),
-            x_objective: "peak_acc_seat".into(),
-            y_objective: "peak_v_1".into(),
+            x_label: axis_label("peak_acc_seat", None),
+            y_label: axis_label("peak_v_1", Some("m/s")),
             dominated: vec![(3.0, 1.2), (3.5, 1.0)],
             first_front: vec![(1.5, 1.3), (2.0, 0.9), (3.0, 0.7)],
             literature: vec![NamedPoint {
@@ -611,6 +626,10 @@ mod tests {
     fn units_of_aggregates_follow_their_signal() {
         assert_eq!(quantity_unit("rms_d_2"), Some("m"));
         assert_eq!(quantity_unit("min_acc_seat"), Some("m/s^2"));
-        assert_eq!(axis_label("something"), "something");
+        assert_eq!(axis_label("something", None), "something");
+        assert_eq!(
+            axis_label("peak_acc_seat", Some("m/s2")),
+            "peak_acc_seat [m/s2]"
+        );
     }
 }
