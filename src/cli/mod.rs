@@ -1,10 +1,12 @@
 //! Command-line front end: argument parsing (clap) and one module per subcommand.
 
-pub mod inspect;
-pub mod simulate;
 mod bench_suite;
+pub mod inspect;
+mod montecarlo;
 mod optimize;
 pub mod output;
+mod response;
+pub mod simulate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -31,6 +33,12 @@ pub enum Command {
     /// Run every algorithm on the benchmark problems over many seeds; write suite.csv and
     /// suite.md (medians and IQRs of HV and IGD beside pymoo 0.6.2's).
     BenchSuite(bench_suite::BenchSuiteArgs),
+    /// Drive designs (a CSV with a `point` column) over random roads 1..=N; write
+    /// per-road extremes, summary statistics, pairwise dominance fractions and a figure.
+    Montecarlo(montecarlo::MonteCarloArgs),
+    /// Time series of designs (name=value pairs or literature points) on the double bump
+    /// or a random road; write response.csv and response.svg.
+    Response(response::ResponseArgs),
 }
 
 /// Runs the command line and maps any error to a one-paragraph message on stderr.
@@ -61,5 +69,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Optimize(args) => optimize::run(args),
         Command::BenchSuite(args) => bench_suite::run(args),
+        Command::Montecarlo(args) => montecarlo::run(&args),
+        Command::Response(args) => response::run(&args),
     }
 }

@@ -38,10 +38,51 @@ pub struct LiteraturePoint {
     pub printed: [f64; 5],
 }
 
+/// A named design: values of FMU parameters (the design variables, or any subset of the
+/// model's Real parameters), the unit every experiment evaluates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Design {
+    /// Name in tables and plots (`C1`, `F'`, `C1 (ours)`, ...).
+    pub label: String,
+    /// `(parameter, value)` pairs, in a fixed order.
+    pub assignments: Vec<(String, f64)>,
+}
+
+impl Design {
+    /// The values of `names`, in that order, or the first name the design does not set.
+    pub fn values_of(&self, names: &[String]) -> Result<Vec<f64>, LiteratureError> {
+        names
+            .iter()
+            .map(|name| {
+                self.assignments
+                    .iter()
+                    .find(|(n, _)| n == name)
+                    .map(|(_, v)| *v)
+                    .ok_or_else(|| LiteratureError::MissingValue {
+                        design: self.label.clone(),
+                        name: name.clone(),
+                    })
+            })
+            .collect()
+    }
+
+    /// The parameter names, in order.
+    pub fn names(&self) -> Vec<String> {
+        self.assignments.iter().map(|(n, _)| n.clone()).collect()
+    }
+}
+
 impl LiteraturePoint {
-    /// The design as `(name, value)` pairs, ready to set on the FMU.
-    pub fn design_assignments(&self) -> Vec<(&'static str, f64)> {
-        DESIGN_VARIABLES.iter().copied().zip(self.design).collect()
+    /// The point as a [`Design`] of the seven design variables.
+    pub fn to_design(&self) -> Design {
+        Design {
+            label: self.label.clone(),
+            assignments: DESIGN_VARIABLES
+                .iter()
+                .map(|n| (*n).to_owned())
+                .zip(self.design)
+                .collect(),
+        }
     }
 
     /// The printed value of one of the paper's objectives.
@@ -63,6 +104,14 @@ pub enum LiteratureError {
         label: String,
         /// Every label, comma-separated.
         known: String,
+    },
+    /// A design lacks a value an evaluation needs.
+    #[error("design `{design}` has no value for `{name}`; give every design variable a value")]
+    MissingValue {
+        /// The design's label.
+        design: String,
+        /// The missing parameter.
+        name: String,
     },
     /// The table does not have the expected shape.
     #[error("the literature table is malformed: {0}")]
@@ -177,6 +226,15 @@ mod tests {
                 assert!((lo..=hi).contains(value), "{}: {value}", point.label);
             }
         }
+    }
+
+    #[test]
+    fn a_design_gives_its_values_in_any_order_and_names_a_missing_one() {
+        let design = literature_point("C'1").unwrap().to_design();
+        let names = ["r".to_owned(), "k_ss".to_owned()];
+        assert_eq!(design.values_of(&names).unwrap(), vec![0.49804, 111177.0]);
+        let error = design.values_of(&["m_c".to_owned()]).unwrap_err();
+        assert!(error.to_string().contains("`m_c`"), "{error}");
     }
 
     #[test]

@@ -379,6 +379,21 @@ fn render(
     Ok(svg)
 }
 
+/// A tick label: at most four significant digits, without trailing zeros.
+fn tick_label(value: &f64) -> String {
+    if *value == 0.0 {
+        return "0".to_owned();
+    }
+    let magnitude = value.abs().log10().floor();
+    let decimals = (3.0 - magnitude).clamp(0.0, 12.0) as usize;
+    let text = format!("{value:.decimals$}");
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        text
+    }
+}
+
 /// The data range `[lo, hi]` of finite values, widened by 5 % (and to a unit interval
 /// around a single value) so that no marker sits on the frame.
 fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -414,6 +429,8 @@ fn draw_scatter(area: &Area<'_>, panel: &ScatterPanel) -> DrawResult {
         .configure_mesh()
         .x_desc(&panel.x_label)
         .y_desc(&panel.y_label)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .label_style(("sans-serif", 15))
         .axis_desc_style(("sans-serif", 17))
         .light_line_style(WHITE.mix(0.0))
@@ -523,6 +540,8 @@ fn draw_lines(area: &Area<'_>, panel: &LinePanel) -> DrawResult {
         .configure_mesh()
         .x_desc(&panel.x_label)
         .y_desc(&panel.y_label)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
         .label_style(("sans-serif", 15))
         .axis_desc_style(("sans-serif", 17))
         .light_line_style(WHITE.mix(0.0))
@@ -620,6 +639,16 @@ mod tests {
         assert_eq!(padded_range(std::iter::empty()), (0.0, 1.0));
         let (lo, hi) = padded_range([0.0, 10.0].into_iter());
         assert!((lo + 0.5).abs() < 1e-12 && (hi - 10.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn tick_labels_drop_needless_decimals() {
+        assert_eq!(tick_label(&100.0), "100");
+        assert_eq!(tick_label(&0.0), "0");
+        assert_eq!(tick_label(&1.25), "1.25");
+        assert_eq!(tick_label(&0.0125), "0.0125");
+        assert_eq!(tick_label(&-2.5), "-2.5");
+        assert_eq!(tick_label(&123456.0), "123456");
     }
 
     #[test]

@@ -1,0 +1,72 @@
+//! `mfde montecarlo`: designs from a CSV file driven over random roads `1..=N`
+//! ([`crate::experiment::montecarlo`]), writing `montecarlo.csv`, `summary.csv`,
+//! `summary.md`, `dominance.csv` and `montecarlo.svg`.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Args;
+
+use super::output::ensure_directory;
+use crate::experiment::montecarlo::{parse_designs, run_monte_carlo, write_monte_carlo};
+use crate::experiment::presets::locate_fmu;
+use crate::fmi::Fmu;
+
+/// Arguments of `mfde montecarlo`.
+#[derive(Debug, Args)]
+pub struct MonteCarloArgs {
+    /// CSV with a `point` column (labels) and one column per design variable (k_ss,
+    /// c_ss, ...); columns naming model outputs and text columns are ignored, so
+    /// data/literature_points.csv works as it is.
+    #[arg(long, value_name = "FILE")]
+    pub designs: PathBuf,
+    /// Number of random roads (road_seed 1..=N).
+    #[arg(long, default_value_t = 1000)]
+    pub roads: u32,
+    /// The FMU (default: $MFDE_FMU, then <exe dir>/../fmu/Vehicle5Dof.fmu, then
+    /// ./target/fmu/Vehicle5Dof.fmu).
+    #[arg(long, value_name = "FILE")]
+    pub fmu: Option<PathBuf>,
+    /// Evaluation threads (0 = all cores); results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Runs `mfde montecarlo`.
+pub fn run(args: &MonteCarloArgs) -> anyhow::Result<()> {
+    let fmu = open_fmu(args.fmu.as_deref())?;
+    let text = std::fs::read_to_string(&args.designs)
+        .with_context(|| format!("cannot read the designs file {}", args.designs.display()))?;
+    let origin = args.designs.display().to_string();
+    let designs = parse_designs(&text, &origin, fmu.model_description())?;
+    ensure_directory(&args.out)?;
+    let started = Instant::now();
+    let result = run_monte_carlo(&fmu, &designs, args.roads, args.threads)?;
+    let seconds = started.elapsed().as_secs_f64();
+    write_monte_carlo(&result, &args.out)?;
+    let failed = result.outcomes.iter().filter(|o| o.is_err()).count();
+    if failed > 0 {
+        eprintln!(
+            "warning: {failed} of {} evaluations failed; their rows in montecarlo.csv carry the FMU's message",
+            result.outcomes.len()
+        );
+    }
+    println!(
+        "{} designs x {} roads = {} evaluations in {seconds:.2} s; results in {}",
+        designs.len(),
+        args.roads,
+        result.outcomes.len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// Opens the FMU given on the command line or found in the default places.
+pub fn open_fmu(explicit: Option<&std::path::Path>) -> anyhow::Result<Fmu> {
+    let path = locate_fmu(explicit)?;
+    Fmu::open(&path).with_context(|| format!("cannot open the FMU {}", path.display()))
+}
