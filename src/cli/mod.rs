@@ -5,6 +5,7 @@ pub mod inspect;
 mod montecarlo;
 mod optimize;
 pub mod output;
+mod paper;
 mod response;
 pub mod simulate;
 
@@ -39,6 +40,9 @@ pub enum Command {
     /// Time series of designs (name=value pairs or literature points) on the double bump
     /// or a random road; write response.csv and response.svg.
     Response(response::ResponseArgs),
+    /// The paper's experiments end to end: the five preset runs, the literature points
+    /// on the same road, dominance verdicts, Monte Carlo, double bump, report.md.
+    Paper(paper::PaperArgs),
 }
 
 /// Runs the command line and maps any error to a one-paragraph message on stderr.
@@ -71,5 +75,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::BenchSuite(args) => bench_suite::run(args),
         Command::Montecarlo(args) => montecarlo::run(&args),
         Command::Response(args) => response::run(&args),
+        Command::Paper(args) => paper::run(&args),
     }
 }
