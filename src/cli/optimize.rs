@@ -25,7 +25,7 @@ use crate::optim::algorithms::AlgorithmConfig;
 use crate::optim::indicators::{hypervolume, igd};
 use crate::optim::problem::Problem;
 use crate::optim::problems::Benchmark;
-use crate::optim::run::{Checkpoint, RunConfig, RunOutcome, Runner};
+use crate::optim::run::{Checkpoint, RunConfig, Runner};
 
 /// Arguments of `mfde optimize`.
 #[derive(Debug, Args)]
@@ -76,6 +76,11 @@ pub struct OptimizeArgs {
     /// the configuration's].
     #[arg(long, value_name = "K")]
     pub checkpoint_every: Option<usize>,
+    /// Stop after generation G as Ctrl-C does (results and a checkpoint are written,
+    /// exit code 0), e.g. to split a long run into time-limited batch jobs; continue
+    /// with --resume.
+    #[arg(long, value_name = "G")]
+    pub stop_at: Option<usize>,
     /// No progress output.
     #[arg(long)]
     pub quiet: bool,
@@ -134,10 +139,30 @@ pub fn run(args: OptimizeArgs) -> anyhow::Result<()> {
         print!("{}", preset(name)?);
         return Ok(());
     }
-    if run_session(&args)? == RunOutcome::Finished {
-        Ok(())
-    } else {
-        std::process::exit(INTERRUPTED_EXIT_CODE)
+    match run_session(&args)? {
+        Ending::Interrupted { .. } => std::process::exit(INTERRUPTED_EXIT_CODE),
+        Ending::Finished | Ending::StoppedAt { .. } => Ok(()),
+    }
+}
+
+/// How a session ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Ending {
+    /// All generations made.
+    Finished,
+    /// Ctrl-C after this generation.
+    Interrupted { generation: usize },
+    /// `--stop-at` reached.
+    StoppedAt { generation: usize },
+}
+
+impl Ending {
+    fn name(self) -> &'static str {
+        match self {
+            Ending::Finished => "finished",
+            Ending::Interrupted { .. } => "interrupted",
+            Ending::StoppedAt { .. } => "stopped",
+        }
     }
 }
 
@@ -158,10 +183,11 @@ struct Session {
     checkpoint: Option<Checkpoint>,
     threads: Option<usize>,
     checkpoint_every: usize,
+    stop_at: Option<usize>,
     quiet: bool,
 }
 
-fn run_session(args: &OptimizeArgs) -> anyhow::Result<RunOutcome> {
+fn run_session(args: &OptimizeArgs) -> anyhow::Result<Ending> {
     let session = match &args.resume {
         Some(dir) => resumed_session(args, dir)?,
         None => new_session(args)?,
@@ -193,6 +219,7 @@ fn new_session(args: &OptimizeArgs) -> anyhow::Result<Session> {
         checkpoint: None,
         threads: args.threads,
         checkpoint_every: args.checkpoint_every.unwrap_or(checkpoint_every),
+        stop_at: args.stop_at,
         quiet: args.quiet,
     })
 }
@@ -273,6 +300,7 @@ fn resumed_session(args: &OptimizeArgs, dir: &Path) -> anyhow::Result<Session> {
         checkpoint: Some(checkpoint),
         threads: args.threads,
         checkpoint_every: args.checkpoint_every.unwrap_or(every),
+        stop_at: args.stop_at,
         quiet: args.quiet,
     })
 }
@@ -281,7 +309,7 @@ fn run_benchmark(
     session: &Session,
     benchmark: &Benchmark,
     args: &OptimizeArgs,
-) -> anyhow::Result<RunOutcome> {
+) -> anyhow::Result<Ending> {
     let threads = session.threads.unwrap_or(1);
     let runner = match &session.checkpoint {
         Some(checkpoint) => {
@@ -314,11 +342,7 @@ fn run_benchmark(
     })
 }
 
-fn run_fmu(
-    session: &Session,
-    config: &ExperimentConfig,
-    origin: &str,
-) -> anyhow::Result<RunOutcome> {
+fn run_fmu(session: &Session, config: &ExperimentConfig, origin: &str) -> anyhow::Result<Ending> {
     let fmu_path = locate_fmu(config.fmu.path.as_deref())?;
     let fmu = Fmu::open(&fmu_path)
         .with_context(|| format!("cannot open the FMU {}", fmu_path.display()))?;
@@ -372,7 +396,7 @@ fn drive(
     mut runner: Runner<'_>,
     context: &RecordContext,
     finish_record: &dyn Fn(&Runner<'_>, &mut RunRecord),
-) -> anyhow::Result<RunOutcome> {
+) -> anyhow::Result<Ending> {
     let started = Instant::now();
     let start_generation = runner.generation();
     let evaluations_before = runner.snapshot().evaluations;
@@ -397,10 +421,7 @@ fn drive(
         config: runner.checkpoint().config,
         seed: runner.checkpoint().config.seed,
         threads: context.threads,
-        outcome: match outcome {
-            RunOutcome::Finished => "finished",
-            RunOutcome::Stopped { .. } => "interrupted",
-        },
+        outcome: outcome.name(),
         generations_completed: runner.generation(),
         resumed_from_generation: resumed,
         evaluations: snapshot.evaluations,
@@ -427,7 +448,7 @@ fn generations(
     progress: &mut Progress,
     session: &Session,
     stop: &AtomicBool,
-) -> anyhow::Result<RunOutcome> {
+) -> anyhow::Result<Ending> {
     let start = runner.generation();
     loop {
         let snapshot = runner.snapshot();
@@ -440,16 +461,19 @@ fn generations(
             dir.write_checkpoint(runner)?;
         }
         if stop.load(Ordering::SeqCst) {
-            return Ok(RunOutcome::Stopped { generation });
+            return Ok(Ending::Interrupted { generation });
+        }
+        if session.stop_at == Some(generation) && !runner.is_finished() {
+            return Ok(Ending::StoppedAt { generation });
         }
         if runner.is_finished() {
-            return Ok(RunOutcome::Finished);
+            return Ok(Ending::Finished);
         }
         runner.step();
     }
 }
 
-fn report(record: &RunRecord, out: &Path, outcome: RunOutcome) {
+fn report(record: &RunRecord, out: &Path, outcome: Ending) {
     let failures = if record.failed_evaluations > 0 {
         format!(", {} failed evaluations", record.failed_evaluations)
     } else {
@@ -462,7 +486,7 @@ fn report(record: &RunRecord, out: &Path, outcome: RunOutcome) {
         .final_igd
         .map_or_else(String::new, |igd| format!(", IGD {igd:.6}"));
     match outcome {
-        RunOutcome::Finished => println!(
+        Ending::Finished => println!(
             "{} on {}: {} generations, {} evaluations{failures}{hv}{igd}, {:.2} s; results in {}",
             record.config.algorithm.name(),
             record.problem,
@@ -471,8 +495,9 @@ fn report(record: &RunRecord, out: &Path, outcome: RunOutcome) {
             record.wall_seconds,
             out.display()
         ),
-        RunOutcome::Stopped { generation } => eprintln!(
-            "interrupted after generation {generation}: results and checkpoint written to {}; continue with `mfde optimize --resume {}`",
+        Ending::Interrupted { generation } | Ending::StoppedAt { generation } => eprintln!(
+            "{} after generation {generation}: results and checkpoint written to {}; continue with `mfde optimize --resume {}`",
+            outcome.name(),
             out.display(),
             out.display()
         ),

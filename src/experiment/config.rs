@@ -243,12 +243,12 @@ impl Default for OutputSection {
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
     /// Not valid TOML, or a key or value the schema does not have.
-    #[error("{origin}: {source}")]
+    #[error("{origin}: {error}")]
     Parse {
         /// The file or preset.
         origin: String,
         /// toml's error, with line, column and the offending text.
-        source: toml::de::Error,
+        error: toml::de::Error,
     },
     /// A name that does not fit the model description.
     #[error(transparent)]
@@ -337,9 +337,9 @@ pub enum ConfigError {
 impl ExperimentConfig {
     /// Parses TOML; `origin` names the file or preset in errors.
     pub fn parse(text: &str, origin: &str) -> Result<ExperimentConfig, ConfigError> {
-        toml::from_str(text).map_err(|source| ConfigError::Parse {
+        toml::from_str(text).map_err(|error| ConfigError::Parse {
             origin: origin.to_owned(),
-            source,
+            error,
         })
     }
 
@@ -388,13 +388,14 @@ impl ExperimentConfig {
                     name: entry.name.clone(),
                 });
             }
+            // Resolved by `parameter_for` just above.
             let variable =
                 model
                     .variable(&entry.name)
-                    .map_err(|source| PlanError::UnknownVariable {
+                    .map_err(|lookup| PlanError::UnknownVariable {
                         role: "design variable",
                         name: entry.name.clone(),
-                        source,
+                        lookup,
                     })?;
             design.push(design_variable(model, variable, entry)?);
         }

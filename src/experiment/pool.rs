@@ -116,14 +116,14 @@ pub struct Probe {
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {
     /// The model has no variable of that name.
-    #[error("{role} `{name}`: {source}")]
+    #[error("{role} `{name}`: {lookup}")]
     UnknownVariable {
         /// Where the name was used ("design variable", "objective", "parameter").
         role: &'static str,
         /// The name.
         name: String,
         /// The lookup error, with "did you mean" or the list of names.
-        source: ModelDescriptionError,
+        lookup: ModelDescriptionError,
     },
     /// Only parameters may be set before initialisation.
     #[error(
@@ -187,10 +187,10 @@ pub enum PlanError {
     },
     /// The operating system refused a worker thread.
     #[error("cannot start an evaluation thread: {0}; try fewer --threads")]
-    Spawn(#[source] std::io::Error),
+    Spawn(std::io::Error),
     /// `fmi2Instantiate` failed.
     #[error("cannot create an FMU instance for the evaluation pool: {0}")]
-    Instantiate(#[source] InstanceError),
+    Instantiate(InstanceError),
 }
 
 fn lookup<'m>(
@@ -200,10 +200,10 @@ fn lookup<'m>(
 ) -> Result<&'m crate::fmi::model_description::ScalarVariable, PlanError> {
     model
         .variable(name)
-        .map_err(|source| PlanError::UnknownVariable {
+        .map_err(|lookup| PlanError::UnknownVariable {
             role,
             name: name.to_owned(),
-            source,
+            lookup,
         })
 }
 

@@ -41,7 +41,7 @@ pub enum PresetError {
     },
     /// None of the default locations holds the FMU.
     #[error(
-        "cannot find {FMU_FILE}; tried: {}. Build it with `cargo xtask fmu`, or pass --fmu <path> or set {FMU_ENV}",
+        "cannot find {FMU_FILE}; tried: {}; build it with `cargo xtask fmu`, or pass --fmu <path> or set {FMU_ENV}",
         tried.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
     )]
     FmuNotFound {

@@ -112,11 +112,18 @@ struct TradeoffRecord<'a> {
     /// Size of the final first front.
     front_size: usize,
     /// Design variable names and values of the chosen point.
+    #[serde(serialize_with = "as_map")]
     design: Vec<(&'a str, f64)>,
     /// Objective names and values of the chosen point.
+    #[serde(serialize_with = "as_map")]
     objectives: Vec<(&'a str, f64)>,
     #[serde(flatten)]
     choice: Tradeoff,
+}
+
+/// Name-value pairs as a JSON object, in their order.
+fn as_map<S: serde::Serializer>(pairs: &[(&str, f64)], serializer: S) -> Result<S::Ok, S::Error> {
+    serializer.collect_map(pairs.iter().map(|(k, v)| (k, v)))
 }
 
 /// The files of one run being written; see the module documentation.
