@@ -375,8 +375,8 @@ impl MonteCarlo {
 
     /// Per design: statistics of `max_acc_seat` and of `-min_acc_seat`.
     pub fn summary(&self) -> Vec<SummaryRow> {
-        let quantities: [(&'static str, fn(&[f64]) -> f64); 2] =
-            [("max_acc_seat", |v| v[1]), ("-min_acc_seat", |v| -v[0])];
+        type Quantity = (&'static str, fn(&[f64]) -> f64);
+        let quantities: [Quantity; 2] = [("max_acc_seat", |v| v[1]), ("-min_acc_seat", |v| -v[0])];
         let mut rows = Vec::with_capacity(2 * self.designs.len());
         for (d, label) in self.designs.iter().enumerate() {
             for (quantity, pick) in quantities {

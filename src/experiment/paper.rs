@@ -620,7 +620,8 @@ fn plane_panel(results: &PaperResults, five: &RunResult, k: usize) -> ScatterPan
     let literature_here = named(&|p| {
         p.source != "ours"
             && (spaces_of(p.label.trim_end_matches(" (paper)")).contains(&Space::Plane(k))
-                || p.label.starts_with("F'"))
+                || p.label == "F'"
+                || p.label == "F (paper)")
     });
     ScatterPanel {
         title: format!("plane {k}: {} (Figure {})", PAPER_OBJECTIVES[k], k + 6),

@@ -9,9 +9,7 @@ use std::fmt::Write;
 
 use super::literature::{DESIGN_VARIABLES, PAPER_OBJECTIVES};
 use super::montecarlo::MonteCarlo;
-use super::paper::{
-    DOUBLE_BUMP_DESIGNS, EvaluatedPoint, MONTE_CARLO_GROUPS, PaperResults, Space, Verdict, files,
-};
+use super::paper::{EvaluatedPoint, MONTE_CARLO_GROUPS, PaperResults, Space, Verdict, files};
 use super::response::Response;
 use crate::optim::population::dominates;
 
@@ -298,14 +296,14 @@ fn double_bump_section(text: &mut String, response: &Response) {
          the 5 s run, m/s^2 (`double_bump/response.csv`). The paper's F' was designed for \
          this road; ours for the random one.\n"
     );
-    table_header(text, &["design", "peak |acc_seat|", "rms acc_seat"]);
+    table_header(text, &["design", "peak abs(acc_seat)", "rms acc_seat"]);
     for (label, signals) in response.designs.iter().zip(&response.values) {
         let acc = &signals[0];
         let peak = acc.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let rms = (acc.iter().map(|v| v * v).sum::<f64>() / acc.len().max(1) as f64).sqrt();
         table_row(text, &[label.clone(), number(peak), number(rms)]);
     }
-    let _ = writeln!(text, "\n(designs: {})\n", DOUBLE_BUMP_DESIGNS.join(", "));
+    text.push('\n');
 }
 
 fn figures_section(text: &mut String) {
