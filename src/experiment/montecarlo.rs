@@ -624,20 +624,9 @@ pub fn monte_carlo_svg(
             .collect();
         let max: Vec<(f64, f64)> = extremes.iter().map(|&(r, _, hi)| (r, hi)).collect();
         let min: Vec<(f64, f64)> = extremes.iter().map(|&(r, lo, _)| (r, lo)).collect();
-        layers.push(plots::plain_layer(
-            &format!("{label} max"),
-            color,
-            Marker::Dot,
-            2,
-            &max,
-        ));
-        layers.push(plots::plain_layer(
-            &format!("{label} min"),
-            color,
-            Marker::Ring,
-            2,
-            &min,
-        ));
+        // One legend entry per design; the title explains filled and open markers.
+        layers.push(plots::plain_layer(label, color, Marker::Dot, 2, &max));
+        layers.push(plots::plain_layer("", color, Marker::Ring, 2, &min));
     }
     let panel = ScatterPanel {
         title: format!("{title} (filled: max, open: min)"),
