@@ -483,3 +483,31 @@ fn bad_inputs_fail_with_a_message_that_says_what_to_fix() {
         "{message}"
     );
 }
+
+#[test]
+fn montecarlo_files_do_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let designs = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/literature_points.csv");
+    let run = |threads: &str| {
+        let out = dir.path().join(format!("threads-{threads}"));
+        succeed(&[
+            "montecarlo",
+            "--designs",
+            designs.to_str().unwrap(),
+            "--roads",
+            "3",
+            "--threads",
+            threads,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        [
+            "montecarlo.csv",
+            "summary.csv",
+            "dominance.csv",
+            "montecarlo.svg",
+        ]
+        .map(|file| std::fs::read(out.join(file)).unwrap())
+    };
+    assert_eq!(run("1"), run("2"), "same bytes on 1 and 2 threads");
+}
