@@ -65,15 +65,17 @@ pub struct RunResult {
     pub tradeoff: Member,
 }
 
-/// Reads the run of `preset_name` in `dir`.
-pub fn read_run(dir: &Path, preset_name: &str) -> anyhow::Result<RunResult> {
+/// Reads the run of `preset_name` in `dir`; column names follow the preset's problem on
+/// `model`.
+pub fn read_run(
+    dir: &Path,
+    preset_name: &str,
+    model: &crate::fmi::ModelDescription,
+) -> anyhow::Result<RunResult> {
     let config = ExperimentConfig::parse(preset(preset_name)?, preset_name)?;
-    let variables: Vec<String> = config.design.iter().map(|d| d.name.clone()).collect();
-    let objectives: Vec<String> = config
-        .objective
-        .iter()
-        .map(|o| o.label.clone().unwrap_or_else(|| o.output.clone()))
-        .collect();
+    let spec = config.problem_spec(model)?;
+    let variables: Vec<String> = spec.design.iter().map(|d| d.name.clone()).collect();
+    let objectives: Vec<String> = spec.objectives.iter().map(|o| o.label.clone()).collect();
     let path = dir.join("front.csv");
     let mut reader = csv::Reader::from_path(&path).with_context(|| {
         format!(
@@ -277,7 +279,7 @@ pub fn analyse(fmu: &Fmu, out: &Path, roads: u32, threads: usize) -> anyhow::Res
     let runs = PLANE_PRESETS
         .iter()
         .chain(std::iter::once(&FIVE_OBJECTIVE_PRESET))
-        .map(|name| read_run(&out.join(name), name))
+        .map(|name| read_run(&out.join(name), name, fmu.model_description()))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let points = evaluate_points(fmu, &our_points(&runs), threads)?;
     let verdicts = judge(&runs, &points);
