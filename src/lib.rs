@@ -6,8 +6,10 @@
 //!   instance → simulation), independent of the optimizer;
 //! - [`optim`]: the optimizer (problems, operators, the fuzzy controller, MFDE and its
 //!   baselines, indicators), independent of FMI;
+//! - [`tui_bridge`]: the optimiser behind the terminal UI of `mfde-tui`;
 //! - the command line in `src/main.rs` and [`cli`] joins them.
 
 pub mod cli;
 pub mod fmi;
 pub mod optim;
+pub mod tui_bridge;

@@ -1,10 +1,10 @@
 //! Command-line front end: argument parsing (clap) and one module per subcommand.
 
-pub mod inspect;
-pub mod simulate;
 mod bench_suite;
+pub mod inspect;
 mod optimize;
 pub mod output;
+pub mod simulate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -1,0 +1,366 @@
+//! The optimiser's state as the view model of `mfde-tui`: names and units of the
+//! objectives and design variables, the literature designs evaluated on the run's own
+//! objectives, and one view snapshot per generation (ranks, first front, fuzzy state,
+//! trade-off point).
+//!
+//! A conversion is a copy of what the optimiser already computed, never a second
+//! computation of it: the fuzzy state comes from `optim::fuzzy`, the ranks from survival.
+
+use std::time::Duration;
+
+use mfde_tui::{
+    DesignVariable, FrontMember, FuzzySet, FuzzyState as ViewFuzzyState,
+    GenerationSnapshot as ViewSnapshot, LiteraturePoint, ProblemInfo, Quantity, RankedPoint,
+    Triangle,
+};
+
+use crate::optim::fuzzy::{FuzzyState, INPUT_SETS, OUTPUT_SETS, RULES, TriangularSet};
+use crate::optim::observer::GenerationSnapshot;
+use crate::optim::problem::Problem;
+
+/// The paper's design points and those of its references (SPEC §3), with their designs.
+pub const LITERATURE_CSV: &str = include_str!("../../data/literature_points.csv");
+
+/// Why the literature table cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum LiteratureError {
+    #[error("the literature table is not valid CSV ({0}); restore data/literature_points.csv")]
+    Csv(#[from] csv::Error),
+    #[error(
+        "literature point `{point}` has no number in column `{column}`; fix data/literature_points.csv"
+    )]
+    Value { point: String, column: String },
+}
+
+/// What the UI shows of a problem: each objective and design variable with its unit
+/// (`unit_of` maps a name to its unit; `None` shows no unit), and the literature designs.
+pub fn problem_info(
+    problem: &dyn Problem,
+    unit_of: &dyn Fn(&str) -> Option<String>,
+    literature: Vec<LiteraturePoint>,
+) -> ProblemInfo {
+    let quantity = |name: String| {
+        let unit = unit_of(&name).unwrap_or_default();
+        Quantity::new(name, unit)
+    };
+    let objectives = problem
+        .objective_names()
+        .into_iter()
+        .map(quantity)
+        .collect();
+    let variables = problem
+        .variable_names()
+        .into_iter()
+        .zip(problem.bounds())
+        .map(|(name, &(lower, upper))| DesignVariable {
+            quantity: quantity(name),
+            lower,
+            upper,
+        })
+        .collect();
+    ProblemInfo {
+        objectives,
+        variables,
+        literature,
+    }
+}
+
+/// The literature designs of `csv` as `(label, design)`, each design in the order of
+/// `variable_names`. Empty when the table lacks one of the variables: its designs belong
+/// to another problem (a benchmark has `x1..xn`, the vehicle `k_ss..r`).
+pub fn literature_designs(
+    csv: &str,
+    variable_names: &[String],
+) -> Result<Vec<(String, Vec<f64>)>, LiteratureError> {
+    let mut reader = csv::Reader::from_reader(csv.as_bytes());
+    let headers = reader.headers()?.clone();
+    let Some(columns) = variable_names
+        .iter()
+        .map(|name| headers.iter().position(|h| h == name))
+        .collect::<Option<Vec<usize>>>()
+    else {
+        return Ok(Vec::new());
+    };
+    let mut designs = Vec::new();
+    for record in reader.records() {
+        let record = record?;
+        let label = record.get(0).unwrap_or_default().to_owned();
+        let design = columns
+            .iter()
+            .map(|&c| {
+                record
+                    .get(c)
+                    .and_then(|cell| cell.trim().parse::<f64>().ok())
+                    .ok_or_else(|| LiteratureError::Value {
+                        point: label.clone(),
+                        column: headers[c].to_owned(),
+                    })
+            })
+            .collect::<Result<Vec<f64>, _>>()?;
+        designs.push((label, design));
+    }
+    Ok(designs)
+}
+
+/// The literature designs evaluated by `problem` itself, so they are drawn on the run's
+/// objectives and road (SPEC §3: the printed values come from another road). A design
+/// whose evaluation fails is left out.
+pub fn literature_points(
+    problem: &dyn Problem,
+    designs: Vec<(String, Vec<f64>)>,
+) -> Vec<LiteraturePoint> {
+    let (labels, xs): (Vec<String>, Vec<Vec<f64>>) = designs.into_iter().unzip();
+    let results = problem.evaluate_batch(&xs);
+    labels
+        .into_iter()
+        .zip(results)
+        .filter_map(|(label, result)| {
+            result
+                .ok()
+                .map(|objectives| LiteraturePoint { label, objectives })
+        })
+        .collect()
+}
+
+/// The view of one generation. `trade_off` is the first-front index of the trade-off
+/// point, computed by the caller with the experiment's trade-off rule.
+pub fn snapshot(snapshot: &GenerationSnapshot, trade_off: Option<usize>) -> ViewSnapshot {
+    let population = snapshot
+        .objectives
+        .iter()
+        .zip(&snapshot.ranks)
+        .filter_map(|(objectives, &rank)| {
+            objectives.as_ref().map(|objectives| RankedPoint {
+                objectives: objectives.clone(),
+                rank,
+            })
+        })
+        .collect();
+    let first_front = snapshot
+        .first_front
+        .iter()
+        .map(|member| FrontMember {
+            objectives: member.objectives.clone(),
+            variables: member.x.clone(),
+        })
+        .collect();
+    let control = &snapshot.control;
+    ViewSnapshot {
+        generation: snapshot.generation,
+        max_generations: snapshot.generations,
+        evaluations: snapshot.evaluations as u64,
+        evaluations_per_second: rate(snapshot.evaluations, snapshot.elapsed),
+        elapsed: snapshot.elapsed,
+        mutation_factor: control.mutation_factor.unwrap_or(f64::NAN),
+        diversity: control.diversity.unwrap_or(f64::NAN),
+        fuzzy: control.fuzzy.as_ref().map(fuzzy_state),
+        population,
+        first_front,
+        trade_off,
+        hypervolume: snapshot.hypervolume,
+        failed_evaluations: snapshot.failed_evaluations as u64,
+        last_failure: None,
+    }
+}
+
+/// Evaluations per second of wall time; 0 before any time has passed.
+fn rate(evaluations: usize, elapsed: Duration) -> f64 {
+    let seconds = elapsed.as_secs_f64();
+    if seconds > 0.0 {
+        evaluations as f64 / seconds
+    } else {
+        0.0
+    }
+}
+
+/// The controller's evaluation for one generation, with the constant sets and rules it
+/// was evaluated with.
+pub fn fuzzy_state(state: &FuzzyState) -> ViewFuzzyState {
+    ViewFuzzyState {
+        generation_input: state.generation,
+        diversity_input: state.diversity,
+        input_sets: INPUT_SETS.map(|set| fuzzy_set(&set)),
+        output_sets: OUTPUT_SETS.iter().map(fuzzy_set).collect(),
+        generation_degrees: state.generation_memberships,
+        diversity_degrees: state.diversity_memberships,
+        rule_outputs: RULES,
+        firing_strengths: state.firing_strengths,
+        aggregated_output: state.aggregated.clone(),
+        centroid: state.mutation_factor,
+    }
+}
+
+fn fuzzy_set(set: &TriangularSet) -> FuzzySet {
+    FuzzySet {
+        name: set.name.to_owned(),
+        triangle: Triangle {
+            a: set.a,
+            b: set.b,
+            c: set.c,
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::optim::algorithms::ControlInfo;
+    use crate::optim::fuzzy::infer;
+    use crate::optim::observer::FrontMember as OptimFrontMember;
+    use crate::optim::problems::Benchmark;
+
+    const VEHICLE_VARIABLES: [&str; 7] = ["k_ss", "c_ss", "k_s1", "c_s1", "k_s2", "c_s2", "r"];
+
+    fn optim_snapshot() -> GenerationSnapshot {
+        GenerationSnapshot {
+            generation: 7,
+            generations: 20,
+            evaluations: 640,
+            failed_evaluations: 1,
+            control: ControlInfo {
+                mutation_factor: Some(0.42),
+                fuzzy: Some(infer(0.35, 0.8)),
+                diversity: Some(0.8),
+            },
+            first_front: vec![
+                OptimFrontMember {
+                    x: vec![0.1, 0.2],
+                    objectives: vec![0.0, 1.0],
+                },
+                OptimFrontMember {
+                    x: vec![0.3, 0.4],
+                    objectives: vec![1.0, 0.0],
+                },
+            ],
+            objectives: vec![
+                Some(vec![0.0, 1.0]),
+                Some(vec![1.0, 0.0]),
+                None,
+                Some(vec![1.5, 1.5]),
+            ],
+            ranks: vec![0, 0, 3, 1],
+            hypervolume: Some(0.5),
+            elapsed: Duration::from_secs(2),
+        }
+    }
+
+    #[test]
+    fn ranks_follow_their_members_and_failed_evaluations_are_left_out() {
+        let view = snapshot(&optim_snapshot(), None);
+        let ranked: Vec<(Vec<f64>, usize)> = view
+            .population
+            .iter()
+            .map(|p| (p.objectives.clone(), p.rank))
+            .collect();
+        assert_eq!(
+            ranked,
+            vec![
+                (vec![0.0, 1.0], 0),
+                (vec![1.0, 0.0], 0),
+                (vec![1.5, 1.5], 1)
+            ]
+        );
+        assert_eq!(view.failed_evaluations, 1);
+    }
+
+    #[test]
+    fn the_first_front_keeps_each_design_with_its_objectives() {
+        let view = snapshot(&optim_snapshot(), Some(1));
+        assert_eq!(view.first_front.len(), 2);
+        assert_eq!(view.first_front[1].variables, vec![0.3, 0.4]);
+        assert_eq!(view.first_front[1].objectives, vec![1.0, 0.0]);
+        assert_eq!(view.trade_off, Some(1));
+        assert_eq!((view.generation, view.max_generations), (7, 20));
+        assert_eq!(view.evaluations_per_second, 320.0);
+    }
+
+    #[test]
+    fn a_run_without_a_mutation_factor_shows_none_rather_than_a_number() {
+        let mut optim = optim_snapshot();
+        optim.control = ControlInfo::default();
+        let view = snapshot(&optim, None);
+        assert!(view.mutation_factor.is_nan());
+        assert!(view.diversity.is_nan());
+        assert!(view.fuzzy.is_none());
+    }
+
+    #[test]
+    fn the_fuzzy_state_maps_inputs_degrees_rules_and_centroid() {
+        let state = infer(0.35, 0.8);
+        let view = fuzzy_state(&state);
+        assert_eq!(view.generation_input, 0.35);
+        assert_eq!(view.diversity_input, 0.8);
+        assert_eq!(view.generation_degrees, state.generation_memberships);
+        assert_eq!(view.diversity_degrees, state.diversity_memberships);
+        assert_eq!(view.firing_strengths, state.firing_strengths);
+        assert_eq!(view.centroid, state.mutation_factor);
+        assert_eq!(view.aggregated_output, state.aggregated);
+        // Early with high diversity fires (Low, High), whose consequent is Very High.
+        assert_eq!(view.output_sets[view.rule_outputs[0][2]].name, "Very High");
+        assert_eq!(view.input_sets[1].name, "Medium");
+        assert_eq!(
+            view.input_sets[1].triangle,
+            Triangle {
+                a: 0.0,
+                b: 0.5,
+                c: 1.0
+            }
+        );
+        assert_eq!(view.output_sets.len(), 5);
+    }
+
+    #[test]
+    fn literature_designs_are_read_in_the_problems_variable_order() {
+        let mut names: Vec<String> = VEHICLE_VARIABLES.map(String::from).to_vec();
+        names.reverse();
+        let designs = literature_designs(LITERATURE_CSV, &names).expect("valid table");
+        assert_eq!(designs.len(), 18);
+        let (label, design) = &designs[0];
+        assert_eq!(label, "A");
+        assert_eq!(design[0], 0.472488, "r comes first when asked first");
+        assert_eq!(design[6], 50195.9, "k_ss last");
+    }
+
+    #[test]
+    fn a_problem_with_other_variables_gets_no_literature_designs() {
+        let names = Benchmark::by_name("zdt1").expect("zdt1").variable_names();
+        let designs = literature_designs(LITERATURE_CSV, &names).expect("valid table");
+        assert!(designs.is_empty());
+    }
+
+    #[test]
+    fn a_missing_value_names_the_point_and_column() {
+        let csv = "point,k_ss\nA,50000\nB,\n";
+        let error = literature_designs(csv, &["k_ss".to_owned()]).expect_err("B has no k_ss");
+        let message = error.to_string();
+        assert!(
+            message.contains("`B`") && message.contains("`k_ss`"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn literature_points_are_evaluated_by_the_problem_itself() {
+        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
+        let design = vec![0.25; 30];
+        let points = literature_points(&zdt1, vec![("P".to_owned(), design.clone())]);
+        assert_eq!(points.len(), 1);
+        assert_eq!(points[0].label, "P");
+        assert_eq!(points[0].objectives, zdt1.objectives(&design));
+    }
+
+    #[test]
+    fn problem_info_carries_names_units_and_bounds() {
+        let zdt4 = Benchmark::by_name("zdt4").expect("zdt4");
+        let unit_of = |name: &str| (name == "f1").then(|| "m".to_owned());
+        let info = problem_info(&zdt4, &unit_of, Vec::new());
+        assert_eq!(info.objectives[0].label(), "f1 (m)");
+        assert_eq!(info.objectives[1].label(), "f2");
+        assert_eq!(info.variables.len(), 10);
+        assert_eq!(
+            (info.variables[1].lower, info.variables[1].upper),
+            (-5.0, 5.0)
+        );
+        assert_eq!(info.variables[0].quantity.name, "x1");
+    }
+}
