@@ -5,6 +5,7 @@ pub mod inspect;
 mod optimize;
 pub mod output;
 pub mod simulate;
+mod tui;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -31,6 +32,8 @@ pub enum Command {
     /// Run every algorithm on the benchmark problems over many seeds; write suite.csv and
     /// suite.md (medians and IQRs of HV and IGD beside pymoo 0.6.2's).
     BenchSuite(bench_suite::BenchSuiteArgs),
+    /// Run the optimisation with the terminal UI: live fronts, fuzzy F, progress, designs.
+    Tui(tui::TuiArgs),
 }
 
 /// Runs the command line and maps any error to a one-paragraph message on stderr.
@@ -61,5 +64,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Optimize(args) => optimize::run(args),
         Command::BenchSuite(args) => bench_suite::run(args),
+        Command::Tui(args) => tui::run(args),
     }
 }
