@@ -3,6 +3,7 @@
 //! time responses are simulated on a third thread. Results go to the run directory as
 //! in batch mode, when the run ends and when the user quits early.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, sync_channel};
 use std::thread;
@@ -63,7 +64,8 @@ struct Experiment {
     name: String,
     problem: Box<dyn Problem>,
     config: RunConfig,
-    unit_of: Box<dyn Fn(&str) -> Option<String>>,
+    /// Unit of each objective and design variable that has one, by name.
+    units: BTreeMap<String, String>,
     responses: Option<ResponseSetup>,
 }
 
@@ -159,7 +161,7 @@ fn benchmark_experiment(name: &str, args: &TuiArgs) -> anyhow::Result<Experiment
         name: benchmark.name().to_owned(),
         problem: Box::new(benchmark),
         config,
-        unit_of: Box::new(|_| None),
+        units: BTreeMap::new(),
         responses: None,
     })
 }
