@@ -10,6 +10,7 @@
 //! - the command line in `src/main.rs` and [`cli`] joins them.
 
 pub mod cli;
+pub mod experiment;
 pub mod fmi;
 pub mod optim;
 pub mod tui_bridge;
