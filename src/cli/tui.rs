@@ -14,6 +14,13 @@ use serde::Serialize;
 
 use super::optimize::{algorithm_by_name, run_config};
 use super::output::{ensure_directory, write_csv_atomically, write_json_atomically};
+use crate::experiment::config::ExperimentConfig;
+use crate::experiment::fmu_problem::FmuProblem;
+use crate::experiment::pool::SettableKind;
+use crate::experiment::presets::{locate_fmu, preset};
+use crate::experiment::tradeoff::tradeoff_point;
+use crate::fmi::Fmu;
+use crate::fmi::model_description::Value;
 use crate::optim::observer::{FrontMember, GenerationSnapshot};
 use crate::optim::problem::Problem;
 use crate::optim::problems::Benchmark;
@@ -73,11 +80,7 @@ struct Experiment {
 pub fn run(args: TuiArgs) -> anyhow::Result<()> {
     let experiment = match &args.problem {
         Some(name) => benchmark_experiment(name, &args)?,
-        // TODO(merge exp): FMU presets and --config come with `crate::experiment`.
-        None => anyhow::bail!(
-            "FMU experiments (--preset {}, --config) are not available in this build; use --problem zdt1",
-            args.preset
-        ),
+        None => fmu_experiment(&args)?,
     };
     let out = args.out.clone().unwrap_or_else(|| {
         Path::new("runs").join(format!(
@@ -93,7 +96,7 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
     let literature = convert::literature_points(experiment.problem.as_ref(), literature);
     let info = convert::problem_info(
         experiment.problem.as_ref(),
-        &*experiment.unit_of,
+        &|name: &str| experiment.units.get(name).cloned(),
         literature,
     );
 
@@ -140,10 +143,90 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-// TODO(merge exp): use `crate::experiment`'s trade-off rule (smallest sum of min-max
-// normalised objectives); until then the UI shows no trade-off point.
-fn trade_off(_front: &[FrontMember]) -> Option<usize> {
-    None
+/// The experiments' trade-off point of the first front (SPEC §3).
+fn trade_off(front: &[FrontMember]) -> Option<usize> {
+    let objectives: Vec<Vec<f64>> = front.iter().map(|m| m.objectives.clone()).collect();
+    tradeoff_point(&objectives).map(|point| point.index)
+}
+
+/// A preset or a configuration file, evaluated through the FMU.
+fn fmu_experiment(args: &TuiArgs) -> anyhow::Result<Experiment> {
+    let (name, mut config, config_dir) = match &args.config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).with_context(|| {
+                format!(
+                    "cannot read the configuration {}; check the path",
+                    path.display()
+                )
+            })?;
+            let name = path
+                .file_stem()
+                .map_or_else(|| "config".to_owned(), |s| s.to_string_lossy().into_owned());
+            let config = ExperimentConfig::parse(&text, &path.display().to_string())?;
+            (name, config, path.parent().map(Path::to_owned))
+        }
+        None => {
+            let text = preset(&args.preset)?;
+            (
+                args.preset.clone(),
+                ExperimentConfig::parse(text, &args.preset)?,
+                None,
+            )
+        }
+    };
+    let optimizer = &mut config.optimizer;
+    optimizer.seed = args.seed.unwrap_or(optimizer.seed);
+    optimizer.population = args.population.unwrap_or(optimizer.population);
+    optimizer.generations = args.generations.unwrap_or(optimizer.generations);
+    let configured_fmu = config.fmu.path.as_ref().map(|p| {
+        config_dir
+            .as_deref()
+            .map_or_else(|| p.clone(), |dir| dir.join(p))
+    });
+    let fmu_path = locate_fmu(args.fmu.as_deref().or(configured_fmu.as_deref()))?;
+    let fmu = Fmu::open(&fmu_path)
+        .with_context(|| format!("cannot open the FMU {}", fmu_path.display()))?;
+    let spec = config.problem_spec(fmu.model_description())?;
+    let run_config = config.run_config()?;
+    let units = spec
+        .design
+        .iter()
+        .filter_map(|d| Some((d.name.clone(), d.unit.clone()?)))
+        .chain(
+            spec.objectives
+                .iter()
+                .filter_map(|o| Some((o.label.clone(), o.unit.clone()?))),
+        )
+        .collect();
+    let responses = ResponseSetup {
+        fmu: fmu.clone(),
+        road_start_values: spec
+            .plan
+            .fixed
+            .iter()
+            .map(|(settable, value)| (settable.name.clone(), start_value(settable.kind, *value)))
+            .collect(),
+        variable_names: spec.design.iter().map(|d| d.name.clone()).collect(),
+        stop_time: spec.plan.stop_time,
+    };
+    let problem = FmuProblem::new(&fmu, spec, args.threads.unwrap_or(0))?;
+    Ok(Experiment {
+        name,
+        problem: Box::new(problem),
+        config: run_config,
+        units,
+        responses: Some(responses),
+    })
+}
+
+/// A fixed parameter of the evaluation plan as the start value the importer sets.
+fn start_value(kind: SettableKind, value: f64) -> Value {
+    match kind {
+        SettableKind::Real => Value::Real(value),
+        // The plan checked that integer values are whole.
+        SettableKind::Integer => Value::Integer(value as i32),
+        SettableKind::Boolean => Value::Boolean(value != 0.0),
+    }
 }
 
 fn benchmark_experiment(name: &str, args: &TuiArgs) -> anyhow::Result<Experiment> {

@@ -15,8 +15,6 @@ use crate::fmi::simulation::{SimulationError, SimulationSettings, simulate};
 
 /// The FMU output the Design panel plots.
 pub const SEAT_ACCELERATION: &str = "acc_seat";
-/// Horizon of a response, s (SPEC §3).
-pub const HORIZON: f64 = 5.0;
 /// Output interval of a response, s.
 pub const OUTPUT_INTERVAL: f64 = 1e-3;
 
@@ -29,6 +27,8 @@ pub struct ResponseSetup {
     pub road_start_values: Vec<(String, Value)>,
     /// FMU parameter names of the design variables, in the problem's order.
     pub variable_names: Vec<String>,
+    /// End of the simulated interval (from 0), s: the optimisation's horizon.
+    pub stop_time: f64,
 }
 
 impl ResponseSetup {
@@ -52,11 +52,11 @@ impl ResponseSetup {
         values
     }
 
-    /// Simulates one design for [`HORIZON`] seconds at [`OUTPUT_INTERVAL`].
+    /// Simulates one design up to `stop_time` with outputs every [`OUTPUT_INTERVAL`].
     pub fn simulate(&self, variables: &[f64], road: Road) -> Result<TimeResponse, SimulationError> {
         let settings = SimulationSettings {
             start_time: Some(0.0),
-            stop_time: Some(HORIZON),
+            stop_time: Some(self.stop_time),
             output_interval: Some(OUTPUT_INTERVAL),
             start_values: self.start_values(variables, road),
             output_variables: Some(vec![SEAT_ACCELERATION.to_owned()]),
