@@ -212,3 +212,64 @@ fn the_ui_stays_open_after_the_run_and_q_exits() {
     session.press("q");
     assert_exited_cleanly(&session, &wrapper);
 }
+
+/// The vehicle FMU: `$MFDE_VEHICLE_FMU`, else `target/fmu/Vehicle5Dof.fmu` of this
+/// repository.
+fn vehicle_fmu() -> PathBuf {
+    let path = std::env::var_os("MFDE_VEHICLE_FMU").map_or_else(
+        || Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu/Vehicle5Dof.fmu"),
+        PathBuf::from,
+    );
+    assert!(
+        path.is_file(),
+        "the vehicle FMU is missing at {}: build it with `cargo xtask fmu` (or set MFDE_VEHICLE_FMU)",
+        path.display()
+    );
+    path
+}
+
+#[test]
+fn the_paper_preset_shows_literature_points_and_simulates_the_selected_design() {
+    let fmu = vehicle_fmu();
+    let wrapper = Wrapper::new();
+    let command = wrapper.command(&format!(
+        "--preset paper-5obj --generations 30 --population 16 --threads 1 --fmu '{}'",
+        fmu.display()
+    ));
+    let session = Session::start("fmu", &command);
+
+    let screen = session.wait_for("the end of the run", |s| s.contains("finished"));
+    assert!(fronts_show_points(&screen), "{screen}");
+    assert!(screen.contains("+ literature"), "{screen}");
+    assert!(screen.contains("peak_acc_seat (m/s2)"), "{screen}");
+    assert_results_written(&wrapper.out(), "finished");
+
+    // The Design panel asks for the selected design's response on the optimisation road;
+    // its peak is the design's own peak_acc_seat objective.
+    session.press("4");
+    let screen = session.wait_for("the optimisation-road response", |s| {
+        s.contains("optimisation road · peak")
+    });
+    let peak = |s: &str| {
+        s.lines()
+            .find_map(|l| l.split("peak |z_c''| ").nth(1))
+            .and_then(|rest| rest.split_whitespace().next())
+            .map(str::to_owned)
+    };
+    let objective = screen.lines().find_map(|l| {
+        let rest = l.split("peak_acc_seat").nth(1)?;
+        let value = rest.split_whitespace().next()?;
+        value.parse::<f64>().is_ok().then(|| value.to_owned())
+    });
+    assert!(objective.is_some(), "{screen}");
+    assert_eq!(peak(&screen), objective, "{screen}");
+
+    session.press("b");
+    let screen = session.wait_for("the double-bump response", |s| {
+        s.contains("double bump · peak")
+    });
+    assert!(peak(&screen).is_some(), "{screen}");
+
+    session.press("q");
+    assert_exited_cleanly(&session, &wrapper);
+}
