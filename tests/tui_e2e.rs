@@ -194,7 +194,7 @@ fn keys_change_the_screen_and_quit_restores_the_terminal_and_writes_results() {
 
     session.press("q");
     assert_exited_cleanly(&session, &wrapper);
-    assert_results_written(&wrapper.out(), "stopped");
+    assert_results_written(&wrapper.out(), "interrupted");
 }
 
 #[test]

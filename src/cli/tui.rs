@@ -10,14 +10,15 @@ use std::thread;
 
 use anyhow::Context;
 use clap::Args;
-use serde::Serialize;
 
-use super::optimize::{algorithm_by_name, run_config};
-use super::output::{ensure_directory, write_csv_atomically, write_json_atomically};
+use super::optimize::{algorithm_by_name, final_quality, run_config};
 use crate::experiment::config::ExperimentConfig;
-use crate::experiment::fmu_problem::FmuProblem;
+use crate::experiment::fmu_problem::{FailureLog, FmuProblem};
+use crate::experiment::literature::literature_points as published_points;
+use crate::experiment::plots::{FrontPlot, NamedPoint, axis_label, write_front_plot};
 use crate::experiment::pool::SettableKind;
 use crate::experiment::presets::{locate_fmu, preset};
+use crate::experiment::run_dir::{FmuRecord, RunDirectory, RunRecord, write_front};
 use crate::experiment::tradeoff::tradeoff_point;
 use crate::fmi::Fmu;
 use crate::fmi::model_description::Value;
@@ -69,11 +70,47 @@ pub struct TuiArgs {
 struct Experiment {
     /// `paper-5obj`, `zdt1`, ...: names the default run directory.
     name: String,
-    problem: Box<dyn Problem>,
+    /// What run.json records as the source (`preset paper-5obj`, a path, `benchmark`).
+    source: String,
+    problem: ExperimentProblem,
     config: RunConfig,
     /// Unit of each objective and design variable that has one, by name.
     units: BTreeMap<String, String>,
     responses: Option<ResponseSetup>,
+    fmu: Option<FmuRecord>,
+}
+
+enum ExperimentProblem {
+    Benchmark(Benchmark),
+    Fmu(FmuProblem),
+}
+
+impl ExperimentProblem {
+    fn as_problem(&self) -> &dyn Problem {
+        match self {
+            ExperimentProblem::Benchmark(benchmark) => benchmark,
+            ExperimentProblem::Fmu(problem) => problem,
+        }
+    }
+
+    fn threads(&self, config: &RunConfig) -> usize {
+        match self {
+            ExperimentProblem::Benchmark(_) => config.threads,
+            ExperimentProblem::Fmu(problem) => problem.threads(),
+        }
+    }
+
+    /// The figures batch mode adds to run.json for this kind of problem.
+    fn complete(&self, runner: &Runner<'_>, record: &mut RunRecord) {
+        match self {
+            ExperimentProblem::Benchmark(benchmark) => {
+                let (hypervolume, igd) = final_quality(runner, benchmark);
+                record.final_hypervolume = Some(hypervolume);
+                record.final_igd = Some(igd);
+            }
+            ExperimentProblem::Fmu(problem) => record.failures = problem.failures(),
+        }
+    }
 }
 
 /// Runs `mfde tui`.
@@ -88,17 +125,17 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
             experiment.name, experiment.config.seed
         ))
     });
-    ensure_directory(&out)?;
-    let literature = convert::literature_designs(
-        convert::LITERATURE_CSV,
-        &experiment.problem.variable_names(),
-    )?;
-    let literature = convert::literature_points(experiment.problem.as_ref(), literature);
-    let info = convert::problem_info(
-        experiment.problem.as_ref(),
-        &|name: &str| experiment.units.get(name).cloned(),
+    let problem = experiment.problem.as_problem();
+    let designs = convert::literature_designs(published_points(), &problem.variable_names());
+    let literature = convert::literature_points(problem, designs);
+    let units = |name: &str| experiment.units.get(name).cloned();
+    let info = convert::problem_info(problem, &units, literature.clone());
+    let mut recorder = TuiRecorder {
+        dir: RunDirectory::create(&out, problem)?,
+        experiment: &experiment,
         literature,
-    );
+        exports: 0,
+    };
 
     let (events_tx, events) = sync_channel(SNAPSHOT_CHANNEL_CAPACITY);
     let (actions, actions_rx) = channel();
@@ -114,8 +151,6 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
         events: events_tx,
         responses: responses_tx,
     };
-    let mut recorder = RunDirectory::new(&out, experiment.problem.as_ref(), &experiment.config);
-    let problem = experiment.problem.as_ref();
     let (ui, results) = thread::scope(|scope| {
         let optimiser = thread::Builder::new()
             .name("mfde-optimiser".into())
@@ -151,7 +186,7 @@ fn trade_off(front: &[FrontMember]) -> Option<usize> {
 
 /// A preset or a configuration file, evaluated through the FMU.
 fn fmu_experiment(args: &TuiArgs) -> anyhow::Result<Experiment> {
-    let (name, mut config, config_dir) = match &args.config {
+    let (name, source, mut config, config_dir) = match &args.config {
         Some(path) => {
             let text = std::fs::read_to_string(path).with_context(|| {
                 format!(
@@ -163,15 +198,18 @@ fn fmu_experiment(args: &TuiArgs) -> anyhow::Result<Experiment> {
                 .file_stem()
                 .map_or_else(|| "config".to_owned(), |s| s.to_string_lossy().into_owned());
             let config = ExperimentConfig::parse(&text, &path.display().to_string())?;
-            (name, config, path.parent().map(Path::to_owned))
+            (
+                name,
+                path.display().to_string(),
+                config,
+                path.parent().map(Path::to_owned),
+            )
         }
         None => {
             let text = preset(&args.preset)?;
-            (
-                args.preset.clone(),
-                ExperimentConfig::parse(text, &args.preset)?,
-                None,
-            )
+            let source = format!("preset {}", args.preset);
+            let config = ExperimentConfig::parse(text, &source)?;
+            (args.preset.clone(), source, config, None)
         }
     };
     let optimizer = &mut config.optimizer;
@@ -209,13 +247,21 @@ fn fmu_experiment(args: &TuiArgs) -> anyhow::Result<Experiment> {
         variable_names: spec.design.iter().map(|d| d.name.clone()).collect(),
         stop_time: spec.plan.stop_time,
     };
+    let model = fmu.model_description();
+    let record = FmuRecord {
+        path: fmu_path.clone(),
+        guid: model.guid.clone(),
+        model_name: model.model_name.clone(),
+    };
     let problem = FmuProblem::new(&fmu, spec, args.threads.unwrap_or(0))?;
     Ok(Experiment {
         name,
-        problem: Box::new(problem),
+        source,
+        problem: ExperimentProblem::Fmu(problem),
         config: run_config,
         units,
         responses: Some(responses),
+        fmu: Some(record),
     })
 }
 
@@ -242,95 +288,143 @@ fn benchmark_experiment(name: &str, args: &TuiArgs) -> anyhow::Result<Experiment
     );
     Ok(Experiment {
         name: benchmark.name().to_owned(),
-        problem: Box::new(benchmark),
+        source: "benchmark".to_owned(),
+        problem: ExperimentProblem::Benchmark(benchmark),
         config,
         units: BTreeMap::new(),
         responses: None,
+        fmu: None,
     })
 }
 
-/// The run directory. TODO(merge exp): replace by `crate::experiment`'s run-directory
-/// writer, so that the TUI writes exactly what `mfde optimize` writes.
-struct RunDirectory<'a> {
-    out: &'a Path,
-    problem: &'a dyn Problem,
-    config: &'a RunConfig,
+/// The run directory of batch mode, plus the snapshots the user exports.
+struct TuiRecorder<'a> {
+    dir: RunDirectory,
+    experiment: &'a Experiment,
+    /// The published designs as evaluated for the UI, for the exported plots.
+    literature: Vec<mfde_tui::LiteraturePoint>,
     exports: usize,
 }
 
-#[derive(Serialize)]
-struct RunRecord<'a> {
-    mfde_version: &'static str,
-    problem: &'a str,
-    config: &'a RunConfig,
-    outcome: &'static str,
-    generations_completed: usize,
-    evaluations: usize,
-    wall_seconds: f64,
-    seconds_per_generation: f64,
-    dropped_snapshots: u64,
-}
-
-impl<'a> RunDirectory<'a> {
-    fn new(out: &'a Path, problem: &'a dyn Problem, config: &'a RunConfig) -> Self {
-        RunDirectory {
-            out,
-            problem,
-            config,
-            exports: 0,
+impl TuiRecorder<'_> {
+    /// The population in the plane of the first two objectives, as batch mode plots it.
+    fn front_plot(&self, runner: &Runner<'_>) -> Option<FrontPlot> {
+        let names = self.experiment.problem.as_problem().objective_names();
+        if names.len() < 2 {
+            return None;
         }
-    }
-
-    fn write_front(&self, path: &Path, runner: &Runner<'_>) -> anyhow::Result<()> {
-        let mut header = self.problem.variable_names();
-        header.extend(self.problem.objective_names());
-        header.push("rank".to_owned());
-        let rows = runner.population().iter().filter_map(|individual| {
-            let objectives = individual.objectives()?;
-            let mut row: Vec<String> = individual.x.iter().map(f64::to_string).collect();
-            row.extend(objectives.iter().map(f64::to_string));
-            row.push(individual.rank.to_string());
-            Some(row)
+        let label = |k: usize| {
+            axis_label(
+                &names[k],
+                self.experiment.units.get(&names[k]).map(String::as_str),
+            )
+        };
+        let plane = |f: &[f64]| (f[0], f[1]);
+        let (mut first_front, mut dominated) = (Vec::new(), Vec::new());
+        for individual in runner.population() {
+            if let Some(f) = individual.objectives() {
+                let points = if individual.rank == 0 {
+                    &mut first_front
+                } else {
+                    &mut dominated
+                };
+                points.push(plane(f));
+            }
+        }
+        let front: Vec<Vec<f64>> = runner
+            .first_front()
+            .iter()
+            .filter_map(|i| i.objectives().map(<[f64]>::to_vec))
+            .collect();
+        let trade_off = tradeoff_point(&front).map(|t| {
+            let (x, y) = plane(&front[t.index]);
+            NamedPoint {
+                label: "trade-off".to_owned(),
+                x,
+                y,
+            }
         });
-        write_csv_atomically(path, &header, rows)
+        let literature = self
+            .literature
+            .iter()
+            .map(|p| {
+                let (x, y) = plane(&p.objectives);
+                NamedPoint {
+                    label: p.label.clone(),
+                    x,
+                    y,
+                }
+            })
+            .collect();
+        Some(FrontPlot {
+            title: format!(
+                "{}, generation {}",
+                self.experiment.name,
+                runner.generation()
+            ),
+            x_label: label(0),
+            y_label: label(1),
+            dominated,
+            first_front,
+            literature,
+            trade_off,
+        })
     }
 }
 
-impl RunRecorder for RunDirectory<'_> {
+impl RunRecorder for TuiRecorder<'_> {
     type Error = anyhow::Error;
 
-    fn record(&mut self, _snapshot: &GenerationSnapshot) {}
+    fn record(&mut self, runner: &Runner<'_>, snapshot: &GenerationSnapshot) {
+        self.dir.record(runner, snapshot);
+    }
 
+    /// `export-NN-genG.csv` (the population as in front.csv) and, with two objectives
+    /// or more, `export-NN-genG.svg`.
     fn export(&mut self, runner: &Runner<'_>) -> anyhow::Result<PathBuf> {
         self.exports += 1;
-        let path = self.out.join(format!(
-            "export-{:02}-gen{}.csv",
-            self.exports,
-            runner.generation()
-        ));
-        self.write_front(&path, runner)?;
-        Ok(path)
+        let stem = format!("export-{:02}-gen{}", self.exports, runner.generation());
+        let csv = self.dir.file(&format!("{stem}.csv"));
+        write_front(&csv, self.experiment.problem.as_problem(), runner)?;
+        if let Some(plot) = self.front_plot(runner) {
+            let svg = self.dir.file(&format!("{stem}.svg"));
+            write_front_plot(&svg, &plot)?;
+            return Ok(svg.with_extension("{csv,svg}"));
+        }
+        Ok(csv)
     }
 
     fn finish(&mut self, runner: &Runner<'_>, timing: &RunTiming) -> anyhow::Result<PathBuf> {
-        self.write_front(&self.out.join("front.csv"), runner)?;
-        let generations = runner.generation();
-        let record = RunRecord {
+        let experiment = self.experiment;
+        let snapshot = runner.snapshot();
+        let config = runner.config().clone();
+        let wall_seconds = timing.optimisation_seconds;
+        let mut record = RunRecord {
             mfde_version: env!("CARGO_PKG_VERSION"),
-            problem: self.problem.name(),
-            config: self.config,
+            problem: experiment.problem.as_problem().name().to_owned(),
+            source: experiment.source.clone(),
+            fmu: experiment.fmu.clone(),
+            seed: config.seed,
+            threads: experiment.problem.threads(&config),
+            config,
             outcome: if timing.finished {
                 "finished"
             } else {
-                "stopped"
+                "interrupted"
             },
-            generations_completed: generations,
-            evaluations: runner.snapshot().evaluations,
-            wall_seconds: timing.optimisation_seconds,
-            seconds_per_generation: timing.optimisation_seconds / generations.max(1) as f64,
-            dropped_snapshots: timing.dropped_snapshots,
+            generations_completed: runner.generation(),
+            resumed_from_generation: None,
+            evaluations: snapshot.evaluations,
+            failed_evaluations: snapshot.failed_evaluations,
+            failures: FailureLog::default(),
+            wall_seconds,
+            evaluations_per_second: timing.timed_evaluations as f64 / wall_seconds.max(1e-9),
+            final_hypervolume: snapshot.hypervolume,
+            final_igd: None,
         };
-        write_json_atomically(&self.out.join("run.json"), &record)?;
-        Ok(self.out.to_path_buf())
+        experiment.problem.complete(runner, &mut record);
+        self.dir
+            .write_results(experiment.problem.as_problem(), runner, &record)?;
+        Ok(self.dir.path().to_owned())
     }
 }

@@ -1,5 +1,5 @@
 //! The optimiser's state as the view model of `mfde-tui`: names and units of the
-//! objectives and design variables, the literature designs evaluated on the run's own
+//! objectives and design variables, the published designs evaluated on the run's own
 //! objectives, and one view snapshot per generation (ranks, first front, fuzzy state,
 //! trade-off point).
 //!
@@ -14,23 +14,10 @@ use mfde_tui::{
     Triangle,
 };
 
+use crate::experiment::literature::LiteraturePoint as PublishedPoint;
 use crate::optim::fuzzy::{FuzzyState, INPUT_SETS, OUTPUT_SETS, RULES, TriangularSet};
 use crate::optim::observer::GenerationSnapshot;
 use crate::optim::problem::Problem;
-
-/// The paper's design points and those of its references (SPEC §3), with their designs.
-pub const LITERATURE_CSV: &str = include_str!("../../data/literature_points.csv");
-
-/// Why the literature table cannot be read.
-#[derive(Debug, thiserror::Error)]
-pub enum LiteratureError {
-    #[error("the literature table is not valid CSV ({0}); restore data/literature_points.csv")]
-    Csv(#[from] csv::Error),
-    #[error(
-        "literature point `{point}` has no number in column `{column}`; fix data/literature_points.csv"
-    )]
-    Value { point: String, column: String },
-}
 
 /// What the UI shows of a problem: each objective and design variable with its unit
 /// (`unit_of` maps a name to its unit; `None` shows no unit), and the literature designs.
@@ -65,41 +52,30 @@ pub fn problem_info(
     }
 }
 
-/// The literature designs of `csv` as `(label, design)`, each design in the order of
-/// `variable_names`. Empty when the table lacks one of the variables: its designs belong
-/// to another problem (a benchmark has `x1..xn`, the vehicle `k_ss..r`).
+/// The published designs as `(label, design)`, each design in the order of
+/// `variable_names`. Empty when a published design lacks one of the variables: the
+/// designs belong to another problem (a benchmark has `x1..xn`, the vehicle `k_ss..r`).
 pub fn literature_designs(
-    csv: &str,
+    points: &[PublishedPoint],
     variable_names: &[String],
-) -> Result<Vec<(String, Vec<f64>)>, LiteratureError> {
-    let mut reader = csv::Reader::from_reader(csv.as_bytes());
-    let headers = reader.headers()?.clone();
-    let Some(columns) = variable_names
+) -> Vec<(String, Vec<f64>)> {
+    points
         .iter()
-        .map(|name| headers.iter().position(|h| h == name))
-        .collect::<Option<Vec<usize>>>()
-    else {
-        return Ok(Vec::new());
-    };
-    let mut designs = Vec::new();
-    for record in reader.records() {
-        let record = record?;
-        let label = record.get(0).unwrap_or_default().to_owned();
-        let design = columns
-            .iter()
-            .map(|&c| {
-                record
-                    .get(c)
-                    .and_then(|cell| cell.trim().parse::<f64>().ok())
-                    .ok_or_else(|| LiteratureError::Value {
-                        point: label.clone(),
-                        column: headers[c].to_owned(),
-                    })
-            })
-            .collect::<Result<Vec<f64>, _>>()?;
-        designs.push((label, design));
-    }
-    Ok(designs)
+        .map(|point| {
+            let assignments = point.design_assignments();
+            let design = variable_names
+                .iter()
+                .map(|name| {
+                    assignments
+                        .iter()
+                        .find(|(n, _)| n == name)
+                        .map(|&(_, value)| value)
+                })
+                .collect::<Option<Vec<f64>>>()?;
+            Some((point.label.clone(), design))
+        })
+        .collect::<Option<Vec<_>>>()
+        .unwrap_or_default()
 }
 
 /// The literature designs evaluated by `problem` itself, so they are drawn on the run's
@@ -204,12 +180,11 @@ fn fuzzy_set(set: &TriangularSet) -> FuzzySet {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::experiment::literature::{DESIGN_VARIABLES, literature_points as published_points};
     use crate::optim::algorithms::ControlInfo;
     use crate::optim::fuzzy::infer;
     use crate::optim::observer::FrontMember as OptimFrontMember;
     use crate::optim::problems::Benchmark;
-
-    const VEHICLE_VARIABLES: [&str; 7] = ["k_ss", "c_ss", "k_s1", "c_s1", "k_s2", "c_s2", "r"];
 
     fn optim_snapshot() -> GenerationSnapshot {
         GenerationSnapshot {
@@ -311,10 +286,10 @@ mod tests {
 
     #[test]
     fn literature_designs_are_read_in_the_problems_variable_order() {
-        let mut names: Vec<String> = VEHICLE_VARIABLES.map(String::from).to_vec();
+        let mut names: Vec<String> = DESIGN_VARIABLES.map(String::from).to_vec();
         names.reverse();
-        let designs = literature_designs(LITERATURE_CSV, &names).expect("valid table");
-        assert_eq!(designs.len(), 18);
+        let designs = literature_designs(published_points(), &names);
+        assert_eq!(designs.len(), published_points().len());
         let (label, design) = &designs[0];
         assert_eq!(label, "A");
         assert_eq!(design[0], 0.472488, "r comes first when asked first");
@@ -324,19 +299,10 @@ mod tests {
     #[test]
     fn a_problem_with_other_variables_gets_no_literature_designs() {
         let names = Benchmark::by_name("zdt1").expect("zdt1").variable_names();
-        let designs = literature_designs(LITERATURE_CSV, &names).expect("valid table");
-        assert!(designs.is_empty());
-    }
-
-    #[test]
-    fn a_missing_value_names_the_point_and_column() {
-        let csv = "point,k_ss\nA,50000\nB,\n";
-        let error = literature_designs(csv, &["k_ss".to_owned()]).expect_err("B has no k_ss");
-        let message = error.to_string();
-        assert!(
-            message.contains("`B`") && message.contains("`k_ss`"),
-            "{message}"
-        );
+        assert!(literature_designs(published_points(), &names).is_empty());
+        let mut almost: Vec<String> = DESIGN_VARIABLES.map(String::from).to_vec();
+        almost.push("m_c".to_owned());
+        assert!(literature_designs(published_points(), &almost).is_empty());
     }
 
     #[test]

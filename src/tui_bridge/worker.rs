@@ -28,9 +28,12 @@ pub const SNAPSHOT_CHANNEL_CAPACITY: usize = 256;
 /// How the run went, as the result files record it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunTiming {
-    /// Wall time spent optimising (creating the runner and making generations,
-    /// publishing included), pauses excluded, s.
+    /// Wall time from the evaluated initial population to the last generation
+    /// (publishing included, pauses excluded), s: what batch mode reports as
+    /// `wall_seconds`.
     pub optimisation_seconds: f64,
+    /// Evaluations made in that time.
+    pub timed_evaluations: usize,
     /// Snapshots the UI did not receive because its channel was full.
     pub dropped_snapshots: u64,
     /// True when every generation was made; false after a quit mid-run.
@@ -41,7 +44,7 @@ pub struct RunTiming {
 pub trait RunRecorder {
     type Error: Display;
     /// Sees every generation's state (e.g. for the history file).
-    fn record(&mut self, snapshot: &GenerationSnapshot);
+    fn record(&mut self, runner: &Runner<'_>, snapshot: &GenerationSnapshot);
     /// Writes the current state as a snapshot on request; returns where it went.
     fn export(&mut self, runner: &Runner<'_>) -> Result<PathBuf, Self::Error>;
     /// Writes the run's results; returns the directory they went to.
@@ -133,8 +136,9 @@ impl<'a, R: RunRecorder> Worker<'a, R> {
     }
 
     fn run(mut self, problem: &dyn Problem, config: RunConfig) -> Result<PathBuf, WorkerError> {
-        let started = Instant::now();
         let mut runner = Runner::new(problem, config)?;
+        let started = Instant::now();
+        let initial_evaluations = runner.snapshot().evaluations;
         self.publish(&runner);
         while !runner.is_finished() && self.wait_for_permission(&runner) {
             runner.step();
@@ -145,6 +149,7 @@ impl<'a, R: RunRecorder> Worker<'a, R> {
                 .elapsed()
                 .saturating_sub(self.paused_for)
                 .as_secs_f64(),
+            timed_evaluations: runner.snapshot().evaluations - initial_evaluations,
             dropped_snapshots: self.dropped_snapshots,
             finished: runner.is_finished(),
         };
@@ -222,7 +227,7 @@ impl<'a, R: RunRecorder> Worker<'a, R> {
     /// Records the generation and offers its view to the UI without waiting.
     fn publish(&mut self, runner: &Runner<'_>) {
         let snapshot = runner.snapshot();
-        self.recorder.record(&snapshot);
+        self.recorder.record(runner, &snapshot);
         let trade_off = (self.trade_off)(&snapshot.first_front);
         let event = UiEvent::Snapshot(Box::new(convert::snapshot(&snapshot, trade_off)));
         match self.channels.events.try_send(event) {
@@ -283,7 +288,7 @@ mod tests {
 
     impl RunRecorder for MemoryRecorder {
         type Error = String;
-        fn record(&mut self, snapshot: &GenerationSnapshot) {
+        fn record(&mut self, _runner: &Runner<'_>, snapshot: &GenerationSnapshot) {
             self.generations.push(snapshot.generation);
         }
         fn export(&mut self, runner: &Runner<'_>) -> Result<PathBuf, String> {
@@ -379,6 +384,7 @@ mod tests {
         assert_eq!(generation, 5);
         assert!(timing.finished);
         assert_eq!(timing.dropped_snapshots, 0);
+        assert_eq!(timing.timed_evaluations, 5 * 8, "five generations of eight");
     }
 
     #[test]
