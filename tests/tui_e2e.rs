@@ -198,7 +198,7 @@ fn keys_change_the_screen_and_quit_restores_the_terminal_and_writes_results() {
 }
 
 #[test]
-fn the_ui_stays_open_after_the_run_and_q_exits() {
+fn the_ui_stays_open_after_the_run_and_ctrl_c_exits() {
     let wrapper = Wrapper::new();
     let command = wrapper.command("--problem zdt1 --generations 30 --population 16");
     let session = Session::start("finish", &command);
@@ -209,7 +209,7 @@ fn the_ui_stays_open_after_the_run_and_q_exits() {
     // The results are on disk before the user quits.
     assert_results_written(&wrapper.out(), "finished");
 
-    session.press("q");
+    session.press("C-c");
     assert_exited_cleanly(&session, &wrapper);
 }
 

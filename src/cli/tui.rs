@@ -22,7 +22,7 @@ use crate::experiment::run_dir::{FmuRecord, RunDirectory, RunRecord, write_front
 use crate::experiment::tradeoff::tradeoff_point;
 use crate::fmi::Fmu;
 use crate::fmi::model_description::Value;
-use crate::optim::observer::{FrontMember, GenerationSnapshot};
+use crate::optim::observer::GenerationSnapshot;
 use crate::optim::problem::Problem;
 use crate::optim::problems::Benchmark;
 use crate::optim::run::{RunConfig, Runner};
@@ -159,7 +159,7 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
                     problem,
                     experiment.config.clone(),
                     &mut recorder,
-                    trade_off,
+                    convert::trade_off_index,
                     channels,
                 )
             })
@@ -176,12 +176,6 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
     let results = results?;
     println!("results in {}", results.display());
     Ok(())
-}
-
-/// The experiments' trade-off point of the first front (SPEC §3).
-fn trade_off(front: &[FrontMember]) -> Option<usize> {
-    let objectives: Vec<Vec<f64>> = front.iter().map(|m| m.objectives.clone()).collect();
-    tradeoff_point(&objectives).map(|point| point.index)
 }
 
 /// A preset or a configuration file, evaluated through the FMU.

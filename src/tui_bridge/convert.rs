@@ -15,8 +15,9 @@ use mfde_tui::{
 };
 
 use crate::experiment::literature::LiteraturePoint as PublishedPoint;
+use crate::experiment::tradeoff::tradeoff_point;
 use crate::optim::fuzzy::{FuzzyState, INPUT_SETS, OUTPUT_SETS, RULES, TriangularSet};
-use crate::optim::observer::GenerationSnapshot;
+use crate::optim::observer::{FrontMember as OptimFrontMember, GenerationSnapshot};
 use crate::optim::problem::Problem;
 
 /// What the UI shows of a problem: each objective and design variable with its unit
@@ -139,6 +140,13 @@ pub fn snapshot(snapshot: &GenerationSnapshot, trade_off: Option<usize>) -> View
     }
 }
 
+/// The trade-off point of a first front by the experiments' rule (SPEC §3: smallest sum
+/// of min-max normalised objectives), as an index into `front`.
+pub fn trade_off_index(front: &[OptimFrontMember]) -> Option<usize> {
+    let objectives: Vec<Vec<f64>> = front.iter().map(|m| m.objectives.clone()).collect();
+    tradeoff_point(&objectives).map(|point| point.index)
+}
+
 /// Evaluations per second of wall time; 0 before any time has passed.
 fn rate(evaluations: usize, elapsed: Duration) -> f64 {
     let seconds = elapsed.as_secs_f64();
@@ -183,7 +191,6 @@ mod tests {
     use crate::experiment::literature::{DESIGN_VARIABLES, literature_points as published_points};
     use crate::optim::algorithms::ControlInfo;
     use crate::optim::fuzzy::infer;
-    use crate::optim::observer::FrontMember as OptimFrontMember;
     use crate::optim::problems::Benchmark;
 
     fn optim_snapshot() -> GenerationSnapshot {
@@ -247,6 +254,19 @@ mod tests {
         assert_eq!(view.trade_off, Some(1));
         assert_eq!((view.generation, view.max_generations), (7, 20));
         assert_eq!(view.evaluations_per_second, 320.0);
+    }
+
+    #[test]
+    fn the_trade_off_index_points_at_the_knee_whatever_the_objective_scales() {
+        let member = |f1: f64, f2: f64| OptimFrontMember {
+            x: vec![f1],
+            objectives: vec![f1, f2],
+        };
+        // Raw sums would pick the first point (0 + 1); the normalised sums are 1, 0.5
+        // and 1, so the knee wins.
+        let front = vec![member(0.0, 1.0), member(200.0, 0.3), member(1000.0, 0.0)];
+        assert_eq!(trade_off_index(&front), Some(1));
+        assert_eq!(trade_off_index(&[]), None);
     }
 
     #[test]
