@@ -63,16 +63,7 @@ pub fn literature_designs(
     points
         .iter()
         .map(|point| {
-            let assignments = point.design_assignments();
-            let design = variable_names
-                .iter()
-                .map(|name| {
-                    assignments
-                        .iter()
-                        .find(|(n, _)| n == name)
-                        .map(|&(_, value)| value)
-                })
-                .collect::<Option<Vec<f64>>>()?;
+            let design = point.to_design().values_of(variable_names).ok()?;
             Some((point.label.clone(), design))
         })
         .collect::<Option<Vec<_>>>()
