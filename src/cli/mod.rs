@@ -8,6 +8,7 @@ pub mod output;
 mod paper;
 mod response;
 pub mod simulate;
+mod tui;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -43,6 +44,8 @@ pub enum Command {
     /// The paper's experiments end to end: the five preset runs, the literature points
     /// on the same road, dominance verdicts, Monte Carlo, double bump, report.md.
     Paper(paper::PaperArgs),
+    /// Run the optimisation with the terminal UI: live fronts, fuzzy F, progress, designs.
+    Tui(tui::TuiArgs),
 }
 
 /// Runs the command line and maps any error to a one-paragraph message on stderr.
@@ -76,5 +79,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Montecarlo(args) => montecarlo::run(&args),
         Command::Response(args) => response::run(&args),
         Command::Paper(args) => paper::run(&args),
+        Command::Tui(args) => tui::run(args),
     }
 }
