@@ -7,13 +7,15 @@
 //! test targets only: stable Rust cannot define the C-variadic logger, and a C logger
 //! that formats with `vsnprintf` is what a real master does.
 
-use std::ffi::{CStr, CString, c_char, c_void};
+use std::ffi::{CString, c_char};
 use std::ptr::{null, null_mut};
-use std::sync::Mutex;
 #[path = "support/cabi.rs"]
 mod cabi;
+#[path = "support/recorder.rs"]
+mod recorder;
 
 use cabi::{C, CallbackFunctions, api, library_path};
+use recorder::Recorder;
 use vehicle5dof::model::{ExternalRoad, Parameters, Simulator};
 use vehicle5dof::model_description::{GUID, vr};
 
@@ -22,81 +24,6 @@ const DISCARD: i32 = 2;
 const ERROR: i32 = 3;
 const CO_SIMULATION: i32 = 1;
 const MODEL_EXCHANGE: i32 = 0;
-
-unsafe extern "C" {
-    fn vehicle5dof_test_logger(
-        environment: *mut c_void,
-        instance_name: *const c_char,
-        status: i32,
-        category: *const c_char,
-        format: *const c_char,
-        ...
-    );
-}
-
-/// The environment given to the C shim: its first member is the sink it calls.
-#[repr(C)]
-struct Recorder {
-    sink: extern "C" fn(*mut c_void, *const c_char, i32, *const c_char, *const c_char),
-    lines: Mutex<Vec<LogLine>>,
-}
-
-#[derive(Clone, Debug)]
-struct LogLine {
-    instance: String,
-    status: i32,
-    category: String,
-    message: String,
-}
-
-extern "C" fn record(
-    environment: *mut c_void,
-    instance: *const c_char,
-    status: i32,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    let text = |p: *const c_char| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned();
-    let recorder = unsafe { &*(environment as *const Recorder) };
-    recorder.lines.lock().unwrap().push(LogLine {
-        instance: text(instance),
-        status,
-        category: text(category),
-        message: text(message),
-    });
-}
-
-impl Recorder {
-    fn new() -> Box<Recorder> {
-        Box::new(Recorder {
-            sink: record,
-            lines: Mutex::new(Vec::new()),
-        })
-    }
-
-    fn callbacks(&self) -> CallbackFunctions {
-        CallbackFunctions {
-            logger: Some(vehicle5dof_test_logger),
-            allocate_memory: None,
-            free_memory: None,
-            step_finished: None,
-            component_environment: self as *const Recorder as *mut c_void,
-        }
-    }
-
-    fn messages(&self) -> Vec<LogLine> {
-        self.lines.lock().unwrap().clone()
-    }
-
-    fn last_error(&self) -> String {
-        self.messages()
-            .into_iter()
-            .rev()
-            .find(|line| line.status == ERROR)
-            .map(|line| line.message)
-            .unwrap_or_default()
-    }
-}
 
 /// One FMU instance with its recorder; freed on drop.
 struct Fmu {

@@ -284,7 +284,10 @@ impl Instance {
             return Err(FmiError::NonPositiveStep(step_size));
         }
         let time = self.simulator.time();
-        if (current_communication_point - time).abs() > TIME_TOLERANCE * time.abs().max(1.0) {
+        // Written so that a NaN communication point is never "within the tolerance".
+        let within =
+            (current_communication_point - time).abs() <= TIME_TOLERANCE * time.abs().max(1.0);
+        if !within {
             return Err(FmiError::CommunicationPoint {
                 given: current_communication_point,
                 expected: time,

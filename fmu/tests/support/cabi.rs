@@ -66,6 +66,24 @@ api! {
     fmi2GetBooleanStatus: unsafe extern "C" fn(C, i32, *mut i32) -> i32;
     fmi2SetTime: unsafe extern "C" fn(C, f64) -> i32;
     fmi2CancelStep: unsafe extern "C" fn(C) -> i32;
+    fmi2GetTypesPlatform: unsafe extern "C" fn() -> *const c_char;
+    fmi2GetVersion: unsafe extern "C" fn() -> *const c_char;
+    fmi2GetString: unsafe extern "C" fn(C, *const u32, usize, *mut *const c_char) -> i32;
+    fmi2SetBoolean: unsafe extern "C" fn(C, *const u32, usize, *const i32) -> i32;
+    fmi2SetString: unsafe extern "C" fn(C, *const u32, usize, *const *const c_char) -> i32;
+    fmi2GetDirectionalDerivative: unsafe extern "C" fn(C, *const u32, usize, *const u32, usize, *const f64, *mut f64) -> i32;
+    fmi2EnterEventMode: unsafe extern "C" fn(C) -> i32;
+    fmi2NewDiscreteStates: unsafe extern "C" fn(C, *mut c_void) -> i32;
+    fmi2EnterContinuousTimeMode: unsafe extern "C" fn(C) -> i32;
+    fmi2CompletedIntegratorStep: unsafe extern "C" fn(C, i32, *mut i32, *mut i32) -> i32;
+    fmi2SetContinuousStates: unsafe extern "C" fn(C, *const f64, usize) -> i32;
+    fmi2GetDerivatives: unsafe extern "C" fn(C, *mut f64, usize) -> i32;
+    fmi2GetEventIndicators: unsafe extern "C" fn(C, *mut f64, usize) -> i32;
+    fmi2GetContinuousStates: unsafe extern "C" fn(C, *mut f64, usize) -> i32;
+    fmi2GetNominalsOfContinuousStates: unsafe extern "C" fn(C, *mut f64, usize) -> i32;
+    fmi2GetRealOutputDerivatives: unsafe extern "C" fn(C, *const u32, usize, *const i32, *mut f64) -> i32;
+    fmi2GetIntegerStatus: unsafe extern "C" fn(C, i32, *mut i32) -> i32;
+    fmi2GetStringStatus: unsafe extern "C" fn(C, i32, *mut *const c_char) -> i32;
 }
 
 pub fn library_path() -> PathBuf {
