@@ -289,8 +289,9 @@ fn option_f64(value: Option<f64>) -> String {
     }
 }
 
-/// The ABI tests need a C-variadic logger, which stable Rust cannot define. The shim is
-/// linked into test targets only (`rustc-link-arg-tests`), never into the FMU.
+/// The ABI tests and the valgrind driver need a C-variadic logger, which stable Rust
+/// cannot define. The shim is linked into test and example targets only, never into the
+/// FMU.
 fn compile_test_logger(out_dir: &Path) {
     let shim = "tests/support/test_logger.c";
     println!("cargo:rerun-if-changed={shim}");
@@ -299,8 +300,7 @@ fn compile_test_logger(out_dir: &Path) {
         .cargo_metadata(false)
         .warnings(true)
         .compile("vehicle5dof_test_logger");
-    println!(
-        "cargo:rustc-link-arg-tests={}",
-        out_dir.join("libvehicle5dof_test_logger.a").display()
-    );
+    let archive = out_dir.join("libvehicle5dof_test_logger.a");
+    println!("cargo:rustc-link-arg-tests={}", archive.display());
+    println!("cargo:rustc-link-arg-examples={}", archive.display());
 }

@@ -4,11 +4,15 @@
 //!   `target/fmu/Vehicle5Dof.fmu`: `modelDescription.xml` with its GUID filled in,
 //!   `binaries/linux64/Vehicle5Dof.so` and `documentation/index.html`.
 //! - `cargo xtask test` packages the FMU, makes sure the Python test dependencies are
-//!   installed, then runs `cargo test --workspace` and the fmpy tests in `tests/python`.
+//!   installed, then runs `cargo test --workspace` and the fmpy tests in `tests/python`,
+//!   then `cargo xtask valgrind` when valgrind is installed (required when `CI=true`).
+//! - `cargo xtask valgrind` runs `fmu/examples/valgrind_driver.rs` under memcheck against
+//!   the `.so` extracted from the packaged FMU ([`valgrind`]).
 //!
 //! Every external command is printed before it runs.
 
 mod documentation;
+mod valgrind;
 
 use anyhow::{Context, Result, bail};
 use std::io::Write;
@@ -24,27 +28,28 @@ fn main() -> Result<()> {
     match task.as_deref() {
         Some("fmu") => package_fmu().map(|path| println!("packaged {}", path.display())),
         Some("test") => test(),
+        Some("valgrind") => valgrind::run_valgrind(),
         _ => bail!(
-            "usage: cargo xtask <fmu|test>\n  fmu   build and package target/fmu/{MODEL_IDENTIFIER}.fmu\n  test  package the FMU, then run the Rust and the fmpy tests"
+            "usage: cargo xtask <fmu|test|valgrind>\n  fmu       build and package target/fmu/{MODEL_IDENTIFIER}.fmu\n  test      package the FMU, then run the Rust and the fmpy tests (and valgrind)\n  valgrind  run the FMU's lifecycle and misuse matrix under valgrind memcheck"
         ),
     }
 }
 
-fn workspace_root() -> PathBuf {
+pub(crate) fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .expect("xtask lives in the workspace root")
         .to_path_buf()
 }
 
-fn target_dir() -> PathBuf {
+pub(crate) fn target_dir() -> PathBuf {
     std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| workspace_root().join("target"))
 }
 
 /// Prints and runs a command in the workspace root; fails if it does not succeed.
-fn run(program: &str, arguments: &[&str]) -> Result<()> {
+pub(crate) fn run(program: &str, arguments: &[&str]) -> Result<()> {
     println!("+ {program} {}", arguments.join(" "));
     let status = Command::new(program)
         .args(arguments)
@@ -57,7 +62,7 @@ fn run(program: &str, arguments: &[&str]) -> Result<()> {
     Ok(())
 }
 
-fn package_fmu() -> Result<PathBuf> {
+pub(crate) fn package_fmu() -> Result<PathBuf> {
     if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
         bail!("only the linux64 platform is packaged; run this on x86_64 Linux");
     }
@@ -115,10 +120,11 @@ fn test() -> Result<()> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     let rust = run(&cargo, &["test", "--workspace"]);
     let python = run("python3", &["-m", "pytest", "-q", "tests/python"]);
-    match (rust, python) {
-        (Ok(()), Ok(())) => Ok(()),
-        (rust, python) => {
-            let failures: Vec<String> = [rust.err(), python.err()]
+    let memory = valgrind::run_if_available();
+    match (rust, python, memory) {
+        (Ok(()), Ok(()), Ok(())) => Ok(()),
+        (rust, python, memory) => {
+            let failures: Vec<String> = [rust.err(), python.err(), memory.err()]
                 .into_iter()
                 .flatten()
                 .map(|e| e.to_string())
