@@ -31,6 +31,9 @@ pub enum Command {
     /// Run every algorithm on the benchmark problems over many seeds; write suite.csv and
     /// suite.md (medians and IQRs of HV and IGD beside pymoo 0.6.2's).
     BenchSuite(bench_suite::BenchSuiteArgs),
+    /// Serve evaluations to a parent `mfde optimize --isolate` over stdin/stdout.
+    #[command(hide = true)]
+    Worker,
 }
 
 /// Runs the command line and maps any error to a one-paragraph message on stderr.
@@ -61,5 +64,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Optimize(args) => optimize::run(args),
         Command::BenchSuite(args) => bench_suite::run(args),
+        Command::Worker => Ok(crate::experiment::isolate::run_worker()?),
     }
 }

@@ -4,6 +4,7 @@
 
 pub mod config;
 pub mod fmu_problem;
+pub mod isolate;
 pub mod pool;
 pub mod presets;
 pub mod tradeoff;
