@@ -202,3 +202,31 @@ fn the_checksum_fix_lets_mutations_reach_the_contents_checks() {
     let fixed = SimState::from_bytes(&bytes).unwrap_err().0;
     assert!(fixed.contains("not finite"), "{fixed}");
 }
+
+/// Regression (found by the long fuzz run, FUZZ_SEED=1): a model state with grid index
+/// u64::MAX and 0 samples made the consistency check compute `grid_index + 1`, which
+/// overflowed (a panic with overflow checks, a wrapped "consistent" state without).
+#[test]
+fn a_grid_index_of_u64_max_is_refused_without_overflow() {
+    let mut bytes = sim_seeds()[0].clone();
+    // Payload: 27 parameter reals, road type, seed, start time, time, then the index.
+    let grid_index_at = 12 + 27 * 8 + 4 + 4 + 2 * 8;
+    let samples_at = bytes.len() - 8 - 8;
+    let read = |bytes: &[u8], at: usize| u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap());
+    assert_eq!(
+        (read(&bytes, grid_index_at), read(&bytes, samples_at)),
+        (0, 1),
+        "layout"
+    );
+    bytes[grid_index_at..grid_index_at + 8].copy_from_slice(&u64::MAX.to_le_bytes());
+    bytes[samples_at..samples_at + 8].copy_from_slice(&0u64.to_le_bytes());
+    fix_checksum(&mut bytes);
+    let error = SimState::from_bytes(&bytes).unwrap_err().0;
+    assert!(error.contains("sample count"), "{error}");
+    let mut framed = fmu_seeds()[0].clone();
+    let start = framed.windows(4).position(|w| w == SIM_MAGIC).unwrap();
+    framed.truncate(start);
+    framed.extend_from_slice(&bytes);
+    assert!(FmuState::from_bytes(&framed).is_err());
+    assert!(matches!(deserialize_set_and_step(&framed), Ok(false)));
+}

@@ -209,7 +209,8 @@ impl SimState {
         if !(self.start_time.is_finite() && self.time >= self.start_time) {
             return Err(corrupt("time before the start time"));
         }
-        if self.aggregates.samples != self.grid_index + 1 {
+        // checked: a corrupt grid index of u64::MAX must be refused, not overflow.
+        if self.grid_index.checked_add(1) != Some(self.aggregates.samples) {
             return Err(corrupt(
                 "aggregate sample count does not match the grid index",
             ));
