@@ -4,7 +4,14 @@
 
 pub mod config;
 pub mod fmu_problem;
+pub mod interrupt;
 pub mod isolate;
+pub mod literature;
+pub mod montecarlo;
+pub mod plots;
 pub mod pool;
 pub mod presets;
+pub mod progress;
+pub mod response;
+pub mod run_dir;
 pub mod tradeoff;
