@@ -5,6 +5,7 @@
 
 #[path = "fixtures/crashfmu/builder.rs"]
 mod crashfmu;
+mod experiment_common;
 
 use crashfmu::{Crash, crash_fmu, oscillator};
 use mfde::experiment::isolate::{IsolatedPool, WorkerCommand};
@@ -153,4 +154,29 @@ fn a_broken_plan_is_reported_when_the_pool_starts() {
     plan.inputs[0].name = "no_such_parameter".to_owned();
     let error = IsolatedPool::new(&path, &plan, 1, Duration::from_secs(60), worker()).unwrap_err();
     assert!(error.to_string().contains("no_such_parameter"), "{error}");
+}
+
+#[test]
+fn optimize_with_isolate_gives_the_in_process_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let output = std::process::Command::new(env!("CARGO_BIN_EXE_mfde"))
+            .args(["optimize", "--preset", "paper-acc-v1", "--generations", "3"])
+            .args(["--population", "8", "--threads", "2", "--quiet", "--out"])
+            .arg(&out)
+            .args(extra)
+            .env("MFDE_FMU", experiment_common::vehicle_fmu())
+            .output()
+            .expect("mfde runs");
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        std::fs::read_to_string(out.join("front.csv")).unwrap()
+    };
+    let in_process = run("in-process", &[]);
+    let isolated = run("isolated", &["--isolate", "--eval-timeout", "30"]);
+    assert_eq!(isolated, in_process);
 }
