@@ -46,6 +46,9 @@ pub enum Command {
     Paper(paper::PaperArgs),
     /// Run the optimisation with the terminal UI: live fronts, fuzzy F, progress, designs.
     Tui(tui::TuiArgs),
+    /// Serve evaluations to a parent `mfde optimize --isolate` over stdin/stdout.
+    #[command(hide = true)]
+    Worker,
 }
 
 /// Runs the command line and maps any error to a one-paragraph message on stderr.
@@ -80,5 +83,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Response(args) => response::run(&args),
         Command::Paper(args) => paper::run(&args),
         Command::Tui(args) => tui::run(args),
+        Command::Worker => Ok(crate::experiment::isolate::run_worker()?),
     }
 }

@@ -81,6 +81,12 @@ pub struct OptimizeArgs {
     /// with --resume.
     #[arg(long, value_name = "G")]
     pub stop_at: Option<usize>,
+    /// Evaluate in child processes: an FMU that crashes or hangs costs one evaluation.
+    #[arg(long)]
+    pub isolate: bool,
+    /// With --isolate: kill an evaluation's child after this many seconds.
+    #[arg(long, value_name = "SECONDS", default_value_t = crate::experiment::isolate::DEFAULT_EVAL_TIMEOUT_SECONDS, requires = "isolate")]
+    pub eval_timeout: f64,
     /// No progress output.
     #[arg(long)]
     pub quiet: bool,
@@ -185,6 +191,8 @@ struct Session {
     checkpoint_every: usize,
     stop_at: Option<usize>,
     quiet: bool,
+    /// `Some(timeout)` with --isolate.
+    isolate: Option<std::time::Duration>,
 }
 
 fn run_session(args: &OptimizeArgs) -> anyhow::Result<Ending> {
@@ -221,6 +229,7 @@ fn new_session(args: &OptimizeArgs) -> anyhow::Result<Session> {
         checkpoint_every: args.checkpoint_every.unwrap_or(checkpoint_every),
         stop_at: args.stop_at,
         quiet: args.quiet,
+        isolate: isolation(args)?,
     })
 }
 
@@ -256,6 +265,20 @@ fn experiment_config(args: &OptimizeArgs) -> anyhow::Result<(ExperimentConfig, S
         config.fmu.path = Some(fmu.clone());
     }
     Ok((config, origin))
+}
+
+/// The evaluation timeout of --isolate, checked.
+fn isolation(args: &OptimizeArgs) -> anyhow::Result<Option<std::time::Duration>> {
+    if !args.isolate {
+        return Ok(None);
+    }
+    match std::time::Duration::try_from_secs_f64(args.eval_timeout) {
+        Ok(timeout) if !timeout.is_zero() => Ok(Some(timeout)),
+        _ => bail!(
+            "--eval-timeout {} must be a positive number of seconds",
+            args.eval_timeout
+        ),
+    }
 }
 
 fn resumed_session(args: &OptimizeArgs, dir: &Path) -> anyhow::Result<Session> {
@@ -302,6 +325,7 @@ fn resumed_session(args: &OptimizeArgs, dir: &Path) -> anyhow::Result<Session> {
         checkpoint_every: args.checkpoint_every.unwrap_or(every),
         stop_at: args.stop_at,
         quiet: args.quiet,
+        isolate: isolation(args)?,
     })
 }
 
@@ -348,7 +372,17 @@ fn run_fmu(session: &Session, config: &ExperimentConfig, origin: &str) -> anyhow
         .with_context(|| format!("cannot open the FMU {}", fmu_path.display()))?;
     let model = fmu.model_description();
     let spec = config.problem_spec(model)?;
-    let problem = FmuProblem::new(&fmu, spec, session.threads.unwrap_or(0))?;
+    let threads = session.threads.unwrap_or(0);
+    let problem = match session.isolate {
+        None => FmuProblem::new(&fmu, spec, threads)?,
+        Some(timeout) => {
+            let command = crate::experiment::isolate::WorkerCommand::current_exe()?;
+            let pool = crate::experiment::isolate::IsolatedPool::new(
+                &fmu_path, &spec.plan, threads, timeout, command,
+            )?;
+            FmuProblem::with_evaluator(spec, Box::new(pool))
+        }
+    };
     let runner = match &session.checkpoint {
         Some(checkpoint) => Runner::resume(&problem, checkpoint.clone())?,
         None => {

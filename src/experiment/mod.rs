@@ -5,6 +5,7 @@
 pub mod config;
 pub mod fmu_problem;
 pub mod interrupt;
+pub mod isolate;
 pub mod literature;
 pub mod montecarlo;
 pub mod paper;
