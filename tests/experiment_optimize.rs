@@ -122,6 +122,9 @@ fn a_small_preset_run_writes_every_file_with_its_columns() {
     assert!(tradeoff["objectives"]["peak_v_1"].as_f64().is_some());
 
     assert_eq!(json(out.join("checkpoint.json"))["generation"], 5);
+    for figure in ["front.svg", "history.svg"] {
+        assert!(read(out.join(figure)).starts_with("<svg"), "{figure}");
+    }
     let config = read(out.join("config.toml"));
     assert!(config.contains("population = 16"), "{config}");
 }

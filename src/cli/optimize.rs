@@ -456,7 +456,11 @@ fn generations(
         progress.update(&snapshot);
         let generation = snapshot.generation;
         let every = session.checkpoint_every;
-        if every > 0 && generation > start && generation % every == 0 && !runner.is_finished() {
+        if every > 0
+            && generation > start
+            && generation.is_multiple_of(every)
+            && !runner.is_finished()
+        {
             dir.write_tables()?;
             dir.write_checkpoint(runner)?;
         }

@@ -780,10 +780,10 @@ impl Worker {
     }
 
     fn prepare_instance(&mut self) -> Result<(), EvalError> {
-        if let Some(instance) = self.instance.as_mut() {
-            if !self.needs_reset || instance.reset().is_ok() {
-                return Ok(());
-            }
+        if let Some(instance) = self.instance.as_mut()
+            && (!self.needs_reset || instance.reset().is_ok())
+        {
+            return Ok(());
         }
         // After fmi2Fatal (or a failed reset) only a new instance is usable.
         self.instance = None;

@@ -14,6 +14,9 @@
 //!   fuzzy controller's memberships and rule firing strengths, hypervolume, elapsed
 //!   seconds (cumulative across resumes);
 //! - `tradeoff.json`: the trade-off point of the final first front ([`super::tradeoff`]);
+//! - `front.svg`: the final population in the plane of the first two objectives, first
+//!   front coloured, trade-off point marked; `history.svg`: F, diversity and
+//!   hypervolume over the generations ([`super::plots`]);
 //! - `checkpoint.json`: the runner's state, every `checkpoint_every` generations, on
 //!   Ctrl-C and at the end; `--resume <dir>` continues from it.
 //!
@@ -27,6 +30,9 @@ use anyhow::Context;
 use serde::Serialize;
 
 use super::fmu_problem::FailureLog;
+use super::plots::{
+    FrontPlot, HistoryPoint, NamedPoint, axis_label, front_plot_svg, history_plot_svg, write_svg,
+};
 use super::tradeoff::{Tradeoff, tradeoff_point};
 use crate::cli::output::{ensure_directory, write_csv_atomically, write_json_atomically};
 use crate::optim::fuzzy::{FuzzyState, INPUT_SETS};
@@ -243,19 +249,26 @@ impl RunDirectory {
     ) -> anyhow::Result<()> {
         self.write_tables()?;
         write_front(&self.file(files::FRONT), problem, runner)?;
-        self.write_tradeoff(problem, runner)?;
+        let tradeoff = self.write_tradeoff(problem, runner)?;
+        self.write_plots(problem, runner, tradeoff.as_ref())?;
         self.write_checkpoint(runner)?;
         write_json_atomically(&self.file(files::RUN), record)
     }
 
-    fn write_tradeoff(&self, problem: &dyn Problem, runner: &Runner<'_>) -> anyhow::Result<()> {
+    /// Writes `tradeoff.json` and returns the chosen point (`None` if no evaluation
+    /// succeeded).
+    fn write_tradeoff(
+        &self,
+        problem: &dyn Problem,
+        runner: &Runner<'_>,
+    ) -> anyhow::Result<Option<Vec<f64>>> {
         let front = runner.first_front();
         let objectives: Vec<Vec<f64>> = front
             .iter()
             .filter_map(|i| i.objectives().map(<[f64]>::to_vec))
             .collect();
         let Some(choice) = tradeoff_point(&objectives) else {
-            return Ok(());
+            return Ok(None);
         };
         let variable_names = problem.variable_names();
         let objective_names = problem.objective_names();
@@ -274,9 +287,73 @@ impl RunDirectory {
                 .collect(),
             choice,
         };
-        write_json_atomically(&self.file(files::TRADEOFF), &record)
+        write_json_atomically(&self.file(files::TRADEOFF), &record)?;
+        Ok(Some(objectives[record.choice.index].clone()))
+    }
+
+    /// `front.svg` (first two objectives; none for a single objective) and
+    /// `history.svg`.
+    fn write_plots(
+        &self,
+        problem: &dyn Problem,
+        runner: &Runner<'_>,
+        tradeoff: Option<&Vec<f64>>,
+    ) -> anyhow::Result<()> {
+        let names = problem.objective_names();
+        let title = problem.name();
+        if names.len() >= 2 {
+            let plane = |f: &[f64]| (f[0], f[1]);
+            let (mut first_front, mut dominated) = (Vec::new(), Vec::new());
+            for individual in runner.population() {
+                if let Some(f) = individual.objectives() {
+                    let target = if individual.rank == 0 {
+                        &mut first_front
+                    } else {
+                        &mut dominated
+                    };
+                    target.push(plane(f));
+                }
+            }
+            let plot = FrontPlot {
+                title: title.to_owned(),
+                x_label: axis_label(&names[0], None),
+                y_label: axis_label(&names[1], None),
+                dominated,
+                first_front,
+                literature: Vec::new(),
+                trade_off: tradeoff.map(|f| NamedPoint {
+                    label: "trade-off".to_owned(),
+                    x: f[0],
+                    y: f[1],
+                }),
+            };
+            write_svg(&self.file(files::FRONT_SVG), &front_plot_svg(&plot)?)?;
+        }
+        let svg = history_plot_svg(title, &self.history_points())?;
+        write_svg(&self.file(files::HISTORY_SVG), &svg)?;
+        Ok(())
+    }
+
+    /// The plotted quantities of the history rows.
+    fn history_points(&self) -> Vec<HistoryPoint> {
+        let hv_column = history_header().len() - 2;
+        let number = |row: &[String], k: usize| row.get(k).and_then(|v| v.parse::<f64>().ok());
+        self.history_rows
+            .iter()
+            .filter_map(|row| {
+                Some(HistoryPoint {
+                    generation: row.first()?.parse().ok()?,
+                    mutation_factor: number(row, HISTORY_F_COLUMN),
+                    diversity: number(row, HISTORY_F_COLUMN + 1),
+                    hypervolume: number(row, hv_column),
+                })
+            })
+            .collect()
     }
 }
+
+/// Position of `F` in `history.csv` (diversity follows it).
+const HISTORY_F_COLUMN: usize = 3;
 
 /// Rows of a CSV file whose first column (the generation) is at most `generation`.
 fn rows_up_to(path: &Path, generation: usize) -> anyhow::Result<Vec<Vec<String>>> {
