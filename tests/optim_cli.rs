@@ -63,21 +63,22 @@ fn optimize_writes_front_history_and_run_record() {
     }
 
     let (header, rows) = read_csv(&dir.path().join("history.csv"));
-    assert_eq!(header.len(), 4 + 6 + 9 + 2);
+    assert_eq!(header.len(), 5 + 6 + 9 + 2);
     assert_eq!(
-        &header[..4],
-        ["generation", "evaluations", "F", "diversity"]
+        &header[..5],
+        ["generation", "evaluations", "failed_evaluations", "F", "diversity"]
     );
-    assert_eq!(header[4], "mu_gen_low");
-    assert_eq!(header[10], "rule_gen_low_div_low");
-    assert_eq!(&header[19..], ["hv", "elapsed_s"]);
+    assert_eq!(header[5], "mu_gen_low");
+    assert_eq!(header[11], "rule_gen_low_div_low");
+    assert_eq!(&header[20..], ["hv", "elapsed_s"]);
     assert_eq!(rows.len(), 7, "generation 0 and six more");
     let last = &rows[6];
     assert_eq!(last[0], "6");
     assert_eq!(last[1], "84");
-    let f: f64 = last[2].parse().expect("MFDE records its fuzzy F");
+    assert_eq!(last[2], "0", "ZDT1 never fails");
+    let f: f64 = last[3].parse().expect("MFDE records its fuzzy F");
     assert!((0.0..=1.0).contains(&f));
-    let strengths: Vec<f64> = last[10..19].iter().map(|v| v.parse().unwrap()).collect();
+    let strengths: Vec<f64> = last[11..20].iter().map(|v| v.parse().unwrap()).collect();
     assert!(strengths.iter().any(|s| *s > 0.0), "some rule fires");
 
     let run: serde_json::Value =

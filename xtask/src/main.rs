@@ -130,7 +130,7 @@ fn test() -> Result<()> {
         )?;
     }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
-    let rust = run(&cargo, &["test", "--workspace"]);
+    let rust = run(&cargo, &["test", "--workspace", "--no-fail-fast"]);
     let python = run("python3", &["-m", "pytest", "-q", "tests/python"]);
     let memory = valgrind::run_if_available();
     match (rust, python, memory) {
