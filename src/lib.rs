@@ -6,8 +6,10 @@
 //!   instance → simulation), independent of the optimizer;
 //! - [`optim`]: the optimizer (problems, operators, the fuzzy controller, MFDE and its
 //!   baselines, indicators), independent of FMI;
+//! - [`bench`]: `mfde bench`, mfde's speed on Vehicle5Dof beside fmpy and pymoo;
 //! - the command line in `src/main.rs` and [`cli`] joins them.
 
+pub mod bench;
 pub mod cli;
 pub mod fmi;
 pub mod optim;

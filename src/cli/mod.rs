@@ -1,10 +1,11 @@
 //! Command-line front end: argument parsing (clap) and one module per subcommand.
 
-pub mod inspect;
-pub mod simulate;
+mod bench;
 mod bench_suite;
+pub mod inspect;
 mod optimize;
 pub mod output;
+pub mod simulate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -31,6 +32,9 @@ pub enum Command {
     /// Run every algorithm on the benchmark problems over many seeds; write suite.csv and
     /// suite.md (medians and IQRs of HV and IGD beside pymoo 0.6.2's).
     BenchSuite(bench_suite::BenchSuiteArgs),
+    /// Measure mfde's speed on Vehicle5Dof (per evaluation, throughput, the paper run, the
+    /// Monte Carlo, peak memory), optionally beside fmpy and pymoo; write bench.json/.md.
+    Bench(bench::BenchArgs),
 }
 
 /// Runs the command line and maps any error to a one-paragraph message on stderr.
@@ -46,7 +50,9 @@ pub fn main() -> ExitCode {
             };
         }
     };
-    match run(cli) {
+    let outcome = run(cli);
+    crate::bench::memory::report_peak_if_asked();
+    match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -61,5 +67,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Optimize(args) => optimize::run(args),
         Command::BenchSuite(args) => bench_suite::run(args),
+        Command::Bench(args) => bench::run(&args),
     }
 }
