@@ -11,5 +11,6 @@
 
 pub mod bench;
 pub mod cli;
+pub mod experiment;
 pub mod fmi;
 pub mod optim;
