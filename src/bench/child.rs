@@ -2,8 +2,10 @@
 //! (process start, FMU unpacking, the run, the result files) and their peak RSS, which
 //! each child reports itself at exit (see [`super::memory`]).
 
-use super::BenchError;
 use super::memory::{PEAK_MARKER, REPORT_PEAK_ENV, reported_peak_kb};
+use super::report::CommandFigures;
+use super::timing::Measured;
+use super::{BenchConfig, BenchError};
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Instant;
@@ -44,5 +46,63 @@ pub fn run_mfde(mfde_binary: &Path, arguments: &[String]) -> Result<ChildRun, Be
     Ok(ChildRun {
         wall_seconds,
         peak_rss_kb,
+    })
+}
+
+/// (c) `mfde optimize --preset paper-5obj`, `config.repetitions` times.
+pub fn paper_run(config: &BenchConfig, scratch: &Path) -> Result<CommandFigures, BenchError> {
+    let arguments = |k: usize| {
+        vec![
+            "optimize".to_owned(),
+            "--preset".to_owned(),
+            "paper-5obj".to_owned(),
+            "--fmu".to_owned(),
+            config.fmu.display().to_string(),
+            "--out".to_owned(),
+            scratch.join(format!("paper-{k}")).display().to_string(),
+        ]
+    };
+    repeated(config, PAPER_EVALUATIONS, arguments)
+}
+
+/// (d) `mfde montecarlo` with 1000 roads x 18 designs, `config.repetitions` times.
+pub fn monte_carlo(config: &BenchConfig, scratch: &Path) -> Result<CommandFigures, BenchError> {
+    let arguments = |k: usize| {
+        vec![
+            "montecarlo".to_owned(),
+            "--fmu".to_owned(),
+            config.fmu.display().to_string(),
+            "--roads".to_owned(),
+            MONTE_CARLO_ROADS.to_string(),
+            "--out".to_owned(),
+            scratch
+                .join(format!("montecarlo-{k}"))
+                .display()
+                .to_string(),
+        ]
+    };
+    repeated(config, MONTE_CARLO_ROADS * MONTE_CARLO_DESIGNS, arguments)
+}
+
+/// The paper's five-objective run: 80 designs x (1 initial + 240) generations.
+pub const PAPER_EVALUATIONS: usize = 80 * 241;
+/// Roads and designs of the Monte Carlo check.
+pub const MONTE_CARLO_ROADS: usize = 1000;
+pub const MONTE_CARLO_DESIGNS: usize = 18;
+
+fn repeated(
+    config: &BenchConfig,
+    evaluations: usize,
+    arguments: impl Fn(usize) -> Vec<String>,
+) -> Result<CommandFigures, BenchError> {
+    let mut runs = Vec::with_capacity(config.repetitions);
+    for k in 0..config.repetitions.max(1) {
+        runs.push(run_mfde(&config.mfde_binary, &arguments(k))?);
+    }
+    Ok(CommandFigures {
+        command: format!("mfde {}", arguments(0).join(" ")),
+        evaluations,
+        wall_seconds: Measured::from_samples(runs.iter().map(|r| r.wall_seconds).collect()),
+        peak_rss_mb: runs.iter().map(|r| r.peak_rss_kb).max().unwrap_or(0) as f64 / 1024.0,
     })
 }

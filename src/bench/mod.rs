@@ -14,6 +14,7 @@ pub mod machine;
 pub mod memory;
 pub mod peers;
 pub mod report;
+pub mod throughput;
 pub mod timing;
 
 use crate::fmi::Fmu;
@@ -22,7 +23,7 @@ use report::{BenchReport, EvaluationFigures, Settings};
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Instant;
-use timing::{Measured, repeat};
+use timing::Measured;
 
 /// What went wrong while benchmarking, and what to do about it.
 #[derive(Debug, thiserror::Error)]
@@ -47,6 +48,14 @@ pub enum BenchError {
         abi: [f64; 5],
         direct: [f64; 5],
     },
+    #[error("the paper-5obj preset cannot be used: {0}")]
+    Preset(#[from] crate::experiment::presets::PresetError),
+    #[error("the paper-5obj preset does not fit this FMU: {0}")]
+    Config(#[from] crate::experiment::config::ConfigError),
+    #[error("cannot start the evaluation pool: {0}")]
+    Pool(#[from] crate::experiment::pool::PlanError),
+    #[error("an evaluation in the pool failed: {0}")]
+    Evaluation(String),
     #[error("cannot run `{command}`: {source}")]
     Spawn {
         command: String,
@@ -95,9 +104,50 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport, BenchError> {
         path: config.fmu.clone(),
         source,
     })?;
-    eprintln!("(a) one evaluation through the C ABI and directly ...");
+    let (repetitions, n) = (config.repetitions, config.evaluations_per_repetition);
+    eprintln!("(a) one evaluation, through the C ABI and directly ...");
     let evaluation = measure_evaluation(&fmu, config)?;
-    todo!()
+    eprintln!("(b) evaluations per second, 1 thread and all threads ...");
+    let throughput = throughput::measure(&fmu, n, repetitions)?;
+    let scratch = tempfile::tempdir().map_err(|source| BenchError::Spawn {
+        command: "a temporary directory for the child runs".to_owned(),
+        source,
+    })?;
+    eprintln!("(c) the paper's five-objective run, in a child process ...");
+    let paper_run = child::paper_run(config, scratch.path())?;
+    eprintln!("(d) the Monte Carlo, in a child process ...");
+    let monte_carlo = child::monte_carlo(config, scratch.path())?;
+    let (peers, peers_skipped) = match &config.peers_dir {
+        None => (None, None),
+        Some(dir) => match peers::availability() {
+            Err(reason) => (None, Some(reason)),
+            Ok(()) => {
+                eprintln!("peers: fmpy simulate_fmu, fmpy FMU2Slave, pymoo NSGA-II ...");
+                let budget = peers::PeerBudget {
+                    repetitions,
+                    simulate_evaluations: if config.quick { 2 } else { 5 },
+                    slave_evaluations: n,
+                };
+                (Some(peers::run_all(dir, &config.fmu, budget)?), None)
+            }
+        },
+    };
+    Ok(BenchReport {
+        machine,
+        settings: Settings {
+            quick: config.quick,
+            repetitions,
+            evaluations_per_repetition: n,
+            fmu: config.fmu.display().to_string(),
+        },
+        evaluation,
+        throughput,
+        paper_run,
+        monte_carlo,
+        bench_peak_rss_mb: memory::peak_rss_kb().map_or(f64::NAN, |kb| kb as f64 / 1024.0),
+        peers,
+        peers_skipped,
+    })
 }
 
 /// (a): both paths interleaved repetition by repetition, so that a slow phase of a

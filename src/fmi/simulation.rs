@@ -13,6 +13,7 @@ use super::model_description::{
     Causality, ModelDescription, ModelDescriptionError, ScalarVariable, Value, Variability,
     VariableType,
 };
+use std::fmt;
 use std::io::Write;
 use std::path::Path;
 
@@ -390,12 +391,18 @@ fn push_python_float(out: &mut String, value: f64) {
         return out.push_str(if value > 0.0 { "inf" } else { "-inf" });
     }
     // Shortest round-trip digits in scientific form, e.g. "-1.2345e-5"; 17 digits,
-    // sign, point and a 4-character exponent fit in 32 bytes.
-    let mut buffer = std::io::Cursor::new([0u8; 32]);
-    write!(buffer, "{value:e}").expect("a formatted f64 fits in 32 bytes");
-    let length = buffer.position() as usize;
-    let scientific = std::str::from_utf8(&buffer.get_ref()[..length]).expect("ASCII digits");
-    let (mantissa, exponent) = scientific.split_once('e').expect("{:e} has an exponent");
+    // sign, point and a 4-character exponent fit in 32 bytes. A `fmt::Write` on the
+    // stack and byte-level splitting: result files hold ~10^5 floats, and the
+    // `io::Write` adapter and `str` searches cost as much as the digits themselves.
+    let mut buffer = StackText::default();
+    fmt::Write::write_fmt(&mut buffer, format_args!("{value:e}"))
+        .expect("a formatted f64 fits in 32 bytes");
+    let scientific = buffer.as_str();
+    let e = scientific
+        .bytes()
+        .rposition(|b| b == b'e')
+        .expect("{:e} has an exponent");
+    let (mantissa, exponent) = (&scientific[..e], &scientific[e + 1..]);
     let exponent: i32 = exponent.parse().expect("{:e} exponent is an integer");
     let mantissa = match mantissa.strip_prefix('-') {
         Some(unsigned) => {
@@ -432,6 +439,29 @@ fn push_python_float(out: &mut String, value: f64) {
             (n_digits..point).for_each(|_| out.push('0'));
             out.push_str(".0");
         }
+    }
+}
+
+/// A 32-byte text buffer on the stack for one formatted float.
+#[derive(Default)]
+struct StackText {
+    bytes: [u8; 32],
+    length: usize,
+}
+
+impl StackText {
+    fn as_str(&self) -> &str {
+        std::str::from_utf8(&self.bytes[..self.length]).expect("formatted ASCII")
+    }
+}
+
+impl fmt::Write for StackText {
+    fn write_str(&mut self, text: &str) -> fmt::Result {
+        let end = self.length + text.len();
+        let slot = self.bytes.get_mut(self.length..end).ok_or(fmt::Error)?;
+        slot.copy_from_slice(text.as_bytes());
+        self.length = end;
+        Ok(())
     }
 }
 
