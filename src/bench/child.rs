@@ -2,10 +2,11 @@
 //! (process start, FMU unpacking, the run, the result files) and their peak RSS, which
 //! each child reports itself at exit (see [`super::memory`]).
 
-use super::memory::{PEAK_MARKER, REPORT_PEAK_ENV, reported_peak_kb};
+use super::memory::{CPU_MARKER, PEAK_MARKER, REPORT_PEAK_ENV, reported};
 use super::report::CommandFigures;
 use super::timing::Measured;
 use super::{BenchConfig, BenchError};
+use crate::experiment::literature::LITERATURE_CSV;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Instant;
@@ -14,6 +15,7 @@ use std::time::Instant;
 #[derive(Clone, Copy, Debug)]
 pub struct ChildRun {
     pub wall_seconds: f64,
+    pub cpu_seconds: f64,
     pub peak_rss_kb: u64,
 }
 
@@ -39,13 +41,14 @@ pub fn run_mfde(mfde_binary: &Path, arguments: &[String]) -> Result<ChildRun, Be
             stderr,
         });
     }
-    let peak_rss_kb = reported_peak_kb(&stderr).ok_or(BenchError::NoPeakReported {
-        command,
-        marker: PEAK_MARKER,
-    })?;
+    let missing = |marker| BenchError::NoPeakReported {
+        command: command.clone(),
+        marker,
+    };
     Ok(ChildRun {
         wall_seconds,
-        peak_rss_kb,
+        cpu_seconds: reported(&stderr, CPU_MARKER).ok_or_else(|| missing(CPU_MARKER))?,
+        peak_rss_kb: reported(&stderr, PEAK_MARKER).ok_or_else(|| missing(PEAK_MARKER))?,
     })
 }
 
@@ -56,6 +59,7 @@ pub fn paper_run(config: &BenchConfig, scratch: &Path) -> Result<CommandFigures,
             "optimize".to_owned(),
             "--preset".to_owned(),
             "paper-5obj".to_owned(),
+            "--quiet".to_owned(),
             "--fmu".to_owned(),
             config.fmu.display().to_string(),
             "--out".to_owned(),
@@ -65,15 +69,23 @@ pub fn paper_run(config: &BenchConfig, scratch: &Path) -> Result<CommandFigures,
     repeated(config, PAPER_EVALUATIONS, arguments)
 }
 
-/// (d) `mfde montecarlo` with 1000 roads x 18 designs, `config.repetitions` times.
+/// (d) `mfde montecarlo` over the 18 literature designs x 1000 roads,
+/// `config.repetitions` times.
 pub fn monte_carlo(config: &BenchConfig, scratch: &Path) -> Result<CommandFigures, BenchError> {
+    let designs = scratch.join("literature_points.csv");
+    std::fs::write(&designs, LITERATURE_CSV).map_err(|source| BenchError::Spawn {
+        command: format!("writing {}", designs.display()),
+        source,
+    })?;
     let arguments = |k: usize| {
         vec![
             "montecarlo".to_owned(),
-            "--fmu".to_owned(),
-            config.fmu.display().to_string(),
+            "--designs".to_owned(),
+            designs.display().to_string(),
             "--roads".to_owned(),
             MONTE_CARLO_ROADS.to_string(),
+            "--fmu".to_owned(),
+            config.fmu.display().to_string(),
             "--out".to_owned(),
             scratch
                 .join(format!("montecarlo-{k}"))
@@ -103,6 +115,7 @@ fn repeated(
         command: format!("mfde {}", arguments(0).join(" ")),
         evaluations,
         wall_seconds: Measured::from_samples(runs.iter().map(|r| r.wall_seconds).collect()),
+        cpu_seconds: Measured::from_samples(runs.iter().map(|r| r.cpu_seconds).collect()),
         peak_rss_mb: runs.iter().map(|r| r.peak_rss_kb).max().unwrap_or(0) as f64 / 1024.0,
     })
 }

@@ -1,14 +1,20 @@
-//! Peak resident memory (VmHWM, the kernel's high-water mark of RSS) of a process.
+//! Peak resident memory (VmHWM, the kernel's high-water mark of RSS) and CPU time of a
+//! process.
 //!
-//! A child `mfde` reports its own peak at exit when [`REPORT_PEAK_ENV`] is set: it reads
-//! `/proc/self/status` as its last action, so the figure covers the whole command
-//! (FMU unpacking, every thread, the result files) and nothing of the parent.
+//! A child `mfde` reports both at exit when [`REPORT_PEAK_ENV`] is set: it reads
+//! `/proc/self/status` and `/proc/self/stat` as its last action, so the figures cover
+//! the whole command (FMU unpacking, every thread, the result files) and nothing of the
+//! parent. The CPU time tells how much of a wall time on a loaded machine was waiting.
 
 /// Set this environment variable (to anything) and `mfde` prints [`PEAK_MARKER`]
 /// followed by its peak RSS in kB on stderr when it exits.
 pub const REPORT_PEAK_ENV: &str = "MFDE_REPORT_PEAK_RSS";
 /// The start of the line that carries the peak RSS on a child's stderr.
 pub const PEAK_MARKER: &str = "mfde-peak-rss-kb:";
+/// The start of the line that carries the CPU time (user + system, all threads, s).
+pub const CPU_MARKER: &str = "mfde-cpu-seconds:";
+/// Clock ticks per second of /proc/*/stat times (`USER_HZ`, 100 on every Linux ABI).
+const USER_HZ: f64 = 100.0;
 
 /// This process's peak RSS in kB, or `None` where `/proc/self/status` has no VmHWM
 /// (not Linux).
@@ -27,19 +33,40 @@ fn parse_vm_hwm(status: &str) -> Option<u64> {
         .ok()
 }
 
-/// Prints the peak RSS line if the parent asked for it; called by `mfde` at exit.
+/// This process's CPU time so far (user + system, every thread), s.
+pub fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    parse_cpu_seconds(&stat)
+}
+
+fn parse_cpu_seconds(stat: &str) -> Option<f64> {
+    // Fields after the parenthesised command name (which may hold spaces): state is
+    // field 3, utime and stime are fields 14 and 15.
+    let after_name = &stat[stat.rfind(')')? + 1..];
+    let mut fields = after_name.split_whitespace().skip(11);
+    let user: f64 = fields.next()?.parse().ok()?;
+    let system: f64 = fields.next()?.parse().ok()?;
+    Some((user + system) / USER_HZ)
+}
+
+/// Prints the peak RSS and CPU lines if the parent asked for them; called by `mfde` at
+/// exit.
 pub fn report_peak_if_asked() {
-    if std::env::var_os(REPORT_PEAK_ENV).is_some()
-        && let Some(kb) = peak_rss_kb()
-    {
+    if std::env::var_os(REPORT_PEAK_ENV).is_none() {
+        return;
+    }
+    if let Some(kb) = peak_rss_kb() {
         eprintln!("{PEAK_MARKER} {kb}");
+    }
+    if let Some(seconds) = cpu_seconds() {
+        eprintln!("{CPU_MARKER} {seconds}");
     }
 }
 
-/// The peak RSS (kB) a child reported on its stderr.
-pub fn reported_peak_kb(stderr: &str) -> Option<u64> {
-    let line = stderr.lines().rev().find(|l| l.starts_with(PEAK_MARKER))?;
-    line[PEAK_MARKER.len()..].trim().parse().ok()
+/// The number after the last `marker` line a child printed on its stderr.
+pub fn reported<T: std::str::FromStr>(stderr: &str, marker: &str) -> Option<T> {
+    let line = stderr.lines().rev().find(|l| l.starts_with(marker))?;
+    line[marker.len()..].trim().parse().ok()
 }
 
 #[cfg(test)]
@@ -59,9 +86,17 @@ mod tests {
     }
 
     #[test]
-    fn finds_the_reported_line_after_other_output() {
-        let stderr = format!("warning: x\n{PEAK_MARKER} 4321\n");
-        assert_eq!(reported_peak_kb(&stderr), Some(4321));
-        assert_eq!(reported_peak_kb("nothing here"), None);
+    fn reads_user_plus_system_time() {
+        let stat = "4242 (mfde (x) y) S 1 2 3 4 5 6 7 8 9 10 250 50 0 0 20 0 3";
+        assert_eq!(parse_cpu_seconds(stat), Some(3.0));
+        assert!(cpu_seconds().is_some_and(|s| s >= 0.0));
+    }
+
+    #[test]
+    fn finds_the_reported_lines_after_other_output() {
+        let stderr = format!("warning: x\n{PEAK_MARKER} 4321\n{CPU_MARKER} 1.25\n");
+        assert_eq!(reported::<u64>(&stderr, PEAK_MARKER), Some(4321));
+        assert_eq!(reported::<f64>(&stderr, CPU_MARKER), Some(1.25));
+        assert_eq!(reported::<u64>("nothing here", PEAK_MARKER), None);
     }
 }

@@ -68,8 +68,8 @@ pub enum BenchError {
         stderr: String,
     },
     #[error(
-        "`{command}` did not report its peak memory (the line `{marker} <kB>` on stderr); \
-         is it an mfde binary of this version?"
+        "`{command}` did not report its peak memory and CPU time (the line `{marker} <number>` \
+         on stderr); is it an mfde binary of this version?"
     )]
     NoPeakReported {
         command: String,
@@ -107,14 +107,28 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport, BenchError> {
     let (repetitions, n) = (config.repetitions, config.evaluations_per_repetition);
     eprintln!("(a) one evaluation, through the C ABI and directly ...");
     let evaluation = measure_evaluation(&fmu, config)?;
+    eprintln!(
+        "    C ABI {:.4} ms, direct {:.4} ms",
+        evaluation.c_abi_ms.median, evaluation.direct_ms.median
+    );
     eprintln!("(b) evaluations per second, 1 thread and all threads ...");
     let throughput = throughput::measure(&fmu, n, repetitions)?;
+    eprintln!(
+        "    {:.0} /s on 1 thread, {:.0} /s on {}",
+        throughput.one_thread_per_second.median,
+        throughput.all_threads_per_second.median,
+        throughput.threads
+    );
     let scratch = tempfile::tempdir().map_err(|source| BenchError::Spawn {
         command: "a temporary directory for the child runs".to_owned(),
         source,
     })?;
     eprintln!("(c) the paper's five-objective run, in a child process ...");
     let paper_run = child::paper_run(config, scratch.path())?;
+    eprintln!(
+        "    {:.2} s wall, {:.2} s CPU, peak RSS {:.1} MB",
+        paper_run.wall_seconds.median, paper_run.cpu_seconds.median, paper_run.peak_rss_mb
+    );
     eprintln!("(d) the Monte Carlo, in a child process ...");
     let monte_carlo = child::monte_carlo(config, scratch.path())?;
     let (peers, peers_skipped) = match &config.peers_dir {

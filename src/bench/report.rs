@@ -60,6 +60,9 @@ pub struct CommandFigures {
     pub command: String,
     pub evaluations: usize,
     pub wall_seconds: Measured,
+    /// The child's CPU time, user + system over all its threads: on an idle machine
+    /// with `cores` cores the wall time cannot be below `cpu_seconds / cores`.
+    pub cpu_seconds: Measured,
     /// The child's own peak RSS (VmHWM at exit), largest over the repetitions, MB.
     pub peak_rss_mb: f64,
 }
@@ -190,6 +193,17 @@ impl BenchReport {
                 seconds,
                 "",
             ),
+            Row {
+                figure: "CPU time (user + system): paper run / Monte Carlo".to_owned(),
+                mfde: format!(
+                    "{} / {}",
+                    seconds(self.paper_run.cpu_seconds.median),
+                    seconds(self.monte_carlo.cpu_seconds.median)
+                ),
+                peer: String::new(),
+                ratio: String::new(),
+                target: "",
+            },
             Row {
                 figure: "peak RSS: bench process / paper run / Monte Carlo".to_owned(),
                 mfde: format!(

@@ -35,6 +35,9 @@ pub fn measure(
         .collect();
     let per_second = |threads: usize| -> Result<Measured, BenchError> {
         let problem = FmuProblem::new(fmu, spec.clone(), threads)?;
+        // Untimed: each worker's instance generates and caches the road on its first
+        // evaluation, once per run in an optimisation.
+        problem.evaluate_batch(&batches[0]);
         let seconds = repeat(repetitions, evaluations as f64, || {
             for batch in &batches {
                 if let Some(Err(e)) = problem
