@@ -3,8 +3,10 @@
 mod bench;
 mod bench_suite;
 pub mod inspect;
+mod montecarlo;
 mod optimize;
 pub mod output;
+mod response;
 pub mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -35,6 +37,12 @@ pub enum Command {
     /// Measure mfde's speed on Vehicle5Dof (per evaluation, throughput, the paper run, the
     /// Monte Carlo, peak memory), optionally beside fmpy and pymoo; write bench.json/.md.
     Bench(bench::BenchArgs),
+    /// Drive designs (a CSV with a `point` column) over random roads 1..=N; write
+    /// per-road extremes, summary statistics, pairwise dominance fractions and a figure.
+    Montecarlo(montecarlo::MonteCarloArgs),
+    /// Time series of designs (name=value pairs or literature points) on the double bump
+    /// or a random road; write response.csv and response.svg.
+    Response(response::ResponseArgs),
 }
 
 /// Runs the command line and maps any error to a one-paragraph message on stderr.
@@ -68,5 +76,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Optimize(args) => optimize::run(args),
         Command::BenchSuite(args) => bench_suite::run(args),
         Command::Bench(args) => bench::run(&args),
+        Command::Montecarlo(args) => montecarlo::run(&args),
+        Command::Response(args) => response::run(&args),
     }
 }
