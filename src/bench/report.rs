@@ -185,7 +185,7 @@ impl BenchReport {
             ),
             compared(
                 &format!(
-                    "Monte Carlo, {} evaluations (wall) vs FMU2Slave extrapolated",
+                    "Monte Carlo, {} evaluations (wall) vs FMU2Slave 1-core median x N (no waiting)",
                     self.monte_carlo.evaluations
                 ),
                 self.monte_carlo.wall_seconds.median,
