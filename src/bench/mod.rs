@@ -3,10 +3,11 @@
 //!
 //! Every figure is a median over repetitions, never a single timing. The parts:
 //! [`evaluation`] times one 5 s evaluation through the importer's C ABI and as a direct
-//! Rust call, [`child`] runs whole `mfde` commands in child processes for their wall
-//! time and peak memory, [`memory`] reads peak RSS, [`peers`] runs the scripts in
-//! `benches/peers/`, and [`report`] holds the results and writes `bench.json` and
-//! `bench.md`.
+//! Rust call, [`throughput`] counts evaluations per second through the experiment's
+//! pool, [`child`] runs whole `mfde` commands in child processes for their wall time,
+//! CPU time and peak memory, [`memory`] reads those, [`peers`] runs the scripts in
+//! `benches/peers/`, [`machine`] records where it all ran, [`timing`] takes medians,
+//! and [`report`] holds the results and renders the table of `bench.md`.
 
 pub mod child;
 pub mod evaluation;
