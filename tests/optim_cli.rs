@@ -66,7 +66,13 @@ fn optimize_writes_front_history_and_run_record() {
     assert_eq!(header.len(), 5 + 6 + 9 + 2);
     assert_eq!(
         &header[..5],
-        ["generation", "evaluations", "failed_evaluations", "F", "diversity"]
+        [
+            "generation",
+            "evaluations",
+            "failed_evaluations",
+            "F",
+            "diversity"
+        ]
     );
     assert_eq!(header[5], "mu_gen_low");
     assert_eq!(header[11], "rule_gen_low_div_low");

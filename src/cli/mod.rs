@@ -1,5 +1,6 @@
 //! Command-line front end: argument parsing (clap) and one module per subcommand.
 
+mod bench;
 mod bench_suite;
 pub mod inspect;
 mod montecarlo;
@@ -35,6 +36,9 @@ pub enum Command {
     /// Run every algorithm on the benchmark problems over many seeds; write suite.csv and
     /// suite.md (medians and IQRs of HV and IGD beside pymoo 0.6.2's).
     BenchSuite(bench_suite::BenchSuiteArgs),
+    /// Measure mfde's speed on Vehicle5Dof (per evaluation, throughput, the paper run, the
+    /// Monte Carlo, peak memory), optionally beside fmpy and pymoo; write bench.json/.md.
+    Bench(bench::BenchArgs),
     /// Drive designs (a CSV with a `point` column) over random roads 1..=N; write
     /// per-road extremes, summary statistics, pairwise dominance fractions and a figure.
     Montecarlo(montecarlo::MonteCarloArgs),
@@ -64,7 +68,9 @@ pub fn main() -> ExitCode {
             };
         }
     };
-    match run(cli) {
+    let outcome = run(cli);
+    crate::bench::memory::report_peak_if_asked();
+    match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -79,6 +85,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Simulate(args) => simulate::run(&args),
         Command::Optimize(args) => optimize::run(args),
         Command::BenchSuite(args) => bench_suite::run(args),
+        Command::Bench(args) => bench::run(&args),
         Command::Montecarlo(args) => montecarlo::run(&args),
         Command::Response(args) => response::run(&args),
         Command::Paper(args) => paper::run(&args),
