@@ -24,7 +24,7 @@ use crate::optim::problem::Problem;
 use crate::optim::problems::Benchmark;
 use crate::optim::run::Runner;
 
-/// pymoo 0.6.2 medians over 31 seeds, copied from `/work/shared/data`.
+/// pymoo 0.6.2 medians over 31 seeds, kept in `data/pymoo_nsga2_baseline.csv`.
 const EMBEDDED_BASELINE: &str = include_str!("../../data/pymoo_nsga2_baseline.csv");
 
 /// The problems of the pymoo baseline, in report order.

@@ -250,10 +250,7 @@ fn centroid(points: &[(f64, f64)]) -> f64 {
 mod tests {
     use super::*;
 
-    const REFERENCE: &str = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/fis_reference.csv"
-    );
+    const REFERENCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/fis_reference.csv");
 
     #[test]
     fn reproduces_reference_table_to_1e5() {
