@@ -416,26 +416,13 @@ fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 
 fn draw_scatter(area: &Area<'_>, panel: &ScatterPanel) -> DrawResult {
     let points = || panel.layers.iter().flat_map(|l| l.points.iter().copied());
-    let x_range = padded_range(points().map(|p| p.0));
-    let y_range = padded_range(points().map(|p| p.1));
-    let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, ("sans-serif", 21).into_font())
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
-        .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .x_desc(&panel.x_label)
-        .y_desc(&panel.y_label)
-        .x_label_formatter(&tick_label)
-        .y_label_formatter(&tick_label)
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(|e| e.to_string())?;
+    let mut chart = framed_chart(
+        area,
+        (&panel.title, 21),
+        45,
+        (&panel.x_label, &panel.y_label),
+        points,
+    )?;
     for layer in &panel.layers {
         draw_layer(&mut chart, layer)?;
         draw_labels(&mut chart, layer)?;
@@ -451,6 +438,42 @@ type Chart<'a, DB> = plotters::chart::ChartContext<
         plotters::coord::types::RangedCoordf64,
     >,
 >;
+
+/// A chart on `area` framed the way every panel is: the caption (text and font size),
+/// axes padded around the finite `points`, axis descriptions and tidy tick labels, no
+/// grid lines. `x_label_area` is the height reserved below the plot for the x axis.
+fn framed_chart<'a, 'b, P>(
+    area: &'a Area<'b>,
+    (caption, caption_size): (&str, u32),
+    x_label_area: u32,
+    (x_label, y_label): (&str, &str),
+    points: impl Fn() -> P,
+) -> Result<Chart<'a, SVGBackend<'b>>, String>
+where
+    P: Iterator<Item = (f64, f64)>,
+{
+    let x_range = padded_range(points().map(|p| p.0));
+    let y_range = padded_range(points().map(|p| p.1));
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", caption_size).into_font())
+        .margin(12)
+        .x_label_area_size(x_label_area)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_label_formatter(&tick_label)
+        .y_label_formatter(&tick_label)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(chart)
+}
 
 fn draw_layer<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
@@ -521,32 +544,19 @@ fn draw_labels<'a, DB: DrawingBackend + 'a>(
 
 fn draw_lines(area: &Area<'_>, panel: &LinePanel) -> DrawResult {
     let points = || panel.series.iter().flat_map(|s| s.points.iter().copied());
-    let x_range = padded_range(points().map(|p| p.0));
-    let y_range = padded_range(points().map(|p| p.1));
     let no_data = points().all(|p| !(p.0.is_finite() && p.1.is_finite()));
     let title = if no_data {
         format!("{} (not defined for this run)", panel.title)
     } else {
         panel.title.clone()
     };
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 20).into_font())
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
-        .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .x_desc(&panel.x_label)
-        .y_desc(&panel.y_label)
-        .x_label_formatter(&tick_label)
-        .y_label_formatter(&tick_label)
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()
-        .map_err(|e| e.to_string())?;
+    let mut chart = framed_chart(
+        area,
+        (&title, 20),
+        40,
+        (&panel.x_label, &panel.y_label),
+        points,
+    )?;
     for series in &panel.series {
         let finite = series
             .points
