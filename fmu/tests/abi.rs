@@ -15,7 +15,7 @@ mod cabi;
 mod recorder;
 
 use cabi::{C, CallbackFunctions, api, library_path};
-use recorder::Recorder;
+use recorder::{Recorder, instantiate_logged};
 use vehicle5dof::model::{ExternalRoad, Parameters, Simulator};
 use vehicle5dof::model_description::{GUID, vr};
 
@@ -71,26 +71,7 @@ fn instantiate_with(name: &str, fmu_type: i32, guid: &str, recorder: &Recorder) 
 
 impl Fmu {
     fn new() -> Fmu {
-        let recorder = Recorder::new();
-        let callbacks = Box::new(recorder.callbacks());
-        let name = CString::new("vehicle").unwrap();
-        let guid = CString::new(GUID).unwrap();
-        let c = unsafe {
-            (api().fmi2Instantiate)(
-                name.as_ptr(),
-                CO_SIMULATION,
-                guid.as_ptr(),
-                null(),
-                &*callbacks,
-                0,
-                0,
-            )
-        };
-        assert!(
-            !c.is_null(),
-            "instantiate failed: {:?}",
-            recorder.messages()
-        );
+        let (c, recorder, callbacks) = instantiate_logged("vehicle");
         Fmu {
             c,
             recorder,

@@ -14,7 +14,7 @@
 #![allow(dead_code)] // the valgrind driver runs a subset
 
 use crate::cabi::{C, CallbackFunctions, api};
-use crate::recorder::Recorder;
+use crate::recorder::{Recorder, instantiate_logged};
 use std::ffi::{CStr, CString, c_char, c_void};
 use std::ptr::{null, null_mut};
 use vehicle5dof::model_description::{GUID, vr};
@@ -847,26 +847,7 @@ pub struct Instance {
 
 impl Instance {
     pub fn new() -> Instance {
-        let recorder = Recorder::new();
-        let callbacks = Box::new(recorder.callbacks());
-        let name = CString::new("misuse").unwrap();
-        let guid = CString::new(GUID).unwrap();
-        let c = unsafe {
-            (api().fmi2Instantiate)(
-                name.as_ptr(),
-                CO_SIMULATION,
-                guid.as_ptr(),
-                null(),
-                &*callbacks,
-                0,
-                0,
-            )
-        };
-        assert!(
-            !c.is_null(),
-            "instantiate failed: {:?}",
-            recorder.messages()
-        );
+        let (c, recorder, callbacks) = instantiate_logged("misuse");
         Instance {
             c,
             recorder,

@@ -2,11 +2,14 @@
 //! message and hands it to [`Recorder`], which keeps the lines for the test to inspect.
 #![allow(dead_code)] // each user reads a subset of the recorded lines
 
-use crate::cabi::CallbackFunctions;
-use std::ffi::{CStr, c_char, c_void};
+use crate::cabi::{C, CallbackFunctions, api};
+use std::ffi::{CStr, CString, c_char, c_void};
+use std::ptr::null;
 use std::sync::Mutex;
+use vehicle5dof::model_description::GUID;
 
 pub const ERROR: i32 = 3;
+const CO_SIMULATION: i32 = 1;
 
 unsafe extern "C" {
     pub fn vehicle5dof_test_logger(
@@ -85,4 +88,31 @@ impl Recorder {
     pub fn clear(&self) {
         self.lines.lock().unwrap().clear();
     }
+}
+
+/// A Co-Simulation instance of the vehicle FMU named `name`, logging to a new recorder;
+/// panics with the logged lines when instantiation fails. The callbacks are returned
+/// because the FMU keeps a pointer to them: they must outlive the component.
+pub fn instantiate_logged(name: &str) -> (C, Box<Recorder>, Box<CallbackFunctions>) {
+    let recorder = Recorder::new();
+    let callbacks = Box::new(recorder.callbacks());
+    let name = CString::new(name).unwrap();
+    let guid = CString::new(GUID).unwrap();
+    let c = unsafe {
+        (api().fmi2Instantiate)(
+            name.as_ptr(),
+            CO_SIMULATION,
+            guid.as_ptr(),
+            null(),
+            &*callbacks,
+            0,
+            0,
+        )
+    };
+    assert!(
+        !c.is_null(),
+        "instantiate failed: {:?}",
+        recorder.messages()
+    );
+    (c, recorder, callbacks)
 }
