@@ -3,7 +3,7 @@
 
 mod experiment_common;
 
-use mfde::experiment::config::ExperimentConfig;
+use mfde::experiment::config::{ConfigSource, ExperimentConfig};
 use mfde::experiment::pool::Aggregate;
 use mfde::experiment::presets::preset;
 use mfde::fmi::{ModelDescription, read_model_description};
@@ -204,4 +204,55 @@ fn the_saved_configuration_reads_back_identically() {
         ExperimentConfig::parse(&text, "saved").expect("parses"),
         config
     );
+}
+
+#[test]
+fn a_file_s_relative_fmu_path_is_taken_from_the_file_s_directory() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let write = |name: &str, fmu: &str| {
+        let path = dir.path().join(name);
+        let text = preset_with(|t| format!("[fmu]\npath = \"{fmu}\"\n\n{t}"));
+        std::fs::write(&path, text).expect("write config");
+        path
+    };
+    let relative = write("relative.toml", "models/v.fmu");
+    let (config, origin) = ExperimentConfig::load(ConfigSource::File(&relative)).expect("loads");
+    assert_eq!(config.fmu.path, Some(dir.path().join("models/v.fmu")));
+    assert_eq!(origin, relative.display().to_string());
+    let absolute = write("absolute.toml", "/opt/fmus/v.fmu");
+    let (config, _) = ExperimentConfig::load(ConfigSource::File(&absolute)).expect("loads");
+    assert_eq!(config.fmu.path, Some("/opt/fmus/v.fmu".into()));
+}
+
+#[test]
+fn a_preset_loads_as_its_text_parses_and_names_itself() {
+    let (config, origin) =
+        ExperimentConfig::load(ConfigSource::Preset("paper-acc-v1")).expect("loads");
+    let text = preset("paper-acc-v1").expect("preset");
+    assert_eq!(config, ExperimentConfig::parse(text, "x").expect("parses"));
+    assert_eq!(origin, "preset paper-acc-v1");
+    let unknown = ExperimentConfig::load(ConfigSource::Preset("no-such-preset"))
+        .expect_err("unknown preset")
+        .to_string();
+    assert!(
+        unknown.contains("unknown preset `no-such-preset`"),
+        "{unknown}"
+    );
+}
+
+#[test]
+fn an_unreadable_configuration_file_is_named_in_the_error() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let missing = dir.path().join("missing.toml");
+    let err = ExperimentConfig::load(ConfigSource::File(&missing))
+        .expect_err("missing file")
+        .to_string();
+    assert!(
+        err.contains(&format!(
+            "cannot read the configuration {}",
+            missing.display()
+        )),
+        "{err}"
+    );
+    assert!(err.contains("check the path"), "{err}");
 }

@@ -14,7 +14,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use clap::{ArgGroup, Args};
 
-use crate::experiment::config::ExperimentConfig;
+use crate::experiment::config::{ConfigSource, ExperimentConfig};
 use crate::experiment::fmu_problem::{FailureLog, FmuProblem};
 use crate::experiment::interrupt::{INTERRUPTED_EXIT_CODE, stop_flag};
 use crate::experiment::presets::{locate_fmu, preset};
@@ -235,21 +235,12 @@ fn new_session(args: &OptimizeArgs) -> anyhow::Result<Session> {
 
 /// The preset or file, with the command line's overrides applied.
 fn experiment_config(args: &OptimizeArgs) -> anyhow::Result<(ExperimentConfig, String)> {
-    let (mut config, origin) = if let Some(name) = &args.preset {
-        let origin = format!("preset {name}");
-        (ExperimentConfig::parse(preset(name)?, &origin)?, origin)
-    } else {
-        let path = args.config.as_ref().context("give --preset or --config")?;
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read the configuration {}", path.display()))?;
-        let mut config = ExperimentConfig::parse(&text, &path.display().to_string())?;
-        // A relative FMU path in a config file is relative to the file.
-        if let Some(fmu) = &config.fmu.path {
-            let base = path.parent().unwrap_or(Path::new("."));
-            config.fmu.path = Some(base.join(fmu));
-        }
-        (config, path.display().to_string())
+    let source = match (&args.preset, &args.config) {
+        (Some(name), _) => ConfigSource::Preset(name),
+        (None, Some(path)) => ConfigSource::File(path),
+        (None, None) => bail!("give --preset or --config"),
     };
+    let (mut config, origin) = ExperimentConfig::load(source)?;
     let o = &mut config.optimizer;
     if let Some(algorithm) = &args.algorithm {
         algorithm_by_name(algorithm)?;

@@ -12,12 +12,12 @@ use anyhow::Context;
 use clap::Args;
 
 use super::optimize::{algorithm_by_name, final_quality, run_config};
-use crate::experiment::config::ExperimentConfig;
+use crate::experiment::config::{ConfigSource, ExperimentConfig};
 use crate::experiment::fmu_problem::{FailureLog, FmuProblem};
 use crate::experiment::literature::literature_points as published_points;
 use crate::experiment::plots::{FrontPlot, NamedPoint, axis_label, write_front_plot};
 use crate::experiment::pool::SettableKind;
-use crate::experiment::presets::{locate_fmu, preset};
+use crate::experiment::presets::locate_fmu;
 use crate::experiment::run_dir::{FmuRecord, RunDirectory, RunRecord, write_front};
 use crate::experiment::tradeoff::tradeoff_point;
 use crate::fmi::Fmu;
@@ -180,42 +180,20 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
 
 /// A preset or a configuration file, evaluated through the FMU.
 fn fmu_experiment(args: &TuiArgs) -> anyhow::Result<Experiment> {
-    let (name, source, mut config, config_dir) = match &args.config {
-        Some(path) => {
-            let text = std::fs::read_to_string(path).with_context(|| {
-                format!(
-                    "cannot read the configuration {}; check the path",
-                    path.display()
-                )
-            })?;
-            let name = path
-                .file_stem()
-                .map_or_else(|| "config".to_owned(), |s| s.to_string_lossy().into_owned());
-            let config = ExperimentConfig::parse(&text, &path.display().to_string())?;
-            (
-                name,
-                path.display().to_string(),
-                config,
-                path.parent().map(Path::to_owned),
-            )
-        }
-        None => {
-            let text = preset(&args.preset)?;
-            let source = format!("preset {}", args.preset);
-            let config = ExperimentConfig::parse(text, &source)?;
-            (args.preset.clone(), source, config, None)
-        }
+    let (name, source) = match &args.config {
+        Some(path) => (
+            path.file_stem()
+                .map_or_else(|| "config".to_owned(), |s| s.to_string_lossy().into_owned()),
+            ConfigSource::File(path),
+        ),
+        None => (args.preset.clone(), ConfigSource::Preset(&args.preset)),
     };
+    let (mut config, source) = ExperimentConfig::load(source)?;
     let optimizer = &mut config.optimizer;
     optimizer.seed = args.seed.unwrap_or(optimizer.seed);
     optimizer.population = args.population.unwrap_or(optimizer.population);
     optimizer.generations = args.generations.unwrap_or(optimizer.generations);
-    let configured_fmu = config.fmu.path.as_ref().map(|p| {
-        config_dir
-            .as_deref()
-            .map_or_else(|| p.clone(), |dir| dir.join(p))
-    });
-    let fmu_path = locate_fmu(args.fmu.as_deref().or(configured_fmu.as_deref()))?;
+    let fmu_path = locate_fmu(args.fmu.as_deref().or(config.fmu.path.as_deref()))?;
     let fmu = Fmu::open(&fmu_path)
         .with_context(|| format!("cannot open the FMU {}", fmu_path.display()))?;
     let spec = config.problem_spec(fmu.model_description())?;

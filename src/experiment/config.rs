@@ -44,12 +44,13 @@
 //! ordered and inside the FMU's min/max, an objective must be a Real output.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use super::fmu_problem::{DesignVariable, Objective, ProblemSpec};
 use super::pool::{Aggregate, Plan, PlanError, Probe, Settable, SettableKind};
+use super::presets::{PresetError, preset};
 use crate::fmi::model_description::{ModelDescription, ScalarVariable};
 use crate::optim::algorithms::{AlgorithmConfig, MutationFactor};
 use crate::optim::operators::diversity::DiversityMeasure;
@@ -332,9 +333,53 @@ pub enum ConfigError {
     /// An unknown algorithm name.
     #[error("[optimizer] algorithm `{0}` is unknown; use one of mfde, mfde-plus, nsga2, gde3")]
     UnknownAlgorithm(String),
+    /// No built-in preset of that name.
+    #[error(transparent)]
+    Preset(#[from] PresetError),
+    /// The configuration file cannot be read.
+    #[error("cannot read the configuration {}: {error}; check the path", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why it cannot be read.
+        error: std::io::Error,
+    },
+}
+
+/// Where an experiment's configuration comes from.
+#[derive(Clone, Copy, Debug)]
+pub enum ConfigSource<'a> {
+    /// A built-in preset, by name.
+    Preset(&'a str),
+    /// A TOML file.
+    File(&'a Path),
 }
 
 impl ExperimentConfig {
+    /// The configuration of `source`, with its origin (`preset <name>` or the file's
+    /// path) for messages. A relative FMU path in a file is taken relative to the file,
+    /// so that the file means the same thing from any working directory.
+    pub fn load(source: ConfigSource<'_>) -> Result<(ExperimentConfig, String), ConfigError> {
+        match source {
+            ConfigSource::Preset(name) => {
+                let origin = format!("preset {name}");
+                Ok((ExperimentConfig::parse(preset(name)?, &origin)?, origin))
+            }
+            ConfigSource::File(path) => {
+                let origin = path.display().to_string();
+                let text = std::fs::read_to_string(path).map_err(|error| ConfigError::Read {
+                    path: path.to_owned(),
+                    error,
+                })?;
+                let mut config = ExperimentConfig::parse(&text, &origin)?;
+                if let (Some(fmu), Some(dir)) = (&config.fmu.path, path.parent()) {
+                    config.fmu.path = Some(dir.join(fmu));
+                }
+                Ok((config, origin))
+            }
+        }
+    }
+
     /// Parses TOML; `origin` names the file or preset in errors.
     pub fn parse(text: &str, origin: &str) -> Result<ExperimentConfig, ConfigError> {
         toml::from_str(text).map_err(|error| ConfigError::Parse {
