@@ -299,8 +299,18 @@ mod tests {
             road_type: RoadType::External,
             ..Parameters::default()
         };
+        // Distinct values in every field, so that two swapped fields cannot pass
+        // (the defaults have k_s1 = k_s2, c_s1 = c_s2, m_1 = m_2, k_p1 = k_p2).
+        let defaults = p.real_fields();
+        let distinct: [f64; REAL_FIELD_COUNT] =
+            std::array::from_fn(|i| defaults[i].1 * (1.0 + 1e-3 * (i + 1) as f64) + 1e-6);
+        let p = Parameters::from_real_fields(&distinct, p.road_type, p.road_seed);
         let fields = p.real_fields();
         let values: [f64; REAL_FIELD_COUNT] = std::array::from_fn(|i| fields[i].1);
+        assert_eq!(
+            values, distinct,
+            "real_fields reads back what from_real_fields set"
+        );
         assert_eq!(
             Parameters::from_real_fields(&values, p.road_type, p.road_seed),
             p
