@@ -5,23 +5,11 @@
 //! The FMU is read from `MFDE_VEHICLE_FMU` (default `<repo>/target/fmu/Vehicle5Dof.fmu`);
 //! the test fails, never skips, when it is missing.
 
-use serde_json::Value;
-use std::path::PathBuf;
-use std::process::Command;
+mod common;
+use common::vehicle_fmu;
 
-fn vehicle_fmu() -> PathBuf {
-    let path = std::env::var_os("MFDE_VEHICLE_FMU")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu/Vehicle5Dof.fmu")
-        });
-    assert!(
-        path.is_file(),
-        "{} does not exist: build it with `cargo xtask fmu` (or point MFDE_VEHICLE_FMU at it)",
-        path.display()
-    );
-    path
-}
+use serde_json::Value;
+use std::process::Command;
 
 fn positive(report: &Value, pointer: &str) -> f64 {
     let value = report

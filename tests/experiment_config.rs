@@ -1,7 +1,7 @@
 //! Every way an experiment configuration can be wrong says what and where, checked
 //! against the real vehicle FMU's model description.
 
-mod experiment_common;
+mod common;
 
 use mfde::experiment::config::{ConfigSource, ExperimentConfig};
 use mfde::experiment::pool::Aggregate;
@@ -9,7 +9,7 @@ use mfde::experiment::presets::preset;
 use mfde::fmi::{ModelDescription, read_model_description};
 
 fn model() -> ModelDescription {
-    read_model_description(&experiment_common::vehicle_fmu()).expect("model description")
+    read_model_description(&common::vehicle_fmu()).expect("model description")
 }
 
 /// The paper-acc-v1 preset with `edit` applied to its text.

@@ -2,7 +2,7 @@
 //! directory's files, thread-count determinism, resume equality, failing evaluations,
 //! Ctrl-C and configuration errors.
 
-mod experiment_common;
+mod common;
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -12,7 +12,7 @@ use serde_json::Value;
 
 fn mfde() -> Command {
     let mut command = Command::new(env!("CARGO_BIN_EXE_mfde"));
-    command.env("MFDE_FMU", experiment_common::vehicle_fmu());
+    command.env("MFDE_FMU", common::vehicle_fmu());
     command
 }
 
@@ -271,7 +271,7 @@ fn failing_evaluations_are_counted_and_the_run_finishes() {
     let config = dir.path().join("faulty.toml");
     std::fs::write(&config, FAULTY).expect("write config");
     let out = dir.path().join("run");
-    let fmu = experiment_common::vehicle_fmu();
+    let fmu = common::vehicle_fmu();
     run_ok(&[
         "optimize",
         "--config",

@@ -1,7 +1,7 @@
 //! The evaluation pool on the real vehicle FMU: thread-count independence, stepped
 //! aggregates against the FMU's own, time series, per-job overrides and failures.
 
-mod experiment_common;
+mod common;
 
 use mfde::experiment::pool::{Aggregate, FmuPool, Plan, Probe, Settable};
 use mfde::fmi::Fmu;
@@ -41,7 +41,7 @@ fn jobs(n: usize) -> Vec<Vec<f64>> {
 
 #[test]
 fn results_do_not_depend_on_the_thread_count() {
-    let fmu = Fmu::open(&experiment_common::vehicle_fmu()).expect("open");
+    let fmu = Fmu::open(&common::vehicle_fmu()).expect("open");
     let probes = [
         ("peak_acc_seat", Aggregate::Fmu),
         ("peak_v_1", Aggregate::Fmu),
@@ -65,7 +65,7 @@ fn results_do_not_depend_on_the_thread_count() {
 
 #[test]
 fn stepped_aggregates_agree_with_the_series_and_the_fmu() {
-    let fmu = Fmu::open(&experiment_common::vehicle_fmu()).expect("open");
+    let fmu = Fmu::open(&common::vehicle_fmu()).expect("open");
     let probes = [
         ("acc_seat", Aggregate::Peak),
         ("acc_seat", Aggregate::Rms),
@@ -101,7 +101,7 @@ fn stepped_aggregates_agree_with_the_series_and_the_fmu() {
 
 #[test]
 fn a_failing_job_reports_the_fmu_message_and_the_next_job_runs() {
-    let fmu = Fmu::open(&experiment_common::vehicle_fmu()).expect("open");
+    let fmu = Fmu::open(&common::vehicle_fmu()).expect("open");
     let model = fmu.model_description();
     let probes = [("peak_acc_seat", Aggregate::Fmu)];
     let mut p = plan(&fmu, &probes, &[]);

@@ -3,25 +3,13 @@
 //! The FMU is read from `MFDE_VEHICLE_FMU` (default `<repo>/target/fmu/Vehicle5Dof.fmu`);
 //! the tests fail, never skip, when it or fmpy is missing.
 
+mod common;
+use common::vehicle_fmu;
+
 #[path = "fixtures/testfmu/builder.rs"]
 mod builder;
 
-use std::path::PathBuf;
 use std::process::Command;
-
-fn vehicle_fmu() -> PathBuf {
-    let path = std::env::var_os("MFDE_VEHICLE_FMU")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu/Vehicle5Dof.fmu")
-        });
-    assert!(
-        path.is_file(),
-        "{} does not exist: build it with `cargo xtask fmu` (or point MFDE_VEHICLE_FMU at it)",
-        path.display()
-    );
-    path
-}
 
 /// Section 4 of SPEC.md: names that must be present.
 const SPEC_VARIABLES: &[&str] = &[

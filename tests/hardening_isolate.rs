@@ -3,9 +3,9 @@
 //! abort their child or hang it; exactly those fail, with the reason, the child is
 //! replaced, and every other evaluation equals the in-process pool's result bit for bit.
 
+mod common;
 #[path = "fixtures/crashfmu/builder.rs"]
 mod crashfmu;
-mod experiment_common;
 
 use crashfmu::{Crash, crash_fmu, oscillator};
 use mfde::experiment::isolate::{IsolatedPool, WorkerCommand};
@@ -166,7 +166,7 @@ fn optimize_with_isolate_gives_the_in_process_front() {
             .args(["--population", "8", "--threads", "2", "--quiet", "--out"])
             .arg(&out)
             .args(extra)
-            .env("MFDE_FMU", experiment_common::vehicle_fmu())
+            .env("MFDE_FMU", common::vehicle_fmu())
             .output()
             .expect("mfde runs");
         assert!(

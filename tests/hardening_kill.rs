@@ -4,7 +4,7 @@
 //! every file parses completely at every poll while the run is alive (the atomic
 //! writer's `.tmp*` files, which are renamed when complete, are the only exception).
 
-mod experiment_common;
+mod common;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -20,7 +20,7 @@ fn optimize(arguments: &[&str]) -> Command {
         .arg("optimize")
         .args(arguments)
         .args(["--quiet", "--threads", "2"])
-        .env("MFDE_FMU", experiment_common::vehicle_fmu())
+        .env("MFDE_FMU", common::vehicle_fmu())
         .stdout(Stdio::null())
         .stderr(Stdio::piped());
     command

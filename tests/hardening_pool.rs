@@ -4,7 +4,7 @@
 //! other job must equal its result from a one-thread pool that never saw a failure, and
 //! the same pool must keep giving the same answers batch after batch.
 
-mod experiment_common;
+mod common;
 
 use mfde::experiment::pool::{Aggregate, Evaluator, FmuPool, Plan, Probe, Settable};
 use mfde::fmi::Fmu;
@@ -57,7 +57,7 @@ fn jobs() -> (Vec<Vec<f64>>, Vec<bool>) {
 
 #[test]
 fn exactly_the_faulty_evaluations_fail_and_the_others_equal_serial_results() {
-    let fmu = Fmu::open(&experiment_common::vehicle_fmu()).expect("open");
+    let fmu = Fmu::open(&common::vehicle_fmu()).expect("open");
     let (jobs, fails) = jobs();
     let failing = fails.iter().filter(|f| **f).count();
     assert!(

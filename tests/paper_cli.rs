@@ -2,26 +2,15 @@
 //! Vehicle5Dof FMU read from `MFDE_VEHICLE_FMU` (default
 //! `<repo>/target/fmu/Vehicle5Dof.fmu`); the tests fail, never skip, when it is missing.
 
+mod common;
+use common::vehicle_fmu;
+
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 
 use mfde::fmi::Fmu;
 use mfde::fmi::model_description::Value;
-
-fn vehicle_fmu() -> PathBuf {
-    let path = std::env::var_os("MFDE_VEHICLE_FMU")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/fmu/Vehicle5Dof.fmu")
-        });
-    assert!(
-        path.is_file(),
-        "{} does not exist: build it with `cargo xtask fmu` (or point MFDE_VEHICLE_FMU at it)",
-        path.display()
-    );
-    path
-}
 
 fn mfde(args: &[&str]) -> Output {
     let fmu = vehicle_fmu();

@@ -1,6 +1,9 @@
 //! End to end: the real `mfde tui` in a real terminal (tmux, 120x40), driven by keys
 //! and read back from the screen. tmux is required: without it these tests fail.
 
+mod common;
+use common::vehicle_fmu;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
@@ -215,18 +218,6 @@ fn the_ui_stays_open_after_the_run_and_ctrl_c_exits() {
 
 /// The vehicle FMU: `$MFDE_VEHICLE_FMU`, else `target/fmu/Vehicle5Dof.fmu` of this
 /// repository.
-fn vehicle_fmu() -> PathBuf {
-    let path = std::env::var_os("MFDE_VEHICLE_FMU").map_or_else(
-        || Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmu/Vehicle5Dof.fmu"),
-        PathBuf::from,
-    );
-    assert!(
-        path.is_file(),
-        "the vehicle FMU is missing at {}: build it with `cargo xtask fmu` (or set MFDE_VEHICLE_FMU)",
-        path.display()
-    );
-    path
-}
 
 #[test]
 fn the_paper_preset_shows_literature_points_and_simulates_the_selected_design() {

@@ -1,4 +1,4 @@
-//! Shared by the experiment tests: the vehicle FMU they all need.
+//! Shared by the integration tests that need the packaged vehicle FMU.
 
 use std::path::PathBuf;
 
