@@ -1,8 +1,8 @@
 //! `mfde simulate`: run an FMU like fmpy's `simulate_fmu` and write the result as CSV
 //! (fmpy's `write_csv` layout) to a file, or to stdout when `--output` is not given.
 
-use crate::fmi::Fmu;
 use crate::fmi::simulation::{InputSignals, SimulationSettings, parse_start_value, simulate};
+use crate::fmi::{Fmu, FmuLogging};
 use anyhow::Context;
 use std::io::Write;
 use std::path::PathBuf;
@@ -41,6 +41,10 @@ pub struct SimulateArgs {
     /// Result CSV path [default: stdout].
     #[arg(long)]
     pub output: Option<PathBuf>,
+    /// Let the FMU log every category (debug traces too) and print its log to stderr
+    /// [default: only its warnings and errors, from the standard logStatus* categories].
+    #[arg(long)]
+    pub debug_logging: bool,
 }
 
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
@@ -66,11 +70,22 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
         input,
         output_variables: args.output_variables.clone(),
         set_input_derivatives: args.input_derivatives,
+        logging: if args.debug_logging {
+            FmuLogging::All
+        } else {
+            FmuLogging::Status
+        },
     };
     let result = simulate(&fmu, &settings)
         .with_context(|| format!("simulation of {} failed", args.fmu.display()))?;
-    for warning in &result.warnings {
-        eprintln!("warning: {warning}");
+    if args.debug_logging {
+        for message in &result.log {
+            eprintln!("fmu: {message}");
+        }
+    } else {
+        for warning in &result.warnings {
+            eprintln!("warning: {warning}");
+        }
     }
     match &args.output {
         Some(path) => result

@@ -13,7 +13,7 @@ use super::literature::{Design, LiteratureError};
 use super::plots::{self, Marker, PALETTE, PlotError, ScatterPanel};
 use super::pool::{Aggregate, FmuPool, Plan, PlanError, Probe, Settable};
 use crate::cli::output::write_csv_atomically;
-use crate::fmi::simulation::python_float;
+use crate::fmi::python_float::python_float;
 use crate::fmi::{Fmu, ModelDescription};
 use crate::optim::population::dominates;
 use crate::optim::problem::EvalError;

@@ -24,7 +24,7 @@ use super::response::{self, Response, Road};
 use super::tradeoff::tradeoff_point;
 use crate::cli::output::write_csv_atomically;
 use crate::fmi::Fmu;
-use crate::fmi::simulation::python_float;
+use crate::fmi::python_float::python_float;
 use crate::optim::population::dominates;
 
 /// The five-objective preset.

@@ -10,7 +10,7 @@ use super::literature::{Design, LiteratureError};
 use super::plots::{self, LinePanel, LineSeriesData, PALETTE, PlotError};
 use super::pool::{Aggregate, FmuPool, Plan, PlanError, Probe, Settable, SettableKind};
 use crate::cli::output::write_csv_atomically;
-use crate::fmi::simulation::python_float;
+use crate::fmi::python_float::python_float;
 use crate::fmi::{Fmu, ModelDescription};
 
 /// Recorded outputs, in this order.

@@ -53,16 +53,58 @@ impl Fmu {
         &self.library
     }
 
-    /// A new Co-Simulation instance with FMU logging on (messages go to its log).
+    /// A new Co-Simulation instance logging with [`FmuLogging::Status`]: warnings and
+    /// errors reach its log, debug traces do not.
     pub fn instantiate(&self, instance_name: &str) -> Result<Instance, InstanceError> {
-        Instance::instantiate(
+        self.instantiate_with_logging(instance_name, FmuLogging::Status)
+    }
+
+    /// A new Co-Simulation instance with the given logging.
+    pub fn instantiate_with_logging(
+        &self,
+        instance_name: &str,
+        logging: FmuLogging,
+    ) -> Result<Instance, InstanceError> {
+        let mut instance = Instance::instantiate(
             Arc::clone(&self.library),
             Arc::clone(&self.model),
             Arc::clone(&self.archive),
             instance_name,
             true,
-        )
+        )?;
+        if logging == FmuLogging::Status {
+            let status_categories: Vec<&str> = self
+                .model
+                .log_categories
+                .categories
+                .iter()
+                .map(|category| category.name.as_str())
+                .filter(|name| name.starts_with(STATUS_CATEGORY_PREFIX))
+                .collect();
+            if !status_categories.is_empty() {
+                instance.set_debug_logging(false, &[])?;
+                instance.set_debug_logging(true, &status_categories)?;
+            }
+        }
+        Ok(instance)
     }
+}
+
+/// FMI 2.0's standard categories for messages that come with a non-OK status
+/// (`logStatusWarning`, `logStatusError`, ...).
+const STATUS_CATEGORY_PREFIX: &str = "logStatus";
+
+/// What an instance's FMU may log. Instances are always created with `loggingOn`, since
+/// some FMUs report even their errors only then.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FmuLogging {
+    /// Every category.
+    All,
+    /// When the model declares FMI's standard `logStatus*` categories, only those (so an
+    /// FMU that traces every call, as Vehicle5Dof's `logCalls` does, keeps quiet while
+    /// its warnings and errors are still kept); otherwise every category.
+    #[default]
+    Status,
 }
 
 /// Reads only the model description of an `.fmu` file or directory: nothing else is

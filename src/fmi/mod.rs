@@ -20,8 +20,9 @@ mod fmu;
 pub mod instance;
 pub mod library;
 pub mod model_description;
+pub mod python_float;
 pub mod simulation;
 
-pub use fmu::{Fmu, OpenError, read_model_description};
+pub use fmu::{Fmu, FmuLogging, OpenError, read_model_description};
 pub use instance::{FmiStatus, Instance, InstanceError, LogMessage};
 pub use model_description::ModelDescription;

@@ -7,13 +7,13 @@
 //! `h` would drift); the last step is shortened to end exactly at the stop time when
 //! the FMU can handle a variable step size.
 
-use super::fmu::Fmu;
+use super::fmu::{Fmu, FmuLogging};
 use super::instance::{FmiStatus, Instance, InstanceError, LogMessage};
 use super::model_description::{
     Causality, ModelDescription, ModelDescriptionError, ScalarVariable, Value, Variability,
     VariableType,
 };
-use std::fmt;
+use super::python_float::push_python_float;
 use std::io::Write;
 use std::path::Path;
 
@@ -39,6 +39,10 @@ pub enum SimulationError {
 
 type Result<T> = std::result::Result<T, SimulationError>;
 
+/// Rows one thread formats at a time when writing a result: enough work to amortise
+/// the thread, and a bounded buffer (about 20 bytes a value).
+const ROWS_PER_TASK: usize = 4096;
+
 /// What to simulate; `None` fields fall back to the model's DefaultExperiment.
 #[derive(Clone, Debug, Default)]
 pub struct SimulationSettings {
@@ -59,6 +63,8 @@ pub struct SimulationSettings {
     pub output_variables: Option<Vec<String>>,
     /// Pass input slopes with fmi2SetRealInputDerivatives (needs canInterpolateInputs).
     pub set_input_derivatives: bool,
+    /// What the FMU may log (default: its status messages only).
+    pub logging: FmuLogging,
 }
 
 /// Parses `NAME=VALUE` with the variable's type; enumerations take the item's number or
@@ -301,6 +307,8 @@ pub struct SimulationResult {
     pub boolean: Vec<bool>,
     /// Warnings the FMU logged or returned during the run, and any run-level notes.
     pub warnings: Vec<LogMessage>,
+    /// Everything the FMU logged (the last 10 000 messages), warnings included.
+    pub log: Vec<LogMessage>,
 }
 
 impl SimulationResult {
@@ -328,7 +336,9 @@ impl SimulationResult {
     }
 
     /// Writes fmpy's `write_csv` layout: a quoted header starting with `"time"`, values
-    /// as Python prints them (shortest round-trip floats, `True`/`False`).
+    /// as Python prints them (shortest round-trip floats, `True`/`False`). Rows are
+    /// formatted in parallel batches (formatting, not writing, is the cost) and written
+    /// in order, so the bytes do not depend on the thread count.
     pub fn write_csv(&self, out: &mut impl Write) -> std::io::Result<()> {
         let mut header = vec!["\"time\"".to_owned()];
         for name in self
@@ -340,127 +350,61 @@ impl SimulationResult {
             header.push(format!("\"{name}\""));
         }
         writeln!(out, "{}", header.join(","))?;
+        let threads = std::thread::available_parallelism().map_or(1, usize::from);
+        self.write_rows(out, threads)
+    }
+
+    /// The CSV lines of every row, formatted by `threads` threads.
+    fn write_rows(&self, out: &mut impl Write, threads: usize) -> std::io::Result<()> {
+        let mut texts = vec![String::new(); threads];
+        for batch in (0..self.rows()).step_by(ROWS_PER_TASK * threads) {
+            let rows = batch..self.rows().min(batch + ROWS_PER_TASK * threads);
+            let per_text = rows.len().div_ceil(threads);
+            std::thread::scope(|scope| {
+                for (index, text) in texts.iter_mut().enumerate() {
+                    let start = rows.start + index * per_text;
+                    let part = start.min(rows.end)..(start + per_text).min(rows.end);
+                    text.clear();
+                    if !part.is_empty() {
+                        scope.spawn(move || self.format_rows(part, text));
+                    }
+                }
+            });
+            for text in &texts {
+                out.write_all(text.as_bytes())?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The CSV lines of `rows`, appended to `text`.
+    fn format_rows(&self, rows: std::ops::Range<usize>, text: &mut String) {
         let (nr, ni, nb) = (
             self.real_names.len(),
             self.integer_names.len(),
             self.boolean_names.len(),
         );
-        let mut line = String::new();
-        for (row, t) in self.time.iter().enumerate() {
-            line.clear();
-            push_python_float(&mut line, *t);
+        for row in rows {
+            push_python_float(text, self.time[row]);
             for v in &self.real[row * nr..(row + 1) * nr] {
-                line.push(',');
-                push_python_float(&mut line, *v);
+                text.push(',');
+                push_python_float(text, *v);
             }
             for v in &self.integer[row * ni..(row + 1) * ni] {
                 use std::fmt::Write as _;
-                let _ = write!(line, ",{v}");
+                let _ = write!(text, ",{v}");
             }
             for v in &self.boolean[row * nb..(row + 1) * nb] {
-                line.push_str(if *v { ",True" } else { ",False" });
+                text.push_str(if *v { ",True" } else { ",False" });
             }
-            line.push('\n');
-            out.write_all(line.as_bytes())?;
+            text.push('\n');
         }
-        Ok(())
     }
 
     pub fn write_csv_file(&self, path: &Path) -> Result<()> {
         let mut file = std::io::BufWriter::new(std::fs::File::create(path)?);
         self.write_csv(&mut file)?;
         file.flush()?;
-        Ok(())
-    }
-}
-
-/// Python's `repr(float)`: the shortest digits that round-trip (which Rust's formatting
-/// also produces), positional for exponents -4..16, else `d.ddde+XX`.
-pub fn python_float(value: f64) -> String {
-    let mut text = String::new();
-    push_python_float(&mut text, value);
-    text
-}
-
-/// [`python_float`] appended to `out` without allocating (result files hold millions).
-fn push_python_float(out: &mut String, value: f64) {
-    if value.is_nan() {
-        return out.push_str("nan");
-    }
-    if value.is_infinite() {
-        return out.push_str(if value > 0.0 { "inf" } else { "-inf" });
-    }
-    // Shortest round-trip digits in scientific form, e.g. "-1.2345e-5"; 17 digits,
-    // sign, point and a 4-character exponent fit in 32 bytes. A `fmt::Write` on the
-    // stack and byte-level splitting: result files hold ~10^5 floats, and the
-    // `io::Write` adapter and `str` searches cost as much as the digits themselves.
-    let mut buffer = StackText::default();
-    fmt::Write::write_fmt(&mut buffer, format_args!("{value:e}"))
-        .expect("a formatted f64 fits in 32 bytes");
-    let scientific = buffer.as_str();
-    let e = scientific
-        .bytes()
-        .rposition(|b| b == b'e')
-        .expect("{:e} has an exponent");
-    let (mantissa, exponent) = (&scientific[..e], &scientific[e + 1..]);
-    let exponent: i32 = exponent.parse().expect("{:e} exponent is an integer");
-    let mantissa = match mantissa.strip_prefix('-') {
-        Some(unsigned) => {
-            out.push('-');
-            unsigned
-        }
-        None => mantissa,
-    };
-    if !(-4..16).contains(&exponent) {
-        out.push_str(mantissa);
-        out.push_str(if exponent < 0 { "e-" } else { "e+" });
-        if exponent.abs() < 10 {
-            out.push('0');
-        }
-        out.push_str(&exponent.abs().to_string());
-        return;
-    }
-    let digits = mantissa.bytes().filter(|b| *b != b'.');
-    let n_digits = mantissa.len() - usize::from(mantissa.len() > 1);
-    let point = exponent + 1;
-    if point <= 0 {
-        out.push_str("0.");
-        (0..-point).for_each(|_| out.push('0'));
-        digits.for_each(|d| out.push(d as char));
-    } else {
-        let point = point as usize;
-        for (index, digit) in digits.enumerate() {
-            if index == point {
-                out.push('.');
-            }
-            out.push(digit as char);
-        }
-        if point >= n_digits {
-            (n_digits..point).for_each(|_| out.push('0'));
-            out.push_str(".0");
-        }
-    }
-}
-
-/// A 32-byte text buffer on the stack for one formatted float.
-#[derive(Default)]
-struct StackText {
-    bytes: [u8; 32],
-    length: usize,
-}
-
-impl StackText {
-    fn as_str(&self) -> &str {
-        std::str::from_utf8(&self.bytes[..self.length]).expect("formatted ASCII")
-    }
-}
-
-impl fmt::Write for StackText {
-    fn write_str(&mut self, text: &str) -> fmt::Result {
-        let end = self.length + text.len();
-        let slot = self.bytes.get_mut(self.length..end).ok_or(fmt::Error)?;
-        slot.copy_from_slice(text.as_bytes());
-        self.length = end;
         Ok(())
     }
 }
@@ -616,7 +560,9 @@ pub fn simulate(fmu: &Fmu, settings: &SimulationSettings) -> Result<SimulationRe
     }
     let mut result = SimulationResult::default();
     let mut recorder = Recorder::new(model, settings.output_variables.as_deref(), &mut result)?;
-    let mut instance = fmu.instantiate("mfde").map_err(at_stage("instantiation"))?;
+    let mut instance = fmu
+        .instantiate_with_logging("mfde", settings.logging)
+        .map_err(at_stage("instantiation"))?;
     let tolerance = settings
         .tolerance
         .or(model.default_experiment.as_ref().and_then(|e| e.tolerance));
@@ -655,6 +601,7 @@ pub fn simulate(fmu: &Fmu, settings: &SimulationSettings) -> Result<SimulationRe
     let run_notes = std::mem::take(&mut result.warnings);
     result.warnings = instance.warnings();
     result.warnings.extend(run_notes);
+    result.log = instance.take_messages();
     Ok(result)
 }
 
@@ -717,40 +664,35 @@ fn step_until_stop(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fmi::python_float::python_float;
 
     #[test]
-    fn python_float_matches_repr() {
-        let cases = [
-            (1e16, "1e+16"),
-            (1e-5, "1e-05"),
-            (1e-4, "0.0001"),
-            (123.0, "123.0"),
-            (0.0, "0.0"),
-            (-0.0, "-0.0"),
-            (0.1 + 0.2, "0.30000000000000004"),
-            (1.2345678901234567e16, "1.2345678901234568e+16"),
-            (1e15, "1000000000000000.0"),
-            (-2.5e-7, "-2.5e-07"),
-            (5e-324, "5e-324"),
-            (1.5, "1.5"),
-            (123456789012345.6, "123456789012345.6"),
-            (1e22, "1e+22"),
-            (1.5e-300, "1.5e-300"),
-            (-7.0, "-7.0"),
-            (f64::INFINITY, "inf"),
-        ];
-        for (value, expected) in cases {
-            assert_eq!(python_float(value), expected, "{value:e}");
-        }
-    }
-
-    #[test]
-    fn python_float_round_trips() {
-        for i in 1..20_000u64 {
-            let value = f64::from_bits(i.wrapping_mul(0x9E37_79B9_7F4A_7C15));
-            if value.is_finite() {
-                assert_eq!(python_float(value).parse::<f64>().unwrap(), value);
-            }
+    fn csv_rows_do_not_depend_on_the_thread_count() {
+        let rows = 2 * ROWS_PER_TASK + 7;
+        let result = SimulationResult {
+            real_names: vec!["x".into(), "y".into()],
+            integer_names: vec!["n".into()],
+            boolean_names: vec!["b".into()],
+            time: (0..rows).map(|k| k as f64 * 1e-3).collect(),
+            real: (0..2 * rows).map(|k| (k as f64).sin() * 1e-5).collect(),
+            integer: (0..rows as i32).collect(),
+            boolean: (0..rows).map(|k| k % 3 == 0).collect(),
+            ..SimulationResult::default()
+        };
+        let text = |threads: usize| {
+            let mut bytes = Vec::new();
+            result.write_rows(&mut bytes, threads).unwrap();
+            String::from_utf8(bytes).unwrap()
+        };
+        let serial = text(1);
+        assert_eq!(serial.lines().count(), rows);
+        assert_eq!(serial.lines().nth(3).unwrap(), {
+            let x = python_float(6f64.sin() * 1e-5);
+            let y = python_float(7f64.sin() * 1e-5);
+            format!("0.003,{x},{y},3,True")
+        });
+        for threads in [2, 3, 8] {
+            assert_eq!(text(threads), serial, "{threads} threads");
         }
     }
 

@@ -87,26 +87,38 @@ pub(crate) fn package_fmu() -> Result<PathBuf> {
     let file = std::fs::File::create(&fmu_path)
         .with_context(|| format!("cannot create {}", fmu_path.display()))?;
     let mut archive = zip::ZipWriter::new(file);
-    let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    let entries: [(String, Vec<u8>, u32); 3] = [
+    // The binary is stored, not deflated (FMI allows both): every importer, fmpy and
+    // mfde alike, unpacks it again for each run, and inflating 0.7 MB costs about 2 ms,
+    // as much as a 5 s simulation. The FMU grows from 0.3 to 0.7 MB.
+    let (deflated, stored) = (
+        zip::CompressionMethod::Deflated,
+        zip::CompressionMethod::Stored,
+    );
+    let entries: [(String, Vec<u8>, u32, zip::CompressionMethod); 3] = [
         (
             "modelDescription.xml".to_owned(),
             packaged_model_description().into_bytes(),
             0o644,
+            deflated,
         ),
         (
             format!("binaries/linux64/{MODEL_IDENTIFIER}.so"),
             binary,
             0o755,
+            stored,
         ),
         (
             "documentation/index.html".to_owned(),
             documentation::index_html().into_bytes(),
             0o644,
+            deflated,
         ),
     ];
-    for (name, bytes, mode) in entries {
-        archive.start_file(name.as_str(), options.unix_permissions(mode))?;
+    for (name, bytes, mode, method) in entries {
+        let options = SimpleFileOptions::default()
+            .compression_method(method)
+            .unix_permissions(mode);
+        archive.start_file(name.as_str(), options)?;
         archive.write_all(&bytes)?;
     }
     archive.finish()?;
