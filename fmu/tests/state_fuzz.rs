@@ -230,3 +230,36 @@ fn a_grid_index_of_u64_max_is_refused_without_overflow() {
     assert!(FmuState::from_bytes(&framed).is_err());
     assert!(matches!(deserialize_set_and_step(&framed), Ok(false)));
 }
+
+/// Regression (found by the long fuzz run, FUZZ_SEED=2, which the kernel killed at 23 GB
+/// resident): a model state at rest with v_0 = 1.14e-100 m/s and a = 2.55e9 m/s^2. Its
+/// 10 ms step reaches x = 127,617 m, but the wheel inputs were cached 1,024 grid points
+/// ahead, to x = 1.3e9 m, with the road profile stored from x = 0. It must now resume and
+/// step (a few MB), directly and through the ABI.
+#[test]
+fn a_state_with_a_huge_acceleration_resumes_and_steps_in_bounded_memory() {
+    let mut bytes = sim_seeds()[0].clone();
+    // Payload: the 27 parameter reals in `Parameters::real_fields` order; v_0 and a are
+    // the 20th and 21st.
+    let (v_0_at, a_at) = (12 + 19 * 8, 12 + 20 * 8);
+    let read = |bytes: &[u8], at: usize| f64::from_le_bytes(bytes[at..at + 8].try_into().unwrap());
+    assert_eq!(
+        (read(&bytes, v_0_at), read(&bytes, a_at)),
+        (0.0, 3.6),
+        "layout"
+    );
+    bytes[v_0_at..v_0_at + 8].copy_from_slice(&1.1426249537406935e-100f64.to_le_bytes());
+    bytes[a_at..a_at + 8].copy_from_slice(&2552338882.6584563f64.to_le_bytes());
+    fix_checksum(&mut bytes);
+    let state = SimState::from_bytes(&bytes).expect("a valid parameter set at rest");
+    let mut simulator = Simulator::new();
+    simulator.set_state(&state).expect("consistent");
+    simulator
+        .do_step(0.01, &ExternalRoad::default())
+        .expect("a 10 ms step is accepted");
+    let mut framed = fmu_seeds()[0].clone();
+    let start = framed.windows(4).position(|w| w == SIM_MAGIC).unwrap();
+    framed.truncate(start);
+    framed.extend_from_slice(&bytes);
+    assert!(matches!(deserialize_set_and_step(&framed), Ok(true)));
+}

@@ -5,9 +5,23 @@
 //! behind it, and every road is flat for `x <= 0`. The random road is generated in space
 //! by the exact Ornstein-Uhlenbeck recursion, from a ChaCha8 stream and a polar
 //! (Marsaglia) normal transform on 53-bit uniforms, so its heights depend only on the
-//! seed and the road parameters, never on the time steps. Both the profile and the
-//! per-grid wheel inputs are cached and extended on demand; repeated runs on the same
-//! road (an optimisation) reuse them.
+//! seed and the road parameters, never on the time steps.
+//!
+//! Memory is bounded whatever the time, the step or the run length, while repeated runs
+//! on the same road (an optimisation) reuse what was generated:
+//! - the wheel inputs are cached for a window of at most [`GRID_WINDOW`] consecutive grid
+//!   points (8 MiB). A run that outgrows it drops the points before its current one; a
+//!   run that restarts before the window regenerates from its own first point. The
+//!   optimiser's runs (5,001 points from the start time) stay in the window for good;
+//! - the random profile is kept as blocks of [`BLOCK_LEN`] heights, at most
+//!   [`CACHED_BLOCKS`] of them (the wheels need two each). The recursion is sequential
+//!   (no random access into an OU process), so the generator's position in its stream
+//!   and the last height are checkpointed at the start of every block (48 bytes per
+//!   32 KiB of road): a block dropped from the cache is regenerated from its checkpoint,
+//!   the same draws in the same order, instead of from `x = 0`.
+//!
+//! Every grid input is a function of its grid index alone, so neither the window nor the
+//! blocks change a single bit of the trajectory.
 
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -59,6 +73,14 @@ impl StandardNormals {
         }
     }
 
+    /// The stream of `seed` from a recorded position on.
+    fn resumed(seed: i32, word_position: u128, spare: Option<f64>) -> Self {
+        let mut normals = StandardNormals::new(seed);
+        normals.rng.set_word_pos(word_position);
+        normals.spare = spare;
+        normals
+    }
+
     /// Uniform on `(-1, 1)` from the top 53 bits of one `u64`.
     fn symmetric_uniform(&mut self) -> f64 {
         let unit = (self.rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64);
@@ -81,15 +103,46 @@ impl StandardNormals {
     }
 }
 
+/// log2 of the heights per block of the random profile (4,096 heights, 32 KiB).
+const BLOCK_BITS: u32 = 12;
+pub(crate) const BLOCK_LEN: usize = 1 << BLOCK_BITS;
+/// Blocks kept: two per wheel (an interpolation may straddle a block boundary), with
+/// room for the wheels to move on without evicting what the other wheel needs.
+pub(crate) const CACHED_BLOCKS: usize = 8;
+
+/// Where block `k` starts: the generator's position and the height before the block.
+#[derive(Clone, Debug)]
+struct Checkpoint {
+    word_position: u128,
+    spare: Option<f64>,
+    previous_height: f64,
+}
+
+#[derive(Clone, Debug)]
+struct CachedBlock {
+    index: u64,
+    last_use: u64,
+    heights: Box<[f64]>,
+}
+
 /// SPEC §2.1 in space: `z[k+1] = e^(-alpha dx) z[k] + innovation xi[k]`, `z[0] = 0`.
 #[derive(Clone, Debug)]
 pub(crate) struct RandomRoad {
     key: [u64; 5],
+    seed: i32,
     dx: f64,
     decay: f64,
     innovation: f64,
-    heights: Vec<f64>,
-    normals: StandardNormals,
+    /// The generator after the last block generated so far, and that block's last height.
+    frontier: StandardNormals,
+    frontier_height: f64,
+    /// One per block generated so far.
+    checkpoints: Vec<Checkpoint>,
+    blocks: Vec<CachedBlock>,
+    /// Counts block look-ups, to evict the least recently used block.
+    clock: u64,
+    /// The slot of the last block looked up (consecutive heights share a block).
+    recent: usize,
 }
 
 impl RandomRoad {
@@ -101,24 +154,115 @@ impl RandomRoad {
         let innovation = sigma * (-(-2.0 * alpha * p.road_dx).exp_m1() / (2.0 * alpha)).sqrt();
         RandomRoad {
             key: p.random_road_key(),
+            seed: p.road_seed,
             dx: p.road_dx,
             decay,
             innovation,
-            heights: vec![0.0],
-            normals: StandardNormals::new(p.road_seed),
+            frontier: StandardNormals::new(p.road_seed),
+            frontier_height: 0.0,
+            checkpoints: Vec::new(),
+            blocks: Vec::with_capacity(CACHED_BLOCKS),
+            clock: 0,
+            recent: 0,
         }
     }
 
-    fn extend_to(&mut self, index: usize) {
-        if index < self.heights.len() {
+    /// Fills `out` with the heights of block `block`, the one after `previous_height`,
+    /// drawing from `normals`; returns the block's last height.
+    fn fill_block(
+        &self,
+        block: u64,
+        previous_height: f64,
+        normals: &mut StandardNormals,
+        out: &mut [f64],
+    ) -> f64 {
+        let mut z = previous_height;
+        let first_drawn = if block == 0 {
+            out[0] = 0.0;
+            z = 0.0;
+            1
+        } else {
+            0
+        };
+        for height in &mut out[first_drawn..] {
+            z = self.decay * z + self.innovation * normals.next();
+            *height = z;
+        }
+        z
+    }
+
+    /// The heights of `block` into `out`: from its checkpoint if it was generated
+    /// before, else by advancing the frontier block by block up to it.
+    fn generate(&mut self, block: u64, out: &mut [f64]) {
+        if let Some(checkpoint) = self.checkpoints.get(block as usize) {
+            let mut normals =
+                StandardNormals::resumed(self.seed, checkpoint.word_position, checkpoint.spare);
+            self.fill_block(block, checkpoint.previous_height, &mut normals, out);
             return;
         }
-        self.heights.reserve(index + 1 - self.heights.len());
-        let mut z = self.heights[self.heights.len() - 1];
-        while self.heights.len() <= index {
-            z = self.decay * z + self.innovation * self.normals.next();
-            self.heights.push(z);
+        let mut frontier = self.frontier.clone();
+        while self.checkpoints.len() as u64 <= block {
+            let next = self.checkpoints.len() as u64;
+            self.checkpoints.push(Checkpoint {
+                word_position: frontier.rng.get_word_pos(),
+                spare: frontier.spare,
+                previous_height: self.frontier_height,
+            });
+            self.frontier_height = self.fill_block(next, self.frontier_height, &mut frontier, out);
         }
+        self.frontier = frontier;
+    }
+
+    /// The cache slot holding `block`, generating it into the least recently used slot
+    /// if it is not cached.
+    fn slot_of(&mut self, block: u64) -> usize {
+        self.clock += 1;
+        let slot = if self
+            .blocks
+            .get(self.recent)
+            .is_some_and(|b| b.index == block)
+        {
+            self.recent
+        } else if let Some(slot) = self.blocks.iter().position(|b| b.index == block) {
+            slot
+        } else {
+            self.load(block)
+        };
+        self.blocks[slot].last_use = self.clock;
+        self.recent = slot;
+        slot
+    }
+
+    fn load(&mut self, block: u64) -> usize {
+        let slot = if self.blocks.len() < CACHED_BLOCKS {
+            self.blocks.push(CachedBlock {
+                index: block,
+                last_use: 0,
+                heights: vec![0.0; BLOCK_LEN].into_boxed_slice(),
+            });
+            self.blocks.len() - 1
+        } else {
+            let oldest = self
+                .blocks
+                .iter()
+                .enumerate()
+                .min_by_key(|(_, b)| b.last_use);
+            oldest.map_or(0, |(slot, _)| slot)
+        };
+        let mut heights = std::mem::take(&mut self.blocks[slot].heights);
+        self.generate(block, &mut heights);
+        self.blocks[slot] = CachedBlock {
+            index: block,
+            last_use: 0,
+            heights,
+        };
+        slot
+    }
+
+    /// The height of grid point `index` of the profile (`x = index dx`), m.
+    fn point(&mut self, index: u64) -> f64 {
+        let slot = self.slot_of(index >> BLOCK_BITS);
+        self.blocks[slot].heights[index as usize & (BLOCK_LEN - 1)]
     }
 
     /// Height at `x`, m: linear interpolation of the grid, flat for `x <= 0`.
@@ -129,19 +273,27 @@ impl RandomRoad {
         let position = x / self.dx;
         let index = position.floor();
         let fraction = position - index;
-        // Beyond ~9e15 grid points the profile could not be stored anyway.
-        let index = index as usize;
-        self.extend_to(index + 1);
-        let (z0, z1) = (self.heights[index], self.heights[index + 1]);
+        // The simulator bounds the distance travelled (see `MAX_ROAD_POINTS`).
+        let index = index as u64;
+        let (z0, z1) = (self.point(index), self.point(index + 1));
         z0 + fraction * (z1 - z0)
+    }
+
+    /// Bytes held by the profile's blocks and checkpoints.
+    #[cfg(test)]
+    fn footprint_bytes(&self) -> usize {
+        self.blocks.len() * (BLOCK_LEN * 8 + size_of::<CachedBlock>())
+            + self.checkpoints.capacity() * size_of::<Checkpoint>()
     }
 }
 
-/// The wheel inputs at the internal grid times `t_j = start_time + j h_internal`.
+/// The wheel inputs at the internal grid times `t_j = start_time + j h_internal` for
+/// `j` in `first..first + inputs.len()`.
 #[derive(Clone, Debug)]
 struct GridInputs {
     key: [u64; 15],
     start_time: f64,
+    first: u64,
     inputs: Vec<RoadInput>,
 }
 
@@ -152,9 +304,11 @@ pub(crate) struct RoadCache {
     grid: Option<GridInputs>,
 }
 
-/// Grid inputs are extended at least this far at a time, so a master taking tiny steps
-/// does not re-enter the generator at every step.
-const MIN_GRID_EXTENSION: usize = 1024;
+/// Most grid points whose wheel inputs are cached (16 bytes each: 8 MiB, 524 s at the
+/// default step).
+pub(crate) const GRID_WINDOW: usize = 1 << 19;
+/// Most grid points one request may span: callers cut longer runs into chunks of this.
+pub(crate) const MAX_GRID_REQUEST: usize = 1 << 16;
 
 impl RoadCache {
     /// Road heights under both wheels at time `t`, for the road of `p`.
@@ -170,15 +324,18 @@ impl RoadCache {
         }
     }
 
-    /// The wheel inputs at grid points `0..=last_index` of the grid starting at
-    /// `start_time`, for a road of `p` other than External (which has no stored road).
-    /// Regenerates only what `p` or `start_time` invalidated.
+    /// The wheel inputs at grid points `from..=to` (at most [`MAX_GRID_REQUEST`] of
+    /// them) of the grid starting at `start_time`, for a road of `p` other than External
+    /// (which has no stored road). Regenerates only what `p` or `start_time`
+    /// invalidated, or what the window dropped.
     pub fn grid_inputs(
         &mut self,
         p: &Parameters,
         start_time: f64,
-        last_index: usize,
+        from: u64,
+        to: u64,
     ) -> &[RoadInput] {
+        debug_assert!(from <= to && to - from < MAX_GRID_REQUEST as u64);
         let RoadCache { random, grid } = self;
         if p.road_type == RoadType::Random
             && random.as_ref().is_none_or(|r| r.key != p.random_road_key())
@@ -193,18 +350,40 @@ impl RoadCache {
         let grid = grid.get_or_insert_with(|| GridInputs {
             key,
             start_time,
+            first: from,
             inputs: Vec::new(),
         });
-        let needed = last_index + 1;
+        let cached_end = grid.first + grid.inputs.len() as u64;
+        if from < grid.first || from > cached_end {
+            // A restart before the window, or a jump past it: start the window here.
+            grid.inputs.clear();
+            grid.first = from;
+        } else if to - grid.first >= GRID_WINDOW as u64 {
+            grid.inputs.drain(..(from - grid.first) as usize);
+            grid.first = from;
+        }
+        let needed = (to + 1 - grid.first) as usize;
         if grid.inputs.len() < needed {
-            let target = needed.max(2 * grid.inputs.len()).max(MIN_GRID_EXTENSION);
-            grid.inputs.reserve(target - grid.inputs.len());
-            for j in grid.inputs.len()..target {
+            // Doubling, but never beyond the window.
+            let capacity = needed.max(2 * grid.inputs.capacity()).min(GRID_WINDOW);
+            grid.inputs
+                .reserve_exact(capacity.saturating_sub(grid.inputs.len()));
+            for j in grid.first + grid.inputs.len() as u64..=to {
                 let t = start_time + j as f64 * p.h_internal;
                 grid.inputs.push(Self::wheel_heights(random, p, t));
             }
         }
-        &grid.inputs[..needed]
+        &grid.inputs[(from - grid.first) as usize..needed]
+    }
+
+    /// Bytes held by the cached wheel inputs and road profile.
+    #[cfg(test)]
+    pub(crate) fn footprint_bytes(&self) -> usize {
+        let grid = self
+            .grid
+            .as_ref()
+            .map_or(0, |g| g.inputs.capacity() * size_of::<RoadInput>());
+        grid + self.random.as_ref().map_or(0, RandomRoad::footprint_bytes)
     }
 }
 
@@ -228,10 +407,8 @@ mod tests {
         let seeds = 1..=8;
         for seed in seeds.clone() {
             let mut road = RandomRoad::new(&random_parameters(seed));
-            road.extend_to(skip + samples);
-            sum_of_squares += road.heights[skip..skip + samples]
-                .iter()
-                .map(|z| z * z)
+            sum_of_squares += (skip..skip + samples)
+                .map(|i| road.point(i as u64).powi(2))
                 .sum::<f64>();
         }
         let variance = sum_of_squares / (samples * seeds.count()) as f64;
@@ -287,15 +464,98 @@ mod tests {
     #[test]
     fn grid_inputs_do_not_depend_on_how_far_they_were_extended() {
         let p = Parameters::default();
-        let all = RoadCache::default().grid_inputs(&p, 0.0, 5000).to_vec();
+        let all = RoadCache::default().grid_inputs(&p, 0.0, 0, 5000).to_vec();
         let mut piecewise = RoadCache::default();
-        for last in [3, 1500, 4000, 5000] {
-            assert_eq!(piecewise.grid_inputs(&p, 0.0, last), &all[..=last]);
+        for (from, to) in [(0, 3), (3, 1500), (1500, 4000), (4000, 5000), (20, 4020)] {
+            assert_eq!(
+                piecewise.grid_inputs(&p, 0.0, from, to),
+                &all[from as usize..=to as usize]
+            );
         }
         assert_eq!(all[0], [0.0, 0.0]);
         assert!(
             all[5000][1] != 0.0,
             "the rear wheel is on the road after 5 s"
+        );
+    }
+
+    /// The profile of `p` as SPEC §2.1 writes it, one height after the other from
+    /// `z[0] = 0`, with no blocks.
+    fn sequential_profile(p: &Parameters, len: usize) -> Vec<f64> {
+        let road = RandomRoad::new(p);
+        let mut normals = StandardNormals::new(p.road_seed);
+        let mut heights = vec![0.0];
+        while heights.len() < len {
+            let z = heights[heights.len() - 1];
+            heights.push(road.decay * z + road.innovation * normals.next());
+        }
+        heights
+    }
+
+    #[test]
+    fn blocks_dropped_from_the_cache_are_regenerated_bit_for_bit() {
+        let p = random_parameters(7);
+        let len = (3 * CACHED_BLOCKS + 1) * BLOCK_LEN + 17;
+        let reference = sequential_profile(&p, len);
+        let mut road = RandomRoad::new(&p);
+        let read = |road: &mut RandomRoad, indices: &mut dyn Iterator<Item = usize>| {
+            indices
+                .map(|i| (i, road.point(i as u64)))
+                .collect::<Vec<_>>()
+        };
+        let first = read(&mut road, &mut (0..len));
+        assert!(first.iter().all(|&(i, z)| z == reference[i]));
+        assert_eq!(road.checkpoints.len(), len.div_ceil(BLOCK_LEN));
+        // Every block but the last CACHED_BLOCKS was evicted: read backwards, then
+        // in a scattered order, from the checkpoints.
+        let again = read(&mut road, &mut (0..len).rev());
+        assert!(again.iter().all(|&(i, z)| z == reference[i]));
+        let scattered = read(&mut road, &mut (0..len).step_by(BLOCK_LEN * 5 / 3 + 1));
+        assert!(scattered.iter().all(|&(i, z)| z == reference[i]));
+        assert_eq!(
+            road.checkpoints.len(),
+            len.div_ceil(BLOCK_LEN),
+            "no new blocks"
+        );
+        assert!(road.blocks.len() <= CACHED_BLOCKS);
+    }
+
+    #[test]
+    fn a_far_point_needs_checkpoints_not_the_whole_profile() {
+        let p = random_parameters(3);
+        let far = 200 * BLOCK_LEN + 5;
+        let mut road = RandomRoad::new(&p);
+        let z = road.point(far as u64);
+        assert_eq!(z, sequential_profile(&p, far + 1)[far]);
+        assert!(
+            road.footprint_bytes() < far * size_of::<f64>() / 10,
+            "{} bytes",
+            road.footprint_bytes()
+        );
+    }
+
+    #[test]
+    fn the_grid_window_drops_its_prefix_and_regenerates_on_a_restart() {
+        let p = Parameters {
+            road_type: RoadType::DoubleBump,
+            v_0: 10.0,
+            a: 0.0,
+            bump_start: 0.5,
+            ..Parameters::default()
+        };
+        let request = MAX_GRID_REQUEST as u64;
+        let mut cache = RoadCache::default();
+        let early = cache.grid_inputs(&p, 0.0, 0, 200).to_vec();
+        let mut from = 0;
+        while from < 3 * GRID_WINDOW as u64 {
+            cache.grid_inputs(&p, 0.0, from, from + request - 1);
+            from += request - 1;
+        }
+        assert!(cache.footprint_bytes() <= GRID_WINDOW * size_of::<RoadInput>());
+        assert_eq!(cache.grid_inputs(&p, 0.0, 0, 200), &early[..]);
+        assert!(
+            early.iter().any(|u| u[0] != 0.0),
+            "the bump is in the early part"
         );
     }
 }

@@ -18,7 +18,7 @@ use super::dynamics::{
     Discretisation, InputMatrix, MechanicalMatrices, OutputMap, RoadInput, State, SystemMatrix,
 };
 use super::modal::ModalStep;
-use super::road::{RoadCache, front_wheel_position, speed};
+use super::road::{MAX_GRID_REQUEST, RoadCache, front_wheel_position, speed};
 use super::{ExternalRoad, ModelError, Outputs, Parameters, RoadType, SimState};
 
 /// Distance to a grid point, in internal steps, below which a time is on that point.
@@ -29,11 +29,16 @@ const GRID_SNAP: f64 = 1e-7;
 const FRACTION_BITS: i32 = 40;
 /// How many fractional discretisations are kept.
 const FRACTION_CACHE: usize = 4;
-/// Upper limit of the grid index: the per-grid road inputs take 16 bytes a point.
+/// Upper limit of the grid index. The index of a time is computed as
+/// `(time - start_time) / h_internal`, whose rounding error grows with the index
+/// (about 1e-16 steps per step); at 1e8 steps it is still ten times below
+/// [`GRID_SNAP`], so a communication time lands on the grid point it names.
 const MAX_GRID_POINTS: f64 = 1e8;
 /// Upper limit of `max |A_ij| h_internal` (about 5 for the SPEC vehicle).
 const MAX_RATE_PER_STEP: f64 = 1e6;
-/// Upper limit of the random road profile, 8 bytes a point.
+/// Upper limit of the random road's extent, in road points from `x = 0`. Memory does not
+/// depend on it (see [`super::road`]), but time does: the Ornstein-Uhlenbeck recursion
+/// has no random access, so reaching point `n` costs `n` draws (about 1 s per 1e8).
 const MAX_ROAD_POINTS: f64 = 1e8;
 
 /// The discretisation of one parameter set, with the fractional steps met so far.
@@ -201,10 +206,11 @@ impl Simulator {
                 "start time {start_time} is not finite; give a finite start time"
             )));
         }
+        check_road_extent(params, start_time, 0, 0)?;
         self.prepare_dynamics(params)?;
         self.run = state_at_rest(params, start_time);
         if params.road_type != RoadType::External {
-            let input = self.road.grid_inputs(params, start_time, 0)[0];
+            let input = self.road.grid_inputs(params, start_time, 0, 0)[0];
             (self.run.grid_input, self.run.current_input) = (input, input);
         }
         self.run.grid_state = self
@@ -214,47 +220,58 @@ impl Simulator {
     }
 
     /// Advances by `h > 0` (any length, not only multiples of h_internal), using
-    /// `external` when road_type is External (ignored otherwise).
+    /// `external` when road_type is External (ignored otherwise). A long step runs in
+    /// chunks of grid points, so its memory does not grow with its length.
     pub fn do_step(&mut self, h: f64, external: &ExternalRoad) -> Result<(), ModelError> {
-        let (run, dynamics) = (&mut self.run, &mut self.dynamics);
         if !(h.is_finite() && h > 0.0) {
             return Err(ModelError(format!(
                 "communication step {h} s must be finite and > 0"
             )));
         }
+        let Simulator {
+            road,
+            dynamics,
+            run,
+            external_inputs,
+        } = self;
         let end_time = run.time + h;
-        check_run_length(&run.params, run.start_time, end_time)?;
+        check_grid_length(&run.params, run.start_time, end_time)?;
         let (last, quantum) = grid_position(&run.params, run.start_time, end_time);
-        let (road_type, h_internal) = (run.params.road_type, run.params.h_internal);
-        let first = run.grid_index as usize;
-        let needed = last as usize + usize::from(quantum > 0);
-        let inputs: &[RoadInput] = if road_type == RoadType::External {
-            fill_external_inputs(&mut self.external_inputs, run, dynamics, external, last);
-            &self.external_inputs
-        } else {
-            &self.road.grid_inputs(&run.params, run.start_time, needed)[first..]
-        };
-        let grid_points = last as usize - first;
-        dynamics.advance_on_grid(
-            &mut run.grid_state,
-            &mut run.aggregates,
-            &inputs[..=grid_points],
-        );
-        run.grid_index = last;
-        run.grid_input = inputs[grid_points];
+        let needed = last + u64::from(quantum > 0);
+        check_road_extent(&run.params, run.start_time, run.grid_index, needed)?;
+        let external_road = run.params.road_type == RoadType::External;
+        if external_road {
+            adopt_external_input(run, dynamics, external);
+        }
+        loop {
+            let to = last.min(run.grid_index + MAX_GRID_REQUEST as u64 - 1);
+            let inputs: &[RoadInput] = if external_road {
+                fill_external_inputs(external_inputs, run, external, to);
+                external_inputs
+            } else {
+                road.grid_inputs(&run.params, run.start_time, run.grid_index, to)
+            };
+            dynamics.advance_on_grid(&mut run.grid_state, &mut run.aggregates, inputs);
+            run.grid_index = to;
+            run.grid_input = inputs[inputs.len() - 1];
+            if to == last {
+                break;
+            }
+        }
         let grid_state = dynamics.physical_state(&run.grid_state, run.grid_input);
         if quantum == 0 {
             (run.current_state, run.current_input) = (grid_state, run.grid_input);
         } else {
-            let end_input = if road_type == RoadType::External {
+            let end_input = if external_road {
                 external_at(external, h)
             } else {
                 // The first-order hold between the grid points: the grid model's own input.
                 let fraction = quantum as f64 * (-FRACTION_BITS as f64).exp2();
-                let (u0, u1) = (inputs[grid_points], inputs[grid_points + 1]);
+                let pair = road.grid_inputs(&run.params, run.start_time, last, needed);
+                let (u0, u1) = (pair[0], pair[1]);
                 std::array::from_fn(|i| u0[i] + fraction * (u1[i] - u0[i]))
             };
-            let step = dynamics.fractional_step(quantum, h_internal);
+            let step = dynamics.fractional_step(quantum, run.params.h_internal);
             run.current_state = step.step(&grid_state, run.grid_input, end_input);
             run.current_input = end_input;
         }
@@ -327,29 +344,31 @@ impl Simulator {
     }
 }
 
-/// The inputs at the grid points from the current one to `last` on an external road:
-/// the current grid input, then the master's input extrapolated with its derivative.
-/// On a grid point the master's new input replaces the stored one (the physical state
-/// is kept), since from there on the master's input holds.
-fn fill_external_inputs(
-    buffer: &mut Vec<RoadInput>,
-    run: &mut SimState,
-    dynamics: &Dynamics,
-    external: &ExternalRoad,
-    last: u64,
-) {
-    let p = &run.params;
-    let on_grid = grid_position(p, run.start_time, run.time).1 == 0;
+/// On a grid point the master's new external input replaces the stored one (the
+/// physical state is kept), since from there on the master's input holds.
+fn adopt_external_input(run: &mut SimState, dynamics: &Dynamics, external: &ExternalRoad) {
+    let on_grid = grid_position(&run.params, run.start_time, run.time).1 == 0;
     let new_input = [external.z_p1, external.z_p2];
     if on_grid && new_input != run.grid_input {
         let x = dynamics.physical_state(&run.grid_state, run.grid_input);
         run.grid_state = dynamics.coordinates(&x, new_input);
         run.grid_input = new_input;
     }
+}
+
+/// The inputs at the grid points from the current one to `to` on an external road: the
+/// current grid input, then the master's input (given at the step's start, `run.time`)
+/// extrapolated with its derivative.
+fn fill_external_inputs(
+    buffer: &mut Vec<RoadInput>,
+    run: &SimState,
+    external: &ExternalRoad,
+    to: u64,
+) {
     buffer.clear();
     buffer.push(run.grid_input);
-    for j in run.grid_index + 1..=last {
-        let t = run.start_time + j as f64 * p.h_internal;
+    for j in run.grid_index + 1..=to {
+        let t = run.start_time + j as f64 * run.params.h_internal;
         buffer.push(external_at(external, t - run.time));
     }
 }
@@ -377,24 +396,44 @@ fn check_rates(p: &Parameters) -> Result<(), ModelError> {
     )))
 }
 
-/// Refuses runs whose cached grid inputs or road profile would not fit in memory.
-fn check_run_length(p: &Parameters, start_time: f64, end_time: f64) -> Result<(), ModelError> {
+/// Refuses runs so long that the grid index computed from the time would no longer
+/// put communication points on the grid (see [`MAX_GRID_POINTS`]).
+fn check_grid_length(p: &Parameters, start_time: f64, end_time: f64) -> Result<(), ModelError> {
     if (end_time - start_time) / p.h_internal > MAX_GRID_POINTS {
         return Err(ModelError(format!(
-            "the run to t = {end_time} s needs more than {MAX_GRID_POINTS:e} internal steps of \
-             {} s; increase h_internal or shorten the run",
+            "the run to t = {end_time} s is more than {MAX_GRID_POINTS:e} internal steps of {} s \
+             from its start time {start_time} s, beyond the precision that puts communication \
+             points on the internal grid; increase h_internal or shorten the run",
             p.h_internal
         )));
     }
-    let mut farthest = front_wheel_position(p, end_time).abs();
-    let turning_time = if p.a != 0.0 { -p.v_0 / p.a } else { f64::NAN };
-    if turning_time > start_time && turning_time < end_time {
-        farthest = farthest.max(front_wheel_position(p, turning_time).abs());
+    Ok(())
+}
+
+/// Refuses runs whose grid points `from..=to` take the vehicle farther along a random
+/// road than [`MAX_ROAD_POINTS`].
+fn check_road_extent(
+    p: &Parameters,
+    start_time: f64,
+    from: u64,
+    to: u64,
+) -> Result<(), ModelError> {
+    if p.road_type != RoadType::Random {
+        return Ok(());
     }
-    if p.road_type == RoadType::Random && farthest / p.road_dx > MAX_ROAD_POINTS {
+    let [t_from, t_to] = [from, to].map(|j| start_time + j as f64 * p.h_internal);
+    // x(t) is a parabola: its largest value on [t_from, t_to] is at an end or at the turn.
+    let mut farthest = front_wheel_position(p, t_from).max(front_wheel_position(p, t_to));
+    let turning_time = if p.a != 0.0 { -p.v_0 / p.a } else { f64::NAN };
+    if turning_time > t_from && turning_time < t_to {
+        farthest = farthest.max(front_wheel_position(p, turning_time));
+    }
+    if farthest / p.road_dx > MAX_ROAD_POINTS {
         return Err(ModelError(format!(
-            "the vehicle would travel {farthest:.0} m, more than {MAX_ROAD_POINTS:e} road points \
-             of {} m; increase road_dx, lower v_0 or a, or shorten the run",
+            "the vehicle would reach x = {farthest:.0} m by t = {t_to} s, more than \
+             {MAX_ROAD_POINTS:e} road points of {} m: the random road is generated point by \
+             point from x = 0, which would take minutes; increase road_dx, lower v_0 or a, or \
+             start and end the run earlier",
             p.road_dx
         )));
     }
@@ -405,6 +444,7 @@ fn check_run_length(p: &Parameters, start_time: f64, end_time: f64) -> Result<()
 mod tests {
     use super::*;
     use crate::model::dynamics::tests::rk4_step;
+    use crate::model::road::GRID_WINDOW;
     use crate::model::road::double_bump_height;
 
     const NO_INPUT: ExternalRoad = ExternalRoad {
@@ -604,6 +644,27 @@ mod tests {
         );
     }
 
+    /// The aggregates, and the outputs that depend only on the grid state, of a run
+    /// that ends on a grid point.
+    fn aggregates(o: &Outputs) -> [f64; 14] {
+        [
+            o.peak_acc_seat,
+            o.peak_v_1,
+            o.peak_v_2,
+            o.peak_d_1,
+            o.peak_d_2,
+            o.rms_acc_seat,
+            o.rms_v_1,
+            o.rms_v_2,
+            o.rms_d_1,
+            o.rms_d_2,
+            o.min_acc_seat,
+            o.max_acc_seat,
+            o.acc_seat,
+            o.d_1,
+        ]
+    }
+
     #[test]
     fn aggregates_do_not_depend_on_the_communication_steps() {
         let params = Parameters::default();
@@ -613,26 +674,122 @@ mod tests {
         uneven.push(5.0 - 3333.0 * 1.5e-3);
         let uneven = run_in_steps(&params, &uneven).outputs();
         assert!(one_step.peak_acc_seat > 0.1);
-        let aggregates = |o: &Outputs| {
-            [
-                o.peak_acc_seat,
-                o.peak_v_1,
-                o.peak_v_2,
-                o.peak_d_1,
-                o.peak_d_2,
-                o.rms_acc_seat,
-                o.rms_v_1,
-                o.rms_v_2,
-                o.rms_d_1,
-                o.rms_d_2,
-                o.min_acc_seat,
-                o.max_acc_seat,
-                o.acc_seat,
-                o.d_1,
-            ]
-        };
         assert_eq!(aggregates(&one_step), aggregates(&fine));
         assert_eq!(aggregates(&one_step), aggregates(&uneven));
+    }
+
+    /// A run of 600 s on the random road at 20 m/s: 600,001 grid points, more than the
+    /// grid window holds, and 1.2 million road points (293 blocks).
+    fn long_run() -> Parameters {
+        Parameters {
+            v_0: 20.0,
+            a: 0.0,
+            ..Parameters::default()
+        }
+    }
+    const LONG: f64 = 600.0;
+
+    #[test]
+    fn a_run_longer_than_the_caches_matches_its_step_pattern_variants() {
+        let params = long_run();
+        assert!(LONG / params.h_internal > GRID_WINDOW as f64);
+        let mut one_step = run_in_steps(&params, &[LONG]);
+        let reference = (aggregates(&one_step.outputs()), one_step.state().grid_state);
+        assert!(reference.0[0] > 0.1, "the road excites the seat");
+        let result = |sim: &Simulator| (aggregates(&sim.outputs()), sim.state().grid_state);
+        // Half-second requests move the window point by point rather than by chunks.
+        assert_eq!(result(&run_in_steps(&params, &[0.5; 1200])), reference);
+        let mut uneven = vec![7.3; 82];
+        uneven.push(LONG - 82.0 * 7.3);
+        assert_eq!(result(&run_in_steps(&params, &uneven)), reference);
+        // A restart before the window regenerates the grid inputs, and the road blocks
+        // the block cache dropped, from their checkpoints.
+        one_step.initialize(&params, 0.0).expect("valid");
+        one_step.do_step(LONG, &NO_INPUT).expect("valid step");
+        assert_eq!(result(&one_step), reference);
+        assert!(
+            one_step.road.footprint_bytes() < 10 << 20,
+            "{} bytes cached",
+            one_step.road.footprint_bytes()
+        );
+        // A state resumed halfway, in a simulator whose caches start there.
+        let halfway = run_in_steps(&params, &[LONG / 2.0]).state();
+        let mut resumed = Simulator::new();
+        resumed.set_state(&halfway).expect("consistent");
+        resumed.do_step(LONG / 2.0, &NO_INPUT).expect("valid step");
+        assert_eq!(result(&resumed), reference);
+    }
+
+    #[test]
+    fn a_long_step_on_the_external_road_runs_in_bounded_chunks() {
+        let params = Parameters {
+            road_type: RoadType::External,
+            ..Parameters::default()
+        };
+        let held = ExternalRoad {
+            z_p1: 0.01,
+            z_p2: -0.02,
+            dz_p1: 0.0,
+            dz_p2: 0.0,
+        };
+        let run = |steps: &[f64]| {
+            let mut sim = started(&params);
+            for &h in steps {
+                sim.do_step(h, &held).expect("valid step");
+            }
+            sim
+        };
+        let one_step = run(&[200.0]);
+        assert!(one_step.external_inputs.capacity() <= 2 * MAX_GRID_REQUEST);
+        let short = run(&[0.25; 800]);
+        assert_eq!(
+            aggregates(&one_step.outputs()),
+            aggregates(&short.outputs())
+        );
+        assert!(
+            one_step.outputs().peak_acc_seat > 0.1,
+            "the step input moved the seat"
+        );
+    }
+
+    /// Found by the long `SimState::from_bytes` fuzz run (FUZZ_SEED=2): at rest at t = 0
+    /// with v_0 = 1.14e-100 m/s and a = 2.55e9 m/s^2. A 10 ms step reaches 127,617 m
+    /// (12.8 million road points, accepted), but the wheel inputs were cached at least
+    /// 1,024 grid points ahead, to x(1.023 s) = 1.3e9 m: 1.3e11 road points, stored from
+    /// x = 0 at 8 bytes each, until the kernel killed the process at 23 GB. It was the
+    /// same through `initialize` (an FMU initialized with these parameters).
+    #[test]
+    fn a_huge_acceleration_steps_in_bounded_memory() {
+        let params = Parameters {
+            v_0: 1.1426249537406935e-100,
+            a: 2552338882.6584563,
+            ..Parameters::default()
+        };
+        let mut sim = Simulator::new();
+        sim.set_state(&state_at_rest(&params, 0.0))
+            .expect("consistent");
+        sim.do_step(0.01, &NO_INPUT).expect("valid step");
+        assert!(sim.outputs().z_p1 != 0.0, "on the road");
+        assert!(
+            sim.road.footprint_bytes() < 4 << 20,
+            "{} bytes cached",
+            sim.road.footprint_bytes()
+        );
+        sim.initialize(&params, 0.0).expect("valid");
+        sim.do_step(0.01, &NO_INPUT).expect("valid step");
+        let refused = sim.do_step(1.0, &NO_INPUT).unwrap_err().0;
+        assert!(refused.contains("road points"), "{refused}");
+    }
+
+    #[test]
+    fn a_start_far_down_the_random_road_is_refused_at_initialization() {
+        let mut sim = Simulator::new();
+        let refused = sim.initialize(&Parameters::default(), 1e4).unwrap_err().0;
+        assert!(refused.contains("road points"), "{refused}");
+        let bump = bump_run();
+        sim.initialize(&bump, 1e4)
+            .expect("no road to generate on the bump road");
+        sim.do_step(1.0, &NO_INPUT).expect("valid step");
     }
 
     #[test]
@@ -694,7 +851,7 @@ mod tests {
         let params = Parameters::default();
         let mut sim = run_in_steps(&params, &[5.0]);
         let first = sim.outputs();
-        let generated = sim.road.grid_inputs(&params, 0.0, 0).as_ptr();
+        let generated = sim.road.grid_inputs(&params, 0.0, 0, 0).as_ptr();
         let stiffer = Parameters {
             k_ss: 120_000.0,
             ..params.clone()
@@ -703,7 +860,7 @@ mod tests {
         sim.do_step(5.0, &NO_INPUT).expect("valid step");
         assert_ne!(sim.outputs().peak_acc_seat, first.peak_acc_seat);
         assert_eq!(
-            sim.road.grid_inputs(&stiffer, 0.0, 0).as_ptr(),
+            sim.road.grid_inputs(&stiffer, 0.0, 0, 0).as_ptr(),
             generated,
             "road regenerated"
         );
