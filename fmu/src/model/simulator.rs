@@ -9,6 +9,10 @@
 //! within `GRID_SNAP` internal steps of a grid point counts as that grid point, so
 //! times accumulated by a master in floating point land on the grid.
 //!
+//! Memory does not depend on the time, the step length or the run length: a step runs
+//! in chunks of at most [`MAX_GRID_REQUEST`] grid points, and the road caches of
+//! [`super::road`] are bounded windows (about 10 MB in all).
+//!
 //! The grid recurrence runs in the modal form of [`super::modal`] when the design's
 //! modes are well conditioned (every design of the SPEC box is), in the dense form
 //! otherwise; the fractional steps always use the dense form.
@@ -30,9 +34,9 @@ const FRACTION_BITS: i32 = 40;
 /// How many fractional discretisations are kept.
 const FRACTION_CACHE: usize = 4;
 /// Upper limit of the grid index. The index of a time is computed as
-/// `(time - start_time) / h_internal`, whose rounding error grows with the index
-/// (about 1e-16 steps per step); at 1e8 steps it is still ten times below
-/// [`GRID_SNAP`], so a communication time lands on the grid point it names.
+/// `(time - start_time) / h_internal`, with a relative rounding error of about 1e-16:
+/// at 1e8 steps that is 1e-8 steps, still ten times below [`GRID_SNAP`], so a
+/// communication time lands on the grid point it names.
 const MAX_GRID_POINTS: f64 = 1e8;
 /// Upper limit of `max |A_ij| h_internal` (about 5 for the SPEC vehicle).
 const MAX_RATE_PER_STEP: f64 = 1e6;
@@ -432,8 +436,8 @@ fn check_road_extent(
         return Err(ModelError(format!(
             "the vehicle would reach x = {farthest:.0} m by t = {t_to} s, more than \
              {MAX_ROAD_POINTS:e} road points of {} m: the random road is generated point by \
-             point from x = 0, which would take minutes; increase road_dx, lower v_0 or a, or \
-             start and end the run earlier",
+             point from x = 0 (about 1 s per 1e8 points); increase road_dx, lower v_0 or a, \
+             or start and end the run earlier",
             p.road_dx
         )));
     }
