@@ -186,6 +186,27 @@ fn fmu_error_mid_run_carries_its_logged_message() {
     );
     // 1500 characters of tail prove that long messages are not truncated.
     assert!(stderr(&output).contains(&format!("{}|end", "x".repeat(1500))));
+    // The CSV is streamed while the FMU runs, yet a failed run leaves no file (and no
+    // temporary one) behind.
+    let csv = dir.path().join("out.csv");
+    let output = mfde(&[
+        "simulate",
+        path_str(&fmu),
+        "--set",
+        "fail_at_time=0.5",
+        "--output-interval",
+        "1e-4",
+        "--output",
+        path_str(&csv),
+    ]);
+    assert_clean_failure(&output, &["fmi2DoStep at t = 0.5"]);
+    assert!(!csv.exists());
+    let left: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|entry| entry.unwrap().file_name())
+        .filter(|name| name.to_string_lossy().starts_with(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "temporary files left: {left:?}");
 }
 
 #[test]

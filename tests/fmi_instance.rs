@@ -232,3 +232,50 @@ fn absolute_and_symlink_entries_are_refused() {
         other => panic!("expected a symlink refusal, got {other:?}"),
     }
 }
+
+/// `simulate_to_csv` streams the very bytes `simulate` + `write_csv` give, over many
+/// blocks (10,001 rows), and a writer that fails stops the simulation with its error.
+#[test]
+fn streaming_a_simulation_writes_what_simulate_and_write_csv_write() {
+    use mfde::fmi::simulation::{SimulationError, SimulationSettings, simulate, simulate_to_csv};
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = Fmu::open(&oscillator(dir.path())).unwrap();
+    let settings = SimulationSettings {
+        stop_time: Some(1.0),
+        output_interval: Some(1e-4),
+        ..SimulationSettings::default()
+    };
+    let mut expected = Vec::new();
+    simulate(&fmu, &settings)
+        .unwrap()
+        .write_csv(&mut expected)
+        .unwrap();
+    let mut streamed = Vec::new();
+    let summary = simulate_to_csv(fmu.clone(), &settings, &mut streamed).unwrap();
+    assert_eq!(summary.rows(), 0, "the rows went to the writer");
+    assert_eq!(
+        String::from_utf8(streamed).unwrap(),
+        String::from_utf8(expected.clone()).unwrap()
+    );
+    assert_eq!(expected.iter().filter(|&&b| b == b'\n').count(), 10_002);
+
+    /// Accepts `room` bytes, then fails like a full disk.
+    struct Full {
+        room: usize,
+    }
+    impl std::io::Write for Full {
+        fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+            if bytes.len() > self.room {
+                return Err(std::io::Error::other("no space left on device"));
+            }
+            self.room -= bytes.len();
+            Ok(bytes.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let error = simulate_to_csv(fmu, &settings, &mut Full { room: 100_000 }).unwrap_err();
+    assert!(matches!(error, SimulationError::Write(_)), "{error:?}");
+    assert!(error.to_string().contains("no space left"), "{error}");
+}

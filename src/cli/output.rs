@@ -13,6 +13,18 @@ pub fn write_atomically(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> io::Result<()>,
 ) -> anyhow::Result<()> {
+    write_atomically_with(path, |out| {
+        fill(out).with_context(|| format!("cannot write {}", path.display()))
+    })
+}
+
+/// [`write_atomically`] for a `fill` that can fail for reasons of its own (a
+/// simulation that streams its result, say): its error is returned as it is, and the
+/// target is left untouched.
+pub fn write_atomically_with<T>(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> anyhow::Result<T>,
+) -> anyhow::Result<T> {
     let directory = match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => parent,
         _ => Path::new("."),
@@ -24,8 +36,9 @@ pub fn write_atomically(
         )
     })?;
     let mut writer = BufWriter::new(temp);
-    fill(&mut writer)
-        .and_then(|()| writer.flush())
+    let value = fill(&mut writer)?;
+    writer
+        .flush()
         .with_context(|| format!("cannot write {}", path.display()))?;
     let temp = writer
         .into_inner()
@@ -33,7 +46,7 @@ pub fn write_atomically(
         .with_context(|| format!("cannot write {}", path.display()))?;
     temp.persist(path)
         .with_context(|| format!("cannot move the finished file to {}", path.display()))?;
-    Ok(())
+    Ok(value)
 }
 
 /// Writes a CSV file atomically: a header row, then one row per record.

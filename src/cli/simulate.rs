@@ -1,7 +1,10 @@
 //! `mfde simulate`: run an FMU like fmpy's `simulate_fmu` and write the result as CSV
 //! (fmpy's `write_csv` layout) to a file, or to stdout when `--output` is not given.
 
-use crate::fmi::simulation::{InputSignals, SimulationSettings, parse_start_value, simulate};
+use super::output::write_atomically_with;
+use crate::fmi::simulation::{
+    InputSignals, SimulationSettings, parse_start_value, simulate_to_csv,
+};
 use crate::fmi::{Fmu, FmuLogging};
 use anyhow::Context;
 use std::io::Write;
@@ -76,8 +79,20 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
             FmuLogging::Status
         },
     };
-    let result = simulate(&fmu, &settings)
-        .with_context(|| format!("simulation of {} failed", args.fmu.display()))?;
+    let failed = || format!("simulation of {} failed", args.fmu.display());
+    // The CSV is written while the simulation runs; a file appears only when it is
+    // complete.
+    let result = match &args.output {
+        Some(path) => write_atomically_with(path, |out| {
+            simulate_to_csv(fmu, &settings, out).with_context(failed)
+        })?,
+        None => {
+            let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
+            let result = simulate_to_csv(fmu, &settings, &mut stdout).with_context(failed)?;
+            stdout.flush()?;
+            result
+        }
+    };
     if args.debug_logging {
         for message in &result.log {
             eprintln!("fmu: {message}");
@@ -85,16 +100,6 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
     } else {
         for warning in &result.warnings {
             eprintln!("warning: {warning}");
-        }
-    }
-    match &args.output {
-        Some(path) => result
-            .write_csv_file(path)
-            .with_context(|| format!("cannot write {}", path.display()))?,
-        None => {
-            let mut stdout = std::io::BufWriter::new(std::io::stdout().lock());
-            result.write_csv(&mut stdout)?;
-            stdout.flush()?;
         }
     }
     Ok(())

@@ -6,13 +6,15 @@
 //! entry count, so that a zip bomb is an error and not a full disk.
 
 use std::fs::File;
-use std::io::{Read, Write};
+use std::io::{BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 
 /// Default ceiling on the total unpacked size: 1 GiB.
 pub const DEFAULT_MAX_UNPACKED_BYTES: u64 = 1 << 30;
 /// Default ceiling on the number of entries.
 pub const DEFAULT_MAX_ENTRIES: usize = 10_000;
+/// Buffer of the copy from an archive entry to its file.
+const EXTRACT_BUFFER: usize = 1 << 18;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ArchiveError {
@@ -210,7 +212,9 @@ fn extract_entry(
     if let Some(parent) = target.parent() {
         std::fs::create_dir_all(parent).map_err(io_error)?;
     }
-    let mut out = File::create(&target).map_err(io_error)?;
+    // `io::copy` reads straight into a BufWriter's buffer: 256 KiB calls, not 8 KiB ones.
+    let mut out =
+        BufWriter::with_capacity(EXTRACT_BUFFER, File::create(&target).map_err(io_error)?);
     // The declared size may lie, so count what is actually inflated.
     let mut limited = entry.take(*budget + 1);
     let written = std::io::copy(&mut limited, &mut out).map_err(io_error)?;

@@ -120,7 +120,10 @@ mod tests {
         // takes the odd one, so this layout must not be built on it.
         let tie = f64::from_bits(14_055_739_300_300_123_885);
         assert_eq!(python_float(tie), "-1127115726044091.2");
-        assert_eq!(python_float(596_389_836_109_873.0 + 0.25), "596389836109873.2");
+        assert_eq!(
+            python_float(596_389_836_109_873.0 + 0.25),
+            "596389836109873.2"
+        );
     }
 
     proptest! {

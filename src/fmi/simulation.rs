@@ -35,6 +35,9 @@ pub enum SimulationError {
     },
     #[error("cannot write the result: {0}; check the output path and free space")]
     Write(#[from] std::io::Error),
+    /// The streaming writer stopped (its own error is the one reported).
+    #[error("the result writer stopped")]
+    WriterStopped,
 }
 
 type Result<T> = std::result::Result<T, SimulationError>;
@@ -42,6 +45,15 @@ type Result<T> = std::result::Result<T, SimulationError>;
 /// Rows one thread formats at a time when writing a result: enough work to amortise
 /// the thread, and a bounded buffer (about 20 bytes a value).
 const ROWS_PER_TASK: usize = 4096;
+
+/// Rows a streaming simulation hands to the writer at a time.
+const STREAM_BLOCK_ROWS: usize = 1024;
+/// Blocks queued between the simulation and the writer (bounds the memory when the
+/// writer is the slower one).
+const STREAM_BLOCKS_IN_FLIGHT: usize = 16;
+
+/// Most rows reserved up front when recording (about 8 MB a column).
+const RESERVED_ROWS_CAP: usize = 1 << 20;
 
 /// What to simulate; `None` fields fall back to the model's DefaultExperiment.
 #[derive(Clone, Debug, Default)]
@@ -340,6 +352,12 @@ impl SimulationResult {
     /// formatted in parallel batches (formatting, not writing, is the cost) and written
     /// in order, so the bytes do not depend on the thread count.
     pub fn write_csv(&self, out: &mut impl Write) -> std::io::Result<()> {
+        self.write_header(out)?;
+        let threads = std::thread::available_parallelism().map_or(1, usize::from);
+        self.write_rows(out, threads)
+    }
+
+    fn write_header(&self, out: &mut (impl Write + ?Sized)) -> std::io::Result<()> {
         let mut header = vec!["\"time\"".to_owned()];
         for name in self
             .real_names
@@ -349,32 +367,43 @@ impl SimulationResult {
         {
             header.push(format!("\"{name}\""));
         }
-        writeln!(out, "{}", header.join(","))?;
-        let threads = std::thread::available_parallelism().map_or(1, usize::from);
-        self.write_rows(out, threads)
+        writeln!(out, "{}", header.join(","))
     }
 
     /// The CSV lines of every row, formatted by `threads` threads.
-    fn write_rows(&self, out: &mut impl Write, threads: usize) -> std::io::Result<()> {
-        let mut texts = vec![String::new(); threads];
+    fn write_rows(&self, out: &mut (impl Write + ?Sized), threads: usize) -> std::io::Result<()> {
+        let threads = threads.max(1);
         for batch in (0..self.rows()).step_by(ROWS_PER_TASK * threads) {
             let rows = batch..self.rows().min(batch + ROWS_PER_TASK * threads);
-            let per_text = rows.len().div_ceil(threads);
+            let per_thread = rows.len().div_ceil(threads);
+            let part = |index: usize| {
+                let start = (rows.start + index * per_thread).min(rows.end);
+                start..(start + per_thread).min(rows.end)
+            };
+            // Each thread fills a String of its own (adjacent String headers shared by
+            // threads would bounce one cache line at every push); the calling thread
+            // formats and writes the first part while the others work.
             std::thread::scope(|scope| {
-                for (index, text) in texts.iter_mut().enumerate() {
-                    let start = rows.start + index * per_text;
-                    let part = start.min(rows.end)..(start + per_text).min(rows.end);
-                    text.clear();
-                    if !part.is_empty() {
-                        scope.spawn(move || self.format_rows(part, text));
-                    }
+                let others: Vec<_> = (1..threads)
+                    .map(|index| scope.spawn(move || self.formatted_rows(part(index))))
+                    .collect();
+                out.write_all(self.formatted_rows(part(0)).as_bytes())?;
+                for other in others {
+                    let text = other.join().expect("formatting rows does not panic");
+                    out.write_all(text.as_bytes())?;
                 }
-            });
-            for text in &texts {
-                out.write_all(text.as_bytes())?;
-            }
+                Ok::<(), std::io::Error>(())
+            })?;
         }
         Ok(())
+    }
+
+    /// The CSV lines of `rows`.
+    fn formatted_rows(&self, rows: std::ops::Range<usize>) -> String {
+        let values_per_row = 1 + self.real_names.len() + self.integer_names.len();
+        let mut text = String::with_capacity(rows.len() * (values_per_row * 24 + 8));
+        self.format_rows(rows, &mut text);
+        text
     }
 
     /// The CSV lines of `rows`, appended to `text`.
@@ -446,6 +475,13 @@ impl TimeGrid {
         })
     }
 
+    /// Rows a run records, for reserving the result (capped: a wrong guess only costs
+    /// reallocations).
+    fn expected_rows(&self) -> usize {
+        let points = ((self.stop - self.start) / self.interval).ceil() + 1.0;
+        points.min(RESERVED_ROWS_CAP as f64) as usize
+    }
+
     /// Communication point `k`, clamped to the stop time when within rounding of it.
     fn point(&self, k: u64) -> f64 {
         let t = self.start + k as f64 * self.interval;
@@ -458,7 +494,10 @@ impl TimeGrid {
 }
 
 /// Which variables to record, by type, with their value references.
-struct Recorder {
+struct Recorder<'a> {
+    /// When streaming: receives the rows recorded so far, every `STREAM_BLOCK_ROWS`
+    /// rows; answers false when the rows can no longer be written.
+    hand_over: Option<&'a mut dyn FnMut(SimulationResult) -> bool>,
     real: Vec<u32>,
     integer: Vec<u32>,
     boolean: Vec<u32>,
@@ -467,11 +506,12 @@ struct Recorder {
     boolean_buffer: Vec<bool>,
 }
 
-impl Recorder {
+impl<'a> Recorder<'a> {
     fn new(
         model: &ModelDescription,
         requested: Option<&[String]>,
         result: &mut SimulationResult,
+        hand_over: Option<&'a mut dyn FnMut(SimulationResult) -> bool>,
     ) -> Result<Self> {
         let selected: Vec<&ScalarVariable> = match requested {
             Some(names) => {
@@ -498,6 +538,7 @@ impl Recorder {
                 .collect(),
         };
         let mut recorder = Recorder {
+            hand_over,
             real: Vec::new(),
             integer: Vec::new(),
             boolean: Vec::new(),
@@ -520,7 +561,28 @@ impl Recorder {
         Ok(recorder)
     }
 
+    fn reserve(&self, result: &mut SimulationResult, rows: usize) {
+        result.time.reserve(rows);
+        result.real.reserve(rows * self.real.len());
+        result.integer.reserve(rows * self.integer.len());
+        result.boolean.reserve(rows * self.boolean.len());
+    }
+
     fn sample(
+        &mut self,
+        instance: &mut Instance,
+        t: f64,
+        result: &mut SimulationResult,
+    ) -> Result<()> {
+        self.read(instance, t, result)
+            .map_err(at_stage("recording"))?;
+        if result.rows() >= STREAM_BLOCK_ROWS {
+            self.hand_over_rows(result)?;
+        }
+        Ok(())
+    }
+
+    fn read(
         &mut self,
         instance: &mut Instance,
         t: f64,
@@ -541,6 +603,31 @@ impl Recorder {
         result.boolean.extend_from_slice(&self.boolean_buffer);
         Ok(())
     }
+
+    /// When streaming, moves the recorded rows out of `result` to the receiver.
+    fn hand_over_rows(&mut self, result: &mut SimulationResult) -> Result<()> {
+        let Some(hand_over) = self.hand_over.as_mut() else {
+            return Ok(());
+        };
+        if result.rows() == 0 {
+            return Ok(());
+        }
+        let block = SimulationResult {
+            real_names: result.real_names.clone(),
+            integer_names: result.integer_names.clone(),
+            boolean_names: result.boolean_names.clone(),
+            time: std::mem::take(&mut result.time),
+            real: std::mem::take(&mut result.real),
+            integer: std::mem::take(&mut result.integer),
+            boolean: std::mem::take(&mut result.boolean),
+            ..SimulationResult::default()
+        };
+        if hand_over(block) {
+            Ok(())
+        } else {
+            Err(SimulationError::WriterStopped)
+        }
+    }
 }
 
 fn at_stage(stage: impl Into<String>) -> impl FnOnce(InstanceError) -> SimulationError {
@@ -550,6 +637,56 @@ fn at_stage(stage: impl Into<String>) -> impl FnOnce(InstanceError) -> Simulatio
 
 /// Simulates one fresh instance of `fmu` with `settings`.
 pub fn simulate(fmu: &Fmu, settings: &SimulationSettings) -> Result<SimulationResult> {
+    run(fmu, settings, None)
+}
+
+/// Simulates like [`simulate`] and writes [`SimulationResult::write_csv`]'s bytes to
+/// `out` while the simulation runs: the FMU steps on a thread of its own and hands its
+/// rows over in blocks, which this thread formats (in parallel) and writes. Returns the
+/// result without its rows: the names, the warnings and the log. The FMU is taken by
+/// value so that, when this is its last handle, unloading it (and removing its
+/// unpacked files) overlaps the writing of the last rows.
+pub fn simulate_to_csv(
+    fmu: Fmu,
+    settings: &SimulationSettings,
+    out: &mut dyn Write,
+) -> Result<SimulationResult> {
+    let threads = std::thread::available_parallelism().map_or(1, usize::from);
+    let (sender, receiver) = std::sync::mpsc::sync_channel(STREAM_BLOCKS_IN_FLIGHT);
+    std::thread::scope(|scope| {
+        let simulation = scope.spawn(move || {
+            let mut hand_over = move |block: SimulationResult| sender.send(block).is_ok();
+            let result = run(&fmu, settings, Some(&mut hand_over));
+            drop(hand_over);
+            drop(fmu);
+            result
+        });
+        let mut header_written = false;
+        let mut written = Ok(());
+        for block in receiver.iter() {
+            if !header_written {
+                written = block.write_header(out);
+                header_written = true;
+            }
+            written = written.and_then(|()| block.write_rows(out, threads));
+            if written.is_err() {
+                break; // Dropping the receiver stops the simulation.
+            }
+        }
+        drop(receiver);
+        let result = simulation
+            .join()
+            .expect("the simulation thread does not panic");
+        written?;
+        result
+    })
+}
+
+fn run(
+    fmu: &Fmu,
+    settings: &SimulationSettings,
+    hand_over: Option<&mut dyn FnMut(SimulationResult) -> bool>,
+) -> Result<SimulationResult> {
     let model = fmu.model_description();
     let grid = TimeGrid::resolve(model, settings)?;
     let capabilities = model.co_simulation();
@@ -559,7 +696,19 @@ pub fn simulate(fmu: &Fmu, settings: &SimulationSettings) -> Result<SimulationRe
         ));
     }
     let mut result = SimulationResult::default();
-    let mut recorder = Recorder::new(model, settings.output_variables.as_deref(), &mut result)?;
+    let streaming = hand_over.is_some();
+    let mut recorder = Recorder::new(
+        model,
+        settings.output_variables.as_deref(),
+        &mut result,
+        hand_over,
+    )?;
+    let rows = if streaming {
+        STREAM_BLOCK_ROWS
+    } else {
+        grid.expected_rows()
+    };
+    recorder.reserve(&mut result, rows);
     let mut instance = fmu
         .instantiate_with_logging("mfde", settings.logging)
         .map_err(at_stage("instantiation"))?;
@@ -586,9 +735,7 @@ pub fn simulate(fmu: &Fmu, settings: &SimulationSettings) -> Result<SimulationRe
     instance
         .exit_initialization_mode()
         .map_err(at_stage("initialization"))?;
-    recorder
-        .sample(&mut instance, grid.start, &mut result)
-        .map_err(at_stage("recording"))?;
+    recorder.sample(&mut instance, grid.start, &mut result)?;
     step_until_stop(
         &mut instance,
         grid,
@@ -602,6 +749,7 @@ pub fn simulate(fmu: &Fmu, settings: &SimulationSettings) -> Result<SimulationRe
     result.warnings = instance.warnings();
     result.warnings.extend(run_notes);
     result.log = instance.take_messages();
+    recorder.hand_over_rows(&mut result)?;
     Ok(result)
 }
 
@@ -646,17 +794,13 @@ fn step_until_stop(
                 let last = instance
                     .last_successful_time()
                     .map_err(at_stage("reading the last successful time"))?;
-                recorder
-                    .sample(instance, last, result)
-                    .map_err(at_stage("recording"))?;
+                recorder.sample(instance, last, result)?;
                 return Ok(());
             }
             Err(error) => return Err(at_stage(format!("fmi2DoStep at t = {time}"))(error)),
         }
         k += 1;
-        recorder
-            .sample(instance, time, result)
-            .map_err(at_stage("recording"))?;
+        recorder.sample(instance, time, result)?;
     }
     Ok(())
 }
