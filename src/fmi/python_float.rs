@@ -67,6 +67,31 @@ pub fn push_python_float(out: &mut String, value: f64) {
     }
 }
 
+/// Writes a column of values in [`python_float`]'s layout, reusing the text when a
+/// value repeats the one before it: envelopes (peaks, minima, maxima), parameters and
+/// constants repeat for many rows of a result, and copying their text is about ten
+/// times cheaper than formatting it again.
+#[derive(Debug, Default)]
+pub struct FloatColumn {
+    last: Option<u64>,
+    text: String,
+}
+
+impl FloatColumn {
+    /// Appends `value` to `out`.
+    pub fn push(&mut self, out: &mut String, value: f64) {
+        let bits = value.to_bits();
+        if self.last == Some(bits) {
+            return out.push_str(&self.text);
+        }
+        let start = out.len();
+        push_python_float(out, value);
+        self.text.clear();
+        self.text.push_str(&out[start..]);
+        self.last = Some(bits);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -104,6 +129,19 @@ mod tests {
         for (value, expected) in cases {
             assert_eq!(python_float(value), expected, "{value:e}");
         }
+    }
+
+    #[test]
+    fn a_column_writes_repeated_and_new_values_alike() {
+        let values = [1.5, 1.5, -0.0, 0.0, 0.0, f64::NAN, f64::NAN, 2.5e-7, 1.5];
+        let mut column = FloatColumn::default();
+        let mut out = String::new();
+        for value in values {
+            column.push(&mut out, value);
+            out.push(',');
+        }
+        let expected: String = values.iter().map(|v| python_float(*v) + ",").collect();
+        assert_eq!(out, expected);
     }
 
     #[test]

@@ -13,7 +13,7 @@ use super::model_description::{
     Causality, ModelDescription, ModelDescriptionError, ScalarVariable, Value, Variability,
     VariableType,
 };
-use super::python_float::push_python_float;
+use super::python_float::{FloatColumn, push_python_float};
 use std::io::Write;
 use std::path::Path;
 
@@ -47,7 +47,7 @@ type Result<T> = std::result::Result<T, SimulationError>;
 const ROWS_PER_TASK: usize = 4096;
 
 /// Rows a streaming simulation hands to the writer at a time.
-const STREAM_BLOCK_ROWS: usize = 1024;
+const STREAM_BLOCK_ROWS: usize = 256;
 /// Blocks queued between the simulation and the writer (bounds the memory when the
 /// writer is the slower one).
 const STREAM_BLOCKS_IN_FLIGHT: usize = 16;
@@ -352,12 +352,13 @@ impl SimulationResult {
     /// formatted in parallel batches (formatting, not writing, is the cost) and written
     /// in order, so the bytes do not depend on the thread count.
     pub fn write_csv(&self, out: &mut impl Write) -> std::io::Result<()> {
-        self.write_header(out)?;
+        out.write_all(self.header().as_bytes())?;
         let threads = std::thread::available_parallelism().map_or(1, usize::from);
         self.write_rows(out, threads)
     }
 
-    fn write_header(&self, out: &mut (impl Write + ?Sized)) -> std::io::Result<()> {
+    /// The header line: the quoted names, `"time"` first.
+    fn header(&self) -> String {
         let mut header = vec!["\"time\"".to_owned()];
         for name in self
             .real_names
@@ -367,7 +368,7 @@ impl SimulationResult {
         {
             header.push(format!("\"{name}\""));
         }
-        writeln!(out, "{}", header.join(","))
+        header.join(",") + "\n"
     }
 
     /// The CSV lines of every row, formatted by `threads` threads.
@@ -413,11 +414,12 @@ impl SimulationResult {
             self.integer_names.len(),
             self.boolean_names.len(),
         );
+        let mut columns: Vec<FloatColumn> = (0..nr).map(|_| FloatColumn::default()).collect();
         for row in rows {
             push_python_float(text, self.time[row]);
-            for v in &self.real[row * nr..(row + 1) * nr] {
+            for (column, v) in columns.iter_mut().zip(&self.real[row * nr..(row + 1) * nr]) {
                 text.push(',');
-                push_python_float(text, *v);
+                column.push(text, *v);
             }
             for v in &self.integer[row * ni..(row + 1) * ni] {
                 use std::fmt::Write as _;
@@ -612,14 +614,19 @@ impl<'a> Recorder<'a> {
         if result.rows() == 0 {
             return Ok(());
         }
+        // The next block's vectors are reserved whole: no growth while recording.
+        fn fresh<T>(rows: &mut Vec<T>) -> Vec<T> {
+            let capacity = rows.capacity();
+            std::mem::replace(rows, Vec::with_capacity(capacity))
+        }
         let block = SimulationResult {
             real_names: result.real_names.clone(),
             integer_names: result.integer_names.clone(),
             boolean_names: result.boolean_names.clone(),
-            time: std::mem::take(&mut result.time),
-            real: std::mem::take(&mut result.real),
-            integer: std::mem::take(&mut result.integer),
-            boolean: std::mem::take(&mut result.boolean),
+            time: fresh(&mut result.time),
+            real: fresh(&mut result.real),
+            integer: fresh(&mut result.integer),
+            boolean: fresh(&mut result.boolean),
             ..SimulationResult::default()
         };
         if hand_over(block) {
@@ -641,45 +648,91 @@ pub fn simulate(fmu: &Fmu, settings: &SimulationSettings) -> Result<SimulationRe
 }
 
 /// Simulates like [`simulate`] and writes [`SimulationResult::write_csv`]'s bytes to
-/// `out` while the simulation runs: the FMU steps on a thread of its own and hands its
-/// rows over in blocks, which this thread formats (in parallel) and writes. Returns the
-/// result without its rows: the names, the warnings and the log. The FMU is taken by
-/// value so that, when this is its last handle, unloading it (and removing its
-/// unpacked files) overlaps the writing of the last rows.
+/// `out` while the simulation runs. The FMU steps on a thread of its own and hands its
+/// rows over in blocks; one formatting thread per core takes the next block and formats
+/// it whole; this thread writes the formatted blocks in their order. Returns the result
+/// without its rows: the names, the warnings and the log. The FMU is taken by value so
+/// that, when this is its last handle, unloading it (and removing its unpacked files)
+/// overlaps the writing of the last rows. If writing fails, the simulation stops and
+/// the write error is returned.
 pub fn simulate_to_csv(
     fmu: Fmu,
     settings: &SimulationSettings,
     out: &mut dyn Write,
 ) -> Result<SimulationResult> {
-    let threads = std::thread::available_parallelism().map_or(1, usize::from);
-    let (sender, receiver) = std::sync::mpsc::sync_channel(STREAM_BLOCKS_IN_FLIGHT);
+    use std::sync::mpsc::sync_channel;
+    use std::sync::{Arc, Mutex};
+    let formatters = std::thread::available_parallelism().map_or(1, usize::from);
+    let (block_sender, blocks) = sync_channel::<(usize, SimulationResult)>(STREAM_BLOCKS_IN_FLIGHT);
+    let (text_sender, texts) = sync_channel::<(usize, String)>(STREAM_BLOCKS_IN_FLIGHT);
+    // Shared by the formatters, and dropped with the last of them: a simulation
+    // waiting to hand over a block then stops instead of waiting for ever.
+    let blocks = Arc::new(Mutex::new(blocks));
+    // Texts the writer is done with, for the formatters to fill again (fresh buffers of
+    // this size would each be mapped, and faulted in page by page).
+    let spare_texts = Mutex::new(Vec::<String>::new());
+    let spare_texts = &spare_texts;
     std::thread::scope(|scope| {
         let simulation = scope.spawn(move || {
-            let mut hand_over = move |block: SimulationResult| sender.send(block).is_ok();
+            let mut index = 0;
+            let mut hand_over = move |block: SimulationResult| {
+                index += 1;
+                block_sender.send((index - 1, block)).is_ok()
+            };
             let result = run(&fmu, settings, Some(&mut hand_over));
             drop(hand_over);
             drop(fmu);
             result
         });
-        let mut header_written = false;
+        for _ in 0..formatters {
+            let (blocks, text_sender) = (Arc::clone(&blocks), text_sender.clone());
+            scope.spawn(move || {
+                loop {
+                    let next = lock(&blocks).recv();
+                    let Ok((index, block)) = next else { break };
+                    let mut text = lock(spare_texts).pop().unwrap_or_default();
+                    text.clear();
+                    if index == 0 {
+                        text.push_str(&block.header());
+                    }
+                    block.format_rows(0..block.rows(), &mut text);
+                    if text_sender.send((index, text)).is_err() {
+                        break;
+                    }
+                }
+            });
+        }
+        drop((blocks, text_sender));
+        let (mut waiting, mut next) = (std::collections::BTreeMap::new(), 0);
         let mut written = Ok(());
-        for block in receiver.iter() {
-            if !header_written {
-                written = block.write_header(out);
-                header_written = true;
+        for (index, text) in texts.iter() {
+            waiting.insert(index, text);
+            while let Some(text) = waiting.remove(&next) {
+                written = out.write_all(text.as_bytes());
+                lock(spare_texts).push(text);
+                next += 1;
+                if written.is_err() {
+                    break;
+                }
             }
-            written = written.and_then(|()| block.write_rows(out, threads));
             if written.is_err() {
-                break; // Dropping the receiver stops the simulation.
+                break; // Dropping the receiver stops the formatters, then the simulation.
             }
         }
-        drop(receiver);
+        drop(texts);
         let result = simulation
             .join()
             .expect("the simulation thread does not panic");
         written?;
         result
     })
+}
+
+/// A lock whose data stays valid when a holder panicked (none of ours does).
+fn lock<T>(mutex: &std::sync::Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    mutex
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
 }
 
 fn run(
