@@ -404,7 +404,7 @@ fn print_config_prints_the_preset_and_a_missing_fmu_says_how_to_build_it() {
     std::fs::copy(env!("CARGO_BIN_EXE_mfde"), bin.join("mfde")).expect("copy binary");
     let output = Command::new(bin.join("mfde"))
         .args(["optimize", "--preset", "paper-5obj", "--out", "run"])
-        .env("MFDE_FMU", dir.path().join("missing.fmu"))
+        .env_remove("MFDE_FMU")
         .current_dir(dir.path())
         .output()
         .expect("runs");
@@ -415,11 +415,22 @@ fn print_config_prints_the_preset_and_a_missing_fmu_says_how_to_build_it() {
         "{stderr}"
     );
     assert!(
-        stderr.contains("missing.fmu"),
+        stderr.contains("bin/../fmu/Vehicle5Dof.fmu") && stderr.contains("target/fmu"),
         "lists the paths tried: {stderr}"
     );
+
+    // A misspelt MFDE_FMU is an error of its own, not a silent fall-back to another FMU.
+    let output = Command::new(bin.join("mfde"))
+        .args(["optimize", "--preset", "paper-5obj", "--out", "run"])
+        .env("MFDE_FMU", dir.path().join("missing.fmu"))
+        .current_dir(dir.path())
+        .output()
+        .expect("runs");
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
-        stderr.contains("fmu/Vehicle5Dof.fmu"),
-        "lists the paths tried: {stderr}"
+        stderr.contains("MFDE_FMU is set to") && stderr.contains("missing.fmu"),
+        "{stderr}"
     );
+    assert!(stderr.contains("unset it"), "{stderr}");
 }

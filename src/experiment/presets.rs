@@ -48,6 +48,15 @@ pub enum PresetError {
         /// Every path tried, in order.
         tried: Vec<PathBuf>,
     },
+    /// `$MFDE_FMU` is set but names no file: a typo must not silently pick another FMU.
+    #[error(
+        "{FMU_ENV} is set to {}, which is not a file; correct it, or unset it to use the built FMU",
+        path.display()
+    )]
+    FmuEnvMissing {
+        /// The variable's value.
+        path: PathBuf,
+    },
 }
 
 /// The names of the presets.
@@ -70,15 +79,21 @@ pub fn preset(name: &str) -> Result<&'static str, PresetError> {
 /// `$MFDE_FMU`, else `<dir of the running executable>/../fmu/Vehicle5Dof.fmu` (so
 /// `target/release/mfde` finds `target/fmu/Vehicle5Dof.fmu`), else
 /// `./target/fmu/Vehicle5Dof.fmu`. An explicit path is returned as given (opening it
-/// reports a missing file); the defaults must exist.
+/// reports a missing file); `$MFDE_FMU`, when set (and not empty), must name a file; the
+/// defaults must exist.
 pub fn locate_fmu(explicit: Option<&Path>) -> Result<PathBuf, PresetError> {
     if let Some(path) = explicit {
         return Ok(path.to_owned());
     }
-    let mut tried = Vec::new();
-    if let Some(path) = std::env::var_os(FMU_ENV) {
-        tried.push(PathBuf::from(path));
+    if let Some(path) = std::env::var_os(FMU_ENV).filter(|value| !value.is_empty()) {
+        let path = PathBuf::from(path);
+        return if path.is_file() {
+            Ok(path)
+        } else {
+            Err(PresetError::FmuEnvMissing { path })
+        };
     }
+    let mut tried = Vec::new();
     if let Some(dir) = std::env::current_exe()
         .ok()
         .and_then(|exe| exe.parent().map(Path::to_owned))
