@@ -42,15 +42,13 @@ pub enum SimulationError {
 
 type Result<T> = std::result::Result<T, SimulationError>;
 
-/// Rows one thread formats at a time when writing a result: enough work to amortise
-/// the thread, and a bounded buffer (about 20 bytes a value).
-const ROWS_PER_TASK: usize = 4096;
-
-/// Rows a streaming simulation hands to the writer at a time.
-const STREAM_BLOCK_ROWS: usize = 256;
-/// Blocks queued between the simulation and the writer (bounds the memory when the
-/// writer is the slower one).
-const STREAM_BLOCKS_IN_FLIGHT: usize = 16;
+/// Rows formatted (and, when streaming, handed over by the simulation) as one block:
+/// enough work per hand-over, and small enough that the last block does not leave the
+/// other formatters idle for long.
+const BLOCK_ROWS: usize = 256;
+/// Blocks queued between the simulation, the formatters and the writer (bounds the
+/// memory when the writer is the slower one).
+const BLOCKS_IN_FLIGHT: usize = 16;
 
 /// Most rows reserved up front when recording (about 8 MB a column).
 const RESERVED_ROWS_CAP: usize = 1 << 20;
@@ -349,12 +347,11 @@ impl SimulationResult {
 
     /// Writes fmpy's `write_csv` layout: a quoted header starting with `"time"`, values
     /// as Python prints them (shortest round-trip floats, `True`/`False`). Rows are
-    /// formatted in parallel batches (formatting, not writing, is the cost) and written
+    /// formatted in parallel blocks (formatting, not writing, is the cost) and written
     /// in order, so the bytes do not depend on the thread count.
     pub fn write_csv(&self, out: &mut impl Write) -> std::io::Result<()> {
         out.write_all(self.header().as_bytes())?;
-        let threads = std::thread::available_parallelism().map_or(1, usize::from);
-        self.write_rows(out, threads)
+        self.write_rows(out, formatter_count())
     }
 
     /// The header line: the quoted names, `"time"` first.
@@ -371,40 +368,22 @@ impl SimulationResult {
         header.join(",") + "\n"
     }
 
-    /// The CSV lines of every row, formatted by `threads` threads.
-    fn write_rows(&self, out: &mut (impl Write + ?Sized), threads: usize) -> std::io::Result<()> {
-        let threads = threads.max(1);
-        for batch in (0..self.rows()).step_by(ROWS_PER_TASK * threads) {
-            let rows = batch..self.rows().min(batch + ROWS_PER_TASK * threads);
-            let per_thread = rows.len().div_ceil(threads);
-            let part = |index: usize| {
-                let start = (rows.start + index * per_thread).min(rows.end);
-                start..(start + per_thread).min(rows.end)
-            };
-            // Each thread fills a String of its own (adjacent String headers shared by
-            // threads would bounce one cache line at every push); the calling thread
-            // formats and writes the first part while the others work.
-            std::thread::scope(|scope| {
-                let others: Vec<_> = (1..threads)
-                    .map(|index| scope.spawn(move || self.formatted_rows(part(index))))
-                    .collect();
-                out.write_all(self.formatted_rows(part(0)).as_bytes())?;
-                for other in others {
-                    let text = other.join().expect("formatting rows does not panic");
-                    out.write_all(text.as_bytes())?;
-                }
-                Ok::<(), std::io::Error>(())
-            })?;
-        }
-        Ok(())
-    }
-
-    /// The CSV lines of `rows`.
-    fn formatted_rows(&self, rows: std::ops::Range<usize>) -> String {
-        let values_per_row = 1 + self.real_names.len() + self.integer_names.len();
-        let mut text = String::with_capacity(rows.len() * (values_per_row * 24 + 8));
-        self.format_rows(rows, &mut text);
-        text
+    /// The CSV lines of every row, formatted by `formatters` threads.
+    fn write_rows(
+        &self,
+        out: &mut (impl Write + ?Sized),
+        formatters: usize,
+    ) -> std::io::Result<()> {
+        let rows = self.rows();
+        let blocks = (0..rows)
+            .step_by(BLOCK_ROWS)
+            .map(|start| start..rows.min(start + BLOCK_ROWS));
+        write_formatted_in_order(
+            blocks,
+            |_, block, text| self.format_rows(block, text),
+            formatters,
+            out,
+        )
     }
 
     /// The CSV lines of `rows`, appended to `text`.
@@ -497,7 +476,7 @@ impl TimeGrid {
 
 /// Which variables to record, by type, with their value references.
 struct Recorder<'a> {
-    /// When streaming: receives the rows recorded so far, every `STREAM_BLOCK_ROWS`
+    /// When streaming: receives the rows recorded so far, every `BLOCK_ROWS`
     /// rows; answers false when the rows can no longer be written.
     hand_over: Option<&'a mut dyn FnMut(SimulationResult) -> bool>,
     real: Vec<u32>,
@@ -578,7 +557,7 @@ impl<'a> Recorder<'a> {
     ) -> Result<()> {
         self.read(instance, t, result)
             .map_err(at_stage("recording"))?;
-        if result.rows() >= STREAM_BLOCK_ROWS {
+        if result.rows() >= BLOCK_ROWS {
             self.hand_over_rows(result)?;
         }
         Ok(())
@@ -660,42 +639,71 @@ pub fn simulate_to_csv(
     settings: &SimulationSettings,
     out: &mut dyn Write,
 ) -> Result<SimulationResult> {
-    use std::sync::mpsc::sync_channel;
-    use std::sync::{Arc, Mutex};
-    let formatters = std::thread::available_parallelism().map_or(1, usize::from);
-    let (block_sender, blocks) = sync_channel::<(usize, SimulationResult)>(STREAM_BLOCKS_IN_FLIGHT);
-    let (text_sender, texts) = sync_channel::<(usize, String)>(STREAM_BLOCKS_IN_FLIGHT);
-    // Shared by the formatters, and dropped with the last of them: a simulation
-    // waiting to hand over a block then stops instead of waiting for ever.
-    let blocks = Arc::new(Mutex::new(blocks));
-    // Texts the writer is done with, for the formatters to fill again (fresh buffers of
-    // this size would each be mapped, and faulted in page by page).
-    let spare_texts = Mutex::new(Vec::<String>::new());
-    let spare_texts = &spare_texts;
+    let (block_sender, blocks) = std::sync::mpsc::sync_channel(BLOCKS_IN_FLIGHT);
     std::thread::scope(|scope| {
         let simulation = scope.spawn(move || {
-            let mut index = 0;
-            let mut hand_over = move |block: SimulationResult| {
-                index += 1;
-                block_sender.send((index - 1, block)).is_ok()
-            };
+            let mut hand_over = move |block: SimulationResult| block_sender.send(block).is_ok();
             let result = run(&fmu, settings, Some(&mut hand_over));
             drop(hand_over);
             drop(fmu);
             result
         });
-        for _ in 0..formatters {
+        // When writing fails, the formatters stop and drop `blocks`; the simulation's
+        // next hand-over then fails and it stops.
+        let written = write_formatted_in_order(
+            blocks.into_iter(),
+            |index, block: SimulationResult, text| {
+                if index == 0 {
+                    text.push_str(&block.header());
+                }
+                block.format_rows(0..block.rows(), text);
+            },
+            formatter_count(),
+            out,
+        );
+        let result = simulation
+            .join()
+            .expect("the simulation thread does not panic");
+        written?;
+        result
+    })
+}
+
+/// One formatter per core.
+fn formatter_count() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
+}
+
+/// Formats `blocks` on `formatters` threads, each taking the next block and formatting
+/// it whole (`format(index, block, text)` appends to `text`), while the calling thread
+/// writes the texts to `out` in the blocks' order. Texts the writer is done with go back
+/// to the formatters (fresh buffers of this size would each be mapped, and faulted in
+/// page by page). On a write error the formatters stop, and `blocks` is dropped with
+/// the last of them.
+fn write_formatted_in_order<B>(
+    blocks: impl Iterator<Item = B> + Send,
+    format: impl Fn(usize, B, &mut String) + Sync,
+    formatters: usize,
+    out: &mut (impl Write + ?Sized),
+) -> std::io::Result<()> {
+    use std::sync::{Arc, Mutex};
+    let blocks = Arc::new(Mutex::new(blocks.enumerate()));
+    let spare_texts = Mutex::new(Vec::<String>::new());
+    std::thread::scope(|scope| {
+        // Created here so that a return on a write error drops the receiver before the
+        // scope waits for the formatters: their next send fails and they stop.
+        let (text_sender, texts) =
+            std::sync::mpsc::sync_channel::<(usize, String)>(BLOCKS_IN_FLIGHT);
+        for _ in 0..formatters.max(1) {
             let (blocks, text_sender) = (Arc::clone(&blocks), text_sender.clone());
+            let (format, spare_texts) = (&format, &spare_texts);
             scope.spawn(move || {
                 loop {
-                    let next = lock(&blocks).recv();
-                    let Ok((index, block)) = next else { break };
+                    let next = lock(&blocks).next();
+                    let Some((index, block)) = next else { break };
                     let mut text = lock(spare_texts).pop().unwrap_or_default();
                     text.clear();
-                    if index == 0 {
-                        text.push_str(&block.header());
-                    }
-                    block.format_rows(0..block.rows(), &mut text);
+                    format(index, block, &mut text);
                     if text_sender.send((index, text)).is_err() {
                         break;
                     }
@@ -704,27 +712,15 @@ pub fn simulate_to_csv(
         }
         drop((blocks, text_sender));
         let (mut waiting, mut next) = (std::collections::BTreeMap::new(), 0);
-        let mut written = Ok(());
         for (index, text) in texts.iter() {
             waiting.insert(index, text);
             while let Some(text) = waiting.remove(&next) {
-                written = out.write_all(text.as_bytes());
-                lock(spare_texts).push(text);
+                out.write_all(text.as_bytes())?;
+                lock(&spare_texts).push(text);
                 next += 1;
-                if written.is_err() {
-                    break;
-                }
-            }
-            if written.is_err() {
-                break; // Dropping the receiver stops the formatters, then the simulation.
             }
         }
-        drop(texts);
-        let result = simulation
-            .join()
-            .expect("the simulation thread does not panic");
-        written?;
-        result
+        Ok(())
     })
 }
 
@@ -757,7 +753,7 @@ fn run(
         hand_over,
     )?;
     let rows = if streaming {
-        STREAM_BLOCK_ROWS
+        BLOCK_ROWS
     } else {
         grid.expected_rows()
     };
@@ -865,7 +861,7 @@ mod tests {
 
     #[test]
     fn csv_rows_do_not_depend_on_the_thread_count() {
-        let rows = 2 * ROWS_PER_TASK + 7;
+        let rows = 40 * BLOCK_ROWS + 7;
         let result = SimulationResult {
             real_names: vec!["x".into(), "y".into()],
             integer_names: vec!["n".into()],
