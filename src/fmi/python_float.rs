@@ -69,8 +69,8 @@ pub fn push_python_float(out: &mut String, value: f64) {
 
 /// Writes a column of values in [`python_float`]'s layout, reusing the text when a
 /// value repeats the one before it: envelopes (peaks, minima, maxima), parameters and
-/// constants repeat for many rows of a result, and copying their text is about ten
-/// times cheaper than formatting it again.
+/// constants repeat for many rows of a result, and copying their text costs a few
+/// nanoseconds where formatting it again costs tens.
 #[derive(Debug, Default)]
 pub struct FloatColumn {
     last: Option<u64>,
