@@ -11,8 +11,8 @@ mod builder;
 
 use std::process::Command;
 
-/// Section 4 of SPEC.md: names that must be present.
-const SPEC_VARIABLES: &[&str] = &[
+/// MODEL.md §4 (and modelDescription.xml): names that must be present.
+const REQUIRED_VARIABLES: &[&str] = &[
     "k_ss",
     "c_ss",
     "k_s1",
@@ -76,7 +76,7 @@ const SPEC_VARIABLES: &[&str] = &[
 ];
 
 #[test]
-fn inspect_lists_the_spec_variables() {
+fn inspect_lists_the_required_variables() {
     let fmu = vehicle_fmu();
     let output = builder::mfde(&["inspect", "--json", fmu.to_str().unwrap()]);
     assert!(output.status.success(), "{}", builder::stderr(&output));
@@ -84,8 +84,8 @@ fn inspect_lists_the_spec_variables() {
     assert_eq!(json["capabilities"]["model_identifier"], "Vehicle5Dof");
     let variables = json["variables"].as_array().unwrap();
     let find = |name: &str| variables.iter().find(|v| v["name"] == name);
-    for name in SPEC_VARIABLES {
-        assert!(find(name).is_some(), "SPEC §4 variable {name} is missing");
+    for name in REQUIRED_VARIABLES {
+        assert!(find(name).is_some(), "MODEL.md §4 variable {name} is missing");
     }
     assert_eq!(find("road_type").unwrap()["type"], "Enumeration");
     assert_eq!(find("road_seed").unwrap()["type"], "Integer");

@@ -208,7 +208,7 @@ fn paper_quick_writes_every_file_plot_and_verdict() {
     assert!(report.contains("| point | source | k_ss |"));
     assert!(
         report.contains("never digits"),
-        "the SPEC §3 caveat is stated"
+        "the MODEL.md §3 caveat is stated"
     );
     assert!(report.contains("## Five objectives: F (ours) against F (paper) and F'"));
     for literature in [

@@ -1,8 +1,9 @@
 """What the peer scripts share: the FMU, the design sequence, timing, JSON output.
 
 The design sequence is the one `mfde bench` uses (src/bench/design.rs): design i moves
-every variable across its SPEC bound with s = (i mod 17) / 16, so consecutive
-evaluations never repeat a parameter set and nothing can be cached between them.
+every variable across its bounds (docs/MODEL.md §1.4) with s = (i mod 17) / 16, so
+consecutive evaluations never repeat a parameter set and nothing can be cached between
+them.
 """
 
 import argparse
@@ -13,7 +14,7 @@ import sys
 import time
 
 DESIGN_VARIABLES = ["k_ss", "c_ss", "k_s1", "c_s1", "k_s2", "c_s2", "r"]
-# SPEC section 1, in the order above.
+# docs/MODEL.md §1.4, in the order above.
 BOUNDS = [
     (50000.0, 150000.0),
     (1000.0, 4000.0),

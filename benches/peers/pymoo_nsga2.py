@@ -1,8 +1,8 @@
 """Peer (iii): pymoo's NSGA-II on the five-objective problem at a reduced budget.
 
-7 variables within the SPEC bounds, the 5 peak objectives from the FMU through the
-FMU2Slave path of peer (ii), population 80, 3 generations (240 evaluations). Reports
-the wall of the run per evaluation and extrapolates it to the paper's budget
+7 variables within the bounds of docs/MODEL.md §1.4, the 5 peak objectives from the FMU
+through the FMU2Slave path of peer (ii), population 80, 3 generations (240 evaluations).
+Reports the wall of the run per evaluation and extrapolates it to the paper's budget
 (80 x 241 = 19,280 evaluations); pymoo's own overhead per generation is included.
 Prints JSON.
 """

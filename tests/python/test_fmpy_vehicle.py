@@ -23,7 +23,7 @@ AGGREGATES = [
     "rms_acc_seat", "rms_v_1", "rms_v_2", "rms_d_1", "rms_d_2",
     "min_acc_seat", "max_acc_seat",
 ]
-SPEC_NAMES = (
+REQUIRED_NAMES = (
     "k_ss c_ss k_s1 c_s1 k_s2 c_s2 r m_1 m_2 m_c m_s I_s k_p1 k_p2 l_1 l_2 road_type road_seed "
     "n_c n_0 G_q v_0 a road_dx bump_height bump_length bump_start bump_spacing h_internal "
     "z_p1_in z_p2_in acc_seat z_c z_s theta z_1 z_2 v_c v_s omega v_1 v_2 d_1 d_2 z_p1 z_p2 x speed"
@@ -53,13 +53,13 @@ def test_fmpy_finds_no_problem(fmu):
     assert validate_fmu(fmu) == []
 
 
-def test_model_description_declares_the_spec_interface(fmu):
+def test_model_description_declares_the_documented_interface(fmu):
     description = read_model_description(fmu)
     assert description.coSimulation.modelIdentifier == "Vehicle5Dof"
     assert description.modelExchange is None
     assert description.guid.startswith("{") and "@" not in description.guid
     names = {variable.name for variable in description.modelVariables}
-    assert set(SPEC_NAMES) <= names
+    assert set(REQUIRED_NAMES) <= names
     k_ss = next(v for v in description.modelVariables if v.name == "k_ss")
     assert (float(k_ss.min), float(k_ss.max), k_ss.unit) == (50000.0, 150000.0, "N/m")
 

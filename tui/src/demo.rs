@@ -1,6 +1,6 @@
 //! Synthetic but plausible data for trying the UI without an optimiser: the vehicle
-//! problem of SPEC §1-3 with its literature points, a 30-point first front that closes in
-//! over the generations, the fuzzy controller of SPEC §5, and seat-acceleration traces.
+//! problem of MODEL.md §1-3 with its literature points, a 30-point first front that closes in
+//! over the generations, the fuzzy controller of MODEL.md §5, and seat-acceleration traces.
 //! The `demo` example animates it; the snapshot tests render it. Nothing here is a
 //! result of the model.
 
@@ -139,7 +139,7 @@ fn population(front: &[FrontMember]) -> Vec<RankedPoint> {
     first.chain(dominated).collect()
 }
 
-/// The smallest sum of min-max normalised objectives over the front (SPEC §3).
+/// The smallest sum of min-max normalised objectives over the front (MODEL.md §3).
 fn trade_off(front: &[FrontMember]) -> usize {
     let objectives = front[0].objectives.len();
     let range = |j: usize| {
@@ -183,7 +183,7 @@ fn set(name: &str, a: f64, b: f64, c: f64) -> FuzzySet {
     }
 }
 
-/// The controller of SPEC §5 evaluated by brute force on a 1001-point grid.
+/// The controller of MODEL.md §5 evaluated by brute force on a 1001-point grid.
 fn fuzzy(generation_input: f64, diversity_input: f64) -> FuzzyState {
     let input_sets = [
         set("Low", 0.0, 0.0, 0.5),

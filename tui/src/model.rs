@@ -40,7 +40,7 @@ pub struct DesignVariable {
     pub upper: f64,
 }
 
-/// A published design re-evaluated on the optimisation road (SPEC §3), drawn on the fronts.
+/// A published design re-evaluated on the optimisation road (MODEL.md §3), drawn on the fronts.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LiteraturePoint {
     pub label: String,
@@ -71,7 +71,7 @@ pub struct FuzzySet {
     pub triangle: Triangle,
 }
 
-/// The fuzzy controller of SPEC §5 as evaluated for one generation.
+/// The fuzzy controller of MODEL.md §5 as evaluated for one generation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FuzzyState {
     /// `gen = g / G_max`, on [0, 1].
@@ -137,12 +137,12 @@ pub struct GenerationSnapshot {
     pub last_failure: Option<String>,
 }
 
-/// Which road a time response was simulated on (SPEC §2).
+/// Which road a time response was simulated on (MODEL.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Road {
     /// The fixed random road realisation the objectives are computed on.
     Optimisation,
-    /// The two `(1 - cos)` bumps of SPEC §2.2, at 10 m/s.
+    /// The two `(1 - cos)` bumps of MODEL.md §2.2, at 10 m/s.
     DoubleBump,
 }
 

@@ -1,6 +1,6 @@
-//! Running aggregates of the five objective signals (SPEC §3) over the samples of the
+//! Running aggregates of the five objective signals (MODEL.md §3) over the samples of the
 //! internal grid: peak of the absolute value, RMS, and the signed extremes of the seat
-//! acceleration (SPEC §3, Monte Carlo check).
+//! acceleration (MODEL.md §3, Monte Carlo check).
 
 /// Signals in this order: seat acceleration, front and rear wheel speed, front and rear
 /// suspension travel.

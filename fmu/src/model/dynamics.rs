@@ -1,4 +1,4 @@
-//! The equations of motion of SPEC §1 as matrices, their exact discretisation with a
+//! The equations of motion of MODEL.md §1 as matrices, their exact discretisation with a
 //! first-order hold on the road input, and the outputs that are linear in the state.
 //!
 //! Generalised coordinates `q = (z_c, z_s, theta, z_1, z_2)`, state `x = (q, q')`, road
@@ -273,8 +273,8 @@ pub(crate) mod tests {
         );
     }
 
-    /// The SPEC's force equations written out literally, to check the matrices against.
-    fn spec_accelerations(p: &Parameters, x: &State, u: RoadInput) -> [f64; DOF] {
+    /// The force equations of MODEL.md §1.2 written out literally, to check the matrices against.
+    fn literal_accelerations(p: &Parameters, x: &State, u: RoadInput) -> [f64; DOF] {
         let [z_c, z_s, th, z_1, z_2, v_c, v_s, om, v_1, v_2] = *x;
         let (z_ps, v_ps) = (z_s - p.r * th, v_s - p.r * om);
         let (z_s1, v_s1) = (z_s - p.l_1 * th, v_s - p.l_1 * om);
@@ -292,7 +292,7 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn state_space_reproduces_the_spec_equations() {
+    fn state_space_reproduces_the_model_equations() {
         let mut p = Parameters::default();
         (p.c_s1, p.c_s2, p.r) = (700.0, 1900.0, 0.41); // c_s2 != c_s1 catches the paper's typo
         let (a, b) = MechanicalMatrices::new(&p).state_space();
@@ -301,7 +301,7 @@ pub(crate) mod tests {
         ];
         let u = [0.02, -0.01];
         let dx = a * nalgebra::SVector::from(x) + b * nalgebra::SVector::from(u);
-        let expected = spec_accelerations(&p, &x, u);
+        let expected = literal_accelerations(&p, &x, u);
         for i in 0..DOF {
             assert_eq!(dx[i], x[DOF + i]);
             let tol = 1e-12 * expected[i].abs().max(1.0);

@@ -1,13 +1,13 @@
-//! The vehicle model, its roads and its aggregates (SPEC §1-4). Safe Rust, no FMI.
+//! The vehicle model, its roads and its aggregates (MODEL.md §1-4). Safe Rust, no FMI.
 //!
 //! CONTRACT between the model and the FMI layer (keep these names and signatures;
 //! add what you need, but do not change them without updating both sides):
 //!
-//! - [`Parameters`]: every parameter of SPEC §4 as a typed field, `Default` = the SPEC
-//!   values.
+//! - [`Parameters`]: every parameter of MODEL.md §4 as a typed field, `Default` = the
+//!   MODEL.md values.
 //! - [`Simulator`]: one per FMU instance. `initialize` (re)starts at a start time with
 //!   a parameter set and reuses the cached road when the road parameters did not change;
-//!   `do_step(h)` advances by any positive `h`; `outputs()` reads every output of SPEC §4.
+//!   `do_step(h)` advances by any positive `h`; `outputs()` reads every output of MODEL.md §4.
 //! - [`SimState`]: everything needed to resume a simulation bit for bit (the FMU
 //!   state), with a versioned byte format checked on the way in.
 //!
@@ -17,18 +17,18 @@
 //! road, double bump, wheel inputs on the grid), `aggregates` (peaks, RMS, extremes),
 //! `simulator` (grid, communication steps, caches) and `state` (the V5DS bytes).
 
-/// Which road drives the wheels (SPEC §2). FMI Enumeration values 0, 1, 2.
+/// Which road drives the wheels (MODEL.md §2). FMI Enumeration values 0, 1, 2.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum RoadType {
-    /// Non-stationary random road generated from `road_seed` (SPEC §2.1).
+    /// Non-stationary random road generated from `road_seed` (MODEL.md §2.1).
     Random = 0,
-    /// Two (1 - cos) bumps (SPEC §2.2).
+    /// Two (1 - cos) bumps (MODEL.md §2.2).
     DoubleBump = 1,
-    /// Road heights from the FMU inputs `z_p1_in`, `z_p2_in` (SPEC §2.3).
+    /// Road heights from the FMU inputs `z_p1_in`, `z_p2_in` (MODEL.md §2.3).
     External = 2,
 }
 
-/// Every parameter of the FMU, SI units. `Default` gives the SPEC values.
+/// Every parameter of the FMU, SI units. `Default` gives the MODEL.md values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Parameters {
     /// Seat stiffness, N/m.
@@ -102,7 +102,7 @@ pub struct ExternalRoad {
     pub dz_p2: f64,
 }
 
-/// Every output of SPEC §4 at the current time, plus the running aggregates since the
+/// Every output of MODEL.md §4 at the current time, plus the running aggregates since the
 /// start time.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Outputs {

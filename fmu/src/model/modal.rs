@@ -1,5 +1,5 @@
 //! The grid recurrence in modal form: the same exact discretisation, fewer operations
-//! a step (SPEC §1 "modal form").
+//! a step (MODEL.md §1.5 "Modal form").
 //!
 //! Two changes of variables turn `x[k+1] = Phi x[k] + G0 u[k] + G1 u[k+1]` into a cheap
 //! one. The shifted state `xi = x - G1 u` removes `u[k+1]`:

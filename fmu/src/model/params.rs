@@ -1,10 +1,10 @@
-//! The parameter set: SPEC defaults, validation with messages that name the fix, and the
+//! The parameter set: MODEL.md defaults, validation with messages that name the fix, and the
 //! keys that decide when a cached road or discretisation can be reused.
 
 use super::{ModelError, Parameters, RoadType};
 
 impl Default for Parameters {
-    /// SPEC §1-2 values: the paper's Table 2 with the fixed units, design point in the
+    /// MODEL.md §1-2 values: the paper's Table 2 with the fixed units, design point in the
     /// middle of the bounds, ISO 8608 class C random road.
     fn default() -> Self {
         Parameters {
@@ -203,7 +203,7 @@ impl Parameters {
         if !(self.h_internal > 0.0 && self.h_internal <= MAX_H_INTERNAL) {
             return Err(ModelError(format!(
                 "parameter h_internal = {} s must be in (0, {MAX_H_INTERNAL}]; \
-                 the default 0.001 s suits the SPEC roads",
+                 the default 0.001 s suits the roads of docs/MODEL.md §2",
                 self.h_internal
             )));
         }
@@ -261,7 +261,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn defaults_are_valid_and_match_the_spec_table() {
+    fn defaults_are_valid_and_match_the_model_table() {
         let p = Parameters::default();
         assert_eq!(p.validate(), Ok(()));
         assert_eq!(

@@ -1,4 +1,4 @@
-//! The roads of SPEC §2 and the wheel inputs they give on the internal time grid.
+//! The roads of MODEL.md §2 and the wheel inputs they give on the internal time grid.
 //!
 //! Kinematics **[choice]**: the front wheel is at `x(t) = v_0 t + a t^2 / 2` with the
 //! absolute time `t` (not the time since the start time), the rear wheel `l_1 + l_2`
@@ -40,7 +40,7 @@ pub(crate) fn speed(p: &Parameters, t: f64) -> f64 {
     p.v_0 + p.a * t
 }
 
-/// SPEC §2.2: two `(1 - cos)` bumps of height `bump_height` and length `bump_length`.
+/// MODEL.md §2.2: two `(1 - cos)` bumps of height `bump_height` and length `bump_length`.
 pub(crate) fn double_bump_height(p: &Parameters, x: f64) -> f64 {
     [p.bump_start, p.bump_start + p.bump_spacing]
         .iter()
@@ -125,7 +125,7 @@ struct CachedBlock {
     heights: Box<[f64]>,
 }
 
-/// SPEC §2.1 in space: `z[k+1] = e^(-alpha dx) z[k] + innovation xi[k]`, `z[0] = 0`.
+/// MODEL.md §2.1 in space: `z[k+1] = e^(-alpha dx) z[k] + innovation xi[k]`, `z[0] = 0`.
 #[derive(Clone, Debug)]
 pub(crate) struct RandomRoad {
     key: [u64; 5],
@@ -479,7 +479,7 @@ mod tests {
         );
     }
 
-    /// The profile of `p` as SPEC §2.1 writes it, one height after the other from
+    /// The profile of `p` as MODEL.md §2.1 writes it, one height after the other from
     /// `z[0] = 0`, with no blocks.
     fn sequential_profile(p: &Parameters, len: usize) -> Vec<f64> {
         let road = RandomRoad::new(p);

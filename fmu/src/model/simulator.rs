@@ -14,7 +14,7 @@
 //! [`super::road`] are bounded windows (about 10 MB in all).
 //!
 //! The grid recurrence runs in the modal form of [`super::modal`] when the design's
-//! modes are well conditioned (every design of the SPEC box is), in the dense form
+//! modes are well conditioned (every design of the MODEL.md §1.4 box is), in the dense form
 //! otherwise; the fractional steps always use the dense form.
 
 use super::aggregates::Aggregates;
@@ -38,7 +38,7 @@ const FRACTION_CACHE: usize = 4;
 /// at 1e8 steps that is 1e-8 steps, still ten times below [`GRID_SNAP`], so a
 /// communication time lands on the grid point it names.
 const MAX_GRID_POINTS: f64 = 1e8;
-/// Upper limit of `max |A_ij| h_internal` (about 5 for the SPEC vehicle).
+/// Upper limit of `max |A_ij| h_internal` (about 5 for the default vehicle of MODEL.md §1).
 const MAX_RATE_PER_STEP: f64 = 1e6;
 /// Upper limit of the random road's extent, in road points from `x = 0`. Memory does not
 /// depend on it (see [`super::road`]), but time does: the Ornstein-Uhlenbeck recursion
@@ -288,7 +288,7 @@ impl Simulator {
         self.run.time
     }
 
-    /// Every output of SPEC §4 at the current time.
+    /// Every output of MODEL.md §4 at the current time.
     pub fn outputs(&self) -> Outputs {
         let run = &self.run;
         let (x, map, agg) = (&run.current_state, &self.dynamics.outputs, &run.aggregates);
@@ -910,7 +910,7 @@ mod tests {
         }
     }
 
-    /// Every corner of the design box of SPEC §1, on the default random road.
+    /// Every corner of the design box of MODEL.md §1.4, on the default random road.
     fn design_box_corners() -> Vec<Parameters> {
         (0..128u32)
             .map(|corner| {
