@@ -1,4 +1,4 @@
-//! One optimiser evaluation of Vehicle5Dof (SPEC §3: the 7 design variables in, the 5
+//! One optimiser evaluation of Vehicle5Dof (MODEL.md §3: the 7 design variables in, the 5
 //! peak objectives out over a 5 s random road), two ways:
 //!
 //! - [`AbiEvaluator`]: through the FMU's C ABI with mfde's importer, as the optimiser
@@ -26,10 +26,10 @@ pub const OBJECTIVES: [&str; 5] = [
     "peak_d_1",
     "peak_d_2",
 ];
-/// The objectives' horizon (SPEC §3), s.
+/// The objectives' horizon (MODEL.md §3), s.
 pub const HORIZON: f64 = 5.0;
 
-/// Design number `index`: every variable swept across its SPEC bounds with
+/// Design number `index`: every variable swept across its bounds (MODEL.md §1.4) with
 /// `s = (index mod 17) / 16` (the same sequence as `benches/peers/common.py`).
 pub fn design(index: usize) -> [f64; 7] {
     let s = (index % 17) as f64 / 16.0;

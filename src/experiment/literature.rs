@@ -1,7 +1,7 @@
 //! The literature's design points (the paper's Table 1: its own points A..F and those of
 //! its references [10] (MUGA) and [12] (PSO-GA)) as typed records, from the repository's
 //! `data/literature_points.csv`, compiled in so that every command sees the same table.
-//! Their printed objectives come from an unknown road realisation (SPEC §3): the
+//! Their printed objectives come from an unknown road realisation (MODEL.md §3): the
 //! experiments re-evaluate the designs on our road and compare those values; the printed
 //! ones are kept only to show orders of magnitude.
 
@@ -211,7 +211,7 @@ mod tests {
     }
 
     #[test]
-    fn every_design_lies_within_the_spec_bounds() {
+    fn every_design_lies_within_the_model_bounds() {
         let bounds = [
             (50000.0, 150000.0),
             (1000.0, 4000.0),

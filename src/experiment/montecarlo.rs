@@ -1,5 +1,5 @@
 //! The Monte Carlo check of the paper's Figures 6 and 11: every design driven over the
-//! random roads `road_seed = 1..=N` (SPEC §2.1, one 5 s run each, read in one large
+//! random roads `road_seed = 1..=N` (MODEL.md §2.1, one 5 s run each, read in one large
 //! step from the FMU's running aggregates), with per-road extremes of the seat
 //! acceleration and the five peak objectives, summary statistics per design and, for
 //! each ordered pair of designs, the fraction of roads on which one dominates the other.
@@ -29,7 +29,7 @@ pub const QUANTITIES: [&str; 7] = [
     "peak_d_2",
 ];
 
-/// Horizon of every road run, s (SPEC §3).
+/// Horizon of every road run, s (MODEL.md §3).
 pub const HORIZON: f64 = 5.0;
 
 /// Parameters the Monte Carlo sets itself; a design may not set them.
@@ -575,7 +575,7 @@ pub fn summary_markdown(result: &MonteCarlo, summary: &[SummaryRow]) -> String {
         "# Monte Carlo: {} designs on random roads 1..={}\n\n\
          Per design, statistics over the roads of the largest seat acceleration \
          (`max_acc_seat`) and of the largest deceleration (`-min_acc_seat`), m/s^2; \
-         each road is one {HORIZON} s run from rest (SPEC §2.1).\n\n\
+         each road is one {HORIZON} s run from rest (docs/MODEL.md §2.1).\n\n\
          | design | quantity | roads | failed | mean | sd | min | q05 | median | q95 | max |\n\
          |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
         result.designs.len(),

@@ -6,7 +6,7 @@
 //! (Figures 7-10), the Monte Carlo of C1 against C'1 and C''1 and of F against F'
 //! (Figures 6 and 11) and the double-bump response of F and F' (Figure 13).
 //!
-//! The literature's printed objectives come from an unknown road realisation (SPEC §3),
+//! The literature's printed objectives come from an unknown road realisation (MODEL.md §3),
 //! so every comparison here uses values on our road; the printed ones only show orders
 //! of magnitude.
 
@@ -61,7 +61,7 @@ pub struct RunResult {
     pub first_front: Vec<Member>,
     /// The rest of the final population (failed evaluations left out).
     pub dominated: Vec<Member>,
-    /// The trade-off point of the first front (SPEC §3).
+    /// The trade-off point of the first front (MODEL.md §3).
     pub tradeoff: Member,
 }
 

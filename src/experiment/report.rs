@@ -20,7 +20,7 @@ pub fn report_markdown(results: &PaperResults, settings: &str) -> String {
     let _ = writeln!(
         text,
         "# The paper's experiments through Vehicle5Dof.fmu\n\n{settings}\n\n\
-         **Caveat (SPEC §3).** The paper's Table 1 values come from one road realisation \
+         **Caveat (docs/MODEL.md §3).** The paper's Table 1 values come from one road realisation \
          that is not published. Every value below is computed on *our* optimisation road \
          (`road_seed = 1`, 5 s, peak aggregates), the literature designs included; the \
          printed values are shown only to compare orders of magnitude. Compare dominance \

@@ -1,5 +1,5 @@
 //! Time responses of designs on one road: the paper's Figure 13 (seat acceleration of F
-//! and F' over the double bump, SPEC §2.2: `road_type = 1` at a constant 10 m/s) or on
+//! and F' over the double bump, MODEL.md §2.2: `road_type = 1` at a constant 10 m/s) or on
 //! one random road. Each design is simulated at a 1 ms communication step for 5 s and
 //! `acc_seat, z_c, d_1, d_2, v_1, v_2` are recorded at every communication point.
 
@@ -16,7 +16,7 @@ use crate::fmi::{Fmu, ModelDescription};
 /// Recorded outputs, in this order.
 pub const SIGNALS: [&str; 6] = ["acc_seat", "z_c", "d_1", "d_2", "v_1", "v_2"];
 
-/// Simulated interval, s (SPEC §3).
+/// Simulated interval, s (MODEL.md §3).
 pub const HORIZON: f64 = 5.0;
 
 /// Communication step of the recorded series, s.

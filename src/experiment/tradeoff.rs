@@ -1,4 +1,4 @@
-//! The trade-off point of a non-dominated set (SPEC §3): min-max normalise each
+//! The trade-off point of a non-dominated set (MODEL.md §3): min-max normalise each
 //! objective over the set, sum the normalised values per point, take the smallest sum
 //! (ties: the first). An objective that is constant over the set contributes 0.
 

@@ -1,4 +1,4 @@
-//! The Mamdani fuzzy controller of SPEC §5 that sets the mutation factor `F` from the
+//! The Mamdani fuzzy controller of MODEL.md §5 that sets the mutation factor `F` from the
 //! normalised generation and the population diversity.
 //!
 //! It knows nothing of differential evolution: it maps two inputs on [0, 1] to one output

@@ -71,7 +71,7 @@ pub fn literature_designs(
 }
 
 /// The literature designs evaluated by `problem` itself, so they are drawn on the run's
-/// objectives and road (SPEC §3: the printed values come from another road). A design
+/// objectives and road (MODEL.md §3: the printed values come from another road). A design
 /// whose evaluation fails is left out.
 pub fn literature_points(
     problem: &dyn Problem,
@@ -131,7 +131,7 @@ pub fn snapshot(snapshot: &GenerationSnapshot, trade_off: Option<usize>) -> View
     }
 }
 
-/// The trade-off point of a first front by the experiments' rule (SPEC §3: smallest sum
+/// The trade-off point of a first front by the experiments' rule (MODEL.md §3: smallest sum
 /// of min-max normalised objectives), as an index into `front`.
 pub fn trade_off_index(front: &[OptimFrontMember]) -> Option<usize> {
     let objectives: Vec<Vec<f64>> = front.iter().map(|m| m.objectives.clone()).collect();

@@ -33,7 +33,7 @@ pub struct ResponseSetup {
 
 impl ResponseSetup {
     /// The start values for `variables` on `road`: the optimisation road's own, then for
-    /// the double bump `road_type = 1, v_0 = 10, a = 0` (SPEC §2.2), then the design.
+    /// the double bump `road_type = 1, v_0 = 10, a = 0` (MODEL.md §2.2), then the design.
     pub fn start_values(&self, variables: &[f64], road: Road) -> Vec<(String, Value)> {
         let mut values = self.road_start_values.clone();
         if road == Road::DoubleBump {
@@ -65,7 +65,7 @@ impl ResponseSetup {
         let result = simulate(&self.fmu, &settings)?;
         let seat_acceleration = result.column(SEAT_ACCELERATION).ok_or_else(|| {
             SimulationError::Settings(format!(
-                "the FMU recorded no `{SEAT_ACCELERATION}`; use an FMU with the SPEC §4 outputs"
+                "the FMU recorded no `{SEAT_ACCELERATION}`; use an FMU with the docs/MODEL.md §4 outputs"
             ))
         })?;
         Ok(TimeResponse {

@@ -1,4 +1,4 @@
-//! Faithful MFDE (SPEC §5): DE/best-of-front/1/bin with a mutation factor set once per
+//! Faithful MFDE (MODEL.md §5): DE/best-of-front/1/bin with a mutation factor set once per
 //! generation by the fuzzy controller, bound repair, and NSGA-II survival.
 
 use rand_chacha::ChaCha8Rng;
@@ -17,7 +17,7 @@ use crate::optim::population::{Individual, first_front_indices};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MutationFactor {
-    /// The fuzzy controller of [`crate::optim::fuzzy`] (SPEC default).
+    /// The fuzzy controller of [`crate::optim::fuzzy`] (MODEL.md default).
     #[default]
     Fuzzy,
     /// A constant.

@@ -1,6 +1,6 @@
 //! MFDE-plus, this project's improved MFDE. Faithful MFDE pulls every child towards the
 //! first front with one `F` per generation; on ZDT-like problems that loses spread and
-//! stalls on multimodal landscapes (SPEC §6). MFDE-plus keeps the fuzzy controller but
+//! stalls on multimodal landscapes (MODEL.md §6). MFDE-plus keeps the fuzzy controller but
 //! (1) builds on a random base vector (DE/rand/1), (2) spreads `F` per child uniformly
 //! around the fuzzy `F` (±50 %), (3) uses a low crossover rate (0.15), which suits
 //! near-separable problems and keeps children close to their targets, with bounce-back

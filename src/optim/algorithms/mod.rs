@@ -27,7 +27,7 @@ pub use nsga2::Nsga2Config;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum AlgorithmConfig {
-    /// Faithful MFDE (SPEC §5).
+    /// Faithful MFDE (MODEL.md §5).
     Mfde(MfdeConfig),
     /// This project's improved MFDE variant.
     MfdePlus(MfdePlusConfig),

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum DiversityMeasure {
-    /// `D(g) / D(0)` (SPEC default).
+    /// `D(g) / D(0)` (MODEL.md default).
     #[default]
     Init,
     /// `D(g) / sqrt(n)`, the largest possible distance in the unit cube being `sqrt(n)`.

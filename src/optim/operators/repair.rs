@@ -1,4 +1,4 @@
-//! Bound repair of DE mutants (SPEC §5 step 3).
+//! Bound repair of DE mutants (MODEL.md §5 step 3).
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum BoundRepair {
-    /// The mean of the base vector's coordinate and the violated bound (SPEC default).
+    /// The mean of the base vector's coordinate and the violated bound (MODEL.md default).
     #[default]
     Midpoint,
     /// The violated bound.
