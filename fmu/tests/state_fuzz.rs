@@ -10,8 +10,7 @@
 mod cabi;
 #[path = "support/misuse_matrix.rs"]
 mod misuse_matrix;
-#[path = "support/mutation.rs"]
-mod mutation;
+use mfde_test_support::mutation;
 #[path = "support/recorder.rs"]
 mod recorder;
 

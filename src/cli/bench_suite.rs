@@ -18,11 +18,11 @@ use clap::Args;
 use serde::Deserialize;
 
 use super::optimize::{algorithm_by_name, final_quality, run_config};
-use super::output::{ensure_directory, write_atomically, write_csv_atomically};
-use crate::optim::algorithms::AlgorithmConfig;
-use crate::optim::problem::Problem;
-use crate::optim::problems::Benchmark;
-use crate::optim::run::Runner;
+use mfde::experiment::output::{ensure_directory, write_atomically, write_csv_atomically};
+use mfde::optim::algorithms::AlgorithmConfig;
+use mfde::optim::problem::Problem;
+use mfde::optim::problems::Benchmark;
+use mfde::optim::run::Runner;
 
 /// pymoo 0.6.2 medians over 31 seeds, kept in `data/pymoo_nsga2_baseline.csv`.
 const EMBEDDED_BASELINE: &str = include_str!("../../data/pymoo_nsga2_baseline.csv");

@@ -1,9 +1,9 @@
 //! `mfde inspect`: what an FMU is and which variables it has, as a table or as JSON.
 
-use crate::fmi::model_description::{
+use anyhow::Context;
+use mfde::fmi::model_description::{
     CoSimulation, DefaultExperiment, ModelDescription, ScalarVariable, Value, VariableType,
 };
-use anyhow::Context;
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -36,8 +36,8 @@ struct VariableRow<'a> {
     value_reference: u32,
     #[serde(rename = "type")]
     kind: VariableType,
-    causality: crate::fmi::model_description::Causality,
-    variability: crate::fmi::model_description::Variability,
+    causality: mfde::fmi::model_description::Causality,
+    variability: mfde::fmi::model_description::Variability,
     start: Option<Value>,
     unit: Option<&'a str>,
     min: Option<String>,
@@ -62,7 +62,7 @@ fn variable_row<'a>(model: &'a ModelDescription, variable: &'a ScalarVariable) -
 }
 
 pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
-    let model = crate::fmi::read_model_description(&args.fmu)
+    let model = mfde::fmi::read_model_description(&args.fmu)
         .with_context(|| format!("cannot inspect {}", args.fmu.display()))?;
     let inspection = Inspection {
         model_name: &model.model_name,

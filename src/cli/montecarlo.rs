@@ -1,5 +1,5 @@
 //! `mfde montecarlo`: designs from a CSV file driven over random roads `1..=N`
-//! ([`crate::experiment::montecarlo`]), writing `montecarlo.csv`, `summary.csv`,
+//! ([`mfde::paper::montecarlo`]), writing `montecarlo.csv`, `summary.csv`,
 //! `summary.md`, `dominance.csv` and `montecarlo.svg`.
 
 use std::path::PathBuf;
@@ -8,10 +8,10 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::Args;
 
-use super::output::ensure_directory;
-use crate::experiment::montecarlo::{parse_designs, run_monte_carlo, write_monte_carlo};
-use crate::experiment::presets::locate_fmu;
-use crate::fmi::Fmu;
+use mfde::experiment::output::ensure_directory;
+use mfde::experiment::presets::locate_fmu;
+use mfde::fmi::Fmu;
+use mfde::paper::montecarlo::{parse_designs, run_monte_carlo, write_monte_carlo};
 
 /// Arguments of `mfde montecarlo`.
 #[derive(Debug, Args)]

@@ -1,6 +1,6 @@
 //! `mfde optimize`: one optimisation run, of the vehicle FMU (a built-in `--preset` or a
 //! `--config` file) or of a benchmark `--problem`, writing its run directory
-//! ([`crate::experiment::run_dir`]). `--print-config` prints a preset's TOML, `--resume`
+//! ([`mfde::experiment::run_dir`]). `--print-config` prints a preset's TOML, `--resume`
 //! continues a run from its checkpoint.
 //!
 //! Ctrl-C stops after the current generation, writes the results and a checkpoint, says
@@ -14,18 +14,18 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use clap::{ArgGroup, Args};
 
-use crate::experiment::config::{ConfigSource, ExperimentConfig};
-use crate::experiment::fmu_problem::{FailureLog, FmuProblem};
-use crate::experiment::interrupt::{INTERRUPTED_EXIT_CODE, stop_flag};
-use crate::experiment::presets::{locate_fmu, preset};
-use crate::experiment::progress::Progress;
-use crate::experiment::run_dir::{FmuRecord, RunDirectory, RunRecord, files};
-use crate::fmi::Fmu;
-use crate::optim::algorithms::AlgorithmConfig;
-use crate::optim::indicators::{hypervolume, igd};
-use crate::optim::problem::Problem;
-use crate::optim::problems::Benchmark;
-use crate::optim::run::{Checkpoint, RunConfig, Runner};
+use crate::interrupt::{INTERRUPTED_EXIT_CODE, stop_flag};
+use crate::progress::Progress;
+use mfde::experiment::config::{ConfigSource, ExperimentConfig};
+use mfde::experiment::fmu_problem::{FailureLog, FmuProblem};
+use mfde::experiment::presets::{locate_fmu, preset};
+use mfde::experiment::run_dir::{FmuRecord, RunDirectory, RunRecord, files};
+use mfde::fmi::Fmu;
+use mfde::optim::algorithms::AlgorithmConfig;
+use mfde::optim::indicators::{hypervolume, igd};
+use mfde::optim::problem::Problem;
+use mfde::optim::problems::Benchmark;
+use mfde::optim::run::{Checkpoint, RunConfig, Runner};
 
 /// Arguments of `mfde optimize`.
 #[derive(Debug, Args)]
@@ -85,7 +85,7 @@ pub struct OptimizeArgs {
     #[arg(long)]
     pub isolate: bool,
     /// With --isolate: kill an evaluation's child after this many seconds.
-    #[arg(long, value_name = "SECONDS", default_value_t = crate::experiment::isolate::DEFAULT_EVAL_TIMEOUT_SECONDS, requires = "isolate")]
+    #[arg(long, value_name = "SECONDS", default_value_t = mfde::experiment::isolate::DEFAULT_EVAL_TIMEOUT_SECONDS, requires = "isolate")]
     pub eval_timeout: f64,
     /// No progress output.
     #[arg(long)]
@@ -367,8 +367,8 @@ fn run_fmu(session: &Session, config: &ExperimentConfig, origin: &str) -> anyhow
     let problem = match session.isolate {
         None => FmuProblem::new(&fmu, spec, threads)?,
         Some(timeout) => {
-            let command = crate::experiment::isolate::WorkerCommand::current_exe()?;
-            let pool = crate::experiment::isolate::IsolatedPool::new(
+            let command = mfde::experiment::isolate::WorkerCommand::current_exe()?;
+            let pool = mfde::experiment::isolate::IsolatedPool::new(
                 &fmu_path, &spec.plan, threads, timeout, command,
             )?;
             FmuProblem::with_evaluator(spec, Box::new(pool))
@@ -385,7 +385,7 @@ fn run_fmu(session: &Session, config: &ExperimentConfig, origin: &str) -> anyhow
             })?;
             let mut saved = config.clone();
             saved.fmu.path = Some(std::path::absolute(&fmu_path).unwrap_or(fmu_path.clone()));
-            crate::cli::output::write_atomically(&session.out.join(files::CONFIG), |out| {
+            mfde::experiment::output::write_atomically(&session.out.join(files::CONFIG), |out| {
                 std::io::Write::write_all(out, saved.to_toml().as_bytes())
             })?;
             Runner::new(&problem, config.run_config()?)?

@@ -1,6 +1,6 @@
 //! `mfde paper`: the paper's experiments end to end. Runs the four bi-objective presets
 //! and `paper-5obj` through `mfde optimize` (one run directory each under `--out`),
-//! then [`crate::experiment::paper`] reads them back, re-evaluates the literature points
+//! then [`mfde::paper::analysis`] reads them back, re-evaluates the literature points
 //! on the same road, runs the Monte Carlo and the double bump, and writes `report.md`
 //! and the figures.
 
@@ -11,7 +11,11 @@ use clap::{Args, Parser};
 
 use super::montecarlo::open_fmu;
 use super::{Cli, Command};
-use crate::experiment::paper::{FIVE_OBJECTIVE_PRESET, PLANE_PRESETS, analyse, files, write_paper};
+use mfde::paper::{
+    analysis::{FIVE_OBJECTIVE_PRESET, PLANE_PRESETS, analyse},
+    files,
+    writer::write_paper,
+};
 
 /// Arguments of `mfde paper`.
 #[derive(Debug, Args)]

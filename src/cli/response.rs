@@ -1,14 +1,14 @@
 //! `mfde response`: time series of designs on the double bump or a random road
-//! ([`crate::experiment::response`]), written as `response.csv` and `response.svg`.
+//! ([`mfde::paper::response`]), written as `response.csv` and `response.svg`.
 
 use std::path::PathBuf;
 
 use clap::Args;
 
 use super::montecarlo::open_fmu;
-use super::output::ensure_directory;
-use crate::experiment::literature::{Design, literature_point};
-use crate::experiment::response::{Road, parse_design, run_response, write_response};
+use mfde::experiment::output::ensure_directory;
+use mfde::paper::literature::{Design, literature_point};
+use mfde::paper::response::{Road, parse_design, run_response, write_response};
 
 /// Arguments of `mfde response`.
 #[derive(Debug, Args)]

@@ -1,12 +1,10 @@
 //! `mfde simulate`: run an FMU like fmpy's `simulate_fmu` and write the result as CSV
 //! (fmpy's `write_csv` layout) to a file, or to stdout when `--output` is not given.
 
-use super::output::write_atomically_with;
-use crate::fmi::simulation::{
-    InputSignals, SimulationSettings, parse_start_value, simulate_to_csv,
-};
-use crate::fmi::{Fmu, FmuLogging};
 use anyhow::Context;
+use mfde::experiment::output::write_atomically_with;
+use mfde::fmi::simulation::{InputSignals, SimulationSettings, parse_start_value, simulate_to_csv};
+use mfde::fmi::{Fmu, FmuLogging};
 use std::io::Write;
 use std::path::PathBuf;
 

@@ -12,25 +12,25 @@ use anyhow::Context;
 use clap::Args;
 
 use super::optimize::{algorithm_by_name, final_quality, run_config};
-use crate::experiment::config::{ConfigSource, ExperimentConfig};
-use crate::experiment::fmu_problem::{FailureLog, FmuProblem};
-use crate::experiment::literature::literature_points as published_points;
-use crate::experiment::plots::{FrontPlot, NamedPoint, axis_label, write_front_plot};
-use crate::experiment::pool::SettableKind;
-use crate::experiment::presets::locate_fmu;
-use crate::experiment::run_dir::{FmuRecord, RunDirectory, RunRecord, write_front};
-use crate::experiment::tradeoff::tradeoff_point;
-use crate::fmi::Fmu;
-use crate::fmi::model_description::Value;
-use crate::optim::observer::GenerationSnapshot;
-use crate::optim::problem::Problem;
-use crate::optim::problems::Benchmark;
-use crate::optim::run::{RunConfig, Runner};
 use crate::tui_bridge::convert;
 use crate::tui_bridge::response::{self, ResponseSetup};
 use crate::tui_bridge::worker::{
     self, Channels, RunRecorder, RunTiming, SNAPSHOT_CHANNEL_CAPACITY,
 };
+use mfde::experiment::config::{ConfigSource, ExperimentConfig};
+use mfde::experiment::fmu_problem::{FailureLog, FmuProblem};
+use mfde::experiment::plots::{FrontPlot, NamedPoint, axis_label, write_front_plot};
+use mfde::experiment::pool::SettableKind;
+use mfde::experiment::presets::locate_fmu;
+use mfde::experiment::run_dir::{FmuRecord, RunDirectory, RunRecord, write_front};
+use mfde::experiment::tradeoff::tradeoff_point;
+use mfde::fmi::Fmu;
+use mfde::fmi::model_description::Value;
+use mfde::optim::observer::GenerationSnapshot;
+use mfde::optim::problem::Problem;
+use mfde::optim::problems::Benchmark;
+use mfde::optim::run::{RunConfig, Runner};
+use mfde::paper::literature::literature_points as published_points;
 
 /// Arguments of `mfde tui`.
 #[derive(Debug, Args)]

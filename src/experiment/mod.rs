@@ -1,19 +1,16 @@
-//! The paper's experiments through the FMU: configurations and presets, the FMU-backed
-//! optimisation problem, the parallel evaluation pool, run directories and the
-//! trade-off point.
+//! Optimising any FMI 2.0 Co-Simulation FMU: experiment configurations and presets
+//! ([`config`], [`presets`]), the FMU-backed problem ([`fmu_problem`]), evaluation in
+//! threads ([`pool`]) or child processes ([`isolate`]), the run directory ([`run_dir`])
+//! with its typed result tables ([`table`]) and event stream ([`events`]), the
+//! trade-off point ([`tradeoff`]), plots ([`plots`]) and atomic file writing
+//! ([`output`]). Nothing here knows the paper; that is [`crate::paper`].
 
 pub mod config;
 pub mod fmu_problem;
-pub mod interrupt;
 pub mod isolate;
-pub mod literature;
-pub mod montecarlo;
-pub mod paper;
+pub mod output;
 pub mod plots;
 pub mod pool;
 pub mod presets;
-pub mod progress;
-pub mod report;
-pub mod response;
 pub mod run_dir;
 pub mod tradeoff;

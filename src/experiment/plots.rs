@@ -348,12 +348,12 @@ pub fn write_history_plot(
 
 /// Writes an SVG text atomically (a reader never sees half a figure).
 pub fn write_svg(path: &Path, svg: &str) -> Result<(), PlotError> {
-    crate::cli::output::write_atomically(path, |out| out.write_all(svg.as_bytes())).map_err(|e| {
-        PlotError::Write {
+    crate::experiment::output::write_atomically(path, |out| out.write_all(svg.as_bytes())).map_err(
+        |e| PlotError::Write {
             path: path.display().to_string(),
             message: format!("{e:#}"),
-        }
-    })
+        },
+    )
 }
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;

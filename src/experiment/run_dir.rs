@@ -1,5 +1,5 @@
 //! The output directory of `mfde optimize`, written atomically file by file (through
-//! [`crate::cli::output`]) so that a reader or a crash never sees half a file:
+//! [`crate::experiment::output`]) so that a reader or a crash never sees half a file:
 //!
 //! - `run.json`: [`RunRecord`]: configuration, seed, mfde version, FMU path and GUID,
 //!   timings, evaluation and failure counts with the first failure messages;
@@ -34,7 +34,7 @@ use super::plots::{
     FrontPlot, HistoryPoint, NamedPoint, axis_label, front_plot_svg, history_plot_svg, write_svg,
 };
 use super::tradeoff::{Tradeoff, tradeoff_point};
-use crate::cli::output::{ensure_directory, write_csv_atomically, write_json_atomically};
+use crate::experiment::output::{ensure_directory, write_csv_atomically, write_json_atomically};
 use crate::optim::fuzzy::{FuzzyState, INPUT_SETS};
 use crate::optim::observer::GenerationSnapshot;
 use crate::optim::problem::Problem;

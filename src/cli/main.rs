@@ -1,0 +1,101 @@
+//! The `mfde` command line: argument parsing (clap), one module per subcommand, and
+//! what only a terminal program needs (progress output, Ctrl-C, the TUI bridge, the
+//! speed benchmarks). All the work is done by the `mfde` library; this crate turns
+//! arguments into calls and errors into a one-paragraph message and a non-zero exit
+//! code, never a backtrace.
+
+mod bench;
+mod bench_suite;
+mod inspect;
+mod interrupt;
+mod montecarlo;
+mod optimize;
+mod paper;
+mod progress;
+mod response;
+mod simulate;
+mod tui;
+mod tui_bridge;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "mfde",
+    version,
+    about = "Fuzzy-adaptive multi-objective differential evolution over FMI 2.0 FMUs"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Show an FMU's model description: capabilities, default experiment, variables.
+    Inspect(inspect::InspectArgs),
+    /// Simulate an FMI 2.0 Co-Simulation FMU and write the result as CSV.
+    Simulate(simulate::SimulateArgs),
+    /// Run one algorithm on one benchmark problem and write front.csv, history.csv, run.json.
+    Optimize(optimize::OptimizeArgs),
+    /// Run every algorithm on the benchmark problems over many seeds; write suite.csv and
+    /// suite.md (medians and IQRs of HV and IGD beside pymoo 0.6.2's).
+    BenchSuite(bench_suite::BenchSuiteArgs),
+    /// Measure mfde's speed on Vehicle5Dof (per evaluation, throughput, the paper run, the
+    /// Monte Carlo, peak memory), optionally beside fmpy and pymoo; write bench.json/.md.
+    Bench(bench::command::BenchArgs),
+    /// Drive designs (a CSV with a `point` column) over random roads 1..=N; write
+    /// per-road extremes, summary statistics, pairwise dominance fractions and a figure.
+    Montecarlo(montecarlo::MonteCarloArgs),
+    /// Time series of designs (name=value pairs or literature points) on the double bump
+    /// or a random road; write response.csv and response.svg.
+    Response(response::ResponseArgs),
+    /// The paper's experiments end to end: the five preset runs, the literature points
+    /// on the same road, dominance verdicts, Monte Carlo, double bump, report.md.
+    Paper(paper::PaperArgs),
+    /// Run the optimisation with the terminal UI: live fronts, fuzzy F, progress, designs.
+    Tui(tui::TuiArgs),
+    /// Serve evaluations to a parent `mfde optimize --isolate` over stdin/stdout.
+    #[command(hide = true)]
+    Worker,
+}
+
+/// Runs the command line and maps any error to a one-paragraph message on stderr.
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    let outcome = run(cli);
+    crate::bench::memory::report_peak_if_asked();
+    match outcome {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Inspect(args) => inspect::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
+        Command::Optimize(args) => optimize::run(args),
+        Command::BenchSuite(args) => bench_suite::run(args),
+        Command::Bench(args) => bench::command::run(&args),
+        Command::Montecarlo(args) => montecarlo::run(&args),
+        Command::Response(args) => response::run(&args),
+        Command::Paper(args) => paper::run(&args),
+        Command::Tui(args) => tui::run(args),
+        Command::Worker => Ok(mfde::experiment::isolate::run_worker()?),
+    }
+}

@@ -1,0 +1,708 @@
+//! The Monte Carlo check of the paper's Figures 6 and 11: every design driven over the
+//! random roads `road_seed = 1..=N` (MODEL.md §2.1, one 5 s run each, read in one large
+//! step from the FMU's running aggregates), with per-road extremes of the seat
+//! acceleration and the five peak objectives, summary statistics per design and, for
+//! each ordered pair of designs, the fraction of roads on which one dominates the other.
+//!
+//! Jobs are ordered road-major (all designs on road 1, then road 2, ...): the FMU caches
+//! the generated road per instance, so consecutive jobs on one worker mostly reuse it.
+
+use std::path::Path;
+
+use super::literature::{Design, LiteratureError};
+use crate::experiment::output::write_csv_atomically;
+use crate::experiment::plots::{self, Marker, PALETTE, PlotError, ScatterPanel};
+use crate::experiment::pool::{Aggregate, FmuPool, Plan, PlanError, Probe, Settable};
+use crate::fmi::python_float::python_float;
+use crate::fmi::{Fmu, ModelDescription};
+use crate::optim::population::dominates;
+use crate::optim::problem::EvalError;
+
+/// Outputs read per road and design, in this order.
+pub const QUANTITIES: [&str; 7] = [
+    "min_acc_seat",
+    "max_acc_seat",
+    "peak_acc_seat",
+    "peak_v_1",
+    "peak_v_2",
+    "peak_d_1",
+    "peak_d_2",
+];
+
+/// Horizon of every road run, s (MODEL.md §3).
+pub const HORIZON: f64 = 5.0;
+
+/// Parameters the Monte Carlo sets itself; a design may not set them.
+pub const RESERVED: [&str; 2] = ["road_seed", "road_type"];
+
+/// Why the Monte Carlo cannot run.
+#[derive(Debug, thiserror::Error)]
+pub enum MonteCarloError {
+    /// The designs file has no `point` column.
+    #[error(
+        "{origin}: no `point` column; the first row must name the designs' label column `point`"
+    )]
+    NoLabelColumn {
+        /// The file.
+        origin: String,
+    },
+    /// The CSV could not be read.
+    #[error("{origin}: {message}")]
+    Csv {
+        /// The file.
+        origin: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// A numeric column that names nothing in the model.
+    #[error(
+        "{origin}: column `{column}` is not a design variable: {reason}. Rename it to one of the model's Real parameters, or remove it"
+    )]
+    UnknownDesignVariable {
+        /// The file.
+        origin: String,
+        /// The column.
+        column: String,
+        /// Why (the model lookup's message, with "did you mean").
+        reason: String,
+    },
+    /// A column the experiment sets itself.
+    #[error(
+        "{origin}: column `{column}` is set by the Monte Carlo itself (one road per seed); remove it"
+    )]
+    Reserved {
+        /// The file.
+        origin: String,
+        /// The column.
+        column: String,
+    },
+    /// A design variable cell that is not a number.
+    #[error("{origin}: design `{design}`, column `{column}`: `{value}` is not a number")]
+    NotANumber {
+        /// The file.
+        origin: String,
+        /// The row's label.
+        design: String,
+        /// The column.
+        column: String,
+        /// The cell.
+        value: String,
+    },
+    /// Two designs with one label.
+    #[error("{origin}: the label `{label}` appears twice; labels must be unique")]
+    DuplicateLabel {
+        /// The file.
+        origin: String,
+        /// The label.
+        label: String,
+    },
+    /// Nothing to do.
+    #[error("{0}")]
+    Empty(&'static str),
+    /// The designs do not all set the same parameters.
+    #[error(transparent)]
+    Design(#[from] LiteratureError),
+    /// The evaluation plan was refused.
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+}
+
+/// Reads a designs table: a `point` column with the labels, and columns named after the
+/// model's Real parameters. Columns naming a model output (e.g. the printed objectives
+/// of `data/literature_points.csv`) and non-numeric text columns (`source`, `found_by`)
+/// are ignored; a numeric column naming nothing in the model is an error.
+pub fn parse_designs(
+    text: &str,
+    origin: &str,
+    model: &ModelDescription,
+) -> Result<Vec<Design>, MonteCarloError> {
+    let csv_error = |e: csv::Error| MonteCarloError::Csv {
+        origin: origin.to_owned(),
+        message: e.to_string(),
+    };
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(csv_error)?
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    let rows: Vec<csv::StringRecord> = reader
+        .records()
+        .collect::<Result<_, _>>()
+        .map_err(csv_error)?;
+    let label_column =
+        header
+            .iter()
+            .position(|h| h == "point")
+            .ok_or_else(|| MonteCarloError::NoLabelColumn {
+                origin: origin.to_owned(),
+            })?;
+    let columns = design_columns(&header, &rows, label_column, origin, model)?;
+    let mut designs: Vec<Design> = Vec::with_capacity(rows.len());
+    for row in &rows {
+        let design = design_of(row, label_column, &columns, &header, origin)?;
+        if designs.iter().any(|d| d.label == design.label) {
+            return Err(MonteCarloError::DuplicateLabel {
+                origin: origin.to_owned(),
+                label: design.label,
+            });
+        }
+        designs.push(design);
+    }
+    if designs.is_empty() {
+        return Err(MonteCarloError::Empty(
+            "the designs file has no rows; add one row per design",
+        ));
+    }
+    Ok(designs)
+}
+
+/// Indices of the columns that hold design variables.
+fn design_columns(
+    header: &[String],
+    rows: &[csv::StringRecord],
+    label_column: usize,
+    origin: &str,
+    model: &ModelDescription,
+) -> Result<Vec<usize>, MonteCarloError> {
+    let mut columns = Vec::new();
+    for (k, name) in header.iter().enumerate() {
+        if k == label_column {
+            continue;
+        }
+        if RESERVED.contains(&name.as_str()) {
+            return Err(MonteCarloError::Reserved {
+                origin: origin.to_owned(),
+                column: name.clone(),
+            });
+        }
+        let numeric = rows
+            .iter()
+            .all(|r| r.get(k).is_some_and(|v| v.parse::<f64>().is_ok()));
+        if is_design_column(name, numeric, model).map_err(|reason| unknown(origin, name, reason))? {
+            columns.push(k);
+        }
+    }
+    if columns.is_empty() {
+        return Err(MonteCarloError::Empty(
+            "the designs file has no design-variable column; name columns after the model's parameters (k_ss, c_ss, ...)",
+        ));
+    }
+    Ok(columns)
+}
+
+/// Whether a column holds a design variable (`Ok(true)`), is to be ignored (`Ok(false)`:
+/// a model output, or text), or is a numeric column the model cannot take (`Err`).
+fn is_design_column(name: &str, numeric: bool, model: &ModelDescription) -> Result<bool, String> {
+    use crate::fmi::model_description::{Causality, VariableType};
+    match model.variable(name) {
+        Ok(v) if v.causality == Causality::Output => Ok(false),
+        Ok(v) if v.causality == Causality::Parameter && v.kind() == VariableType::Real => Ok(true),
+        _ if !numeric => Ok(false),
+        Ok(v) => Err(format!(
+            "it is a {:?} variable of type {:?}, not a Real parameter",
+            v.causality,
+            v.kind()
+        )),
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+fn unknown(origin: &str, column: &str, reason: String) -> MonteCarloError {
+    MonteCarloError::UnknownDesignVariable {
+        origin: origin.to_owned(),
+        column: column.to_owned(),
+        reason,
+    }
+}
+
+fn design_of(
+    row: &csv::StringRecord,
+    label_column: usize,
+    columns: &[usize],
+    header: &[String],
+    origin: &str,
+) -> Result<Design, MonteCarloError> {
+    let label = row.get(label_column).unwrap_or_default().to_owned();
+    let assignments = columns
+        .iter()
+        .map(|&k| {
+            let cell = row.get(k).unwrap_or_default();
+            cell.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .map(|v| (header[k].clone(), v))
+                .ok_or_else(|| MonteCarloError::NotANumber {
+                    origin: origin.to_owned(),
+                    design: label.clone(),
+                    column: header[k].clone(),
+                    value: cell.to_owned(),
+                })
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(Design { label, assignments })
+}
+
+/// Every road run of every design.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MonteCarlo {
+    /// Design labels, in input order.
+    pub designs: Vec<String>,
+    /// Roads `1..=roads`.
+    pub roads: u32,
+    /// Road-major: road `r`, design `d` at `(r - 1) * designs.len() + d`; values in
+    /// [`QUANTITIES`] order.
+    pub outcomes: Vec<Result<Vec<f64>, EvalError>>,
+}
+
+/// Runs every design on roads `1..=roads` with `threads` workers (0 = all cores). The
+/// results do not depend on the thread count.
+pub fn run_monte_carlo(
+    fmu: &Fmu,
+    designs: &[Design],
+    roads: u32,
+    threads: usize,
+) -> Result<MonteCarlo, MonteCarloError> {
+    let first = designs.first().ok_or(MonteCarloError::Empty(
+        "no designs to evaluate; give at least one",
+    ))?;
+    if roads == 0 {
+        return Err(MonteCarloError::Empty("--roads must be at least 1"));
+    }
+    let names = first.names();
+    let design_values = designs
+        .iter()
+        .map(|d| d.values_of(&names))
+        .collect::<Result<Vec<_>, _>>()?;
+    let pool = FmuPool::new(fmu, road_plan(fmu.model_description(), &names)?, threads)?;
+    let jobs: Vec<Vec<f64>> = (1..=roads)
+        .flat_map(|road| {
+            design_values.iter().map(move |values| {
+                let mut job = values.clone();
+                job.push(f64::from(road));
+                job
+            })
+        })
+        .collect();
+    Ok(MonteCarlo {
+        designs: designs.iter().map(|d| d.label.clone()).collect(),
+        roads,
+        outcomes: pool.evaluate_jobs(&jobs),
+    })
+}
+
+/// The plan of one road run: the design's parameters then `road_seed` per job, the
+/// random road, the [`QUANTITIES`] read from the FMU after one step to [`HORIZON`].
+fn road_plan(model: &ModelDescription, names: &[String]) -> Result<Plan, PlanError> {
+    let mut inputs = names
+        .iter()
+        .map(|n| Settable::parameter_for(model, n, "design variable"))
+        .collect::<Result<Vec<_>, _>>()?;
+    inputs.push(Settable::parameter(model, "road_seed")?);
+    let probes = QUANTITIES
+        .iter()
+        .map(|q| Probe::output(model, q, Aggregate::Fmu))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Plan {
+        fixed: vec![(Settable::parameter(model, "road_type")?, 0.0)],
+        inputs,
+        probes,
+        stop_time: HORIZON,
+        step: HORIZON,
+    })
+}
+
+/// Statistics of one quantity of one design over the roads.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SummaryRow {
+    /// Design label.
+    pub design: String,
+    /// `max_acc_seat` or `-min_acc_seat` (both positive, lower is better).
+    pub quantity: &'static str,
+    /// Roads evaluated successfully.
+    pub roads: usize,
+    /// Roads whose evaluation failed.
+    pub failed: usize,
+    /// Mean, m/s^2.
+    pub mean: f64,
+    /// Sample standard deviation (n - 1), m/s^2.
+    pub sd: f64,
+    /// Smallest value.
+    pub min: f64,
+    /// Quantiles 5, 25, 50, 75, 95 % (linear interpolation between order statistics).
+    pub quantiles: [f64; 5],
+    /// Largest value.
+    pub max: f64,
+}
+
+/// Probabilities of [`SummaryRow::quantiles`].
+pub const QUANTILE_LEVELS: [f64; 5] = [0.05, 0.25, 0.5, 0.75, 0.95];
+
+/// How often design `a` dominates design `b` over the roads both ran on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DominanceRow {
+    /// The dominating design.
+    pub a: String,
+    /// The dominated design.
+    pub b: String,
+    /// Roads on which both evaluations succeeded.
+    pub roads: usize,
+    /// Fraction of those roads on which `a` dominates `b` in (`max_acc_seat`,
+    /// `-min_acc_seat`).
+    pub envelope: f64,
+    /// Fraction on which `a` dominates `b` in the five peak objectives.
+    pub peaks: f64,
+}
+
+impl MonteCarlo {
+    /// The outcome of one design on one road (`road` in `1..=roads`).
+    pub fn outcome(&self, road: u32, design: usize) -> &Result<Vec<f64>, EvalError> {
+        &self.outcomes[(road as usize - 1) * self.designs.len() + design]
+    }
+
+    /// The successful outcomes of one design, with their road.
+    fn successes(&self, design: usize) -> impl Iterator<Item = (u32, &[f64])> + '_ {
+        (1..=self.roads).filter_map(move |road| {
+            self.outcome(road, design)
+                .as_ref()
+                .ok()
+                .map(|v| (road, v.as_slice()))
+        })
+    }
+
+    /// Per design: statistics of `max_acc_seat` and of `-min_acc_seat`.
+    pub fn summary(&self) -> Vec<SummaryRow> {
+        type Quantity = (&'static str, fn(&[f64]) -> f64);
+        let quantities: [Quantity; 2] = [("max_acc_seat", |v| v[1]), ("-min_acc_seat", |v| -v[0])];
+        let mut rows = Vec::with_capacity(2 * self.designs.len());
+        for (d, label) in self.designs.iter().enumerate() {
+            for (quantity, pick) in quantities {
+                let values: Vec<f64> = self.successes(d).map(|(_, v)| pick(v)).collect();
+                rows.push(summarise(label, quantity, values, self.roads as usize));
+            }
+        }
+        rows
+    }
+
+    /// Every ordered pair of distinct designs.
+    pub fn dominance(&self) -> Vec<DominanceRow> {
+        let n = self.designs.len();
+        let mut rows = Vec::with_capacity(n * n.saturating_sub(1));
+        for a in 0..n {
+            for b in (0..n).filter(|&b| b != a) {
+                rows.push(self.dominance_of(a, b));
+            }
+        }
+        rows
+    }
+
+    fn dominance_of(&self, a: usize, b: usize) -> DominanceRow {
+        let (mut roads, mut envelope, mut peaks) = (0usize, 0usize, 0usize);
+        for road in 1..=self.roads {
+            let (Ok(va), Ok(vb)) = (self.outcome(road, a), self.outcome(road, b)) else {
+                continue;
+            };
+            roads += 1;
+            envelope += usize::from(dominates(&[va[1], -va[0]], &[vb[1], -vb[0]]));
+            peaks += usize::from(dominates(&va[2..7], &vb[2..7]));
+        }
+        let fraction = |count: usize| {
+            if roads == 0 {
+                f64::NAN
+            } else {
+                count as f64 / roads as f64
+            }
+        };
+        DominanceRow {
+            a: self.designs[a].clone(),
+            b: self.designs[b].clone(),
+            roads,
+            envelope: fraction(envelope),
+            peaks: fraction(peaks),
+        }
+    }
+}
+
+fn summarise(
+    design: &str,
+    quantity: &'static str,
+    mut values: Vec<f64>,
+    total: usize,
+) -> SummaryRow {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    let mean = values.iter().sum::<f64>() / n as f64;
+    let sd = if n > 1 {
+        (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
+    } else {
+        f64::NAN
+    };
+    SummaryRow {
+        design: design.to_owned(),
+        quantity,
+        roads: n,
+        failed: total - n,
+        mean,
+        sd,
+        min: values.first().copied().unwrap_or(f64::NAN),
+        quantiles: QUANTILE_LEVELS.map(|p| quantile(&values, p)),
+        max: values.last().copied().unwrap_or(f64::NAN),
+    }
+}
+
+/// Quantile `p` of sorted values by linear interpolation between order statistics
+/// (numpy's default, Hyndman-Fan type 7); NaN for no values.
+pub fn quantile(sorted: &[f64], p: f64) -> f64 {
+    match sorted.len() {
+        0 => f64::NAN,
+        n => {
+            let position = p * (n - 1) as f64;
+            let below = position.floor() as usize;
+            let above = (below + 1).min(n - 1);
+            let weight = position - below as f64;
+            sorted[below] + weight * (sorted[above] - sorted[below])
+        }
+    }
+}
+
+fn cell(value: f64) -> String {
+    if value.is_finite() {
+        python_float(value)
+    } else {
+        String::new()
+    }
+}
+
+/// Writes `montecarlo.csv`, `summary.csv`, `summary.md`, `dominance.csv` and
+/// `montecarlo.svg` (all designs) into `directory`.
+pub fn write_monte_carlo(result: &MonteCarlo, directory: &Path) -> anyhow::Result<()> {
+    write_values(result, &directory.join("montecarlo.csv"))?;
+    let summary = result.summary();
+    write_summary_csv(&summary, &directory.join("summary.csv"))?;
+    crate::experiment::output::write_atomically(&directory.join("summary.md"), |out| {
+        out.write_all(summary_markdown(result, &summary).as_bytes())
+    })?;
+    write_dominance(&result.dominance(), &directory.join("dominance.csv"))?;
+    let all: Vec<usize> = (0..result.designs.len()).collect();
+    let title = format!(
+        "Seat acceleration extremes on {} random roads",
+        result.roads
+    );
+    plots::write_svg(
+        &directory.join("montecarlo.svg"),
+        &monte_carlo_svg(result, &all, &title)?,
+    )?;
+    Ok(())
+}
+
+fn write_values(result: &MonteCarlo, path: &Path) -> anyhow::Result<()> {
+    let mut header = vec!["road".to_owned(), "design".to_owned()];
+    header.extend(QUANTITIES.iter().map(|q| (*q).to_owned()));
+    header.push("error".to_owned());
+    let rows = (1..=result.roads).flat_map(|road| {
+        result.designs.iter().enumerate().map(move |(d, label)| {
+            let mut row = vec![road.to_string(), label.clone()];
+            match result.outcome(road, d) {
+                Ok(values) => {
+                    row.extend(values.iter().map(|v| cell(*v)));
+                    row.push(String::new());
+                }
+                Err(error) => {
+                    row.extend(std::iter::repeat_n(String::new(), QUANTITIES.len()));
+                    row.push(error.message.clone());
+                }
+            }
+            row
+        })
+    });
+    write_csv_atomically(path, &header, rows)
+}
+
+/// Column names of `summary.csv`.
+pub const SUMMARY_HEADER: [&str; 13] = [
+    "design", "quantity", "roads", "failed", "mean", "sd", "min", "q05", "q25", "median", "q75",
+    "q95", "max",
+];
+
+fn write_summary_csv(summary: &[SummaryRow], path: &Path) -> anyhow::Result<()> {
+    let header: Vec<String> = SUMMARY_HEADER.iter().map(|h| (*h).to_owned()).collect();
+    let rows = summary.iter().map(|s| {
+        let mut row = vec![
+            s.design.clone(),
+            s.quantity.to_owned(),
+            s.roads.to_string(),
+            s.failed.to_string(),
+            cell(s.mean),
+            cell(s.sd),
+            cell(s.min),
+        ];
+        row.extend(s.quantiles.iter().map(|q| cell(*q)));
+        row.push(cell(s.max));
+        row
+    });
+    write_csv_atomically(path, &header, rows)
+}
+
+/// Column names of `dominance.csv`.
+pub const DOMINANCE_HEADER: [&str; 5] = [
+    "design_a",
+    "design_b",
+    "roads",
+    "a_dominates_b_envelope",
+    "a_dominates_b_peaks",
+];
+
+fn write_dominance(rows: &[DominanceRow], path: &Path) -> anyhow::Result<()> {
+    let header: Vec<String> = DOMINANCE_HEADER.iter().map(|h| (*h).to_owned()).collect();
+    let rows = rows.iter().map(|r| {
+        vec![
+            r.a.clone(),
+            r.b.clone(),
+            r.roads.to_string(),
+            cell(r.envelope),
+            cell(r.peaks),
+        ]
+    });
+    write_csv_atomically(path, &header, rows)
+}
+
+/// The summary as a Markdown table (values in m/s^2, 3 decimals).
+pub fn summary_markdown(result: &MonteCarlo, summary: &[SummaryRow]) -> String {
+    let mut text = format!(
+        "# Monte Carlo: {} designs on random roads 1..={}\n\n\
+         Per design, statistics over the roads of the largest seat acceleration \
+         (`max_acc_seat`) and of the largest deceleration (`-min_acc_seat`), m/s^2; \
+         each road is one {HORIZON} s run from rest (docs/MODEL.md §2.1).\n\n\
+         | design | quantity | roads | failed | mean | sd | min | q05 | median | q95 | max |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        result.designs.len(),
+        result.roads
+    );
+    let f = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.3}")
+        } else {
+            "-".to_owned()
+        }
+    };
+    for s in summary {
+        text.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+            s.design,
+            s.quantity,
+            s.roads,
+            s.failed,
+            f(s.mean),
+            f(s.sd),
+            f(s.min),
+            f(s.quantiles[0]),
+            f(s.quantiles[2]),
+            f(s.quantiles[4]),
+            f(s.max)
+        ));
+    }
+    text
+}
+
+/// Figures 6 and 11: per road, the maximum (filled) and minimum (open) seat
+/// acceleration of each selected design; `title` gets the marker key appended.
+pub fn monte_carlo_svg(
+    result: &MonteCarlo,
+    designs: &[usize],
+    title: &str,
+) -> Result<String, PlotError> {
+    let mut layers = Vec::with_capacity(2 * designs.len());
+    for (k, &d) in designs.iter().enumerate() {
+        let color = PALETTE[k % PALETTE.len()];
+        let label = &result.designs[d];
+        let extremes: Vec<(f64, f64, f64)> = result
+            .successes(d)
+            .map(|(road, v)| (f64::from(road), v[0], v[1]))
+            .collect();
+        let max: Vec<(f64, f64)> = extremes.iter().map(|&(r, _, hi)| (r, hi)).collect();
+        let min: Vec<(f64, f64)> = extremes.iter().map(|&(r, lo, _)| (r, lo)).collect();
+        // One legend entry per design; the title explains filled and open markers.
+        layers.push(plots::plain_layer(label, color, Marker::Dot, 2, &max));
+        layers.push(plots::plain_layer("", color, Marker::Ring, 2, &min));
+    }
+    let panel = ScatterPanel {
+        title: format!("{title} (filled: max, open: min)"),
+        x_label: "road (road_seed)".to_owned(),
+        y_label: plots::axis_label("acc_seat extremes", Some("m/s^2")),
+        layers,
+    };
+    plots::scatter_svg(&panel, (1100, 650))
+}
+
+/// Selects designs by label, in the order given.
+pub fn design_indices(result: &MonteCarlo, labels: &[&str]) -> Vec<usize> {
+    labels
+        .iter()
+        .filter_map(|l| result.designs.iter().position(|d| d == l))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantiles_interpolate_between_order_statistics() {
+        let sorted = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(quantile(&sorted, 0.0), 1.0);
+        assert_eq!(quantile(&sorted, 0.5), 3.0);
+        assert_eq!(quantile(&sorted, 0.95), 4.8);
+        assert_eq!(quantile(&sorted, 1.0), 5.0);
+        assert!(quantile(&[], 0.5).is_nan());
+    }
+
+    fn synthetic() -> MonteCarlo {
+        // Road-major: (road 1: A, B), (road 2: A, B), (road 3: A failed, B).
+        let v = |lo: f64, hi: f64, p: f64| vec![lo, hi, p, p, p, p, p];
+        MonteCarlo {
+            designs: vec!["A".into(), "B".into()],
+            roads: 3,
+            outcomes: vec![
+                Ok(v(-1.0, 1.0, 1.0)),
+                Ok(v(-2.0, 2.0, 2.0)),
+                Ok(v(-3.0, 1.0, 1.0)),
+                Ok(v(-2.0, 2.0, 2.0)),
+                Err(EvalError {
+                    message: "diverged".into(),
+                }),
+                Ok(v(-1.0, 1.0, 1.0)),
+            ],
+        }
+    }
+
+    #[test]
+    fn dominance_counts_only_roads_where_both_ran() {
+        let rows = synthetic().dominance();
+        assert_eq!(rows.len(), 2);
+        let a_over_b = &rows[0];
+        assert_eq!((a_over_b.a.as_str(), a_over_b.b.as_str()), ("A", "B"));
+        assert_eq!(a_over_b.roads, 2);
+        assert_eq!(
+            a_over_b.envelope, 0.5,
+            "road 1 only: road 2 has a deeper minimum"
+        );
+        assert_eq!(a_over_b.peaks, 1.0);
+        assert_eq!(rows[1].envelope, 0.0);
+    }
+
+    #[test]
+    fn summary_uses_minus_the_minimum_and_counts_failures() {
+        let summary = synthetic().summary();
+        let a_min = summary
+            .iter()
+            .find(|s| s.design == "A" && s.quantity == "-min_acc_seat")
+            .unwrap();
+        assert_eq!((a_min.roads, a_min.failed), (2, 1));
+        assert_eq!(a_min.mean, 2.0);
+        assert_eq!((a_min.min, a_min.max), (1.0, 3.0));
+        assert!((a_min.sd - 2f64.sqrt()).abs() < 1e-15);
+    }
+}

@@ -1,0 +1,436 @@
+//! `mfde optimize` on the real vehicle FMU, end to end through the binary: the run
+//! directory's files, thread-count determinism, resume equality, failing evaluations,
+//! Ctrl-C and configuration errors.
+
+use mfde_test_support as common;
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+use serde_json::Value;
+
+fn mfde() -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_mfde"));
+    command.env("MFDE_FMU", common::vehicle_fmu());
+    command
+}
+
+fn run_ok(args: &[&str]) -> Output {
+    let output = mfde().args(args).output().expect("mfde runs");
+    assert!(
+        output.status.success(),
+        "mfde {args:?} failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+fn small_run(preset: &str, out: &Path, extra: &[&str]) -> Output {
+    let out = out.to_str().expect("utf-8 path");
+    let mut args = vec!["optimize", "--preset", preset, "--generations", "5"];
+    args.extend(["--population", "16", "--quiet", "--out", out]);
+    args.extend(extra);
+    run_ok(&args)
+}
+
+fn read(path: impl AsRef<Path>) -> String {
+    let path = path.as_ref();
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn json(path: impl AsRef<Path>) -> Value {
+    serde_json::from_str(&read(path)).expect("valid JSON")
+}
+
+fn csv_table(path: impl AsRef<Path>) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut reader = csv::Reader::from_path(path.as_ref()).expect("csv");
+    let header = reader
+        .headers()
+        .expect("header")
+        .iter()
+        .map(String::from)
+        .collect();
+    let rows = reader
+        .records()
+        .map(|r| r.expect("row").iter().map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+const DESIGN: [&str; 7] = ["k_ss", "c_ss", "k_s1", "c_s1", "k_s2", "c_s2", "r"];
+
+#[test]
+fn a_small_preset_run_writes_every_file_with_its_columns() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("run");
+    small_run("paper-acc-v1", &out, &[]);
+
+    let (header, rows) = csv_table(out.join("front.csv"));
+    let mut expected: Vec<&str> = DESIGN.to_vec();
+    expected.extend(["peak_acc_seat", "peak_v_1", "rank", "crowding"]);
+    assert_eq!(header, expected);
+    assert_eq!(rows.len(), 16);
+    assert_eq!(rows[0][9], "0", "first front first");
+
+    let (header, rows) = csv_table(out.join("population.csv"));
+    assert_eq!(&header[..3], ["generation", "individual", "k_ss"]);
+    assert_eq!(header.len(), 2 + 7 + 2 + 2);
+    assert_eq!(rows.len(), 16 * 6);
+    assert_eq!(rows[0][0], "0");
+    assert_eq!(rows[16 * 6 - 1][..2], ["5".to_owned(), "15".to_owned()]);
+
+    let (header, rows) = csv_table(out.join("history.csv"));
+    for column in [
+        "generation",
+        "evaluations",
+        "failed_evaluations",
+        "F",
+        "diversity",
+    ] {
+        assert!(header.iter().any(|h| h == column), "{column} in {header:?}");
+    }
+    assert!(header.iter().any(|h| h == "mu_gen_low"), "{header:?}");
+    assert!(
+        header.iter().any(|h| h == "rule_gen_high_div_low"),
+        "{header:?}"
+    );
+    assert_eq!(header.last().map(String::as_str), Some("elapsed_s"));
+    assert_eq!(rows.len(), 6);
+    let f_column = header.iter().position(|h| h == "F").expect("F");
+    let f: f64 = rows[5][f_column].parse().expect("F of generation 5");
+    assert!(f > 0.0 && f < 1.0, "fuzzy F {f}");
+
+    let run = json(out.join("run.json"));
+    assert_eq!(run["outcome"], "finished");
+    assert_eq!(run["evaluations"], 16 * 6);
+    assert_eq!(run["seed"], 1);
+    assert_eq!(run["source"], "preset paper-acc-v1");
+    assert_eq!(run["fmu"]["model_name"], "Vehicle5Dof");
+    assert!(
+        run["fmu"]["guid"]
+            .as_str()
+            .is_some_and(|g| g.starts_with('{'))
+    );
+    assert!(run["mfde_version"].is_string());
+    assert!(run["wall_seconds"].as_f64().is_some_and(|s| s > 0.0));
+
+    let tradeoff = json(out.join("tradeoff.json"));
+    let size = tradeoff["front_size"].as_u64().expect("front size");
+    assert!(tradeoff["index"].as_u64().expect("index") < size);
+    assert!(tradeoff["design"]["k_ss"].as_f64().is_some());
+    assert!(tradeoff["objectives"]["peak_v_1"].as_f64().is_some());
+
+    assert_eq!(json(out.join("checkpoint.json"))["generation"], 5);
+    for figure in ["front.svg", "history.svg"] {
+        assert!(read(out.join(figure)).starts_with("<svg"), "{figure}");
+    }
+    let config = read(out.join("config.toml"));
+    assert!(config.contains("population = 16"), "{config}");
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
+    small_run("paper-5obj", &one, &["--threads", "1"]);
+    small_run("paper-5obj", &two, &["--threads", "2"]);
+    assert_eq!(json(one.join("run.json"))["threads"], 1);
+    assert_eq!(json(two.join("run.json"))["threads"], 2);
+    for file in ["front.csv", "population.csv", "tradeoff.json"] {
+        assert_eq!(read(one.join(file)), read(two.join(file)), "{file}");
+    }
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("create");
+    for entry in std::fs::read_dir(from).expect("read dir") {
+        let entry = entry.expect("entry");
+        std::fs::copy(entry.path(), to.join(entry.file_name())).expect("copy");
+    }
+}
+
+fn without_elapsed(history: &str) -> Vec<String> {
+    history
+        .lines()
+        .map(|l| l.rsplit_once(',').map_or(l, |(head, _)| head).to_owned())
+        .collect()
+}
+
+#[test]
+fn a_resumed_run_ends_with_the_uninterrupted_front() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = |name: &str| -> PathBuf { dir.path().join(name) };
+    let budget = [
+        "--generations",
+        "6",
+        "--population",
+        "16",
+        "--checkpoint-every",
+        "2",
+    ];
+    let run = |out: &Path, extra: &[&str]| {
+        let mut args = vec!["optimize", "--preset", "paper-acc-d1", "--quiet"];
+        args.extend(budget);
+        args.extend(["--out", out.to_str().expect("utf-8")]);
+        args.extend(extra);
+        run_ok(&args)
+    };
+    run(&path("full"), &[]);
+    run(&path("stopped"), &["--stop-at", "4"]);
+    assert_eq!(
+        json(path("stopped").join("checkpoint.json"))["generation"],
+        4
+    );
+    assert_eq!(json(path("stopped").join("run.json"))["outcome"], "stopped");
+    copy_dir(&path("stopped"), &path("resumed"));
+    let resumed = path("resumed");
+    run_ok(&[
+        "optimize",
+        "--resume",
+        resumed.to_str().expect("utf-8"),
+        "--quiet",
+    ]);
+
+    for file in ["front.csv", "population.csv", "tradeoff.json"] {
+        assert_eq!(
+            read(path("full").join(file)),
+            read(resumed.join(file)),
+            "{file}"
+        );
+    }
+    assert_eq!(
+        without_elapsed(&read(path("full").join("history.csv"))),
+        without_elapsed(&read(resumed.join("history.csv")))
+    );
+    let record = json(resumed.join("run.json"));
+    assert_eq!(record["resumed_from_generation"], 4);
+    assert_eq!(record["outcome"], "finished");
+    assert_eq!(record["evaluations"], 16 * 7);
+    // The stopped run's own front is a different (earlier) population.
+    assert_ne!(
+        read(path("full").join("front.csv")),
+        read(path("stopped").join("front.csv"))
+    );
+}
+
+#[test]
+fn a_resume_refuses_budget_changes() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("run");
+    small_run("paper-acc-v2", &out, &[]);
+    let output = mfde()
+        .args([
+            "optimize",
+            "--resume",
+            out.to_str().expect("utf-8"),
+            "--generations",
+            "9",
+        ])
+        .output()
+        .expect("runs");
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("--generations cannot change a resumed run"),
+        "{stderr}"
+    );
+}
+
+const FAULTY: &str = r#"
+[simulation]
+stop_time = 5.0
+
+[[design]]
+name = "k_ss"
+
+[[design]]
+name = "fault_time"   # steps ending after fault_time fail: [0, 5) fails
+lower = -1.0
+upper = 10.0
+
+[[objective]]
+output = "peak_acc_seat"
+aggregate = "fmu"
+
+[[objective]]
+output = "acc_seat"
+aggregate = "rms"
+
+[optimizer]
+population = 16
+generations = 4
+
+[output]
+checkpoint_every = 2
+"#;
+
+#[test]
+fn failing_evaluations_are_counted_and_the_run_finishes() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let config = dir.path().join("faulty.toml");
+    std::fs::write(&config, FAULTY).expect("write config");
+    let out = dir.path().join("run");
+    let fmu = common::vehicle_fmu();
+    run_ok(&[
+        "optimize",
+        "--config",
+        config.to_str().expect("utf-8"),
+        "--fmu",
+        fmu.to_str().expect("utf-8"),
+        "--quiet",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    let run = json(out.join("run.json"));
+    assert_eq!(run["outcome"], "finished");
+    assert_eq!(run["evaluations"], 16 * 5);
+    let failed = run["failed_evaluations"].as_u64().expect("count");
+    assert!(failed > 0 && failed < 80, "{failed} of 80 failed");
+    assert_eq!(run["failures"]["count"].as_u64(), Some(failed));
+    let first = run["failures"]["first_messages"][0]
+        .as_str()
+        .expect("a message");
+    assert!(first.contains("fmi2DoStep"), "{first}");
+
+    let (header, rows) = csv_table(out.join("population.csv"));
+    let fault = header
+        .iter()
+        .position(|h| h == "fault_time")
+        .expect("column");
+    let objective = header
+        .iter()
+        .position(|h| h == "peak_acc_seat")
+        .expect("column");
+    assert_eq!(header[objective + 1], "rms_acc_seat");
+    for row in &rows {
+        let t: f64 = row[fault].parse().expect("number");
+        let should_fail = (0.0..5.0).contains(&t);
+        assert_eq!(
+            row[objective].is_empty(),
+            should_fail,
+            "fault_time {t}: {row:?}"
+        );
+    }
+}
+
+#[test]
+fn ctrl_c_writes_results_and_a_checkpoint_and_exits_130() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("run");
+    let mut child = mfde()
+        .args(["optimize", "--preset", "paper-acc-v1", "--population", "16"])
+        .args(["--generations", "3000", "--checkpoint-every", "0", "--out"])
+        .arg(&out)
+        .stderr(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .expect("spawn");
+    let mut stderr = BufReader::new(child.stderr.take().expect("piped"));
+    let mut line = String::new();
+    // The first progress line (10%) means the run is under way, handler installed.
+    while !line.starts_with("generation") {
+        line.clear();
+        assert!(
+            stderr.read_line(&mut line).expect("read") > 0,
+            "mfde ended early"
+        );
+    }
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(killed.success());
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stderr, &mut rest).expect("read");
+    let status = child.wait().expect("wait");
+    assert_eq!(status.code(), Some(130), "{rest}");
+    assert!(rest.contains("--resume"), "{rest}");
+
+    let run = json(out.join("run.json"));
+    assert_eq!(run["outcome"], "interrupted");
+    let done = run["generations_completed"].as_u64().expect("generations");
+    assert!((300..3000).contains(&done), "{done}");
+    assert_eq!(
+        json(out.join("checkpoint.json"))["generation"].as_u64(),
+        Some(done)
+    );
+    let (_, front) = csv_table(out.join("front.csv"));
+    assert_eq!(front.len(), 16);
+    let (_, history) = csv_table(out.join("history.csv"));
+    assert_eq!(history.len() as u64, done + 1);
+}
+
+#[test]
+fn a_config_error_exits_non_zero_and_shows_the_line() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let config = dir.path().join("typo.toml");
+    let text = FAULTY.replace("generations = 4", "generatons = 4");
+    let line = 1 + text
+        .lines()
+        .position(|l| l.starts_with("generatons"))
+        .expect("edited");
+    std::fs::write(&config, text).expect("write");
+    let output = mfde()
+        .args(["optimize", "--config"])
+        .arg(&config)
+        .args(["--out"])
+        .arg(dir.path().join("run"))
+        .output()
+        .expect("runs");
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains(&format!("line {line}")), "{stderr}");
+    assert!(stderr.contains("generatons"), "{stderr}");
+    assert!(
+        !dir.path().join("run").exists(),
+        "nothing written for a bad config"
+    );
+}
+
+#[test]
+fn print_config_prints_the_preset_and_a_missing_fmu_says_how_to_build_it() {
+    let output = run_ok(&["optimize", "--print-config", "paper-5obj"]);
+    let text = String::from_utf8(output.stdout).expect("utf-8");
+    assert_eq!(
+        text,
+        mfde::experiment::presets::preset("paper-5obj").expect("preset")
+    );
+
+    // A copy of the binary in an empty directory finds no FMU next to itself either.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let bin = dir.path().join("bin");
+    std::fs::create_dir(&bin).expect("bin dir");
+    std::fs::copy(env!("CARGO_BIN_EXE_mfde"), bin.join("mfde")).expect("copy binary");
+    let output = Command::new(bin.join("mfde"))
+        .args(["optimize", "--preset", "paper-5obj", "--out", "run"])
+        .env_remove("MFDE_FMU")
+        .current_dir(dir.path())
+        .output()
+        .expect("runs");
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("build it with `cargo xtask fmu`"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("bin/../fmu/Vehicle5Dof.fmu") && stderr.contains("target/fmu"),
+        "lists the paths tried: {stderr}"
+    );
+
+    // A misspelt MFDE_FMU is an error of its own, not a silent fall-back to another FMU.
+    let output = Command::new(bin.join("mfde"))
+        .args(["optimize", "--preset", "paper-5obj", "--out", "run"])
+        .env("MFDE_FMU", dir.path().join("missing.fmu"))
+        .current_dir(dir.path())
+        .output()
+        .expect("runs");
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("MFDE_FMU is set to") && stderr.contains("missing.fmu"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("unset it"), "{stderr}");
+}

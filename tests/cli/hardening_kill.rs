@@ -1,0 +1,145 @@
+//! Crash safety of `mfde optimize`: a run killed with SIGKILL at a random generation and
+//! then resumed (`--resume DIR`) ends with the same final population and front as an
+//! uninterrupted run, and no file in the run directory is ever truncated or half-written:
+//! every file parses completely at every poll while the run is alive (the atomic
+//! writer's `.tmp*` files, which are renamed when complete, are the only exception).
+
+use mfde_test_support as common;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::Duration;
+
+const GENERATIONS: usize = 40;
+
+fn optimize(arguments: &[&str]) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_mfde"));
+    command
+        .arg("optimize")
+        .args(arguments)
+        .args(["--quiet", "--threads", "2"])
+        .env("MFDE_FMU", common::vehicle_fmu())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    command
+}
+
+fn new_run(out: &Path) -> Command {
+    let generations = GENERATIONS.to_string();
+    optimize(&[
+        "--preset",
+        "paper-acc-v1",
+        "--generations",
+        &generations,
+        "--population",
+        "16",
+        "--checkpoint-every",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ])
+}
+
+fn finish(mut command: Command) {
+    let output = command.output().expect("mfde runs");
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+/// Parses every finished file of `dir` completely; returns the checkpoint's generation.
+fn check_every_file(dir: &Path) -> Option<usize> {
+    let mut generation = None;
+    for entry in std::fs::read_dir(dir).expect("the run directory exists") {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        if name.starts_with(".tmp") {
+            continue;
+        }
+        let text = match std::fs::read_to_string(&path) {
+            Ok(text) => text,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue, // replaced
+            Err(e) => panic!("cannot read {name}: {e}"),
+        };
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("json") => {
+                let value: serde_json::Value = serde_json::from_str(&text)
+                    .unwrap_or_else(|e| panic!("{name} does not parse: {e}"));
+                if name == "checkpoint.json" {
+                    generation = value["generation"].as_u64().map(|g| g as usize);
+                }
+            }
+            Some("csv") => {
+                let mut reader = csv::Reader::from_reader(text.as_bytes());
+                let width = reader.headers().expect("a header").len();
+                for record in reader.records() {
+                    let record = record.unwrap_or_else(|e| panic!("{name} does not parse: {e}"));
+                    assert_eq!(record.len(), width, "{name} has a short row");
+                }
+                assert!(text.ends_with('\n'), "{name} ends mid-line");
+            }
+            Some("toml") => {
+                text.parse::<toml::Table>()
+                    .unwrap_or_else(|e| panic!("{name} does not parse: {e}"));
+            }
+            Some("svg") => assert!(text.trim_end().ends_with("</svg>"), "{name} is cut"),
+            _ => panic!("unexpected file {name} in the run directory"),
+        }
+    }
+    generation
+}
+
+/// Starts a run, polls its directory until the checkpoint reaches `kill_at`, SIGKILLs it.
+fn run_and_kill(out: &Path, kill_at: usize) -> usize {
+    let mut child: Child = new_run(out).spawn().expect("mfde starts");
+    let mut polls = 0;
+    loop {
+        if out.exists() {
+            polls += 1;
+            if check_every_file(out).is_some_and(|g| g >= kill_at) {
+                child.kill().expect("SIGKILL");
+                child.wait().unwrap();
+                break;
+            }
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the run ended ({status}) before generation {kill_at}");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    check_every_file(out);
+    polls
+}
+
+#[test]
+fn a_run_killed_at_a_random_generation_resumes_to_the_uninterrupted_result() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = dir.path().join("reference");
+    finish(new_run(&reference));
+    let expected_front = std::fs::read_to_string(reference.join("front.csv")).unwrap();
+    let expected_population = std::fs::read_to_string(reference.join("population.csv")).unwrap();
+
+    let mut rng = ChaCha8Rng::from_seed([11; 32]);
+    for attempt in 0..3 {
+        let kill_at = rng.random_range(2..GENERATIONS - 4);
+        let out = dir.path().join(format!("killed-{attempt}"));
+        let polls = run_and_kill(&out, kill_at);
+        println!("killed at generation >= {kill_at} after {polls} polls of every file");
+        finish(optimize(&["--resume", out.to_str().unwrap()]));
+        check_every_file(&out);
+        assert_eq!(
+            std::fs::read_to_string(out.join("front.csv")).unwrap(),
+            expected_front,
+            "attempt {attempt}: the resumed front differs"
+        );
+        assert_eq!(
+            std::fs::read_to_string(out.join("population.csv")).unwrap(),
+            expected_population,
+            "attempt {attempt}: the resumed population history differs"
+        );
+    }
+}

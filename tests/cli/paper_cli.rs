@@ -1,0 +1,502 @@
+//! `mfde paper`, `mfde montecarlo` and `mfde response` through the binary, on the real
+//! Vehicle5Dof FMU read from `MFDE_VEHICLE_FMU` (default
+//! `<repo>/target/fmu/Vehicle5Dof.fmu`); the tests fail, never skip, when it is missing.
+
+use common::vehicle_fmu;
+use mfde_test_support as common;
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::process::{Command, Output};
+
+use mfde::fmi::Fmu;
+use mfde::fmi::model_description::Value;
+
+fn mfde(args: &[&str]) -> Output {
+    let fmu = vehicle_fmu();
+    Command::new(env!("CARGO_BIN_EXE_mfde"))
+        .args(args)
+        .arg("--fmu")
+        .arg(&fmu)
+        .output()
+        .expect("the mfde binary runs")
+}
+
+fn succeed(args: &[&str]) -> Output {
+    let output = mfde(args);
+    assert!(
+        output.status.success(),
+        "mfde {args:?} failed:\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+fn fail(args: &[&str]) -> String {
+    let output = mfde(args);
+    assert!(!output.status.success(), "mfde {args:?} should fail");
+    assert_ne!(output.status.code(), Some(0));
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// A CSV row as column name → cell.
+type Row = HashMap<String, String>;
+
+/// The header and the rows of a CSV file.
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Row>) {
+    let mut reader = csv::Reader::from_path(path)
+        .unwrap_or_else(|e| panic!("{} is not readable CSV: {e}", path.display()));
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    let rows = reader
+        .records()
+        .map(|r| {
+            let r = r.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            assert_eq!(r.len(), header.len(), "{}", path.display());
+            header
+                .iter()
+                .cloned()
+                .zip(r.iter().map(String::from))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+fn assert_header(path: &Path, expected: &[&str]) -> Vec<Row> {
+    let (header, rows) = read_csv(path);
+    assert_eq!(header, expected, "{}", path.display());
+    assert!(!rows.is_empty(), "{} has no rows", path.display());
+    rows
+}
+
+/// Parses an SVG file with quick-xml to the end; its root must be `<svg>` and it must
+/// hold text (axis labels).
+fn assert_valid_svg(path: &Path) {
+    use quick_xml::events::Event;
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("{} is not readable: {e}", path.display()));
+    let mut reader = quick_xml::Reader::from_str(&text);
+    let (mut root, mut texts) = (None, 0);
+    loop {
+        match reader.read_event() {
+            Ok(Event::Start(e)) | Ok(Event::Empty(e)) => {
+                let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+                texts += usize::from(name == "text");
+                root.get_or_insert(name);
+            }
+            Ok(Event::Eof) => break,
+            Ok(_) => {}
+            Err(e) => panic!("{} is not valid XML: {e}", path.display()),
+        }
+    }
+    assert_eq!(root.as_deref(), Some("svg"), "{}", path.display());
+    assert!(texts > 3, "{} has no labels", path.display());
+}
+
+fn number(row: &Row, column: &str) -> f64 {
+    row[column]
+        .parse()
+        .unwrap_or_else(|_| panic!("column {column}: `{}` is not a number", row[column]))
+}
+
+#[test]
+fn paper_quick_writes_every_file_plot_and_verdict() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("paper");
+    succeed(&[
+        "paper",
+        "--quick",
+        "--threads",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+
+    for preset in [
+        "paper-acc-v1",
+        "paper-acc-v2",
+        "paper-acc-d1",
+        "paper-acc-d2",
+        "paper-5obj",
+    ] {
+        for file in ["front.csv", "history.csv", "run.json", "tradeoff.json"] {
+            assert!(out.join(preset).join(file).is_file(), "{preset}/{file}");
+        }
+    }
+    let mut points_header = vec!["point", "source", "found_by"];
+    let variables = ["k_ss", "c_ss", "k_s1", "c_s1", "k_s2", "c_s2", "r"];
+    let objectives = [
+        "peak_acc_seat",
+        "peak_v_1",
+        "peak_v_2",
+        "peak_d_1",
+        "peak_d_2",
+    ];
+    let printed: Vec<String> = objectives.iter().map(|o| format!("printed_{o}")).collect();
+    points_header.extend(variables);
+    points_header.extend(objectives);
+    points_header.extend(printed.iter().map(String::as_str));
+    let points = assert_header(&out.join("points.csv"), &points_header);
+    assert_eq!(
+        points.len(),
+        9 + 18,
+        "our A, B1-B3, C1-C4, F and 18 literature points"
+    );
+    for row in &points {
+        for objective in objectives {
+            assert!(number(row, objective) > 0.0, "{} {objective}", row["point"]);
+        }
+    }
+    let verdicts = assert_header(
+        &out.join("verdicts.csv"),
+        &[
+            "point",
+            "space",
+            "ours",
+            "ours_dominates",
+            "it_dominates_ours",
+            "front_members_dominating_it",
+            "front_members_it_dominates",
+            "front_size",
+        ],
+    );
+    for row in &verdicts {
+        let both = row["ours_dominates"] == "true" && row["it_dominates_ours"] == "true";
+        assert!(!both, "dominance is antisymmetric: {row:?}");
+    }
+    let mc = out.join("montecarlo");
+    assert_header(
+        &mc.join("montecarlo.csv"),
+        &[
+            "road",
+            "design",
+            "min_acc_seat",
+            "max_acc_seat",
+            "peak_acc_seat",
+            "peak_v_1",
+            "peak_v_2",
+            "peak_d_1",
+            "peak_d_2",
+            "error",
+        ],
+    );
+    let summary = read_csv(&mc.join("summary.csv")).1;
+    assert_eq!(summary.len(), 2 * 7, "7 designs x (max, -min)");
+    assert!(
+        summary.iter().all(|r| r["roads"] == "20"),
+        "--quick runs 20 roads"
+    );
+    read_csv(&mc.join("dominance.csv"));
+    assert_header(
+        &out.join("double_bump/response.csv"),
+        &[
+            "design", "time", "acc_seat", "z_c", "d_1", "d_2", "v_1", "v_2",
+        ],
+    );
+    for svg in [
+        "fronts.svg",
+        "montecarlo/montecarlo.svg",
+        "montecarlo/montecarlo_c1.svg",
+        "montecarlo/montecarlo_f.svg",
+        "double_bump/response.svg",
+    ] {
+        assert_valid_svg(&out.join(svg));
+    }
+
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("## Table 1 on our road"));
+    assert!(report.contains("| point | source | k_ss |"));
+    assert!(
+        report.contains("never digits"),
+        "the MODEL.md §3 caveat is stated"
+    );
+    assert!(report.contains("## Five objectives: F (ours) against F (paper) and F'"));
+    for literature in [
+        "C'1", "C''1", "C'2", "C''2", "C'3", "C''3", "C'4", "C''4", "F'",
+    ] {
+        let verdict = format!("- {literature} in ");
+        assert!(report.contains(&verdict), "no verdict for {literature}");
+    }
+    assert_eq!(
+        report.matches("\n- ").count() - 2 - 4,
+        verdicts.len(),
+        "one sentence per verdict (plus two five-objective sentences and four figure items)"
+    );
+}
+
+/// Runs the designs of `csv` on five roads and returns the rows of montecarlo.csv and
+/// dominance.csv.
+fn monte_carlo(csv: &str, roads: &str) -> (Vec<Row>, Vec<Row>) {
+    let dir = tempfile::tempdir().unwrap();
+    let designs = dir.path().join("designs.csv");
+    std::fs::write(&designs, csv).unwrap();
+    let out = dir.path().join("mc");
+    succeed(&[
+        "montecarlo",
+        "--designs",
+        designs.to_str().unwrap(),
+        "--roads",
+        roads,
+        "--threads",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    for file in ["summary.csv", "summary.md", "dominance.csv"] {
+        assert!(out.join(file).is_file(), "{file}");
+    }
+    assert_valid_svg(&out.join("montecarlo.svg"));
+    (
+        read_csv(&out.join("montecarlo.csv")).1,
+        read_csv(&out.join("dominance.csv")).1,
+    )
+}
+
+/// One 5 s step of the FMU on road `seed`, read from its running aggregates.
+fn direct_evaluation(fmu: &Fmu, design: &[(&str, f64)], seed: i32) -> HashMap<String, f64> {
+    let mut instance = fmu.instantiate("direct").unwrap();
+    instance.setup_experiment(None, 0.0, Some(5.0)).unwrap();
+    for (name, value) in design {
+        instance.set_value(name, &Value::Real(*value)).unwrap();
+    }
+    instance
+        .set_value("road_seed", &Value::Integer(seed))
+        .unwrap();
+    instance.enter_initialization_mode().unwrap();
+    instance.exit_initialization_mode().unwrap();
+    instance.do_step(0.0, 5.0, true).unwrap();
+    [
+        "min_acc_seat",
+        "max_acc_seat",
+        "peak_acc_seat",
+        "peak_v_1",
+        "peak_v_2",
+        "peak_d_1",
+        "peak_d_2",
+    ]
+    .iter()
+    .map(|name| match instance.get_value(name).unwrap() {
+        Value::Real(v) => ((*name).to_owned(), v),
+        other => panic!("{name} is {other:?}"),
+    })
+    .collect()
+}
+
+#[test]
+fn montecarlo_values_equal_a_direct_fmu_evaluation_per_road() {
+    let soft = [
+        ("k_ss", 60000.0),
+        ("c_ss", 1500.0),
+        ("k_s1", 12000.0),
+        ("c_s1", 900.0),
+        ("k_s2", 14000.0),
+        ("c_s2", 1100.0),
+        ("r", 0.25),
+    ];
+    let stiff = [
+        ("k_ss", 140000.0),
+        ("c_ss", 3500.0),
+        ("k_s1", 19000.0),
+        ("c_s1", 1900.0),
+        ("k_s2", 19500.0),
+        ("c_s2", 1800.0),
+        ("r", 0.45),
+    ];
+    let row = |label: &str, d: &[(&str, f64)]| {
+        let values: Vec<String> = d.iter().map(|(_, v)| v.to_string()).collect();
+        format!("{label},{}\n", values.join(","))
+    };
+    let csv = format!(
+        "point,k_ss,c_ss,k_s1,c_s1,k_s2,c_s2,r\n{}{}",
+        row("soft", &soft),
+        row("stiff", &stiff)
+    );
+    let (values, dominance) = monte_carlo(&csv, "5");
+    assert_eq!(values.len(), 10, "2 designs x 5 roads");
+    let fmu = Fmu::open(&vehicle_fmu()).unwrap();
+    for row in &values {
+        let seed: i32 = row["road"].parse().unwrap();
+        let design = if row["design"] == "soft" {
+            &soft
+        } else {
+            &stiff
+        };
+        let direct = direct_evaluation(&fmu, design, seed);
+        for (name, expected) in &direct {
+            assert_eq!(
+                number(row, name),
+                *expected,
+                "road {seed} {} {name}",
+                row["design"]
+            );
+        }
+        assert!(row["error"].is_empty());
+    }
+    assert_ne!(
+        values[0]["max_acc_seat"], values[2]["max_acc_seat"],
+        "roads differ"
+    );
+
+    assert_eq!(dominance.len(), 2, "both ordered pairs");
+    let fraction = |a: &str, b: &str, column: &str| {
+        let row = dominance
+            .iter()
+            .find(|r| r["design_a"] == a && r["design_b"] == b)
+            .unwrap();
+        let f = number(row, column);
+        assert!((0.0..=1.0).contains(&f), "{a} over {b} {column}: {f}");
+        f
+    };
+    for column in ["a_dominates_b_envelope", "a_dominates_b_peaks"] {
+        let sum = fraction("soft", "stiff", column) + fraction("stiff", "soft", column);
+        assert!(sum <= 1.0, "{column}: {sum}");
+    }
+}
+
+#[test]
+fn montecarlo_accepts_the_literature_table_as_it_is() {
+    let csv = std::fs::read_to_string(
+        mfde_test_support::workspace_root().join("data/literature_points.csv"),
+    )
+    .unwrap();
+    let (values, dominance) = monte_carlo(&csv, "1");
+    assert_eq!(values.len(), 18);
+    assert_eq!(values[0]["design"], "A");
+    assert_eq!(dominance.len(), 18 * 17);
+}
+
+#[test]
+fn response_on_the_double_bump_is_still_until_the_front_wheel_reaches_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("response");
+    succeed(&[
+        "response",
+        "--point",
+        "F",
+        "--design",
+        "k_ss=60000,c_ss=2000,k_s1=15000,c_s1=1000,k_s2=15000,c_s2=1000,r=0.3",
+        "--road",
+        "double-bump",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_valid_svg(&out.join("response.svg"));
+    let rows = assert_header(
+        &out.join("response.csv"),
+        &[
+            "design", "time", "acc_seat", "z_c", "d_1", "d_2", "v_1", "v_2",
+        ],
+    );
+    for label in ["F", "design"] {
+        let series: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| r["design"] == label)
+            .map(|r| (number(r, "time"), number(r, "acc_seat")))
+            .collect();
+        assert_eq!(series.len(), 5001, "{label}: 0 to 5 s at 1 ms");
+        // The first bump starts at x = 5 m, reached at t = 0.5 s at 10 m/s.
+        for &(t, acc) in series.iter().filter(|(t, _)| *t < 0.5) {
+            assert_eq!(acc, 0.0, "{label} at t = {t}");
+        }
+        let after: Vec<f64> = series
+            .iter()
+            .filter(|(t, _)| *t > 0.5 && *t < 0.6)
+            .map(|(_, acc)| *acc)
+            .collect();
+        assert!(
+            after.iter().all(|acc| *acc != 0.0),
+            "{label}: moving on the bump"
+        );
+    }
+}
+
+#[test]
+fn bad_inputs_fail_with_a_message_that_says_what_to_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let designs = dir.path().join("designs.csv");
+    std::fs::write(&designs, "point,k_sss,c_ss\nX,60000,2000\n").unwrap();
+    let message = fail(&[
+        "montecarlo",
+        "--designs",
+        designs.to_str().unwrap(),
+        "--roads",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        message.contains("`k_sss`") && message.contains("k_ss"),
+        "{message}"
+    );
+
+    std::fs::write(&designs, "label,k_ss\nX,60000\n").unwrap();
+    let message = fail(&[
+        "montecarlo",
+        "--designs",
+        designs.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(message.contains("`point`"), "{message}");
+
+    let message = fail(&["response", "--point", "C9", "--out", out.to_str().unwrap()]);
+    assert!(
+        message.contains("`C9`") && message.contains("C''4"),
+        "{message}"
+    );
+
+    let message = fail(&[
+        "response",
+        "--point",
+        "F",
+        "--road",
+        "bumpy",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        message.contains("`bumpy`") && message.contains("random:SEED"),
+        "{message}"
+    );
+
+    let message = fail(&[
+        "response",
+        "--design",
+        "k_ss=abc",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        message.contains("k_ss") && message.contains("number"),
+        "{message}"
+    );
+}
+
+#[test]
+fn montecarlo_files_do_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let designs = mfde_test_support::workspace_root().join("data/literature_points.csv");
+    let run = |threads: &str| {
+        let out = dir.path().join(format!("threads-{threads}"));
+        succeed(&[
+            "montecarlo",
+            "--designs",
+            designs.to_str().unwrap(),
+            "--roads",
+            "3",
+            "--threads",
+            threads,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        [
+            "montecarlo.csv",
+            "summary.csv",
+            "dominance.csv",
+            "montecarlo.svg",
+        ]
+        .map(|file| std::fs::read(out.join(file)).unwrap())
+    };
+    assert_eq!(run("1"), run("2"), "same bytes on 1 and 2 threads");
+}

@@ -1,0 +1,258 @@
+//! Every way an experiment configuration can be wrong says what and where, checked
+//! against the real vehicle FMU's model description.
+
+use mfde_test_support as common;
+
+use mfde::experiment::config::{ConfigSource, ExperimentConfig};
+use mfde::experiment::pool::Aggregate;
+use mfde::experiment::presets::preset;
+use mfde::fmi::{ModelDescription, read_model_description};
+
+fn model() -> ModelDescription {
+    read_model_description(&common::vehicle_fmu()).expect("model description")
+}
+
+/// The paper-acc-v1 preset with `edit` applied to its text.
+fn preset_with(edit: impl Fn(String) -> String) -> String {
+    edit(preset("paper-acc-v1").expect("preset").to_owned())
+}
+
+fn spec_error(text: &str) -> String {
+    let config = ExperimentConfig::parse(text, "test.toml").expect("parses");
+    config
+        .problem_spec(&model())
+        .expect_err("must be rejected")
+        .to_string()
+}
+
+#[test]
+fn the_presets_resolve_against_the_fmu() {
+    for name in mfde::experiment::presets::preset_names() {
+        let config = ExperimentConfig::parse(preset(name).expect("preset"), name).expect("parses");
+        let spec = config.problem_spec(&model()).expect("valid");
+        assert_eq!(spec.design.len(), 7);
+        assert_eq!(spec.design[0].name, "k_ss");
+        assert_eq!(
+            (spec.design[0].lower, spec.design[0].upper),
+            (50_000.0, 150_000.0)
+        );
+        assert_eq!(spec.design[6].name, "r");
+        assert!(
+            spec.objectives
+                .iter()
+                .all(|o| o.aggregate == Aggregate::Fmu)
+        );
+        assert_eq!(spec.plan.stop_time, 5.0);
+        assert_eq!(spec.plan.fixed.len(), 1, "road_seed");
+        assert_eq!(spec.plan.fixed[0].0.name, "road_seed");
+        let run = config.run_config().expect("valid optimizer");
+        assert_eq!(
+            (run.population_size, run.generations, run.seed),
+            (80, 240, 1)
+        );
+    }
+}
+
+#[test]
+fn bounds_default_to_the_fmus_min_and_max() {
+    let text = preset_with(|t| t.replace("lower = 50000.0\nupper = 150000.0\n", ""));
+    let config = ExperimentConfig::parse(&text, "test.toml").expect("parses");
+    let spec = config.problem_spec(&model()).expect("valid");
+    assert_eq!(
+        (spec.design[0].lower, spec.design[0].upper),
+        (50_000.0, 150_000.0)
+    );
+}
+
+#[test]
+fn a_typo_in_a_key_is_an_error_showing_its_line() {
+    let text = preset_with(|t| t.replace("population = 80", "populaton = 80"));
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("populaton"))
+        .expect("edited")
+        + 1;
+    let err = ExperimentConfig::parse(&text, "problem.toml")
+        .expect_err("unknown key")
+        .to_string();
+    assert!(err.contains("problem.toml"), "{err}");
+    assert!(err.contains(&format!("line {line}")), "{err}");
+    assert!(err.contains("populaton"), "{err}");
+    // An unknown table too.
+    let err = ExperimentConfig::parse("[simulaton]\nstop_time = 5.0\n", "p.toml")
+        .expect_err("unknown table")
+        .to_string();
+    assert!(err.contains("line 1") && err.contains("simulaton"), "{err}");
+}
+
+#[test]
+fn an_unknown_design_variable_suggests_or_lists_names() {
+    let err = spec_error(&preset_with(|t| {
+        t.replace("name = \"k_ss\"", "name = \"k_sss\"")
+    }));
+    assert!(err.contains("design variable `k_sss`"), "{err}");
+    assert!(err.contains("did you mean k_ss"), "{err}");
+    let err = spec_error(&preset_with(|t| {
+        t.replace("name = \"k_ss\"", "name = \"seat_stiffness\"")
+    }));
+    assert!(
+        err.contains("the variables are:") && err.contains("c_s2"),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_output_cannot_be_a_design_variable() {
+    let err = spec_error(&preset_with(|t| {
+        t.replace("name = \"k_ss\"", "name = \"acc_seat\"")
+    }));
+    assert!(
+        err.contains("`acc_seat`") && err.contains("not parameter"),
+        "{err}"
+    );
+    assert!(
+        err.contains("k_ss"),
+        "the error lists the parameters: {err}"
+    );
+}
+
+#[test]
+fn inverted_bounds_are_refused() {
+    let err = spec_error(&preset_with(|t| {
+        t.replace(
+            "lower = 50000.0\nupper = 150000.0",
+            "lower = 150000.0\nupper = 50000.0",
+        )
+    }));
+    assert!(err.contains("`k_ss`") && err.contains("swap"), "{err}");
+}
+
+#[test]
+fn bounds_outside_the_fmus_range_are_refused() {
+    let err = spec_error(&preset_with(|t| {
+        t.replace("upper = 150000.0", "upper = 200000.0")
+    }));
+    assert!(
+        err.contains("`k_ss`") && err.contains("[50000, 150000]"),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_objective_must_be_an_output() {
+    let err = spec_error(&preset_with(|t| {
+        t.replace("output = \"peak_v_1\"", "output = \"k_s1\"")
+    }));
+    assert!(
+        err.contains("`k_s1`") && err.contains("not output"),
+        "{err}"
+    );
+    assert!(
+        err.contains("peak_acc_seat"),
+        "the error lists the outputs: {err}"
+    );
+    let err = spec_error(&preset_with(|t| {
+        t.replace("output = \"peak_v_1\"", "output = \"peak_v1\"")
+    }));
+    assert!(err.contains("did you mean peak_v_1"), "{err}");
+}
+
+#[test]
+fn an_unknown_aggregate_lists_the_valid_ones() {
+    let text = preset_with(|t| t.replacen("aggregate = \"fmu\"", "aggregate = \"median\"", 1));
+    let err = ExperimentConfig::parse(&text, "p.toml")
+        .expect_err("unknown aggregate")
+        .to_string();
+    assert!(err.contains("median") && err.contains("peak"), "{err}");
+}
+
+#[test]
+fn a_fixed_parameter_and_a_design_variable_cannot_share_a_name() {
+    let err = spec_error(&preset_with(|t| t.replace("road_seed = 1", "k_ss = 1.0")));
+    assert!(err.contains("`k_ss`") && err.contains("both"), "{err}");
+}
+
+#[test]
+fn mutation_settings_parse_and_reach_the_algorithm() {
+    use mfde::optim::algorithms::{AlgorithmConfig, MutationFactor};
+    for (setting, expected) in [
+        ("\"fuzzy\"", MutationFactor::Fuzzy),
+        ("{ fixed = 0.5 }", MutationFactor::Fixed(0.5)),
+        (
+            "{ linear = [0.9, 0.1] }",
+            MutationFactor::LinearDecreasing { from: 0.9, to: 0.1 },
+        ),
+    ] {
+        let text =
+            preset_with(|t| t.replace("mutation = \"fuzzy\"", &format!("mutation = {setting}")));
+        let run = ExperimentConfig::parse(&text, "p.toml")
+            .expect("parses")
+            .run_config()
+            .expect("valid");
+        match run.algorithm {
+            AlgorithmConfig::Mfde(c) => assert_eq!(c.mutation_factor, expected),
+            other => panic!("expected mfde, got {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn the_saved_configuration_reads_back_identically() {
+    let config = ExperimentConfig::parse(preset("paper-5obj").expect("preset"), "p").expect("ok");
+    let text = config.to_toml();
+    assert_eq!(
+        ExperimentConfig::parse(&text, "saved").expect("parses"),
+        config
+    );
+}
+
+#[test]
+fn a_file_s_relative_fmu_path_is_taken_from_the_file_s_directory() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let write = |name: &str, fmu: &str| {
+        let path = dir.path().join(name);
+        let text = preset_with(|t| format!("[fmu]\npath = \"{fmu}\"\n\n{t}"));
+        std::fs::write(&path, text).expect("write config");
+        path
+    };
+    let relative = write("relative.toml", "models/v.fmu");
+    let (config, origin) = ExperimentConfig::load(ConfigSource::File(&relative)).expect("loads");
+    assert_eq!(config.fmu.path, Some(dir.path().join("models/v.fmu")));
+    assert_eq!(origin, relative.display().to_string());
+    let absolute = write("absolute.toml", "/opt/fmus/v.fmu");
+    let (config, _) = ExperimentConfig::load(ConfigSource::File(&absolute)).expect("loads");
+    assert_eq!(config.fmu.path, Some("/opt/fmus/v.fmu".into()));
+}
+
+#[test]
+fn a_preset_loads_as_its_text_parses_and_names_itself() {
+    let (config, origin) =
+        ExperimentConfig::load(ConfigSource::Preset("paper-acc-v1")).expect("loads");
+    let text = preset("paper-acc-v1").expect("preset");
+    assert_eq!(config, ExperimentConfig::parse(text, "x").expect("parses"));
+    assert_eq!(origin, "preset paper-acc-v1");
+    let unknown = ExperimentConfig::load(ConfigSource::Preset("no-such-preset"))
+        .expect_err("unknown preset")
+        .to_string();
+    assert!(
+        unknown.contains("unknown preset `no-such-preset`"),
+        "{unknown}"
+    );
+}
+
+#[test]
+fn an_unreadable_configuration_file_is_named_in_the_error() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let missing = dir.path().join("missing.toml");
+    let err = ExperimentConfig::load(ConfigSource::File(&missing))
+        .expect_err("missing file")
+        .to_string();
+    assert!(
+        err.contains(&format!(
+            "cannot read the configuration {}",
+            missing.display()
+        )),
+        "{err}"
+    );
+    assert!(err.contains("check the path"), "{err}");
+}

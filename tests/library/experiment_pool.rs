@@ -1,0 +1,125 @@
+//! The evaluation pool on the real vehicle FMU: thread-count independence, stepped
+//! aggregates against the FMU's own, time series, per-job overrides and failures.
+
+use mfde_test_support as common;
+
+use mfde::experiment::pool::{Aggregate, FmuPool, Plan, Probe, Settable};
+use mfde::fmi::Fmu;
+
+fn plan(fmu: &Fmu, probes: &[(&str, Aggregate)], extra: &[(&str, f64)]) -> Plan {
+    let model = fmu.model_description();
+    Plan {
+        fixed: extra
+            .iter()
+            .map(|(n, v)| (Settable::parameter(model, n).expect("parameter"), *v))
+            .collect(),
+        inputs: ["k_ss", "c_ss", "road_seed"]
+            .iter()
+            .map(|n| Settable::parameter(model, n).expect("parameter"))
+            .collect(),
+        probes: probes
+            .iter()
+            .map(|(n, a)| Probe::output(model, n, *a).expect("output"))
+            .collect(),
+        stop_time: 2.0,
+        step: 1e-3,
+    }
+}
+
+fn jobs(n: usize) -> Vec<Vec<f64>> {
+    (0..n)
+        .map(|i| {
+            let u = i as f64 / n as f64;
+            vec![
+                50_000.0 + 1e5 * u,
+                1000.0 + 3000.0 * (1.0 - u),
+                (i % 3 + 1) as f64,
+            ]
+        })
+        .collect()
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let fmu = Fmu::open(&common::vehicle_fmu()).expect("open");
+    let probes = [
+        ("peak_acc_seat", Aggregate::Fmu),
+        ("peak_v_1", Aggregate::Fmu),
+    ];
+    let one = FmuPool::new(&fmu, plan(&fmu, &probes, &[]), 1).expect("pool");
+    let two = FmuPool::new(&fmu, plan(&fmu, &probes, &[]), 2).expect("pool");
+    let batch = jobs(37);
+    let a = one.evaluate_jobs(&batch);
+    let b = two.evaluate_jobs(&batch);
+    assert_eq!(a, b);
+    // The same job twice on a reused instance gives the same bits (reset works).
+    assert_eq!(one.evaluate_jobs(&batch[..1]), a[..1].to_vec());
+    let values = a[0].as_ref().expect("evaluates");
+    assert!(
+        values.iter().all(|v| v.is_finite() && *v > 0.0),
+        "{values:?}"
+    );
+    // Different seeds give different roads, so different peaks.
+    assert_ne!(a[0], a[1]);
+}
+
+#[test]
+fn stepped_aggregates_agree_with_the_series_and_the_fmu() {
+    let fmu = Fmu::open(&common::vehicle_fmu()).expect("open");
+    let probes = [
+        ("acc_seat", Aggregate::Peak),
+        ("acc_seat", Aggregate::Rms),
+        ("acc_seat", Aggregate::Min),
+        ("acc_seat", Aggregate::Max),
+        ("peak_acc_seat", Aggregate::Final),
+        ("peak_acc_seat", Aggregate::Fmu),
+    ];
+    let pool = FmuPool::new(&fmu, plan(&fmu, &probes, &[]), 2).expect("pool");
+    let batch = jobs(3);
+    let aggregates = pool.evaluate_jobs(&batch);
+    let series = pool.time_series(&batch);
+    for (aggregate, series) in aggregates.iter().zip(&series) {
+        let a = aggregate.as_ref().expect("evaluates");
+        let s = series.as_ref().expect("records");
+        assert_eq!(s.time.len(), 2001);
+        assert_eq!(s.time[2000], 2.0);
+        let acc = &s.values[0];
+        let peak = acc.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let rms = (acc.iter().map(|v| v * v).sum::<f64>() / acc.len() as f64).sqrt();
+        assert_eq!(a[0], peak);
+        assert!((a[1] - rms).abs() <= 1e-12 * rms, "{} vs {rms}", a[1]);
+        assert_eq!(a[2], acc.iter().cloned().fold(f64::INFINITY, f64::min));
+        assert_eq!(a[3], acc.iter().cloned().fold(f64::NEG_INFINITY, f64::max));
+        // The FMU's running peak covers its internal steps, so it is at least the
+        // master's peak over the communication points; read at the end it is the same
+        // value however the master stepped.
+        assert!(a[4] >= peak - 1e-12, "{} < {peak}", a[4]);
+        assert_eq!(a[4], a[5]);
+        assert_eq!(*s.values[4].last().expect("samples"), a[4]);
+    }
+}
+
+#[test]
+fn a_failing_job_reports_the_fmu_message_and_the_next_job_runs() {
+    let fmu = Fmu::open(&common::vehicle_fmu()).expect("open");
+    let model = fmu.model_description();
+    let probes = [("peak_acc_seat", Aggregate::Fmu)];
+    let mut p = plan(&fmu, &probes, &[]);
+    p.inputs
+        .push(Settable::parameter(model, "fault_time").expect("parameter"));
+    let pool = FmuPool::new(&fmu, p, 2).expect("pool");
+    let mut batch = jobs(4);
+    for (i, job) in batch.iter_mut().enumerate() {
+        job.push(if i % 2 == 0 { -1.0 } else { 1.0 });
+    }
+    let results = pool.evaluate_jobs(&batch);
+    assert!(results[0].is_ok() && results[2].is_ok(), "{results:?}");
+    for failed in [&results[1], &results[3]] {
+        let message = &failed.as_ref().expect_err("fault injected").message;
+        assert!(message.contains("fmi2DoStep"), "{message}");
+    }
+    // A job with the wrong number of values fails alone.
+    let results = pool.evaluate_jobs(&[vec![1.0], batch[0].clone()]);
+    assert!(results[0].is_err());
+    assert!(results[1].is_ok());
+}

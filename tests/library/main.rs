@@ -1,0 +1,12 @@
+//! The `mfde` library's integration tests, in one binary (one link instead of one per
+//! file): the importer against fixture FMUs, model-description parsing and fuzzing,
+//! float formatting, experiment configurations and the evaluation pool. Tests that run
+//! the `mfde` binary are in `tests/cli/`.
+
+mod experiment_config;
+mod experiment_pool;
+mod fmi_instance;
+mod fmi_model_description_proptest;
+mod fuzz_model_description;
+mod hardening_pool;
+mod python_float_repr;
