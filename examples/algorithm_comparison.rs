@@ -3,11 +3,9 @@
 //!
 //! `cargo run --release --example algorithm_comparison -- [seeds | first..=last] [algorithm or JSON config ...]`
 
-use std::ops::ControlFlow;
-
 use mfde::optim::algorithms::AlgorithmConfig;
+use mfde::optim::driver::{Driver, DriverSettings};
 use mfde::optim::indicators::hypervolume;
-use mfde::optim::observer::GenerationSnapshot;
 use mfde::optim::problems::Benchmark;
 use mfde::optim::run::{RunConfig, Runner};
 
@@ -51,8 +49,10 @@ fn main() -> anyhow::Result<()> {
                         hv_reference: None,
                         threads: 1,
                     };
-                    let mut runner = Runner::new(&problem, config)?;
-                    runner.run(&mut |_: &GenerationSnapshot| ControlFlow::Continue(()));
+                    let mut driver =
+                        Driver::new(Runner::new(&problem, config)?, DriverSettings::default());
+                    driver.run(&mut [])?;
+                    let runner = driver.runner();
                     let front: Vec<Vec<f64>> = runner
                         .first_front()
                         .iter()

@@ -9,7 +9,6 @@
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
@@ -17,9 +16,11 @@ use anyhow::Context;
 use clap::Args;
 use serde::Deserialize;
 
-use super::optimize::{algorithm_by_name, final_quality, run_config};
+use crate::session::{algorithm_by_name, benchmark_run_config as run_config, final_quality};
 use mfde::experiment::output::{ensure_directory, write_atomically, write_csv_atomically};
 use mfde::optim::algorithms::AlgorithmConfig;
+use mfde::optim::driver::{Driver, DriverSettings};
+use mfde::optim::parallel::indexed_map;
 use mfde::optim::problem::Problem;
 use mfde::optim::problems::Benchmark;
 use mfde::optim::run::Runner;
@@ -139,36 +140,20 @@ fn run_jobs(
     args: &BenchSuiteArgs,
     threads: usize,
 ) -> anyhow::Result<Vec<SuiteRun>> {
-    let next = AtomicUsize::new(0);
     // About twenty progress lines, whatever the number of runs.
     let progress_step = jobs.len().div_ceil(20).max(1);
-    let results: Mutex<Vec<Option<anyhow::Result<SuiteRun>>>> =
-        Mutex::new((0..jobs.len()).map(|_| None).collect());
-    std::thread::scope(|scope| {
-        for _ in 0..threads.min(jobs.len()) {
-            scope.spawn(|| {
-                loop {
-                    let index = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&(p, algorithm, seed)) = jobs.get(index) else {
-                        break;
-                    };
-                    let outcome = one_run(&benchmarks[p], algorithm, seed, args);
-                    let mut results = results.lock().unwrap_or_else(|e| e.into_inner());
-                    results[index] = Some(outcome);
-                    let done = results.iter().filter(|r| r.is_some()).count();
-                    if done % progress_step == 0 || done == jobs.len() {
-                        eprintln!("{done}/{} runs", jobs.len());
-                    }
-                }
-            });
+    let done = AtomicUsize::new(0);
+    let mut workers = vec![(); threads.clamp(1, jobs.len().max(1))];
+    indexed_map(&mut workers, jobs, |(), _, &(p, algorithm, seed)| {
+        let outcome = one_run(&benchmarks[p], algorithm, seed, args);
+        let done = done.fetch_add(1, Ordering::Relaxed) + 1;
+        if done.is_multiple_of(progress_step) || done == jobs.len() {
+            eprintln!("{done}/{} runs", jobs.len());
         }
-    });
-    results
-        .into_inner()
-        .unwrap_or_else(|e| e.into_inner())
-        .into_iter()
-        .map(|r| r.context("a benchmark worker stopped before finishing its run")?)
-        .collect()
+        outcome
+    })
+    .into_iter()
+    .collect()
 }
 
 fn one_run(
@@ -186,12 +171,10 @@ fn one_run(
         1,
     );
     let started = Instant::now();
-    let mut runner = Runner::new(benchmark, config)?;
-    while !runner.is_finished() {
-        runner.step();
-    }
+    let mut driver = Driver::new(Runner::new(benchmark, config)?, DriverSettings::default());
+    driver.run(&mut [])?;
     let wall_seconds = started.elapsed().as_secs_f64();
-    let (hypervolume, igd) = final_quality(&runner, benchmark);
+    let (hypervolume, igd) = final_quality(driver.runner().population(), benchmark);
     Ok(SuiteRun {
         problem: benchmark.name().to_owned(),
         algorithm: algorithm.to_owned(),

@@ -13,6 +13,7 @@ mod optimize;
 mod paper;
 mod progress;
 mod response;
+mod session;
 mod simulate;
 mod tui;
 mod tui_bridge;
@@ -37,7 +38,9 @@ pub enum Command {
     Inspect(inspect::InspectArgs),
     /// Simulate an FMI 2.0 Co-Simulation FMU and write the result as CSV.
     Simulate(simulate::SimulateArgs),
-    /// Run one algorithm on one benchmark problem and write front.csv, history.csv, run.json.
+    /// Optimise an FMU (a preset or a TOML config) or a benchmark problem headless; write
+    /// the run directory (front.csv, history.csv, population.csv, run.json, plots,
+    /// checkpoints).
     Optimize(optimize::OptimizeArgs),
     /// Run every algorithm on the benchmark problems over many seeds; write suite.csv and
     /// suite.md (medians and IQRs of HV and IGD beside pymoo 0.6.2's).

@@ -1,11 +1,14 @@
-//! Progress of a run on stderr: an indicatif bar when stderr is a terminal, otherwise
-//! one plain line per tenth of the run (logs and CI), nothing with `--quiet`.
+//! Progress of a run on stderr, as an observer of its driver: an indicatif bar when
+//! stderr is a terminal, otherwise one plain line per tenth of the run (logs and CI),
+//! nothing with `--quiet`.
 
 use std::io::IsTerminal;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use mfde::optim::observer::GenerationSnapshot;
+use std::ops::ControlFlow;
+
+use mfde::optim::observer::{Finish, GenerationSnapshot, Observer, ObserverError, RunView};
 
 /// See the module documentation.
 pub struct Progress {
@@ -65,12 +68,20 @@ impl Progress {
             }
         }
     }
+}
+
+impl Observer for Progress {
+    fn observe(&mut self, view: &RunView<'_>) -> Result<ControlFlow<()>, ObserverError> {
+        self.update(view.snapshot);
+        Ok(ControlFlow::Continue(()))
+    }
 
     /// Removes the bar (the final summary is printed by the caller).
-    pub fn finish(self) {
-        if let Mode::Bar(bar) = self.mode {
+    fn finish(&mut self, _: &RunView<'_>, _: &Finish) -> Result<(), ObserverError> {
+        if let Mode::Bar(bar) = &self.mode {
             bar.finish_and_clear();
         }
+        Ok(())
     }
 }
 

@@ -174,6 +174,18 @@ impl Problem for FmuProblem {
             .collect()
     }
 
+    fn objective_units(&self) -> Vec<Option<String>> {
+        self.spec
+            .objectives
+            .iter()
+            .map(|o| o.unit.clone())
+            .collect()
+    }
+
+    fn variable_units(&self) -> Vec<Option<String>> {
+        self.spec.design.iter().map(|d| d.unit.clone()).collect()
+    }
+
     fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>> {
         let results: Vec<Result<Vec<f64>, EvalError>> = self
             .evaluator

@@ -6,6 +6,7 @@
 //! ([`output`]). Nothing here knows the paper; that is [`crate::paper`].
 
 pub mod config;
+pub mod events;
 pub mod fmu_problem;
 pub mod isolate;
 pub mod output;
@@ -13,4 +14,5 @@ pub mod plots;
 pub mod pool;
 pub mod presets;
 pub mod run_dir;
+pub mod table;
 pub mod tradeoff;

@@ -1,5 +1,7 @@
-//! The output directory of `mfde optimize`, written atomically file by file (through
-//! [`crate::experiment::output`]) so that a reader or a crash never sees half a file:
+//! The output directory of a run, written by [`RunDirectory`], an observer of the run's
+//! [`Driver`](crate::optim::driver::Driver). Every file is written atomically or only
+//! appended to (a reader or a crash never sees half a file), and every number follows
+//! the result files' float rule ([`super::table`]):
 //!
 //! - `run.json`: [`RunRecord`]: configuration, seed, mfde version, FMU path and GUID,
 //!   timings, evaluation and failure counts with the first failure messages;
@@ -17,28 +19,33 @@
 //! - `front.svg`: the final population in the plane of the first two objectives, first
 //!   front coloured, trade-off point marked; `history.svg`: F, diversity and
 //!   hypervolume over the generations ([`super::plots`]);
-//! - `checkpoint.json`: the runner's state, every `checkpoint_every` generations, on
-//!   Ctrl-C and at the end; `--resume <dir>` continues from it.
+//! - `checkpoint.json`: the runner's state and the length of the two growing tables,
+//!   every `checkpoint_every` generations, when a run stops early and at the end;
+//!   `--resume <dir>` continues from it.
 //!
-//! On resume, the rows of `history.csv` and `population.csv` up to the checkpoint's
-//! generation are kept and the later ones replaced, so a resumed run's files equal an
-//! uninterrupted run's (elapsed times aside).
+//! `history.csv` and `population.csv` grow: each checkpoint appends the rows of the
+//! generations since the last one, then replaces `checkpoint.json`, which records how
+//! long both tables were. A resume cuts them back to those lengths, so a resumed run's
+//! files equal an uninterrupted run's (elapsed times aside), whenever it was killed.
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::fmu_problem::FailureLog;
+use super::output::{ensure_directory, write_json_atomically};
 use super::plots::{
     FrontPlot, HistoryPoint, NamedPoint, axis_label, front_plot_svg, history_plot_svg, write_svg,
 };
+use super::table::{AppendTable, Cell, Num, write_table};
 use super::tradeoff::{Tradeoff, tradeoff_point};
-use crate::experiment::output::{ensure_directory, write_csv_atomically, write_json_atomically};
 use crate::optim::fuzzy::{FuzzyState, INPUT_SETS};
-use crate::optim::observer::GenerationSnapshot;
+use crate::optim::observer::{Finish, GenerationSnapshot, Observer, ObserverError, RunView};
+use crate::optim::population::Individual;
 use crate::optim::problem::Problem;
-use crate::optim::run::{Checkpoint, RunConfig, Runner};
+use crate::optim::run::{Checkpoint, RunConfig};
 
 /// File names inside a run directory.
 pub mod files {
@@ -90,7 +97,7 @@ pub struct RunRecord {
     pub seed: u64,
     /// Evaluation threads.
     pub threads: usize,
-    /// `finished` or `interrupted`.
+    /// `finished`, `interrupted` (Ctrl-C, a TUI quit) or `stopped` (`--stop-at`).
     pub outcome: &'static str,
     /// Completed generations.
     pub generations_completed: usize,
@@ -102,7 +109,7 @@ pub struct RunRecord {
     pub failed_evaluations: usize,
     /// Failures seen by this session, with the first messages.
     pub failures: FailureLog,
-    /// Wall time of this session, s.
+    /// Wall time of this session, s (without the time a paused TUI waited).
     pub wall_seconds: f64,
     /// Evaluations per second of this session.
     pub evaluations_per_second: f64,
@@ -112,70 +119,125 @@ pub struct RunRecord {
     pub final_igd: Option<f64>,
 }
 
+/// What `run.json` says of a run besides what the driver knows.
+#[derive(Clone, Debug)]
+pub struct RunInfo {
+    /// Where the problem came from (`preset paper-5obj`, a config path, `benchmark`).
+    pub source: String,
+    /// The FMU, for FMU runs.
+    pub fmu: Option<FmuRecord>,
+    /// Evaluation threads.
+    pub threads: usize,
+}
+
+/// Adds problem-specific figures to `run.json` (failure messages, IGD, ...).
+pub type RecordExtras<'a> = Box<dyn Fn(&RunView<'_>, &mut RunRecord) + Send + 'a>;
+
+/// `checkpoint.json`: the runner's state and the lengths of the growing tables.
+#[derive(Debug, Serialize, Deserialize)]
+struct RunCheckpoint {
+    #[serde(flatten)]
+    run: Checkpoint,
+    /// Bytes of `history.csv` and `population.csv` at the checkpoint.
+    tables: TableLengths,
+}
+
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+struct TableLengths {
+    history: u64,
+    population: u64,
+}
+
 /// `tradeoff.json`.
 #[derive(Clone, Debug, Serialize)]
 struct TradeoffRecord<'a> {
     /// Size of the final first front.
     front_size: usize,
-    /// Design variable names and values of the chosen point.
+    /// Design variable names and values of the chosen point, in the problem's order.
     #[serde(serialize_with = "as_map")]
     design: Vec<(&'a str, f64)>,
-    /// Objective names and values of the chosen point.
+    /// Objective names and values of the chosen point, in the problem's order.
     #[serde(serialize_with = "as_map")]
     objectives: Vec<(&'a str, f64)>,
     #[serde(flatten)]
     choice: Tradeoff,
 }
 
-/// Name-value pairs as a JSON object, in their order.
-fn as_map<S: serde::Serializer>(pairs: &[(&str, f64)], serializer: S) -> Result<S::Ok, S::Error> {
-    serializer.collect_map(pairs.iter().map(|(k, v)| (k, v)))
-}
-
-/// The files of one run being written; see the module documentation.
-pub struct RunDirectory {
+/// The files of one run; see the module documentation.
+pub struct RunDirectory<'a> {
     dir: PathBuf,
-    population_header: Vec<String>,
-    n_objectives: usize,
-    population_rows: Vec<Vec<String>>,
-    history_rows: Vec<Vec<String>>,
+    info: RunInfo,
+    extras: RecordExtras<'a>,
+    history: AppendTable,
+    population: AppendTable,
+    /// The plotted quantities of every generation so far, for `history.svg`.
+    history_points: Vec<HistoryPoint>,
     /// Elapsed seconds before this session (from the kept history).
     elapsed_before: f64,
+    resumed_from: Option<usize>,
     last_recorded: Option<usize>,
 }
 
-impl RunDirectory {
-    /// A new run in `dir` (created if missing).
-    pub fn create(dir: &Path, problem: &dyn Problem) -> anyhow::Result<RunDirectory> {
+impl<'a> RunDirectory<'a> {
+    /// A new run of `problem` in `dir` (created if missing).
+    pub fn create(
+        dir: &Path,
+        problem: &dyn Problem,
+        info: RunInfo,
+        extras: RecordExtras<'a>,
+    ) -> anyhow::Result<RunDirectory<'a>> {
         ensure_directory(dir)?;
         Ok(RunDirectory {
+            history: AppendTable::create(&dir.join(files::HISTORY), &history_header())?,
+            population: AppendTable::create(
+                &dir.join(files::POPULATION),
+                &population_header(problem),
+            )?,
             dir: dir.to_owned(),
-            population_header: population_header(problem),
-            n_objectives: problem.n_objectives(),
-            population_rows: Vec::new(),
-            history_rows: Vec::new(),
+            info,
+            extras,
+            history_points: Vec::new(),
             elapsed_before: 0.0,
+            resumed_from: None,
             last_recorded: None,
         })
     }
 
-    /// Continues the run in `dir` at `generation`: keeps the rows written up to it.
+    /// Continues the run in `dir` from its checkpoint: keeps the rows written up to it
+    /// and cuts off any written after.
     pub fn resume(
         dir: &Path,
         problem: &dyn Problem,
-        generation: usize,
-    ) -> anyhow::Result<RunDirectory> {
-        let mut run = RunDirectory::create(dir, problem)?;
-        run.history_rows = rows_up_to(&dir.join(files::HISTORY), generation)?;
-        run.population_rows = rows_up_to(&dir.join(files::POPULATION), generation)?;
-        let elapsed_column = history_header().len() - 1;
-        run.elapsed_before = run
-            .history_rows
-            .last()
-            .and_then(|row| row.get(elapsed_column)?.parse().ok())
-            .unwrap_or(0.0);
-        run.last_recorded = run.history_rows.last().map(|_| generation);
-        Ok(run)
+        info: RunInfo,
+        extras: RecordExtras<'a>,
+    ) -> anyhow::Result<RunDirectory<'a>> {
+        let checkpoint = read_checkpoint(dir)?;
+        let generation = checkpoint.run.generation;
+        let history_path = dir.join(files::HISTORY);
+        let history =
+            AppendTable::resume(&history_path, &history_header(), checkpoint.tables.history)?;
+        let population = AppendTable::resume(
+            &dir.join(files::POPULATION),
+            &population_header(problem),
+            checkpoint.tables.population,
+        )?;
+        let kept = read_history(&history_path)?;
+        Ok(RunDirectory {
+            dir: dir.to_owned(),
+            info,
+            extras,
+            history,
+            population,
+            elapsed_before: kept.last().map_or(0.0, |row| row.elapsed_s),
+            history_points: kept.iter().map(HistoryReadBack::point).collect(),
+            resumed_from: Some(generation),
+            last_recorded: Some(generation),
+        })
+    }
+
+    /// Reads the runner's checkpoint of a run directory.
+    pub fn load_checkpoint(dir: &Path) -> anyhow::Result<Checkpoint> {
+        Ok(read_checkpoint(dir)?.run)
     }
 
     /// The directory.
@@ -188,81 +250,45 @@ impl RunDirectory {
         self.dir.join(name)
     }
 
-    /// Reads the checkpoint of a run directory.
-    pub fn load_checkpoint(dir: &Path) -> anyhow::Result<Checkpoint> {
-        let path = dir.join(files::CHECKPOINT);
-        Checkpoint::load(&path).with_context(|| {
-            format!(
-                "cannot resume from {}: it needs the {} of an earlier `mfde optimize --out {}`",
-                dir.display(),
-                files::CHECKPOINT,
-                dir.display()
-            )
-        })
-    }
-
-    /// Records one generation's history row and population (once per generation).
-    pub fn record(&mut self, runner: &Runner<'_>, snapshot: &GenerationSnapshot) {
+    /// Queues one generation's history row and population (once per generation).
+    fn record(&mut self, view: &RunView<'_>) -> Result<(), ObserverError> {
+        let snapshot = view.snapshot;
         if self
             .last_recorded
             .is_some_and(|last| snapshot.generation <= last)
         {
-            return;
+            return Ok(());
         }
         self.last_recorded = Some(snapshot.generation);
-        self.history_rows
-            .push(history_row(snapshot, self.elapsed_before));
-        let generation = snapshot.generation.to_string();
-        for (index, individual) in runner.population().iter().enumerate() {
-            let mut row = vec![generation.clone(), index.to_string()];
-            row.extend(individual_cells(individual, self.n_objectives));
-            self.population_rows.push(row);
+        let row = HistoryRow::of(snapshot, self.elapsed_before);
+        self.history_points.push(row.point());
+        self.history.push(row)?;
+        for (index, individual) in view.population.iter().enumerate() {
+            self.population.push(PopulationRow {
+                generation: snapshot.generation,
+                individual: index,
+                member: MemberCells::of(individual, view.problem.n_objectives()),
+            })?;
         }
+        Ok(())
     }
 
-    /// Writes `checkpoint.json` atomically.
-    pub fn write_checkpoint(&self, runner: &Runner<'_>) -> anyhow::Result<()> {
-        write_json_atomically(&self.file(files::CHECKPOINT), &runner.checkpoint())
+    /// `front.svg` (first two objectives; none for a single objective) and
+    /// `history.svg`.
+    fn write_plots(&self, view: &RunView<'_>, tradeoff: Option<&[f64]>) -> anyhow::Result<()> {
+        let title = view.problem.name();
+        if let Some(plot) = front_plot(view.problem, view.population, title, tradeoff) {
+            write_svg(&self.file(files::FRONT_SVG), &front_plot_svg(&plot)?)?;
+        }
+        let svg = history_plot_svg(title, &self.history_points)?;
+        write_svg(&self.file(files::HISTORY_SVG), &svg)?;
+        Ok(())
     }
 
-    /// Writes `history.csv` and `population.csv` (at checkpoints, so a resume finds them
-    /// up to date).
-    pub fn write_tables(&self) -> anyhow::Result<()> {
-        write_csv_atomically(
-            &self.file(files::HISTORY),
-            &history_header(),
-            self.history_rows.iter().cloned(),
-        )?;
-        write_csv_atomically(
-            &self.file(files::POPULATION),
-            &self.population_header,
-            self.population_rows.iter().cloned(),
-        )
-    }
-
-    /// Writes every result file and the checkpoint.
-    pub fn write_results(
-        &self,
-        problem: &dyn Problem,
-        runner: &Runner<'_>,
-        record: &RunRecord,
-    ) -> anyhow::Result<()> {
-        self.write_tables()?;
-        write_front(&self.file(files::FRONT), problem, runner)?;
-        let tradeoff = self.write_tradeoff(problem, runner)?;
-        self.write_plots(problem, runner, tradeoff.as_ref())?;
-        self.write_checkpoint(runner)?;
-        write_json_atomically(&self.file(files::RUN), record)
-    }
-
-    /// Writes `tradeoff.json` and returns the chosen point (`None` if no evaluation
+    /// `tradeoff.json`; returns the chosen objectives (`None` if no evaluation
     /// succeeded).
-    fn write_tradeoff(
-        &self,
-        problem: &dyn Problem,
-        runner: &Runner<'_>,
-    ) -> anyhow::Result<Option<Vec<f64>>> {
-        let front = runner.first_front();
+    fn write_tradeoff(&self, view: &RunView<'_>) -> anyhow::Result<Option<Vec<f64>>> {
+        let front: Vec<&Individual> = first_front(view.population).collect();
         let objectives: Vec<Vec<f64>> = front
             .iter()
             .filter_map(|i| i.objectives().map(<[f64]>::to_vec))
@@ -270,111 +296,162 @@ impl RunDirectory {
         let Some(choice) = tradeoff_point(&objectives) else {
             return Ok(None);
         };
-        let variable_names = problem.variable_names();
-        let objective_names = problem.objective_names();
+        let variable_names = view.problem.variable_names();
+        let objective_names = view.problem.objective_names();
         let chosen = front[choice.index];
         let record = TradeoffRecord {
             front_size: front.len(),
-            design: variable_names
-                .iter()
-                .map(String::as_str)
-                .zip(chosen.x.iter().copied())
-                .collect(),
-            objectives: objective_names
-                .iter()
-                .map(String::as_str)
-                .zip(objectives[choice.index].iter().copied())
-                .collect(),
+            design: names_to_values(&variable_names, &chosen.x),
+            objectives: names_to_values(&objective_names, &objectives[choice.index]),
             choice,
         };
         write_json_atomically(&self.file(files::TRADEOFF), &record)?;
         Ok(Some(objectives[record.choice.index].clone()))
     }
 
-    /// `front.svg` (first two objectives; none for a single objective) and
-    /// `history.svg`.
-    fn write_plots(
-        &self,
-        problem: &dyn Problem,
-        runner: &Runner<'_>,
-        tradeoff: Option<&Vec<f64>>,
-    ) -> anyhow::Result<()> {
-        let names = problem.objective_names();
-        let title = problem.name();
-        if names.len() >= 2 {
-            let plane = |f: &[f64]| (f[0], f[1]);
-            let (mut first_front, mut dominated) = (Vec::new(), Vec::new());
-            for individual in runner.population() {
-                if let Some(f) = individual.objectives() {
-                    let target = if individual.rank == 0 {
-                        &mut first_front
-                    } else {
-                        &mut dominated
-                    };
-                    target.push(plane(f));
-                }
-            }
-            let plot = FrontPlot {
-                title: title.to_owned(),
-                x_label: axis_label(&names[0], None),
-                y_label: axis_label(&names[1], None),
-                dominated,
-                first_front,
-                literature: Vec::new(),
-                trade_off: tradeoff.map(|f| NamedPoint {
-                    label: "trade-off".to_owned(),
-                    x: f[0],
-                    y: f[1],
-                }),
-            };
-            write_svg(&self.file(files::FRONT_SVG), &front_plot_svg(&plot)?)?;
-        }
-        let svg = history_plot_svg(title, &self.history_points())?;
-        write_svg(&self.file(files::HISTORY_SVG), &svg)?;
-        Ok(())
-    }
-
-    /// The plotted quantities of the history rows.
-    fn history_points(&self) -> Vec<HistoryPoint> {
-        let hv_column = history_header().len() - 2;
-        let number = |row: &[String], k: usize| row.get(k).and_then(|v| v.parse::<f64>().ok());
-        self.history_rows
-            .iter()
-            .filter_map(|row| {
-                Some(HistoryPoint {
-                    generation: row.first()?.parse().ok()?,
-                    mutation_factor: number(row, HISTORY_F_COLUMN),
-                    diversity: number(row, HISTORY_F_COLUMN + 1),
-                    hypervolume: number(row, hv_column),
-                })
-            })
-            .collect()
+    fn record_of(&self, view: &RunView<'_>, finish: &Finish) -> RunRecord {
+        let snapshot = view.snapshot;
+        let wall_seconds = finish.run_time.as_secs_f64();
+        let mut record = RunRecord {
+            mfde_version: env!("CARGO_PKG_VERSION"),
+            problem: view.problem.name().to_owned(),
+            source: self.info.source.clone(),
+            fmu: self.info.fmu.clone(),
+            config: view.config.clone(),
+            seed: view.config.seed,
+            threads: self.info.threads,
+            outcome: finish.ending.name(),
+            generations_completed: snapshot.generation,
+            resumed_from_generation: self.resumed_from,
+            evaluations: snapshot.evaluations,
+            failed_evaluations: snapshot.failed_evaluations,
+            failures: FailureLog::default(),
+            wall_seconds,
+            evaluations_per_second: finish.session_evaluations as f64 / wall_seconds.max(1e-9),
+            final_hypervolume: snapshot.hypervolume,
+            final_igd: None,
+        };
+        (self.extras)(view, &mut record);
+        record
     }
 }
 
-/// Position of `F` in `history.csv` (diversity follows it).
-const HISTORY_F_COLUMN: usize = 3;
+impl Observer for RunDirectory<'_> {
+    fn observe(&mut self, view: &RunView<'_>) -> Result<ControlFlow<()>, ObserverError> {
+        self.record(view)?;
+        Ok(ControlFlow::Continue(()))
+    }
 
-/// Rows of a CSV file whose first column (the generation) is at most `generation`.
-fn rows_up_to(path: &Path, generation: usize) -> anyhow::Result<Vec<Vec<String>>> {
-    let mut reader = csv::Reader::from_path(path).with_context(|| {
+    /// Appends the queued rows, then replaces `checkpoint.json` with their lengths.
+    fn checkpoint(
+        &mut self,
+        _view: &RunView<'_>,
+        checkpoint: &Checkpoint,
+    ) -> Result<(), ObserverError> {
+        let tables = TableLengths {
+            history: self.history.flush()?,
+            population: self.population.flush()?,
+        };
+        let file = RunCheckpoint {
+            run: checkpoint.clone(),
+            tables,
+        };
+        write_json_atomically(&self.file(files::CHECKPOINT), &file)?;
+        Ok(())
+    }
+
+    fn finish(&mut self, view: &RunView<'_>, finish: &Finish) -> Result<(), ObserverError> {
+        write_front(&self.file(files::FRONT), view.problem, view.population)?;
+        let tradeoff = self.write_tradeoff(view)?;
+        self.write_plots(view, tradeoff.as_deref())?;
+        write_json_atomically(&self.file(files::RUN), &self.record_of(view, finish))?;
+        Ok(())
+    }
+}
+
+fn read_checkpoint(dir: &Path) -> anyhow::Result<RunCheckpoint> {
+    let path = dir.join(files::CHECKPOINT);
+    let resume_hint = || {
         format!(
-            "cannot read {} to resume; the run directory is incomplete",
-            path.display()
+            "cannot resume from {}: it needs the {} of an earlier `mfde optimize --out {}` or `mfde tui --out {}`",
+            dir.display(),
+            files::CHECKPOINT,
+            dir.display(),
+            dir.display()
         )
-    })?;
-    let mut rows = Vec::new();
-    for record in reader.records() {
-        let record = record.with_context(|| format!("{} is not valid CSV", path.display()))?;
-        let row_generation: usize = record
-            .get(0)
-            .and_then(|g| g.parse().ok())
-            .with_context(|| format!("{} has a row without a generation", path.display()))?;
-        if row_generation <= generation {
-            rows.push(record.iter().map(str::to_owned).collect());
+    };
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read {}", path.display()))
+        .with_context(resume_hint)?;
+    serde_json::from_str(&text)
+        .with_context(|| {
+            format!(
+                "{} is not a checkpoint of this version of mfde",
+                path.display()
+            )
+        })
+        .with_context(resume_hint)
+}
+
+/// The members of the first front that were evaluated successfully.
+pub fn first_front(population: &[Individual]) -> impl Iterator<Item = &Individual> {
+    population
+        .iter()
+        .filter(|i| i.rank == 0 && i.objectives().is_some())
+}
+
+fn names_to_values<'n>(names: &'n [String], values: &[f64]) -> Vec<(&'n str, f64)> {
+    names
+        .iter()
+        .map(String::as_str)
+        .zip(values.iter().copied())
+        .collect()
+}
+
+/// Name-value pairs as a JSON object, in their order.
+fn as_map<S: serde::Serializer>(pairs: &[(&str, f64)], serializer: S) -> Result<S::Ok, S::Error> {
+    serializer.collect_map(pairs.iter().map(|(k, v)| (k, v)))
+}
+
+/// The population in the plane of its first two objectives, as `front.svg` and the
+/// TUI's exports draw it (`None` for a single objective).
+pub fn front_plot(
+    problem: &dyn Problem,
+    population: &[Individual],
+    title: &str,
+    tradeoff: Option<&[f64]>,
+) -> Option<FrontPlot> {
+    let names = problem.objective_names();
+    if names.len() < 2 {
+        return None;
+    }
+    let units = problem.objective_units();
+    let label = |k: usize| axis_label(&names[k], units.get(k).and_then(Option::as_deref));
+    let plane = |f: &[f64]| (f[0], f[1]);
+    let (mut first, mut dominated) = (Vec::new(), Vec::new());
+    for individual in population {
+        if let Some(f) = individual.objectives() {
+            let target = if individual.rank == 0 {
+                &mut first
+            } else {
+                &mut dominated
+            };
+            target.push(plane(f));
         }
     }
-    Ok(rows)
+    Some(FrontPlot {
+        title: title.to_owned(),
+        x_label: label(0),
+        y_label: label(1),
+        dominated,
+        first_front: first,
+        literature: Vec::new(),
+        trade_off: tradeoff.map(|f| NamedPoint {
+            label: "trade-off".to_owned(),
+            x: f[0],
+            y: f[1],
+        }),
+    })
 }
 
 fn population_header(problem: &dyn Problem) -> Vec<String> {
@@ -391,25 +468,47 @@ fn individual_header(problem: &dyn Problem) -> Vec<String> {
     header
 }
 
-fn individual_cells(individual: &crate::optim::population::Individual, m: usize) -> Vec<String> {
-    let mut row: Vec<String> = individual.x.iter().map(f64::to_string).collect();
-    match individual.objectives() {
-        Some(f) => row.extend(f.iter().map(f64::to_string)),
-        None => row.extend(std::iter::repeat_n(String::new(), m)),
+/// One individual's cells: variables, objectives (empty for a failed evaluation),
+/// rank, crowding.
+#[derive(Serialize)]
+struct MemberCells {
+    x: Vec<Num>,
+    objectives: Vec<Cell>,
+    rank: usize,
+    crowding: Num,
+}
+
+impl MemberCells {
+    fn of(individual: &Individual, n_objectives: usize) -> MemberCells {
+        MemberCells {
+            x: individual.x.iter().map(|&v| Num(v)).collect(),
+            objectives: match individual.objectives() {
+                Some(f) => f.iter().map(|&v| Cell(Some(v))).collect(),
+                None => vec![Cell(None); n_objectives],
+            },
+            rank: individual.rank,
+            crowding: Num(individual.crowding),
+        }
     }
-    row.push(individual.rank.to_string());
-    row.push(individual.crowding.to_string());
-    row
+}
+
+/// A row of `population.csv`.
+#[derive(Serialize)]
+struct PopulationRow {
+    generation: usize,
+    individual: usize,
+    member: MemberCells,
 }
 
 /// The final population, first front first: variables, objectives, rank, crowding.
-pub fn write_front(path: &Path, problem: &dyn Problem, runner: &Runner<'_>) -> anyhow::Result<()> {
+pub fn write_front(
+    path: &Path,
+    problem: &dyn Problem,
+    population: &[Individual],
+) -> anyhow::Result<()> {
     let m = problem.n_objectives();
-    let rows = runner
-        .population()
-        .iter()
-        .map(|individual| individual_cells(individual, m));
-    write_csv_atomically(path, &individual_header(problem), rows)
+    let rows = population.iter().map(|i| MemberCells::of(i, m));
+    write_table(path, &individual_header(problem), rows)
 }
 
 /// The columns of `history.csv`.
@@ -444,26 +543,81 @@ pub fn history_header() -> Vec<String> {
     header
 }
 
-/// One `history.csv` row; cells the algorithm does not define (e.g. `F` of NSGA-II) are
-/// empty.
-fn history_row(s: &GenerationSnapshot, elapsed_before: f64) -> Vec<String> {
-    let cell = |v: Option<f64>| v.map_or_else(String::new, |v| v.to_string());
-    let mut row = vec![
-        s.generation.to_string(),
-        s.evaluations.to_string(),
-        s.failed_evaluations.to_string(),
-        cell(s.control.mutation_factor),
-        cell(s.control.diversity),
-    ];
-    let fuzzy = s.control.fuzzy.as_ref();
-    let memberships =
-        |pick: fn(&FuzzyState) -> [f64; 3]| (0..3).map(move |k| cell(fuzzy.map(|f| pick(f)[k])));
-    row.extend(memberships(|f| f.generation_memberships));
-    row.extend(memberships(|f| f.diversity_memberships));
-    for g in 0..3 {
-        row.extend((0..3).map(|d| cell(fuzzy.map(|f| f.firing_strengths[g][d]))));
+/// A row of `history.csv`; cells the algorithm does not define (e.g. `F` of NSGA-II)
+/// are empty.
+#[derive(Serialize)]
+struct HistoryRow {
+    generation: usize,
+    evaluations: usize,
+    failed_evaluations: usize,
+    mutation_factor: Cell,
+    diversity: Cell,
+    generation_memberships: [Cell; 3],
+    diversity_memberships: [Cell; 3],
+    firing_strengths: [Cell; 9],
+    hypervolume: Cell,
+    elapsed_s: Num,
+}
+
+impl HistoryRow {
+    fn of(s: &GenerationSnapshot, elapsed_before: f64) -> HistoryRow {
+        let fuzzy = s.control.fuzzy.as_ref();
+        let cells = |pick: fn(&FuzzyState) -> [f64; 3]| {
+            std::array::from_fn(|k| Cell(fuzzy.map(|f| pick(f)[k])))
+        };
+        HistoryRow {
+            generation: s.generation,
+            evaluations: s.evaluations,
+            failed_evaluations: s.failed_evaluations,
+            mutation_factor: Cell(s.control.mutation_factor),
+            diversity: Cell(s.control.diversity),
+            generation_memberships: cells(|f| f.generation_memberships),
+            diversity_memberships: cells(|f| f.diversity_memberships),
+            firing_strengths: std::array::from_fn(|k| {
+                Cell(fuzzy.map(|f| f.firing_strengths[k / 3][k % 3]))
+            }),
+            hypervolume: Cell(s.hypervolume),
+            elapsed_s: Num(elapsed_before + s.elapsed.as_secs_f64()),
+        }
     }
-    row.push(cell(s.hypervolume));
-    row.push((elapsed_before + s.elapsed.as_secs_f64()).to_string());
-    row
+
+    fn point(&self) -> HistoryPoint {
+        HistoryPoint {
+            generation: self.generation,
+            mutation_factor: self.mutation_factor.0,
+            diversity: self.diversity.0,
+            hypervolume: self.hypervolume.0,
+        }
+    }
+}
+
+/// What a resume reads back of `history.csv`: the plotted columns and the elapsed time.
+#[derive(Deserialize)]
+struct HistoryReadBack {
+    generation: usize,
+    #[serde(rename = "F")]
+    mutation_factor: Option<f64>,
+    diversity: Option<f64>,
+    hv: Option<f64>,
+    elapsed_s: f64,
+}
+
+impl HistoryReadBack {
+    fn point(&self) -> HistoryPoint {
+        HistoryPoint {
+            generation: self.generation,
+            mutation_factor: self.mutation_factor,
+            diversity: self.diversity,
+            hypervolume: self.hv,
+        }
+    }
+}
+
+fn read_history(path: &Path) -> anyhow::Result<Vec<HistoryReadBack>> {
+    let mut reader = csv::Reader::from_path(path)
+        .with_context(|| format!("cannot read {} to resume", path.display()))?;
+    reader
+        .deserialize()
+        .collect::<Result<Vec<HistoryReadBack>, _>>()
+        .with_context(|| format!("{} is not a history written by mfde", path.display()))
 }

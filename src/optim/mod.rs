@@ -1,13 +1,15 @@
 //! The optimizer: problems, operators, the fuzzy controller, algorithms and indicators.
 //! It knows nothing of FMI.
 //!
-//! Entry point: [`run::Runner`] with a [`run::RunConfig`] (algorithm as an
-//! [`algorithms::AlgorithmConfig`], population size, generations, seed, HV reference,
-//! threads) over any [`problem::Problem`]; `Runner::run` takes an [`observer::Observer`]
-//! (closures work; [`observer::ChannelObserver`] feeds another thread), and
+//! Entry point: [`driver::Driver`] runs a [`run::Runner`] (the state of one run: a
+//! [`run::RunConfig`] with the algorithm as an [`algorithms::AlgorithmConfig`],
+//! population size, generations, seed, HV reference, threads, over any
+//! [`problem::Problem`]) to its end, showing every generation to its
+//! [`observer::Observer`]s (closures work), checkpointing and stopping on request;
 //! `Runner::checkpoint` / `Runner::resume` save and continue runs bit-identically.
 
 pub mod algorithms;
+pub mod driver;
 pub mod fuzzy;
 pub mod indicators;
 pub mod observer;

@@ -1,16 +1,16 @@
-//! Observers see the run once per generation (argmin-style) and may ask it to stop.
-//! Progress bars, the TUI and logs are observers; [`ChannelObserver`] hands snapshots to
-//! another thread without ever blocking the optimizer.
+//! What observers of a run see, and the [`Observer`] trait (argmin-style): the run
+//! directory, progress output, the TUI and the event stream all watch a run through it,
+//! driven by [`super::driver::Driver`].
 
 use std::ops::ControlFlow;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
 
 use super::algorithms::ControlInfo;
+use super::population::Individual;
+use super::problem::Problem;
+use super::run::{Checkpoint, RunConfig};
 
 /// One member of the current first front.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -47,56 +47,119 @@ pub struct GenerationSnapshot {
     pub elapsed: Duration,
 }
 
-/// Sees every generation; returning `ControlFlow::Break(())` stops the run after it.
+/// What an observer sees of the run after each generation.
+pub struct RunView<'a> {
+    /// The problem being solved.
+    pub problem: &'a dyn Problem,
+    /// The run's configuration.
+    pub config: &'a RunConfig,
+    /// Counters, control state, first front and hypervolume.
+    pub snapshot: &'a GenerationSnapshot,
+    /// The parents of the next generation, ranked.
+    pub population: &'a [Individual],
+    /// The individuals evaluated to make this generation, in evaluation order: the
+    /// initial sample at generation 0, the children after. Empty at the generation a
+    /// run resumed from (they were evaluated before the checkpoint).
+    pub evaluated: &'a [Individual],
+    /// The generation this session started from (0, or the checkpoint's).
+    pub start_generation: usize,
+}
+
+/// An error an observer reports; it ends the run.
+pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
+
+/// How a run ended, as observers are told.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ending {
+    /// Every generation was made.
+    Finished {
+        /// The last generation.
+        generation: usize,
+    },
+    /// The run stopped early; its checkpoint continues it.
+    Stopped {
+        /// The last completed generation.
+        generation: usize,
+        /// Who asked.
+        reason: StopReason,
+    },
+}
+
+/// Why a run stopped before its last generation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StopReason {
+    /// The stop signal was raised (Ctrl-C, SIGTERM).
+    Signal,
+    /// An observer asked to stop (the TUI's quit).
+    Observer,
+    /// The `stop_at` generation was reached.
+    StopAt,
+}
+
+impl Ending {
+    /// `finished`, `interrupted` (a signal or an observer) or `stopped` (`stop_at`), as
+    /// `run.json` records it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Ending::Finished { .. } => "finished",
+            Ending::Stopped {
+                reason: StopReason::StopAt,
+                ..
+            } => "stopped",
+            Ending::Stopped { .. } => "interrupted",
+        }
+    }
+
+    /// The last completed generation.
+    pub fn generation(&self) -> usize {
+        match *self {
+            Ending::Finished { generation } | Ending::Stopped { generation, .. } => generation,
+        }
+    }
+}
+
+/// What the driver tells observers when the run ends.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Finish {
+    /// How it ended.
+    pub ending: Ending,
+    /// Wall time of this session, less the time observers waited for their user.
+    pub run_time: Duration,
+    /// Evaluations made in this session.
+    pub session_evaluations: usize,
+}
+
+/// Watches a run; see the module documentation. Only [`observe`](Self::observe) is
+/// required.
 pub trait Observer {
-    /// Called once per generation, after survival.
-    fn observe(&mut self, snapshot: &GenerationSnapshot) -> ControlFlow<()>;
-}
+    /// Called once per generation, after survival, and once for the generation the
+    /// session starts from. `Break` asks the run to stop after this generation.
+    fn observe(&mut self, view: &RunView<'_>) -> Result<ControlFlow<()>, ObserverError>;
 
-impl<F: FnMut(&GenerationSnapshot) -> ControlFlow<()>> Observer for F {
-    fn observe(&mut self, snapshot: &GenerationSnapshot) -> ControlFlow<()> {
-        self(snapshot)
+    /// Called when the driver takes a checkpoint: everything up to this generation
+    /// must be saved, so that a resume from `checkpoint` continues from here.
+    fn checkpoint(
+        &mut self,
+        _view: &RunView<'_>,
+        _checkpoint: &Checkpoint,
+    ) -> Result<(), ObserverError> {
+        Ok(())
+    }
+
+    /// Called once when the run ends, after its last checkpoint.
+    fn finish(&mut self, _view: &RunView<'_>, _finish: &Finish) -> Result<(), ObserverError> {
+        Ok(())
+    }
+
+    /// Time this observer spent waiting for its user (a paused TUI): not run time.
+    fn waited(&self) -> Duration {
+        Duration::ZERO
     }
 }
 
-/// Sends a clone of each snapshot into a bounded channel with `try_send`: a slow reader
-/// loses snapshots, the optimizer never waits. Stops the run when the shared stop flag
-/// is raised (Ctrl-C, TUI quit) or when the receiver is gone.
-pub struct ChannelObserver {
-    sender: SyncSender<GenerationSnapshot>,
-    stop: Arc<AtomicBool>,
-}
-
-impl ChannelObserver {
-    /// An observer and the receiving end of its channel holding up to `capacity`
-    /// snapshots.
-    pub fn new(capacity: usize) -> (ChannelObserver, Receiver<GenerationSnapshot>) {
-        let (sender, receiver) = sync_channel(capacity);
-        (
-            ChannelObserver {
-                sender,
-                stop: Arc::new(AtomicBool::new(false)),
-            },
-            receiver,
-        )
-    }
-
-    /// The flag that, once set to `true` from any thread, stops the run.
-    pub fn stop_flag(&self) -> Arc<AtomicBool> {
-        Arc::clone(&self.stop)
-    }
-}
-
-impl Observer for ChannelObserver {
-    fn observe(&mut self, snapshot: &GenerationSnapshot) -> ControlFlow<()> {
-        use std::sync::mpsc::TrySendError;
-        if let Err(TrySendError::Disconnected(_)) = self.sender.try_send(snapshot.clone()) {
-            return ControlFlow::Break(());
-        }
-        if self.stop.load(Ordering::Relaxed) {
-            ControlFlow::Break(())
-        } else {
-            ControlFlow::Continue(())
-        }
+/// A closure is an observer that sees every generation and cannot fail.
+impl<F: FnMut(&RunView<'_>) -> ControlFlow<()>> Observer for F {
+    fn observe(&mut self, view: &RunView<'_>) -> Result<ControlFlow<()>, ObserverError> {
+        Ok(self(view))
     }
 }

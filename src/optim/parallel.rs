@@ -1,7 +1,79 @@
-//! Parallel evaluation: a batch split into contiguous chunks over scoped threads, results
-//! in input order, so a run gives the same bits for 1 or N threads.
+//! The one primitive for parallel work: [`indexed_map`] runs jobs on a set of workers,
+//! each worker owned by one thread at a time, an idle worker taking the next job from a
+//! shared index, and every result stored at its job's index. Results therefore do not
+//! depend on the number of workers or on which worker ran which job, as long as a job's
+//! result depends on the job alone (an FMU instance reset before each evaluation, a
+//! child process, a seeded run).
+//!
+//! With one worker, or at most one job, everything runs on the calling thread: no
+//! thread is started and nothing is synchronised. Otherwise one scoped thread per
+//! worker is started for the batch; each keeps its results locally and they are put in
+//! order once, after the batch, so no thread wakes another per job.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::problem::{EvalError, Problem};
+
+/// `job(worker, index, item)` for every item, spread over `workers`; the result of item
+/// `k` is at index `k`. A panic in a job is resumed on the calling thread once every
+/// worker has stopped.
+pub fn indexed_map<W, T, R, F>(workers: &mut [W], items: &[T], job: F) -> Vec<R>
+where
+    W: Send,
+    T: Sync,
+    R: Send,
+    F: Fn(&mut W, usize, &T) -> R + Sync,
+{
+    if items.is_empty() {
+        return Vec::new();
+    }
+    assert!(
+        !workers.is_empty(),
+        "indexed_map needs at least one worker for {} jobs",
+        items.len()
+    );
+    if workers.len() == 1 || items.len() == 1 {
+        let worker = &mut workers[0];
+        return items
+            .iter()
+            .enumerate()
+            .map(|(index, item)| job(worker, index, item))
+            .collect();
+    }
+    let next = AtomicUsize::new(0);
+    let busy = workers.len().min(items.len());
+    let parts: Vec<Vec<(usize, R)>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = workers[..busy]
+            .iter_mut()
+            .map(|worker| {
+                let (next, job) = (&next, &job);
+                scope.spawn(move || {
+                    let mut done = Vec::new();
+                    loop {
+                        let index = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(item) = items.get(index) else {
+                            return done;
+                        };
+                        done.push((index, job(worker, index, item)));
+                    }
+                })
+            })
+            .collect();
+        let joined: Vec<_> = handles.into_iter().map(|h| h.join()).collect();
+        joined
+            .into_iter()
+            .map(|part| part.unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+            .collect()
+    });
+    let mut slots: Vec<Option<R>> = (0..items.len()).map(|_| None).collect();
+    for (index, result) in parts.into_iter().flatten() {
+        slots[index] = Some(result);
+    }
+    slots
+        .into_iter()
+        .map(|slot| slot.expect("every job index is claimed exactly once"))
+        .collect()
+}
 
 /// Evaluates batches on up to `threads` scoped threads.
 #[derive(Clone, Copy, Debug)]
@@ -32,20 +104,16 @@ impl ParallelEvaluator {
         if self.threads == 1 || xs.len() <= 1 {
             return problem.evaluate_batch(xs);
         }
+        // Contiguous chunks, one per thread: a problem evaluates its part as one batch.
         let chunk = xs.len().div_ceil(self.threads);
-        std::thread::scope(|scope| {
-            let handles: Vec<_> = xs
-                .chunks(chunk)
-                .map(|part| scope.spawn(move || problem.evaluate_batch(part)))
-                .collect();
-            handles
-                .into_iter()
-                .flat_map(|h| {
-                    h.join()
-                        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
-                })
-                .collect()
+        let parts: Vec<&[Vec<f64>]> = xs.chunks(chunk).collect();
+        let mut workers = vec![(); parts.len()];
+        indexed_map(&mut workers, &parts, |(), _, part| {
+            problem.evaluate_batch(part)
         })
+        .into_iter()
+        .flatten()
+        .collect()
     }
 }
 
@@ -77,5 +145,46 @@ mod tests {
             assert_eq!(ParallelEvaluator::new(threads).evaluate(&Echo, &xs), one);
         }
         assert_eq!(one[36], Ok(vec![72.0]));
+    }
+}
+
+#[cfg(test)]
+mod indexed_map_tests {
+    use super::*;
+
+    #[test]
+    fn results_are_in_job_order_and_each_worker_is_used_by_one_thread() {
+        let items: Vec<u64> = (0..100).collect();
+        let serial = indexed_map(&mut [0_usize], &items, |count, index, item| {
+            *count += 1;
+            (index as u64) * 1000 + item * item
+        });
+        for workers in [2, 3, 8, 200] {
+            let mut counts = vec![0_usize; workers];
+            let parallel = indexed_map(&mut counts, &items, |count, index, item| {
+                *count += 1;
+                (index as u64) * 1000 + item * item
+            });
+            assert_eq!(parallel, serial, "{workers} workers");
+            assert_eq!(counts.iter().sum::<usize>(), items.len());
+        }
+        assert_eq!(serial[7], 7049);
+        assert!(indexed_map(&mut Vec::<()>::new(), &[] as &[u8], |_, _, _| 0).is_empty());
+    }
+
+    #[test]
+    fn one_worker_runs_on_the_calling_thread() {
+        let caller = std::thread::current().id();
+        let threads = indexed_map(&mut [()], &[1, 2, 3], |_, _, _| std::thread::current().id());
+        assert!(threads.iter().all(|&id| id == caller));
+    }
+
+    #[test]
+    #[should_panic(expected = "job 5 failed")]
+    fn a_panicking_job_panics_the_caller() {
+        let items: Vec<usize> = (0..10).collect();
+        indexed_map(&mut [(), ()], &items, |_, index, _| {
+            assert!(index != 5, "job 5 failed");
+        });
     }
 }

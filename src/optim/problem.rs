@@ -40,4 +40,13 @@ pub trait Problem: Sync {
     /// Evaluates a batch of decision vectors; one result per input, in order.
     /// Each result holds `n_objectives()` values or says why it failed.
     fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>>;
+    /// Unit of each objective (e.g. `m/s^2`), where the problem knows one; for axis
+    /// labels and screens. An FMU problem takes them from its model description.
+    fn objective_units(&self) -> Vec<Option<String>> {
+        vec![None; self.n_objectives()]
+    }
+    /// Unit of each decision variable, where the problem knows one.
+    fn variable_units(&self) -> Vec<Option<String>> {
+        vec![None; self.bounds().len()]
+    }
 }

@@ -1,19 +1,8 @@
-//! The executor (argmin-style): [`Runner`] drives an [`Algorithm`] over a [`Problem`] one
-//! generation at a time — propose (select base → mutate → cross → repair), evaluate in
-//! parallel, survive — informs [`Observer`]s, and saves and resumes [`Checkpoint`]s.
-//!
-//! ```no_run
-//! # use mfde::optim::{problem::Problem, run::{RunConfig, Runner}};
-//! # fn demo(problem: &dyn Problem) -> Result<(), mfde::optim::run::RunError> {
-//! let config = RunConfig { population_size: 80, generations: 240, seed: 1, ..RunConfig::default() };
-//! let mut runner = Runner::new(problem, config)?;
-//! runner.run(&mut |s: &mfde::optim::observer::GenerationSnapshot| {
-//!     println!("generation {} F {:?}", s.generation, s.control.mutation_factor);
-//!     std::ops::ControlFlow::Continue(())
-//! });
-//! let front = runner.first_front();
-//! # Ok(()) }
-//! ```
+//! One run's state: [`Runner`] makes one generation of an [`Algorithm`] over a
+//! [`Problem`] at a time (propose: select base → mutate → cross → repair; evaluate in
+//! parallel; survive), and saves and resumes [`Checkpoint`]s bit-identically. The loop
+//! over generations, with observers, checkpoints and stopping, is
+//! [`super::driver::Driver`]'s.
 
 use std::path::Path;
 use std::time::Instant;
@@ -25,7 +14,7 @@ use super::algorithms::{
     Algorithm, AlgorithmConfig, AlgorithmState, ControlInfo, GenerationContext,
 };
 use super::indicators::hypervolume;
-use super::observer::{FrontMember, GenerationSnapshot, Observer};
+use super::observer::{FrontMember, GenerationSnapshot};
 use super::parallel::ParallelEvaluator;
 use super::population::Individual;
 use super::problem::{EvalError, Problem};
@@ -119,18 +108,6 @@ pub enum RunError {
     },
 }
 
-/// How [`Runner::run`] ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum RunOutcome {
-    /// All generations were made.
-    Finished,
-    /// An observer asked to stop after this generation.
-    Stopped {
-        /// The last completed generation.
-        generation: usize,
-    },
-}
-
 /// The complete, serialisable state of a run between two generations.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint {
@@ -187,6 +164,8 @@ pub struct Runner<'p> {
     evaluator: ParallelEvaluator,
     generation: usize,
     population: Vec<Individual>,
+    /// The individuals evaluated by the last step (or the initial sample).
+    last_evaluated: Vec<Individual>,
     evaluations: usize,
     failed_evaluations: usize,
     control: ControlInfo,
@@ -205,6 +184,7 @@ impl<'p> Runner<'p> {
             evaluator: ParallelEvaluator::new(config.threads),
             generation: 0,
             population: Vec::new(),
+            last_evaluated: Vec::new(),
             evaluations: 0,
             failed_evaluations: 0,
             control: ControlInfo::default(),
@@ -216,6 +196,7 @@ impl<'p> Runner<'p> {
             .algorithm
             .initial_population(problem.bounds(), n, &mut runner.rng);
         let initial = runner.evaluate(xs);
+        runner.last_evaluated.clone_from(&initial);
         runner.population = nsga2_survival(initial, n);
         Ok(runner)
     }
@@ -250,6 +231,7 @@ impl<'p> Runner<'p> {
             evaluator: ParallelEvaluator::new(checkpoint.config.threads),
             generation: checkpoint.generation,
             population: checkpoint.population,
+            last_evaluated: Vec::new(),
             evaluations: checkpoint.evaluations,
             failed_evaluations: checkpoint.failed_evaluations,
             control: checkpoint.control,
@@ -275,27 +257,12 @@ impl<'p> Runner<'p> {
             .propose(&ctx, &self.population, &mut self.rng);
         self.control = proposal.control;
         let children = self.evaluate(proposal.children);
+        self.last_evaluated.clone_from(&children);
         let parents = std::mem::take(&mut self.population);
         self.population = self
             .algorithm
             .survive(parents, children, self.config.population_size);
         self.generation += 1;
-    }
-
-    /// Shows the current state to `observer`, then makes generations until the end or
-    /// until the observer asks to stop.
-    pub fn run(&mut self, observer: &mut dyn Observer) -> RunOutcome {
-        loop {
-            if observer.observe(&self.snapshot()).is_break() {
-                return RunOutcome::Stopped {
-                    generation: self.generation,
-                };
-            }
-            if self.is_finished() {
-                return RunOutcome::Finished;
-            }
-            self.step();
-        }
     }
 
     /// The current state for observers.
@@ -365,6 +332,22 @@ impl<'p> Runner<'p> {
     /// The run's configuration.
     pub fn config(&self) -> &RunConfig {
         &self.config
+    }
+
+    /// The problem being solved.
+    pub fn problem(&self) -> &'p dyn Problem {
+        self.problem
+    }
+
+    /// The individuals the last generation evaluated (the initial sample after
+    /// [`new`](Self::new); none right after [`resume`](Self::resume)).
+    pub fn last_evaluated(&self) -> &[Individual] {
+        &self.last_evaluated
+    }
+
+    /// Evaluations since the start of the run, failures included.
+    pub fn evaluations(&self) -> usize {
+        self.evaluations
     }
 
     fn front_hypervolume(&self, front: &[FrontMember]) -> Option<f64> {
@@ -443,8 +426,15 @@ mod tests {
     use crate::optim::algorithms::{
         Gde3Config, MfdeConfig, MfdePlusConfig, MutationFactor, Nsga2Config,
     };
+    use crate::optim::driver::{Driver, DriverSettings};
     use crate::optim::problems::Benchmark;
-    use std::ops::ControlFlow;
+
+    /// Runs every remaining generation through the driver, without observers.
+    fn to_the_end(runner: Runner<'_>) -> Runner<'_> {
+        let mut driver = Driver::new(runner, DriverSettings::default());
+        driver.run(&mut []).expect("no observer can fail");
+        driver.into_runner()
+    }
 
     fn config(algorithm: AlgorithmConfig, generations: usize, threads: usize) -> RunConfig {
         RunConfig {
@@ -467,10 +457,8 @@ mod tests {
     }
 
     fn final_population(problem: &dyn Problem, config: RunConfig) -> Vec<Individual> {
-        let mut runner = Runner::new(problem, config).expect("valid config");
-        let outcome = runner.run(&mut |_: &GenerationSnapshot| ControlFlow::Continue(()));
-        assert_eq!(outcome, RunOutcome::Finished);
-        runner.population().to_vec()
+        let runner = Runner::new(problem, config).expect("valid config");
+        to_the_end(runner).population().to_vec()
     }
 
     #[test]
@@ -495,9 +483,9 @@ mod tests {
             let json = serde_json::to_string(&first.checkpoint()).expect("serialise");
             drop(first);
             let checkpoint: Checkpoint = serde_json::from_str(&json).expect("parse");
-            let mut resumed = Runner::resume(&zdt1, checkpoint).expect("resume");
+            let resumed = Runner::resume(&zdt1, checkpoint).expect("resume");
             assert_eq!(resumed.generation(), 7);
-            resumed.run(&mut |_: &GenerationSnapshot| ControlFlow::Continue(()));
+            let resumed = to_the_end(resumed);
             assert_eq!(
                 resumed.population(),
                 uninterrupted.as_slice(),
@@ -513,9 +501,9 @@ mod tests {
             population_size: 60,
             ..config(algorithm, 100, 2)
         };
-        let mut runner = Runner::new(&zdt1, run).expect("valid");
+        let runner = Runner::new(&zdt1, run).expect("valid");
         let initial = runner.snapshot().hypervolume.expect("reference given");
-        runner.run(&mut |_: &GenerationSnapshot| ControlFlow::Continue(()));
+        let runner = to_the_end(runner);
         (
             initial,
             runner.snapshot().hypervolume.expect("reference given"),
@@ -540,51 +528,6 @@ mod tests {
         assert!(
             broken < 0.8,
             "the threshold does not discriminate: F = 0 reached {broken}"
-        );
-    }
-
-    #[test]
-    fn observer_sees_every_generation_and_can_stop() {
-        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
-        let mut runner =
-            Runner::new(&zdt1, config(AlgorithmConfig::default(), 30, 1)).expect("valid");
-        let mut seen = Vec::new();
-        let outcome = runner.run(&mut |s: &GenerationSnapshot| {
-            seen.push((s.generation, s.evaluations, s.control.fuzzy.is_some()));
-            if s.generation == 5 {
-                ControlFlow::Break(())
-            } else {
-                ControlFlow::Continue(())
-            }
-        });
-        assert_eq!(outcome, RunOutcome::Stopped { generation: 5 });
-        assert_eq!(seen.len(), 6);
-        assert_eq!(seen[5], (5, 6 * 40, true));
-        assert!(!seen[0].2, "generation 0 used no controller");
-    }
-
-    #[test]
-    fn channel_observer_never_blocks_and_honours_the_stop_flag() {
-        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
-        let mut runner =
-            Runner::new(&zdt1, config(AlgorithmConfig::default(), 10, 1)).expect("valid");
-        let (mut observer, receiver) = crate::optim::observer::ChannelObserver::new(2);
-        assert_eq!(runner.run(&mut observer), RunOutcome::Finished);
-        assert_eq!(
-            receiver
-                .try_iter()
-                .map(|s| s.generation)
-                .collect::<Vec<_>>(),
-            vec![0, 1]
-        );
-        observer
-            .stop_flag()
-            .store(true, std::sync::atomic::Ordering::Relaxed);
-        let mut runner =
-            Runner::new(&zdt1, config(AlgorithmConfig::default(), 10, 1)).expect("valid");
-        assert_eq!(
-            runner.run(&mut observer),
-            RunOutcome::Stopped { generation: 0 }
         );
     }
 
@@ -634,14 +577,14 @@ mod tests {
 
     #[test]
     fn failed_and_non_finite_evaluations_are_counted_and_ranked_last() {
-        let mut runner =
+        let runner =
             Runner::new(&FailsLeftHalf, config(AlgorithmConfig::default(), 10, 1)).expect("valid");
         let first = runner.snapshot();
         assert!(
             first.failed_evaluations > 0,
             "about a third of a uniform sample fails"
         );
-        runner.run(&mut |_: &GenerationSnapshot| ControlFlow::Continue(()));
+        let runner = to_the_end(runner);
         let pop = runner.population();
         let worst_ok = pop
             .iter()

@@ -21,27 +21,24 @@ use mfde::optim::problem::Problem;
 use mfde::paper::literature::LiteraturePoint as PublishedPoint;
 
 /// What the UI shows of a problem: each objective and design variable with its unit
-/// (`unit_of` maps a name to its unit; `None` shows no unit), and the literature designs.
-pub fn problem_info(
-    problem: &dyn Problem,
-    unit_of: &dyn Fn(&str) -> Option<String>,
-    literature: Vec<LiteraturePoint>,
-) -> ProblemInfo {
-    let quantity = |name: String| {
-        let unit = unit_of(&name).unwrap_or_default();
-        Quantity::new(name, unit)
-    };
+/// (from the problem: an FMU's model description; none for a benchmark), and the
+/// literature designs.
+pub fn problem_info(problem: &dyn Problem, literature: Vec<LiteraturePoint>) -> ProblemInfo {
+    let quantity =
+        |name: String, unit: Option<String>| Quantity::new(name, unit.unwrap_or_default());
     let objectives = problem
         .objective_names()
         .into_iter()
-        .map(quantity)
+        .zip(problem.objective_units())
+        .map(|(name, unit)| quantity(name, unit))
         .collect();
     let variables = problem
         .variable_names()
         .into_iter()
+        .zip(problem.variable_units())
         .zip(problem.bounds())
-        .map(|(name, &(lower, upper))| DesignVariable {
-            quantity: quantity(name),
+        .map(|((name, unit), &(lower, upper))| DesignVariable {
+            quantity: quantity(name, unit),
             lower,
             upper,
         })
@@ -328,11 +325,38 @@ mod tests {
 
     #[test]
     fn problem_info_carries_names_units_and_bounds() {
-        let zdt4 = Benchmark::by_name("zdt4").expect("zdt4");
-        let unit_of = |name: &str| (name == "f1").then(|| "m".to_owned());
-        let info = problem_info(&zdt4, &unit_of, Vec::new());
+        /// ZDT4 whose first objective and second variable have units.
+        struct WithUnits(Benchmark);
+        impl Problem for WithUnits {
+            fn name(&self) -> &str {
+                self.0.name()
+            }
+            fn bounds(&self) -> &[(f64, f64)] {
+                self.0.bounds()
+            }
+            fn n_objectives(&self) -> usize {
+                2
+            }
+            fn evaluate_batch(
+                &self,
+                xs: &[Vec<f64>],
+            ) -> Vec<Result<Vec<f64>, mfde::optim::problem::EvalError>> {
+                self.0.evaluate_batch(xs)
+            }
+            fn objective_units(&self) -> Vec<Option<String>> {
+                vec![Some("m".to_owned()), None]
+            }
+            fn variable_units(&self) -> Vec<Option<String>> {
+                let mut units = vec![None; 10];
+                units[1] = Some("N/m".to_owned());
+                units
+            }
+        }
+        let zdt4 = WithUnits(Benchmark::by_name("zdt4").expect("zdt4"));
+        let info = problem_info(&zdt4, Vec::new());
         assert_eq!(info.objectives[0].label(), "f1 (m)");
         assert_eq!(info.objectives[1].label(), "f2");
+        assert_eq!(info.variables[1].quantity.label(), "x2 (N/m)");
         assert_eq!(info.variables.len(), 10);
         assert_eq!(
             (info.variables[1].lower, info.variables[1].upper),

@@ -1,54 +1,43 @@
-//! The optimisation thread behind the terminal UI: makes one generation at a time, sends
-//! each generation's view with `try_send` (a full channel loses a snapshot, the
-//! optimiser never waits for the UI), and between generations obeys the UI's actions.
+//! The optimisation thread behind the terminal UI. The run goes through the library's
+//! one driver; the TUI is one of its observers ([`Publisher`]), beside the run
+//! directory (so a TUI run has the same files, checkpoints and `--resume` as a
+//! headless one). The publisher offers each generation's view with `try_send` (a full
+//! channel loses a snapshot, the optimiser never waits for the UI) and between
+//! generations obeys the UI's actions.
 //!
-//! Pausing blocks this thread on the action channel: that is what the user asked for.
-//! When the run ends the results are written at once and the thread stays to answer
-//! exports and time-response requests until the UI quits. A panic in the run becomes an
-//! [`UiEvent::Error`] for the UI instead of a silent hang-up.
+//! Pausing blocks this thread on the action channel: that is what the user asked for,
+//! and the time paused is not counted as run time. A quit stops the run like Ctrl-C
+//! does: the results and a checkpoint are written. When the run ends the thread stays
+//! to answer exports and time-response requests until the UI quits. A panic in the run
+//! becomes an [`UiEvent::Error`] for the UI instead of a silent hang-up.
 
 use std::any::Any;
-use std::fmt::Display;
+use std::ops::ControlFlow;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, Sender, SyncSender, TrySendError};
 use std::time::{Duration, Instant};
 
 use mfde_tui::{Action, ResponseRequest, UiEvent};
 
 use super::convert;
-use mfde::optim::observer::{FrontMember, GenerationSnapshot};
+use mfde::optim::driver::{Driver, DriverError};
+use mfde::optim::observer::{Finish, FrontMember, Observer, ObserverError, RunView};
+use mfde::optim::population::Individual;
 use mfde::optim::problem::Problem;
-use mfde::optim::run::{RunConfig, RunError, Runner};
 
 /// Snapshots the channel to the UI holds: the UI takes one a frame, so this many
 /// generations may pass in one frame before any is lost.
 pub const SNAPSHOT_CHANNEL_CAPACITY: usize = 256;
 
-/// How the run went, as the result files record it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RunTiming {
-    /// Wall time from the evaluated initial population to the last generation
-    /// (publishing included, pauses excluded), s: what batch mode reports as
-    /// `wall_seconds`.
-    pub optimisation_seconds: f64,
-    /// Evaluations made in that time.
-    pub timed_evaluations: usize,
-    /// Snapshots the UI did not receive because its channel was full.
-    pub dropped_snapshots: u64,
-    /// True when every generation was made; false after a quit mid-run.
-    pub finished: bool,
-}
-
-/// Where the run's files go: the same writers batch mode uses.
-pub trait RunRecorder {
-    type Error: Display;
-    /// Sees every generation's state (e.g. for the history file).
-    fn record(&mut self, runner: &Runner<'_>, snapshot: &GenerationSnapshot);
-    /// Writes the current state as a snapshot on request; returns where it went.
-    fn export(&mut self, runner: &Runner<'_>) -> Result<PathBuf, Self::Error>;
-    /// Writes the run's results; returns the directory they went to.
-    fn finish(&mut self, runner: &Runner<'_>, timing: &RunTiming) -> Result<PathBuf, Self::Error>;
+/// Writes what the user exports: the current population, as files; returns where.
+pub trait Exporter {
+    fn export(
+        &mut self,
+        problem: &dyn Problem,
+        population: &[Individual],
+        generation: usize,
+    ) -> Result<PathBuf, String>;
 }
 
 /// Picks the trade-off point of a first front (an index into it).
@@ -64,25 +53,42 @@ pub struct Channels {
 /// Why the worker stopped without results.
 #[derive(Debug, thiserror::Error)]
 pub enum WorkerError {
-    #[error("the optimisation cannot start: {0}")]
-    Start(#[from] RunError),
-    #[error("cannot write the results: {0}")]
-    Results(String),
+    #[error("the optimisation failed: {0}")]
+    Run(#[from] DriverError),
     #[error("the optimisation worker panicked: {0}; this is a bug, please report it")]
     Panic(String),
 }
 
-/// Runs the optimisation and serves the UI until it quits; returns the results
-/// directory. Any failure, a panic included, is also sent to the UI as an error.
-pub fn run<R: RunRecorder>(
-    problem: &dyn Problem,
-    config: RunConfig,
-    recorder: &mut R,
+/// Runs the driver with the TUI's publisher after `observers` (the run directory, the
+/// event stream), then serves the UI until it quits. Any failure, a panic included, is
+/// also sent to the UI as an error.
+pub fn run(
+    driver: &mut Driver<'_>,
+    observers: &mut [&mut dyn Observer],
+    results: &Path,
+    exporter: &mut dyn Exporter,
     trade_off: TradeOff,
-    channels: Channels,
-) -> Result<PathBuf, WorkerError> {
+    channels: &Channels,
+) -> Result<Finish, WorkerError> {
     let result = catch_unwind(AssertUnwindSafe(|| {
-        Worker::new(recorder, trade_off, &channels).run(problem, config)
+        let mut publisher = Publisher::new(exporter, trade_off, channels);
+        let finish = {
+            let mut all: Vec<&mut dyn Observer> = Vec::with_capacity(observers.len() + 1);
+            for observer in observers.iter_mut() {
+                all.push(&mut **observer);
+            }
+            all.push(&mut publisher);
+            driver.run(&mut all)?
+        };
+        if publisher.mode != Mode::Quitting {
+            publisher.deliver_final_state(results);
+            publisher.serve_until_quit(
+                driver.runner().problem(),
+                driver.runner().population(),
+                driver.runner().generation(),
+            );
+        }
+        Ok(finish)
     }))
     .unwrap_or_else(|panic| Err(WorkerError::Panic(panic_message(panic.as_ref()))));
     if let Err(error) = &result {
@@ -111,8 +117,9 @@ enum Mode {
     Quitting,
 }
 
-struct Worker<'a, R: RunRecorder> {
-    recorder: &'a mut R,
+/// The TUI as an observer of the run; see the module documentation.
+pub struct Publisher<'a> {
+    exporter: &'a mut dyn Exporter,
     trade_off: TradeOff,
     channels: &'a Channels,
     mode: Mode,
@@ -122,10 +129,26 @@ struct Worker<'a, R: RunRecorder> {
     undelivered: Option<UiEvent>,
 }
 
-impl<'a, R: RunRecorder> Worker<'a, R> {
-    fn new(recorder: &'a mut R, trade_off: TradeOff, channels: &'a Channels) -> Self {
-        Worker {
-            recorder,
+impl Observer for Publisher<'_> {
+    fn observe(&mut self, view: &RunView<'_>) -> Result<ControlFlow<()>, ObserverError> {
+        self.publish(view);
+        let last = view.snapshot.generation >= view.config.generations;
+        if last || self.wait_for_permission(view) {
+            Ok(ControlFlow::Continue(()))
+        } else {
+            Ok(ControlFlow::Break(()))
+        }
+    }
+
+    fn waited(&self) -> Duration {
+        self.paused_for
+    }
+}
+
+impl<'a> Publisher<'a> {
+    fn new(exporter: &'a mut dyn Exporter, trade_off: TradeOff, channels: &'a Channels) -> Self {
+        Publisher {
+            exporter,
             trade_off,
             channels,
             mode: Mode::Running,
@@ -135,47 +158,28 @@ impl<'a, R: RunRecorder> Worker<'a, R> {
         }
     }
 
-    fn run(mut self, problem: &dyn Problem, config: RunConfig) -> Result<PathBuf, WorkerError> {
-        let mut runner = Runner::new(problem, config)?;
-        let started = Instant::now();
-        let initial_evaluations = runner.snapshot().evaluations;
-        self.publish(&runner);
-        while !runner.is_finished() && self.wait_for_permission(&runner) {
-            runner.step();
-            self.publish(&runner);
-        }
-        let timing = RunTiming {
-            optimisation_seconds: started
-                .elapsed()
-                .saturating_sub(self.paused_for)
-                .as_secs_f64(),
-            timed_evaluations: runner.snapshot().evaluations - initial_evaluations,
-            dropped_snapshots: self.dropped_snapshots,
-            finished: runner.is_finished(),
-        };
-        let results = self
-            .recorder
-            .finish(&runner, &timing)
-            .map_err(|e| WorkerError::Results(e.to_string()))?;
-        if self.mode != Mode::Quitting {
-            self.deliver_final_state(&results);
-            self.serve_until_quit(&runner);
-        }
-        Ok(results)
-    }
-
     /// Applies the waiting actions; while paused, blocks until a step, a resume or a
     /// quit. True if the next generation may be made.
-    fn wait_for_permission(&mut self, runner: &Runner<'_>) -> bool {
+    fn wait_for_permission(&mut self, view: &RunView<'_>) -> bool {
         while let Ok(action) = self.channels.actions.try_recv() {
-            self.apply(action, runner);
+            self.apply(
+                action,
+                view.problem,
+                view.population,
+                view.snapshot.generation,
+            );
         }
         while self.mode == (Mode::Paused { steps: 0 }) {
             let paused = Instant::now();
             let action = self.channels.actions.recv();
             self.paused_for += paused.elapsed();
             match action {
-                Ok(action) => self.apply(action, runner),
+                Ok(action) => self.apply(
+                    action,
+                    view.problem,
+                    view.population,
+                    view.snapshot.generation,
+                ),
                 Err(_) => self.mode = Mode::Quitting,
             }
         }
@@ -189,7 +193,13 @@ impl<'a, R: RunRecorder> Worker<'a, R> {
         }
     }
 
-    fn apply(&mut self, action: Action, runner: &Runner<'_>) {
+    fn apply(
+        &mut self,
+        action: Action,
+        problem: &dyn Problem,
+        population: &[Individual],
+        generation: usize,
+    ) {
         match action {
             Action::Pause => {
                 if self.mode == Mode::Running {
@@ -207,7 +217,13 @@ impl<'a, R: RunRecorder> Worker<'a, R> {
                 }
             }
             Action::Quit => self.mode = Mode::Quitting,
-            Action::Export => self.export(runner),
+            Action::Export => {
+                let notice = match self.exporter.export(problem, population, generation) {
+                    Ok(path) => format!("exported to {}", path.display()),
+                    Err(error) => format!("export failed: {error}"),
+                };
+                self.notify(UiEvent::Notice(notice));
+            }
             Action::RequestResponse(request) => {
                 // The response thread ends only with the UI; a closed channel means the
                 // UI is going away, so the request is moot.
@@ -216,20 +232,10 @@ impl<'a, R: RunRecorder> Worker<'a, R> {
         }
     }
 
-    fn export(&mut self, runner: &Runner<'_>) {
-        let notice = match self.recorder.export(runner) {
-            Ok(path) => format!("exported to {}", path.display()),
-            Err(error) => format!("export failed: {error}"),
-        };
-        self.notify(UiEvent::Notice(notice));
-    }
-
-    /// Records the generation and offers its view to the UI without waiting.
-    fn publish(&mut self, runner: &Runner<'_>) {
-        let snapshot = runner.snapshot();
-        self.recorder.record(runner, &snapshot);
-        let trade_off = (self.trade_off)(&snapshot.first_front);
-        let event = UiEvent::Snapshot(Box::new(convert::snapshot(&snapshot, trade_off)));
+    /// Offers the generation's view to the UI without waiting.
+    fn publish(&mut self, view: &RunView<'_>) {
+        let trade_off = (self.trade_off)(&view.snapshot.first_front);
+        let event = UiEvent::Snapshot(Box::new(convert::snapshot(view.snapshot, trade_off)));
         match self.channels.events.try_send(event) {
             Ok(()) => self.undelivered = None,
             Err(TrySendError::Full(event)) => {
@@ -241,7 +247,7 @@ impl<'a, R: RunRecorder> Worker<'a, R> {
     }
 
     /// After the run the UI must see the final front, even if its snapshot was dropped.
-    fn deliver_final_state(&mut self, results: &std::path::Path) {
+    fn deliver_final_state(&mut self, results: &Path) {
         if let Some(event) = self.undelivered.take() {
             self.notify(event);
         }
@@ -253,10 +259,15 @@ impl<'a, R: RunRecorder> Worker<'a, R> {
     }
 
     /// Answers exports and response requests until the UI quits or hangs up.
-    fn serve_until_quit(&mut self, runner: &Runner<'_>) {
+    fn serve_until_quit(
+        &mut self,
+        problem: &dyn Problem,
+        population: &[Individual],
+        generation: usize,
+    ) {
         while self.mode != Mode::Quitting {
             match self.channels.actions.recv() {
-                Ok(action) => self.apply(action, runner),
+                Ok(action) => self.apply(action, problem, population, generation),
                 Err(_) => self.mode = Mode::Quitting,
             }
         }
@@ -273,37 +284,48 @@ impl<'a, R: RunRecorder> Worker<'a, R> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mfde::optim::driver::DriverSettings;
     use mfde::optim::problems::Benchmark;
+    use mfde::optim::run::{RunConfig, Runner};
     use std::sync::mpsc::{channel, sync_channel};
 
-    /// Records what the worker asked for, without files.
+    /// Records what the driver showed it, as the run directory would see it.
     #[derive(Default)]
-    struct MemoryRecorder {
+    struct Memory {
         generations: Vec<usize>,
-        exports: usize,
-        finished: Option<(usize, RunTiming)>,
+        finished: Option<Finish>,
         fail_finish: bool,
         on_finish: Option<Sender<()>>,
     }
 
-    impl RunRecorder for MemoryRecorder {
-        type Error = String;
-        fn record(&mut self, _runner: &Runner<'_>, snapshot: &GenerationSnapshot) {
-            self.generations.push(snapshot.generation);
+    impl Observer for Memory {
+        fn observe(&mut self, view: &RunView<'_>) -> Result<ControlFlow<()>, ObserverError> {
+            self.generations.push(view.snapshot.generation);
+            Ok(ControlFlow::Continue(()))
         }
-        fn export(&mut self, runner: &Runner<'_>) -> Result<PathBuf, String> {
-            self.exports += 1;
-            Ok(PathBuf::from(format!("export-{}", runner.generation())))
-        }
-        fn finish(&mut self, runner: &Runner<'_>, timing: &RunTiming) -> Result<PathBuf, String> {
+        fn finish(&mut self, _: &RunView<'_>, finish: &Finish) -> Result<(), ObserverError> {
             if self.fail_finish {
-                return Err("disk full".to_owned());
+                return Err("disk full".into());
             }
-            self.finished = Some((runner.generation(), *timing));
+            self.finished = Some(*finish);
             if let Some(signal) = &self.on_finish {
                 signal.send(()).expect("the test waits for the signal");
             }
-            Ok(PathBuf::from("results"))
+            Ok(())
+        }
+    }
+
+    #[derive(Default)]
+    struct Exports(Vec<usize>);
+    impl Exporter for Exports {
+        fn export(
+            &mut self,
+            _: &dyn Problem,
+            _: &[Individual],
+            generation: usize,
+        ) -> Result<PathBuf, String> {
+            self.0.push(generation);
+            Ok(PathBuf::from(format!("export-{generation}")))
         }
     }
 
@@ -332,12 +354,16 @@ mod tests {
         )
     }
 
-    fn config(generations: usize) -> RunConfig {
-        RunConfig {
+    fn driver(zdt1: &Benchmark, generations: usize) -> Driver<'_> {
+        let config = RunConfig {
             population_size: 8,
             generations,
             ..RunConfig::default()
-        }
+        };
+        Driver::new(
+            Runner::new(zdt1, config).expect("valid"),
+            DriverSettings::default(),
+        )
     }
 
     fn no_trade_off(_: &[FrontMember]) -> Option<usize> {
@@ -354,17 +380,132 @@ mod tests {
             .collect()
     }
 
+    fn results() -> &'static Path {
+        Path::new("results")
+    }
+
     #[test]
     fn a_full_run_sends_every_generation_writes_results_then_waits_for_quit() {
         let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
         let (h, channels) = harness(SNAPSHOT_CHANNEL_CAPACITY);
-        let mut recorder = MemoryRecorder::default();
+        let (mut memory, mut exports) = (Memory::default(), Exports::default());
         h.actions.send(Action::Export).expect("queued");
         std::thread::scope(|scope| {
-            let worker = {
-                let recorder = &mut recorder;
-                scope.spawn(|| run(&zdt1, config(5), recorder, no_trade_off, channels))
-            };
+            let worker = scope.spawn(|| {
+                let channels = channels;
+                let mut driver = driver(&zdt1, 5);
+                run(
+                    &mut driver,
+                    &mut [&mut memory],
+                    results(),
+                    &mut exports,
+                    no_trade_off,
+                    &channels,
+                )
+            });
+            let mut seen = Vec::new();
+            loop {
+                match h.events.recv().expect("the worker reports the end") {
+                    UiEvent::Snapshot(s) => seen.push(s.generation),
+                    UiEvent::Notice(n) if n.contains("results written") => {
+                        assert!(n.ends_with("results"), "{n}")
+                    }
+                    UiEvent::Finished => break,
+                    _ => {}
+                }
+            }
+            assert_eq!(seen, vec![0, 1, 2, 3, 4, 5]);
+            h.actions.send(Action::Quit).expect("worker listening");
+            worker.join().expect("no panic").expect("results");
+        });
+        assert_eq!(memory.generations, vec![0, 1, 2, 3, 4, 5]);
+        assert_eq!(
+            exports.0,
+            [0],
+            "the export queued before the run saw generation 0"
+        );
+        let finish = memory.finished.expect("results written");
+        assert_eq!(finish.ending.name(), "finished");
+        assert_eq!(finish.ending.generation(), 5);
+        assert_eq!(
+            finish.session_evaluations,
+            5 * 8,
+            "five generations of eight"
+        );
+    }
+
+    #[test]
+    fn pause_blocks_step_one_makes_one_generation_and_quit_writes_a_stopped_run() {
+        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
+        let (h, channels) = harness(SNAPSHOT_CHANNEL_CAPACITY);
+        let (mut memory, mut exports) = (Memory::default(), Exports::default());
+        // Queued before the first generation: pause, two single steps, then quit.
+        for action in [Action::Pause, Action::StepOne, Action::StepOne] {
+            h.actions.send(action).expect("queued");
+        }
+        let started = Instant::now();
+        std::thread::scope(|scope| {
+            let worker = scope.spawn(|| {
+                let channels = channels;
+                let mut driver = driver(&zdt1, 50);
+                run(
+                    &mut driver,
+                    &mut [&mut memory],
+                    results(),
+                    &mut exports,
+                    no_trade_off,
+                    &channels,
+                )
+            });
+            let mut seen = Vec::new();
+            while seen.len() < 3 {
+                seen.extend(generations(&h.events));
+                std::thread::yield_now();
+            }
+            std::thread::sleep(Duration::from_millis(30));
+            h.actions.send(Action::Quit).expect("worker listening");
+            let finish = worker.join().expect("no panic").expect("results");
+            // The worker sat paused through the 30 ms sleep; that is not run time.
+            let wall = started.elapsed();
+            assert!(
+                wall.saturating_sub(finish.run_time) >= Duration::from_millis(20),
+                "run time {:?} of a {wall:?} session counts the pause",
+                finish.run_time
+            );
+            seen.extend(generations(&h.events));
+            assert_eq!(seen, vec![0, 1, 2], "paused after the two steps");
+        });
+        let finish = memory.finished.expect("results written on quit");
+        assert_eq!(finish.ending.generation(), 2);
+        assert_eq!(finish.ending.name(), "interrupted");
+    }
+
+    #[test]
+    fn a_full_channel_drops_snapshots_but_the_ui_gets_the_final_one() {
+        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
+        let (h, channels) = harness(2);
+        let (finished_tx, finished) = channel();
+        let mut memory = Memory {
+            on_finish: Some(finished_tx),
+            ..Memory::default()
+        };
+        let mut exports = Exports::default();
+        std::thread::scope(|scope| {
+            let worker = scope.spawn(|| {
+                let channels = channels;
+                let mut driver = driver(&zdt1, 10);
+                run(
+                    &mut driver,
+                    &mut [&mut memory],
+                    results(),
+                    &mut exports,
+                    no_trade_off,
+                    &channels,
+                )
+            });
+            // Not reading until the results are written: generations 0 and 1 fill the
+            // channel and the other nine are dropped, but the last is delivered.
+            finished.recv().expect("the run finishes");
             let mut seen = Vec::new();
             loop {
                 match h.events.recv().expect("the worker reports the end") {
@@ -373,87 +514,16 @@ mod tests {
                     _ => {}
                 }
             }
-            assert_eq!(seen, vec![0, 1, 2, 3, 4, 5]);
-            h.actions.send(Action::Quit).expect("worker listening");
-            let results = worker.join().expect("no panic").expect("results");
-            assert_eq!(results, PathBuf::from("results"));
-        });
-        assert_eq!(recorder.generations, vec![0, 1, 2, 3, 4, 5]);
-        assert_eq!(recorder.exports, 1);
-        let (generation, timing) = recorder.finished.expect("results written");
-        assert_eq!(generation, 5);
-        assert!(timing.finished);
-        assert_eq!(timing.dropped_snapshots, 0);
-        assert_eq!(timing.timed_evaluations, 5 * 8, "five generations of eight");
-    }
-
-    #[test]
-    fn pause_blocks_step_one_makes_one_generation_and_quit_writes_a_stopped_run() {
-        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
-        let (h, channels) = harness(SNAPSHOT_CHANNEL_CAPACITY);
-        let mut recorder = MemoryRecorder::default();
-        // Queued before the first generation: pause, two single steps, then quit.
-        for action in [Action::Pause, Action::StepOne, Action::StepOne] {
-            h.actions.send(action).expect("queued");
-        }
-        std::thread::scope(|scope| {
-            let worker = {
-                let recorder = &mut recorder;
-                scope.spawn(|| run(&zdt1, config(50), recorder, no_trade_off, channels))
-            };
-            let mut seen = Vec::new();
-            while seen.len() < 3 {
-                seen.extend(generations(&h.events));
-                std::thread::yield_now();
-            }
-            h.actions.send(Action::Quit).expect("worker listening");
-            worker.join().expect("no panic").expect("results");
-            seen.extend(generations(&h.events));
-            assert_eq!(seen, vec![0, 1, 2], "paused after the two steps");
-        });
-        let (generation, timing) = recorder.finished.expect("results written on quit");
-        assert_eq!(generation, 2);
-        assert!(!timing.finished);
-    }
-
-    #[test]
-    fn a_full_channel_drops_snapshots_but_the_ui_gets_the_final_one() {
-        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
-        let (h, channels) = harness(2);
-        let (finished_tx, finished) = channel();
-        let mut recorder = MemoryRecorder {
-            on_finish: Some(finished_tx),
-            ..MemoryRecorder::default()
-        };
-        std::thread::scope(|scope| {
-            let worker = {
-                let recorder = &mut recorder;
-                scope.spawn(|| run(&zdt1, config(10), recorder, no_trade_off, channels))
-            };
-            // Not reading until the results are written: generations 0 and 1 fill the
-            // channel and the other nine are dropped.
-            finished.recv().expect("the run finishes");
-            let mut last = None;
-            loop {
-                match h.events.recv().expect("the worker reports the end") {
-                    UiEvent::Snapshot(s) => last = Some(s.generation),
-                    UiEvent::Finished => break,
-                    _ => {}
-                }
-            }
-            assert_eq!(last, Some(10), "the final front reaches the UI");
+            assert_eq!(seen, [0, 1, 10], "the final front reaches the UI");
             h.actions.send(Action::Quit).expect("worker listening");
             worker.join().expect("no panic").expect("results");
         });
-        let (_, timing) = recorder.finished.expect("results");
-        assert_eq!(timing.dropped_snapshots, 9);
     }
 
     #[test]
     fn response_requests_go_to_the_response_thread() {
         let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
         let (h, channels) = harness(SNAPSHOT_CHANNEL_CAPACITY);
-        let mut recorder = MemoryRecorder::default();
         let request = ResponseRequest {
             generation: 0,
             front_index: 0,
@@ -464,7 +534,16 @@ mod tests {
             .send(Action::RequestResponse(request.clone()))
             .expect("queued");
         h.actions.send(Action::Quit).expect("queued");
-        run(&zdt1, config(3), &mut recorder, no_trade_off, channels).expect("results");
+        let mut driver = driver(&zdt1, 3);
+        run(
+            &mut driver,
+            &mut [],
+            results(),
+            &mut Exports::default(),
+            no_trade_off,
+            &channels,
+        )
+        .expect("results");
         assert_eq!(h.responses.try_recv().ok(), Some(request));
     }
 
@@ -472,13 +551,21 @@ mod tests {
     fn a_failure_to_write_results_is_sent_to_the_ui() {
         let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
         let (h, channels) = harness(SNAPSHOT_CHANNEL_CAPACITY);
-        let mut recorder = MemoryRecorder {
+        let mut memory = Memory {
             fail_finish: true,
-            ..MemoryRecorder::default()
+            ..Memory::default()
         };
-        let error =
-            run(&zdt1, config(2), &mut recorder, no_trade_off, channels).expect_err("finish fails");
-        assert!(matches!(error, WorkerError::Results(_)));
+        let mut driver = driver(&zdt1, 2);
+        let error = run(
+            &mut driver,
+            &mut [&mut memory],
+            results(),
+            &mut Exports::default(),
+            no_trade_off,
+            &channels,
+        )
+        .expect_err("finish fails");
+        assert!(matches!(error, WorkerError::Run(_)));
         let reported = h
             .events
             .try_iter()
@@ -490,34 +577,24 @@ mod tests {
     fn a_panic_in_the_run_becomes_an_error_event() {
         let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
         let (h, channels) = harness(SNAPSHOT_CHANNEL_CAPACITY);
-        let mut recorder = MemoryRecorder::default();
         fn exploding(_: &[FrontMember]) -> Option<usize> {
             panic!("trade-off exploded")
         }
-        let error = run(&zdt1, config(2), &mut recorder, exploding, channels)
-            .expect_err("the panic is caught");
+        let mut driver = driver(&zdt1, 2);
+        let error = run(
+            &mut driver,
+            &mut [],
+            results(),
+            &mut Exports::default(),
+            exploding,
+            &channels,
+        )
+        .expect_err("the panic is caught");
         assert!(matches!(error, WorkerError::Panic(ref m) if m.contains("trade-off exploded")));
         let reported = h
             .events
             .try_iter()
             .any(|e| matches!(e, UiEvent::Error(m) if m.contains("panicked")));
         assert!(reported);
-    }
-
-    #[test]
-    fn an_impossible_configuration_is_reported() {
-        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
-        let (_ui, channels) = harness(SNAPSHOT_CHANNEL_CAPACITY);
-        let mut recorder = MemoryRecorder::default();
-        let config = RunConfig {
-            population_size: 2,
-            ..config(2)
-        };
-        let error = run(&zdt1, config, &mut recorder, no_trade_off, channels)
-            .expect_err("population too small");
-        assert!(matches!(
-            error,
-            WorkerError::Start(RunError::PopulationTooSmall(2))
-        ));
     }
 }

@@ -1,0 +1,484 @@
+//! What `mfde optimize` and `mfde tui` share: the command-line options of a run
+//! ([`RunArgs`]), and turning them into a problem, a runner (new or resumed from a
+//! checkpoint) and the observers every run has (the run directory, the event stream).
+//! Both commands then hand the runner to one [`Driver`].
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+use anyhow::{Context, bail};
+use clap::Args;
+
+use mfde::experiment::config::{ConfigSource, ExperimentConfig};
+use mfde::experiment::events::EventStream;
+use mfde::experiment::fmu_problem::FmuProblem;
+use mfde::experiment::isolate::{IsolatedPool, WorkerCommand};
+use mfde::experiment::output::write_atomically;
+use mfde::experiment::presets::locate_fmu;
+use mfde::experiment::run_dir::{FmuRecord, RecordExtras, RunDirectory, RunInfo, files};
+use mfde::fmi::Fmu;
+use mfde::optim::algorithms::AlgorithmConfig;
+use mfde::optim::driver::{Driver, DriverSettings};
+use mfde::optim::indicators::{hypervolume, igd};
+use mfde::optim::observer::RunView;
+use mfde::optim::problem::Problem;
+use mfde::optim::problems::Benchmark;
+use mfde::optim::run::{Checkpoint, RunConfig, Runner};
+
+/// The options of one run, the same for `mfde optimize` and `mfde tui`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Built-in experiment on the vehicle FMU: paper-acc-v1, paper-acc-v2, paper-acc-d1,
+    /// paper-acc-d2, paper-5obj.
+    #[arg(long, conflicts_with_all = ["config", "problem", "resume"])]
+    pub preset: Option<String>,
+    /// Experiment configuration file (TOML; see `mfde optimize --print-config paper-5obj`).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["problem", "resume"])]
+    pub config: Option<PathBuf>,
+    /// Benchmark problem: zdt1, zdt2, zdt3, zdt4, zdt6, dtlz1, dtlz2, dtlz2-5.
+    #[arg(long, conflicts_with = "resume")]
+    pub problem: Option<String>,
+    /// Continue the run in this directory from its checkpoint.json.
+    #[arg(long, value_name = "DIR")]
+    pub resume: Option<PathBuf>,
+    /// The FMU (default for presets: $MFDE_FMU, then <exe dir>/../fmu/Vehicle5Dof.fmu,
+    /// then ./target/fmu/Vehicle5Dof.fmu).
+    #[arg(long, value_name = "FILE", conflicts_with = "problem")]
+    pub fmu: Option<PathBuf>,
+    /// Algorithm: mfde (faithful), mfde-plus (improved), nsga2, gde3 [default: mfde, or
+    /// the configuration's].
+    #[arg(long)]
+    pub algorithm: Option<String>,
+    /// Population size [default: 80, or the configuration's].
+    #[arg(long)]
+    pub population: Option<usize>,
+    /// Generations after the initial population [default: 240, or the configuration's].
+    #[arg(long)]
+    pub generations: Option<usize>,
+    /// Seed of the run's random number generator [default: 1, or the configuration's].
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Evaluation threads; results do not depend on it [default: all cores for FMU runs,
+    /// 1 for benchmarks].
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Write checkpoint.json every K generations (0: only at the end) [default: 10, or
+    /// the configuration's].
+    #[arg(long, value_name = "K")]
+    pub checkpoint_every: Option<usize>,
+    /// Stop after generation G as Ctrl-C does (results and a checkpoint are written,
+    /// exit code 0), e.g. to split a long run into time-limited batch jobs; continue
+    /// with --resume.
+    #[arg(long, value_name = "G")]
+    pub stop_at: Option<usize>,
+    /// Also write every evaluation and generation as JSON lines to FILE (schema in
+    /// `mfde::experiment::events`); appended to on --resume.
+    #[arg(long, value_name = "FILE")]
+    pub events: Option<PathBuf>,
+    /// Evaluate in child processes: an FMU that crashes or hangs costs one evaluation.
+    #[arg(long)]
+    pub isolate: bool,
+    /// With --isolate: kill an evaluation's child after this many seconds.
+    #[arg(long, value_name = "SECONDS", default_value_t = mfde::experiment::isolate::DEFAULT_EVAL_TIMEOUT_SECONDS, requires = "isolate")]
+    pub eval_timeout: f64,
+}
+
+/// The default configuration of a named algorithm, or an error listing the valid names.
+pub fn algorithm_by_name(name: &str) -> anyhow::Result<AlgorithmConfig> {
+    AlgorithmConfig::from_name(name).with_context(|| {
+        format!(
+            "unknown algorithm `{name}`; valid algorithms are: {}",
+            AlgorithmConfig::NAMES.join(", ")
+        )
+    })
+}
+
+/// A run's settings for one benchmark, with the baseline's HV reference point.
+pub fn benchmark_run_config(
+    benchmark: &Benchmark,
+    algorithm: AlgorithmConfig,
+    population: usize,
+    generations: usize,
+    seed: u64,
+    threads: usize,
+) -> RunConfig {
+    RunConfig {
+        algorithm,
+        population_size: population,
+        generations,
+        seed,
+        hv_reference: Some(benchmark.hypervolume_reference()),
+        threads,
+    }
+}
+
+/// Hypervolume (at the baseline's reference point) and IGD (against the sampled true
+/// front) of a final population's non-dominated set.
+pub fn final_quality(
+    population: &[mfde::optim::population::Individual],
+    benchmark: &Benchmark,
+) -> (f64, f64) {
+    let front: Vec<Vec<f64>> = mfde::experiment::run_dir::first_front(population)
+        .filter_map(|i| i.objectives().map(<[f64]>::to_vec))
+        .collect();
+    (
+        hypervolume(&front, &benchmark.hypervolume_reference()),
+        igd(&front, &benchmark.pareto_front()),
+    )
+}
+
+/// Where a run's problem comes from.
+pub enum Source {
+    /// A built-in benchmark.
+    Benchmark(Benchmark),
+    /// An FMU experiment, with what `run.json` records as its origin.
+    Fmu {
+        config: Box<ExperimentConfig>,
+        origin: String,
+    },
+}
+
+/// A run as the command line asked for it, before anything is opened.
+pub struct Plan {
+    /// The run directory.
+    pub out: PathBuf,
+    /// `paper-5obj`, `zdt1`, a config file's stem: names the TUI's default directory.
+    pub name: String,
+    pub source: Source,
+    /// `None`: a new run; else the checkpoint to continue from.
+    pub checkpoint: Option<Checkpoint>,
+    /// The new run's configuration (for a resumed run, the checkpoint's).
+    pub run_config: RunConfig,
+    pub threads: Option<usize>,
+    pub settings: DriverSettings,
+    pub events: Option<PathBuf>,
+    /// `Some(timeout)` with --isolate.
+    pub isolate: Option<Duration>,
+}
+
+impl Plan {
+    /// Reads the command line: a preset, a config file, a benchmark or a run to resume;
+    /// `default_preset` when none is given (the TUI's), else an error. `default_out`
+    /// names the run directory when `--out` is not given (the TUI's).
+    pub fn from_args(
+        args: &RunArgs,
+        out: Option<&Path>,
+        default_preset: Option<&str>,
+        default_out: &dyn Fn(&str, u64) -> PathBuf,
+        stop: Arc<AtomicBool>,
+    ) -> anyhow::Result<Plan> {
+        let mut plan = match &args.resume {
+            Some(dir) => Self::resumed(args, dir)?,
+            None => Self::new_run(args, default_preset)?,
+        };
+        if let Some(out) = out {
+            if args.resume.is_some() && out != plan.out {
+                bail!(
+                    "--out {} and --resume {} name different directories; a resumed run continues in its own directory",
+                    out.display(),
+                    plan.out.display()
+                );
+            }
+            plan.out = out.to_owned();
+        } else if args.resume.is_none() {
+            plan.out = default_out(&plan.name, plan.run_config.seed);
+        }
+        plan.settings.stop = Some(stop);
+        Ok(plan)
+    }
+
+    fn new_run(args: &RunArgs, default_preset: Option<&str>) -> anyhow::Result<Plan> {
+        let (name, source, run_config, every) = if let Some(name) = &args.problem {
+            let benchmark = Benchmark::by_name(name)?;
+            let algorithm = algorithm_by_name(args.algorithm.as_deref().unwrap_or("mfde"))?;
+            let defaults = RunConfig::default();
+            let config = benchmark_run_config(
+                &benchmark,
+                algorithm,
+                args.population.unwrap_or(defaults.population_size),
+                args.generations.unwrap_or(defaults.generations),
+                args.seed.unwrap_or(defaults.seed),
+                args.threads.unwrap_or(1),
+            );
+            (
+                benchmark.name().to_owned(),
+                Source::Benchmark(benchmark),
+                config,
+                10,
+            )
+        } else {
+            let (name, source) = match (&args.preset, &args.config, default_preset) {
+                (Some(name), _, _) => (name.clone(), ConfigSource::Preset(name)),
+                (None, Some(path), _) => (
+                    path.file_stem()
+                        .map_or_else(|| "config".to_owned(), |s| s.to_string_lossy().into_owned()),
+                    ConfigSource::File(path),
+                ),
+                (None, None, Some(name)) => (name.to_owned(), ConfigSource::Preset(name)),
+                (None, None, None) => bail!("give --preset, --config, --problem or --resume"),
+            };
+            let (mut config, origin) = ExperimentConfig::load(source)?;
+            let o = &mut config.optimizer;
+            if let Some(algorithm) = &args.algorithm {
+                algorithm_by_name(algorithm)?;
+                o.algorithm = algorithm.clone();
+            }
+            o.population = args.population.unwrap_or(o.population);
+            o.generations = args.generations.unwrap_or(o.generations);
+            o.seed = args.seed.unwrap_or(o.seed);
+            if let Some(every) = args.checkpoint_every {
+                config.output.checkpoint_every = every;
+            }
+            if let Some(fmu) = &args.fmu {
+                config.fmu.path = Some(fmu.clone());
+            }
+            let run_config = config.run_config()?;
+            let every = config.output.checkpoint_every;
+            let source = Source::Fmu {
+                config: Box::new(config),
+                origin,
+            };
+            (name, source, run_config, every)
+        };
+        Ok(Plan {
+            out: PathBuf::new(),
+            name,
+            source,
+            checkpoint: None,
+            run_config,
+            threads: args.threads,
+            settings: DriverSettings {
+                checkpoint_every: args.checkpoint_every.unwrap_or(every),
+                stop_at: args.stop_at,
+                stop: None,
+            },
+            events: args.events.clone(),
+            isolate: isolation(args)?,
+        })
+    }
+
+    fn resumed(args: &RunArgs, dir: &Path) -> anyhow::Result<Plan> {
+        let changed = [
+            ("--algorithm", args.algorithm.is_some()),
+            ("--population", args.population.is_some()),
+            ("--generations", args.generations.is_some()),
+            ("--seed", args.seed.is_some()),
+        ];
+        if let Some((flag, _)) = changed.iter().find(|(_, given)| *given) {
+            bail!(
+                "{flag} cannot change a resumed run (its results would no longer match the uninterrupted run); start a new run with --out instead"
+            );
+        }
+        let checkpoint = RunDirectory::load_checkpoint(dir)?;
+        let (source, every) = if checkpoint.problem.starts_with("fmu:") {
+            let path = dir.join(files::CONFIG);
+            let text = std::fs::read_to_string(&path)
+                .with_context(|| format!("cannot read {} to resume", path.display()))?;
+            let mut config = ExperimentConfig::parse(&text, &path.display().to_string())?;
+            if let Some(fmu) = &args.fmu {
+                config.fmu.path = Some(fmu.clone());
+            }
+            let every = config.output.checkpoint_every;
+            let origin = format!("resumed {}", dir.display());
+            let source = Source::Fmu {
+                config: Box::new(config),
+                origin,
+            };
+            (source, every)
+        } else {
+            let benchmark = Benchmark::by_name(&checkpoint.problem)?;
+            (Source::Benchmark(benchmark), 10)
+        };
+        Ok(Plan {
+            out: dir.to_owned(),
+            name: checkpoint.problem.trim_start_matches("fmu:").to_owned(),
+            source,
+            run_config: checkpoint.config.clone(),
+            checkpoint: Some(checkpoint),
+            threads: args.threads,
+            settings: DriverSettings {
+                checkpoint_every: args.checkpoint_every.unwrap_or(every),
+                stop_at: args.stop_at,
+                stop: None,
+            },
+            events: args.events.clone(),
+            isolate: isolation(args)?,
+        })
+    }
+
+    /// Opens the FMU (for FMU runs) and builds the problem.
+    pub fn open(&self) -> anyhow::Result<OpenProblem> {
+        match &self.source {
+            Source::Benchmark(benchmark) => Ok(OpenProblem::Benchmark {
+                benchmark: benchmark.clone(),
+                threads: self.threads.unwrap_or(1),
+            }),
+            Source::Fmu { config, origin } => {
+                let fmu_path = locate_fmu(config.fmu.path.as_deref())?;
+                let fmu = Fmu::open(&fmu_path)
+                    .with_context(|| format!("cannot open the FMU {}", fmu_path.display()))?;
+                let model = fmu.model_description();
+                let spec = config.problem_spec(model)?;
+                let threads = self.threads.unwrap_or(0);
+                let problem = match self.isolate {
+                    None => FmuProblem::new(&fmu, spec, threads)?,
+                    Some(timeout) => {
+                        let command = WorkerCommand::current_exe()?;
+                        let pool =
+                            IsolatedPool::new(&fmu_path, &spec.plan, threads, timeout, command)?;
+                        FmuProblem::with_evaluator(spec, Box::new(pool))
+                    }
+                };
+                let record = FmuRecord {
+                    path: fmu_path.clone(),
+                    guid: model.guid.clone(),
+                    model_name: model.model_name.clone(),
+                };
+                Ok(OpenProblem::Fmu {
+                    problem: Box::new(problem),
+                    fmu,
+                    fmu_path,
+                    record,
+                    config: config.clone(),
+                    origin: origin.clone(),
+                })
+            }
+        }
+    }
+
+    /// The runner (new or resumed) and the observers every run has: the run directory
+    /// and, with `--events`, the event stream. A new FMU run also gets its
+    /// `config.toml`, which `--resume` reads.
+    pub fn start<'p>(
+        &self,
+        open: &'p OpenProblem,
+    ) -> anyhow::Result<(Driver<'p>, RunDirectory<'p>, Option<EventStream>)> {
+        let problem = open.problem();
+        let info = open.info();
+        let extras = open.extras();
+        let (runner, dir, events) = match &self.checkpoint {
+            Some(checkpoint) => {
+                let mut checkpoint = checkpoint.clone();
+                if let OpenProblem::Benchmark { threads, .. } = open {
+                    checkpoint.config.threads = *threads;
+                }
+                let runner = Runner::resume(problem, checkpoint)?;
+                let dir = RunDirectory::resume(&self.out, problem, info, extras)?;
+                let events = self
+                    .events
+                    .as_deref()
+                    .map(EventStream::append)
+                    .transpose()?;
+                (runner, dir, events)
+            }
+            None => {
+                let mut config = self.run_config.clone();
+                if let OpenProblem::Benchmark { threads, .. } = open {
+                    config.threads = *threads;
+                }
+                let runner = Runner::new(problem, config)?;
+                let dir = RunDirectory::create(&self.out, problem, info, extras)?;
+                if let OpenProblem::Fmu {
+                    config, fmu_path, ..
+                } = open
+                {
+                    let mut saved = (**config).clone();
+                    saved.fmu.path =
+                        Some(std::path::absolute(fmu_path).unwrap_or(fmu_path.clone()));
+                    write_atomically(&self.out.join(files::CONFIG), |out| {
+                        out.write_all(saved.to_toml().as_bytes())
+                    })?;
+                }
+                let events = self
+                    .events
+                    .as_deref()
+                    .map(EventStream::create)
+                    .transpose()?;
+                (runner, dir, events)
+            }
+        };
+        Ok((Driver::new(runner, self.settings.clone()), dir, events))
+    }
+}
+
+/// The problem of a run, open for its duration.
+pub enum OpenProblem {
+    /// A benchmark, evaluated on `threads` threads.
+    Benchmark {
+        benchmark: Benchmark,
+        threads: usize,
+    },
+    /// An FMU experiment.
+    Fmu {
+        problem: Box<FmuProblem>,
+        fmu: Fmu,
+        fmu_path: PathBuf,
+        record: FmuRecord,
+        config: Box<ExperimentConfig>,
+        origin: String,
+    },
+}
+
+impl OpenProblem {
+    /// The problem the optimizer sees.
+    pub fn problem(&self) -> &dyn Problem {
+        match self {
+            OpenProblem::Benchmark { benchmark, .. } => benchmark,
+            OpenProblem::Fmu { problem, .. } => problem.as_ref(),
+        }
+    }
+
+    /// What `run.json` records besides the run itself.
+    pub fn info(&self) -> RunInfo {
+        match self {
+            OpenProblem::Benchmark { threads, .. } => RunInfo {
+                source: "benchmark".to_owned(),
+                fmu: None,
+                threads: *threads,
+            },
+            OpenProblem::Fmu {
+                problem,
+                record,
+                origin,
+                ..
+            } => RunInfo {
+                source: origin.clone(),
+                fmu: Some(record.clone()),
+                threads: problem.threads(),
+            },
+        }
+    }
+
+    /// The figures `run.json` adds for this kind of problem: HV and IGD of a
+    /// benchmark's final front, an FMU problem's failure messages.
+    pub fn extras(&self) -> RecordExtras<'_> {
+        match self {
+            OpenProblem::Benchmark { benchmark, .. } => {
+                Box::new(move |view: &RunView<'_>, record| {
+                    let (hv, igd) = final_quality(view.population, benchmark);
+                    record.final_hypervolume = Some(hv);
+                    record.final_igd = Some(igd);
+                })
+            }
+            OpenProblem::Fmu { problem, .. } => Box::new(move |_: &RunView<'_>, record| {
+                record.failures = problem.failures();
+            }),
+        }
+    }
+}
+
+/// The evaluation timeout of --isolate, checked.
+fn isolation(args: &RunArgs) -> anyhow::Result<Option<Duration>> {
+    if !args.isolate {
+        return Ok(None);
+    }
+    match Duration::try_from_secs_f64(args.eval_timeout) {
+        Ok(timeout) if !timeout.is_zero() => Ok(Some(timeout)),
+        _ => bail!(
+            "--eval-timeout {} must be a positive number of seconds",
+            args.eval_timeout
+        ),
+    }
+}

@@ -1,0 +1,303 @@
+//! Result tables: typed rows (serde structs) written through one writer, with one float
+//! rule for every result file.
+//!
+//! **The float rule.** A number is written in the shortest form that reads back to the
+//! same double, as Python's `repr(float)` writes it (`0.1`, `2.047e-36`, `1e+16`), so
+//! that pandas, numpy and fmpy read exactly the value mfde computed. A missing value
+//! (a failed evaluation's objectives, `F` of an algorithm without one) and NaN are an
+//! empty cell; infinities are `inf` and `-inf` (the crowding distance of a front's
+//! boundary members), which pandas and numpy read as infinities.
+//!
+//! Whole tables are written atomically ([`write_table`]). Tables that grow during a run
+//! (`history.csv`, `population.csv`) are [`AppendTable`]s: each checkpoint appends its
+//! rows with one `write`, and a resume first cuts the file back to the length the
+//! checkpoint recorded, so the rows always match `checkpoint.json`.
+
+use std::fs::OpenOptions;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+use serde::{Serialize, Serializer};
+
+use super::output::write_atomically;
+use crate::fmi::python_float::push_python_float;
+
+/// A number in a result file, written by the float rule (see the module documentation).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Num(pub f64);
+
+impl Serialize for Num {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(&float_cell(Some(self.0)))
+    }
+}
+
+/// An optional number: `None` is an empty cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cell(pub Option<f64>);
+
+impl Serialize for Cell {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(&float_cell(self.0))
+    }
+}
+
+/// The text of one number cell by the float rule.
+pub fn float_cell(value: Option<f64>) -> String {
+    let mut text = String::new();
+    match value {
+        Some(v) if !v.is_nan() => push_python_float(&mut text, v),
+        _ => {}
+    }
+    text
+}
+
+/// Serialises rows into CSV text without a header.
+fn rows_text<R: Serialize>(rows: impl IntoIterator<Item = R>) -> Result<Vec<u8>, csv::Error> {
+    let mut writer = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new());
+    for row in rows {
+        writer.serialize(row)?;
+    }
+    writer.flush()?;
+    Ok(writer.into_inner().map_err(|e| e.into_error())?)
+}
+
+fn header_text(header: &[String]) -> Result<Vec<u8>, csv::Error> {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    writer.write_record(header)?;
+    writer.flush()?;
+    Ok(writer.into_inner().map_err(|e| e.into_error())?)
+}
+
+/// Writes a whole table atomically: `header`, then one line per row.
+pub fn write_table<R: Serialize>(
+    path: &Path,
+    header: &[String],
+    rows: impl IntoIterator<Item = R>,
+) -> anyhow::Result<()> {
+    let mut text = header_text(header)?;
+    text.extend(rows_text(rows)?);
+    write_atomically(path, |out| out.write_all(&text))
+}
+
+/// A table that grows during a run: rows are queued with [`push`](Self::push) and
+/// appended with one `write` by [`flush`](Self::flush); the file is never rewritten.
+#[derive(Debug)]
+pub struct AppendTable {
+    path: PathBuf,
+    pending: Vec<u8>,
+    length: u64,
+}
+
+/// Why an appended table cannot be continued.
+#[derive(Debug, thiserror::Error)]
+pub enum AppendError {
+    /// Reading, truncating or appending failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The table.
+        path: String,
+        /// The cause.
+        source: io::Error,
+    },
+    /// A row could not be serialised.
+    #[error("{path}: {source}")]
+    Csv {
+        /// The table.
+        path: String,
+        /// The cause.
+        source: csv::Error,
+    },
+    /// The file is shorter than the checkpoint says, or has another header.
+    #[error(
+        "{path} does not match the checkpoint ({reason}); it was changed after the run stopped, so the run cannot be resumed: start a new run with another --out"
+    )]
+    Mismatch {
+        /// The table.
+        path: String,
+        /// What does not match.
+        reason: String,
+    },
+}
+
+impl AppendTable {
+    /// A new table at `path` holding only `header` (an existing file is replaced).
+    pub fn create(path: &Path, header: &[String]) -> anyhow::Result<AppendTable> {
+        let text = header_text(header)?;
+        write_atomically(path, |out| out.write_all(&text))?;
+        Ok(AppendTable {
+            path: path.to_owned(),
+            pending: Vec::new(),
+            length: text.len() as u64,
+        })
+    }
+
+    /// Continues the table at `path` from a checkpoint that recorded it `length` bytes
+    /// long: checks the header and cuts off whatever was appended after the checkpoint.
+    pub fn resume(path: &Path, header: &[String], length: u64) -> Result<AppendTable, AppendError> {
+        let name = path.display().to_string();
+        let io = |source| AppendError::Io {
+            path: name.clone(),
+            source,
+        };
+        let mismatch = |reason: String| AppendError::Mismatch {
+            path: name.clone(),
+            reason,
+        };
+        let expected = header_text(header).map_err(|source| AppendError::Csv {
+            path: name.clone(),
+            source,
+        })?;
+        let file = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(path)
+            .map_err(io)?;
+        let actual = file.metadata().map_err(io)?.len();
+        if actual < length {
+            return Err(mismatch(format!(
+                "it has {actual} bytes, the checkpoint recorded {length}"
+            )));
+        }
+        let mut start = vec![0; expected.len()];
+        io::Read::read_exact(&mut &file, &mut start).map_err(io)?;
+        if start != expected {
+            return Err(mismatch("its header differs from this run's".to_owned()));
+        }
+        file.set_len(length).map_err(io)?;
+        Ok(AppendTable {
+            path: path.to_owned(),
+            pending: Vec::new(),
+            length,
+        })
+    }
+
+    /// Queues one row.
+    pub fn push<R: Serialize>(&mut self, row: R) -> Result<(), AppendError> {
+        let text = rows_text([row]).map_err(|source| AppendError::Csv {
+            path: self.path.display().to_string(),
+            source,
+        })?;
+        self.pending.extend(text);
+        Ok(())
+    }
+
+    /// Appends the queued rows with one `write` and returns the table's new length.
+    pub fn flush(&mut self) -> Result<u64, AppendError> {
+        if !self.pending.is_empty() {
+            let mut file = OpenOptions::new()
+                .append(true)
+                .open(&self.path)
+                .and_then(|mut file| file.write_all(&self.pending).map(|()| file))
+                .map_err(|source| AppendError::Io {
+                    path: self.path.display().to_string(),
+                    source,
+                })?;
+            file.flush().ok();
+            self.length += self.pending.len() as u64;
+            self.pending.clear();
+        }
+        Ok(self.length)
+    }
+
+    /// The table's length in bytes when last flushed.
+    pub fn len(&self) -> u64 {
+        self.length
+    }
+
+    /// True when the table holds no row (only its header, or nothing yet).
+    pub fn is_empty(&self) -> bool {
+        self.length == 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_follow_the_float_rule() {
+        assert_eq!(float_cell(Some(0.1)), "0.1");
+        assert_eq!(float_cell(Some(2.047e-36)), "2.047e-36");
+        assert_eq!(float_cell(Some(1e16)), "1e+16");
+        assert_eq!(float_cell(Some(3.0)), "3.0");
+        assert_eq!(float_cell(Some(f64::INFINITY)), "inf");
+        assert_eq!(float_cell(Some(f64::NEG_INFINITY)), "-inf");
+        assert_eq!(float_cell(Some(f64::NAN)), "");
+        assert_eq!(float_cell(None), "");
+        for v in [
+            0.1 + 0.2,
+            1.0 / 3.0,
+            5e-324,
+            f64::MAX,
+            -1.7127582505535835e-05,
+        ] {
+            assert_eq!(
+                float_cell(Some(v)).parse::<f64>().unwrap().to_bits(),
+                v.to_bits()
+            );
+        }
+    }
+
+    #[derive(Serialize)]
+    struct Row {
+        generation: usize,
+        values: Vec<Num>,
+        missing: Cell,
+    }
+
+    #[test]
+    fn rows_with_sequences_are_flat_csv_rows() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.csv");
+        let header: Vec<String> = ["generation", "a", "b", "missing"]
+            .map(String::from)
+            .to_vec();
+        let rows = [Row {
+            generation: 2,
+            values: vec![Num(0.5), Num(f64::INFINITY)],
+            missing: Cell(None),
+        }];
+        write_table(&path, &header, rows).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "generation,a,b,missing\n2,0.5,inf,\n"
+        );
+    }
+
+    #[test]
+    fn an_appended_table_resumes_at_the_recorded_length() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("history.csv");
+        let header: Vec<String> = ["generation", "x"].map(String::from).to_vec();
+        let mut table = AppendTable::create(&path, &header).unwrap();
+        table.push((0, Num(1.5))).unwrap();
+        let checkpoint = table.flush().unwrap();
+        table.push((1, Num(2.5))).unwrap();
+        table.flush().unwrap();
+        // A crash mid-append leaves half a row behind the checkpoint.
+        let mut file = OpenOptions::new().append(true).open(&path).unwrap();
+        file.write_all(b"2,3.").unwrap();
+        let mut resumed = AppendTable::resume(&path, &header, checkpoint).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "generation,x\n0,1.5\n"
+        );
+        resumed.push((1, Num(4.0))).unwrap();
+        resumed.flush().unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "generation,x\n0,1.5\n1,4.0\n"
+        );
+        let other: Vec<String> = ["generation", "y"].map(String::from).to_vec();
+        let err = AppendTable::resume(&path, &other, checkpoint).unwrap_err();
+        assert!(err.to_string().contains("header differs"), "{err}");
+        let err = AppendTable::resume(&path, &header, 10_000).unwrap_err();
+        assert!(
+            err.to_string().contains("the checkpoint recorded 10000"),
+            "{err}"
+        );
+    }
+}
