@@ -17,6 +17,19 @@ fn preset_with(edit: impl Fn(String) -> String) -> String {
     edit(preset("paper-acc-v1").expect("preset").to_owned())
 }
 
+/// `text` with its one occurrence of `from` replaced by `to`. Panics unless `from`
+/// occurs exactly once: a `replace` that matches nothing (the preset changed) would
+/// silently test the unedited preset, and one that matches twice edits more than the
+/// test means to.
+fn replace_once(text: &str, from: &str, to: &str) -> String {
+    let count = text.matches(from).count();
+    assert_eq!(
+        count, 1,
+        "{from:?} occurs {count} times in the text to edit, not once:\n{text}"
+    );
+    text.replacen(from, to, 1)
+}
+
 fn spec_error(text: &str) -> String {
     let config = ExperimentConfig::parse(text, "test.toml").expect("parses");
     config
@@ -55,7 +68,7 @@ fn the_presets_resolve_against_the_fmu() {
 
 #[test]
 fn bounds_default_to_the_fmus_min_and_max() {
-    let text = preset_with(|t| t.replace("lower = 50000.0\nupper = 150000.0\n", ""));
+    let text = preset_with(|t| replace_once(&t, "lower = 50000.0\nupper = 150000.0\n", ""));
     let config = ExperimentConfig::parse(&text, "test.toml").expect("parses");
     let spec = config.problem_spec(&model()).expect("valid");
     assert_eq!(
@@ -66,7 +79,7 @@ fn bounds_default_to_the_fmus_min_and_max() {
 
 #[test]
 fn a_typo_in_a_key_is_an_error_showing_its_line() {
-    let text = preset_with(|t| t.replace("population = 80", "populaton = 80"));
+    let text = preset_with(|t| replace_once(&t, "population = 80", "populaton = 80"));
     let line = text
         .lines()
         .position(|l| l.starts_with("populaton"))
@@ -88,12 +101,12 @@ fn a_typo_in_a_key_is_an_error_showing_its_line() {
 #[test]
 fn an_unknown_design_variable_suggests_or_lists_names() {
     let err = spec_error(&preset_with(|t| {
-        t.replace("name = \"k_ss\"", "name = \"k_sss\"")
+        replace_once(&t, "name = \"k_ss\"", "name = \"k_sss\"")
     }));
     assert!(err.contains("design variable `k_sss`"), "{err}");
     assert!(err.contains("did you mean k_ss"), "{err}");
     let err = spec_error(&preset_with(|t| {
-        t.replace("name = \"k_ss\"", "name = \"seat_stiffness\"")
+        replace_once(&t, "name = \"k_ss\"", "name = \"seat_stiffness\"")
     }));
     assert!(
         err.contains("the variables are:") && err.contains("c_s2"),
@@ -104,7 +117,7 @@ fn an_unknown_design_variable_suggests_or_lists_names() {
 #[test]
 fn an_output_cannot_be_a_design_variable() {
     let err = spec_error(&preset_with(|t| {
-        t.replace("name = \"k_ss\"", "name = \"acc_seat\"")
+        replace_once(&t, "name = \"k_ss\"", "name = \"acc_seat\"")
     }));
     assert!(
         err.contains("`acc_seat`") && err.contains("not parameter"),
@@ -119,7 +132,8 @@ fn an_output_cannot_be_a_design_variable() {
 #[test]
 fn inverted_bounds_are_refused() {
     let err = spec_error(&preset_with(|t| {
-        t.replace(
+        replace_once(
+            &t,
             "lower = 50000.0\nupper = 150000.0",
             "lower = 150000.0\nupper = 50000.0",
         )
@@ -130,7 +144,7 @@ fn inverted_bounds_are_refused() {
 #[test]
 fn bounds_outside_the_fmus_range_are_refused() {
     let err = spec_error(&preset_with(|t| {
-        t.replace("upper = 150000.0", "upper = 200000.0")
+        replace_once(&t, "upper = 150000.0", "upper = 200000.0")
     }));
     assert!(
         err.contains("`k_ss`") && err.contains("[50000, 150000]"),
@@ -141,7 +155,7 @@ fn bounds_outside_the_fmus_range_are_refused() {
 #[test]
 fn an_objective_must_be_an_output() {
     let err = spec_error(&preset_with(|t| {
-        t.replace("output = \"peak_v_1\"", "output = \"k_s1\"")
+        replace_once(&t, "output = \"peak_v_1\"", "output = \"k_s1\"")
     }));
     assert!(
         err.contains("`k_s1`") && err.contains("not output"),
@@ -152,14 +166,20 @@ fn an_objective_must_be_an_output() {
         "the error lists the outputs: {err}"
     );
     let err = spec_error(&preset_with(|t| {
-        t.replace("output = \"peak_v_1\"", "output = \"peak_v1\"")
+        replace_once(&t, "output = \"peak_v_1\"", "output = \"peak_v1\"")
     }));
     assert!(err.contains("did you mean peak_v_1"), "{err}");
 }
 
 #[test]
 fn an_unknown_aggregate_lists_the_valid_ones() {
-    let text = preset_with(|t| t.replacen("aggregate = \"fmu\"", "aggregate = \"median\"", 1));
+    let text = preset_with(|t| {
+        replace_once(
+            &t,
+            "output = \"peak_acc_seat\"\naggregate = \"fmu\"",
+            "output = \"peak_acc_seat\"\naggregate = \"median\"",
+        )
+    });
     let err = ExperimentConfig::parse(&text, "p.toml")
         .expect_err("unknown aggregate")
         .to_string();
@@ -168,7 +188,9 @@ fn an_unknown_aggregate_lists_the_valid_ones() {
 
 #[test]
 fn a_fixed_parameter_and_a_design_variable_cannot_share_a_name() {
-    let err = spec_error(&preset_with(|t| t.replace("road_seed = 1", "k_ss = 1.0")));
+    let err = spec_error(&preset_with(|t| {
+        replace_once(&t, "road_seed = 1", "k_ss = 1.0")
+    }));
     assert!(err.contains("`k_ss`") && err.contains("both"), "{err}");
 }
 
@@ -183,8 +205,9 @@ fn mutation_settings_parse_and_reach_the_algorithm() {
             MutationFactor::LinearDecreasing { from: 0.9, to: 0.1 },
         ),
     ] {
-        let text =
-            preset_with(|t| t.replace("mutation = \"fuzzy\"", &format!("mutation = {setting}")));
+        let text = preset_with(|t| {
+            replace_once(&t, "mutation = \"fuzzy\"", &format!("mutation = {setting}"))
+        });
         let run = ExperimentConfig::parse(&text, "p.toml")
             .expect("parses")
             .run_config()
