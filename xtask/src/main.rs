@@ -9,7 +9,8 @@
 //!   `mfde tui` unchanged (e.g. `--seed 2`, `--preset paper-acc-v1`).
 //! - `cargo xtask test` packages the FMU, makes sure the Python test dependencies are
 //!   installed, then runs `cargo test --workspace` and the fmpy tests in `tests/python`,
-//!   then `cargo xtask valgrind` when valgrind is installed (required when `CI=true`).
+//!   then `cargo xtask valgrind`; a missing valgrind fails the task (as a missing FMU or
+//!   fmpy fails the tests), it is never skipped.
 //! - `cargo xtask valgrind` runs `fmu/examples/valgrind_driver.rs` under memcheck against
 //!   the `.so` extracted from the packaged FMU ([`valgrind`]).
 //!
@@ -164,7 +165,7 @@ fn test() -> Result<()> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     let rust = run(&cargo, &["test", "--workspace", "--no-fail-fast"]);
     let python = run("python3", &["-m", "pytest", "-q", "tests/python"]);
-    let memory = valgrind::run_if_available();
+    let memory = valgrind::run_valgrind();
     match (rust, python, memory) {
         (Ok(()), Ok(()), Ok(())) => Ok(()),
         (rust, python, memory) => {

@@ -17,27 +17,25 @@ const MEMCHECK_ARGUMENTS: [&str; 4] = [
     "--track-origins=yes",
 ];
 
-/// For `cargo xtask test`: run memcheck when valgrind is installed; on CI it must be.
-pub fn run_if_available() -> Result<()> {
+/// Fails, saying what is missing and how to install it, unless `valgrind --version` runs.
+/// The memcheck run is part of the suite: like a missing FMU or fmpy, a missing valgrind
+/// is a failure, never a skip.
+fn require_valgrind() -> Result<()> {
     let installed = Command::new("valgrind")
         .arg("--version")
         .output()
         .is_ok_and(|output| output.status.success());
-    match (installed, std::env::var("CI").as_deref()) {
-        (true, _) => run_valgrind(),
-        (false, Ok("true")) => bail!(
-            "valgrind is not installed but CI=true requires the memcheck run; install it (apt-get install valgrind)"
-        ),
-        (false, _) => {
-            println!(
-                "valgrind is not installed: skipping `cargo xtask valgrind` (required when CI=true)"
-            );
-            Ok(())
-        }
+    if !installed {
+        bail!(
+            "valgrind is not installed (no working `valgrind` on PATH), and the memcheck run of the packaged FMU needs it: install it with `apt-get install valgrind`"
+        );
     }
+    Ok(())
 }
 
+/// `cargo xtask valgrind`, also the last part of `cargo xtask test`.
 pub fn run_valgrind() -> Result<()> {
+    require_valgrind()?;
     let fmu = package_fmu()?;
     let work = target_dir().join("fmu").join("valgrind");
     std::fs::create_dir_all(&work)?;
