@@ -115,11 +115,7 @@ fn a_small_preset_run_writes_every_file_with_its_columns() {
     assert!(run["mfde_version"].is_string());
     assert!(run["wall_seconds"].as_f64().is_some_and(|s| s > 0.0));
 
-    let tradeoff = json(out.join("tradeoff.json"));
-    let size = tradeoff["front_size"].as_u64().expect("front size");
-    assert!(tradeoff["index"].as_u64().expect("index") < size);
-    assert!(tradeoff["design"]["k_ss"].as_f64().is_some());
-    assert!(tradeoff["objectives"]["peak_v_1"].as_f64().is_some());
+    assert_tradeoff_is_a_front_member(&out, &["peak_acc_seat", "peak_v_1"]);
 
     assert_eq!(json(out.join("checkpoint.json"))["generation"], 5);
     for figure in ["front.svg", "history.svg"] {
@@ -127,6 +123,61 @@ fn a_small_preset_run_writes_every_file_with_its_columns() {
     }
     let config = read(out.join("config.toml"));
     assert!(config.contains("population = 16"), "{config}");
+}
+
+/// `tradeoff.json` of the run in `out` names a member of its final first front: its
+/// design and objective values (exact, as both files write shortest round-trip floats)
+/// are those of a rank-0 row of `front.csv`, the `index`-th one in file order, and
+/// `front_size` counts the rank-0 rows.
+fn assert_tradeoff_is_a_front_member(out: &Path, objectives: &[&str]) {
+    let tradeoff = json(out.join("tradeoff.json"));
+    let (header, rows) = csv_table(out.join("front.csv"));
+    let column = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("front.csv has no column {name}: {header:?}"))
+    };
+    let rank = column("rank");
+    let front: Vec<&Vec<String>> = rows.iter().filter(|r| r[rank] == "0").collect();
+    assert!(!front.is_empty(), "front.csv has no rank-0 row");
+    assert_eq!(
+        tradeoff["front_size"].as_u64(),
+        Some(front.len() as u64),
+        "front_size is the number of rank-0 rows"
+    );
+    let names: Vec<&str> = DESIGN.iter().chain(objectives).copied().collect();
+    let chosen: Vec<f64> = names
+        .iter()
+        .map(|name| {
+            let section = if DESIGN.contains(name) {
+                "design"
+            } else {
+                "objectives"
+            };
+            tradeoff[section][name]
+                .as_f64()
+                .unwrap_or_else(|| panic!("tradeoff.json has no {section}.{name}: {tradeoff}"))
+        })
+        .collect();
+    let values = |row: &Vec<String>| -> Vec<f64> {
+        names
+            .iter()
+            .map(|name| row[column(name)].parse().expect("a number in front.csv"))
+            .collect()
+    };
+    let matches: Vec<usize> = front
+        .iter()
+        .enumerate()
+        .filter(|(_, row)| values(row) == chosen)
+        .map(|(k, _)| k)
+        .collect();
+    let index = tradeoff["index"].as_u64().expect("index") as usize;
+    assert_eq!(
+        matches,
+        [index],
+        "the trade-off point {chosen:?} is the rank-0 row {index} of front.csv, and only it"
+    );
 }
 
 #[test]
@@ -140,6 +191,14 @@ fn results_do_not_depend_on_the_thread_count() {
     for file in ["front.csv", "population.csv", "tradeoff.json"] {
         assert_eq!(read(one.join(file)), read(two.join(file)), "{file}");
     }
+    let objectives = [
+        "peak_acc_seat",
+        "peak_v_1",
+        "peak_v_2",
+        "peak_d_1",
+        "peak_d_2",
+    ];
+    assert_tradeoff_is_a_front_member(&one, &objectives);
 }
 
 fn copy_dir(from: &Path, to: &Path) {
