@@ -466,18 +466,30 @@ fn inputs_match_fmpy_on_the_test_fmu() {
             "fmpy failed: {}",
             String::from_utf8_lossy(&python.stderr)
         );
-        let (header, a) = read_csv(&std::fs::read_to_string(&ours).unwrap());
-        let (_, b) = read_csv(&std::fs::read_to_string(&theirs).unwrap());
-        assert_eq!(a.len(), b.len());
+        let (ours, theirs) = (
+            std::fs::read_to_string(&ours).unwrap(),
+            std::fs::read_to_string(&theirs).unwrap(),
+        );
+        let (header, a) = read_csv(&ours);
+        let (their_header, b) = read_csv(&theirs);
+        assert_eq!(header, their_header, "the same columns in the same order");
+        assert_eq!(header[0], "time");
+        assert!(header.len() > 1, "outputs besides time: {header:?}");
+        assert_eq!(a.len(), b.len(), "as many rows");
         for (row, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert_eq!(x.len(), header.len(), "mfde row {row}");
+            assert_eq!(y.len(), header.len(), "fmpy row {row}");
             for (column, (p, q)) in x.iter().zip(y).enumerate() {
-                assert!(
-                    (p - q).abs() <= 1e-12,
-                    "row {row} {}: {p} vs {q}",
+                assert_eq!(
+                    p.to_bits(),
+                    q.to_bits(),
+                    "row {row} {}: mfde {p:e} vs fmpy {q:e}",
                     header[column]
                 );
             }
         }
+        // fmpy writes each value with Python's shortest round-trip repr, as mfde does.
+        assert_eq!(ours, theirs, "the CSV files differ");
     }
 }
 
