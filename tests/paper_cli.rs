@@ -160,10 +160,7 @@ fn paper_quick_writes_every_file_plot_and_verdict() {
             "front_size",
         ],
     );
-    for row in &verdicts {
-        let both = row["ours_dominates"] == "true" && row["it_dominates_ours"] == "true";
-        assert!(!both, "dominance is antisymmetric: {row:?}");
-    }
+    assert_verdicts_follow_from_the_written_values(&out, &points, &verdicts);
     let mc = out.join("montecarlo");
     assert_header(
         &mc.join("montecarlo.csv"),
@@ -222,6 +219,95 @@ fn paper_quick_writes_every_file_plot_and_verdict() {
         verdicts.len(),
         "one sentence per verdict (plus two five-objective sentences and four figure items)"
     );
+}
+
+/// Pareto dominance for minimisation, written here independently of mfde's:
+/// `a` is nowhere worse than `b` and somewhere better.
+fn dominates(a: &[f64], b: &[f64]) -> bool {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).all(|(x, y)| x <= y) && a.iter().zip(b).any(|(x, y)| x < y)
+}
+
+/// The objective columns of a verdict's `space` cell (`(peak_acc_seat, peak_v_1)` or
+/// `all five objectives`) and the preset whose run the front counts come from.
+fn space_columns(space: &str) -> (Vec<&'static str>, &'static str) {
+    const OBJECTIVES: [&str; 5] = [
+        "peak_acc_seat",
+        "peak_v_1",
+        "peak_v_2",
+        "peak_d_1",
+        "peak_d_2",
+    ];
+    const PLANE_PRESETS: [&str; 4] = [
+        "paper-acc-v1",
+        "paper-acc-v2",
+        "paper-acc-d1",
+        "paper-acc-d2",
+    ];
+    if space == "all five objectives" {
+        return (OBJECTIVES.to_vec(), "paper-5obj");
+    }
+    let k = (1..5)
+        .find(|&k| space == format!("(peak_acc_seat, {})", OBJECTIVES[k]))
+        .unwrap_or_else(|| panic!("unknown space `{space}`"));
+    (vec![OBJECTIVES[0], OBJECTIVES[k]], PLANE_PRESETS[k - 1])
+}
+
+/// Every verdict of `verdicts.csv` recomputed from the values the run wrote: the two
+/// dominance flags from the objectives in `points.csv` (written as shortest round-trip
+/// floats, so parsing them gives the values judged), the front counts from the rank-0
+/// rows of the preset's `front.csv` (rows with empty objective cells, failed
+/// evaluations, are left out as `mfde paper` leaves them out).
+fn assert_verdicts_follow_from_the_written_values(out: &Path, points: &[Row], verdicts: &[Row]) {
+    let point = |label: &str| -> &Row {
+        points
+            .iter()
+            .find(|p| p["point"] == label)
+            .unwrap_or_else(|| panic!("verdicts.csv names `{label}`, which points.csv lacks"))
+    };
+    let flag = |row: &Row, column: &str| match row[column].as_str() {
+        "true" => true,
+        "false" => false,
+        other => panic!("{column} is `{other}`, not true or false: {row:?}"),
+    };
+    let count = |row: &Row, column: &str| -> usize {
+        row[column]
+            .parse()
+            .unwrap_or_else(|_| panic!("{column} is not a count: {row:?}"))
+    };
+    for row in verdicts {
+        let (columns, preset) = space_columns(&row["space"]);
+        let project = |r: &Row| -> Vec<f64> { columns.iter().map(|c| number(r, c)).collect() };
+        let (theirs, ours) = (point(&row["point"]), point(&row["ours"]));
+        assert_ne!(
+            theirs["source"], "ours",
+            "a literature point is judged: {row:?}"
+        );
+        assert_eq!(ours["source"], "ours", "against one of ours: {row:?}");
+        let (theirs, ours) = (project(theirs), project(ours));
+        assert_eq!(
+            (flag(row, "ours_dominates"), flag(row, "it_dominates_ours")),
+            (dominates(&ours, &theirs), dominates(&theirs, &ours)),
+            "dominance of {ours:?} and {theirs:?}: {row:?}"
+        );
+        let front: Vec<Vec<f64>> = read_csv(&out.join(preset).join("front.csv"))
+            .1
+            .iter()
+            .filter(|r| r["rank"] == "0" && columns.iter().all(|c| !r[*c].is_empty()))
+            .map(project)
+            .collect();
+        let dominating = front.iter().filter(|m| dominates(m, &theirs)).count();
+        let dominated = front.iter().filter(|m| dominates(&theirs, m)).count();
+        assert_eq!(
+            (
+                count(row, "front_members_dominating_it"),
+                count(row, "front_members_it_dominates"),
+                count(row, "front_size"),
+            ),
+            (dominating, dominated, front.len()),
+            "front counts of {preset}: {row:?}"
+        );
+    }
 }
 
 /// Runs the designs of `csv` on five roads and returns the rows of montecarlo.csv and
@@ -499,4 +585,163 @@ fn montecarlo_files_do_not_depend_on_the_thread_count() {
         .map(|file| std::fs::read(out.join(file)).unwrap())
     };
     assert_eq!(run("1"), run("2"), "same bytes on 1 and 2 threads");
+}
+
+mod judging {
+    //! `judge` on points whose relations are known by construction, without the FMU.
+
+    use mfde::experiment::paper::{EvaluatedPoint, Member, RunResult, Space, Verdict, judge};
+
+    /// A point in [`PAPER_OBJECTIVES`](mfde::experiment::literature::PAPER_OBJECTIVES)
+    /// order; the design does not take part in judging.
+    fn point(label: &str, source: &str, objectives: [f64; 5]) -> EvaluatedPoint {
+        EvaluatedPoint {
+            label: label.to_owned(),
+            source: source.to_owned(),
+            found_by: "test".to_owned(),
+            design: [0.0; 7],
+            objectives,
+            printed: None,
+        }
+    }
+
+    fn member(objectives: &[f64]) -> Member {
+        Member {
+            design: vec![0.0; 7],
+            objectives: objectives.to_vec(),
+        }
+    }
+
+    /// A run whose first front is `front` (objectives in the run's order).
+    fn run(preset: &str, objectives: &[&str], front: &[&[f64]]) -> RunResult {
+        let first_front: Vec<Member> = front.iter().map(|o| member(o)).collect();
+        RunResult {
+            preset: preset.to_owned(),
+            variables: vec!["k_ss".to_owned()],
+            objectives: objectives.iter().map(|o| (*o).to_owned()).collect(),
+            tradeoff: first_front[0].clone(),
+            first_front,
+            dominated: vec![member(&[9.0; 5][..objectives.len()])],
+        }
+    }
+
+    fn verdict(
+        point: &str,
+        space: Space,
+        ours: &str,
+        (ours_dominates, it_dominates_ours): (bool, bool),
+        (front_dominating, front_dominated, front_size): (usize, usize, usize),
+    ) -> Verdict {
+        Verdict {
+            point: point.to_owned(),
+            space,
+            ours: ours.to_owned(),
+            ours_dominates,
+            it_dominates_ours,
+            front_dominating,
+            front_dominated,
+            front_size,
+        }
+    }
+
+    #[test]
+    fn judge_finds_dominating_dominated_incomparable_and_equal_points() {
+        let runs = vec![
+            // Plane 1 (peak_acc_seat, peak_v_1): [1, 1] dominates C'1 = [2, 2], [3, 1]
+            // does not, [1.5, 3] neither; none is dominated by C'1.
+            run(
+                "paper-acc-v1",
+                &["peak_acc_seat", "peak_v_1"],
+                &[&[1.0, 1.0], &[3.0, 1.0], &[1.5, 3.0]],
+            ),
+            // Plane 2: C'2 = [0.5, 0.5] dominates both members.
+            run(
+                "paper-acc-v2",
+                &["peak_acc_seat", "peak_v_2"],
+                &[&[1.0, 1.0], &[0.6, 2.0]],
+            ),
+            // Plane 3: C'3 = [0.5, 2] is dominated by [0.4, 2] and dominates [0.5, 3].
+            run(
+                "paper-acc-d1",
+                &["peak_acc_seat", "peak_d_1"],
+                &[&[1.0, 1.0], &[0.4, 2.0], &[0.5, 3.0]],
+            ),
+            // Plane 4: C'4 = [1, 1] equals the one member.
+            run(
+                "paper-acc-d2",
+                &["peak_acc_seat", "peak_d_2"],
+                &[&[1.0, 1.0]],
+            ),
+            // Five objectives: F' is worse than the first member in one objective only
+            // and better than the second in all.
+            run(
+                "paper-5obj",
+                &[
+                    "peak_acc_seat",
+                    "peak_v_1",
+                    "peak_v_2",
+                    "peak_d_1",
+                    "peak_d_2",
+                ],
+                &[&[1.0, 1.0, 1.0, 1.0, 1.0], &[2.0, 2.0, 2.0, 2.0, 2.0]],
+            ),
+        ];
+        // The objectives outside a plane would change the verdicts of C'1, C'2 and C'4
+        // (to incomparable, incomparable and dominated) if they were wrongly judged too.
+        let points = vec![
+            point("C1 (ours)", "ours", [1.0, 1.0, 9.0, 9.0, 9.0]),
+            point("C2 (ours)", "ours", [1.0, 0.0, 1.0, 0.0, 0.0]),
+            point("C3 (ours)", "ours", [1.0, 9.0, 9.0, 1.0, 9.0]),
+            point("C4 (ours)", "ours", [1.0, 0.0, 0.0, 0.0, 1.0]),
+            point("F (ours)", "ours", [1.0, 1.0, 1.0, 1.0, 1.0]),
+            point("C'1", "ref10 MUGA", [2.0, 2.0, 0.0, 0.0, 0.0]), // dominated by C1
+            point("C'2", "ref10 MUGA", [0.5, 9.0, 0.5, 9.0, 9.0]), // dominates C2
+            point("C'3", "ref12 PSO-GA", [0.5, 0.0, 0.0, 2.0, 0.0]), // incomparable with C3
+            point("C'4", "ref12 PSO-GA", [1.0, 9.0, 9.0, 9.0, 1.0]), // equal to C4
+            point("F'", "ref12 PSO-GA", [1.0, 1.0, 1.0, 1.0, 1.5]), // dominated by F
+            point("C1 (paper)", "seed", [1.0, 0.5, 0.0, 0.0, 0.0]), // dominates C1
+        ];
+        let c = |k: usize| format!("C{k} (ours)");
+        let expected = vec![
+            verdict("C'1", Space::Plane(1), &c(1), (true, false), (1, 0, 3)),
+            verdict("C'2", Space::Plane(2), &c(2), (false, true), (0, 2, 2)),
+            verdict("C'3", Space::Plane(3), &c(3), (false, false), (1, 1, 3)),
+            verdict("C'4", Space::Plane(4), &c(4), (false, false), (0, 0, 1)),
+            verdict("F'", Space::Five, "F (ours)", (true, false), (1, 1, 2)),
+            verdict(
+                "C1 (paper)",
+                Space::Plane(1),
+                &c(1),
+                (false, true),
+                (0, 3, 3),
+            ),
+        ];
+        assert_eq!(judge(&runs, &points), expected);
+    }
+
+    #[test]
+    fn judge_skips_our_own_points_and_spaces_without_our_point() {
+        let runs: Vec<RunResult> = (0..5)
+            .map(|_| run("any", &["peak_acc_seat", "peak_v_1"], &[&[1.0, 1.0]]))
+            .collect();
+        // Only our C1 exists: C'2 has nothing to be compared with, our points are not
+        // judged, A (judged in every plane) only in plane 1.
+        let points = vec![
+            point("C1 (ours)", "ours", [1.0; 5]),
+            point("C2 (paper)", "ours", [1.0; 5]),
+            point("C'2", "ref10 MUGA", [2.0; 5]),
+            point("A (paper)", "seed", [2.0; 5]),
+        ];
+        let verdicts = judge(&runs, &points);
+        assert_eq!(
+            verdicts,
+            [verdict(
+                "A (paper)",
+                Space::Plane(1),
+                "C1 (ours)",
+                (true, false),
+                (1, 0, 1)
+            )]
+        );
+    }
 }

@@ -430,7 +430,10 @@ fn literature_label(label: &str) -> String {
     }
 }
 
-fn judge(runs: &[RunResult], points: &[EvaluatedPoint]) -> Vec<Verdict> {
+/// One verdict per literature point (`source` other than `ours`) and space of
+/// [`spaces_of`]: against our `C<k> (ours)` and `runs[k - 1]` in plane `k`, against
+/// `F (ours)` and `runs[4]` in all five objectives.
+pub fn judge(runs: &[RunResult], points: &[EvaluatedPoint]) -> Vec<Verdict> {
     let mut verdicts = Vec::new();
     for point in points.iter().filter(|p| p.source != "ours") {
         let bare = point.label.trim_end_matches(" (paper)");
