@@ -64,7 +64,9 @@ const DESIGN: [&str; 7] = ["k_ss", "c_ss", "k_s1", "c_s1", "k_s2", "c_s2", "r"];
 fn a_small_preset_run_writes_every_file_with_its_columns() {
     let dir = tempfile::tempdir().expect("temp dir");
     let out = dir.path().join("run");
+    let started = std::time::Instant::now();
     small_run("paper-acc-v1", &out, &[]);
+    let process_seconds = started.elapsed().as_secs_f64();
 
     let (header, rows) = csv_table(out.join("front.csv"));
     let mut expected: Vec<&str> = DESIGN.to_vec();
@@ -113,7 +115,14 @@ fn a_small_preset_run_writes_every_file_with_its_columns() {
             .is_some_and(|g| g.starts_with('{'))
     );
     assert!(run["mfde_version"].is_string());
-    assert!(run["wall_seconds"].as_f64().is_some_and(|s| s > 0.0));
+    // Measured inside the process: positive, and within its lifetime as seen from here.
+    let wall = run["wall_seconds"]
+        .as_f64()
+        .expect("wall_seconds is a number");
+    assert!(
+        wall > 0.0 && wall < process_seconds,
+        "wall_seconds {wall} outside (0, {process_seconds}) s"
+    );
 
     assert_tradeoff_is_a_front_member(&out, &["peak_acc_seat", "peak_v_1"]);
 

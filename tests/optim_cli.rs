@@ -44,7 +44,9 @@ fn optimize(problem: &str, algorithm: &str, threads: &str, out: &Path) -> Output
 #[test]
 fn optimize_writes_front_history_and_run_record() {
     let dir = tempfile::tempdir().unwrap();
+    let started = std::time::Instant::now();
     let output = optimize("zdt1", "mfde", "2", dir.path());
+    let process_seconds = started.elapsed().as_secs_f64();
     assert!(
         output.status.success(),
         "{}",
@@ -94,7 +96,15 @@ fn optimize_writes_front_history_and_run_record() {
     assert_eq!(run["config"]["seed"], 3);
     assert_eq!(run["config"]["population_size"], 12);
     assert_eq!(run["mfde_version"], env!("CARGO_PKG_VERSION"));
-    assert!(run["wall_seconds"].as_f64().unwrap() >= 0.0);
+    // The session's wall time is measured inside the process, so it is positive (84
+    // evaluations take time) and within the process's lifetime as seen from here.
+    let wall = run["wall_seconds"]
+        .as_f64()
+        .expect("wall_seconds is a number");
+    assert!(
+        wall > 0.0 && wall < process_seconds,
+        "wall_seconds {wall} outside (0, {process_seconds}) s"
+    );
     assert_eq!(run["evaluations"], 84);
 }
 

@@ -89,7 +89,21 @@ mod tests {
     fn reads_user_plus_system_time() {
         let stat = "4242 (mfde (x) y) S 1 2 3 4 5 6 7 8 9 10 250 50 0 0 20 0 3";
         assert_eq!(parse_cpu_seconds(stat), Some(3.0));
-        assert!(cpu_seconds().is_some_and(|s| s >= 0.0));
+        // Spin (reading /proc) until this process's CPU time moves on by a clock tick
+        // (1 / USER_HZ s): it must, and by no more than every core running all along.
+        let (started, before) = (std::time::Instant::now(), cpu_seconds().expect("readable"));
+        let after = loop {
+            let now = cpu_seconds().expect("readable");
+            if now > before || started.elapsed().as_secs() >= 10 {
+                break now;
+            }
+        };
+        let cores = std::thread::available_parallelism().map_or(1, usize::from) as f64;
+        let wall = started.elapsed().as_secs_f64();
+        assert!(
+            after > before && after - before <= wall * cores + 1.0 / USER_HZ,
+            "CPU time {before} s then {after} s over {wall} s of spinning on {cores} cores"
+        );
     }
 
     #[test]

@@ -183,10 +183,46 @@ mod sizes {
 
     #[test]
     fn tiny_terminals_get_the_size_message() {
-        for (width, height) in [(1, 1), (10, 3), (79, 40), (200, 23)] {
+        // The message, centred and wrapped to the width, from row (height - 2) / 2 down;
+        // below 1x3 only what fits: (row, text) of each non-blank row.
+        let message = |have: &str| format!("terminal too small: 80x24 needed, have {have}");
+        let hint = "enlarge the window, or press q to quit";
+        type Shown = Vec<(usize, String)>;
+        let cases: [((u16, u16), Shown); 4] = [
+            ((1, 1), vec![(0, "t".to_owned())]),
+            (
+                (10, 3),
+                vec![
+                    (0, "terminal".to_owned()),
+                    (1, "too small:".to_owned()),
+                    (2, "80x24".to_owned()),
+                ],
+            ),
+            (
+                (79, 40),
+                vec![(19, message("79x40")), (20, hint.to_owned())],
+            ),
+            (
+                (200, 23),
+                vec![(10, message("200x23")), (11, hint.to_owned())],
+            ),
+        ];
+        for ((width, height), expected) in cases {
             let text = screen(&app(width, height));
-            assert!(text.contains("terminal") || width < 20, "{width}x{height}");
-            assert!(!text.contains("MFDE"), "{width}x{height}");
+            let rows: Vec<&str> = text.lines().map(|line| line.trim_matches('"')).collect();
+            assert_eq!(rows.len(), usize::from(height), "{width}x{height}:\n{text}");
+            assert!(
+                rows.iter()
+                    .all(|row| row.chars().count() == usize::from(width)),
+                "{width}x{height}:\n{text}"
+            );
+            let shown: Vec<(usize, String)> = rows
+                .iter()
+                .enumerate()
+                .filter(|(_, row)| !row.trim().is_empty())
+                .map(|(k, row)| (k, row.trim().to_owned()))
+                .collect();
+            assert_eq!(shown, expected, "{width}x{height}:\n{text}");
         }
     }
 }
