@@ -1,6 +1,12 @@
-//! The model-description parser on mutated and random XML: it may refuse, never panic.
+//! The model-description parser on mutated and random XML: it may refuse, never panic,
+//! and every refusal names its problem (the rules per error kind are in
+//! `support/model_description_errors.rs`).
+
+#[path = "support/model_description_errors.rs"]
+mod model_description_errors;
 
 use mfde::fmi::ModelDescription;
+use model_description_errors::unnamed_problem;
 use proptest::prelude::*;
 
 const XML: &str = include_str!("fixtures/testfmu/modelDescription.xml");
@@ -27,17 +33,28 @@ fn mutated() -> impl Strategy<Value = String> {
     )
 }
 
+/// Parses `xml`; a refusal must name its problem.
+fn parse(xml: &str) -> Result<Option<ModelDescription>, TestCaseError> {
+    match ModelDescription::from_xml(xml) {
+        Ok(model) => Ok(Some(model)),
+        Err(error) => match unnamed_problem(xml, &error) {
+            None => Ok(None),
+            Some(why) => Err(TestCaseError::fail(why)),
+        },
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(512))]
 
     #[test]
     fn mutated_documents_never_panic(xml in mutated()) {
-        let _ = ModelDescription::from_xml(&xml);
+        parse(&xml)?;
     }
 
     #[test]
     fn random_text_never_panics(xml in "(<[a-zA-Z]{1,8}( [a-zA-Z]{1,6}=\"[^\"]{0,6}\")*/?>|</[a-zA-Z]{1,8}>|[^<]{0,8}){0,24}") {
-        let _ = ModelDescription::from_xml(&xml);
+        parse(&xml)?;
     }
 
     #[test]
@@ -45,7 +62,7 @@ proptest! {
         let escaped = value.replace('&', "&amp;").replace('<', "&lt;").replace('"', "&quot;");
         for attribute in ["valueReference=\"0\"", "start=\"1\"", "causality=\"output\"", "index=\"1\""] {
             let xml = XML.replacen(attribute, &format!("{}=\"{escaped}\"", attribute.split('=').next().unwrap()), 1);
-            let _ = ModelDescription::from_xml(&xml);
+            parse(&xml)?;
         }
     }
 }

@@ -3,12 +3,16 @@
 //! duplications of up to 256 bytes, insertions, truncation, planted 8-byte values),
 //! read back as UTF-8 with replacement characters. Every input must be refused with an
 //! error or accepted as a model whose every variable can be looked up and described; no
-//! input may panic. Cases: `PROPTEST_CASES` (default 2,000); seed: `FUZZ_SEED`.
+//! input may panic, and every refusal must name its problem (the rules per error kind
+//! are in `support/model_description_errors.rs`). Cases: `PROPTEST_CASES` (default 2,000); seed: `FUZZ_SEED`.
 
+#[path = "support/model_description_errors.rs"]
+mod model_description_errors;
 #[path = "../fmu/tests/support/mutation.rs"]
 mod mutation;
 
 use mfde::fmi::ModelDescription;
+use model_description_errors::unnamed_problem;
 use mutation::{apply, edits, fuzz};
 use proptest::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -44,19 +48,31 @@ fn describe_every_variable(model: &ModelDescription) -> Result<(), TestCaseError
 
 #[test]
 fn mutated_model_descriptions_are_refused_or_fully_usable() {
-    let accepted = AtomicUsize::new(0);
+    let (accepted, refused) = (AtomicUsize::new(0), AtomicUsize::new(0));
     let strategy = (0..SEEDS.len(), edits()).prop_map(|(seed, edits)| {
         String::from_utf8_lossy(&apply(SEEDS[seed].as_bytes(), &edits)).into_owned()
     });
     fuzz("ModelDescription::from_xml", strategy, |xml| {
-        if let Ok(model) = ModelDescription::from_xml(&xml) {
-            accepted.fetch_add(1, Ordering::Relaxed);
-            describe_every_variable(&model)?;
+        match ModelDescription::from_xml(&xml) {
+            Ok(model) => {
+                accepted.fetch_add(1, Ordering::Relaxed);
+                describe_every_variable(&model)?;
+            }
+            Err(error) => {
+                refused.fetch_add(1, Ordering::Relaxed);
+                if let Some(why) = unnamed_problem(&xml, &error) {
+                    return Err(TestCaseError::fail(why));
+                }
+            }
         }
         Ok(())
     });
-    let accepted = accepted.into_inner();
-    println!("  accepted: {accepted}");
+    let (accepted, refused) = (accepted.into_inner(), refused.into_inner());
+    println!("  accepted: {accepted}, refused: {refused}");
+    assert!(
+        refused > 0,
+        "some mutations must be refused, or no message was checked"
+    );
     assert!(
         accepted > 0,
         "some mutations (e.g. in descriptions) must still parse"
