@@ -9,4 +9,5 @@ mod fmi_instance;
 mod fmi_model_description_proptest;
 mod fuzz_model_description;
 mod hardening_pool;
+mod model_description_errors;
 mod python_float_repr;
