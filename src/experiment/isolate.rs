@@ -24,6 +24,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::experiment::pool::{Aggregate, Evaluator, FmuPool, Plan, Probe, Settable};
 use crate::fmi::Fmu;
+use crate::optim::parallel::indexed_map;
 use crate::optim::problem::EvalError;
 
 /// The default of `--eval-timeout`, s.
@@ -315,15 +316,17 @@ pub struct IsolatedPool {
     setup: String,
     width: usize,
     timeout: Duration,
-    /// One slot per worker; `None` until started, and after its child was lost.
-    workers: Vec<Mutex<Option<Worker>>>,
+    /// One slot per worker; `None` until started, and after its child was lost. One
+    /// batch at a time takes them all.
+    workers: Mutex<Vec<Option<Worker>>>,
+    count: usize,
     lost: AtomicUsize,
 }
 
 impl std::fmt::Debug for IsolatedPool {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("IsolatedPool")
-            .field("workers", &self.workers.len())
+            .field("workers", &self.count)
             .field("timeout", &self.timeout)
             .finish()
     }
@@ -350,11 +353,12 @@ impl IsolatedPool {
             setup,
             width: plan.inputs.len(),
             timeout,
-            workers: (0..count).map(|_| Mutex::new(None)).collect(),
+            workers: Mutex::new((0..count).map(|_| None).collect()),
+            count,
             lost: AtomicUsize::new(0),
         };
         let first = Worker::spawn(&pool.command, &pool.setup, timeout)?;
-        *pool.workers[0].lock().expect("no worker panicked yet") = Some(first);
+        pool.workers.lock().expect("no worker panicked yet")[0] = Some(first);
         Ok(pool)
     }
 
@@ -403,33 +407,11 @@ impl IsolatedPool {
 
 impl Evaluator for IsolatedPool {
     fn evaluate(&self, jobs: &[Vec<f64>]) -> Vec<JobResult> {
-        let next = AtomicUsize::new(0);
-        let results: Vec<Mutex<Option<JobResult>>> =
-            jobs.iter().map(|_| Mutex::new(None)).collect();
-        std::thread::scope(|scope| {
-            for slot in &self.workers {
-                scope.spawn(|| {
-                    let mut slot = slot.lock().unwrap_or_else(|p| p.into_inner());
-                    loop {
-                        let index = next.fetch_add(1, Ordering::Relaxed);
-                        let Some(job) = jobs.get(index) else { break };
-                        let result = self.evaluate_on(&mut slot, job);
-                        *results[index].lock().unwrap_or_else(|p| p.into_inner()) = Some(result);
-                    }
-                });
-            }
-        });
-        results
-            .into_iter()
-            .map(|cell| {
-                cell.into_inner()
-                    .unwrap_or_else(|p| p.into_inner())
-                    .expect("every job index was taken by a worker")
-            })
-            .collect()
+        let mut slots = self.workers.lock().unwrap_or_else(|p| p.into_inner());
+        indexed_map(&mut slots, jobs, |slot, _, job| self.evaluate_on(slot, job))
     }
 
     fn threads(&self) -> usize {
-        self.workers.len()
+        self.count
     }
 }

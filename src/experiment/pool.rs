@@ -1,5 +1,6 @@
-//! Parallel FMU evaluation: a pool of persistent worker threads, each owning one FMU
-//! [`Instance`] instantiated once and reset before every evaluation.
+//! Parallel FMU evaluation: a pool of workers, each owning one FMU [`Instance`]
+//! instantiated once and reset before every evaluation, run over a batch by
+//! [`indexed_map`] (inline on the calling thread when there is one worker).
 //!
 //! A [`Plan`] says what one evaluation is: which parameters are fixed, which are set per
 //! job (design variables, a per-job `road_seed`, ...), which outputs are read and how
@@ -7,9 +8,9 @@
 //! to value references once, when the pool is made; the per-evaluation path only sets
 //! and gets by reference into reused buffers.
 //!
-//! Work is handed out dynamically (an atomic job index shared by the workers) and every
-//! result is stored at its job's index, so the results are bit-identical whatever the
-//! thread count: each evaluation starts from `fmi2Reset` and depends on its job only.
+//! Work is handed out dynamically (an idle worker takes the next job) and every result
+//! is stored at its job's index, so the results are bit-identical whatever the thread
+//! count: each evaluation starts from `fmi2Reset` and depends on its job only.
 //! A failed evaluation (an FMU error status, with the messages the FMU logged during
 //! the call) is an `Err(EvalError)` for that job; the other jobs go on.
 //!
@@ -37,9 +38,7 @@
 //! # Ok(()) }
 //! ```
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, Mutex, mpsc};
-use std::thread::JoinHandle;
+use std::sync::{Arc, Mutex};
 
 use serde::{Deserialize, Serialize};
 
@@ -48,6 +47,7 @@ use crate::fmi::model_description::{
     Causality, ModelDescription, ModelDescriptionError, VariableType,
 };
 use crate::fmi::{Fmu, Instance, InstanceError};
+use crate::optim::parallel::indexed_map;
 use crate::optim::problem::EvalError;
 
 /// How an output becomes one number per evaluation.
@@ -360,6 +360,7 @@ pub fn resolve_threads(requested: usize) -> usize {
     }
 }
 
+#[derive(Clone, Copy)]
 enum Task {
     Aggregates,
     TimeSeries,
@@ -370,35 +371,24 @@ enum Outcome {
     Series(Result<TimeSeries, EvalError>),
 }
 
-/// One batch shared by all workers; jobs are stored flat, `width` values each.
-struct Batch {
-    task: Task,
-    jobs: Vec<f64>,
-    width: usize,
-    count: usize,
-    next: AtomicUsize,
-    results: mpsc::Sender<(usize, Outcome)>,
-}
-
 /// The evaluation pool; see the module documentation.
 pub struct FmuPool {
-    senders: Vec<mpsc::Sender<Arc<Batch>>>,
-    workers: Vec<JoinHandle<()>>,
+    /// One batch at a time: a batch takes every worker.
+    workers: Mutex<Vec<Worker>>,
+    threads: usize,
     width: usize,
-    // One batch at a time: a batch is handed to every worker.
-    dispatch: Mutex<()>,
 }
 
 impl std::fmt::Debug for FmuPool {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("FmuPool")
-            .field("threads", &self.workers.len())
+            .field("threads", &self.threads)
             .finish()
     }
 }
 
 impl FmuPool {
-    /// Starts `threads` workers (0 = all cores), each with its own instance of `fmu`.
+    /// Makes `threads` workers (0 = all cores), each with its own instance of `fmu`.
     pub fn new(fmu: &Fmu, plan: Plan, threads: usize) -> Result<FmuPool, PlanError> {
         plan.check()?;
         let threads = resolve_threads(threads);
@@ -410,35 +400,23 @@ impl FmuPool {
             return Err(PlanError::SingleInstance { threads });
         }
         let plan = Arc::new(plan);
-        let mut senders = Vec::with_capacity(threads);
-        let mut workers = Vec::with_capacity(threads);
-        for index in 0..threads {
-            let name = format!("mfde-worker-{index}");
-            let instance = fmu.instantiate(&name).map_err(PlanError::Instantiate)?;
-            let mut worker = Worker::new(fmu.clone(), name.clone(), instance, Arc::clone(&plan));
-            let (sender, receiver) = mpsc::channel::<Arc<Batch>>();
-            let handle = std::thread::Builder::new()
-                .name(name)
-                .spawn(move || {
-                    for batch in receiver {
-                        worker.work_on(&batch);
-                    }
-                })
-                .map_err(PlanError::Spawn)?;
-            senders.push(sender);
-            workers.push(handle);
-        }
+        let workers = (0..threads)
+            .map(|index| {
+                let name = format!("mfde-worker-{index}");
+                let instance = fmu.instantiate(&name).map_err(PlanError::Instantiate)?;
+                Ok(Worker::new(fmu.clone(), name, instance, Arc::clone(&plan)))
+            })
+            .collect::<Result<Vec<Worker>, PlanError>>()?;
         Ok(FmuPool {
-            senders,
-            workers,
+            workers: Mutex::new(workers),
+            threads,
             width: plan.inputs.len(),
-            dispatch: Mutex::new(()),
         })
     }
 
-    /// Number of worker threads.
+    /// Number of workers (threads during a batch).
     pub fn threads(&self) -> usize {
-        self.workers.len()
+        self.threads
     }
 
     /// One aggregate vector (one value per probe) per job, in job order.
@@ -464,56 +442,30 @@ impl FmuPool {
     }
 
     fn run(&self, task: Task, jobs: &[Vec<f64>]) -> Vec<Outcome> {
-        let _one_batch_at_a_time = self
-            .dispatch
+        // A worker that panicked left its instance reset-pending; the next job resets it.
+        let mut workers = self
+            .workers
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner());
-        let mut flat = Vec::with_capacity(jobs.len() * self.width);
-        let mut results: Vec<Option<Outcome>> = Vec::with_capacity(jobs.len());
-        for (index, job) in jobs.iter().enumerate() {
-            if job.len() == self.width {
-                flat.extend_from_slice(job);
-            } else {
-                // Keep the flat layout; the worker skips this job.
-                flat.extend(std::iter::repeat_n(f64::NAN, self.width));
-            }
-            results.push((job.len() != self.width).then(|| {
-                let message = format!(
-                    "job {index} has {} values but the plan sets {} inputs",
-                    job.len(),
-                    self.width
-                );
-                let error = EvalError { message };
-                match task {
+        let width = self.width;
+        indexed_map(&mut workers, jobs, |worker, index, job| {
+            if job.len() != width {
+                let error = EvalError {
+                    message: format!(
+                        "job {index} has {} values but the plan sets {width} inputs",
+                        job.len()
+                    ),
+                };
+                return match task {
                     Task::Aggregates => Outcome::Values(Err(error)),
                     Task::TimeSeries => Outcome::Series(Err(error)),
-                }
-            }));
-        }
-        let (sender, receiver) = mpsc::channel();
-        let batch = Arc::new(Batch {
-            task,
-            jobs: flat,
-            width: self.width,
-            count: jobs.len(),
-            next: AtomicUsize::new(0),
-            results: sender,
-        });
-        for worker in &self.senders {
-            worker
-                .send(Arc::clone(&batch))
-                .expect("evaluation workers live as long as the pool");
-        }
-        drop(batch);
-        for (index, outcome) in receiver {
-            if results[index].is_none() {
-                results[index] = Some(outcome);
+                };
             }
-        }
-        results
-            .into_iter()
-            .map(|r| r.expect("an evaluation worker stopped before finishing its batch"))
-            .collect()
+            match task {
+                Task::Aggregates => Outcome::Values(worker.evaluate(job)),
+                Task::TimeSeries => Outcome::Series(worker.record(job)),
+            }
+        })
     }
 }
 
@@ -524,16 +476,6 @@ impl Evaluator for FmuPool {
 
     fn threads(&self) -> usize {
         FmuPool::threads(self)
-    }
-}
-
-impl Drop for FmuPool {
-    fn drop(&mut self) {
-        self.senders.clear();
-        for worker in self.workers.drain(..) {
-            // A worker that panicked already reported through its batch; nothing to add.
-            let _ = worker.join();
-        }
     }
 }
 
@@ -686,23 +628,6 @@ impl Worker {
             accumulators: vec![Accumulator::EMPTY; n],
             needs_reset: false,
             plan,
-        }
-    }
-
-    fn work_on(&mut self, batch: &Batch) {
-        loop {
-            let index = batch.next.fetch_add(1, Ordering::Relaxed);
-            if index >= batch.count {
-                return;
-            }
-            let job = &batch.jobs[index * batch.width..(index + 1) * batch.width];
-            let outcome = match batch.task {
-                Task::Aggregates => Outcome::Values(self.evaluate(job)),
-                Task::TimeSeries => Outcome::Series(self.record(job)),
-            };
-            if batch.results.send((index, outcome)).is_err() {
-                return;
-            }
         }
     }
 
