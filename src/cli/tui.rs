@@ -12,10 +12,8 @@ use anyhow::Context;
 use clap::Args;
 
 use mfde::experiment::plots::{NamedPoint, write_front_plot};
-use mfde::experiment::pool::SettableKind;
 use mfde::experiment::run_dir::{first_front, front_plot, write_front};
 use mfde::experiment::tradeoff::tradeoff_point;
-use mfde::fmi::model_description::Value;
 use mfde::optim::observer::Observer;
 use mfde::optim::population::Individual;
 use mfde::optim::problem::Problem;
@@ -125,25 +123,10 @@ fn response_setup(open: &OpenProblem) -> Option<ResponseSetup> {
     let spec = problem.spec();
     Some(ResponseSetup {
         fmu: fmu.clone(),
-        road_start_values: spec
-            .plan
-            .fixed
-            .iter()
-            .map(|(settable, value)| (settable.name.clone(), start_value(settable.kind, *value)))
-            .collect(),
+        base: spec.plan.fixed.clone(),
         variable_names: spec.design.iter().map(|d| d.name.clone()).collect(),
         stop_time: spec.plan.stop_time,
     })
-}
-
-/// A fixed parameter of the evaluation plan as the start value the importer sets.
-fn start_value(kind: SettableKind, value: f64) -> Value {
-    match kind {
-        SettableKind::Real => Value::Real(value),
-        // The plan checked that integer values are whole.
-        SettableKind::Integer => Value::Integer(value as i32),
-        SettableKind::Boolean => Value::Boolean(value != 0.0),
-    }
 }
 
 /// Writes the snapshots the user exports, next to the run's files.

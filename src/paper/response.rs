@@ -9,7 +9,9 @@ use std::str::FromStr;
 use super::literature::{Design, LiteratureError};
 use crate::experiment::output::write_csv_atomically;
 use crate::experiment::plots::{self, LinePanel, LineSeriesData, PALETTE, PlotError};
-use crate::experiment::pool::{Aggregate, FmuPool, Plan, PlanError, Probe, Settable, SettableKind};
+use crate::experiment::pool::{
+    Aggregate, FmuPool, Plan, PlanError, Probe, Settable, SettableKind, TimeSeries,
+};
 use crate::fmi::python_float::python_float;
 use crate::fmi::{Fmu, ModelDescription};
 
@@ -93,8 +95,9 @@ impl Road {
         }
     }
 
-    /// The parameters this road sets on the FMU.
-    fn parameters(&self) -> Vec<(&'static str, f64)> {
+    /// The parameters this road sets on the FMU: the one definition of each road kind,
+    /// for `mfde response`, `mfde paper` and the TUI's design panel.
+    pub fn parameters(&self) -> Vec<(&'static str, f64)> {
         match self {
             Road::DoubleBump => vec![("road_type", 1.0), ("v_0", 10.0), ("a", 0.0)],
             Road::Random { seed } => vec![("road_type", 0.0), ("road_seed", f64::from(*seed))],
@@ -164,8 +167,14 @@ pub fn run_response(fmu: &Fmu, designs: &[Design], road: Road) -> Result<Respons
         .iter()
         .map(|d| d.values_of(&names))
         .collect::<Result<Vec<_>, _>>()?;
-    let model = fmu.model_description();
-    let plan = response_plan(model, &names, road)?;
+    let plan = response_plan(
+        fmu.model_description(),
+        &[],
+        &names,
+        Some(road),
+        &SIGNALS,
+        HORIZON,
+    )?;
     let pool = FmuPool::new(fmu, plan, designs.len().min(2))?;
     let mut time = Vec::new();
     let mut values = Vec::with_capacity(designs.len());
@@ -185,21 +194,57 @@ pub fn run_response(fmu: &Fmu, designs: &[Design], road: Road) -> Result<Respons
     })
 }
 
+/// One design's `signals` every [`STEP`] from 0 to `stop_time`, on `road` set on top of
+/// `base` (an evaluation plan's fixed values, its road seed for one; `road = None`
+/// keeps that road). The TUI's design panel simulates through here, as
+/// [`run_response`] does.
+pub fn simulate_design(
+    fmu: &Fmu,
+    base: &[(Settable, f64)],
+    names: &[String],
+    design: &[f64],
+    road: Option<Road>,
+    signals: &[&str],
+    stop_time: f64,
+) -> Result<TimeSeries, ResponseError> {
+    let plan = response_plan(
+        fmu.model_description(),
+        base,
+        names,
+        road,
+        signals,
+        stop_time,
+    )?;
+    let pool = FmuPool::new(fmu, plan, 1)?;
+    let series = pool.time_series(&[design.to_vec()]).pop();
+    series
+        .expect("one job gives one series")
+        .map_err(|e| ResponseError::Simulation {
+            design: "the selected design".to_owned(),
+            message: e.message,
+        })
+}
+
+/// The plan of a response: `base`, with the road's parameters replacing or added to it,
+/// the design variables as inputs, `signals` read at every communication point.
 fn response_plan(
     model: &ModelDescription,
+    base: &[(Settable, f64)],
     names: &[String],
-    road: Road,
+    road: Option<Road>,
+    signals: &[&str],
+    stop_time: f64,
 ) -> Result<Plan, PlanError> {
-    let fixed = road
-        .parameters()
-        .into_iter()
-        .map(|(name, value)| Ok((Settable::parameter(model, name)?, value)))
-        .collect::<Result<Vec<_>, PlanError>>()?;
+    let mut fixed = base.to_vec();
+    for (name, value) in road.map(|r| r.parameters()).unwrap_or_default() {
+        fixed.retain(|(settable, _)| settable.name != name);
+        fixed.push((Settable::parameter(model, name)?, value));
+    }
     let inputs = names
         .iter()
         .map(|n| Settable::parameter_for(model, n, "design variable"))
         .collect::<Result<Vec<_>, _>>()?;
-    let probes = SIGNALS
+    let probes = signals
         .iter()
         .map(|s| Probe::output(model, s, Aggregate::Final))
         .collect::<Result<Vec<_>, _>>()?;
@@ -207,7 +252,7 @@ fn response_plan(
         fixed,
         inputs,
         probes,
-        stop_time: HORIZON,
+        stop_time,
         step: STEP,
     })
 }

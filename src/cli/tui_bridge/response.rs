@@ -9,70 +9,52 @@ use std::thread::{self, JoinHandle};
 
 use mfde_tui::{ResponseRequest, Road, TimeResponse, UiEvent};
 
+use mfde::experiment::pool::Settable;
 use mfde::fmi::Fmu;
-use mfde::fmi::model_description::Value;
-use mfde::fmi::simulation::{SimulationError, SimulationSettings, simulate};
+use mfde::paper::response::{self as paper_response, ResponseError};
 
 /// The FMU output the Design panel plots.
 pub const SEAT_ACCELERATION: &str = "acc_seat";
-/// Output interval of a response, s.
-pub const OUTPUT_INTERVAL: f64 = 1e-3;
 
 /// How to simulate a design the way the optimisation evaluates it.
 #[derive(Clone, Debug)]
 pub struct ResponseSetup {
     pub fmu: Fmu,
-    /// Start values of the optimisation road and model (e.g. `road_seed`), set before the
-    /// design; the double bump overrides the road on top of them.
-    pub road_start_values: Vec<(String, Value)>,
+    /// The evaluation plan's fixed values (its road, e.g. `road_seed`), set before the
+    /// design; the double bump replaces the road's parameters on top of them.
+    pub base: Vec<(Settable, f64)>,
     /// FMU parameter names of the design variables, in the problem's order.
     pub variable_names: Vec<String>,
     /// End of the simulated interval (from 0), s: the optimisation's horizon.
     pub stop_time: f64,
 }
 
-impl ResponseSetup {
-    /// The start values for `variables` on `road`: the optimisation road's own, then for
-    /// the double bump `road_type = 1, v_0 = 10, a = 0` (MODEL.md §2.2), then the design.
-    pub fn start_values(&self, variables: &[f64], road: Road) -> Vec<(String, Value)> {
-        let mut values = self.road_start_values.clone();
-        if road == Road::DoubleBump {
-            values.extend([
-                ("road_type".to_owned(), Value::Integer(1)),
-                ("v_0".to_owned(), Value::Real(10.0)),
-                ("a".to_owned(), Value::Real(0.0)),
-            ]);
-        }
-        values.extend(
-            self.variable_names
-                .iter()
-                .cloned()
-                .zip(variables.iter().map(|&v| Value::Real(v))),
-        );
-        values
+/// The road of the library's one response path for the UI's choice: the optimisation
+/// road is the plan's own, the double bump the paper's.
+fn road_of(road: Road) -> Option<paper_response::Road> {
+    match road {
+        Road::Optimisation => None,
+        Road::DoubleBump => Some(paper_response::Road::DoubleBump),
     }
+}
 
-    /// Simulates one design up to `stop_time` with outputs every [`OUTPUT_INTERVAL`].
-    pub fn simulate(&self, variables: &[f64], road: Road) -> Result<TimeResponse, SimulationError> {
-        let settings = SimulationSettings {
-            start_time: Some(0.0),
-            stop_time: Some(self.stop_time),
-            output_interval: Some(OUTPUT_INTERVAL),
-            start_values: self.start_values(variables, road),
-            output_variables: Some(vec![SEAT_ACCELERATION.to_owned()]),
-            ..SimulationSettings::default()
-        };
-        let result = simulate(&self.fmu, &settings)?;
-        let seat_acceleration = result.column(SEAT_ACCELERATION).ok_or_else(|| {
-            SimulationError::Settings(format!(
-                "the FMU recorded no `{SEAT_ACCELERATION}`; use an FMU with the docs/MODEL.md §4 outputs"
-            ))
-        })?;
+impl ResponseSetup {
+    /// Simulates one design up to `stop_time`, the seat acceleration every 1 ms.
+    pub fn simulate(&self, variables: &[f64], road: Road) -> Result<TimeResponse, ResponseError> {
+        let mut series = paper_response::simulate_design(
+            &self.fmu,
+            &self.base,
+            &self.variable_names,
+            variables,
+            road_of(road),
+            &[SEAT_ACCELERATION],
+            self.stop_time,
+        )?;
         Ok(TimeResponse {
             variables: variables.to_vec(),
             road,
-            time: result.time,
-            seat_acceleration,
+            time: series.time,
+            seat_acceleration: series.values.swap_remove(0),
         })
     }
 }
