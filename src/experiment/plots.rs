@@ -122,28 +122,10 @@ pub struct LinePanel {
     pub series: Vec<LineSeriesData>,
 }
 
-/// The unit of a known objective or output of Vehicle5Dof (`peak_acc_seat` → m/s^2).
-pub fn quantity_unit(name: &str) -> Option<&'static str> {
-    let signal = name
-        .strip_prefix("peak_")
-        .or_else(|| name.strip_prefix("rms_"))
-        .or_else(|| name.strip_prefix("min_"))
-        .or_else(|| name.strip_prefix("max_"))
-        .unwrap_or(name);
-    match signal {
-        "acc_seat" => Some("m/s^2"),
-        "v_1" | "v_2" | "v_c" | "v_s" | "speed" => Some("m/s"),
-        "d_1" | "d_2" | "z_c" | "z_s" | "z_1" | "z_2" | "z_p1" | "z_p2" | "x" => Some("m"),
-        "theta" => Some("rad"),
-        "omega" => Some("rad/s"),
-        _ => None,
-    }
-}
-
-/// An axis label: the name with its unit in brackets; without a unit, the unit of a
-/// known Vehicle5Dof quantity ([`quantity_unit`]) if there is one.
+/// An axis label: the name with its unit in brackets (the unit comes from the problem,
+/// an FMU's model description); without a unit, the name alone.
 pub fn axis_label(name: &str, unit: Option<&str>) -> String {
-    match unit.or_else(|| quantity_unit(name)) {
+    match unit {
         Some(unit) => format!("{name} [{unit}]"),
         None => name.to_owned(),
     }
@@ -594,7 +576,7 @@ mod tests {
     fn sample_front() -> FrontPlot {
         FrontPlot {
             title: "paper-acc-v1".into(),
-            x_label: axis_label("peak_acc_seat", None),
+            x_label: axis_label("peak_acc_seat", Some("m/s^2")),
             y_label: axis_label("peak_v_1", Some("m/s")),
             dominated: vec![(3.0, 1.2), (3.5, 1.0)],
             first_front: vec![(1.5, 1.3), (2.0, 0.9), (3.0, 0.7)],
@@ -662,9 +644,7 @@ mod tests {
     }
 
     #[test]
-    fn units_of_aggregates_follow_their_signal() {
-        assert_eq!(quantity_unit("rms_d_2"), Some("m"));
-        assert_eq!(quantity_unit("min_acc_seat"), Some("m/s^2"));
+    fn an_axis_label_carries_the_unit_it_is_given() {
         assert_eq!(axis_label("something", None), "something");
         assert_eq!(
             axis_label("peak_acc_seat", Some("m/s2")),

@@ -258,6 +258,8 @@ pub struct PaperResults {
     pub monte_carlo: MonteCarlo,
     /// F (ours), F (paper), F' on the double bump.
     pub double_bump: Response,
+    /// The unit of each of the paper's objectives, from the model description.
+    pub objective_units: Vec<Option<String>>,
 }
 
 /// Designs of the Monte Carlo figures: Figure 6, then Figure 11.
@@ -298,12 +300,21 @@ pub fn analyse(fmu: &Fmu, out: &Path, roads: u32, threads: usize) -> anyhow::Res
         .map(|label| by_label(label))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let double_bump = response::run_response(fmu, &bump_designs, Road::DoubleBump)?;
+    let model = fmu.model_description();
+    let objective_units = PAPER_OBJECTIVES
+        .iter()
+        .map(|o| {
+            let variable = model.variable(o).ok()?;
+            model.unit(variable).map(str::to_owned)
+        })
+        .collect();
     Ok(PaperResults {
         runs,
         points,
         verdicts,
         monte_carlo,
         double_bump,
+        objective_units,
     })
 }
 

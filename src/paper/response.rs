@@ -157,6 +157,8 @@ pub struct Response {
     pub time: Vec<f64>,
     /// `values[d][k][i]`: design `d`, signal `SIGNALS[k]`, at `time[i]`.
     pub values: Vec<Vec<Vec<f64>>>,
+    /// The unit of each signal, from the model description.
+    pub units: Vec<Option<String>>,
 }
 
 /// Simulates every design on `road`.
@@ -186,11 +188,20 @@ pub fn run_response(fmu: &Fmu, designs: &[Design], road: Road) -> Result<Respons
         time = series.time;
         values.push(series.values);
     }
+    let model = fmu.model_description();
+    let units = SIGNALS
+        .iter()
+        .map(|s| {
+            let variable = model.variable(s).ok()?;
+            model.unit(variable).map(str::to_owned)
+        })
+        .collect();
     Ok(Response {
         road,
         designs: designs.iter().map(|d| d.label.clone()).collect(),
         time,
         values,
+        units,
     })
 }
 
@@ -304,7 +315,7 @@ pub fn response_svg(response: &Response) -> Result<String, PlotError> {
     let panel = LinePanel {
         title: format!("Seat acceleration on the {}", response.road.describe()),
         x_label: "time [s]".to_owned(),
-        y_label: plots::axis_label("acc_seat", None),
+        y_label: plots::axis_label(SIGNALS[0], response.units[0].as_deref()),
         series,
     };
     plots::line_svg(&panel, (1000, 550))

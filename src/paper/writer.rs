@@ -160,8 +160,8 @@ fn plane_panel(results: &PaperResults, five: &RunResult, k: usize) -> ScatterPan
     });
     ScatterPanel {
         title: format!("plane {k}: {} (Figure {})", PAPER_OBJECTIVES[k], k + 6),
-        x_label: plots::axis_label(PAPER_OBJECTIVES[0], None),
-        y_label: plots::axis_label(PAPER_OBJECTIVES[k], None),
+        x_label: plots::axis_label(PAPER_OBJECTIVES[0], results.objective_units[0].as_deref()),
+        y_label: plots::axis_label(PAPER_OBJECTIVES[k], results.objective_units[k].as_deref()),
         layers: vec![
             plots::plain_layer(
                 "five-objective front",
