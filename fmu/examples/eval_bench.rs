@@ -5,6 +5,8 @@
 //! the simulator) is created once, as in an optimisation run.
 //!
 //! `cargo xtask fmu && cargo run --release -p vehicle5dof --example eval_bench [evaluations] [repetitions]`
+// It drives the FMU through its raw C ABI, which takes unsafe calls.
+#![allow(unsafe_code)]
 
 #[path = "../tests/support/cabi.rs"]
 mod cabi;

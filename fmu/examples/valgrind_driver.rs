@@ -5,6 +5,8 @@
 //! call answers other than expected; valgrind's own exit code reports memory errors.
 //!
 //! `cargo xtask valgrind` (or, without valgrind: `cargo run --release -p vehicle5dof --example valgrind_driver`)
+// It drives the FMU through its raw C ABI, which takes unsafe calls.
+#![allow(unsafe_code)]
 
 #[path = "../tests/support/cabi.rs"]
 mod cabi;

@@ -8,6 +8,9 @@
 //! - [`variables`] gets and sets model values by value reference, with bounds checks.
 //! - [`fmi2`] is the C ABI: the only `unsafe` code in the crate.
 
+// The C ABI: the crate's only unsafe code, turning raw pointers into slices at the
+// border (the model in `model` is safe Rust).
+#[allow(unsafe_code)]
 pub mod fmi2;
 pub mod guid;
 pub mod model;

@@ -6,6 +6,8 @@
 //! The logger is `tests/support/test_logger.c`, compiled by `build.rs` and linked into
 //! test targets only: stable Rust cannot define the C-variadic logger, and a C logger
 //! that formats with `vsnprintf` is what a real master does.
+// It drives the FMU through its raw C ABI, which takes unsafe calls.
+#![allow(unsafe_code)]
 
 use std::ffi::{CString, c_char};
 use std::ptr::{null, null_mut};

@@ -3,6 +3,8 @@
 //! instances on different threads and one instance on several threads as long as the
 //! calls do not overlap; both are exercised: any thread takes the next step of any
 //! instance, so an instance's steps wander between threads.
+// It drives the FMU through its raw C ABI, which takes unsafe calls.
+#![allow(unsafe_code)]
 
 #[path = "support/cabi.rs"]
 mod cabi;

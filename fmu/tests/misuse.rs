@@ -4,6 +4,8 @@
 //! table, leave the instance in the state the standard says, and leave it usable after
 //! fmi2Reset; the process must survive all of it. Requires `cargo xtask fmu`, like
 //! `abi.rs`.
+// It drives the FMU through its raw C ABI, which takes unsafe calls.
+#![allow(unsafe_code)]
 
 #[path = "support/cabi.rs"]
 mod cabi;

@@ -8,6 +8,8 @@
 //! succeeds advances the time by the step and leaves every output finite, and the
 //! mutated seeds must reach that path (a fuzzer that refuses everything checks nothing).
 //! Cases: `PROPTEST_CASES` (default 2,000).
+// It drives the FMU through its raw C ABI, which takes unsafe calls.
+#![allow(unsafe_code)]
 
 #[path = "support/cabi.rs"]
 mod cabi;

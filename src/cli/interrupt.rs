@@ -15,6 +15,10 @@ static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
 /// The process-wide stop flag, with the signal handler installed on first use. If the
 /// handler cannot be installed (another one is already set), the flag still works when
 /// raised by other means and Ctrl-C keeps its default behaviour.
+#[allow(
+    clippy::exit,
+    reason = "a second Ctrl-C ends the process at once, as a user expects"
+)]
 pub fn stop_flag() -> Arc<AtomicBool> {
     Arc::clone(FLAG.get_or_init(|| {
         let flag = Arc::new(AtomicBool::new(false));

@@ -43,6 +43,10 @@ pub struct OptimizeArgs {
 
 /// Runs `mfde optimize`; a run stopped by Ctrl-C exits with code 130 once its files are
 /// written and every FMU instance and temporary directory is released.
+#[allow(
+    clippy::exit,
+    reason = "the command's exit code tells scripts the run was interrupted"
+)]
 pub fn run(args: OptimizeArgs) -> anyhow::Result<()> {
     if let Some(name) = &args.print_config {
         print!("{}", preset(name)?);

@@ -3,9 +3,9 @@
 //!
 //! Each worker is a child process (`mfde worker`, hidden) holding one FMU instance in a
 //! one-thread [`FmuPool`]. Parent and child speak one JSON object per line over the
-//! child's stdin and stdout: first [`Request::Setup`] (the FMU path and the plan by
-//! names; the child answers [`Reply::Ready`]), then one [`Request::Job`] per evaluation,
-//! answered by [`Reply::Values`] or [`Reply::Failed`]. Numbers travel as their IEEE-754
+//! child's stdin and stdout: first `Request::Setup` (the FMU path and the plan by
+//! names; the child answers `Reply::Ready`), then one `Request::Job` per evaluation,
+//! answered by `Reply::Values` or `Reply::Failed`. Numbers travel as their IEEE-754
 //! bits, so results are bit-identical to in-process evaluation. When a child dies during
 //! an evaluation, or does not answer within the evaluation timeout (it is then killed),
 //! that evaluation fails with the reason and a new child is started for the next one.

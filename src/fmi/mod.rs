@@ -17,7 +17,11 @@
 
 pub mod archive;
 mod fmu;
+// The FFI layer: the only unsafe code of the library. `library` loads the FMU's shared
+// object and holds its C function pointers; `instance` calls them.
+#[allow(unsafe_code)]
 pub mod instance;
+#[allow(unsafe_code)]
 pub mod library;
 pub mod model_description;
 pub mod python_float;

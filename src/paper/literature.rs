@@ -1,5 +1,5 @@
 //! The literature's design points (the paper's Table 1: its own points A..F and those of
-//! its references [10] (MUGA) and [12] (PSO-GA)) as typed records, from the repository's
+//! its references \[10\] (MUGA) and \[12\] (PSO-GA)) as typed records, from the repository's
 //! `data/literature_points.csv`, compiled in so that every command sees the same table.
 //! Their printed objectives come from an unknown road realisation (MODEL.md §3): the
 //! experiments re-evaluate the designs on our road and compare those values; the printed

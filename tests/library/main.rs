@@ -3,6 +3,7 @@
 //! float formatting, experiment configurations and the evaluation pool. Tests that run
 //! the `mfde` binary are in `tests/cli/`.
 
+mod dependencies;
 mod experiment_config;
 mod experiment_pool;
 mod fmi_instance;
