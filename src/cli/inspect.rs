@@ -1,6 +1,5 @@
 //! `mfde inspect`: what an FMU is and which variables it has, as a table or as JSON.
 
-use anyhow::Context;
 use mfde::fmi::model_description::{
     CoSimulation, DefaultExperiment, ModelDescription, ScalarVariable, Value, VariableType,
 };
@@ -62,8 +61,14 @@ fn variable_row<'a>(model: &'a ModelDescription, variable: &'a ScalarVariable) -
 }
 
 pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
-    let model = mfde::fmi::read_model_description(&args.fmu)
-        .with_context(|| format!("cannot inspect {}", args.fmu.display()))?;
+    let model = mfde::fmi::read_model_description(&args.fmu).map_err(|error| {
+        let message = error.to_string();
+        if message.contains(&args.fmu.display().to_string()) {
+            anyhow::anyhow!(message)
+        } else {
+            anyhow::anyhow!("cannot inspect {}: {message}", args.fmu.display())
+        }
+    })?;
     let inspection = Inspection {
         model_name: &model.model_name,
         fmi_version: &model.fmi_version,

@@ -68,5 +68,5 @@ pub fn run(args: &MonteCarloArgs) -> anyhow::Result<()> {
 /// Opens the FMU given on the command line or found in the default places.
 pub fn open_fmu(explicit: Option<&std::path::Path>) -> anyhow::Result<Fmu> {
     let path = locate_fmu(explicit)?;
-    Fmu::open(&path).with_context(|| format!("cannot open the FMU {}", path.display()))
+    crate::session::open_fmu(&path)
 }

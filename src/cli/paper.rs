@@ -39,6 +39,9 @@ pub struct PaperArgs {
     /// ./target/fmu/Vehicle5Dof.fmu).
     #[arg(long, value_name = "FILE")]
     pub fmu: Option<PathBuf>,
+    /// No progress output (as for `mfde optimize`); the closing summary is printed.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// Runs `mfde paper`.
@@ -57,14 +60,18 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         .chain([FIVE_OBJECTIVE_PRESET])
         .collect();
     for (k, name) in presets.iter().enumerate() {
-        println!(
-            "[{}/{}] mfde optimize --preset {name}",
-            k + 1,
-            presets.len()
-        );
+        if !args.quiet {
+            println!(
+                "[{}/{}] mfde optimize --preset {name}",
+                k + 1,
+                presets.len()
+            );
+        }
         optimize(args, name, population, generations)?;
     }
-    println!("re-evaluating the literature points, Monte Carlo on {roads} roads, double bump");
+    if !args.quiet {
+        println!("re-evaluating the literature points, Monte Carlo on {roads} roads, double bump");
+    }
     let results = analyse(&fmu, &args.out, roads, args.threads)?;
     let settings = format!(
         "Budget: population {population}, {generations} generations, seed {}, Monte Carlo \
@@ -115,6 +122,9 @@ fn optimize(
     if let Some(fmu) = &args.fmu {
         argv.push("--fmu".to_owned());
         argv.push(fmu.display().to_string());
+    }
+    if args.quiet {
+        argv.push("--quiet".to_owned());
     }
     let cli = Cli::try_parse_from(&argv)?;
     let Command::Optimize(optimize_args) = cli.command else {

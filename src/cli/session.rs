@@ -317,8 +317,7 @@ impl Plan {
             }),
             Source::Fmu { config, origin } => {
                 let fmu_path = locate_fmu(config.fmu.path.as_deref())?;
-                let fmu = Fmu::open(&fmu_path)
-                    .with_context(|| format!("cannot open the FMU {}", fmu_path.display()))?;
+                let fmu = open_fmu(&fmu_path)?;
                 let model = fmu.model_description();
                 let spec = config.problem_spec(model)?;
                 let threads = self.threads.unwrap_or(0);
@@ -467,6 +466,18 @@ impl OpenProblem {
             }),
         }
     }
+}
+
+/// Opens an FMU for a command; the message names the file once, whatever failed.
+pub fn open_fmu(path: &Path) -> anyhow::Result<Fmu> {
+    Fmu::open(path).map_err(|error| {
+        let message = error.to_string();
+        if message.contains(&path.display().to_string()) {
+            anyhow::anyhow!(message)
+        } else {
+            anyhow::anyhow!("cannot open the FMU {}: {message}", path.display())
+        }
+    })
 }
 
 /// The evaluation timeout of --isolate, checked.

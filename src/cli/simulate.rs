@@ -3,8 +3,8 @@
 
 use anyhow::Context;
 use mfde::experiment::output::write_atomically_with;
+use mfde::fmi::FmuLogging;
 use mfde::fmi::simulation::{InputSignals, SimulationSettings, parse_start_value, simulate_to_csv};
-use mfde::fmi::{Fmu, FmuLogging};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -49,8 +49,7 @@ pub struct SimulateArgs {
 }
 
 pub fn run(args: &SimulateArgs) -> anyhow::Result<()> {
-    let fmu =
-        Fmu::open(&args.fmu).with_context(|| format!("cannot open {}", args.fmu.display()))?;
+    let fmu = crate::session::open_fmu(&args.fmu)?;
     let model = fmu.model_description();
     let start_values = args
         .start_values

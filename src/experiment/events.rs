@@ -4,7 +4,10 @@
 //! Each generation writes one `evaluation` line per individual it evaluated, in
 //! evaluation order, then one `generation` line; the file is flushed after every
 //! generation, so a reader never waits for more than one generation. A resumed run
-//! appends to the file, starting with the generation after its checkpoint.
+//! appends to the file, starting with the generation after its checkpoint; after a run
+//! that was killed (not stopped), the generations between its last checkpoint and the
+//! kill appear twice, the second time as the resumed run made them again (bit for bit
+//! the same values).
 //!
 //! The schema (every field always present; `null` where a value is undefined; numbers
 //! are written in their shortest round-trip form, as in every result file):
@@ -107,7 +110,9 @@ impl EventStream {
 impl Observer for EventStream {
     fn observe(&mut self, view: &RunView<'_>) -> Result<ControlFlow<()>, ObserverError> {
         let s = view.snapshot;
-        if self.last_written.is_some_and(|g| s.generation <= g) {
+        // The generation a resumed session starts from was streamed before its checkpoint.
+        let resumed_here = view.start_generation > 0 && s.generation == view.start_generation;
+        if resumed_here || self.last_written.is_some_and(|g| s.generation <= g) {
             return Ok(ControlFlow::Continue(()));
         }
         self.last_written = Some(s.generation);

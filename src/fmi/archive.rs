@@ -18,11 +18,10 @@ const EXTRACT_BUFFER: usize = 1 << 18;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ArchiveError {
-    #[error("cannot open {path}: {source}; check the path")]
+    #[error("cannot open {path}: {cause}; check the path")]
     Open {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     #[error(
         "{path} is not a valid FMU (zip) archive: {reason}; an FMU is a zip file with modelDescription.xml at its root"
@@ -45,13 +44,9 @@ pub enum ArchiveError {
     )]
     TooManyEntries { limit: usize },
     #[error(
-        "cannot extract the FMU into {dir}: {source}; check free space and permissions of the temporary directory"
+        "cannot extract the FMU into {dir}: {cause}; check free space and permissions of the temporary directory"
     )]
-    Extract {
-        dir: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    Extract { dir: PathBuf, cause: std::io::Error },
     #[error("{0} has no modelDescription.xml at its root; this is not an FMU")]
     NoModelDescription(PathBuf),
 }
@@ -123,9 +118,9 @@ pub fn read_model_description_xml(
     limits: ExtractLimits,
 ) -> Result<String, ArchiveError> {
     let missing = || ArchiveError::NoModelDescription(path.to_path_buf());
-    let open_error = |source| ArchiveError::Open {
+    let open_error = |cause| ArchiveError::Open {
         path: path.to_path_buf(),
-        source,
+        cause,
     };
     if path.is_dir() {
         let xml = path.join("modelDescription.xml");
@@ -154,9 +149,9 @@ pub fn read_model_description_xml(
 }
 
 fn extract(path: &Path, limits: ExtractLimits) -> Result<FmuArchive, ArchiveError> {
-    let file = File::open(path).map_err(|source| ArchiveError::Open {
+    let file = File::open(path).map_err(|cause| ArchiveError::Open {
         path: path.to_path_buf(),
-        source,
+        cause,
     })?;
     let mut zip = zip::ZipArchive::new(file).map_err(|e| ArchiveError::NotZip {
         path: path.to_path_buf(),
@@ -170,9 +165,9 @@ fn extract(path: &Path, limits: ExtractLimits) -> Result<FmuArchive, ArchiveErro
     let temp = tempfile::Builder::new()
         .prefix("mfde-fmu-")
         .tempdir()
-        .map_err(|source| ArchiveError::Extract {
+        .map_err(|cause| ArchiveError::Extract {
             dir: std::env::temp_dir(),
-            source,
+            cause,
         })?;
     let mut budget = limits.max_unpacked_bytes;
     for index in 0..zip.len() {
@@ -202,9 +197,9 @@ fn extract_entry(
         .enclosed_name()
         .ok_or_else(|| ArchiveError::UnsafeEntry(name.clone()))?;
     let target = dir.join(relative);
-    let io_error = |source| ArchiveError::Extract {
+    let io_error = |cause| ArchiveError::Extract {
         dir: dir.to_path_buf(),
-        source,
+        cause,
     };
     if entry.is_dir() {
         return std::fs::create_dir_all(&target).map_err(io_error);

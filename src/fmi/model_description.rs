@@ -681,9 +681,15 @@ impl ModelDescription {
     fn name_hint(&self, name: &str) -> String {
         let names: Vec<&str> = self.variables().iter().map(|v| v.name.as_str()).collect();
         let threshold = (name.chars().count() / 3).max(2);
+        // A wrapped model's variables carry a prefix (`vehicle5dof.k_ss`): compare with
+        // the last dotted segment too, so `k_ss` finds it.
+        let distance = |candidate: &str| {
+            let last = candidate.rsplit('.').next().unwrap_or(candidate);
+            edit_distance(name, candidate).min(edit_distance(name, last))
+        };
         let mut close: Vec<(usize, &str)> = names
             .iter()
-            .map(|candidate| (edit_distance(name, candidate), *candidate))
+            .map(|candidate| (distance(candidate), *candidate))
             .filter(|(distance, _)| *distance <= threshold)
             .collect();
         close.sort();
@@ -907,6 +913,21 @@ mod tests {
         assert!(message.contains("did you mean road"), "{message}");
         let message = md.variable("completely_else").unwrap_err().to_string();
         assert!(message.contains("k, y, road, z"), "{message}");
+    }
+
+    #[test]
+    fn a_wrapped_models_prefixed_name_is_suggested_for_its_bare_name() {
+        let wrapped = MINIMAL
+            .replace(r#"name="k" "#, r#"name="vehicle5dof.k_ss" "#)
+            .replace(r#"name="z" "#, r#"name="vehicle5dof.v_s" "#);
+        assert_ne!(wrapped, MINIMAL, "the names were replaced");
+        let md = ModelDescription::from_xml(&wrapped).unwrap();
+        let message = md.variable("k_ss").unwrap_err().to_string();
+        assert!(
+            message.contains("did you mean vehicle5dof.k_ss?")
+                || message.contains("did you mean vehicle5dof.k_ss or"),
+            "{message}"
+        );
     }
 
     #[test]

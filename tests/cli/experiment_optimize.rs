@@ -502,3 +502,82 @@ fn print_config_prints_the_preset_and_a_missing_fmu_says_how_to_build_it() {
     );
     assert!(stderr.contains("unset it"), "{stderr}");
 }
+
+#[test]
+fn events_stream_every_evaluation_and_generation_and_resume_appends() {
+    let dir = tempfile::tempdir().expect("temporary directory");
+    let out = dir.path().join("run");
+    let events = dir.path().join("events.jsonl");
+    let events_arg = events.to_str().expect("utf-8 path");
+    small_run(
+        "paper-acc-v1",
+        &out,
+        &["--events", events_arg, "--stop-at", "3"],
+    );
+    let lines = |path: &Path| -> Vec<Value> {
+        read(path)
+            .lines()
+            .map(|l| serde_json::from_str(l).expect("one JSON object per line"))
+            .collect()
+    };
+    let first = lines(&events);
+    // Generations 0..=3 of 16 evaluations each, then one generation line each.
+    assert_eq!(first.len(), 4 * (16 + 1));
+    assert_eq!(first.last().expect("lines")["event"], "generation");
+    assert_eq!(first.last().expect("lines")["generation"], 3);
+    run_ok(&[
+        "optimize",
+        "--resume",
+        out.to_str().expect("utf-8"),
+        "--quiet",
+        "--events",
+        events_arg,
+    ]);
+    let all = lines(&events);
+    assert_eq!(all.len(), 6 * (16 + 1), "generations 4 and 5 were appended");
+    let generations: Vec<u64> = all
+        .iter()
+        .filter(|l| l["event"] == "generation")
+        .map(|l| l["generation"].as_u64().expect("a number"))
+        .collect();
+    assert_eq!(generations, [0, 1, 2, 3, 4, 5]);
+    // The last generation's evaluations are the children whose survivors are in the
+    // final population: every population member was evaluated and streamed.
+    let (header, rows) = csv_table(out.join("front.csv"));
+    let x0 = header
+        .iter()
+        .position(|h| h == "k_ss")
+        .expect("k_ss column");
+    let streamed: Vec<f64> = all
+        .iter()
+        .filter(|l| l["event"] == "evaluation")
+        .map(|l| l["x"][0].as_f64().expect("a number"))
+        .collect();
+    for row in rows {
+        let value: f64 = row[x0].parse().expect("a number");
+        assert!(
+            streamed.iter().any(|v| v.to_bits() == value.to_bits()),
+            "{value} of front.csv was never streamed"
+        );
+    }
+}
+
+#[test]
+fn a_missing_fmu_is_named_once() {
+    let output = mfde()
+        .args([
+            "optimize",
+            "--preset",
+            "paper-5obj",
+            "--fmu",
+            "/nonexistent/x.fmu",
+        ])
+        .args(["--out", "/nonexistent/out"])
+        .output()
+        .expect("mfde runs");
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(stderr.matches("/nonexistent/x.fmu").count(), 1, "{stderr}");
+    assert_eq!(stderr.matches("No such file").count(), 1, "{stderr}");
+    assert!(stderr.contains("check the path"), "{stderr}");
+}

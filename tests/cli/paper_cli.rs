@@ -103,14 +103,23 @@ fn number(row: &Row, column: &str) -> f64 {
 fn paper_quick_writes_every_file_plot_and_verdict() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("paper");
-    succeed(&[
+    let output = succeed(&[
         "paper",
         "--quick",
+        "--quiet",
         "--threads",
         "2",
         "--out",
         out.to_str().unwrap(),
     ]);
+    // --quiet means what it means for `mfde optimize`: no progress, the summary stays.
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        !stdout.contains("[1/5]"),
+        "progress despite --quiet:\n{stdout}"
+    );
+    assert!(stdout.contains("paper: done in"), "{stdout}");
+    assert!(String::from_utf8_lossy(&output.stderr).is_empty());
 
     for preset in [
         "paper-acc-v1",

@@ -19,7 +19,13 @@ const BINARY_ONLY: [&str; 8] = [
 fn the_library_depends_on_none_of_the_binarys_crates() {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     let output = Command::new(cargo)
-        .args(["metadata", "--format-version", "1", "--no-deps", "--offline"])
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--no-deps",
+            "--offline",
+        ])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("cargo metadata runs");
@@ -41,7 +47,10 @@ fn the_library_depends_on_none_of_the_binarys_crates() {
         .filter(|d| d["kind"].is_null())
         .map(|d| d["name"].as_str().expect("a name"))
         .collect();
-    assert!(normal.contains(&"quick-xml"), "the list is read: {normal:?}");
+    assert!(
+        normal.contains(&"quick-xml"),
+        "the list is read: {normal:?}"
+    );
     for crate_name in BINARY_ONLY {
         assert!(
             !normal.contains(&crate_name),
