@@ -1,6 +1,6 @@
 """What the peer scripts share: the FMU, the design sequence, timing, JSON output.
 
-The design sequence is the one `mfde bench` uses (src/bench/design.rs): design i moves
+The design sequence is the one `mfde bench` uses (src/cli/bench/evaluation.rs): design i moves
 every variable across its bounds (docs/MODEL.md §1.4) with s = (i mod 17) / 16, so
 consecutive evaluations never repeat a parameter set and nothing can be cached between
 them.

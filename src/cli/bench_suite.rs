@@ -24,6 +24,7 @@ use mfde::optim::parallel::indexed_map;
 use mfde::optim::problem::Problem;
 use mfde::optim::problems::Benchmark;
 use mfde::optim::run::Runner;
+use mfde::optim::statistics::quantile;
 
 /// pymoo 0.6.2 medians over 31 seeds, kept in `data/pymoo_nsga2_baseline.csv`.
 const EMBEDDED_BASELINE: &str = include_str!("../../data/pymoo_nsga2_baseline.csv");
@@ -272,12 +273,6 @@ fn write_suite_csv(args: &BenchSuiteArgs, runs: &[SuiteRun]) -> anyhow::Result<(
 
 /// The `q`-quantile with linear interpolation between order statistics (numpy's
 /// default), so medians compare with pymoo's `np.median`.
-fn quantile(sorted: &[f64], q: f64) -> f64 {
-    let position = q * (sorted.len() - 1) as f64;
-    let (low, high) = (position.floor() as usize, position.ceil() as usize);
-    sorted[low] + (sorted[high] - sorted[low]) * (position - low as f64)
-}
-
 /// Median and interquartile range.
 fn median_iqr(mut values: Vec<f64>) -> (f64, f64) {
     values.sort_by(f64::total_cmp);

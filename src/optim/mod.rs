@@ -20,4 +20,5 @@ pub mod problem;
 pub mod problems;
 pub mod rng;
 pub mod run;
+pub mod statistics;
 pub mod survival;

@@ -9,11 +9,12 @@
 
 use std::path::Path;
 
+use serde::Serialize;
+
 use super::literature::{Design, LiteratureError};
-use crate::experiment::output::write_csv_atomically;
 use crate::experiment::plots::{self, Marker, PALETTE, PlotError, ScatterPanel};
 use crate::experiment::pool::{Aggregate, FmuPool, Plan, PlanError, Probe, Settable};
-use crate::fmi::python_float::python_float;
+use crate::experiment::table::{Cell, write_table};
 use crate::fmi::{Fmu, ModelDescription};
 use crate::optim::population::dominates;
 use crate::optim::problem::EvalError;
@@ -453,28 +454,7 @@ fn summarise(
     }
 }
 
-/// Quantile `p` of sorted values by linear interpolation between order statistics
-/// (numpy's default, Hyndman-Fan type 7); NaN for no values.
-pub fn quantile(sorted: &[f64], p: f64) -> f64 {
-    match sorted.len() {
-        0 => f64::NAN,
-        n => {
-            let position = p * (n - 1) as f64;
-            let below = position.floor() as usize;
-            let above = (below + 1).min(n - 1);
-            let weight = position - below as f64;
-            sorted[below] + weight * (sorted[above] - sorted[below])
-        }
-    }
-}
-
-fn cell(value: f64) -> String {
-    if value.is_finite() {
-        python_float(value)
-    } else {
-        String::new()
-    }
-}
+pub use crate::optim::statistics::quantile;
 
 /// Writes `montecarlo.csv`, `summary.csv`, `summary.md`, `dominance.csv` and
 /// `montecarlo.svg` (all designs) into `directory`.
@@ -498,27 +478,41 @@ pub fn write_monte_carlo(result: &MonteCarlo, directory: &Path) -> anyhow::Resul
     Ok(())
 }
 
+/// A row of `montecarlo.csv`: one design on one road; a failed evaluation has empty
+/// values and the FMU's message.
+#[derive(Serialize)]
+struct ValuesRow<'a> {
+    road: u32,
+    design: &'a str,
+    values: Vec<Cell>,
+    error: &'a str,
+}
+
 fn write_values(result: &MonteCarlo, path: &Path) -> anyhow::Result<()> {
     let mut header = vec!["road".to_owned(), "design".to_owned()];
     header.extend(QUANTITIES.iter().map(|q| (*q).to_owned()));
     header.push("error".to_owned());
     let rows = (1..=result.roads).flat_map(|road| {
-        result.designs.iter().enumerate().map(move |(d, label)| {
-            let mut row = vec![road.to_string(), label.clone()];
-            match result.outcome(road, d) {
-                Ok(values) => {
-                    row.extend(values.iter().map(|v| cell(*v)));
-                    row.push(String::new());
-                }
-                Err(error) => {
-                    row.extend(std::iter::repeat_n(String::new(), QUANTITIES.len()));
-                    row.push(error.message.clone());
-                }
-            }
-            row
-        })
+        result
+            .designs
+            .iter()
+            .enumerate()
+            .map(move |(d, label)| match result.outcome(road, d) {
+                Ok(values) => ValuesRow {
+                    road,
+                    design: label,
+                    values: values.iter().map(|&v| Cell(Some(v))).collect(),
+                    error: "",
+                },
+                Err(error) => ValuesRow {
+                    road,
+                    design: label,
+                    values: vec![Cell(None); QUANTITIES.len()],
+                    error: &error.message,
+                },
+            })
     });
-    write_csv_atomically(path, &header, rows)
+    write_table(path, &header, rows)
 }
 
 /// Column names of `summary.csv`.
@@ -527,23 +521,34 @@ pub const SUMMARY_HEADER: [&str; 13] = [
     "q95", "max",
 ];
 
+/// A row of `summary.csv`.
+#[derive(Serialize)]
+struct SummaryCells<'a> {
+    design: &'a str,
+    quantity: &'a str,
+    roads: usize,
+    failed: usize,
+    mean: Cell,
+    sd: Cell,
+    min: Cell,
+    quantiles: [Cell; 5],
+    max: Cell,
+}
+
 fn write_summary_csv(summary: &[SummaryRow], path: &Path) -> anyhow::Result<()> {
     let header: Vec<String> = SUMMARY_HEADER.iter().map(|h| (*h).to_owned()).collect();
-    let rows = summary.iter().map(|s| {
-        let mut row = vec![
-            s.design.clone(),
-            s.quantity.to_owned(),
-            s.roads.to_string(),
-            s.failed.to_string(),
-            cell(s.mean),
-            cell(s.sd),
-            cell(s.min),
-        ];
-        row.extend(s.quantiles.iter().map(|q| cell(*q)));
-        row.push(cell(s.max));
-        row
+    let rows = summary.iter().map(|s| SummaryCells {
+        design: &s.design,
+        quantity: s.quantity,
+        roads: s.roads,
+        failed: s.failed,
+        mean: Cell(Some(s.mean)),
+        sd: Cell(Some(s.sd)),
+        min: Cell(Some(s.min)),
+        quantiles: s.quantiles.map(|q| Cell(Some(q))),
+        max: Cell(Some(s.max)),
     });
-    write_csv_atomically(path, &header, rows)
+    write_table(path, &header, rows)
 }
 
 /// Column names of `dominance.csv`.
@@ -555,18 +560,26 @@ pub const DOMINANCE_HEADER: [&str; 5] = [
     "a_dominates_b_peaks",
 ];
 
+/// A row of `dominance.csv`.
+#[derive(Serialize)]
+struct DominanceCells<'a> {
+    design_a: &'a str,
+    design_b: &'a str,
+    roads: usize,
+    envelope: Cell,
+    peaks: Cell,
+}
+
 fn write_dominance(rows: &[DominanceRow], path: &Path) -> anyhow::Result<()> {
     let header: Vec<String> = DOMINANCE_HEADER.iter().map(|h| (*h).to_owned()).collect();
-    let rows = rows.iter().map(|r| {
-        vec![
-            r.a.clone(),
-            r.b.clone(),
-            r.roads.to_string(),
-            cell(r.envelope),
-            cell(r.peaks),
-        ]
+    let rows = rows.iter().map(|r| DominanceCells {
+        design_a: &r.a,
+        design_b: &r.b,
+        roads: r.roads,
+        envelope: Cell(Some(r.envelope)),
+        peaks: Cell(Some(r.peaks)),
     });
-    write_csv_atomically(path, &header, rows)
+    write_table(path, &header, rows)
 }
 
 /// The summary as a Markdown table (values in m/s^2, 3 decimals).

@@ -601,7 +601,7 @@ mod judging {
 
     use mfde::paper::analysis::{EvaluatedPoint, Member, RunResult, Space, Verdict, judge};
 
-    /// A point in [`PAPER_OBJECTIVES`](mfde::experiment::literature::PAPER_OBJECTIVES)
+    /// A point in [`PAPER_OBJECTIVES`](mfde::paper::literature::PAPER_OBJECTIVES)
     /// order; the design does not take part in judging.
     fn point(label: &str, source: &str, objectives: [f64; 5]) -> EvaluatedPoint {
         EvaluatedPoint {
