@@ -249,11 +249,7 @@ impl Plan {
             checkpoint: None,
             run_config,
             threads: args.threads,
-            settings: DriverSettings {
-                checkpoint_every: args.checkpoint_every.unwrap_or(every),
-                stop_at: args.stop_at,
-                stop: None,
-            },
+            settings: driver_settings(args, every),
             events: args.events.clone(),
             isolate: isolation(args)?,
         })
@@ -298,11 +294,7 @@ impl Plan {
             run_config: checkpoint.config.clone(),
             checkpoint: Some(checkpoint),
             threads: args.threads,
-            settings: DriverSettings {
-                checkpoint_every: args.checkpoint_every.unwrap_or(every),
-                stop_at: args.stop_at,
-                stop: None,
-            },
+            settings: driver_settings(args, every),
             events: args.events.clone(),
             isolate: isolation(args)?,
         })
@@ -478,6 +470,16 @@ pub fn open_fmu(path: &Path) -> anyhow::Result<Fmu> {
             anyhow::anyhow!("cannot open the FMU {}: {message}", path.display())
         }
     })
+}
+
+/// Checkpoints every `--checkpoint-every` generations (else the configuration's
+/// `every`), `--stop-at`; the stop signal is set by [`Plan::from_args`].
+fn driver_settings(args: &RunArgs, every: usize) -> DriverSettings {
+    DriverSettings {
+        checkpoint_every: args.checkpoint_every.unwrap_or(every),
+        stop_at: args.stop_at,
+        stop: None,
+    }
 }
 
 /// The evaluation timeout of --isolate, checked.

@@ -44,18 +44,7 @@ fn json(path: impl AsRef<Path>) -> Value {
 }
 
 fn csv_table(path: impl AsRef<Path>) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut reader = csv::Reader::from_path(path.as_ref()).expect("csv");
-    let header = reader
-        .headers()
-        .expect("header")
-        .iter()
-        .map(String::from)
-        .collect();
-    let rows = reader
-        .records()
-        .map(|r| r.expect("row").iter().map(String::from).collect())
-        .collect();
-    (header, rows)
+    common::read_csv_table(path.as_ref())
 }
 
 const DESIGN: [&str; 7] = ["k_ss", "c_ss", "k_s1", "c_s1", "k_s2", "c_s2", "r"];

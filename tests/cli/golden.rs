@@ -46,18 +46,7 @@ struct Table {
 }
 
 fn read_table(path: &Path) -> Table {
-    let mut reader = csv::Reader::from_path(path)
-        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
-    let header = reader
-        .headers()
-        .expect("header")
-        .iter()
-        .map(String::from)
-        .collect();
-    let rows = reader
-        .records()
-        .map(|r| r.expect("row").iter().map(String::from).collect())
-        .collect();
+    let (header, rows) = mfde_test_support::read_csv_table(path);
     Table { header, rows }
 }
 
