@@ -19,6 +19,10 @@
     <Unit name="m3"><BaseUnit m="3"/></Unit>
     <Unit name="1/m"><BaseUnit m="-1"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
+    <!-- FMI 2.0 base-unit exponents are integers, so m/s^1.75 (the unit of a vibration dose
+         value, ISO 2631-1) is declared by name only. -->
+    <Unit name="m/s1.75"/>
+    <Unit name="1"><BaseUnit/></Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <SimpleType name="RoadType" description="Road driving the wheels">
@@ -283,6 +287,46 @@
     <ScalarVariable name="max_acc_seat" valueReference="229" description="Maximum (signed) seat acceleration since the start time" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
+    <!-- 62 -->
+    <ScalarVariable name="awk_seat" valueReference="230" description="W_k-weighted RMS seat acceleration since the start time (ISO 2631-1 a_w; frequency weighting W_k with ISO 8041 parameters)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <!-- 63 -->
+    <ScalarVariable name="vdv_seat" valueReference="231" description="Vibration dose value of the W_k-weighted seat acceleration since the start time, (integral of a_w^4 dt)^(1/4) (ISO 2631-1)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s1.75"/>
+    </ScalarVariable>
+    <!-- 64 -->
+    <ScalarVariable name="crest_seat" valueReference="232" description="Crest factor of the W_k-weighted seat acceleration since the start time: peak |a_w| over awk_seat (0 at rest)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- 65 -->
+    <ScalarVariable name="dtl_rms_1" valueReference="233" description="RMS front dynamic tyre force k_p1 (z_p1 - z_1) over the static front wheel load, since the start time" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- 66 -->
+    <ScalarVariable name="dtl_rms_2" valueReference="234" description="RMS rear dynamic tyre force k_p2 (z_p2 - z_2) over the static rear wheel load, since the start time" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- 67 -->
+    <ScalarVariable name="dtl_peak_1" valueReference="235" description="Peak absolute front dynamic tyre force over the static front wheel load, since the start time" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- 68 -->
+    <ScalarVariable name="dtl_peak_2" valueReference="236" description="Peak absolute rear dynamic tyre force over the static rear wheel load, since the start time" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- 69 -->
+    <ScalarVariable name="lift_off_1" valueReference="237" description="Fraction of the time since the start in which the total front tyre force (static + dynamic) would be negative (a flag: the linear model keeps contact)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- 70 -->
+    <ScalarVariable name="lift_off_2" valueReference="238" description="Fraction of the time since the start in which the total rear tyre force (static + dynamic) would be negative (a flag: the linear model keeps contact)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- 71 -->
+    <ScalarVariable name="acc_seat_wk" valueReference="239" description="W_k-weighted seat acceleration a_w at the current time (ISO 2631-1, ISO 8041 parameters)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -315,6 +359,16 @@
       <Unknown index="59"/>
       <Unknown index="60"/>
       <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
+      <Unknown index="67"/>
+      <Unknown index="68"/>
+      <Unknown index="69"/>
+      <Unknown index="70"/>
+      <Unknown index="71"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="33"/>
@@ -346,6 +400,16 @@
       <Unknown index="59"/>
       <Unknown index="60"/>
       <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+      <Unknown index="66"/>
+      <Unknown index="67"/>
+      <Unknown index="68"/>
+      <Unknown index="69"/>
+      <Unknown index="70"/>
+      <Unknown index="71"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

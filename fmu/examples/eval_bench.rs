@@ -1,17 +1,25 @@
-//! One optimiser evaluation, timed two ways in one run: through the FMU's C ABI (the
-//! built `libvehicle5dof.so` loaded with libloading, as a master would) and by calling
-//! `model::Simulator` directly. An evaluation = reset, set the 7 design variables,
-//! enter/exit initialization, one 5 s step, read the 5 objectives; the instance (and
-//! the simulator) is created once, as in an optimisation run.
+//! One optimiser evaluation, timed in one run: through the FMU's C ABI (the built
+//! `libvehicle5dof.so` loaded with libloading, as a master would), by calling
+//! `model::Simulator` directly, and, when a baseline library is given, through the C ABI
+//! of that library too (e.g. a build of the code before the W_k filter and the measures
+//! of issue 18, to see what the 8 filter states and the measures cost). An evaluation =
+//! reset, set the 7 design variables, enter/exit initialization, one 5 s step, read the
+//! 5 objectives; the instance (and the simulator) is created once, as in an optimisation
+//! run, and every evaluation is a new design, so each pays for its discretisation.
 //!
 //! `cargo xtask fmu && cargo run --release -p vehicle5dof --example eval_bench [evaluations] [repetitions]`
+//!
+//! Baseline: `MFDE_BASELINE_SO=path/libvehicle5dof.so MFDE_BASELINE_XML=path/modelDescription.xml`
+//! (the baseline's source model description, for its GUID). Both libraries must give the
+//! same objectives bit for bit, which is checked before timing.
 
 #[path = "../tests/support/cabi.rs"]
 mod cabi;
 
-use cabi::{C, api, library_path};
+use cabi::{Api, C, api, library_path, load_library};
 use std::ffi::CString;
 use std::hint::black_box;
+use std::path::PathBuf;
 use std::time::Instant;
 use vehicle5dof::model::{ExternalRoad, Parameters, Simulator};
 use vehicle5dof::model_description::{GUID, vr};
@@ -51,8 +59,25 @@ fn check(status: i32, what: &str) {
     assert_eq!(status, 0, "{what} returned status {status}");
 }
 
-fn through_the_abi(c: C, index: usize) -> [f64; 5] {
-    let api = api();
+fn instantiate(api: &Api, guid: &str) -> C {
+    let name = CString::new("bench").unwrap();
+    let guid = CString::new(guid).unwrap();
+    let c = unsafe {
+        (api.fmi2Instantiate)(
+            name.as_ptr(),
+            1,
+            guid.as_ptr(),
+            std::ptr::null(),
+            std::ptr::null(),
+            0,
+            0,
+        )
+    };
+    assert!(!c.is_null(), "fmi2Instantiate failed");
+    c
+}
+
+fn through_the_abi(api: &Api, c: C, index: usize) -> [f64; 5] {
     let values = design(index);
     let mut objectives = [0.0; 5];
     unsafe {
@@ -124,43 +149,54 @@ fn median(mut samples: Vec<f64>) -> f64 {
     samples[samples.len() / 2]
 }
 
+/// The baseline library and its GUID, from `MFDE_BASELINE_SO` and `MFDE_BASELINE_XML`.
+fn baseline() -> Option<(Api, String)> {
+    let library = PathBuf::from(std::env::var_os("MFDE_BASELINE_SO")?);
+    let xml = std::env::var_os("MFDE_BASELINE_XML")
+        .expect("MFDE_BASELINE_XML names the baseline's source modelDescription.xml");
+    let source = std::fs::read_to_string(&xml)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", PathBuf::from(&xml).display()));
+    Some((load_library(&library), vehicle5dof::guid::guid_of(&source)))
+}
+
 fn main() {
     let mut arguments = std::env::args()
         .skip(1)
         .map(|a| a.parse::<usize>().expect("arguments are counts"));
     let evaluations = arguments.next().unwrap_or(200);
     let repetitions = arguments.next().unwrap_or(7);
-    let name = CString::new("bench").unwrap();
-    let guid = CString::new(GUID).unwrap();
-    let c = unsafe {
-        (api().fmi2Instantiate)(
-            name.as_ptr(),
-            1,
-            guid.as_ptr(),
-            std::ptr::null(),
-            std::ptr::null(),
-            0,
-            0,
-        )
-    };
-    assert!(
-        !c.is_null(),
-        "fmi2Instantiate failed for {}",
-        library_path().display()
-    );
+    println!("library: {}", library_path().display());
+    let c = instantiate(api(), GUID);
+    let baseline = baseline().map(|(library, guid)| {
+        let instance = instantiate(&library, &guid);
+        (library, instance)
+    });
     let mut simulator = Simulator::new();
     for index in 0..17 {
+        let objectives = through_the_abi(api(), c, index);
         assert_eq!(
-            through_the_abi(c, index),
+            objectives,
             directly(&mut simulator, index),
-            "both paths agree bit for bit"
+            "the ABI and the model agree bit for bit"
         );
+        if let Some((library, instance)) = &baseline {
+            assert_eq!(
+                objectives,
+                through_the_abi(library, *instance, index),
+                "the baseline gives the same objectives bit for bit"
+            );
+        }
     }
     // Interleaved repetitions, so that a slower or faster phase of a shared machine
-    // affects both paths alike.
-    let (mut abi, mut direct) = (Vec::new(), Vec::new());
+    // affects every path alike.
+    let (mut abi, mut direct, mut base) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..repetitions {
-        abi.push(mean_ms(evaluations, |i| through_the_abi(c, i)));
+        abi.push(mean_ms(evaluations, |i| through_the_abi(api(), c, i)));
+        if let Some((library, instance)) = &baseline {
+            base.push(mean_ms(evaluations, |i| {
+                through_the_abi(library, *instance, i)
+            }));
+        }
         direct.push(mean_ms(evaluations, |i| directly(&mut simulator, i)));
     }
     let (abi, direct) = (median(abi), median(direct));
@@ -169,6 +205,15 @@ fn main() {
         "{evaluations} evaluations x {repetitions} repetitions (median of per-evaluation means)"
     );
     println!("  through the C ABI: {abi:.4} ms/eval");
+    if let Some((library, instance)) = &baseline {
+        let base = median(base);
+        unsafe { (library.fmi2FreeInstance)(*instance) };
+        println!("  baseline C ABI   : {base:.4} ms/eval");
+        println!(
+            "  cost of the new states and measures: {:+.2} %",
+            (abi / base - 1.0) * 100.0
+        );
+    }
     println!("  model::Simulator : {direct:.4} ms/eval");
     println!(
         "  ABI overhead     : {:+.2} %",

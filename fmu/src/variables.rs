@@ -312,6 +312,16 @@ fn output(outputs: &Outputs, value_reference: u32) -> Option<f64> {
         vr::RMS_D_2 => o.rms_d_2,
         vr::MIN_ACC_SEAT => o.min_acc_seat,
         vr::MAX_ACC_SEAT => o.max_acc_seat,
+        vr::AWK_SEAT => o.awk_seat,
+        vr::VDV_SEAT => o.vdv_seat,
+        vr::CREST_SEAT => o.crest_seat,
+        vr::DTL_RMS_1 => o.dtl_rms_1,
+        vr::DTL_RMS_2 => o.dtl_rms_2,
+        vr::DTL_PEAK_1 => o.dtl_peak_1,
+        vr::DTL_PEAK_2 => o.dtl_peak_2,
+        vr::LIFT_OFF_1 => o.lift_off_1,
+        vr::LIFT_OFF_2 => o.lift_off_2,
+        vr::ACC_SEAT_WK => o.acc_seat_wk,
         _ => return None,
     })
 }
@@ -363,6 +373,38 @@ mod tests {
         assert_eq!(values.get_real(&outputs, vr::PEAK_D_2), Ok(0.25));
         assert_eq!(values.get_real(&outputs, vr::RMS_V_1), Ok(0.5));
         assert_eq!(values.get_real(&outputs, vr::PEAK_D_1), Ok(0.0));
+        // The measures of issue 18, each with a distinct value.
+        let measures = Outputs {
+            awk_seat: 1.0,
+            vdv_seat: 2.0,
+            crest_seat: 3.0,
+            dtl_rms_1: 4.0,
+            dtl_rms_2: 5.0,
+            dtl_peak_1: 6.0,
+            dtl_peak_2: 7.0,
+            lift_off_1: 8.0,
+            lift_off_2: 9.0,
+            acc_seat_wk: 10.0,
+            ..Outputs::default()
+        };
+        let references = [
+            vr::AWK_SEAT,
+            vr::VDV_SEAT,
+            vr::CREST_SEAT,
+            vr::DTL_RMS_1,
+            vr::DTL_RMS_2,
+            vr::DTL_PEAK_1,
+            vr::DTL_PEAK_2,
+            vr::LIFT_OFF_1,
+            vr::LIFT_OFF_2,
+            vr::ACC_SEAT_WK,
+        ];
+        for (expected, reference) in (1..).zip(references) {
+            assert_eq!(
+                values.get_real(&measures, reference),
+                Ok(f64::from(expected))
+            );
+        }
     }
 
     #[test]

@@ -209,9 +209,11 @@ fn the_checksum_fix_lets_mutations_reach_the_contents_checks() {
 #[test]
 fn a_grid_index_of_u64_max_is_refused_without_overflow() {
     let mut bytes = sim_seeds()[0].clone();
-    // Payload: 27 parameter reals, road type, seed, start time, time, then the index.
+    // Payload: 27 parameter reals, road type, seed, start time, time, then the index;
+    // the sample count is followed (format version 2) by the two filter states (16
+    // reals) and the measures (7 reals, 2 counts), then the checksum.
     let grid_index_at = 12 + 27 * 8 + 4 + 4 + 2 * 8;
-    let samples_at = bytes.len() - 8 - 8;
+    let samples_at = bytes.len() - 8 - (16 + 7 + 2) * 8 - 8;
     let read = |bytes: &[u8], at: usize| u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap());
     assert_eq!(
         (read(&bytes, grid_index_at), read(&bytes, samples_at)),

@@ -15,7 +15,10 @@
 //! state space, the exact first-order-hold discretisation, the linear outputs),
 //! `modal` (the same recurrence in real modal form, the fast path), `road` (random
 //! road, double bump, wheel inputs on the grid), `aggregates` (peaks, RMS, extremes),
-//! `simulator` (grid, communication steps, caches) and `state` (the V5DS bytes).
+//! `weighting` (the ISO 2631-1 W_k filter as extra states, discretised exactly with the
+//! vehicle), `measures` (weighted RMS, VDV, crest factor, dynamic tyre loads, static
+//! wheel loads; docs/MEASURES.md), `simulator` (grid, communication steps, caches) and
+//! `state` (the V5DS bytes).
 
 /// Which road drives the wheels (SPEC §2). FMI Enumeration values 0, 1, 2.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -135,6 +138,22 @@ pub struct Outputs {
     pub rms_d_2: f64,
     pub min_acc_seat: f64,
     pub max_acc_seat: f64,
+    /// W_k-weighted RMS seat acceleration since the start time (ISO 2631-1), m/s^2.
+    pub awk_seat: f64,
+    /// Vibration dose value of the weighted seat acceleration, m/s^1.75.
+    pub vdv_seat: f64,
+    /// Crest factor of the weighted seat acceleration (peak over RMS; 0 at rest).
+    pub crest_seat: f64,
+    /// RMS and peak dynamic tyre force over the static wheel load, per axle.
+    pub dtl_rms_1: f64,
+    pub dtl_rms_2: f64,
+    pub dtl_peak_1: f64,
+    pub dtl_peak_2: f64,
+    /// Fraction of the grid samples with a negative total tyre force, per axle.
+    pub lift_off_1: f64,
+    pub lift_off_2: f64,
+    /// W_k-weighted seat acceleration at the current time, m/s^2.
+    pub acc_seat_wk: f64,
 }
 
 /// Why the model refused to do something. The message names the problem and the fix.
@@ -151,11 +170,13 @@ impl std::error::Error for ModelError {}
 
 mod aggregates;
 mod dynamics;
+mod measures;
 mod modal;
 mod params;
 mod road;
 mod simulator;
 mod state;
+mod weighting;
 
 pub use simulator::Simulator;
 pub use state::SimState;

@@ -193,6 +193,21 @@ impl ModalStep {
         })
     }
 
+    /// `W^-1`.
+    pub fn inverse_modes(&self) -> &SystemMatrix {
+        &self.inverse_modes
+    }
+
+    /// The mode matrix `W` of `x = W eta + G1 u`.
+    pub fn modes(&self) -> &SystemMatrix {
+        &self.modes
+    }
+
+    /// The input matrix `G1` of `x = W eta + G1 u`.
+    pub fn g1(&self) -> &SMatrix<f64, STATES, 2> {
+        &self.g1
+    }
+
     /// The physical state `x = W eta + G1 u`.
     pub fn physical_state(&self, eta: &State, u: RoadInput) -> State {
         let x = self.modes * SVector::from(*eta) + self.g1 * SVector::from(u);

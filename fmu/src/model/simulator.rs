@@ -16,13 +16,24 @@
 //! The grid recurrence runs in the modal form of [`super::modal`] when the design's
 //! modes are well conditioned (every design of the SPEC box is), in the dense form
 //! otherwise; the fractional steps always use the dense form.
+//!
+//! The W_k filter of [`super::weighting`] and the measures of [`super::measures`] run
+//! alongside, in the same pass over the grid: they read the vehicle's coordinates and
+//! never feed back into them, so the vehicle's recurrence and its outputs are those of
+//! the code without them, bit for bit.
 
-use super::aggregates::Aggregates;
+use super::aggregates::{Aggregates, SIGNALS};
 use super::dynamics::{
-    Discretisation, InputMatrix, MechanicalMatrices, OutputMap, RoadInput, State, SystemMatrix,
+    Discretisation, INPUTS, InputMatrix, MechanicalMatrices, OutputMap, RoadInput, STATES, State,
+    SystemMatrix,
 };
+use super::measures::{Measures, static_wheel_loads};
 use super::modal::ModalStep;
 use super::road::{MAX_GRID_REQUEST, RoadCache, front_wheel_position, speed};
+use super::weighting::{
+    DecoupledFilter, FILTER_STATES, FilterState, FilterStep, weighted_acceleration,
+    weighting_output_row,
+};
 use super::{ExternalRoad, ModelError, Outputs, Parameters, RoadType, SimState};
 
 /// Distance to a grid point, in internal steps, below which a time is on that point.
@@ -55,8 +66,249 @@ struct Dynamics {
     outputs: OutputMap,
     /// The faster modal recurrence, when the modes are well conditioned.
     modal: Option<ModalStep>,
-    /// `(fraction in units of 2^-FRACTION_BITS steps, discretisation)`, newest last.
-    fractional: Vec<(u64, Discretisation)>,
+    /// The W_k filter and the tyre forces, read from the coordinates of the recurrence
+    /// in use (modal when `modal` is there, physical otherwise).
+    measures: MeasureMaps,
+    /// The seat-acceleration row and the W_k output row.
+    seat: State,
+    weighting_row: FilterState,
+    /// Static wheel loads, N.
+    static_loads: [f64; 2],
+    /// `(fraction in units of 2^-FRACTION_BITS steps, discretisation, filter update)`,
+    /// newest last.
+    fractional: Vec<(u64, Discretisation, FilterStep)>,
+}
+
+/// How the filter and the dynamic tyre forces follow from the recurrence's coordinates
+/// `z` and the road input `u`.
+#[derive(Clone, Debug)]
+struct MeasureMaps {
+    filter: FilterForm,
+    readout: Readout,
+}
+
+/// The W_k filter in the form the grid loop steps.
+#[derive(Clone, Debug)]
+enum FilterForm {
+    /// Driven by the road only, next to the modal recurrence; its state is its own
+    /// shifted modal coordinates.
+    Decoupled(Box<DecoupledFilter>),
+    /// Driven by the recurrence's coordinates at the start of each step; its state is
+    /// the physical filter state. With the dense recurrence, and with the modal one
+    /// when a vehicle mode is too close to a filter mode.
+    Coupled(Box<FilterStep>),
+}
+
+/// The signals of the measures that are linear in `(z, u)`, column-wise like the modal
+/// signals (the row loop vectorises): the vehicle's part of `a_w` (zero unless the
+/// filter is decoupled) and the dynamic tyre forces `k_p (z_p - z_wheel)`, N.
+#[derive(Clone, Debug)]
+struct Readout {
+    columns: [[f64; 4]; STATES + INPUTS],
+}
+
+impl Readout {
+    /// `[vehicle part of a_w, front tyre force, rear tyre force, 0]`.
+    #[inline(always)]
+    fn read(&self, z: &State, u: RoadInput) -> [f64; 4] {
+        let c = &self.columns;
+        std::array::from_fn(|i| {
+            let modes01 = (c[0][i] * z[0] + c[1][i] * z[1]) + (c[2][i] * z[2] + c[3][i] * z[3]);
+            let modes45 = (c[4][i] * z[4] + c[5][i] * z[5]) + (c[6][i] * z[6] + c[7][i] * z[7]);
+            let rest = (c[8][i] * z[8] + c[9][i] * z[9]) + (c[10][i] * u[0] + c[11][i] * u[1]);
+            (modes01 + modes45) + rest
+        })
+    }
+
+    /// The tyre forces `k_pi (u_i - x[3 + i])` of the physical state.
+    fn physical(p: &Parameters) -> Self {
+        let mut columns = [[0.0; 4]; STATES + INPUTS];
+        for (axle, k_p) in [p.k_p1, p.k_p2].into_iter().enumerate() {
+            columns[3 + axle][1 + axle] = -k_p;
+            columns[STATES + axle][1 + axle] = k_p;
+        }
+        Readout { columns }
+    }
+
+    /// The same read from modal coordinates, `x = W eta + G1 u`.
+    fn in_modal_coordinates(&self, modes: &SystemMatrix, g1: &InputMatrix) -> Self {
+        let physical = &self.columns;
+        let mut columns = [[0.0; 4]; STATES + INPUTS];
+        for (j, column) in columns.iter_mut().enumerate() {
+            for (i, entry) in column.iter_mut().enumerate() {
+                *entry = if j < STATES {
+                    (0..STATES).map(|k| physical[k][i] * modes[(k, j)]).sum()
+                } else {
+                    physical[j][i]
+                        + (0..STATES)
+                            .map(|k| physical[k][i] * g1[(k, j - STATES)])
+                            .sum::<f64>()
+                };
+            }
+        }
+        Readout { columns }
+    }
+}
+
+impl MeasureMaps {
+    /// For the recurrence in use: `modal` if given, the physical state otherwise. The
+    /// 22x22 exponential of the coupled form is computed only when that form is used.
+    fn new(
+        (a, b, seat): (&SystemMatrix, &InputMatrix, &State),
+        p: &Parameters,
+        modal: Option<&ModalStep>,
+    ) -> Self {
+        let h = p.h_internal;
+        let physical = Readout::physical(p);
+        let Some(modal) = modal else {
+            return MeasureMaps {
+                filter: FilterForm::Coupled(Box::new(FilterStep::new(a, b, seat, h))),
+                readout: physical,
+            };
+        };
+        let (modes, g1) = (modal.modes(), modal.g1());
+        let mut readout = physical.in_modal_coordinates(modes, g1);
+        let decoupled = DecoupledFilter::new((a, b, seat), (modes, modal.inverse_modes(), g1), h);
+        let filter = match decoupled {
+            Some(decoupled) => {
+                let (of_modes, of_input) = decoupled.weighted_of_vehicle();
+                let coefficients = of_modes.iter().chain(&of_input);
+                for (column, value) in readout.columns.iter_mut().zip(coefficients) {
+                    column[0] = *value;
+                }
+                FilterForm::Decoupled(Box::new(decoupled))
+            }
+            None => FilterForm::Coupled(Box::new(
+                FilterStep::new(a, b, seat, h).in_modal_coordinates(modes, g1),
+            )),
+        };
+        MeasureMaps { filter, readout }
+    }
+
+    /// The physical filter state from the filter's coordinates at a grid point.
+    fn physical_filter(&self, coordinates: &FilterState, z: &State, u: RoadInput) -> FilterState {
+        match &self.filter {
+            FilterForm::Decoupled(d) => d.physical_state(coordinates, z, u),
+            FilterForm::Coupled(_) => *coordinates,
+        }
+    }
+
+    /// The filter's coordinates of the physical filter state `w` at a grid point.
+    fn filter_coordinates(&self, w: &FilterState, z: &State, u: RoadInput) -> FilterState {
+        match &self.filter {
+            FilterForm::Decoupled(d) => d.coordinates(w, z, u),
+            FilterForm::Coupled(_) => *w,
+        }
+    }
+}
+
+/// The vehicle's recurrence as the grid loop uses it, in either of its forms.
+trait GridRecurrence {
+    /// The coordinates at the end of a step from those at its start and the inputs.
+    fn advance(&self, z: &State, u0: RoadInput, u1: RoadInput) -> State;
+    /// The objective signals at a grid point.
+    fn signals(&self, z: &State, u: RoadInput) -> [f64; SIGNALS];
+}
+
+impl GridRecurrence for ModalStep {
+    #[inline(always)]
+    fn advance(&self, eta: &State, u0: RoadInput, _: RoadInput) -> State {
+        self.step(eta, u0)
+    }
+
+    #[inline(always)]
+    fn signals(&self, eta: &State, u: RoadInput) -> [f64; SIGNALS] {
+        ModalStep::signals(self, eta, u)
+    }
+}
+
+/// The dense recurrence: the discretisation and the output map.
+struct Dense<'a>(&'a Discretisation, &'a OutputMap);
+
+impl GridRecurrence for Dense<'_> {
+    #[inline(always)]
+    fn advance(&self, x: &State, u0: RoadInput, u1: RoadInput) -> State {
+        self.0.step(x, u0, u1)
+    }
+
+    #[inline(always)]
+    fn signals(&self, x: &State, _: RoadInput) -> [f64; SIGNALS] {
+        self.1.objective_signals(x)
+    }
+}
+
+/// The grid loop of one recurrence and one filter form: one exact step per grid
+/// interval, the aggregates and the measures sampled at its end; the filter steps from
+/// the coordinates at the start of each interval.
+#[inline(always)]
+fn run_grid(
+    run: &mut SimState,
+    inputs: &[RoadInput],
+    recurrence: &impl GridRecurrence,
+    filter: &impl GridFilter,
+    readout: &Readout,
+    loads: [f64; 2],
+) {
+    let (mut z, mut agg) = (run.grid_state, run.aggregates);
+    let (mut w, mut measures) = (run.grid_filter, run.measures);
+    for pair in inputs.windows(2) {
+        w = filter.advance(&w, &z, pair[0], pair[1]);
+        z = recurrence.advance(&z, pair[0], pair[1]);
+        agg.record(recurrence.signals(&z, pair[1]));
+        let [vehicle_part, front, rear, _] = readout.read(&z, pair[1]);
+        let weighted = filter.weighted_at(&w, vehicle_part);
+        measures.record(weighted, [front, rear], loads);
+    }
+    (run.grid_state, run.aggregates) = (z, agg);
+    (run.grid_filter, run.measures) = (w, measures);
+}
+
+/// The filter as the grid loop uses it, in either of its forms.
+trait GridFilter {
+    /// The filter's coordinates at the end of a step from those at its start, the
+    /// recurrence's coordinates `z` at its start and the inputs at its ends.
+    fn advance(&self, w: &FilterState, z: &State, u0: RoadInput, u1: RoadInput) -> FilterState;
+    /// `a_w` at a grid point, given the vehicle's part of it from the [`Readout`].
+    fn weighted_at(&self, w: &FilterState, vehicle_part: f64) -> f64;
+}
+
+impl GridFilter for FilterStep {
+    #[inline(always)]
+    fn advance(&self, w: &FilterState, z: &State, u0: RoadInput, u1: RoadInput) -> FilterState {
+        self.step(w, z, u0, u1)
+    }
+
+    #[inline(always)]
+    fn weighted_at(&self, w: &FilterState, _: f64) -> f64 {
+        self.weighted(w)
+    }
+}
+
+/// No filter (`a_w = 0`), for a combination of forms that is never built.
+struct NoFilter;
+
+impl GridFilter for NoFilter {
+    #[inline(always)]
+    fn advance(&self, w: &FilterState, _: &State, _: RoadInput, _: RoadInput) -> FilterState {
+        *w
+    }
+
+    #[inline(always)]
+    fn weighted_at(&self, _: &FilterState, _: f64) -> f64 {
+        0.0
+    }
+}
+
+impl GridFilter for DecoupledFilter {
+    #[inline(always)]
+    fn advance(&self, phi: &FilterState, _: &State, u0: RoadInput, _: RoadInput) -> FilterState {
+        self.step(phi, u0)
+    }
+
+    #[inline(always)]
+    fn weighted_at(&self, phi: &FilterState, vehicle_part: f64) -> f64 {
+        self.weighted_own(phi) + vehicle_part
+    }
 }
 
 impl Dynamics {
@@ -64,9 +316,15 @@ impl Dynamics {
         let (a, b) = MechanicalMatrices::new(p).state_space();
         let grid_step = Discretisation::new(&a, &b, p.h_internal);
         let outputs = OutputMap::new(p);
+        let modal = ModalStep::new(&a, &grid_step, &outputs, p.h_internal);
+        let seat = outputs.signal_rows().row(0).transpose().into();
         Dynamics {
             key: p.dynamics_key(),
-            modal: ModalStep::new(&a, &grid_step, &outputs, p.h_internal),
+            measures: MeasureMaps::new((&a, &b, &seat), p, modal.as_ref()),
+            modal,
+            seat,
+            weighting_row: weighting_output_row(),
+            static_loads: static_wheel_loads(p),
             grid_step,
             a,
             b,
@@ -89,47 +347,80 @@ impl Dynamics {
             .map_or(*coordinates, |modal| modal.physical_state(coordinates, u))
     }
 
-    /// The hot loop: one exact step per grid interval, the aggregates sampled at its
-    /// end. `inputs[i]` is the road input at the `i`-th grid point from the current one.
-    fn advance_on_grid(
-        &self,
-        coordinates: &mut State,
-        aggregates: &mut Aggregates,
-        inputs: &[RoadInput],
-    ) {
-        let (mut z, mut agg) = (*coordinates, *aggregates);
-        match &self.modal {
-            Some(modal) => {
-                for pair in inputs.windows(2) {
-                    z = modal.step(&z, pair[0]);
-                    agg.record(modal.signals(&z, pair[1]));
-                }
-            }
-            None => {
-                for pair in inputs.windows(2) {
-                    z = self.grid_step.step(&z, pair[0], pair[1]);
-                    agg.record(self.outputs.objective_signals(&z));
-                }
-            }
-        }
-        (*coordinates, *aggregates) = (z, agg);
+    /// The physical filter state from the filter's and the recurrence's coordinates.
+    fn physical_filter(&self, coordinates: &FilterState, z: &State, u: RoadInput) -> FilterState {
+        self.measures.physical_filter(coordinates, z, u)
     }
 
-    /// The discretisation over `quantum * 2^-FRACTION_BITS` internal steps.
-    fn fractional_step(&mut self, quantum: u64, h_internal: f64) -> &Discretisation {
-        let position = match self.fractional.iter().position(|(q, _)| *q == quantum) {
+    /// The filter's coordinates of the physical filter state `w`.
+    fn filter_coordinates(&self, w: &FilterState, z: &State, u: RoadInput) -> FilterState {
+        self.measures.filter_coordinates(w, z, u)
+    }
+
+    /// The hot loop ([`run_grid`]) with the recurrence and the filter form in use.
+    /// `inputs[i]` is the road input at the `i`-th grid point from the current one.
+    fn advance_on_grid(&self, run: &mut SimState, inputs: &[RoadInput]) {
+        let (loads, readout) = (self.static_loads, &self.measures.readout);
+        match (&self.modal, &self.measures.filter) {
+            (Some(modal), FilterForm::Decoupled(filter)) => {
+                run_grid(run, inputs, modal, filter.as_ref(), readout, loads)
+            }
+            (Some(modal), FilterForm::Coupled(filter)) => {
+                run_grid(run, inputs, modal, filter.as_ref(), readout, loads)
+            }
+            (None, FilterForm::Coupled(filter)) => {
+                let dense = Dense(&self.grid_step, &self.outputs);
+                run_grid(run, inputs, &dense, filter.as_ref(), readout, loads);
+            }
+            // Not built: the decoupled form exists only with the modal recurrence.
+            (None, FilterForm::Decoupled(_)) => {
+                let dense = Dense(&self.grid_step, &self.outputs);
+                run_grid(run, inputs, &dense, &NoFilter, readout, loads);
+            }
+        }
+    }
+
+    /// The dense recurrence from now on, with its measure maps (tests compare forms).
+    #[cfg(test)]
+    fn force_dense(&mut self, p: &Parameters) {
+        self.modal = None;
+        self.measures = MeasureMaps::new((&self.a, &self.b, &self.seat), p, None);
+    }
+
+    /// The modal recurrence with the coupled filter (tests compare forms).
+    #[cfg(test)]
+    fn force_coupled_filter(&mut self, p: &Parameters) {
+        let modal = self.modal.as_ref().expect("the modal form");
+        let (modes, g1) = (modal.modes(), modal.g1());
+        self.measures.filter = FilterForm::Coupled(Box::new(
+            FilterStep::new(&self.a, &self.b, &self.seat, p.h_internal)
+                .in_modal_coordinates(modes, g1),
+        ));
+        for column in &mut self.measures.readout.columns {
+            column[0] = 0.0;
+        }
+    }
+
+    /// The discretisation and the filter update over `quantum * 2^-FRACTION_BITS`
+    /// internal steps.
+    fn fractional_step(&mut self, quantum: u64, h_internal: f64) -> (&Discretisation, &FilterStep) {
+        let position = match self.fractional.iter().position(|(q, _, _)| *q == quantum) {
             Some(position) => position,
             None => {
                 if self.fractional.len() == FRACTION_CACHE {
                     self.fractional.remove(0);
                 }
                 let delta = quantum as f64 * (-FRACTION_BITS as f64).exp2() * h_internal;
-                self.fractional
-                    .push((quantum, Discretisation::new(&self.a, &self.b, delta)));
+                self.fractional.push((
+                    quantum,
+                    Discretisation::new(&self.a, &self.b, delta),
+                    FilterStep::new(&self.a, &self.b, &self.seat, delta),
+                ));
                 self.fractional.len() - 1
             }
         };
-        &self.fractional[position].1
+        let (_, step, filter) = &self.fractional[position];
+        (step, filter)
     }
 }
 
@@ -166,6 +457,8 @@ impl Default for Simulator {
 /// The state at the start time: at rest, one aggregate sample.
 fn state_at_rest(params: &Parameters, start_time: f64) -> SimState {
     let zero = [0.0; 10];
+    let mut measures = Measures::default();
+    measures.record(0.0, [0.0; 2], static_wheel_loads(params));
     SimState {
         params: params.clone(),
         start_time,
@@ -176,6 +469,9 @@ fn state_at_rest(params: &Parameters, start_time: f64) -> SimState {
         current_state: zero,
         current_input: [0.0; 2],
         aggregates: Aggregates::starting_at(OutputMap::new(params).objective_signals(&zero)),
+        grid_filter: [0.0; FILTER_STATES],
+        current_filter: [0.0; FILTER_STATES],
+        measures,
     }
 }
 
@@ -220,6 +516,11 @@ impl Simulator {
         self.run.grid_state = self
             .dynamics
             .coordinates(&self.run.current_state, self.run.grid_input);
+        self.run.grid_filter = self.dynamics.filter_coordinates(
+            &self.run.current_filter,
+            &self.run.grid_state,
+            self.run.grid_input,
+        );
         Ok(())
     }
 
@@ -255,7 +556,7 @@ impl Simulator {
             } else {
                 road.grid_inputs(&run.params, run.start_time, run.grid_index, to)
             };
-            dynamics.advance_on_grid(&mut run.grid_state, &mut run.aggregates, inputs);
+            dynamics.advance_on_grid(run, inputs);
             run.grid_index = to;
             run.grid_input = inputs[inputs.len() - 1];
             if to == last {
@@ -263,8 +564,11 @@ impl Simulator {
             }
         }
         let grid_state = dynamics.physical_state(&run.grid_state, run.grid_input);
+        let grid_filter =
+            dynamics.physical_filter(&run.grid_filter, &run.grid_state, run.grid_input);
         if quantum == 0 {
             (run.current_state, run.current_input) = (grid_state, run.grid_input);
+            run.current_filter = grid_filter;
         } else {
             let end_input = if external_road {
                 external_at(external, h)
@@ -275,8 +579,9 @@ impl Simulator {
                 let (u0, u1) = (pair[0], pair[1]);
                 std::array::from_fn(|i| u0[i] + fraction * (u1[i] - u0[i]))
             };
-            let step = dynamics.fractional_step(quantum, run.params.h_internal);
+            let (step, filter) = dynamics.fractional_step(quantum, run.params.h_internal);
             run.current_state = step.step(&grid_state, run.grid_input, end_input);
+            run.current_filter = filter.step(&grid_filter, &grid_state, run.grid_input, end_input);
             run.current_input = end_input;
         }
         run.time = end_time;
@@ -293,6 +598,10 @@ impl Simulator {
         let run = &self.run;
         let (x, map, agg) = (&run.current_state, &self.dynamics.outputs, &run.aggregates);
         let rms = agg.rms();
+        let dynamics = &self.dynamics;
+        let measures =
+            run.measures
+                .values(agg.samples, run.params.h_internal, dynamics.static_loads);
         Outputs {
             acc_seat: map.seat_acceleration(x),
             z_c: x[0],
@@ -323,6 +632,16 @@ impl Simulator {
             rms_d_2: rms[4],
             min_acc_seat: agg.min_acc_seat,
             max_acc_seat: agg.max_acc_seat,
+            awk_seat: measures.awk_seat,
+            vdv_seat: measures.vdv_seat,
+            crest_seat: measures.crest_seat,
+            dtl_rms_1: measures.dtl_rms[0],
+            dtl_rms_2: measures.dtl_rms[1],
+            dtl_peak_1: measures.dtl_peak[0],
+            dtl_peak_2: measures.dtl_peak[1],
+            lift_off_1: measures.lift_off[0],
+            lift_off_2: measures.lift_off[1],
+            acc_seat_wk: weighted_acceleration(&dynamics.weighting_row, &run.current_filter),
         }
     }
 
@@ -355,7 +674,9 @@ fn adopt_external_input(run: &mut SimState, dynamics: &Dynamics, external: &Exte
     let new_input = [external.z_p1, external.z_p2];
     if on_grid && new_input != run.grid_input {
         let x = dynamics.physical_state(&run.grid_state, run.grid_input);
+        let w = dynamics.physical_filter(&run.grid_filter, &run.grid_state, run.grid_input);
         run.grid_state = dynamics.coordinates(&x, new_input);
+        run.grid_filter = dynamics.filter_coordinates(&w, &run.grid_state, new_input);
         run.grid_input = new_input;
     }
 }
@@ -682,6 +1003,138 @@ mod tests {
         assert_eq!(aggregates(&one_step), aggregates(&uneven));
     }
 
+    /// The measures of issue 18, and the weighted acceleration at a grid point.
+    fn measures(o: &Outputs) -> [f64; 10] {
+        [
+            o.awk_seat,
+            o.vdv_seat,
+            o.crest_seat,
+            o.dtl_rms_1,
+            o.dtl_rms_2,
+            o.dtl_peak_1,
+            o.dtl_peak_2,
+            o.lift_off_1,
+            o.lift_off_2,
+            o.acc_seat_wk,
+        ]
+    }
+
+    #[test]
+    fn measures_do_not_depend_on_the_communication_steps() {
+        // A rough road, so that the lift-off counts are not zero.
+        let params = Parameters {
+            g_q: 64.0 * 256e-6,
+            ..Parameters::default()
+        };
+        let one_step = run_in_steps(&params, &[5.0]);
+        let fine = run_in_steps(&params, &vec![1e-3; 5000]);
+        let mut uneven = vec![1.5e-3; 3333];
+        uneven.push(5.0 - 3333.0 * 1.5e-3);
+        let uneven = run_in_steps(&params, &uneven);
+        let o = one_step.outputs();
+        assert!(o.awk_seat > 0.1 && o.vdv_seat > 0.1 && o.crest_seat > 1.0);
+        assert!(o.dtl_rms_1 > 0.01 && o.dtl_peak_2 > o.dtl_rms_2);
+        assert!(o.lift_off_1 > 0.0 && o.lift_off_1 < 0.5, "{}", o.lift_off_1);
+        assert!(o.acc_seat_wk != 0.0);
+        for other in [&fine, &uneven] {
+            assert_eq!(measures(&o), measures(&other.outputs()));
+            let (a, b) = (one_step.state(), other.state());
+            assert_eq!(
+                (a.grid_filter, a.current_filter, a.measures),
+                (b.grid_filter, b.current_filter, b.measures)
+            );
+        }
+    }
+
+    #[test]
+    fn the_decoupled_coupled_and_dense_filters_agree_over_the_design_box() {
+        for params in design_box_corners() {
+            let decoupled = run_in_steps(&params, &[5.0]);
+            assert!(
+                matches!(decoupled.dynamics.measures.filter, FilterForm::Decoupled(_)),
+                "coupled fallback at {params:?}"
+            );
+            let mut coupled = started(&params);
+            coupled.dynamics.force_coupled_filter(&params);
+            coupled.do_step(5.0, &NO_INPUT).expect("valid step");
+            let mut dense = started(&params);
+            dense.dynamics.force_dense(&params);
+            dense.do_step(5.0, &NO_INPUT).expect("valid step");
+            let reference = measures(&decoupled.outputs());
+            for other in [&coupled, &dense] {
+                for (value, expected) in measures(&other.outputs()).into_iter().zip(reference) {
+                    let relative = (value - expected).abs() / expected.abs().max(1e-6);
+                    assert!(relative < 1e-9, "{value} vs {expected} at {params:?}");
+                }
+            }
+            assert!(reference[0] > 0.01, "the road excites the seat");
+        }
+    }
+
+    #[test]
+    fn the_weighted_acceleration_between_grid_points_is_the_filters_exact_response() {
+        // A run that ends 0.4 steps after a grid point reads the filter propagated over
+        // the fraction; a grid of a quarter of the step lands on that time exactly. The
+        // external ramp is reproduced exactly by both first-order holds.
+        let coarse = Parameters {
+            road_type: RoadType::External,
+            ..Parameters::default()
+        };
+        let fine = Parameters {
+            h_internal: 0.25e-3,
+            ..coarse.clone()
+        };
+        let ramp = ExternalRoad {
+            z_p1: 0.01,
+            z_p2: -0.005,
+            dz_p1: 0.02,
+            dz_p2: 0.03,
+        };
+        let [c, f] = [coarse, fine].map(|p| {
+            let mut sim = started(&p);
+            sim.do_step(0.5005, &ramp).expect("valid step");
+            sim.outputs().acc_seat_wk
+        });
+        assert!(c.abs() > 1e-3, "the step input moves the seat: {c}");
+        assert!((c - f).abs() <= 1e-9 * f.abs(), "{c} vs {f}");
+    }
+
+    #[test]
+    fn the_dynamic_tyre_force_averages_to_zero_and_grows_with_the_tyre_stiffness() {
+        // 200 s at 20 m/s (4 km of road, 250 correlation lengths), sampled every 10 ms.
+        let rms_and_mean = |k_p: f64| {
+            let params = Parameters {
+                k_p1: k_p,
+                k_p2: k_p,
+                ..long_run()
+            };
+            let mut sim = started(&params);
+            let (mut sum, mut squares, mut n) = (0.0, 0.0, 0.0);
+            for _ in 0..20_000 {
+                sim.do_step(0.01, &NO_INPUT).expect("valid step");
+                let o = sim.outputs();
+                let force = k_p * (o.z_p1 - o.z_1);
+                (sum, squares, n) = (sum + force, squares + force * force, n + 1.0);
+            }
+            let static_front = static_wheel_loads(&params)[0];
+            let o = sim.outputs();
+            let rms = (squares / n).sqrt();
+            // The sampled series and the FMU's own aggregate (every 1 ms) agree.
+            assert!((o.dtl_rms_1 * static_front / rms - 1.0).abs() < 0.02);
+            (rms, sum / n)
+        };
+        let mut previous = 0.0;
+        for k_p in [100_000.0, 175_500.0, 300_000.0] {
+            let (rms, mean) = rms_and_mean(k_p);
+            assert!(
+                mean.abs() < 0.01 * rms,
+                "k_p {k_p}: mean {mean} N, RMS {rms} N"
+            );
+            assert!(rms > previous, "k_p {k_p}: RMS {rms} N after {previous} N");
+            previous = rms;
+        }
+    }
+
     /// A run of 600 s on the random road at 20 m/s: 600,001 grid points, more than the
     /// grid window holds, and 1.2 million road points (293 blocks).
     fn long_run() -> Parameters {
@@ -939,7 +1392,7 @@ mod tests {
                 "dense fallback at {params:?}"
             );
             let mut dense = started(&params);
-            dense.dynamics.modal = None;
+            dense.dynamics.force_dense(&params);
             dense.do_step(5.0, &NO_INPUT).expect("valid step");
             let (m, d) = (modal.outputs(), dense.outputs());
             let pairs = [

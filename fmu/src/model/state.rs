@@ -4,19 +4,34 @@
 //! payload, then the FNV-1a 64 hash of the payload. The payload holds the parameters
 //! (the 27 reals in [`Parameters::real_fields`] order, `u32` road type, `i32` seed),
 //! then the times, the grid index, the states, the road inputs and the aggregate
-//! accumulators. Reading checks every part and never panics.
+//! accumulators, then (since version 2) the W_k filter states at the grid point and at
+//! the current time and the accumulators of the measures. Reading checks every part and
+//! never panics.
 
 use super::aggregates::{Aggregates, SIGNALS};
 use super::dynamics::{INPUTS, RoadInput, STATES, State};
+use super::measures::Measures;
 use super::params::REAL_FIELD_COUNT;
+use super::weighting::{FILTER_STATES, FilterState};
 use super::{ModelError, Parameters, RoadType};
 
 const MAGIC: &[u8; 4] = b"V5DS";
-const VERSION: u32 = 1;
+/// Version 2 added the W_k filter states and the measures' accumulators.
+const VERSION: u32 = 2;
 const HEADER_LEN: usize = 12;
 const CHECKSUM_LEN: usize = 8;
-const PAYLOAD_LEN: usize =
-    REAL_FIELD_COUNT * 8 + 4 + 4 + 3 * 8 + 2 * (STATES + INPUTS) * 8 + (2 * SIGNALS + 2) * 8 + 8;
+/// The measures: three weighted-acceleration sums, two tyre sums of squares, two tyre
+/// peaks (f64), two lift-off counts (u64).
+const MEASURES_LEN: usize = (3 + 2 + 2) * 8 + 2 * 8;
+const PAYLOAD_LEN: usize = REAL_FIELD_COUNT * 8
+    + 4
+    + 4
+    + 3 * 8
+    + 2 * (STATES + INPUTS) * 8
+    + (2 * SIGNALS + 2) * 8
+    + 8
+    + 2 * FILTER_STATES * 8
+    + MEASURES_LEN;
 
 /// Everything needed to resume a simulation bit for bit, including the parameters.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,6 +51,14 @@ pub struct SimState {
     pub(crate) current_state: State,
     pub(crate) current_input: RoadInput,
     pub(crate) aggregates: Aggregates,
+    /// The W_k filter's coordinates at the grid point (in the decoupled form of
+    /// `weighting`, its own modal coordinates shifted by the vehicle's; the physical
+    /// filter state otherwise; both fixed functions of the parameters) and its physical
+    /// state at `time`.
+    pub(crate) grid_filter: FilterState,
+    pub(crate) current_filter: FilterState,
+    /// The accumulators of the measures, over the same samples as `aggregates`.
+    pub(crate) measures: Measures,
 }
 
 fn fnv1a_64(bytes: &[u8]) -> u64 {
@@ -122,6 +145,22 @@ impl SimState {
         reals(&agg.sum_of_squares, &mut payload);
         reals(&[agg.min_acc_seat, agg.max_acc_seat], &mut payload);
         payload.extend_from_slice(&agg.samples.to_le_bytes());
+        reals(&self.grid_filter, &mut payload);
+        reals(&self.current_filter, &mut payload);
+        let m = &self.measures;
+        reals(
+            &[
+                m.weighted_sum_of_squares,
+                m.weighted_sum_of_fourth_powers,
+                m.weighted_peak,
+            ],
+            &mut payload,
+        );
+        reals(&m.tyre_sum_of_squares, &mut payload);
+        reals(&m.tyre_peak, &mut payload);
+        for count in m.lift_off_samples {
+            payload.extend_from_slice(&count.to_le_bytes());
+        }
 
         let mut bytes = Vec::with_capacity(HEADER_LEN + payload.len() + CHECKSUM_LEN);
         bytes.extend_from_slice(MAGIC);
@@ -182,6 +221,24 @@ impl SimState {
         let sum_of_squares = r.reals("a sum of squares")?;
         let [min_acc_seat, max_acc_seat] = r.reals("an acc_seat extreme")?;
         let samples = r.u64()?;
+        let grid_filter = r.reals("the grid filter state")?;
+        let current_filter = r.reals("the current filter state")?;
+        let [
+            weighted_sum_of_squares,
+            weighted_sum_of_fourth_powers,
+            weighted_peak,
+        ] = r.reals("a weighted-acceleration accumulator")?;
+        let tyre_sum_of_squares = r.reals("a tyre-force sum of squares")?;
+        let tyre_peak = r.reals("a tyre-force peak")?;
+        let lift_off_samples = [r.u64()?, r.u64()?];
+        let measures = Measures {
+            weighted_sum_of_squares,
+            weighted_sum_of_fourth_powers,
+            weighted_peak,
+            tyre_sum_of_squares,
+            tyre_peak,
+            lift_off_samples,
+        };
         let aggregates = Aggregates {
             peak,
             sum_of_squares,
@@ -199,6 +256,9 @@ impl SimState {
             current_state,
             current_input,
             aggregates,
+            grid_filter,
+            current_filter,
+            measures,
         })
     }
 
@@ -222,6 +282,25 @@ impl SimState {
             return Err(corrupt(
                 "negative peak or sum of squares, or min_acc_seat > max_acc_seat",
             ));
+        }
+        let m = &self.measures;
+        let accumulators = [
+            m.weighted_sum_of_squares,
+            m.weighted_sum_of_fourth_powers,
+            m.weighted_peak,
+        ];
+        if accumulators
+            .iter()
+            .chain(&m.tyre_sum_of_squares)
+            .chain(&m.tyre_peak)
+            .any(|&v| v < 0.0)
+        {
+            return Err(corrupt(
+                "negative weighted-acceleration or tyre-force accumulator",
+            ));
+        }
+        if m.lift_off_samples.iter().any(|&count| count > agg.samples) {
+            return Err(corrupt("more lift-off samples than samples"));
         }
         Ok(())
     }
@@ -252,6 +331,16 @@ mod tests {
                 min_acc_seat: -1.0,
                 max_acc_seat: 0.5,
                 samples: 251,
+            },
+            grid_filter: std::array::from_fn(|i| 0.01 * i as f64 - 0.03),
+            current_filter: std::array::from_fn(|i| -0.02 * i as f64 + 0.05),
+            measures: Measures {
+                weighted_sum_of_squares: 11.0,
+                weighted_sum_of_fourth_powers: 12.0,
+                weighted_peak: 13.0,
+                tyre_sum_of_squares: [14.0, 15.0],
+                tyre_peak: [16.0, 17.0],
+                lift_off_samples: [3, 250],
             },
         }
     }
@@ -331,6 +420,22 @@ mod tests {
         let mut inconsistent = state.clone();
         inconsistent.aggregates.samples = 3;
         assert!(SimState::from_bytes(&inconsistent.to_bytes()).is_err());
+        let mut too_many_lift_offs = state.clone();
+        too_many_lift_offs.measures.lift_off_samples[1] = 252;
+        assert!(
+            SimState::from_bytes(&too_many_lift_offs.to_bytes())
+                .unwrap_err()
+                .0
+                .contains("lift-off")
+        );
+        let mut negative_peak = state.clone();
+        negative_peak.measures.tyre_peak[0] = -1.0;
+        assert!(
+            SimState::from_bytes(&negative_peak.to_bytes())
+                .unwrap_err()
+                .0
+                .contains("tyre-force")
+        );
         let mut negative_mass = state;
         negative_mass.params.m_s = -1.0;
         assert!(
@@ -350,7 +455,7 @@ mod tests {
             let mut bytes = if trial % 2 == 0 {
                 valid[..rng.random_range(0..=valid.len())].to_vec()
             } else {
-                (0..rng.random_range(0..700))
+                (0..rng.random_range(0..900))
                     .map(|_| rng.random())
                     .collect()
             };

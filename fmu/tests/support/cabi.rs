@@ -100,6 +100,11 @@ pub fn library_path() -> PathBuf {
     path
 }
 
+/// The API of another build of the library (the benchmark's baseline).
+pub fn load_library(path: &PathBuf) -> Api {
+    load(path)
+}
+
 pub fn api() -> &'static Api {
     static API: OnceLock<Api> = OnceLock::new();
     API.get_or_init(|| load(&library_path()))
