@@ -245,6 +245,92 @@ fn the_library_exports_every_fmi2_function_and_no_other_fmi2_symbol() {
     );
 }
 
+/// The outputs added by issue 18, in value-reference order.
+const MEASURES: [u32; 10] = [
+    vr::AWK_SEAT,
+    vr::VDV_SEAT,
+    vr::CREST_SEAT,
+    vr::DTL_RMS_1,
+    vr::DTL_RMS_2,
+    vr::DTL_PEAK_1,
+    vr::DTL_PEAK_2,
+    vr::LIFT_OFF_1,
+    vr::LIFT_OFF_2,
+    vr::ACC_SEAT_WK,
+];
+
+#[test]
+fn the_measures_match_the_model_and_resume_bit_for_bit_from_a_serialized_state() {
+    let fmu = Fmu::new();
+    fmu.initialize(&DESIGN);
+    // 2.5003 s ends between grid points: the filter is propagated over the fraction.
+    assert_eq!(fmu.step(0.0, 2.5003), OK);
+    let mut state = null_mut();
+    assert_eq!(unsafe { (api().fmi2GetFMUstate)(fmu.c, &mut state) }, OK);
+    let mut size = 0;
+    assert_eq!(
+        unsafe { (api().fmi2SerializedFMUstateSize)(fmu.c, state, &mut size) },
+        OK
+    );
+    let mut buffer = vec![0 as c_char; size];
+    assert_eq!(
+        unsafe { (api().fmi2SerializeFMUstate)(fmu.c, state, buffer.as_mut_ptr(), size) },
+        OK
+    );
+    assert_eq!(unsafe { (api().fmi2FreeFMUstate)(fmu.c, &mut state) }, OK);
+    assert_eq!(fmu.step(2.5003, 0.7), OK);
+    assert_eq!(fmu.step(3.2003, 1.7997), OK);
+    let expected = fmu.get_real(&MEASURES).unwrap();
+
+    let mut parameters = Parameters::default();
+    (
+        parameters.k_ss,
+        parameters.c_ss,
+        parameters.k_s1,
+        parameters.c_s1,
+    ) = (60_000.0, 1_800.0, 12_000.0, 900.0);
+    (parameters.k_s2, parameters.c_s2, parameters.r) = (18_000.0, 1_100.0, 0.4);
+    let mut simulator = Simulator::new();
+    simulator.initialize(&parameters, 0.0).unwrap();
+    for h in [2.5003, 0.7, 1.7997] {
+        simulator.do_step(h, &ExternalRoad::default()).unwrap();
+    }
+    let o = simulator.outputs();
+    let model = [
+        o.awk_seat,
+        o.vdv_seat,
+        o.crest_seat,
+        o.dtl_rms_1,
+        o.dtl_rms_2,
+        o.dtl_peak_1,
+        o.dtl_peak_2,
+        o.lift_off_1,
+        o.lift_off_2,
+        o.acc_seat_wk,
+    ];
+    assert_eq!(expected, model, "the ABI reads the model's measures");
+    assert!(o.awk_seat > 0.05 && o.vdv_seat > 0.05 && o.acc_seat_wk != 0.0);
+
+    let other = Fmu::new();
+    let mut restored = null_mut();
+    assert_eq!(
+        unsafe { (api().fmi2DeSerializeFMUstate)(other.c, buffer.as_ptr(), size, &mut restored) },
+        OK
+    );
+    assert_eq!(unsafe { (api().fmi2SetFMUstate)(other.c, restored) }, OK);
+    assert_eq!(other.step(2.5003, 0.7), OK);
+    assert_eq!(other.step(3.2003, 1.7997), OK);
+    assert_eq!(
+        other.get_real(&MEASURES).unwrap(),
+        expected,
+        "the filter states and the measures resume bit for bit"
+    );
+    assert_eq!(
+        unsafe { (api().fmi2FreeFMUstate)(other.c, &mut restored) },
+        OK
+    );
+}
+
 #[test]
 fn a_full_lifecycle_twice_through_reset_matches_the_model() {
     let fmu = Fmu::new();

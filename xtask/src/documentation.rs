@@ -61,9 +61,54 @@ pub fn index_html() -> String {
          or the inputs <code>z_p1_in</code>, <code>z_p2_in</code> (2). The peak and RMS outputs \
          aggregate from the start time, so a master may take one large step and read the \
          objectives. Parameters are fixed: set them before <code>fmi2ExitInitializationMode</code>; \
-         a value outside [min, max] is refused with fmi2Error.</p>\n{}{}{}</body>\n</html>\n",
+         a value outside [min, max] is refused with fmi2Error.</p>\n\
+         <p>Ride comfort and road holding (aggregated the same way): <code>awk_seat</code>, \
+         <code>vdv_seat</code> and <code>crest_seat</code> are the RMS, vibration dose value and \
+         crest factor of the seat acceleration weighted with W<sub>k</sub> of ISO 2631-1 \
+         (ISO 8041 parameters), <code>acc_seat_wk</code> the weighted acceleration itself; \
+         <code>dtl_rms_i</code> and <code>dtl_peak_i</code> are the dynamic tyre force \
+         k<sub>pi</sub> (z<sub>pi</sub> - z<sub>i</sub>) over the static wheel load of axle i, \
+         <code>lift_off_i</code> the fraction of time in which the total tyre force would be \
+         negative. Unit 1 means dimensionless; m/s1.75 is m s<sup>-1.75</sup>.</p>\n{}{}{}</body>\n</html>\n",
         section("Parameters", Causality::Parameter),
         section("Inputs", Causality::Input),
         section("Outputs", Causality::Output),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_output_shows_its_unit_and_meaning() {
+        let html = index_html();
+        for variable in VARIABLES
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+        {
+            let unit = variable
+                .unit
+                .unwrap_or_else(|| panic!("{} has no unit", variable.name));
+            assert!(!variable.description.is_empty(), "{}", variable.name);
+            let row = format!(
+                "<tr><td><code>{}</code></td><td>{}</td><td>Real</td><td>{}</td>",
+                variable.name,
+                variable.value_reference,
+                escape(unit)
+            );
+            assert!(html.contains(&row), "no row {row}");
+            assert!(html.contains(&escape(variable.description)));
+        }
+        for name in [
+            "awk_seat",
+            "vdv_seat",
+            "dtl_peak_2",
+            "lift_off_1",
+            "acc_seat_wk",
+        ] {
+            assert!(html.contains(&format!("<code>{name}</code>")), "{name}");
+        }
+        assert!(html.contains("<td>m/s1.75</td>"));
+    }
 }

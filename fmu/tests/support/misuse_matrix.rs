@@ -19,6 +19,20 @@ use std::ffi::{CStr, CString, c_char, c_void};
 use std::ptr::{null, null_mut};
 use vehicle5dof::model_description::{GUID, vr};
 
+/// The outputs added by issue 18 (W_k-weighted seat acceleration, tyre loads).
+pub const MEASURES: [u32; 10] = [
+    vr::AWK_SEAT,
+    vr::VDV_SEAT,
+    vr::CREST_SEAT,
+    vr::DTL_RMS_1,
+    vr::DTL_RMS_2,
+    vr::DTL_PEAK_1,
+    vr::DTL_PEAK_2,
+    vr::LIFT_OFF_1,
+    vr::LIFT_OFF_2,
+    vr::ACC_SEAT_WK,
+];
+
 pub const OK: i32 = 0;
 pub const DISCARD: i32 = 2;
 pub const ERROR: i32 = 3;
@@ -312,6 +326,9 @@ pub fn probes() -> Vec<Probe> {
         probe("fmi2GetReal", "parameter and output", IS_OK, |c| {
             get_real(c, &[vr::K_SS, vr::PEAK_ACC_SEAT])
         }),
+        probe("fmi2GetReal", "the issue-18 measures", IS_OK, |c| {
+            get_real(c, &MEASURES)
+        }),
         probe("fmi2GetReal", "nvr = 0, NULL arrays", IS_OK, |c| unsafe {
             (api().fmi2GetReal)(c, null(), 0, null_mut())
         }),
@@ -434,6 +451,9 @@ pub fn probes() -> Vec<Probe> {
         }),
         probe("fmi2SetReal", "output", IS_ERROR, |c| {
             set_real(c, &[vr::PEAK_ACC_SEAT], &[1.0])
+        }),
+        probe("fmi2SetReal", "issue-18 output", IS_ERROR, |c| {
+            set_real(c, &[vr::AWK_SEAT, vr::ACC_SEAT_WK], &[1.0, 1.0])
         }),
         probe("fmi2SetReal", "unknown vr", IS_ERROR, |c| {
             set_real(c, &[UNKNOWN_VR], &[1.0])
