@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 /// Name and TOML text of every built-in preset.
-pub const PRESETS: [(&str, &str); 5] = [
+pub const PRESETS: [(&str, &str); 6] = [
     (
         "paper-acc-v1",
         include_str!("../../presets/paper-acc-v1.toml"),
@@ -22,6 +22,10 @@ pub const PRESETS: [(&str, &str); 5] = [
         include_str!("../../presets/paper-acc-d2.toml"),
     ),
     ("paper-5obj", include_str!("../../presets/paper-5obj.toml")),
+    (
+        "comfort-holding",
+        include_str!("../../presets/comfort-holding.toml"),
+    ),
 ];
 
 /// The environment variable naming the FMU for presets.
@@ -119,9 +123,13 @@ mod tests {
             assert_eq!(config.optimizer.population, 80, "{name}");
             assert_eq!(config.optimizer.generations, 240, "{name}");
             assert_eq!(config.design.len(), 7, "{name}");
-            let expected = if name == "paper-5obj" { 5 } else { 2 };
+            let (expected, first) = match name {
+                "paper-5obj" => (5, "peak_acc_seat"),
+                "comfort-holding" => (3, "awk_seat"),
+                _ => (2, "peak_acc_seat"),
+            };
             assert_eq!(config.objective.len(), expected, "{name}");
-            assert_eq!(config.objective[0].output, "peak_acc_seat", "{name}");
+            assert_eq!(config.objective[0].output, first, "{name}");
         }
     }
 
