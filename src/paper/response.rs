@@ -7,12 +7,11 @@ use std::path::Path;
 use std::str::FromStr;
 
 use super::literature::{Design, LiteratureError};
-use crate::experiment::output::write_csv_atomically;
 use crate::experiment::plots::{self, LinePanel, LineSeriesData, PALETTE, PlotError};
 use crate::experiment::pool::{
     Aggregate, FmuPool, Plan, PlanError, Probe, Settable, SettableKind, TimeSeries,
 };
-use crate::fmi::python_float::python_float;
+use crate::experiment::table::{Num, write_table};
 use crate::fmi::{Fmu, ModelDescription};
 
 /// Recorded outputs, in this order.
@@ -275,6 +274,14 @@ pub fn response_header() -> Vec<String> {
     header
 }
 
+/// A row of `response.csv`: one design at one sample time.
+#[derive(serde::Serialize)]
+struct ResponseRow<'a> {
+    design: &'a str,
+    time: Num,
+    signals: Vec<Num>,
+}
+
 /// Writes `response.csv` (one row per design and sample) and `response.svg` (seat
 /// acceleration of every design) into `directory`.
 pub fn write_response(response: &Response, directory: &Path) -> anyhow::Result<()> {
@@ -283,13 +290,17 @@ pub fn write_response(response: &Response, directory: &Path) -> anyhow::Result<(
         .iter()
         .zip(&response.values)
         .flat_map(|(label, signals)| {
-            response.time.iter().enumerate().map(move |(i, t)| {
-                let mut row = vec![label.clone(), python_float(*t)];
-                row.extend(signals.iter().map(|s| python_float(s[i])));
-                row
-            })
+            response
+                .time
+                .iter()
+                .enumerate()
+                .map(move |(i, &t)| ResponseRow {
+                    design: label,
+                    time: Num(t),
+                    signals: signals.iter().map(|s| Num(s[i])).collect(),
+                })
         });
-    write_csv_atomically(&directory.join("response.csv"), &response_header(), rows)?;
+    write_table(&directory.join("response.csv"), &response_header(), rows)?;
     plots::write_svg(&directory.join("response.svg"), &response_svg(response)?)?;
     Ok(())
 }

@@ -4,6 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
+use serde::Serialize;
+
 use super::analysis::{
     EvaluatedPoint, MONTE_CARLO_GROUPS, Member, PaperResults, RunResult, Space, spaces_of,
 };
@@ -11,9 +13,8 @@ use super::files;
 use super::literature::{DESIGN_VARIABLES, PAPER_OBJECTIVES};
 use super::montecarlo::{self, MonteCarlo};
 use super::response;
-use crate::experiment::output::write_csv_atomically;
 use crate::experiment::plots::{self, DOMINATED_GREY, Marker, NamedPoint, PALETTE, ScatterPanel};
-use crate::fmi::python_float::python_float;
+use crate::experiment::table::{Cell, write_table};
 
 /// Column names of `points.csv`.
 pub fn points_header() -> Vec<String> {
@@ -36,40 +37,55 @@ pub const VERDICTS_HEADER: [&str; 8] = [
     "front_size",
 ];
 
+/// A row of `points.csv`: a design, its objectives on our road, the printed ones.
+#[derive(Serialize)]
+struct PointRow<'a> {
+    point: &'a str,
+    source: &'a str,
+    found_by: &'a str,
+    design: Vec<Cell>,
+    objectives: Vec<Cell>,
+    printed: Vec<Cell>,
+}
+
+/// A row of `verdicts.csv`.
+#[derive(Serialize)]
+struct VerdictRow<'a> {
+    point: &'a str,
+    space: String,
+    ours: &'a str,
+    ours_dominates: bool,
+    it_dominates_ours: bool,
+    front_dominating: usize,
+    front_dominated: usize,
+    front_size: usize,
+}
+
 /// Writes every file of `mfde paper` except the run directories.
 pub fn write_paper(results: &PaperResults, out: &Path, settings: &str) -> anyhow::Result<()> {
-    let number = |v: f64| {
-        if v.is_finite() {
-            python_float(v)
-        } else {
-            String::new()
-        }
-    };
-    let rows = results.points.iter().map(|p| {
-        let mut row = vec![p.label.clone(), p.source.clone(), p.found_by.clone()];
-        row.extend(p.design.iter().map(|v| number(*v)));
-        row.extend(p.objectives.iter().map(|v| number(*v)));
-        row.extend((0..5).map(|k| {
-            p.printed
-                .map_or(String::new(), |printed| number(printed[k]))
-        }));
-        row
+    let rows = results.points.iter().map(|p| PointRow {
+        point: &p.label,
+        source: &p.source,
+        found_by: &p.found_by,
+        design: p.design.iter().map(|&v| Cell(Some(v))).collect(),
+        objectives: p.objectives.iter().map(|&v| Cell(Some(v))).collect(),
+        printed: (0..5)
+            .map(|k| Cell(p.printed.map(|printed| printed[k])))
+            .collect(),
     });
-    write_csv_atomically(&out.join(files::POINTS), &points_header(), rows)?;
+    write_table(&out.join(files::POINTS), &points_header(), rows)?;
     let header: Vec<String> = VERDICTS_HEADER.iter().map(|h| (*h).to_owned()).collect();
-    let rows = results.verdicts.iter().map(|v| {
-        vec![
-            v.point.clone(),
-            v.space.describe(),
-            v.ours.clone(),
-            v.ours_dominates.to_string(),
-            v.it_dominates_ours.to_string(),
-            v.front_dominating.to_string(),
-            v.front_dominated.to_string(),
-            v.front_size.to_string(),
-        ]
+    let rows = results.verdicts.iter().map(|v| VerdictRow {
+        point: &v.point,
+        space: v.space.describe(),
+        ours: &v.ours,
+        ours_dominates: v.ours_dominates,
+        it_dominates_ours: v.it_dominates_ours,
+        front_dominating: v.front_dominating,
+        front_dominated: v.front_dominated,
+        front_size: v.front_size,
     });
-    write_csv_atomically(&out.join(files::VERDICTS), &header, rows)?;
+    write_table(&out.join(files::VERDICTS), &header, rows)?;
     plots::write_svg(&out.join(files::FRONTS), &fronts_svg(results)?)?;
     write_monte_carlo_files(&results.monte_carlo, &out.join(files::MONTE_CARLO))?;
     let bump_dir = out.join(files::DOUBLE_BUMP);
