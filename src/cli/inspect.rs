@@ -61,14 +61,8 @@ fn variable_row<'a>(model: &'a ModelDescription, variable: &'a ScalarVariable) -
 }
 
 pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
-    let model = mfde::fmi::read_model_description(&args.fmu).map_err(|error| {
-        let message = error.to_string();
-        if message.contains(&args.fmu.display().to_string()) {
-            anyhow::anyhow!(message)
-        } else {
-            anyhow::anyhow!("cannot inspect {}: {message}", args.fmu.display())
-        }
-    })?;
+    let model = mfde::fmi::read_model_description(&args.fmu)
+        .map_err(|error| crate::session::naming_the_file(&error, &args.fmu, "cannot inspect"))?;
     let inspection = Inspection {
         model_name: &model.model_name,
         fmi_version: &model.fmi_version,

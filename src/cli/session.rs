@@ -462,14 +462,18 @@ impl OpenProblem {
 
 /// Opens an FMU for a command; the message names the file once, whatever failed.
 pub fn open_fmu(path: &Path) -> anyhow::Result<Fmu> {
-    Fmu::open(path).map_err(|error| {
-        let message = error.to_string();
-        if message.contains(&path.display().to_string()) {
-            anyhow::anyhow!(message)
-        } else {
-            anyhow::anyhow!("cannot open the FMU {}: {message}", path.display())
-        }
-    })
+    Fmu::open(path).map_err(|error| naming_the_file(&error, path, "cannot open the FMU"))
+}
+
+/// `error` as a message that names `path` once: as it is when it names the file
+/// already, else after `doing` and the path.
+pub fn naming_the_file(error: &dyn std::fmt::Display, path: &Path, doing: &str) -> anyhow::Error {
+    let message = error.to_string();
+    if message.contains(&path.display().to_string()) {
+        anyhow::anyhow!(message)
+    } else {
+        anyhow::anyhow!("{doing} {}: {message}", path.display())
+    }
 }
 
 /// Checkpoints every `--checkpoint-every` generations (else the configuration's
