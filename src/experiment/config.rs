@@ -533,6 +533,12 @@ impl ExperimentConfig {
                 apply_option(&mut c.repair, o.repair);
                 apply_option(&mut c.mutation_factor, o.mutation.map(Into::into));
             }
+            AlgorithmConfig::MfdeHv(c) => {
+                apply_option(&mut c.cr, o.cr);
+                apply_option(&mut c.diversity, o.diversity);
+                apply_option(&mut c.repair, o.repair);
+                apply_option(&mut c.mutation_factor, o.mutation.map(Into::into));
+            }
             AlgorithmConfig::Nsga2(_) | AlgorithmConfig::Gde3(_) => self.refuse_mfde_options()?,
         }
         Ok(RunConfig {

@@ -7,9 +7,13 @@
 //! the efficient non-dominated sort with sequential search (ENS-SS, Zhang et al. 2015),
 //! which needs only one-way dominance checks and no dominance lists. Failed evaluations
 //! form one extra, worst front.
+//!
+//! [`hv_survival`] is the SMS-EMOA alternative to crowding: the front that does not fit
+//! is cut by removing its least hypervolume contributor, one at a time.
 
 use std::cmp::Ordering;
 
+use super::indicators::least_contributor_removals;
 use super::population::{Individual, dominance, dominates};
 
 /// Fronts of `points` (all of the same dimension) as lists of indices, best first; each
@@ -162,6 +166,122 @@ pub fn nsga2_survival(population: Vec<Individual>, n: usize) -> Vec<Individual> 
         }
     }
     survivors
+}
+
+/// Hypervolume-contribution survival (SMS-EMOA's selection, applied `(mu + lambda)`):
+/// whole fronts while they fit; the front that does not fit is normalised by its own
+/// ideal and nadir point (an objective constant on the front is left unscaled), the
+/// reference point is put at `1 + reference_offset` in every normalised objective, and
+/// the member with the least exclusive hypervolume contribution is removed, contributions
+/// updated, until the front fits (ties: the latest member goes first). When the cut
+/// falls in the front of failed evaluations, its first members stay.
+///
+/// Returns the kept indices of `population`, by front, each front in index order, with
+/// their ranks. Deterministic: no random numbers.
+pub fn hv_survival_selection(
+    population: &[Individual],
+    n: usize,
+    reference_offset: f64,
+) -> Vec<(usize, usize)> {
+    let mut kept = Vec::with_capacity(n);
+    for (rank, front) in rank_fronts(population).into_iter().enumerate() {
+        let room = n - kept.len();
+        if room == 0 {
+            break;
+        }
+        let mut front = front;
+        if front.len() > room {
+            let points: Option<Vec<&[f64]>> =
+                front.iter().map(|&i| population[i].objectives()).collect();
+            match points {
+                Some(points) => {
+                    let normalised = normalise_to_front(&points);
+                    let reference = vec![1.0 + reference_offset; normalised[0].len()];
+                    let removed =
+                        least_contributor_removals(&normalised, front.len() - room, &reference);
+                    let mut keep = vec![true; front.len()];
+                    removed.into_iter().for_each(|k| keep[k] = false);
+                    front = front
+                        .into_iter()
+                        .zip(keep)
+                        .filter_map(|(i, k)| k.then_some(i))
+                        .collect();
+                }
+                None => front.truncate(room),
+            }
+        }
+        kept.extend(front.into_iter().map(|i| (i, rank)));
+    }
+    kept
+}
+
+/// [`hv_survival_selection`] applied: the survivors, each with its rank and its
+/// crowding distance within the survivors of its front (for observers; the selection
+/// does not use it).
+pub fn hv_survival(
+    population: Vec<Individual>,
+    n: usize,
+    reference_offset: f64,
+) -> Vec<Individual> {
+    let selection = hv_survival_selection(&population, n, reference_offset);
+    apply_selection(population, selection)
+}
+
+/// The members `selection` names (`(index, rank)`, grouped by rank), in its order, with
+/// their ranks and their crowding distances within the kept members of their front.
+pub fn apply_selection(
+    population: Vec<Individual>,
+    selection: Vec<(usize, usize)>,
+) -> Vec<Individual> {
+    let mut slots: Vec<Option<Individual>> = population.into_iter().map(Some).collect();
+    let mut survivors: Vec<Individual> = selection
+        .into_iter()
+        .map(|(i, rank)| {
+            let mut member = slots[i].take().expect("each index is kept once");
+            member.rank = rank;
+            member
+        })
+        .collect();
+    let mut start = 0;
+    while start < survivors.len() {
+        let rank = survivors[start].rank;
+        let end = start + survivors[start..].partition_point(|s| s.rank == rank);
+        let points: Option<Vec<&[f64]>> = survivors[start..end]
+            .iter()
+            .map(Individual::objectives)
+            .collect();
+        let distances = points.map_or_else(|| vec![0.0; end - start], |p| crowding_distances(&p));
+        for (member, d) in survivors[start..end].iter_mut().zip(distances) {
+            member.crowding = d;
+        }
+        start = end;
+    }
+    survivors
+}
+
+/// Each point mapped to `(f - ideal) / (nadir - ideal)` with the ideal and nadir point of
+/// `points`; a constant objective is only shifted.
+fn normalise_to_front(points: &[&[f64]]) -> Vec<Vec<f64>> {
+    let m = points[0].len();
+    let (mut ideal, mut nadir) = (vec![f64::INFINITY; m], vec![f64::NEG_INFINITY; m]);
+    for p in points {
+        for j in 0..m {
+            ideal[j] = ideal[j].min(p[j]);
+            nadir[j] = nadir[j].max(p[j]);
+        }
+    }
+    points
+        .iter()
+        .map(|p| {
+            (0..m)
+                .map(|j| {
+                    let range = nadir[j] - ideal[j];
+                    let scale = if range > 0.0 { range } else { 1.0 };
+                    (p[j] - ideal[j]) / scale
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// Adds one objective's contribution to the crowding distances.
@@ -333,5 +453,115 @@ mod tests {
         let all = nsga2_survival(pop, 6);
         assert!(all[5].objectives().is_none());
         assert_eq!(all[5].rank, 3);
+    }
+
+    fn evaluated(points: &[[f64; 2]]) -> Vec<Individual> {
+        points
+            .iter()
+            .map(|f| Individual::new(vec![0.0], Ok(f.to_vec())))
+            .collect()
+    }
+
+    fn kept_objectives(kept: &[Individual]) -> Vec<Vec<f64>> {
+        kept.iter()
+            .map(|i| i.objectives().expect("evaluated").to_vec())
+            .collect()
+    }
+
+    #[test]
+    fn hv_survival_removes_the_least_contributor_of_the_cut_front() {
+        // One front of five plus a dominated point. Normalised by the front's ideal (0, 0)
+        // and nadir (4, 4) with the reference at (2, 2), (1.5, 2.6) owns
+        // 0.125 x 0.1 = 0.0125, less than anyone else ((1, 3) owns 0.03125).
+        let pop = evaluated(&[
+            [0.0, 4.0],
+            [1.0, 3.0],
+            [3.0, 3.0],
+            [1.5, 2.6],
+            [2.0, 2.0],
+            [4.0, 0.0],
+        ]);
+        assert_eq!(
+            hv_survival_selection(&pop, 4, 1.0),
+            vec![(0, 0), (1, 0), (4, 0), (5, 0)]
+        );
+        let kept = hv_survival(pop.clone(), 4, 1.0);
+        assert_eq!(
+            kept_objectives(&kept),
+            vec![
+                vec![0.0, 4.0],
+                vec![1.0, 3.0],
+                vec![2.0, 2.0],
+                vec![4.0, 0.0]
+            ]
+        );
+        assert!(kept.iter().all(|i| i.rank == 0));
+        assert_eq!(kept[0].crowding, f64::INFINITY);
+        assert!(kept[1].crowding.is_finite());
+        // Room for the whole front: the dominated point is cut, as by NSGA-II.
+        let five: Vec<usize> = hv_survival_selection(&pop, 5, 1.0)
+            .iter()
+            .map(|&(i, _)| i)
+            .collect();
+        assert_eq!(five, vec![0, 1, 3, 4, 5]);
+        // And room for all: it is kept with rank 1.
+        assert_eq!(hv_survival_selection(&pop, 6, 1.0)[5], (2, 1));
+    }
+
+    #[test]
+    fn hv_survival_breaks_ties_by_removing_the_latest_member() {
+        // Symmetric staircase: (1, 2) and (2, 1) own the same volume.
+        let pop = evaluated(&[[0.0, 3.0], [1.0, 2.0], [2.0, 1.0], [3.0, 0.0]]);
+        let kept: Vec<usize> = hv_survival_selection(&pop, 3, 1.0)
+            .iter()
+            .map(|&(i, _)| i)
+            .collect();
+        assert_eq!(kept, vec![0, 1, 3]);
+        // Duplicates own nothing: the later copy goes first.
+        let pop = evaluated(&[[0.0, 3.0], [1.0, 1.0], [3.0, 0.0], [1.0, 1.0]]);
+        let kept: Vec<usize> = hv_survival_selection(&pop, 3, 1.0)
+            .iter()
+            .map(|&(i, _)| i)
+            .collect();
+        assert_eq!(kept, vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn hv_survival_of_a_dominated_chain_keeps_the_best_fronts() {
+        // Every point is dominated by the one before it: one point per front.
+        let pop = evaluated(&[[3.0, 3.0], [1.0, 1.0], [2.0, 2.0], [4.0, 4.0]]);
+        assert_eq!(hv_survival_selection(&pop, 2, 1.0), vec![(1, 0), (2, 1)]);
+        // The cut falls in a front whose members are all dominated by the first.
+        let pop = evaluated(&[[0.0, 0.0], [1.0, 3.0], [2.0, 2.1], [3.0, 1.0]]);
+        assert_eq!(
+            hv_survival_selection(&pop, 3, 1.0),
+            vec![(0, 0), (1, 1), (3, 1)]
+        );
+    }
+
+    #[test]
+    fn hv_survival_with_a_constant_objective_and_failures() {
+        // Three equal points form one front, constant in both objectives (so only
+        // shifted by the normalisation); each owns nothing and the latest goes.
+        let mut pop = evaluated(&[[1.0, 1.0], [1.0, 1.0], [1.0, 1.0]]);
+        pop.push(Individual::new(
+            vec![0.0],
+            Err(EvalError {
+                message: "failed".into(),
+            }),
+        ));
+        pop.push(Individual::new(
+            vec![1.0],
+            Err(EvalError {
+                message: "failed".into(),
+            }),
+        ));
+        assert_eq!(hv_survival_selection(&pop, 2, 1.0), vec![(0, 0), (1, 0)]);
+        // The cut in the failures' front keeps the first failure.
+        let kept = hv_survival_selection(&pop, 4, 1.0);
+        assert_eq!(kept, vec![(0, 0), (1, 0), (2, 0), (3, 1)]);
+        let survivors = hv_survival(pop, 4, 1.0);
+        assert!(survivors[3].objectives().is_none());
+        assert_eq!(survivors[3].x, vec![0.0]);
     }
 }

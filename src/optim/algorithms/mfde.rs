@@ -183,6 +183,7 @@ mod tests {
         let bounds = vec![(0.0, 1.0); 3];
         let mut state = AlgorithmState {
             initial_diversity: Some(0.4),
+            ..AlgorithmState::default()
         };
         let parents = population(vec![vec![0.5; 3]; 10]);
         let info = MutationFactor::Fuzzy.control(

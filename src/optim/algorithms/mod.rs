@@ -5,6 +5,7 @@
 
 pub mod gde3;
 pub mod mfde;
+pub mod mfde_hv;
 pub mod mfde_plus;
 pub mod nsga2;
 
@@ -19,6 +20,7 @@ use super::survival::nsga2_survival;
 
 pub use gde3::Gde3Config;
 pub use mfde::{MfdeConfig, MutationFactor};
+pub use mfde_hv::MfdeHvConfig;
 pub use mfde_plus::MfdePlusConfig;
 pub use nsga2::Nsga2Config;
 
@@ -31,6 +33,8 @@ pub enum AlgorithmConfig {
     Mfde(MfdeConfig),
     /// This project's improved MFDE variant.
     MfdePlus(MfdePlusConfig),
+    /// Fuzzy-controlled DE with an SBX portfolio and hypervolume-contribution survival.
+    MfdeHv(MfdeHvConfig),
     /// NSGA-II with SBX and polynomial mutation, as pymoo 0.6.2.
     Nsga2(Nsga2Config),
     /// GDE3 (DE/rand/1/bin), as pymoo 0.6.2.
@@ -49,6 +53,7 @@ impl AlgorithmConfig {
         match self {
             AlgorithmConfig::Mfde(_) => "mfde",
             AlgorithmConfig::MfdePlus(_) => "mfde-plus",
+            AlgorithmConfig::MfdeHv(_) => "mfde-hv",
             AlgorithmConfig::Nsga2(_) => "nsga2",
             AlgorithmConfig::Gde3(_) => "gde3",
         }
@@ -59,6 +64,7 @@ impl AlgorithmConfig {
         Some(match name {
             "mfde" => AlgorithmConfig::Mfde(MfdeConfig::default()),
             "mfde-plus" => AlgorithmConfig::MfdePlus(MfdePlusConfig::default()),
+            "mfde-hv" => AlgorithmConfig::MfdeHv(MfdeHvConfig::default()),
             "nsga2" => AlgorithmConfig::Nsga2(Nsga2Config::default()),
             "gde3" => AlgorithmConfig::Gde3(Gde3Config::default()),
             _ => return None,
@@ -66,13 +72,14 @@ impl AlgorithmConfig {
     }
 
     /// Names accepted by [`from_name`](Self::from_name).
-    pub const NAMES: [&'static str; 4] = ["mfde", "mfde-plus", "nsga2", "gde3"];
+    pub const NAMES: [&'static str; 5] = ["mfde", "mfde-plus", "mfde-hv", "nsga2", "gde3"];
 
     /// The algorithm, with fresh state.
     pub fn build(&self) -> Box<dyn Algorithm> {
         match self {
             AlgorithmConfig::Mfde(c) => Box::new(mfde::Mfde::new(c.clone())),
             AlgorithmConfig::MfdePlus(c) => Box::new(mfde_plus::MfdePlus::new(c.clone())),
+            AlgorithmConfig::MfdeHv(c) => Box::new(mfde_hv::MfdeHv::new(c.clone())),
             AlgorithmConfig::Nsga2(c) => Box::new(nsga2::Nsga2::new(c.clone())),
             AlgorithmConfig::Gde3(c) => Box::new(gde3::Gde3::new(c.clone())),
         }
@@ -116,6 +123,9 @@ pub struct Proposal {
 pub struct AlgorithmState {
     /// `D(0)`, the raw diversity of the initial population (MFDE's `init` measure).
     pub initial_diversity: Option<f64>,
+    /// MFDE-HV's adapted operator shares (absent for the other algorithms).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub operator_shares: Option<Vec<f64>>,
 }
 
 /// One multi-objective evolutionary algorithm. All randomness comes from the `rng`

@@ -1,8 +1,13 @@
 //! Quality indicators of an approximation set, all for minimisation: the hypervolume
-//! (exact), IGD and IGD+ against a sampled true front, and Schott's spacing.
+//! (exact) and exclusive hypervolume contributions, IGD and IGD+ against a sampled true
+//! front, and Schott's spacing.
 
+mod contribution;
 mod distance;
 mod hypervolume;
 
+pub use contribution::{
+    exclusive_contribution, exclusive_contributions, least_contributor_removals,
+};
 pub use distance::{igd, igd_plus, spacing};
 pub use hypervolume::hypervolume;

@@ -1,0 +1,68 @@
+//! Time per generation of MFDE-HV's hypervolume-contribution survival on fronts of the
+//! size of the `paper-5obj` preset (80 parents + 80 children, 5 objectives).
+//!
+//! `cargo run --release --example hv_survival_timing -- [repeats]`
+//!
+//! Two cases: (1) 160 points drawn uniformly on the positive unit sphere in 5-D (all
+//! mutually non-dominated, so 80 removals from one front of 160: the worst case), and
+//! (2) whole MFDE-HV runs on the 5-objective DTLZ2 (`dtlz2-5`, population 80), whose
+//! evaluations cost next to nothing, so the time per generation is the survival's.
+
+use std::ops::ControlFlow;
+use std::time::Instant;
+
+use mfde::optim::algorithms::{AlgorithmConfig, MfdeHvConfig};
+use mfde::optim::observer::GenerationSnapshot;
+use mfde::optim::population::Individual;
+use mfde::optim::problems::Benchmark;
+use mfde::optim::rng::seeded;
+use mfde::optim::run::{RunConfig, Runner};
+use mfde::optim::survival::hv_survival;
+use rand::Rng;
+
+fn main() -> anyhow::Result<()> {
+    let repeats: usize = std::env::args().nth(1).map_or(Ok(20), |s| s.parse())?;
+    let mut rng = seeded(1);
+    let mut times = Vec::new();
+    for _ in 0..repeats {
+        let population: Vec<Individual> = (0..160)
+            .map(|_| {
+                let raw: Vec<f64> = (0..5).map(|_| rng.random::<f64>() + 1e-9).collect();
+                let norm = raw.iter().map(|v| v * v).sum::<f64>().sqrt();
+                Individual::new(vec![0.0], Ok(raw.iter().map(|v| v / norm).collect()))
+            })
+            .collect();
+        let started = Instant::now();
+        let kept = hv_survival(population, 80, MfdeHvConfig::default().reference_offset);
+        times.push(started.elapsed().as_secs_f64());
+        assert_eq!(kept.len(), 80);
+    }
+    times.sort_by(f64::total_cmp);
+    println!(
+        "sphere, 160 -> 80 points, 5 objectives: median {:.1} ms, max {:.1} ms over {repeats}",
+        1e3 * times[times.len() / 2],
+        1e3 * times[times.len() - 1]
+    );
+
+    let problem = Benchmark::by_name("dtlz2-5")?;
+    let generations = 100;
+    for seed in 1..=3 {
+        let config = RunConfig {
+            algorithm: AlgorithmConfig::MfdeHv(MfdeHvConfig::default()),
+            population_size: 80,
+            generations,
+            seed,
+            hv_reference: None,
+            threads: 1,
+        };
+        let mut runner = Runner::new(&problem, config)?;
+        let started = Instant::now();
+        runner.run(&mut |_: &GenerationSnapshot| ControlFlow::Continue(()));
+        let per_generation = started.elapsed().as_secs_f64() / generations as f64;
+        println!(
+            "dtlz2-5, seed {seed}: {:.1} ms per generation over {generations} generations",
+            1e3 * per_generation
+        );
+    }
+    Ok(())
+}
