@@ -13,7 +13,7 @@ use mfde::optim::run::{RunConfig, Runner};
 fn generation_time(c: &mut Criterion) {
     for problem_name in ["zdt1", "dtlz2-5"] {
         let problem = Benchmark::by_name(problem_name).expect("registered problem");
-        for algorithm in ["mfde", "mfde-plus", "nsga2", "gde3"] {
+        for algorithm in ["mfde", "mfde-plus", "mfde-hv", "nsga2", "gde3"] {
             let config = RunConfig {
                 algorithm: AlgorithmConfig::from_name(algorithm).expect("known algorithm"),
                 population_size: 80,

@@ -55,8 +55,8 @@ pub struct OptimizeArgs {
     /// then ./target/fmu/Vehicle5Dof.fmu).
     #[arg(long, value_name = "FILE")]
     pub fmu: Option<PathBuf>,
-    /// Algorithm: mfde (faithful), mfde-plus (improved), nsga2, gde3 [default: mfde, or
-    /// the configuration's].
+    /// Algorithm: mfde (faithful), mfde-plus (improved), mfde-hv (hypervolume survival),
+    /// nsga2, gde3 [default: mfde, or the configuration's].
     #[arg(long)]
     pub algorithm: Option<String>,
     /// Population size [default: 80, or the configuration's].

@@ -24,7 +24,7 @@
 //! unit = "m/s2"                     # optional; default: the FMU's unit
 //!
 //! [optimizer]
-//! algorithm = "mfde"                # mfde | mfde-plus | nsga2 | gde3
+//! algorithm = "mfde"                # mfde | mfde-plus | mfde-hv | nsga2 | gde3
 //! population = 80
 //! generations = 240
 //! cr = 0.9
@@ -183,7 +183,7 @@ impl From<MutationSetting> for MutationFactor {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OptimizerSection {
-    /// `mfde`, `mfde-plus`, `nsga2` or `gde3`.
+    /// `mfde`, `mfde-plus`, `mfde-hv`, `nsga2` or `gde3`.
     pub algorithm: String,
     /// Population size.
     pub population: usize,
@@ -323,7 +323,9 @@ pub enum ConfigError {
     #[error("set [simulation] stop_time: the FMU's model description has no default stop time")]
     MissingStopTime,
     /// An algorithm option for another algorithm.
-    #[error("[optimizer] {option} applies to mfde and mfde-plus, not to {algorithm}; remove it")]
+    #[error(
+        "[optimizer] {option} applies to mfde, mfde-plus and mfde-hv, not to {algorithm}; remove it"
+    )]
     NotForAlgorithm {
         /// The option.
         option: &'static str,
@@ -331,7 +333,9 @@ pub enum ConfigError {
         algorithm: String,
     },
     /// An unknown algorithm name.
-    #[error("[optimizer] algorithm `{0}` is unknown; use one of mfde, mfde-plus, nsga2, gde3")]
+    #[error(
+        "[optimizer] algorithm `{0}` is unknown; use one of mfde, mfde-plus, mfde-hv, nsga2, gde3"
+    )]
     UnknownAlgorithm(String),
     /// No built-in preset of that name.
     #[error(transparent)]
