@@ -6,12 +6,14 @@
 //! Two cases: (1) 160 points drawn uniformly on the positive unit sphere in 5-D (all
 //! mutually non-dominated, so 80 removals from one front of 160: the worst case), and
 //! (2) whole MFDE-HV runs on the 5-objective DTLZ2 (`dtlz2-5`, population 80), whose
-//! evaluations cost next to nothing, so the time per generation is the survival's.
+//! evaluations cost next to nothing, so the time per generation is the survival's;
+//! MFDE-plus (NSGA-II survival) on the same runs for comparison, with the final HV.
 
 use std::ops::ControlFlow;
 use std::time::Instant;
 
 use mfde::optim::algorithms::{AlgorithmConfig, MfdeHvConfig};
+use mfde::optim::indicators::hypervolume;
 use mfde::optim::observer::GenerationSnapshot;
 use mfde::optim::population::Individual;
 use mfde::optim::problems::Benchmark;
@@ -45,24 +47,34 @@ fn main() -> anyhow::Result<()> {
     );
 
     let problem = Benchmark::by_name("dtlz2-5")?;
+    let reference = problem.hypervolume_reference();
     let generations = 100;
-    for seed in 1..=3 {
-        let config = RunConfig {
-            algorithm: AlgorithmConfig::MfdeHv(MfdeHvConfig::default()),
-            population_size: 80,
-            generations,
-            seed,
-            hv_reference: None,
-            threads: 1,
-        };
-        let mut runner = Runner::new(&problem, config)?;
-        let started = Instant::now();
-        runner.run(&mut |_: &GenerationSnapshot| ControlFlow::Continue(()));
-        let per_generation = started.elapsed().as_secs_f64() / generations as f64;
-        println!(
-            "dtlz2-5, seed {seed}: {:.1} ms per generation over {generations} generations",
-            1e3 * per_generation
-        );
+    for name in ["mfde-hv", "mfde-plus"] {
+        for seed in 1..=3 {
+            let config = RunConfig {
+                algorithm: AlgorithmConfig::from_name(name).expect("registered"),
+                population_size: 80,
+                generations,
+                seed,
+                hv_reference: None,
+                threads: 1,
+            };
+            let mut runner = Runner::new(&problem, config)?;
+            let started = Instant::now();
+            runner.run(&mut |_: &GenerationSnapshot| ControlFlow::Continue(()));
+            let per_generation = started.elapsed().as_secs_f64() / generations as f64;
+            let front: Vec<Vec<f64>> = runner
+                .first_front()
+                .iter()
+                .filter_map(|i| i.objectives().map(<[f64]>::to_vec))
+                .collect();
+            println!(
+                "dtlz2-5, {name}, seed {seed}: {:.1} ms per generation over {generations} \
+                 generations, final HV {:.4}",
+                1e3 * per_generation,
+                hypervolume(&front, &reference)
+            );
+        }
     }
     Ok(())
 }
