@@ -17,7 +17,8 @@ use clap::Args;
 use serde::Deserialize;
 
 use crate::session::{algorithm_by_name, benchmark_run_config as run_config, final_quality};
-use mfde::experiment::output::{ensure_directory, write_atomically, write_csv_atomically};
+use mfde::experiment::output::{ensure_directory, write_atomically};
+use mfde::experiment::table::{Num, write_table};
 use mfde::optim::algorithms::AlgorithmConfig;
 use mfde::optim::driver::{Driver, DriverSettings};
 use mfde::optim::parallel::indexed_map;
@@ -256,19 +257,31 @@ fn write_suite_csv(args: &BenchSuiteArgs, runs: &[SuiteRun]) -> anyhow::Result<(
         "wall_s",
     ]
     .map(String::from);
-    let rows = runs.iter().map(|r| {
-        vec![
-            r.problem.clone(),
-            r.algorithm.clone(),
-            r.seed.to_string(),
-            args.population.to_string(),
-            args.generations.to_string(),
-            r.hypervolume.to_string(),
-            r.igd.to_string(),
-            format!("{:.4}", r.wall_seconds),
-        ]
+    let rows = runs.iter().map(|r| SuiteRow {
+        problem: &r.problem,
+        algorithm: &r.algorithm,
+        seed: r.seed,
+        population: args.population,
+        generations: args.generations,
+        hv: Num(r.hypervolume),
+        igd: Num(r.igd),
+        wall_s: format!("{:.4}", r.wall_seconds),
     });
-    write_csv_atomically(&args.out.join("suite.csv"), &header, rows)
+    write_table(&args.out.join("suite.csv"), &header, rows)
+}
+
+/// A row of `suite.csv`.
+#[derive(serde::Serialize)]
+struct SuiteRow<'a> {
+    problem: &'a str,
+    algorithm: &'a str,
+    seed: u64,
+    population: usize,
+    generations: usize,
+    hv: Num,
+    igd: Num,
+    /// Rounded: a measurement, not a result.
+    wall_s: String,
 }
 
 /// The `q`-quantile with linear interpolation between order statistics (numpy's
