@@ -198,6 +198,31 @@ fn keys_change_the_screen_and_quit_restores_the_terminal_and_writes_results() {
     session.press("q");
     assert_exited_cleanly(&session, &wrapper);
     assert_results_written(&wrapper.out(), "interrupted");
+
+    // The quit left a checkpoint at the last generation, and the run resumes from it.
+    let out = wrapper.out();
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let stopped = run["generations_completed"].as_u64().expect("a generation");
+    let checkpoint: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("checkpoint.json")).unwrap())
+            .expect("checkpoint.json written on quit");
+    assert_eq!(checkpoint["generation"].as_u64(), Some(stopped));
+    let stop_at = (stopped + 2).to_string();
+    let resumed = std::process::Command::new(env!("CARGO_BIN_EXE_mfde"))
+        .args(["optimize", "--resume", out.to_str().unwrap()])
+        .args(["--stop-at", &stop_at, "--quiet"])
+        .output()
+        .expect("mfde runs");
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["resumed_from_generation"].as_u64(), Some(stopped));
+    assert_eq!(run["generations_completed"].as_u64(), Some(stopped + 2));
 }
 
 #[test]
