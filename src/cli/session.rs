@@ -11,7 +11,7 @@ use std::time::Duration;
 use anyhow::{Context, bail};
 use clap::Args;
 
-use mfde::experiment::config::{ConfigSource, ExperimentConfig};
+use mfde::experiment::config::{ConfigSource, DEFAULT_ALGORITHM, ExperimentConfig};
 use mfde::experiment::events::EventStream;
 use mfde::experiment::fmu_problem::FmuProblem;
 use mfde::experiment::isolate::{IsolatedPool, WorkerCommand};
@@ -48,7 +48,8 @@ pub struct RunArgs {
     #[arg(long, value_name = "FILE", conflicts_with = "problem")]
     pub fmu: Option<PathBuf>,
     /// Algorithm: mfde (faithful), mfde-plus (improved), mfde-hv (hypervolume survival),
-    /// nsga2, gde3 [default: mfde, or the configuration's].
+    /// nsga2, gde3 [default: the configuration's; mfde-hv, the best on the benchmarks,
+    /// for --problem and configurations that name none; the paper presets use mfde].
     #[arg(long)]
     pub algorithm: Option<String>,
     /// Population size [default: 80, or the configuration's].
@@ -192,7 +193,8 @@ impl Plan {
     fn new_run(args: &RunArgs, default_preset: Option<&str>) -> anyhow::Result<Plan> {
         let (name, source, run_config, every) = if let Some(name) = &args.problem {
             let benchmark = Benchmark::by_name(name)?;
-            let algorithm = algorithm_by_name(args.algorithm.as_deref().unwrap_or("mfde"))?;
+            let algorithm =
+                algorithm_by_name(args.algorithm.as_deref().unwrap_or(DEFAULT_ALGORITHM))?;
             let defaults = RunConfig::default();
             let config = benchmark_run_config(
                 &benchmark,

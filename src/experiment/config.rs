@@ -24,7 +24,7 @@
 //! unit = "m/s2"                     # optional; default: the FMU's unit
 //!
 //! [optimizer]
-//! algorithm = "mfde"                # mfde | mfde-plus | mfde-hv | nsga2 | gde3
+//! algorithm = "mfde-hv"             # mfde | mfde-plus | mfde-hv (the default) | nsga2 | gde3
 //! population = 80
 //! generations = 240
 //! cr = 0.9
@@ -208,10 +208,18 @@ pub struct OptimizerSection {
     pub mutation: Option<MutationSetting>,
 }
 
+/// The algorithm of a configuration that names none, and of `--problem` runs: mfde-hv,
+/// ahead of the best of pymoo's NSGA-II, GDE3, SMS-EMOA and MOEA/D on all seven
+/// benchmark problems (docs/benchmarks/optimizer.md). The paper's presets keep
+/// faithful `mfde`, because they reproduce the paper.
+pub const DEFAULT_ALGORITHM: &str = "mfde-hv";
+
 impl Default for OptimizerSection {
     fn default() -> Self {
         OptimizerSection {
-            algorithm: "mfde".to_owned(),
+            // The project's best algorithm (docs/benchmarks/optimizer.md); the paper's
+            // presets name faithful `mfde` themselves.
+            algorithm: DEFAULT_ALGORITHM.to_owned(),
             population: 80,
             generations: 240,
             seed: 1,

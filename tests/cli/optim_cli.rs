@@ -239,3 +239,44 @@ fn bench_suite_results_do_not_depend_on_the_thread_count() {
     };
     assert_eq!(suite("1"), suite("2"));
 }
+
+#[test]
+fn benchmarks_and_configs_default_to_mfde_hv_and_the_paper_presets_keep_mfde() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("zdt1");
+    let output = crate::mfde(&[
+        "optimize",
+        "--problem",
+        "zdt1",
+        "--generations",
+        "2",
+        "--population",
+        "8",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.starts_with("mfde-hv on zdt1:"), "{stdout}");
+    for preset in [
+        "paper-acc-v1",
+        "paper-acc-v2",
+        "paper-acc-d1",
+        "paper-acc-d2",
+        "paper-5obj",
+    ] {
+        let printed = crate::mfde(&["optimize", "--print-config", preset]);
+        let text = String::from_utf8_lossy(&printed.stdout);
+        assert!(
+            text.contains("algorithm = \"mfde\"  # faithful MFDE"),
+            "{preset} must keep faithful mfde and say why:\n{text}"
+        );
+    }
+    let default = mfde::experiment::config::OptimizerSection::default();
+    assert_eq!(default.algorithm, "mfde-hv");
+}
