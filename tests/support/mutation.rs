@@ -4,7 +4,7 @@
 //! comes from `PROPTEST_CASES` (default 2,000) and whose seed comes from `FUZZ_SEED`
 //! (default 0), so CI runs are reproducible and long local runs can explore new inputs.
 //! Shared by the FMU-state fuzzers (`fmu/tests/state_fuzz.rs`) and the model-description
-//! fuzzer (`tests/fuzz_model_description.rs`).
+//! fuzzer (`tests/library/fuzz_model_description.rs`).
 #![allow(dead_code)] // each fuzzer uses a subset
 
 use proptest::collection::vec;
