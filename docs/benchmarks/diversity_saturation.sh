@@ -1,5 +1,5 @@
 #!/bin/sh
-# How often the fuzzy controller's diversity input D(g)/D(0) ("init", the SPEC default)
+# How often the fuzzy controller's diversity input D(g)/D(0) ("init", the default of docs/MODEL.md §5)
 # saturates at 1 on the vehicle presets, against D(g)/sqrt(n) ("diag"): faithful MFDE,
 # each preset's own settings (seed 1), only the diversity measure changed.
 # Usage: sh docs/benchmarks/diversity_saturation.sh MFDE_BINARY WORK_DIR

@@ -7,7 +7,7 @@
 
 use vehicle5dof::model::{ExternalRoad, Outputs, Parameters, RoadType, Simulator};
 
-/// The 29 outputs of SPEC §4, in the model description's order.
+/// The 29 outputs of docs/MODEL.md §4, in the model description's order.
 pub const EXISTING_NAMES: [&str; 29] = [
     "acc_seat",
     "z_c",
