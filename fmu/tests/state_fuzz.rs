@@ -32,6 +32,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use vehicle5dof::fmi2::fmu_state::FmuState;
 use vehicle5dof::model::{ExternalRoad, Outputs, Parameters, SimState, Simulator};
 use vehicle5dof::model_description::vr;
+use vehicle5dof::variables::VariableValues;
 
 const SIM_MAGIC: &[u8] = b"V5DS";
 
@@ -131,39 +132,15 @@ fn peak_resident_growth_of<R>(f: impl FnOnce() -> R) -> (R, usize) {
     (result, status_bytes("VmHWM").saturating_sub(start))
 }
 
-/// Every output of a simulator, for the finiteness check after a step.
-fn every_output(o: &Outputs) -> [f64; 29] {
-    [
-        o.acc_seat,
-        o.z_c,
-        o.z_s,
-        o.theta,
-        o.z_1,
-        o.z_2,
-        o.v_c,
-        o.v_s,
-        o.omega,
-        o.v_1,
-        o.v_2,
-        o.d_1,
-        o.d_2,
-        o.z_p1,
-        o.z_p2,
-        o.x,
-        o.speed,
-        o.peak_acc_seat,
-        o.peak_v_1,
-        o.peak_v_2,
-        o.peak_d_1,
-        o.peak_d_2,
-        o.rms_acc_seat,
-        o.rms_v_1,
-        o.rms_v_2,
-        o.rms_d_1,
-        o.rms_d_2,
-        o.min_acc_seat,
-        o.max_acc_seat,
-    ]
+/// The outputs `acc_seat` (201) to `max_acc_seat` (229), in value-reference order, read
+/// through the generated variable table the FMI layer uses, for the finiteness check
+/// after a step.
+fn every_output(o: &Outputs) -> Vec<f64> {
+    let values = VariableValues::default();
+    output_references()
+        .into_iter()
+        .map(|r| values.get_real(o, r).expect("an output's value reference"))
+        .collect()
 }
 
 /// The value references of every output (`acc_seat` = 201 to `max_acc_seat` = 229).
