@@ -354,15 +354,29 @@ mod tests {
         )
     }
 
-    fn driver(zdt1: &Benchmark, generations: usize) -> Driver<'_> {
+    /// The worker on ZDT1, population 8, for `generations` generations.
+    fn run_zdt1(
+        generations: usize,
+        observers: &mut [&mut dyn Observer],
+        exporter: &mut dyn Exporter,
+        trade_off: TradeOff,
+        channels: &Channels,
+    ) -> Result<Finish, WorkerError> {
+        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
         let config = RunConfig {
             population_size: 8,
             generations,
             ..RunConfig::default()
         };
-        Driver::new(
-            Runner::new(zdt1, config).expect("valid"),
-            DriverSettings::default(),
+        let runner = Runner::new(&zdt1, config).expect("valid");
+        let mut driver = Driver::new(runner, DriverSettings::default());
+        run(
+            &mut driver,
+            observers,
+            results(),
+            exporter,
+            trade_off,
+            channels,
         )
     }
 
@@ -386,22 +400,13 @@ mod tests {
 
     #[test]
     fn a_full_run_sends_every_generation_writes_results_then_waits_for_quit() {
-        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
         let (h, channels) = harness(SNAPSHOT_CHANNEL_CAPACITY);
         let (mut memory, mut exports) = (Memory::default(), Exports::default());
         h.actions.send(Action::Export).expect("queued");
         std::thread::scope(|scope| {
             let worker = scope.spawn(|| {
                 let channels = channels;
-                let mut driver = driver(&zdt1, 5);
-                run(
-                    &mut driver,
-                    &mut [&mut memory],
-                    results(),
-                    &mut exports,
-                    no_trade_off,
-                    &channels,
-                )
+                run_zdt1(5, &mut [&mut memory], &mut exports, no_trade_off, &channels)
             });
             let mut seen = Vec::new();
             loop {
@@ -436,7 +441,6 @@ mod tests {
 
     #[test]
     fn pause_blocks_step_one_makes_one_generation_and_quit_writes_a_stopped_run() {
-        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
         let (h, channels) = harness(SNAPSHOT_CHANNEL_CAPACITY);
         let (mut memory, mut exports) = (Memory::default(), Exports::default());
         // Queued before the first generation: pause, two single steps, then quit.
@@ -447,11 +451,9 @@ mod tests {
         std::thread::scope(|scope| {
             let worker = scope.spawn(|| {
                 let channels = channels;
-                let mut driver = driver(&zdt1, 50);
-                run(
-                    &mut driver,
+                run_zdt1(
+                    50,
                     &mut [&mut memory],
-                    results(),
                     &mut exports,
                     no_trade_off,
                     &channels,
@@ -482,7 +484,6 @@ mod tests {
 
     #[test]
     fn a_full_channel_drops_snapshots_but_the_ui_gets_the_final_one() {
-        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
         let (h, channels) = harness(2);
         let (finished_tx, finished) = channel();
         let mut memory = Memory {
@@ -493,11 +494,9 @@ mod tests {
         std::thread::scope(|scope| {
             let worker = scope.spawn(|| {
                 let channels = channels;
-                let mut driver = driver(&zdt1, 10);
-                run(
-                    &mut driver,
+                run_zdt1(
+                    10,
                     &mut [&mut memory],
-                    results(),
                     &mut exports,
                     no_trade_off,
                     &channels,
@@ -522,7 +521,6 @@ mod tests {
 
     #[test]
     fn response_requests_go_to_the_response_thread() {
-        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
         let (h, channels) = harness(SNAPSHOT_CHANNEL_CAPACITY);
         let request = ResponseRequest {
             generation: 0,
@@ -534,32 +532,20 @@ mod tests {
             .send(Action::RequestResponse(request.clone()))
             .expect("queued");
         h.actions.send(Action::Quit).expect("queued");
-        let mut driver = driver(&zdt1, 3);
-        run(
-            &mut driver,
-            &mut [],
-            results(),
-            &mut Exports::default(),
-            no_trade_off,
-            &channels,
-        )
-        .expect("results");
+        run_zdt1(3, &mut [], &mut Exports::default(), no_trade_off, &channels).expect("results");
         assert_eq!(h.responses.try_recv().ok(), Some(request));
     }
 
     #[test]
     fn a_failure_to_write_results_is_sent_to_the_ui() {
-        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
         let (h, channels) = harness(SNAPSHOT_CHANNEL_CAPACITY);
         let mut memory = Memory {
             fail_finish: true,
             ..Memory::default()
         };
-        let mut driver = driver(&zdt1, 2);
-        let error = run(
-            &mut driver,
+        let error = run_zdt1(
+            2,
             &mut [&mut memory],
-            results(),
             &mut Exports::default(),
             no_trade_off,
             &channels,
@@ -575,21 +561,12 @@ mod tests {
 
     #[test]
     fn a_panic_in_the_run_becomes_an_error_event() {
-        let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
         let (h, channels) = harness(SNAPSHOT_CHANNEL_CAPACITY);
         fn exploding(_: &[FrontMember]) -> Option<usize> {
             panic!("trade-off exploded")
         }
-        let mut driver = driver(&zdt1, 2);
-        let error = run(
-            &mut driver,
-            &mut [],
-            results(),
-            &mut Exports::default(),
-            exploding,
-            &channels,
-        )
-        .expect_err("the panic is caught");
+        let error = run_zdt1(2, &mut [], &mut Exports::default(), exploding, &channels)
+            .expect_err("the panic is caught");
         assert!(matches!(error, WorkerError::Panic(ref m) if m.contains("trade-off exploded")));
         let reported = h
             .events
