@@ -122,7 +122,7 @@ pub fn final_quality(
     population: &[mfde::optim::population::Individual],
     benchmark: &Benchmark,
 ) -> (f64, f64) {
-    let front: Vec<Vec<f64>> = mfde::experiment::run_dir::first_front(population)
+    let front: Vec<Vec<f64>> = mfde::optim::population::first_front(population)
         .filter_map(|i| i.objectives().map(<[f64]>::to_vec))
         .collect();
     (

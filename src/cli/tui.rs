@@ -12,10 +12,10 @@ use anyhow::Context;
 use clap::Args;
 
 use mfde::experiment::plots::{NamedPoint, write_front_plot};
-use mfde::experiment::run_dir::{first_front, front_plot, write_front};
+use mfde::experiment::run_dir::{front_plot, write_front};
 use mfde::experiment::tradeoff::tradeoff_point;
 use mfde::optim::observer::Observer;
-use mfde::optim::population::Individual;
+use mfde::optim::population::{Individual, first_front};
 use mfde::optim::problem::Problem;
 use mfde::paper::literature::literature_points as published_points;
 

@@ -69,7 +69,6 @@ struct GenerationEvent {
 /// Writes the event stream; see the module documentation.
 pub struct EventStream {
     out: BufWriter<File>,
-    last_written: Option<usize>,
 }
 
 impl EventStream {
@@ -83,7 +82,6 @@ impl EventStream {
         })?;
         Ok(EventStream {
             out: BufWriter::new(file),
-            last_written: None,
         })
     }
 
@@ -96,7 +94,6 @@ impl EventStream {
             .with_context(|| format!("cannot open the event file {}", path.display()))?;
         Ok(EventStream {
             out: BufWriter::new(file),
-            last_written: None,
         })
     }
 
@@ -110,12 +107,9 @@ impl EventStream {
 impl Observer for EventStream {
     fn observe(&mut self, view: &RunView<'_>) -> Result<ControlFlow<()>, ObserverError> {
         let s = view.snapshot;
-        // The generation a resumed session starts from was streamed before its checkpoint.
-        let resumed_here = view.start_generation > 0 && s.generation == view.start_generation;
-        if resumed_here || self.last_written.is_some_and(|g| s.generation <= g) {
+        if view.seen_before_resume() {
             return Ok(ControlFlow::Continue(()));
         }
-        self.last_written = Some(s.generation);
         for (index, individual) in view.evaluated.iter().enumerate() {
             self.line(&EvaluationEvent {
                 event: "evaluation",

@@ -43,7 +43,7 @@ use super::table::{AppendTable, Cell, Num, write_table};
 use super::tradeoff::{Tradeoff, tradeoff_point};
 use crate::optim::fuzzy::{FuzzyState, INPUT_SETS};
 use crate::optim::observer::{Finish, GenerationSnapshot, Observer, ObserverError, RunView};
-use crate::optim::population::Individual;
+use crate::optim::population::{Individual, first_front};
 use crate::optim::problem::Problem;
 use crate::optim::run::{Checkpoint, RunConfig};
 
@@ -175,7 +175,6 @@ pub struct RunDirectory<'a> {
     /// Elapsed seconds before this session (from the kept history).
     elapsed_before: f64,
     resumed_from: Option<usize>,
-    last_recorded: Option<usize>,
 }
 
 impl<'a> RunDirectory<'a> {
@@ -199,7 +198,6 @@ impl<'a> RunDirectory<'a> {
             history_points: Vec::new(),
             elapsed_before: 0.0,
             resumed_from: None,
-            last_recorded: None,
         })
     }
 
@@ -231,7 +229,6 @@ impl<'a> RunDirectory<'a> {
             elapsed_before: kept.last().map_or(0.0, |row| row.elapsed_s),
             history_points: kept.iter().map(HistoryReadBack::point).collect(),
             resumed_from: Some(generation),
-            last_recorded: Some(generation),
         })
     }
 
@@ -250,16 +247,13 @@ impl<'a> RunDirectory<'a> {
         self.dir.join(name)
     }
 
-    /// Queues one generation's history row and population (once per generation).
+    /// Queues one generation's history row and population; the generation a resume
+    /// starts from is in the tables already.
     fn record(&mut self, view: &RunView<'_>) -> Result<(), ObserverError> {
         let snapshot = view.snapshot;
-        if self
-            .last_recorded
-            .is_some_and(|last| snapshot.generation <= last)
-        {
+        if view.seen_before_resume() {
             return Ok(());
         }
-        self.last_recorded = Some(snapshot.generation);
         let row = HistoryRow::of(snapshot, self.elapsed_before);
         self.history_points.push(row.point());
         self.history.push(row)?;
@@ -391,13 +385,6 @@ fn read_checkpoint(dir: &Path) -> anyhow::Result<RunCheckpoint> {
             )
         })
         .with_context(resume_hint)
-}
-
-/// The members of the first front that were evaluated successfully.
-pub fn first_front(population: &[Individual]) -> impl Iterator<Item = &Individual> {
-    population
-        .iter()
-        .filter(|i| i.rank == 0 && i.objectives().is_some())
 }
 
 fn names_to_values<'n>(names: &'n [String], values: &[f64]) -> Vec<(&'n str, f64)> {

@@ -155,18 +155,14 @@ impl<'p> Driver<'p> {
     }
 
     fn view<'a>(&'a self, snapshot: &'a GenerationSnapshot) -> RunView<'a> {
-        let resumed_here =
-            self.start_generation > 0 && snapshot.generation == self.start_generation;
+        // Right after a resume the runner has evaluated nothing yet (`last_evaluated`
+        // is empty), which is what the view promises for that generation.
         RunView {
             problem: self.runner.problem(),
             config: self.runner.config(),
             snapshot,
             population: self.runner.population(),
-            evaluated: if resumed_here {
-                &[]
-            } else {
-                self.runner.last_evaluated()
-            },
+            evaluated: self.runner.last_evaluated(),
             start_generation: self.start_generation,
         }
     }

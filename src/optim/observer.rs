@@ -65,6 +65,14 @@ pub struct RunView<'a> {
     pub start_generation: usize,
 }
 
+impl RunView<'_> {
+    /// True at the generation a resumed session starts from: observers saw it (and
+    /// wrote it) before the checkpoint, so they skip it.
+    pub fn seen_before_resume(&self) -> bool {
+        self.start_generation > 0 && self.snapshot.generation == self.start_generation
+    }
+}
+
 /// An error an observer reports; it ends the run.
 pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
 

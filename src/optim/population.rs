@@ -74,11 +74,20 @@ pub fn individual_dominates(a: &Individual, b: &Individual) -> bool {
     }
 }
 
+/// The members of the first front (rank 0) that were evaluated successfully.
+pub fn first_front(population: &[Individual]) -> impl Iterator<Item = &Individual> {
+    population.iter().filter(|i| is_in_first_front(i))
+}
+
+fn is_in_first_front(individual: &Individual) -> bool {
+    individual.rank == 0 && individual.objectives().is_some()
+}
+
 /// Indices of the first non-dominated front (rank 0) of a ranked population; all
 /// indices when every evaluation failed, so that a base vector always exists.
 pub fn first_front_indices(population: &[Individual]) -> Vec<usize> {
     let front: Vec<usize> = (0..population.len())
-        .filter(|&i| population[i].rank == 0 && population[i].objectives().is_some())
+        .filter(|&i| is_in_first_front(&population[i]))
         .collect();
     if front.is_empty() {
         (0..population.len()).collect()

@@ -318,10 +318,7 @@ impl<'p> Runner<'p> {
 
     /// Successfully evaluated members of the first front.
     pub fn first_front(&self) -> Vec<&Individual> {
-        self.population
-            .iter()
-            .filter(|i| i.rank == 0 && i.objectives().is_some())
-            .collect()
+        super::population::first_front(&self.population).collect()
     }
 
     /// Completed generations.
