@@ -1076,20 +1076,7 @@ mod tests {
         // A run that ends 0.4 steps after a grid point reads the filter propagated over
         // the fraction; a grid of a quarter of the step lands on that time exactly. The
         // external ramp is reproduced exactly by both first-order holds.
-        let coarse = Parameters {
-            road_type: RoadType::External,
-            ..Parameters::default()
-        };
-        let fine = Parameters {
-            h_internal: 0.25e-3,
-            ..coarse.clone()
-        };
-        let ramp = ExternalRoad {
-            z_p1: 0.01,
-            z_p2: -0.005,
-            dz_p1: 0.02,
-            dz_p2: 0.03,
-        };
+        let ([coarse, fine], ramp) = grids_and_ramp();
         let [c, f] = [coarse, fine].map(|p| {
             let mut sim = started(&p);
             sim.do_step(0.5005, &ramp).expect("valid step");
@@ -1249,10 +1236,9 @@ mod tests {
         sim.do_step(1.0, &NO_INPUT).expect("valid step");
     }
 
-    #[test]
-    fn fractional_outputs_are_exact_between_grid_points() {
-        // A linear road input is reproduced exactly by any first-order hold, so grids of
-        // 1 ms and 0.25 ms must agree at 0.5005 s, which is between two 1 ms points.
+    /// The external road on a 1 ms and a 0.25 ms grid, and a linear road input (which any
+    /// first-order hold reproduces exactly).
+    fn grids_and_ramp() -> ([Parameters; 2], ExternalRoad) {
         let coarse = Parameters {
             road_type: RoadType::External,
             ..Parameters::default()
@@ -1267,6 +1253,14 @@ mod tests {
             dz_p1: 0.02,
             dz_p2: 0.03,
         };
+        ([coarse, fine], ramp)
+    }
+
+    #[test]
+    fn fractional_outputs_are_exact_between_grid_points() {
+        // A linear road input is reproduced exactly by any first-order hold, so grids of
+        // 1 ms and 0.25 ms must agree at 0.5005 s, which is between two 1 ms points.
+        let ([coarse, fine], ramp) = grids_and_ramp();
         let mut states = [coarse, fine].map(|p| {
             let mut sim = started(&p);
             sim.do_step(0.5005, &ramp).expect("valid step");
