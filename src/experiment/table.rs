@@ -84,11 +84,26 @@ pub fn write_table<R: Serialize>(
 
 /// A table that grows during a run: rows are queued with [`push`](Self::push) and
 /// appended with one `write` by [`flush`](Self::flush); the file is never rewritten.
-#[derive(Debug)]
 pub struct AppendTable {
     path: PathBuf,
-    pending: Vec<u8>,
+    /// The rows queued since the last flush, as CSV text.
+    pending: csv::Writer<Vec<u8>>,
     length: u64,
+}
+
+impl std::fmt::Debug for AppendTable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AppendTable")
+            .field("path", &self.path)
+            .field("length", &self.length)
+            .finish()
+    }
+}
+
+fn row_writer() -> csv::Writer<Vec<u8>> {
+    csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::new())
 }
 
 /// Why an appended table cannot be continued.
@@ -129,7 +144,7 @@ impl AppendTable {
         write_atomically(path, |out| out.write_all(&text))?;
         Ok(AppendTable {
             path: path.to_owned(),
-            pending: Vec::new(),
+            pending: row_writer(),
             length: text.len() as u64,
         })
     }
@@ -169,47 +184,38 @@ impl AppendTable {
         file.set_len(length).map_err(io)?;
         Ok(AppendTable {
             path: path.to_owned(),
-            pending: Vec::new(),
+            pending: row_writer(),
             length,
         })
     }
 
     /// Queues one row.
     pub fn push<R: Serialize>(&mut self, row: R) -> Result<(), AppendError> {
-        let text = rows_text([row]).map_err(|source| AppendError::Csv {
-            path: self.path.display().to_string(),
-            source,
-        })?;
-        self.pending.extend(text);
-        Ok(())
+        self.pending
+            .serialize(row)
+            .map_err(|source| AppendError::Csv {
+                path: self.path.display().to_string(),
+                source,
+            })
     }
 
     /// Appends the queued rows with one `write` and returns the table's new length.
     pub fn flush(&mut self) -> Result<u64, AppendError> {
-        if !self.pending.is_empty() {
-            let mut file = OpenOptions::new()
+        let io = |source| AppendError::Io {
+            path: self.path.display().to_string(),
+            source,
+        };
+        let pending = std::mem::replace(&mut self.pending, row_writer());
+        let text = pending.into_inner().map_err(|e| io(e.into_error()))?;
+        if !text.is_empty() {
+            OpenOptions::new()
                 .append(true)
                 .open(&self.path)
-                .and_then(|mut file| file.write_all(&self.pending).map(|()| file))
-                .map_err(|source| AppendError::Io {
-                    path: self.path.display().to_string(),
-                    source,
-                })?;
-            file.flush().ok();
-            self.length += self.pending.len() as u64;
-            self.pending.clear();
+                .and_then(|mut file| file.write_all(&text))
+                .map_err(io)?;
+            self.length += text.len() as u64;
         }
         Ok(self.length)
-    }
-
-    /// The table's length in bytes when last flushed.
-    pub fn len(&self) -> u64 {
-        self.length
-    }
-
-    /// True when the table holds no row (only its header, or nothing yet).
-    pub fn is_empty(&self) -> bool {
-        self.length == 0
     }
 }
 
