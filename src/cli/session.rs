@@ -17,7 +17,9 @@ use mfde::experiment::fmu_problem::FmuProblem;
 use mfde::experiment::isolate::{IsolatedPool, WorkerCommand};
 use mfde::experiment::output::write_atomically;
 use mfde::experiment::presets::locate_fmu;
-use mfde::experiment::run_dir::{FmuRecord, RecordExtras, RunDirectory, RunInfo, files};
+use mfde::experiment::run_dir::{
+    FmuRecord, RecordExtras, RunDirectory, RunInfo, SpecRecord, files,
+};
 use mfde::fmi::Fmu;
 use mfde::optim::algorithms::AlgorithmConfig;
 use mfde::optim::driver::{Driver, DriverSettings};
@@ -82,6 +84,10 @@ pub struct RunArgs {
     /// Evaluate in child processes: an FMU that crashes or hangs costs one evaluation.
     #[arg(long)]
     pub isolate: bool,
+    /// FMU runs: also write every design's values on every scenario to
+    /// evaluations.csv (kept on --resume).
+    #[arg(long, conflicts_with = "problem")]
+    pub per_scenario: bool,
     /// With --isolate: kill an evaluation's child after this many seconds.
     #[arg(long, value_name = "SECONDS", default_value_t = mfde::experiment::isolate::DEFAULT_EVAL_TIMEOUT_SECONDS, requires = "isolate")]
     pub eval_timeout: f64,
@@ -158,6 +164,8 @@ pub struct Plan {
     pub events: Option<PathBuf>,
     /// `Some(timeout)` with --isolate.
     pub isolate: Option<Duration>,
+    /// Write evaluations.csv (--per-scenario, or a resumed run that has one).
+    pub per_scenario: bool,
 }
 
 impl Plan {
@@ -255,6 +263,7 @@ impl Plan {
             settings: driver_settings(args, every),
             events: args.events.clone(),
             isolate: isolation(args)?,
+            per_scenario: args.per_scenario,
         })
     }
 
@@ -300,6 +309,7 @@ impl Plan {
             settings: driver_settings(args, every),
             events: args.events.clone(),
             isolate: isolation(args)?,
+            per_scenario: args.per_scenario || RunDirectory::has_scenario_values(dir)?,
         })
     }
 
@@ -324,6 +334,11 @@ impl Plan {
                             IsolatedPool::new(&fmu_path, &spec.plan, threads, timeout, command)?;
                         FmuProblem::with_evaluator(spec, Box::new(pool))
                     }
+                };
+                let problem = if self.per_scenario {
+                    problem.record_scenarios()
+                } else {
+                    problem
                 };
                 let record = FmuRecord {
                     path: fmu_path.clone(),
@@ -393,6 +408,12 @@ impl Plan {
                 (runner, dir, events)
             }
         };
+        let dir = match open {
+            OpenProblem::Fmu { problem, .. } if self.per_scenario => {
+                dir.with_scenario_values(problem)?
+            }
+            _ => dir,
+        };
         Ok((Driver::new(runner, self.settings.clone()), dir, events))
     }
 }
@@ -458,6 +479,7 @@ impl OpenProblem {
             }
             OpenProblem::Fmu { problem, .. } => Box::new(move |_: &RunView<'_>, record| {
                 record.failures = problem.failures();
+                record.problem_spec = Some(SpecRecord::of(problem.spec()));
             }),
         }
     }

@@ -17,11 +17,22 @@
 //! lower = 50000.0
 //! upper = 150000.0
 //!
-//! [[objective]]                     # minimised
+//! [[objective]]
 //! output = "peak_acc_seat"
 //! aggregate = "fmu"                 # fmu | peak | rms | min | max | final
+//! statistic = "mean"                # over the scenarios: mean | sd | mean_plus_k_sd (k = ...)
+//!                                   # | quantile (q = ...) | max | min; default mean
+//! sense = "minimize"                # or "maximize"
 //! label = "peak_acc_seat"           # optional column name
 //! unit = "m/s2"                     # optional; default: the FMU's unit
+//!
+//! [scenarios]                       # optional: every design on every scenario
+//! road_seed = { from = 1, count = 16 }
+//!
+//! [[constraint]]                    # optional: a limit on an output's statistic
+//! output = "peak_d_1"
+//! statistic = "max"
+//! upper = 0.05                      # and/or lower
 //!
 //! [optimizer]
 //! algorithm = "mfde-hv"             # mfde | mfde-plus | mfde-hv (the default) | nsga2 | gde3
@@ -38,7 +49,12 @@
 //! checkpoint_every = 10             # generations; 0 = only at the end
 //! ```
 //!
-//! Every table rejects unknown keys, so a typo is an error that shows its line. Names
+//! `[scenarios]` is described in [`super::scenarios`], statistics in
+//! [`super::statistic`], constraints in [`super::constraint`].
+//!
+//! Every table rejects unknown keys, so a typo is an error that shows its line; an
+//! entry whose keys contradict each other (`q` outside (0, 1), `lower > upper`, ...)
+//! is an error naming its line too. Names
 //! are then checked against the model description: an unknown name lists the close
 //! names or all of them, a design variable must be a Real parameter whose bounds are
 //! ordered and inside the FMU's min/max, an objective must be a Real output.
@@ -48,9 +64,12 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::fmu_problem::{DesignVariable, Objective, ProblemSpec};
+use super::constraint::OutputConstraint;
+use super::fmu_problem::{DesignVariable, Objective, ProblemSpec, Sense};
 use super::pool::{Aggregate, Plan, PlanError, Probe, Settable, SettableKind};
 use super::presets::{PresetError, preset};
+use super::scenarios::{ScenarioError, ScenarioSet, ScenariosSection};
+use super::statistic::{Statistic, StatisticName, statistic_from};
 use crate::fmi::model_description::{ModelDescription, ScalarVariable};
 use crate::optim::algorithms::{AlgorithmConfig, MutationFactor};
 use crate::optim::operators::diversity::DiversityMeasure;
@@ -76,6 +95,12 @@ pub struct ExperimentConfig {
     /// Objectives.
     #[serde(default)]
     pub objective: Vec<ObjectiveEntry>,
+    /// Output constraints.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub constraint: Vec<ConstraintEntry>,
+    /// Scenarios every design is evaluated on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scenarios: Option<ScenariosSection>,
     /// Algorithm and budget.
     #[serde(default)]
     pub optimizer: OptimizerSection,
@@ -118,7 +143,7 @@ pub enum ParameterValue {
 }
 
 impl ParameterValue {
-    fn as_f64(self) -> f64 {
+    pub(crate) fn as_f64(self) -> f64 {
         match self {
             ParameterValue::Boolean(b) => f64::from(u8::from(b)),
             ParameterValue::Integer(i) => i as f64,
@@ -155,6 +180,53 @@ pub struct ObjectiveEntry {
     /// Unit for plots and tables.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
+    /// Statistic over the scenarios; default mean.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub statistic: Option<StatisticName>,
+    /// `k` of `mean_plus_k_sd`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k: Option<f64>,
+    /// `q` of `quantile`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub q: Option<f64>,
+    /// Minimised (the default) or maximised.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sense: Option<Sense>,
+}
+
+/// One `[[constraint]]` entry ([`super::constraint`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConstraintEntry {
+    /// Output name.
+    pub output: String,
+    /// How the output becomes one number per scenario; default `fmu`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub aggregate: Option<Aggregate>,
+    /// Statistic over the scenarios; default mean.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub statistic: Option<StatisticName>,
+    /// `k` of `mean_plus_k_sd`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k: Option<f64>,
+    /// `q` of `quantile`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub q: Option<f64>,
+    /// Lower limit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lower: Option<f64>,
+    /// Upper limit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub upper: Option<f64>,
+    /// Column name in result files.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
+    /// Unit for tables and screens.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// Never valid: read only to say so plainly.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sense: Option<Sense>,
 }
 
 /// How `F` is set, as written in TOML.
@@ -327,6 +399,21 @@ pub enum ConfigError {
     /// Nothing to vary or nothing to minimise.
     #[error("the configuration has no {0}; add at least one [[{0}]] entry")]
     Empty(&'static str),
+    /// An entry whose keys contradict each other; `line` is its header's line.
+    #[error("{origin}{}: {entry}: {message}", line.map(|l| format!(", line {l}")).unwrap_or_default())]
+    Entry {
+        /// The file or preset.
+        origin: String,
+        /// The line of the entry's `[[table]]` header, if found.
+        line: Option<usize>,
+        /// E.g. `[[constraint]] 2 (output `peak_d_1`)`.
+        entry: String,
+        /// What is wrong and how to fix it.
+        message: String,
+    },
+    /// `[scenarios]` cannot be used.
+    #[error(transparent)]
+    Scenarios(#[from] ScenarioError),
     /// No horizon.
     #[error("set [simulation] stop_time: the FMU's model description has no default stop time")]
     MissingStopTime,
@@ -392,12 +479,43 @@ impl ExperimentConfig {
         }
     }
 
-    /// Parses TOML; `origin` names the file or preset in errors.
+    /// Parses TOML and checks that each entry's keys fit together; `origin` names the
+    /// file or preset in errors.
     pub fn parse(text: &str, origin: &str) -> Result<ExperimentConfig, ConfigError> {
-        toml::from_str(text).map_err(|error| ConfigError::Parse {
-            origin: origin.to_owned(),
-            error,
-        })
+        let config: ExperimentConfig =
+            toml::from_str(text).map_err(|error| ConfigError::Parse {
+                origin: origin.to_owned(),
+                error,
+            })?;
+        if let Some((table, index, output, message)) = config.entry_problem() {
+            return Err(ConfigError::Entry {
+                origin: origin.to_owned(),
+                line: entry_line(text, table, index),
+                entry: format!("[[{table}]] {} (output `{output}`)", index + 1),
+                message,
+            });
+        }
+        Ok(config)
+    }
+
+    /// The first entry whose keys contradict each other: its table, index, output and
+    /// what to fix.
+    fn entry_problem(&self) -> Option<(&'static str, usize, &str, String)> {
+        for (index, o) in self.objective.iter().enumerate() {
+            if let Err(message) = statistic_from(o.statistic, o.k, o.q) {
+                return Some(("objective", index, &o.output, message));
+            }
+        }
+        for (index, c) in self.constraint.iter().enumerate() {
+            let problem = match statistic_from(c.statistic, c.k, c.q) {
+                Err(message) => Some(message),
+                Ok(_) => constraint_problem(c),
+            };
+            if let Some(message) = problem {
+                return Some(("constraint", index, &c.output, message));
+            }
+        }
+        None
     }
 
     /// The configuration as TOML (what `run_dir` saves as `config.toml`).
@@ -415,14 +533,71 @@ impl ExperimentConfig {
             return Err(ConfigError::Empty("objective"));
         }
         let design = self.design_variables(model)?;
-        let objectives = self.objectives(model)?;
-        let plan = self.plan(model, &design, &objectives)?;
+        let scenarios = self.scenario_set(model, &design)?;
+        let objectives = self.objectives(model, &scenarios)?;
+        let constraints = self.constraints(model, &scenarios, &objectives)?;
+        let plan = self.plan(model, &design, &scenarios, &objectives, &constraints)?;
         Ok(ProblemSpec {
             name: format!("fmu:{}", model.model_name),
             design,
             objectives,
+            constraints,
+            scenarios,
             plan,
         })
+    }
+
+    fn scenario_set(
+        &self,
+        model: &ModelDescription,
+        design: &[DesignVariable],
+    ) -> Result<ScenarioSet, ConfigError> {
+        let Some(section) = &self.scenarios else {
+            return Ok(ScenarioSet::single());
+        };
+        let design: Vec<&str> = design.iter().map(|d| d.name.as_str()).collect();
+        let fixed: Vec<&str> = self.parameters.keys().map(String::as_str).collect();
+        Ok(section.resolve(model, &design, &fixed)?)
+    }
+
+    fn constraints(
+        &self,
+        model: &ModelDescription,
+        scenarios: &ScenarioSet,
+        objectives: &[Objective],
+    ) -> Result<Vec<OutputConstraint>, ConfigError> {
+        let mut constraints: Vec<OutputConstraint> = Vec::with_capacity(self.constraint.len());
+        for (index, entry) in self.constraint.iter().enumerate() {
+            let aggregate = entry.aggregate.unwrap_or(Aggregate::Fmu);
+            Probe::output_for(model, &entry.output, aggregate, "constraint")?;
+            let entry_error = |message| entry_error("constraint", index, &entry.output, message);
+            // Checked by `parse`.
+            let statistic =
+                statistic_from(entry.statistic, entry.k, entry.q).map_err(entry_error)?;
+            check_scenario_count(statistic, scenarios).map_err(entry_error)?;
+            let label = entry
+                .label
+                .clone()
+                .unwrap_or_else(|| column_name(&entry.output, aggregate, statistic, scenarios));
+            if constraints.iter().any(|c| c.label == label)
+                || objectives.iter().any(|o| o.label == label)
+            {
+                return Err(duplicate("constraint label", &label));
+            }
+            constraints.push(OutputConstraint {
+                output: entry.output.clone(),
+                aggregate,
+                statistic,
+                label,
+                lower: entry.lower,
+                upper: entry.upper,
+                unit: entry
+                    .unit
+                    .clone()
+                    .or_else(|| output_unit(model, &entry.output)),
+            });
+        }
+        Ok(constraints)
     }
 
     fn design_variables(
@@ -459,29 +634,35 @@ impl ExperimentConfig {
         Ok(design)
     }
 
-    fn objectives(&self, model: &ModelDescription) -> Result<Vec<Objective>, ConfigError> {
+    fn objectives(
+        &self,
+        model: &ModelDescription,
+        scenarios: &ScenarioSet,
+    ) -> Result<Vec<Objective>, ConfigError> {
         let mut objectives: Vec<Objective> = Vec::with_capacity(self.objective.len());
-        for entry in &self.objective {
+        for (index, entry) in self.objective.iter().enumerate() {
             Probe::output(model, &entry.output, entry.aggregate)?;
-            let label = entry
-                .label
-                .clone()
-                .unwrap_or_else(|| match entry.aggregate {
-                    Aggregate::Fmu => entry.output.clone(),
-                    other => format!("{}_{}", aggregate_name(other), entry.output),
-                });
+            let entry_error = |message| entry_error("objective", index, &entry.output, message);
+            // Checked by `parse`.
+            let statistic =
+                statistic_from(entry.statistic, entry.k, entry.q).map_err(entry_error)?;
+            check_scenario_count(statistic, scenarios).map_err(entry_error)?;
+            let label = entry.label.clone().unwrap_or_else(|| {
+                column_name(&entry.output, entry.aggregate, statistic, scenarios)
+            });
             if objectives.iter().any(|o| o.label == label) {
                 return Err(duplicate("objective label", &label));
             }
-            let unit = entry.unit.clone().or_else(|| {
-                let variable = model.variable(&entry.output).ok()?;
-                model.unit(variable).map(str::to_owned)
-            });
             objectives.push(Objective {
                 output: entry.output.clone(),
                 aggregate: entry.aggregate,
+                statistic,
+                sense: entry.sense.unwrap_or_default(),
                 label,
-                unit,
+                unit: entry
+                    .unit
+                    .clone()
+                    .or_else(|| output_unit(model, &entry.output)),
             });
         }
         Ok(objectives)
@@ -491,21 +672,40 @@ impl ExperimentConfig {
         &self,
         model: &ModelDescription,
         design: &[DesignVariable],
+        scenarios: &ScenarioSet,
         objectives: &[Objective],
+        constraints: &[OutputConstraint],
     ) -> Result<Plan, ConfigError> {
         let fixed = self
             .parameters
             .iter()
             .map(|(name, value)| Ok((Settable::parameter(model, name)?, value.as_f64())))
             .collect::<Result<Vec<_>, PlanError>>()?;
-        let inputs = design
+        // A job is a design followed by its scenario's values; a result the objectives'
+        // outputs followed by the constraints'.
+        let mut inputs = design
             .iter()
             .map(|d| Settable::parameter_for(model, &d.name, "design variable"))
             .collect::<Result<Vec<_>, _>>()?;
-        let probes = objectives
+        inputs.extend(scenarios.parameters.iter().cloned());
+        let mut probes = objectives
             .iter()
             .map(|o| Probe::output(model, &o.output, o.aggregate))
             .collect::<Result<Vec<_>, _>>()?;
+        for c in constraints {
+            // An output an objective reads already is read once.
+            if !probes
+                .iter()
+                .any(|p| p.name == c.output && p.aggregate == c.aggregate)
+            {
+                probes.push(Probe::output_for(
+                    model,
+                    &c.output,
+                    c.aggregate,
+                    "constraint",
+                )?);
+            }
+        }
         let experiment = model.default_experiment.as_ref();
         let stop_time = self
             .simulation
@@ -553,12 +753,29 @@ impl ExperimentConfig {
             }
             AlgorithmConfig::Nsga2(_) | AlgorithmConfig::Gde3(_) => self.refuse_mfde_options()?,
         }
+        // The optimizer minimises a maximised objective's negation, so its reference
+        // coordinate (given in the user's sense) is negated too.
+        let hv_reference = o.hv_reference.as_ref().map(|reference| {
+            reference
+                .iter()
+                .zip(
+                    self.objective
+                        .iter()
+                        .map(|e| e.sense)
+                        .chain(std::iter::repeat(None)),
+                )
+                .map(|(&r, sense)| match sense {
+                    Some(Sense::Maximize) => -r,
+                    _ => r,
+                })
+                .collect()
+        });
         Ok(RunConfig {
             algorithm,
             population_size: o.population,
             generations: o.generations,
             seed: o.seed,
-            hv_reference: o.hv_reference.clone(),
+            hv_reference,
             threads: 1,
         })
     }
@@ -592,6 +809,85 @@ fn duplicate(what: &'static str, name: &str) -> ConfigError {
         what,
         name: name.to_owned(),
     }
+}
+
+/// An entry's error found once the model is known (no line: the entry is named).
+fn entry_error(table: &str, index: usize, output: &str, message: String) -> ConfigError {
+    ConfigError::Entry {
+        origin: "the configuration".to_owned(),
+        line: None,
+        entry: format!("[[{table}]] {} (output `{output}`)", index + 1),
+        message,
+    }
+}
+
+/// What is wrong with a `[[constraint]]` entry's bounds or keys, if anything.
+fn constraint_problem(c: &ConstraintEntry) -> Option<String> {
+    if c.sense.is_some() {
+        return Some(
+            "a constraint has limits, not a sense; remove `sense` and give `lower` and/or `upper` (to optimise the output, make it an [[objective]])"
+                .to_owned(),
+        );
+    }
+    match (c.lower, c.upper) {
+        (None, None) => Some("give `upper` and/or `lower`, the limit on the output".to_owned()),
+        (Some(l), Some(u)) if l > u => Some(format!("lower = {l} is above upper = {u}; swap them")),
+        (l, u) if l.is_some_and(|v| !v.is_finite()) || u.is_some_and(|v| !v.is_finite()) => {
+            Some("limits must be finite numbers".to_owned())
+        }
+        _ => None,
+    }
+}
+
+/// The 1-based line of the `index`-th `[[table]]` header of `text`.
+fn entry_line(text: &str, table: &str, index: usize) -> Option<usize> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, line)| {
+            let line = line.trim_start();
+            line.strip_prefix("[[")
+                .and_then(|rest| rest.split("]]").next())
+                .is_some_and(|name| name.trim() == table)
+        })
+        .nth(index)
+        .map(|(number, _)| number + 1)
+}
+
+/// `sd` and `mean_plus_k_sd` need two scenarios.
+fn check_scenario_count(statistic: Statistic, scenarios: &ScenarioSet) -> Result<(), String> {
+    if statistic.needs_two() && scenarios.len() < 2 {
+        return Err(format!(
+            "statistic `{}` needs at least two scenarios but there is {}; add a [scenarios] section or use statistic = \"mean\"",
+            statistic.prefix(),
+            scenarios.len()
+        ));
+    }
+    Ok(())
+}
+
+/// The default column name: `output` for the `fmu` aggregate and `<aggregate>_<output>`
+/// otherwise, prefixed with the statistic (`mean_peak_acc_seat`) when `[scenarios]` is
+/// declared.
+fn column_name(
+    output: &str,
+    aggregate: Aggregate,
+    statistic: Statistic,
+    scenarios: &ScenarioSet,
+) -> String {
+    let base = match aggregate {
+        Aggregate::Fmu => output.to_owned(),
+        other => format!("{}_{output}", aggregate_name(other)),
+    };
+    if scenarios.declared {
+        format!("{}_{base}", statistic.prefix())
+    } else {
+        base
+    }
+}
+
+fn output_unit(model: &ModelDescription, output: &str) -> Option<String> {
+    let variable = model.variable(output).ok()?;
+    model.unit(variable).map(str::to_owned)
 }
 
 /// The name of an aggregate as written in TOML.

@@ -23,7 +23,8 @@
 //! - `generation`: the generation the line belongs to (0 = the initial sample);
 //! - `index`: the individual's position in that generation's evaluated batch;
 //! - `x`: the decision vector in the problem's variable order; `objectives`: the
-//!   objective values in the problem's objective order, `null` for a failed evaluation,
+//!   objective values in the problem's objective order and the user's sense (a
+//!   maximised objective as the FMU gives it), `null` for a failed evaluation,
 //!   whose message is `error`;
 //! - `evaluations`, `failed_evaluations`: totals since the start of the run;
 //! - `mutation_factor`, `diversity`: the control state that made the generation (`null`
@@ -40,6 +41,7 @@ use anyhow::Context;
 use serde::Serialize;
 
 use crate::optim::observer::{Observer, ObserverError, RunView};
+use crate::optim::problem::in_user_sense;
 
 /// One evaluation.
 #[derive(Serialize)]
@@ -48,7 +50,7 @@ struct EvaluationEvent<'a> {
     generation: usize,
     index: usize,
     x: &'a [f64],
-    objectives: Option<&'a [f64]>,
+    objectives: Option<Vec<f64>>,
     error: Option<&'a str>,
 }
 
@@ -116,7 +118,9 @@ impl Observer for EventStream {
                 generation: s.generation,
                 index,
                 x: &individual.x,
-                objectives: individual.objectives(),
+                objectives: individual
+                    .objectives()
+                    .map(|f| in_user_sense(view.problem, f)),
                 error: individual
                     .evaluation
                     .as_ref()

@@ -8,15 +8,26 @@
 //! [`Evaluator`] (the in-process [`FmuPool`] by default), so a child-process evaluator can
 //! replace it without touching the optimizer.
 //!
-//! Failures (an FMU error status, or a NaN or infinite objective) become `Err(EvalError)`
-//! for that individual, which the runner ranks last; the problem counts them and keeps
-//! the first [`FailureLog::KEPT`] messages for `run.json`.
+//! With scenarios ([`super::scenarios`]) every design is one job per scenario: the
+//! design's values followed by the scenario's. Each objective and constraint is then its
+//! statistic ([`super::statistic`]) over the scenarios' values, in scenario order, so a
+//! robust objective equals the statistic of single-scenario evaluations bit for bit.
+//! A maximised objective is handed to the optimizer negated ([`Problem::maximized`]).
+//!
+//! Failures (an FMU error status, or a NaN or infinite output) in any scenario make the
+//! whole design `Err(EvalError)`, naming the scenario: the runner ranks it last, below
+//! every infeasible design, and a failed scenario is never dropped from a statistic.
+//! The problem counts failed designs and failed scenario evaluations and keeps the first
+//! [`FailureLog::KEPT`] messages for `run.json`.
 
 use std::sync::Mutex;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
+use super::constraint::OutputConstraint;
 use super::pool::{Aggregate, Evaluator, FmuPool, Plan, PlanError};
+use super::scenarios::ScenarioSet;
+use super::statistic::Statistic;
 use crate::fmi::Fmu;
 use crate::optim::problem::{EvalError, Problem};
 
@@ -33,13 +44,28 @@ pub struct DesignVariable {
     pub unit: Option<String>,
 }
 
-/// One objective (minimised).
+/// Whether an objective is minimised or maximised.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Sense {
+    /// Smaller is better (the default).
+    #[default]
+    Minimize,
+    /// Larger is better.
+    Maximize,
+}
+
+/// One objective.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Objective {
     /// The output's name in the model description.
     pub output: String,
-    /// How the output becomes one number.
+    /// How the output becomes one number per scenario.
     pub aggregate: Aggregate,
+    /// How the scenarios' numbers become one.
+    pub statistic: Statistic,
+    /// Minimised or maximised; files show values in this sense.
+    pub sense: Sense,
     /// Column name in result files: the label if given, else `output` for the `fmu`
     /// aggregate and `<aggregate>_<output>` otherwise.
     pub label: String,
@@ -54,17 +80,24 @@ pub struct ProblemSpec {
     pub name: String,
     /// Design variables, in the order of `plan.inputs`.
     pub design: Vec<DesignVariable>,
-    /// Objectives, in the order of `plan.probes`.
+    /// Objectives, in the order of the first `plan.probes`.
     pub objectives: Vec<Objective>,
-    /// What one evaluation does.
+    /// Output constraints, in the order of the probes after the objectives'.
+    pub constraints: Vec<OutputConstraint>,
+    /// The scenarios every design is evaluated on; their parameters are the last
+    /// `plan.inputs`.
+    pub scenarios: ScenarioSet,
+    /// What one evaluation (one design on one scenario) does.
     pub plan: Plan,
 }
 
 /// Failed evaluations seen by a problem.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct FailureLog {
-    /// Failed evaluations.
+    /// Failed designs.
     pub count: usize,
+    /// Failed single-scenario evaluations (equal to `count` without scenarios).
+    pub failed_scenarios: usize,
     /// The first [`KEPT`](Self::KEPT) messages.
     pub first_messages: Vec<String>,
 }
@@ -73,12 +106,37 @@ impl FailureLog {
     /// How many messages are kept.
     pub const KEPT: usize = 5;
 
-    fn record(&mut self, message: &str) {
+    fn record(&mut self, message: &str, failed_scenarios: usize) {
         self.count += 1;
+        self.failed_scenarios += failed_scenarios;
         if self.first_messages.len() < Self::KEPT {
             self.first_messages.push(message.to_owned());
         }
     }
+}
+
+/// One design's values on one scenario, for `evaluations.csv` (`--per-scenario`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScenarioRecord {
+    /// Position of the design in its batch.
+    pub design: usize,
+    /// Index of the scenario in [`ProblemSpec::scenarios`].
+    pub scenario: usize,
+    /// The design's variables.
+    pub x: Vec<f64>,
+    /// One value per plan probe (objectives' outputs, then constraints' not read
+    /// already), or why it failed.
+    pub values: Result<Vec<f64>, String>,
+}
+
+/// A design's objectives (in the optimizer's sense: maximised ones negated) and
+/// normalised constraint values ([`OutputConstraint::push_values`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct DesignValues {
+    /// One per objective.
+    pub objectives: Vec<f64>,
+    /// One per constraint bound; feasible when all are `<= 0`.
+    pub constraints: Vec<f64>,
 }
 
 /// See the module documentation.
@@ -87,6 +145,11 @@ pub struct FmuProblem {
     bounds: Vec<(f64, f64)>,
     evaluator: Box<dyn Evaluator>,
     failures: Mutex<FailureLog>,
+    /// The probe each constraint reads.
+    constraint_probes: Vec<usize>,
+    /// With `--per-scenario`: every scenario's values since the last
+    /// [`take_scenario_records`](Self::take_scenario_records).
+    scenario_records: Option<Mutex<Vec<ScenarioRecord>>>,
 }
 
 impl std::fmt::Debug for FmuProblem {
@@ -107,12 +170,41 @@ impl FmuProblem {
     /// The problem evaluated by any [`Evaluator`] that follows `spec.plan`.
     pub fn with_evaluator(spec: ProblemSpec, evaluator: Box<dyn Evaluator>) -> FmuProblem {
         let bounds = spec.design.iter().map(|d| (d.lower, d.upper)).collect();
+        let constraint_probes = spec
+            .constraints
+            .iter()
+            .map(|c| {
+                spec.plan
+                    .probes
+                    .iter()
+                    .position(|p| p.name == c.output && p.aggregate == c.aggregate)
+                    .expect("the plan reads every constraint's output")
+            })
+            .collect();
         FmuProblem {
+            constraint_probes,
             spec,
             bounds,
             evaluator,
             failures: Mutex::new(FailureLog::default()),
+            scenario_records: None,
         }
+    }
+
+    /// Keeps every scenario's values for [`take_scenario_records`](Self::take_scenario_records).
+    pub fn record_scenarios(mut self) -> FmuProblem {
+        self.scenario_records = Some(Mutex::new(Vec::new()));
+        self
+    }
+
+    /// The scenario values kept since the last call (empty unless
+    /// [`record_scenarios`](Self::record_scenarios) was asked for), in evaluation order.
+    pub fn take_scenario_records(&self) -> Vec<ScenarioRecord> {
+        self.scenario_records
+            .as_ref()
+            .map_or_else(Vec::new, |records| {
+                std::mem::take(&mut *records.lock().unwrap_or_else(|p| p.into_inner()))
+            })
     }
 
     /// The validated specification.
@@ -136,16 +228,139 @@ impl FmuProblem {
             .unwrap_or_else(|poisoned| poisoned.into_inner())
     }
 
-    fn check_finite(&self, values: Vec<f64>) -> Result<Vec<f64>, EvalError> {
-        match values.iter().position(|v| !v.is_finite()) {
-            None => Ok(values),
-            Some(k) => Err(EvalError {
-                message: format!(
-                    "objective `{}` is {}; the simulation probably diverged for this design",
-                    self.spec.objectives[k].label, values[k]
-                ),
-            }),
+    /// Evaluates every design on every scenario and reduces the scenarios' values to
+    /// objectives and constraint values; one result per design, in order.
+    pub fn evaluate_designs(&self, xs: &[Vec<f64>]) -> Vec<Result<DesignValues, EvalError>> {
+        let scenarios = &self.spec.scenarios.scenarios;
+        let jobs: Vec<Vec<f64>> = xs
+            .iter()
+            .flat_map(|x| {
+                scenarios.iter().map(move |s| {
+                    let mut job = Vec::with_capacity(x.len() + s.values.len());
+                    job.extend_from_slice(x);
+                    job.extend_from_slice(&s.values);
+                    job
+                })
+            })
+            .collect();
+        let results = self.evaluator.evaluate(&jobs);
+        let per_design = scenarios.len();
+        if let Some(records) = &self.scenario_records {
+            let mut records = records.lock().unwrap_or_else(|p| p.into_inner());
+            records.extend(results.iter().enumerate().map(|(job, r)| ScenarioRecord {
+                design: job / per_design,
+                scenario: job % per_design,
+                x: xs[job / per_design].clone(),
+                values: r.clone().map_err(|e| e.message),
+            }));
         }
+        let designs: Vec<Result<DesignValues, (EvalError, usize)>> = results
+            .chunks(per_design)
+            .map(|design| self.reduce(design))
+            .collect();
+        let mut failures = self.lock_failures();
+        designs
+            .into_iter()
+            .map(|design| {
+                design.map_err(|(error, failed)| {
+                    failures.record(&error.message, failed);
+                    error
+                })
+            })
+            .collect()
+    }
+
+    /// One design's statistics over its scenarios' results, or the first failure with
+    /// the number of failed scenarios.
+    fn reduce(
+        &self,
+        results: &[Result<Vec<f64>, EvalError>],
+    ) -> Result<DesignValues, (EvalError, usize)> {
+        let spec = &self.spec;
+        let declared = spec.scenarios.declared;
+        let mut first_failure = None;
+        let mut failed = 0;
+        for (s, result) in results.iter().enumerate() {
+            let problem = match result {
+                Err(error) => Some(error.message.clone()),
+                Ok(values) => values
+                    .iter()
+                    .position(|v| !v.is_finite())
+                    .map(|k| self.not_finite(k, values[k])),
+            };
+            if let Some(message) = problem {
+                failed += 1;
+                first_failure.get_or_insert_with(|| match declared {
+                    true => format!(
+                        "scenario {} ({}): {message}",
+                        s + 1,
+                        spec.scenarios.scenarios[s].label
+                    ),
+                    false => message,
+                });
+            }
+        }
+        if let Some(message) = first_failure {
+            let message = if failed > 1 {
+                format!(
+                    "{message} (and {} more of its scenarios failed)",
+                    failed - 1
+                )
+            } else {
+                message
+            };
+            return Err((EvalError { message }, failed));
+        }
+        let mut column = Vec::with_capacity(results.len());
+        let mut statistic_of = |probe: usize, statistic: Statistic| {
+            column.clear();
+            column.extend(results.iter().map(|r| match r {
+                Ok(values) => values[probe],
+                Err(_) => unreachable!("failures returned above"),
+            }));
+            statistic.of(&column)
+        };
+        let objectives = spec
+            .objectives
+            .iter()
+            .enumerate()
+            .map(|(k, o)| {
+                let value = statistic_of(k, o.statistic);
+                match o.sense {
+                    Sense::Minimize => value,
+                    Sense::Maximize => -value,
+                }
+            })
+            .collect();
+        let mut constraints = Vec::new();
+        for (c, &probe) in spec.constraints.iter().zip(&self.constraint_probes) {
+            let value = statistic_of(probe, c.statistic);
+            c.push_values(value, &mut constraints);
+        }
+        Ok(DesignValues {
+            objectives,
+            constraints,
+        })
+    }
+
+    fn not_finite(&self, probe: usize, value: f64) -> String {
+        let (what, label) = match self.spec.objectives.get(probe) {
+            Some(o) => ("objective", o.label.as_str()),
+            None => (
+                "constraint output",
+                self.spec.plan.probes[probe].name.as_str(),
+            ),
+        };
+        format!("{what} `{label}` is {value}; the simulation probably diverged for this design")
+    }
+
+    /// The names of the constraint values, one per bound.
+    pub fn constraint_value_names(&self) -> Vec<String> {
+        self.spec
+            .constraints
+            .iter()
+            .flat_map(OutputConstraint::value_names)
+            .collect()
     }
 }
 
@@ -186,17 +401,19 @@ impl Problem for FmuProblem {
         self.spec.design.iter().map(|d| d.unit.clone()).collect()
     }
 
+    fn maximized(&self) -> Vec<bool> {
+        self.spec
+            .objectives
+            .iter()
+            .map(|o| o.sense == Sense::Maximize)
+            .collect()
+    }
+
     fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>> {
-        let results: Vec<Result<Vec<f64>, EvalError>> = self
-            .evaluator
-            .evaluate(xs)
+        // TODO(merge): Evaluation with constraints.
+        self.evaluate_designs(xs)
             .into_iter()
-            .map(|r| r.and_then(|values| self.check_finite(values)))
-            .collect();
-        let mut failures = self.lock_failures();
-        for error in results.iter().filter_map(|r| r.as_ref().err()) {
-            failures.record(&error.message);
-        }
-        results
+            .map(|r| r.map(|d| d.objectives))
+            .collect()
     }
 }

@@ -1,11 +1,14 @@
 //! Optimising any FMI 2.0 Co-Simulation FMU: experiment configurations and presets
-//! ([`config`], [`presets`]), the FMU-backed problem ([`fmu_problem`]), evaluation in
+//! ([`config`], [`presets`]), the FMU-backed problem ([`fmu_problem`]) with its
+//! scenarios ([`scenarios`]), statistics over them ([`statistic`]) and output
+//! constraints ([`constraint`]), evaluation in
 //! threads ([`pool`]) or child processes ([`isolate`]), the run directory ([`run_dir`])
 //! with its typed result tables ([`table`]) and event stream ([`events`]), the
 //! trade-off point ([`tradeoff`]), plots ([`plots`]) and atomic file writing
 //! ([`output`]). Nothing here knows the paper; that is [`crate::paper`].
 
 pub mod config;
+pub mod constraint;
 pub mod events;
 pub mod fmu_problem;
 pub mod isolate;
@@ -14,5 +17,7 @@ pub mod plots;
 pub mod pool;
 pub mod presets;
 pub mod run_dir;
+pub mod scenarios;
+pub mod statistic;
 pub mod table;
 pub mod tradeoff;

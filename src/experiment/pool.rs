@@ -139,9 +139,11 @@ pub enum PlanError {
     },
     /// Only outputs are read as results.
     #[error(
-        "`{name}` has causality {causality:?}, not output, so it cannot be an objective; use one of the model's outputs ({outputs})"
+        "`{name}` has causality {causality:?}, not output, so it cannot be {role}; use one of the model's outputs ({outputs})"
     )]
     NotAnOutput {
+        /// `an objective`, `a constraint`.
+        role: &'static str,
         /// The name.
         name: String,
         /// Its causality.
@@ -265,9 +267,24 @@ impl Probe {
         name: &str,
         aggregate: Aggregate,
     ) -> Result<Probe, PlanError> {
-        let variable = lookup(model, name, "objective")?;
+        Self::output_for(model, name, aggregate, "objective")
+    }
+
+    /// As [`output`](Self::output), naming the role (`objective`, `constraint`) in errors.
+    pub fn output_for(
+        model: &ModelDescription,
+        name: &str,
+        aggregate: Aggregate,
+        role: &'static str,
+    ) -> Result<Probe, PlanError> {
+        let variable = lookup(model, name, role)?;
         if variable.causality != Causality::Output {
             return Err(PlanError::NotAnOutput {
+                role: if role == "constraint" {
+                    "a constraint"
+                } else {
+                    "an objective"
+                },
                 name: name.to_owned(),
                 causality: variable.causality,
                 outputs: names_with(model, Causality::Output),

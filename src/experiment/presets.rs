@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 /// Name and TOML text of every built-in preset.
-pub const PRESETS: [(&str, &str); 6] = [
+pub const PRESETS: [(&str, &str); 9] = [
     (
         "paper-acc-v1",
         include_str!("../../presets/paper-acc-v1.toml"),
@@ -22,6 +22,18 @@ pub const PRESETS: [(&str, &str); 6] = [
         include_str!("../../presets/paper-acc-d2.toml"),
     ),
     ("paper-5obj", include_str!("../../presets/paper-5obj.toml")),
+    (
+        "paper-5obj-robust",
+        include_str!("../../presets/paper-5obj-robust.toml"),
+    ),
+    (
+        "paper-5obj-robust-q95",
+        include_str!("../../presets/paper-5obj-robust-q95.toml"),
+    ),
+    (
+        "paper-5obj-robust-constrained",
+        include_str!("../../presets/paper-5obj-robust-constrained.toml"),
+    ),
     (
         "comfort-holding",
         include_str!("../../presets/comfort-holding.toml"),

@@ -10,11 +10,19 @@
 //!   objectives by name, `rank` (0 = non-dominated), `crowding`;
 //! - `population.csv`: every generation's population after survival (generation 0 is
 //!   the evaluated initial sample): `generation`, `individual`, variables, objectives,
-//!   `rank`, `crowding`; 80 x 241 rows for the paper runs. Failed evaluations have empty
-//!   objective cells;
+//!   (`violation`, for problems with constraints), `rank`, `crowding`; 80 x 241 rows for
+//!   the paper runs. Failed evaluations have empty objective cells. Objectives are shown
+//!   in the user's sense: a maximised objective is written as the FMU gives it, not as
+//!   the optimizer's negation;
 //! - `history.csv`: one row per generation: evaluations, failures, `F`, diversity, the
 //!   fuzzy controller's memberships and rule firing strengths, hypervolume, elapsed
 //!   seconds (cumulative across resumes);
+//! - `evaluations.csv` (FMU runs with `--per-scenario`): every design's values on every
+//!   scenario: `generation`, `design` (its position in the generation's batch),
+//!   `scenario`, `scenario_label`, variables, one column per output read (the
+//!   objectives', then the constraints' not read already; `<output>` or
+//!   `<aggregate>_<output>`, as the FMU gives it per scenario, before any statistic or
+//!   change of sense) and `error`;
 //! - `tradeoff.json`: the trade-off point of the final first front ([`super::tradeoff`]);
 //! - `front.svg`: the final population in the plane of the first two objectives, first
 //!   front coloured, trade-off point marked; `history.svg`: F, diversity and
@@ -34,7 +42,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
-use super::fmu_problem::FailureLog;
+use super::fmu_problem::{FailureLog, FmuProblem, ProblemSpec};
 use super::output::{ensure_directory, write_json_atomically};
 use super::plots::{
     FrontPlot, HistoryPoint, NamedPoint, axis_label, front_plot_svg, history_plot_svg, write_svg,
@@ -44,7 +52,7 @@ use super::tradeoff::{Tradeoff, tradeoff_point};
 use crate::optim::fuzzy::{FuzzyState, INPUT_SETS};
 use crate::optim::observer::{Finish, GenerationSnapshot, Observer, ObserverError, RunView};
 use crate::optim::population::{Individual, first_front};
-use crate::optim::problem::Problem;
+use crate::optim::problem::{Problem, in_user_sense};
 use crate::optim::run::{Checkpoint, RunConfig};
 
 /// File names inside a run directory.
@@ -61,6 +69,8 @@ pub mod files {
     pub const HISTORY: &str = "history.csv";
     /// The trade-off point.
     pub const TRADEOFF: &str = "tradeoff.json";
+    /// Every design on every scenario (`--per-scenario`).
+    pub const EVALUATIONS: &str = "evaluations.csv";
     /// The runner's state.
     pub const CHECKPOINT: &str = "checkpoint.json";
     /// The front in the first two objectives' plane.
@@ -117,6 +127,52 @@ pub struct RunRecord {
     pub final_hypervolume: Option<f64>,
     /// IGD of the final first front, for benchmarks with a known front.
     pub final_igd: Option<f64>,
+    /// What an FMU problem's objectives and constraints are: outputs, aggregates,
+    /// statistics over the scenarios, senses and limits, and the scenarios.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub problem_spec: Option<SpecRecord>,
+}
+
+/// The part of an FMU problem's specification that `run.json` records.
+#[derive(Clone, Debug, Serialize)]
+pub struct SpecRecord {
+    /// Objectives with their statistic and sense.
+    pub objectives: Vec<super::fmu_problem::Objective>,
+    /// Output constraints with their statistic and limits.
+    pub constraints: Vec<super::constraint::OutputConstraint>,
+    /// Number of scenarios each design is evaluated on.
+    pub scenario_count: usize,
+    /// Parameters the scenarios set.
+    pub scenario_parameters: Vec<String>,
+    /// The scenarios' labels, in evaluation order.
+    pub scenario_labels: Vec<String>,
+    /// Feasible members of the final population (problems with constraints).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub final_feasible: Option<usize>,
+}
+
+impl SpecRecord {
+    /// The record of `spec`.
+    pub fn of(spec: &ProblemSpec) -> SpecRecord {
+        SpecRecord {
+            objectives: spec.objectives.clone(),
+            constraints: spec.constraints.clone(),
+            scenario_count: spec.scenarios.len(),
+            scenario_parameters: spec
+                .scenarios
+                .parameters
+                .iter()
+                .map(|p| p.name.clone())
+                .collect(),
+            scenario_labels: spec
+                .scenarios
+                .scenarios
+                .iter()
+                .map(|s| s.label.clone())
+                .collect(),
+            final_feasible: None,
+        }
+    }
 }
 
 /// What `run.json` says of a run besides what the driver knows.
@@ -146,6 +202,9 @@ struct RunCheckpoint {
 struct TableLengths {
     history: u64,
     population: u64,
+    /// `evaluations.csv`, for runs with `--per-scenario`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    evaluations: Option<u64>,
 }
 
 /// `tradeoff.json`.
@@ -175,6 +234,8 @@ pub struct RunDirectory<'a> {
     /// Elapsed seconds before this session (from the kept history).
     elapsed_before: f64,
     resumed_from: Option<usize>,
+    /// `evaluations.csv` and the problem whose scenario values it holds.
+    evaluations: Option<(AppendTable, &'a FmuProblem)>,
 }
 
 impl<'a> RunDirectory<'a> {
@@ -198,7 +259,32 @@ impl<'a> RunDirectory<'a> {
             history_points: Vec::new(),
             elapsed_before: 0.0,
             resumed_from: None,
+            evaluations: None,
         })
+    }
+
+    /// Also writes `evaluations.csv`: every scenario's values of every design `problem`
+    /// evaluates, which must be made with [`FmuProblem::record_scenarios`]. On a resumed
+    /// run the table is cut back to the checkpoint, like the others.
+    pub fn with_scenario_values(mut self, problem: &'a FmuProblem) -> anyhow::Result<Self> {
+        let path = self.file(files::EVALUATIONS);
+        let header = evaluations_header(problem);
+        let table = match self.resumed_from {
+            None => AppendTable::create(&path, &header)?,
+            Some(_) => {
+                let checkpoint = read_checkpoint(&self.dir)?;
+                let length = checkpoint.tables.evaluations.with_context(|| {
+                    format!(
+                        "{} has no {}: the run was started without --per-scenario; resume it without that option",
+                        self.dir.display(),
+                        files::EVALUATIONS
+                    )
+                })?;
+                AppendTable::resume(&path, &header, length)?
+            }
+        };
+        self.evaluations = Some((table, problem));
+        Ok(self)
     }
 
     /// Continues the run in `dir` from its checkpoint: keeps the rows written up to it
@@ -229,7 +315,14 @@ impl<'a> RunDirectory<'a> {
             elapsed_before: kept.last().map_or(0.0, |row| row.elapsed_s),
             history_points: kept.iter().map(HistoryReadBack::point).collect(),
             resumed_from: Some(generation),
+            evaluations: None,
         })
+    }
+
+    /// True when the run in `dir` writes `evaluations.csv` (it was started with
+    /// `--per-scenario`).
+    pub fn has_scenario_values(dir: &Path) -> anyhow::Result<bool> {
+        Ok(read_checkpoint(dir)?.tables.evaluations.is_some())
     }
 
     /// Reads the runner's checkpoint of a run directory.
@@ -251,6 +344,19 @@ impl<'a> RunDirectory<'a> {
     /// starts from is in the tables already.
     fn record(&mut self, view: &RunView<'_>) -> Result<(), ObserverError> {
         let snapshot = view.snapshot;
+        if let Some((table, problem)) = &mut self.evaluations {
+            // Drained every generation, so that a resumed generation's values (there are
+            // none: it is not evaluated again) never mix with the next one's.
+            for record in problem.take_scenario_records() {
+                let label = &problem.spec().scenarios.scenarios[record.scenario].label;
+                table.push(EvaluationRow::of(
+                    snapshot.generation,
+                    &record,
+                    label,
+                    problem,
+                ))?;
+            }
+        }
         if view.seen_before_resume() {
             return Ok(());
         }
@@ -261,7 +367,7 @@ impl<'a> RunDirectory<'a> {
             self.population.push(PopulationRow {
                 generation: snapshot.generation,
                 individual: index,
-                member: MemberCells::of(individual, view.problem.n_objectives()),
+                member: MemberCells::of(individual, view.problem),
             })?;
         }
         Ok(())
@@ -293,14 +399,15 @@ impl<'a> RunDirectory<'a> {
         let variable_names = view.problem.variable_names();
         let objective_names = view.problem.objective_names();
         let chosen = front[choice.index];
+        let shown = in_user_sense(view.problem, &objectives[choice.index]);
         let record = TradeoffRecord {
             front_size: front.len(),
             design: names_to_values(&variable_names, &chosen.x),
-            objectives: names_to_values(&objective_names, &objectives[choice.index]),
+            objectives: names_to_values(&objective_names, &shown),
             choice,
         };
         write_json_atomically(&self.file(files::TRADEOFF), &record)?;
-        Ok(Some(objectives[record.choice.index].clone()))
+        Ok(Some(shown))
     }
 
     fn record_of(&self, view: &RunView<'_>, finish: &Finish) -> RunRecord {
@@ -324,6 +431,7 @@ impl<'a> RunDirectory<'a> {
             evaluations_per_second: finish.session_evaluations as f64 / wall_seconds.max(1e-9),
             final_hypervolume: snapshot.hypervolume,
             final_igd: None,
+            problem_spec: None,
         };
         (self.extras)(view, &mut record);
         record
@@ -345,6 +453,10 @@ impl Observer for RunDirectory<'_> {
         let tables = TableLengths {
             history: self.history.flush()?,
             population: self.population.flush()?,
+            evaluations: match &mut self.evaluations {
+                Some((table, _)) => Some(table.flush()?),
+                None => None,
+            },
         };
         let file = RunCheckpoint {
             run: checkpoint.clone(),
@@ -414,7 +526,10 @@ pub fn front_plot(
     }
     let units = problem.objective_units();
     let label = |k: usize| axis_label(&names[k], units.get(k).and_then(Option::as_deref));
-    let plane = |f: &[f64]| (f[0], f[1]);
+    let plane = |f: &[f64]| {
+        let f = in_user_sense(problem, f);
+        (f[0], f[1])
+    };
     let (mut first, mut dominated) = (Vec::new(), Vec::new());
     for individual in population {
         if let Some(f) = individual.objectives() {
@@ -466,12 +581,15 @@ struct MemberCells {
 }
 
 impl MemberCells {
-    fn of(individual: &Individual, n_objectives: usize) -> MemberCells {
+    fn of(individual: &Individual, problem: &dyn Problem) -> MemberCells {
         MemberCells {
             x: individual.x.iter().map(|&v| Num(v)).collect(),
             objectives: match individual.objectives() {
-                Some(f) => f.iter().map(|&v| Cell(Some(v))).collect(),
-                None => vec![Cell(None); n_objectives],
+                Some(f) => in_user_sense(problem, f)
+                    .into_iter()
+                    .map(|v| Cell(Some(v)))
+                    .collect(),
+                None => vec![Cell(None); problem.n_objectives()],
             },
             rank: individual.rank,
             crowding: Num(individual.crowding),
@@ -493,9 +611,57 @@ pub fn write_front(
     problem: &dyn Problem,
     population: &[Individual],
 ) -> anyhow::Result<()> {
-    let m = problem.n_objectives();
-    let rows = population.iter().map(|i| MemberCells::of(i, m));
+    let rows = population.iter().map(|i| MemberCells::of(i, problem));
     write_table(path, &individual_header(problem), rows)
+}
+
+fn evaluations_header(problem: &FmuProblem) -> Vec<String> {
+    let spec = problem.spec();
+    let mut header: Vec<String> = ["generation", "design", "scenario", "scenario_label"]
+        .map(String::from)
+        .to_vec();
+    header.extend(spec.design.iter().map(|d| d.name.clone()));
+    header.extend(spec.plan.probes.iter().map(|p| match p.aggregate {
+        super::pool::Aggregate::Fmu => p.name.clone(),
+        other => format!("{}_{}", super::config::aggregate_name(other), p.name),
+    }));
+    header.push("error".to_owned());
+    header
+}
+
+/// A row of `evaluations.csv`.
+#[derive(Serialize)]
+struct EvaluationRow<'r> {
+    generation: usize,
+    design: usize,
+    scenario: usize,
+    scenario_label: &'r str,
+    x: Vec<Num>,
+    values: Vec<Cell>,
+    error: Option<&'r str>,
+}
+
+impl<'r> EvaluationRow<'r> {
+    fn of(
+        generation: usize,
+        record: &'r super::fmu_problem::ScenarioRecord,
+        label: &'r str,
+        problem: &FmuProblem,
+    ) -> EvaluationRow<'r> {
+        let probes = problem.spec().plan.probes.len();
+        EvaluationRow {
+            generation,
+            design: record.design,
+            scenario: record.scenario,
+            scenario_label: label,
+            x: record.x.iter().map(|&v| Num(v)).collect(),
+            values: match &record.values {
+                Ok(values) => values.iter().map(|&v| Cell(Some(v))).collect(),
+                Err(_) => vec![Cell(None); probes],
+            },
+            error: record.values.as_ref().err().map(String::as_str),
+        }
+    }
 }
 
 /// The columns of `history.csv`.

@@ -45,8 +45,24 @@ pub trait Problem: Sync {
     fn objective_units(&self) -> Vec<Option<String>> {
         vec![None; self.n_objectives()]
     }
+    /// Which objectives the user maximises. The optimizer minimises every objective, so a
+    /// maximised one reaches it negated; files and screens show it in the user's sense
+    /// ([`in_user_sense`]).
+    fn maximized(&self) -> Vec<bool> {
+        vec![false; self.n_objectives()]
+    }
     /// Unit of each decision variable, where the problem knows one.
     fn variable_units(&self) -> Vec<Option<String>> {
         vec![None; self.bounds().len()]
     }
+}
+
+/// Objective values as the user reads them: maximised objectives negated back.
+pub fn in_user_sense(problem: &dyn Problem, objectives: &[f64]) -> Vec<f64> {
+    let maximized = problem.maximized();
+    objectives
+        .iter()
+        .zip(maximized.iter().chain(std::iter::repeat(&false)))
+        .map(|(&v, &max)| if max { -v } else { v })
+        .collect()
 }

@@ -40,7 +40,10 @@ fn spec_error(text: &str) -> String {
 
 #[test]
 fn the_presets_resolve_against_the_fmu() {
-    for name in mfde::experiment::presets::preset_names() {
+    let single_road = mfde::experiment::presets::preset_names()
+        .into_iter()
+        .filter(|name| !name.contains("robust"));
+    for name in single_road {
         let config = ExperimentConfig::parse(preset(name).expect("preset"), name).expect("parses");
         let spec = config.problem_spec(&model()).expect("valid");
         assert_eq!(spec.design.len(), 7);

@@ -6,6 +6,7 @@
 mod dependencies;
 mod experiment_config;
 mod experiment_pool;
+mod experiment_robust;
 mod fmi_instance;
 mod fmi_model_description_proptest;
 mod fuzz_model_description;
