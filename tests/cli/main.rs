@@ -5,6 +5,7 @@
 
 mod bench_cli;
 mod experiment_optimize;
+mod experiment_robust;
 mod fmi_cli;
 mod fmi_pythonfmu;
 mod fmi_vehicle;
