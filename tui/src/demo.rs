@@ -121,6 +121,7 @@ fn population(front: &[FrontMember]) -> Vec<RankedPoint> {
     let first = front.iter().map(|m| RankedPoint {
         objectives: m.objectives.clone(),
         rank: 0,
+        feasible: true,
     });
     let dominated = (0..DOMINATED).map(|k| {
         let base = &front[(k * 7) % FRONT_SIZE].objectives;
@@ -134,6 +135,7 @@ fn population(front: &[FrontMember]) -> Vec<RankedPoint> {
         RankedPoint {
             objectives: base.iter().zip(worse).map(|(b, w)| b + w).collect(),
             rank: 1 + k % 4,
+            feasible: true,
         }
     });
     first.chain(dominated).collect()

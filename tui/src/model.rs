@@ -102,6 +102,9 @@ pub struct RankedPoint {
     pub objectives: Vec<f64>,
     /// Non-domination rank; 0 is the first front.
     pub rank: usize,
+    /// False when the design violates a constraint; the first front of a constrained
+    /// run holds feasible designs only, unless none is feasible.
+    pub feasible: bool,
 }
 
 /// A member of the first front with its design.

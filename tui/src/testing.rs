@@ -114,6 +114,36 @@ mod screens {
     }
 
     #[test]
+    fn infeasible_designs_are_drawn_apart_and_counted() {
+        let mut app = app(80, 24);
+        let mut last = snapshot(GENERATION + 1);
+        let dominated: Vec<usize> = (0..last.population.len())
+            .filter(|&i| last.population[i].rank > 0)
+            .take(3)
+            .collect();
+        for &i in &dominated {
+            last.population[i].feasible = false;
+        }
+        app.apply(UiEvent::Snapshot(Box::new(last)));
+        let app = showing(app, Panel::Fronts);
+        let text = screen(&app);
+        assert!(text.contains("infeasible 3"), "{text}");
+        // Drawn in their own colour.
+        let (width, height) = app.terminal_size;
+        let mut terminal = Terminal::new(TestBackend::new(width, height)).expect("backend");
+        terminal.draw(|frame| ui::draw(frame, &app)).expect("draw");
+        let buffer: &Buffer = terminal.backend().buffer();
+        let red = buffer
+            .content()
+            .iter()
+            .filter(|cell| cell.fg == crate::theme::INFEASIBLE && cell.symbol() != " ")
+            .count();
+        assert!(red >= 2, "the legend mark and at least one point: {red}");
+        // Without infeasible designs the legend does not mention them.
+        assert!(!screen(&showing(super::app(80, 24), Panel::Fronts)).contains("infeasible"));
+    }
+
+    #[test]
     fn design_without_its_response_says_it_is_waiting() {
         let mut app = app(80, 24);
         app.panel = Panel::Design;

@@ -25,6 +25,8 @@ pub const DIVERSITY: Color = Color::LightBlue;
 pub const HYPERVOLUME: Color = Color::LightGreen;
 /// Failures and errors.
 pub const FAILURE: Color = Color::LightRed;
+/// Designs that violate a constraint.
+pub const INFEASIBLE: Color = Color::Red;
 /// The empty part of bars and gauges.
 pub const TRACK: Color = Color::Rgb(28, 30, 36);
 /// Low, Medium, High of the fuzzy inputs.

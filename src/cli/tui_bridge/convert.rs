@@ -98,6 +98,7 @@ pub fn snapshot(snapshot: &GenerationSnapshot, trade_off: Option<usize>) -> View
             objectives.as_ref().map(|objectives| RankedPoint {
                 objectives: objectives.clone(),
                 rank,
+                feasible: true,
             })
         })
         .collect();

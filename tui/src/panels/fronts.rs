@@ -73,15 +73,32 @@ fn render_points(
     plane: (usize, usize),
     buf: &mut Buffer,
 ) {
+    let (dx, dy) = plot.dot_size();
     let split = |first: bool| -> Vec<(f64, f64)> {
         snapshot
             .population
             .iter()
-            .filter(|p| (p.rank == 0) == first)
+            .filter(|p| p.feasible && (p.rank == 0) == first)
             .filter_map(|p| point_in_plane(&p.objectives, plane))
             .collect()
     };
-    let (dx, dy) = plot.dot_size();
+    // Designs that violate a constraint: a cross of dots in their own colour, apart from
+    // feasible designs by shape as well as colour.
+    let infeasible: Vec<(f64, f64)> = snapshot
+        .population
+        .iter()
+        .filter(|p| !p.feasible)
+        .filter_map(|p| point_in_plane(&p.objectives, plane))
+        .flat_map(|(x, y)| {
+            [
+                (x, y),
+                (x - dx, y - dy),
+                (x + dx, y + dy),
+                (x - dx, y + dy),
+                (x + dx, y - dy),
+            ]
+        })
+        .collect();
     // First-front points are 2x2 dots, dominated ones single dots: the front stands out
     // by shape too, for monochrome terminals and colour-blind eyes.
     let front: Vec<(f64, f64)> = split(true)
@@ -93,6 +110,11 @@ fn render_points(
         ctx.draw(&Points {
             coords: &dominated,
             color: theme::MUTED,
+        });
+        ctx.layer();
+        ctx.draw(&Points {
+            coords: &infeasible,
+            color: theme::INFEASIBLE,
         });
         // A new layer so a front dot never shares a cell colour with a dominated one.
         ctx.layer();
@@ -213,14 +235,26 @@ fn markers(
 }
 
 fn render_legend(app: &App, snapshot: &GenerationSnapshot, area: Rect, buf: &mut Buffer) {
-    let front = snapshot.population.iter().filter(|p| p.rank == 0).count();
-    let dominated = snapshot.population.len() - front;
+    let infeasible = snapshot.population.iter().filter(|p| !p.feasible).count();
+    let front = snapshot
+        .population
+        .iter()
+        .filter(|p| p.feasible && p.rank == 0)
+        .count();
+    let dominated = snapshot.population.len() - front - infeasible;
     let mut spans = vec![
         Span::styled("⠛ ", Style::new().fg(theme::FRONT)),
         Span::styled(format!("first front {front}  "), theme::text()),
         Span::styled("⠂ ", theme::muted()),
         Span::styled(format!("dominated {dominated}  "), theme::text()),
     ];
+    if infeasible > 0 {
+        spans.push(Span::styled("⠕ ", Style::new().fg(theme::INFEASIBLE)));
+        spans.push(Span::styled(
+            format!("infeasible {infeasible}  "),
+            theme::text(),
+        ));
+    }
     if !app.problem.literature.is_empty() {
         spans.push(Span::styled(
             format!("{LITERATURE_MARK} "),
