@@ -35,7 +35,8 @@ pub struct RunArgs {
     /// Built-in experiment on the vehicle FMU: paper-acc-v1, paper-acc-v2, paper-acc-d1,
     /// paper-acc-d2, paper-5obj (the paper's), paper-5obj-robust (the mean over roads
     /// 1-16), paper-5obj-robust-q95, paper-5obj-robust-constrained (rattle space <= 5 cm),
-    /// comfort-holding (ISO 2631-1 comfort against dynamic tyre load).
+    /// comfort-holding (ISO 2631-1 comfort against dynamic tyre load, rattle space <= 5 cm),
+    /// comfort-holding-robust (the same over roads 1-16).
     #[arg(long, conflicts_with_all = ["config", "problem", "resume"])]
     pub preset: Option<String>,
     /// Experiment configuration file (TOML; see `mfde optimize --print-config paper-5obj`).

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 /// Name and TOML text of every built-in preset.
-pub const PRESETS: [(&str, &str); 9] = [
+pub const PRESETS: [(&str, &str); 10] = [
     (
         "paper-acc-v1",
         include_str!("../../presets/paper-acc-v1.toml"),
@@ -37,6 +37,10 @@ pub const PRESETS: [(&str, &str); 9] = [
     (
         "comfort-holding",
         include_str!("../../presets/comfort-holding.toml"),
+    ),
+    (
+        "comfort-holding-robust",
+        include_str!("../../presets/comfort-holding-robust.toml"),
     ),
 ];
 
