@@ -603,6 +603,8 @@ pub fn aggregate_name(aggregate: Aggregate) -> &'static str {
         Aggregate::Min => "min",
         Aggregate::Max => "max",
         Aggregate::Final => "final",
+        Aggregate::Rmse => "rmse",
+        Aggregate::Mae => "mae",
     }
 }
 

@@ -56,7 +56,8 @@ pub enum IsolateError {
 struct PlanByName {
     fixed: Vec<(String, u64)>,
     inputs: Vec<String>,
-    probes: Vec<(String, Aggregate)>,
+    /// Name, aggregate and reference samples (as bits) of each probe.
+    probes: Vec<(String, Aggregate, Option<Vec<u64>>)>,
     stop_time: u64,
     step: u64,
 }
@@ -73,7 +74,11 @@ impl PlanByName {
             probes: plan
                 .probes
                 .iter()
-                .map(|p| (p.name.clone(), p.aggregate))
+                .map(|p| {
+                    let samples = p.reference_samples.as_deref();
+                    let bits = samples.map(|r| r.iter().map(|v| v.to_bits()).collect());
+                    (p.name.clone(), p.aggregate, bits)
+                })
                 .collect(),
             stop_time: plan.stop_time.to_bits(),
             step: plan.step.to_bits(),
@@ -97,8 +102,13 @@ impl PlanByName {
             probes: self
                 .probes
                 .iter()
-                .map(|(name, aggregate)| {
-                    Probe::output(model, name, *aggregate).map_err(|e| e.to_string())
+                .map(|(name, aggregate, bits)| {
+                    let mut probe =
+                        Probe::output(model, name, *aggregate).map_err(|e| e.to_string())?;
+                    probe.reference_samples = bits
+                        .as_ref()
+                        .map(|bits| bits.iter().map(|b| f64::from_bits(*b)).collect());
+                    Ok::<_, String>(probe)
                 })
                 .collect::<Result<_, _>>()?,
             stop_time: f64::from_bits(self.stop_time),

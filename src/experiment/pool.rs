@@ -67,15 +67,26 @@ pub enum Aggregate {
     Max,
     /// The value at `stop_time` after stepping at the communication step.
     Final,
+    /// `sqrt(mean (y - r)^2)` over the communication points, `r` the probe's reference
+    /// samples (a measured series interpolated onto the same points).
+    Rmse,
+    /// `mean |y - r|` over the communication points, as [`Rmse`](Aggregate::Rmse).
+    Mae,
 }
 
 impl Aggregate {
     /// Names accepted in configuration files.
-    pub const NAMES: [&'static str; 6] = ["fmu", "peak", "rms", "min", "max", "final"];
+    pub const NAMES: [&'static str; 8] =
+        ["fmu", "peak", "rms", "min", "max", "final", "rmse", "mae"];
 
     /// True when the master must step at the communication step to compute it.
     pub fn needs_steps(self) -> bool {
         self != Aggregate::Fmu
+    }
+
+    /// True when it compares the output with reference samples (calibration).
+    pub fn needs_reference(self) -> bool {
+        matches!(self, Aggregate::Rmse | Aggregate::Mae)
     }
 }
 
@@ -110,6 +121,11 @@ pub struct Probe {
     pub reference: ValueReference,
     /// How it becomes one number (ignored by [`FmuPool::time_series`]).
     pub aggregate: Aggregate,
+    /// The reference value at every communication point ([`communication_points`]),
+    /// for [`Aggregate::Rmse`] and [`Aggregate::Mae`] only; shared, not copied, by the
+    /// workers. Not serialised: it is data read from the reference file, not settings.
+    #[serde(skip)]
+    pub reference_samples: Option<Arc<[f64]>>,
 }
 
 /// Why a name cannot be used the way a plan asks.
@@ -168,6 +184,16 @@ pub enum PlanError {
         stop_time: f64,
         /// Communication step, s.
         step: f64,
+    },
+    /// `rmse` or `mae` without reference samples, or samples for another aggregate.
+    #[error(
+        "output `{name}`: {problem}; give reference samples exactly when the aggregate is rmse or mae"
+    )]
+    Reference {
+        /// The probe's output.
+        name: String,
+        /// What is wrong.
+        problem: String,
     },
     /// The FMU allows only one instance per process but several threads were asked for.
     #[error(
@@ -284,6 +310,7 @@ impl Probe {
             name: name.to_owned(),
             reference: variable.value_reference,
             aggregate,
+            reference_samples: None,
         })
     }
 }
@@ -321,12 +348,53 @@ impl Plan {
                 });
             }
         }
+        let points = communication_points(self.stop_time, self.step).count();
+        for probe in &self.probes {
+            let problem = match (&probe.reference_samples, probe.aggregate.needs_reference()) {
+                (None, true) => format!("aggregate {:?} has no reference samples", probe.aggregate),
+                (Some(_), false) => {
+                    format!("aggregate {:?} takes no reference samples", probe.aggregate)
+                }
+                (Some(samples), true) if samples.len() != points => format!(
+                    "{} reference samples for {points} communication points",
+                    samples.len()
+                ),
+                _ => continue,
+            };
+            return Err(PlanError::Reference {
+                name: probe.name.clone(),
+                problem,
+            });
+        }
         Ok(())
     }
 
     fn needs_steps(&self) -> bool {
         self.probes.iter().any(|p| p.aggregate.needs_steps())
     }
+}
+
+/// The communication points of a stepped evaluation, s: 0 (after initialisation), then
+/// every `step` up to `stop_time`, the last step shortened to end at `stop_time`. This is
+/// the grid of [`FmuPool::time_series`] and of the stepped aggregates, and the grid a
+/// reference series is interpolated onto.
+pub fn communication_points(stop_time: f64, step: f64) -> impl Iterator<Item = f64> {
+    let mut t = 0.0;
+    let mut k = 0u64;
+    std::iter::once(0.0).chain(std::iter::from_fn(move || {
+        if t >= stop_time {
+            return None;
+        }
+        k += 1;
+        // From the step index, not by summing, so no round-off drift over long runs;
+        // a remainder below a millionth of a step is merged into the last step.
+        let mut next = (k as f64 * step).min(stop_time);
+        if stop_time - next <= step * 1e-6 {
+            next = stop_time;
+        }
+        t = next;
+        Some(t)
+    }))
 }
 
 /// Sampled outputs of one evaluation at `t = 0` (after initialisation) and every
@@ -560,6 +628,9 @@ struct Accumulator {
     min: f64,
     max: f64,
     last: f64,
+    /// Sums of `(y - r)^2` and `|y - r|` against the reference samples, if any.
+    sum_of_squared_errors: f64,
+    sum_of_absolute_errors: f64,
     samples: usize,
 }
 
@@ -570,15 +641,24 @@ impl Accumulator {
         min: f64::INFINITY,
         max: f64::NEG_INFINITY,
         last: f64::NAN,
+        sum_of_squared_errors: 0.0,
+        sum_of_absolute_errors: 0.0,
         samples: 0,
     };
 
-    fn add(&mut self, y: f64) {
+    /// Adds the next sample `y`; `reference` holds one value per communication point
+    /// (checked by `Plan::check`), so the sample's index is the count so far.
+    fn add(&mut self, y: f64, reference: Option<&[f64]>) {
         self.peak = self.peak.max(y.abs());
         self.sum_of_squares += y * y;
         self.min = self.min.min(y);
         self.max = self.max.max(y);
         self.last = y;
+        if let Some(reference) = reference {
+            let error = y - reference[self.samples];
+            self.sum_of_squared_errors += error * error;
+            self.sum_of_absolute_errors += error.abs();
+        }
         self.samples += 1;
     }
 
@@ -589,6 +669,8 @@ impl Accumulator {
             Aggregate::Min => self.min,
             Aggregate::Max => self.max,
             Aggregate::Fmu | Aggregate::Final => self.last,
+            Aggregate::Rmse => (self.sum_of_squared_errors / self.samples.max(1) as f64).sqrt(),
+            Aggregate::Mae => self.sum_of_absolute_errors / self.samples.max(1) as f64,
         }
     }
 }
@@ -691,8 +773,9 @@ impl Worker {
             &mut self.probe_values,
             stepped,
             |t, values| {
-                for (a, &v) in self.accumulators.iter_mut().zip(values) {
-                    a.add(v);
+                let accumulators = self.accumulators.iter_mut().zip(&plan.probes);
+                for ((a, probe), &v) in accumulators.zip(values) {
+                    a.add(v, probe.reference_samples.as_deref());
                 }
                 sample(t, values);
             },
@@ -744,15 +827,7 @@ fn run_instance(
     instance.get_real(probe_refs, probe_values)?;
     sample(0.0, probe_values);
     let mut t = 0.0;
-    let mut k = 0u64;
-    while t < plan.stop_time {
-        k += 1;
-        // From the step index, not by summing, so no round-off drift over long runs;
-        // a remainder below a millionth of a step is merged into the last step.
-        let mut next = (k as f64 * plan.step).min(plan.stop_time);
-        if plan.stop_time - next <= plan.step * 1e-6 {
-            next = plan.stop_time;
-        }
+    for next in communication_points(plan.stop_time, plan.step).skip(1) {
         instance.do_step(t, next - t, true)?;
         t = next;
         instance.get_real(probe_refs, probe_values)?;
