@@ -1,6 +1,7 @@
 //! Optimising any FMI 2.0 Co-Simulation FMU: experiment configurations and presets
 //! ([`config`], [`presets`]), the FMU-backed problem ([`fmu_problem`]), evaluation in
-//! threads ([`pool`]) or child processes ([`isolate`]), the run directory ([`run_dir`])
+//! threads ([`pool`]) or child processes ([`isolate`]), measured references for
+//! calibration objectives ([`reference`]), the run directory ([`run_dir`])
 //! with its typed result tables ([`table`]) and event stream ([`events`]), the
 //! trade-off point ([`tradeoff`]), plots ([`plots`]) and atomic file writing
 //! ([`output`]). Nothing here knows the paper; that is [`crate::paper`].
@@ -13,6 +14,7 @@ pub mod output;
 pub mod plots;
 pub mod pool;
 pub mod presets;
+pub mod reference;
 pub mod run_dir;
 pub mod table;
 pub mod tradeoff;
