@@ -19,9 +19,15 @@
 //!
 //! [[objective]]                     # minimised
 //! output = "peak_acc_seat"
-//! aggregate = "fmu"                 # fmu | peak | rms | min | max | final
+//! aggregate = "fmu"                 # fmu | peak | rms | min | max | final | rmse | mae
 //! label = "peak_acc_seat"           # optional column name
 //! unit = "m/s2"                     # optional; default: the FMU's unit
+//!
+//! [[objective]]                     # calibration: the error against a measurement
+//! output = "d_1"
+//! aggregate = "rmse"                # rmse | mae, over the communication points
+//! reference = "measured.csv"        # rmse and mae only; relative to the config file;
+//!                                   # columns `time` (or `t`) and `d_1` (docs/CALIBRATION.md)
 //!
 //! [optimizer]
 //! algorithm = "mfde-hv"             # mfde | mfde-plus | mfde-hv (the default) | nsga2 | gde3
@@ -41,7 +47,10 @@
 //! Every table rejects unknown keys, so a typo is an error that shows its line. Names
 //! are then checked against the model description: an unknown name lists the close
 //! names or all of them, a design variable must be a Real parameter whose bounds are
-//! ordered and inside the FMU's min/max, an objective must be a Real output.
+//! ordered and inside the FMU's min/max, an objective must be a Real output. A
+//! reference file is read, checked and interpolated onto the communication grid by
+//! [`problem_spec`](ExperimentConfig::problem_spec), so a bad one stops the run before
+//! any evaluation.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -51,6 +60,7 @@ use serde::{Deserialize, Serialize};
 use super::fmu_problem::{DesignVariable, Objective, ProblemSpec};
 use super::pool::{Aggregate, Plan, PlanError, Probe, Settable, SettableKind};
 use super::presets::{PresetError, preset};
+use super::reference::{Reference, ReferenceError};
 use crate::fmi::model_description::{ModelDescription, ScalarVariable};
 use crate::optim::algorithms::{AlgorithmConfig, MutationFactor};
 use crate::optim::operators::diversity::DiversityMeasure;
@@ -155,6 +165,10 @@ pub struct ObjectiveEntry {
     /// Unit for plots and tables.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub unit: Option<String>,
+    /// The measured series of `rmse` and `mae` (CSV with a time column and a column
+    /// named after the output); relative paths are relative to the config file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference: Option<PathBuf>,
 }
 
 /// How `F` is set, as written in TOML.
@@ -348,6 +362,34 @@ pub enum ConfigError {
     /// No built-in preset of that name.
     #[error(transparent)]
     Preset(#[from] PresetError),
+    /// `rmse` or `mae` without a measured series to compare with.
+    #[error(
+        "objective `{output}`: aggregate `{aggregate}` compares the output with a measurement but no `reference` is given; add `reference = \"measured.csv\"` (a CSV with a time column and a `{output}` column) to its [[objective]] entry"
+    )]
+    MissingReference {
+        /// The output.
+        output: String,
+        /// The aggregate's name.
+        aggregate: &'static str,
+    },
+    /// A `reference` for an aggregate that does not use it.
+    #[error(
+        "objective `{output}`: `reference` is only used by the aggregates rmse and mae, not by `{aggregate}`; set `aggregate = \"rmse\"` or `\"mae\"`, or remove `reference`"
+    )]
+    UnusedReference {
+        /// The output.
+        output: String,
+        /// The aggregate's name.
+        aggregate: &'static str,
+    },
+    /// A reference file that cannot be used.
+    #[error("[[objective]] `{label}`: {error}")]
+    Reference {
+        /// The objective's label.
+        label: String,
+        /// What is wrong with the file.
+        error: ReferenceError,
+    },
     /// The configuration file cannot be read.
     #[error("cannot read the configuration {}: {error}; check the path", path.display())]
     Read {
@@ -384,8 +426,13 @@ impl ExperimentConfig {
                     error,
                 })?;
                 let mut config = ExperimentConfig::parse(&text, &origin)?;
-                if let (Some(fmu), Some(dir)) = (&config.fmu.path, path.parent()) {
-                    config.fmu.path = Some(dir.join(fmu));
+                if let Some(dir) = path.parent() {
+                    let paths = config.objective.iter_mut().map(|o| &mut o.reference);
+                    for relative in std::iter::once(&mut config.fmu.path).chain(paths) {
+                        if let Some(path) = relative {
+                            *path = dir.join(&*path);
+                        }
+                    }
                 }
                 Ok((config, origin))
             }
@@ -463,6 +510,7 @@ impl ExperimentConfig {
         let mut objectives: Vec<Objective> = Vec::with_capacity(self.objective.len());
         for entry in &self.objective {
             Probe::output(model, &entry.output, entry.aggregate)?;
+            check_reference_given(entry)?;
             let label = entry
                 .label
                 .clone()
@@ -502,7 +550,7 @@ impl ExperimentConfig {
             .iter()
             .map(|d| Settable::parameter_for(model, &d.name, "design variable"))
             .collect::<Result<Vec<_>, _>>()?;
-        let probes = objectives
+        let mut probes = objectives
             .iter()
             .map(|o| Probe::output(model, &o.output, o.aggregate))
             .collect::<Result<Vec<_>, _>>()?;
@@ -518,6 +566,18 @@ impl ExperimentConfig {
             .step
             .or(experiment.and_then(|e| e.step_size))
             .unwrap_or(stop_time / 1000.0);
+        // `objectives` follow `self.objective`, one for one.
+        for ((probe, entry), objective) in probes.iter_mut().zip(&self.objective).zip(objectives) {
+            if let Some(path) = &entry.reference {
+                let samples = Reference::read(path, &entry.output)
+                    .and_then(|reference| reference.samples(stop_time, step))
+                    .map_err(|error| ConfigError::Reference {
+                        label: objective.label.clone(),
+                        error,
+                    })?;
+                probe.reference_samples = Some(samples);
+            }
+        }
         Ok(Plan {
             fixed,
             inputs,
@@ -584,6 +644,16 @@ impl ExperimentConfig {
 fn apply_option<T>(target: &mut T, value: Option<T>) {
     if let Some(value) = value {
         *target = value;
+    }
+}
+
+/// A reference exactly for the aggregates that compare with one.
+fn check_reference_given(entry: &ObjectiveEntry) -> Result<(), ConfigError> {
+    let (output, aggregate) = (entry.output.clone(), aggregate_name(entry.aggregate));
+    match (entry.aggregate.needs_reference(), entry.reference.is_some()) {
+        (true, false) => Err(ConfigError::MissingReference { output, aggregate }),
+        (false, true) => Err(ConfigError::UnusedReference { output, aggregate }),
+        _ => Ok(()),
     }
 }
 
