@@ -279,3 +279,134 @@ fn an_unreadable_configuration_file_is_named_in_the_error() {
     );
     assert!(err.contains("check the path"), "{err}");
 }
+
+const CALIBRATION: &str = r#"
+[simulation]
+stop_time = 1.0
+step = 0.01
+
+[[design]]
+name = "c_s1"
+
+[[objective]]
+output = "d_1"
+aggregate = "rmse"
+reference = "measured.csv"
+"#;
+
+/// The problem of `config` loaded from a file in a fresh directory holding `measured`
+/// as measured.csv (so the reference is found relative to the file), with that file's
+/// path.
+fn calibration_spec(
+    config: &str,
+    measured: &str,
+) -> (
+    Result<mfde::experiment::fmu_problem::ProblemSpec, String>,
+    std::path::PathBuf,
+) {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let measured_path = dir.path().join("measured.csv");
+    std::fs::write(&measured_path, measured).expect("write measured.csv");
+    let config_path = dir.path().join("calibration.toml");
+    std::fs::write(&config_path, config).expect("write config");
+    let (config, _) = ExperimentConfig::load(ConfigSource::File(&config_path)).expect("loads");
+    let reference = config.objective[0].reference.as_deref();
+    assert_eq!(
+        reference.and_then(std::path::Path::parent),
+        Some(dir.path())
+    );
+    let spec = config.problem_spec(&model()).map_err(|e| e.to_string());
+    (spec, measured_path)
+}
+
+#[test]
+fn a_calibration_objective_carries_its_reference_on_the_grid() {
+    // d_1 = t / 10 at the ends: linear, so the samples are t / 10 on the 0.01 s grid.
+    let (spec, _) = calibration_spec(CALIBRATION, "t,d_1\n0,0\n1,0.1\n");
+    let spec = spec.expect("valid");
+    assert_eq!(spec.objectives[0].label, "rmse_d_1");
+    assert_eq!(spec.objectives[0].unit.as_deref(), Some("m"));
+    let samples = spec.plan.probes[0]
+        .reference_samples
+        .as_deref()
+        .expect("samples");
+    assert_eq!(samples.len(), 101);
+    for (i, r) in samples.iter().enumerate() {
+        assert!((r - i as f64 / 1000.0).abs() < 1e-15, "{i}: {r}");
+    }
+}
+
+#[test]
+fn every_reference_file_problem_stops_the_configuration_with_the_fix() {
+    let cases: [(&str, &[&str]); 5] = [
+        (
+            "time,d_2\n0,0\n1,0\n",
+            &[
+                "no column `d_1`",
+                "its columns are: time, d_2",
+                "add the measured `d_1`",
+            ],
+        ),
+        (
+            "time,d_1\n0,0\n0.6,0\n0.4,0\n1,0\n",
+            &[
+                "line 4: time 0.4 does not follow 0.6",
+                "sort the rows by time",
+            ],
+        ),
+        (
+            "time,d_1\n0,0\n0.5,0\n",
+            &[
+                "covers [0, 0.5] s",
+                "[0, 1] s",
+                "give samples from 0 to at least 1 s",
+            ],
+        ),
+        (
+            "time,d_1\n0,0\n0.5,0.01 m\n1,0\n",
+            &[
+                "line 3, column `d_1`",
+                "`0.01 m` is not a finite number",
+                "write a number",
+            ],
+        ),
+        ("when,d_1\n0,0\n1,0\n", &["no time column", "`time` or `t`"]),
+    ];
+    for (measured, expected) in cases {
+        let (spec, path) = calibration_spec(CALIBRATION, measured);
+        let err = spec.expect_err(measured);
+        assert!(err.starts_with("[[objective]] `rmse_d_1`: "), "{err}");
+        assert!(
+            err.contains(&format!("reference {}", path.display())),
+            "{err}"
+        );
+        for part in expected {
+            assert!(err.contains(part), "{part:?} not in: {err}");
+        }
+    }
+    let (spec, _) = calibration_spec(&CALIBRATION.replace("measured.csv", "missing.csv"), "");
+    let err = spec.expect_err("no such file");
+    assert!(
+        err.contains("cannot read the reference") && err.contains("missing.csv"),
+        "{err}"
+    );
+}
+
+#[test]
+fn rmse_and_mae_need_a_reference_and_only_they_take_one() {
+    for aggregate in ["rmse", "mae"] {
+        let text = replace_once(CALIBRATION, "reference = \"measured.csv\"\n", "")
+            .replace("\"rmse\"", &format!("\"{aggregate}\""));
+        let err = spec_error(&text);
+        assert!(
+            err.contains(&format!("objective `d_1`: aggregate `{aggregate}`")),
+            "{err}"
+        );
+        assert!(err.contains("add `reference = \"measured.csv\"`"), "{err}");
+    }
+    let err = spec_error(&replace_once(CALIBRATION, "\"rmse\"", "\"peak\""));
+    assert!(
+        err.contains("not by `peak`") && err.contains("or remove `reference`"),
+        "{err}"
+    );
+}

@@ -1,5 +1,8 @@
 //! The evaluation pool on the real vehicle FMU: thread-count independence, stepped
-//! aggregates against the FMU's own, time series, per-job overrides and failures.
+//! aggregates against the FMU's own, time series, per-job overrides and failures, rmse
+//! and mae against reference samples.
+
+use std::sync::Arc;
 
 use mfde_test_support as common;
 
@@ -122,4 +125,75 @@ fn a_failing_job_reports_the_fmu_message_and_the_next_job_runs() {
     let results = pool.evaluate_jobs(&[vec![1.0], batch[0].clone()]);
     assert!(results[0].is_err());
     assert!(results[1].is_ok());
+}
+
+#[test]
+fn rmse_and_mae_compare_the_output_with_the_reference_at_every_point() {
+    let fmu = Fmu::open(&common::vehicle_fmu()).expect("open");
+    let batch = jobs(2);
+    // The first job's own response, shifted, as the reference; the second job's differs.
+    let reference: Arc<[f64]> = simulated_d_1(&fmu, &batch[0])
+        .iter()
+        .map(|v| v + 1e-4)
+        .collect();
+    let mut p = plan(
+        &fmu,
+        &[("d_1", Aggregate::Rmse), ("d_1", Aggregate::Mae)],
+        &[],
+    );
+    for probe in &mut p.probes {
+        probe.reference_samples = Some(Arc::clone(&reference));
+    }
+    let pool = FmuPool::new(&fmu, p, 2).expect("pool");
+    let values = pool.evaluate_jobs(&batch);
+    let first = values[0].as_ref().expect("evaluates");
+    // Off by 1e-4 everywhere: both errors are 1e-4, up to round-off.
+    assert!(
+        (first[0] - 1e-4).abs() < 1e-12 && (first[1] - 1e-4).abs() < 1e-12,
+        "{first:?}"
+    );
+    let second = values[1].as_ref().expect("evaluates");
+    let other = simulated_d_1(&fmu, &batch[1]);
+    let n = other.len() as f64;
+    let errors = other.iter().zip(reference.iter()).map(|(y, r)| y - r);
+    let rmse = (errors.clone().map(|e| e * e).sum::<f64>() / n).sqrt();
+    let mae = errors.map(f64::abs).sum::<f64>() / n;
+    assert!(
+        (second[0] - rmse).abs() <= 1e-12 * rmse,
+        "{} vs {rmse}",
+        second[0]
+    );
+    assert!(
+        (second[1] - mae).abs() <= 1e-12 * mae,
+        "{} vs {mae}",
+        second[1]
+    );
+    assert!(second[0] >= second[1] && second[1] > 1e-4, "{second:?}");
+}
+
+/// The front suspension travel of `job` at every communication point.
+fn simulated_d_1(fmu: &Fmu, job: &[f64]) -> Vec<f64> {
+    let pool = FmuPool::new(fmu, plan(fmu, &[("d_1", Aggregate::Final)], &[]), 1).expect("pool");
+    let mut series = pool.time_series(&[job.to_vec()]);
+    series.remove(0).expect("records").values.remove(0)
+}
+
+#[test]
+fn a_plan_refuses_reference_samples_that_do_not_fit_its_probes() {
+    let fmu = Fmu::open(&common::vehicle_fmu()).expect("open");
+    let message = |aggregate, samples: Option<usize>| {
+        let mut p = plan(&fmu, &[("d_1", aggregate)], &[]);
+        p.probes[0].reference_samples = samples.map(|n| vec![0.0; n].into());
+        FmuPool::new(&fmu, p, 1).expect_err("refused").to_string()
+    };
+    let points = mfde::experiment::pool::communication_points(2.0, 1e-3).count();
+    assert_eq!(points, 2001);
+    assert!(message(Aggregate::Rmse, None).contains("has no reference samples"));
+    assert!(message(Aggregate::Peak, Some(points)).contains("takes no reference samples"));
+    let err = message(Aggregate::Mae, Some(10));
+    assert!(
+        err.contains("10 reference samples for 2001 communication points"),
+        "{err}"
+    );
+    assert!(err.contains("output `d_1`"), "{err}");
 }
