@@ -411,8 +411,8 @@ pub enum ConfigSource<'a> {
 
 impl ExperimentConfig {
     /// The configuration of `source`, with its origin (`preset <name>` or the file's
-    /// path) for messages. A relative FMU path in a file is taken relative to the file,
-    /// so that the file means the same thing from any working directory.
+    /// path) for messages. A relative FMU or reference path in a file is taken relative
+    /// to the file, so that the file means the same thing from any working directory.
     pub fn load(source: ConfigSource<'_>) -> Result<(ExperimentConfig, String), ConfigError> {
         match source {
             ConfigSource::Preset(name) => {
@@ -427,11 +427,10 @@ impl ExperimentConfig {
                 })?;
                 let mut config = ExperimentConfig::parse(&text, &origin)?;
                 if let Some(dir) = path.parent() {
-                    let paths = config.objective.iter_mut().map(|o| &mut o.reference);
-                    for relative in std::iter::once(&mut config.fmu.path).chain(paths) {
-                        if let Some(path) = relative {
-                            *path = dir.join(&*path);
-                        }
+                    let references = config.objective.iter_mut().map(|o| &mut o.reference);
+                    let paths = std::iter::once(&mut config.fmu.path).chain(references);
+                    for relative in paths.flatten() {
+                        *relative = dir.join(&*relative);
                     }
                 }
                 Ok((config, origin))

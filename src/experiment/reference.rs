@@ -82,7 +82,7 @@ pub enum ReferenceError {
     },
     /// A cell of the time or the output column that is not a finite number.
     #[error(
-        "reference {} line {line}, column `{column}`: `{cell}` is not a finite number; write a number (with `.` as the decimal point) in every cell of the `{time}` and `{output}` columns",
+        "reference {} line {line}, column `{column}`: `{cell}` is not a finite number; write a number (with `.` as the decimal point) in every cell of the time column and of the output's column",
         path.display()
     )]
     NotNumeric {
@@ -94,10 +94,6 @@ pub enum ReferenceError {
         column: String,
         /// The cell's text.
         cell: String,
-        /// The time column's name.
-        time: String,
-        /// The output column's name.
-        output: String,
     },
     /// A time not above the one before.
     #[error(
@@ -204,8 +200,6 @@ impl Reference {
                         line,
                         column: name.to_owned(),
                         cell: cell.to_owned(),
-                        time: time_name.to_owned(),
-                        output: output.to_owned(),
                     })
             };
             let time = number(time_column, time_name)?;
