@@ -58,7 +58,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::fmu_problem::{DesignVariable, Objective, ProblemSpec};
-use super::pool::{Aggregate, Plan, PlanError, Probe, Settable, SettableKind};
+use super::pool::{Aggregate, Plan, PlanError, Probe, Settable, SettableKind, check_times};
 use super::presets::{PresetError, preset};
 use super::reference::{Reference, ReferenceError};
 use crate::fmi::model_description::{ModelDescription, ScalarVariable};
@@ -565,6 +565,8 @@ impl ExperimentConfig {
             .step
             .or(experiment.and_then(|e| e.step_size))
             .unwrap_or(stop_time / 1000.0);
+        // The grid the references are interpolated onto must be finite.
+        check_times(stop_time, step)?;
         // `objectives` follow `self.objective`, one for one.
         for ((probe, entry), objective) in probes.iter_mut().zip(&self.objective).zip(objectives) {
             if let Some(path) = &entry.reference {

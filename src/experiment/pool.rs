@@ -333,13 +333,7 @@ pub struct Plan {
 
 impl Plan {
     fn check(&self) -> Result<(), PlanError> {
-        let ok = |v: f64| v.is_finite() && v > 0.0;
-        if !(ok(self.stop_time) && ok(self.step) && self.step <= self.stop_time) {
-            return Err(PlanError::BadTimes {
-                stop_time: self.stop_time,
-                step: self.step,
-            });
-        }
+        check_times(self.stop_time, self.step)?;
         for (settable, value) in &self.fixed {
             if settable.kind == SettableKind::Integer && whole(&settable.name, *value).is_err() {
                 return Err(PlanError::NotWhole {
@@ -374,10 +368,22 @@ impl Plan {
     }
 }
 
+/// Refuses a stop time or step that is not finite and positive, or a step longer than
+/// the run: the conditions under which [`communication_points`] is a finite grid.
+pub fn check_times(stop_time: f64, step: f64) -> Result<(), PlanError> {
+    let ok = |v: f64| v.is_finite() && v > 0.0;
+    if ok(stop_time) && ok(step) && step <= stop_time {
+        Ok(())
+    } else {
+        Err(PlanError::BadTimes { stop_time, step })
+    }
+}
+
 /// The communication points of a stepped evaluation, s: 0 (after initialisation), then
 /// every `step` up to `stop_time`, the last step shortened to end at `stop_time`. This is
 /// the grid of [`FmuPool::time_series`] and of the stepped aggregates, and the grid a
-/// reference series is interpolated onto.
+/// reference series is interpolated onto. Endless unless [`check_times`] accepts the
+/// times.
 pub fn communication_points(stop_time: f64, step: f64) -> impl Iterator<Item = f64> {
     let mut t = 0.0;
     let mut k = 0u64;

@@ -410,3 +410,12 @@ fn rmse_and_mae_need_a_reference_and_only_they_take_one() {
         "{err}"
     );
 }
+
+#[test]
+fn a_bad_step_is_refused_before_a_reference_is_interpolated() {
+    // A zero step would make the grid endless; the times are checked first.
+    let config = replace_once(CALIBRATION, "step = 0.01", "step = 0.0");
+    let (spec, _) = calibration_spec(&config, "time,d_1\n0,0\n1,0\n");
+    let err = spec.expect_err("zero step");
+    assert!(err.contains("step 0: both must be finite and > 0"), "{err}");
+}
