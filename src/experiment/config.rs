@@ -19,12 +19,18 @@
 //!
 //! [[objective]]
 //! output = "peak_acc_seat"
-//! aggregate = "fmu"                 # fmu | peak | rms | min | max | final
+//! aggregate = "fmu"                 # fmu | peak | rms | min | max | final | rmse | mae
 //! statistic = "mean"                # over the scenarios: mean | sd | mean_plus_k_sd (k = ...)
 //!                                   # | quantile (q = ...) | max | min; default mean
 //! sense = "minimize"                # or "maximize"
 //! label = "peak_acc_seat"           # optional column name
 //! unit = "m/s2"                     # optional; default: the FMU's unit
+//!
+//! [[objective]]                     # calibration: the error against a measurement
+//! output = "d_1"
+//! aggregate = "rmse"                # rmse | mae, over the communication points
+//! reference = "measured.csv"        # rmse and mae only; relative to the config file;
+//!                                   # columns `time` (or `t`) and `d_1` (docs/CALIBRATION.md)
 //!
 //! [scenarios]                       # optional: every design on every scenario
 //! road_seed = { from = 1, count = 16 }
@@ -57,7 +63,10 @@
 //! is an error naming its line too. Names
 //! are then checked against the model description: an unknown name lists the close
 //! names or all of them, a design variable must be a Real parameter whose bounds are
-//! ordered and inside the FMU's min/max, an objective must be a Real output.
+//! ordered and inside the FMU's min/max, an objective must be a Real output. A
+//! reference file is read, checked and interpolated onto the communication grid by
+//! [`problem_spec`](ExperimentConfig::problem_spec), so a bad one stops the run before
+//! any evaluation.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -66,8 +75,9 @@ use serde::{Deserialize, Serialize};
 
 use super::constraint::OutputConstraint;
 use super::fmu_problem::{DesignVariable, Objective, ProblemSpec, Sense};
-use super::pool::{Aggregate, Plan, PlanError, Probe, Settable, SettableKind};
+use super::pool::{Aggregate, Plan, PlanError, Probe, Settable, SettableKind, check_times};
 use super::presets::{PresetError, preset};
+use super::reference::{Reference, ReferenceError};
 use super::scenarios::{ScenarioError, ScenarioSet, ScenariosSection};
 use super::statistic::{Statistic, StatisticName, statistic_from};
 use crate::fmi::model_description::{ModelDescription, ScalarVariable};
@@ -192,6 +202,10 @@ pub struct ObjectiveEntry {
     /// Minimised (the default) or maximised.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sense: Option<Sense>,
+    /// The measured series of `rmse` and `mae` (CSV with a time column and a column
+    /// named after the output); relative paths are relative to the config file.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference: Option<PathBuf>,
 }
 
 /// One `[[constraint]]` entry ([`super::constraint`]).
@@ -435,6 +449,34 @@ pub enum ConfigError {
     /// No built-in preset of that name.
     #[error(transparent)]
     Preset(#[from] PresetError),
+    /// `rmse` or `mae` without a measured series to compare with.
+    #[error(
+        "objective `{output}`: aggregate `{aggregate}` compares the output with a measurement but no `reference` is given; add `reference = \"measured.csv\"` (a CSV with a time column and a `{output}` column) to its [[objective]] entry"
+    )]
+    MissingReference {
+        /// The output.
+        output: String,
+        /// The aggregate's name.
+        aggregate: &'static str,
+    },
+    /// A `reference` for an aggregate that does not use it.
+    #[error(
+        "objective `{output}`: `reference` is only used by the aggregates rmse and mae, not by `{aggregate}`; set `aggregate = \"rmse\"` or `\"mae\"`, or remove `reference`"
+    )]
+    UnusedReference {
+        /// The output.
+        output: String,
+        /// The aggregate's name.
+        aggregate: &'static str,
+    },
+    /// A reference file that cannot be used.
+    #[error("[[objective]] `{label}`: {error}")]
+    Reference {
+        /// The objective's label.
+        label: String,
+        /// What is wrong with the file.
+        error: ReferenceError,
+    },
     /// The configuration file cannot be read.
     #[error("cannot read the configuration {}: {error}; check the path", path.display())]
     Read {
@@ -456,8 +498,8 @@ pub enum ConfigSource<'a> {
 
 impl ExperimentConfig {
     /// The configuration of `source`, with its origin (`preset <name>` or the file's
-    /// path) for messages. A relative FMU path in a file is taken relative to the file,
-    /// so that the file means the same thing from any working directory.
+    /// path) for messages. A relative FMU or reference path in a file is taken relative
+    /// to the file, so that the file means the same thing from any working directory.
     pub fn load(source: ConfigSource<'_>) -> Result<(ExperimentConfig, String), ConfigError> {
         match source {
             ConfigSource::Preset(name) => {
@@ -471,8 +513,12 @@ impl ExperimentConfig {
                     error,
                 })?;
                 let mut config = ExperimentConfig::parse(&text, &origin)?;
-                if let (Some(fmu), Some(dir)) = (&config.fmu.path, path.parent()) {
-                    config.fmu.path = Some(dir.join(fmu));
+                if let Some(dir) = path.parent() {
+                    let references = config.objective.iter_mut().map(|o| &mut o.reference);
+                    let paths = std::iter::once(&mut config.fmu.path).chain(references);
+                    for relative in paths.flatten() {
+                        *relative = dir.join(&*relative);
+                    }
                 }
                 Ok((config, origin))
             }
@@ -642,6 +688,7 @@ impl ExperimentConfig {
         let mut objectives: Vec<Objective> = Vec::with_capacity(self.objective.len());
         for (index, entry) in self.objective.iter().enumerate() {
             Probe::output(model, &entry.output, entry.aggregate)?;
+            check_reference_given(entry)?;
             let entry_error = |message| entry_error("objective", index, &entry.output, message);
             // Checked by `parse`.
             let statistic =
@@ -718,6 +765,20 @@ impl ExperimentConfig {
             .step
             .or(experiment.and_then(|e| e.step_size))
             .unwrap_or(stop_time / 1000.0);
+        // The grid the references are interpolated onto must be finite.
+        check_times(stop_time, step)?;
+        // `objectives` follow `self.objective`, one for one.
+        for ((probe, entry), objective) in probes.iter_mut().zip(&self.objective).zip(objectives) {
+            if let Some(path) = &entry.reference {
+                let samples = Reference::read(path, &entry.output)
+                    .and_then(|reference| reference.samples(stop_time, step))
+                    .map_err(|error| ConfigError::Reference {
+                        label: objective.label.clone(),
+                        error,
+                    })?;
+                probe.reference_samples = Some(samples);
+            }
+        }
         Ok(Plan {
             fixed,
             inputs,
@@ -801,6 +862,16 @@ impl ExperimentConfig {
 fn apply_option<T>(target: &mut T, value: Option<T>) {
     if let Some(value) = value {
         *target = value;
+    }
+}
+
+/// A reference exactly for the aggregates that compare with one.
+fn check_reference_given(entry: &ObjectiveEntry) -> Result<(), ConfigError> {
+    let (output, aggregate) = (entry.output.clone(), aggregate_name(entry.aggregate));
+    match (entry.aggregate.needs_reference(), entry.reference.is_some()) {
+        (true, false) => Err(ConfigError::MissingReference { output, aggregate }),
+        (false, true) => Err(ConfigError::UnusedReference { output, aggregate }),
+        _ => Ok(()),
     }
 }
 
@@ -899,6 +970,8 @@ pub fn aggregate_name(aggregate: Aggregate) -> &'static str {
         Aggregate::Min => "min",
         Aggregate::Max => "max",
         Aggregate::Final => "final",
+        Aggregate::Rmse => "rmse",
+        Aggregate::Mae => "mae",
     }
 }
 
