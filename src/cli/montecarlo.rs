@@ -45,7 +45,7 @@ pub fn run(args: &MonteCarloArgs) -> anyhow::Result<()> {
     let designs = parse_designs(&text, &origin, fmu.model_description())?;
     ensure_directory(&args.out)?;
     let started = Instant::now();
-    let result = run_monte_carlo(&fmu, &designs, args.roads, args.threads)?;
+    let result = run_monte_carlo(&fmu, &designs, 1, args.roads, args.threads)?;
     let seconds = started.elapsed().as_secs_f64();
     write_monte_carlo(&result, &args.out)?;
     let failed = result.outcomes.iter().filter(|o| o.is_err()).count();

@@ -294,7 +294,7 @@ pub fn analyse(fmu: &Fmu, out: &Path, roads: u32, threads: usize) -> anyhow::Res
         .flat_map(|group| group.iter())
         .map(|label| by_label(label))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let monte_carlo = montecarlo::run_monte_carlo(fmu, &monte_carlo_designs, roads, threads)?;
+    let monte_carlo = montecarlo::run_monte_carlo(fmu, &monte_carlo_designs, 1, roads, threads)?;
     let bump_designs = DOUBLE_BUMP_DESIGNS
         .iter()
         .map(|label| by_label(label))

@@ -3,6 +3,8 @@
 //! step from the FMU's running aggregates), with per-road extremes of the seat
 //! acceleration and the five peak objectives, summary statistics per design and, for
 //! each ordered pair of designs, the fraction of roads on which one dominates the other.
+//! It is also the one home of the road-by-road evaluation for any range of seeds, which
+//! the hold-out validation ([`super::holdout`]) runs on roads 1001..=2000.
 //!
 //! Jobs are ordered road-major (all designs on road 1, then road 2, ...): the FMU caches
 //! the generated road per instance, so consecutive jobs on one worker mostly reuse it.
@@ -100,6 +102,18 @@ pub enum MonteCarloError {
     /// Nothing to do.
     #[error("{0}")]
     Empty(&'static str),
+    /// Road seeds past the model's Integer range.
+    #[error(
+        "road seeds {first}..={first}+{count}-1 go past {max}, the largest `road_seed` (an FMI Integer); lower the first road or the number of roads"
+    )]
+    RoadSeedRange {
+        /// The first seed.
+        first: u32,
+        /// The number of roads.
+        count: u32,
+        /// The largest seed the model takes.
+        max: i32,
+    },
     /// The designs do not all set the same parameters.
     #[error(transparent)]
     Design(#[from] LiteratureError),
@@ -252,18 +266,21 @@ fn design_of(
 pub struct MonteCarlo {
     /// Design labels, in input order.
     pub designs: Vec<String>,
-    /// Roads `1..=roads`.
+    /// The first road's seed: the roads are `first_road..first_road + roads`.
+    pub first_road: u32,
+    /// Number of roads.
     pub roads: u32,
-    /// Road-major: road `r`, design `d` at `(r - 1) * designs.len() + d`; values in
-    /// [`QUANTITIES`] order.
+    /// Road-major: road `r`, design `d` at `(r - first_road) * designs.len() + d`;
+    /// values in [`QUANTITIES`] order.
     pub outcomes: Vec<Result<Vec<f64>, EvalError>>,
 }
 
-/// Runs every design on roads `1..=roads` with `threads` workers (0 = all cores). The
-/// results do not depend on the thread count.
+/// Runs every design on the `roads` roads from seed `first_road` on, with `threads`
+/// workers (0 = all cores). The results do not depend on the thread count.
 pub fn run_monte_carlo(
     fmu: &Fmu,
     designs: &[Design],
+    first_road: u32,
     roads: u32,
     threads: usize,
 ) -> Result<MonteCarlo, MonteCarloError> {
@@ -273,13 +290,21 @@ pub fn run_monte_carlo(
     if roads == 0 {
         return Err(MonteCarloError::Empty("--roads must be at least 1"));
     }
+    let last = u64::from(first_road) + u64::from(roads) - 1;
+    if last > i32::MAX as u64 {
+        return Err(MonteCarloError::RoadSeedRange {
+            first: first_road,
+            count: roads,
+            max: i32::MAX,
+        });
+    }
     let names = first.names();
     let design_values = designs
         .iter()
         .map(|d| d.values_of(&names))
         .collect::<Result<Vec<_>, _>>()?;
     let pool = FmuPool::new(fmu, road_plan(fmu.model_description(), &names)?, threads)?;
-    let jobs: Vec<Vec<f64>> = (1..=roads)
+    let jobs: Vec<Vec<f64>> = (first_road..=last as u32)
         .flat_map(|road| {
             design_values.iter().map(move |values| {
                 let mut job = values.clone();
@@ -290,6 +315,7 @@ pub fn run_monte_carlo(
         .collect();
     Ok(MonteCarlo {
         designs: designs.iter().map(|d| d.label.clone()).collect(),
+        first_road,
         roads,
         outcomes: pool.evaluate_jobs(&jobs),
     })
@@ -359,14 +385,19 @@ pub struct DominanceRow {
 }
 
 impl MonteCarlo {
-    /// The outcome of one design on one road (`road` in `1..=roads`).
-    pub fn outcome(&self, road: u32, design: usize) -> &Result<Vec<f64>, EvalError> {
-        &self.outcomes[(road as usize - 1) * self.designs.len() + design]
+    /// The road seeds, in order.
+    pub fn road_seeds(&self) -> std::ops::RangeInclusive<u32> {
+        self.first_road..=self.first_road + (self.roads - 1)
     }
 
-    /// The successful outcomes of one design, with their road.
-    fn successes(&self, design: usize) -> impl Iterator<Item = (u32, &[f64])> + '_ {
-        (1..=self.roads).filter_map(move |road| {
+    /// The outcome of one design on one road (`road` in [`Self::road_seeds`]).
+    pub fn outcome(&self, road: u32, design: usize) -> &Result<Vec<f64>, EvalError> {
+        &self.outcomes[(road - self.first_road) as usize * self.designs.len() + design]
+    }
+
+    /// The successful outcomes of one design, with their road, in road order.
+    pub fn successes(&self, design: usize) -> impl Iterator<Item = (u32, &[f64])> + '_ {
+        self.road_seeds().filter_map(move |road| {
             self.outcome(road, design)
                 .as_ref()
                 .ok()
@@ -402,7 +433,7 @@ impl MonteCarlo {
 
     fn dominance_of(&self, a: usize, b: usize) -> DominanceRow {
         let (mut roads, mut envelope, mut peaks) = (0usize, 0usize, 0usize);
-        for road in 1..=self.roads {
+        for road in self.road_seeds() {
             let (Ok(va), Ok(vb)) = (self.outcome(road, a), self.outcome(road, b)) else {
                 continue;
             };
@@ -427,7 +458,8 @@ impl MonteCarlo {
     }
 }
 
-fn summarise(
+/// The statistics of one quantity's successful values out of `total` roads.
+pub fn summarise(
     design: &str,
     quantity: &'static str,
     mut values: Vec<f64>,
@@ -435,19 +467,13 @@ fn summarise(
 ) -> SummaryRow {
     values.sort_by(f64::total_cmp);
     let n = values.len();
-    let mean = values.iter().sum::<f64>() / n as f64;
-    let sd = if n > 1 {
-        (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
-    } else {
-        f64::NAN
-    };
     SummaryRow {
         design: design.to_owned(),
         quantity,
         roads: n,
         failed: total - n,
-        mean,
-        sd,
+        mean: mean(&values),
+        sd: sample_sd(&values),
         min: values.first().copied().unwrap_or(f64::NAN),
         quantiles: QUANTILE_LEVELS.map(|p| quantile(&values, p)),
         max: values.last().copied().unwrap_or(f64::NAN),
@@ -455,6 +481,7 @@ fn summarise(
 }
 
 pub use crate::optim::statistics::quantile;
+use crate::optim::statistics::{mean, sample_sd};
 
 /// Writes `montecarlo.csv`, `summary.csv`, `summary.md`, `dominance.csv` and
 /// `montecarlo.svg` (all designs) into `directory`.
@@ -488,11 +515,12 @@ struct ValuesRow<'a> {
     error: &'a str,
 }
 
-fn write_values(result: &MonteCarlo, path: &Path) -> anyhow::Result<()> {
+/// Writes every design's [`QUANTITIES`] on every road (`montecarlo.csv`'s layout).
+pub fn write_values(result: &MonteCarlo, path: &Path) -> anyhow::Result<()> {
     let mut header = vec!["road".to_owned(), "design".to_owned()];
     header.extend(QUANTITIES.iter().map(|q| (*q).to_owned()));
     header.push("error".to_owned());
-    let rows = (1..=result.roads).flat_map(|road| {
+    let rows = result.road_seeds().flat_map(|road| {
         result
             .designs
             .iter()
@@ -535,7 +563,8 @@ struct SummaryCells<'a> {
     max: Cell,
 }
 
-fn write_summary_csv(summary: &[SummaryRow], path: &Path) -> anyhow::Result<()> {
+/// Writes summary rows in `summary.csv`'s layout ([`SUMMARY_HEADER`]).
+pub fn write_summary_csv(summary: &[SummaryRow], path: &Path) -> anyhow::Result<()> {
     let header: Vec<String> = SUMMARY_HEADER.iter().map(|h| (*h).to_owned()).collect();
     let rows = summary.iter().map(|s| SummaryCells {
         design: &s.design,
@@ -570,7 +599,8 @@ struct DominanceCells<'a> {
     peaks: Cell,
 }
 
-fn write_dominance(rows: &[DominanceRow], path: &Path) -> anyhow::Result<()> {
+/// Writes dominance rows in `dominance.csv`'s layout ([`DOMINANCE_HEADER`]).
+pub fn write_dominance(rows: &[DominanceRow], path: &Path) -> anyhow::Result<()> {
     let header: Vec<String> = DOMINANCE_HEADER.iter().map(|h| (*h).to_owned()).collect();
     let rows = rows.iter().map(|r| DominanceCells {
         design_a: &r.a,
@@ -585,14 +615,15 @@ fn write_dominance(rows: &[DominanceRow], path: &Path) -> anyhow::Result<()> {
 /// The summary as a Markdown table (values in m/s^2, 3 decimals).
 pub fn summary_markdown(result: &MonteCarlo, summary: &[SummaryRow]) -> String {
     let mut text = format!(
-        "# Monte Carlo: {} designs on random roads 1..={}\n\n\
+        "# Monte Carlo: {} designs on random roads {}..={}\n\n\
          Per design, statistics over the roads of the largest seat acceleration \
          (`max_acc_seat`) and of the largest deceleration (`-min_acc_seat`), m/s^2; \
          each road is one {HORIZON} s run from rest (docs/MODEL.md §2.1).\n\n\
          | design | quantity | roads | failed | mean | sd | min | q05 | median | q95 | max |\n\
          |---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
         result.designs.len(),
-        result.roads
+        result.first_road,
+        result.road_seeds().end()
     );
     let f = |v: f64| {
         if v.is_finite() {
@@ -677,6 +708,7 @@ mod tests {
         let v = |lo: f64, hi: f64, p: f64| vec![lo, hi, p, p, p, p, p];
         MonteCarlo {
             designs: vec!["A".into(), "B".into()],
+            first_road: 1,
             roads: 3,
             outcomes: vec![
                 Ok(v(-1.0, 1.0, 1.0)),
