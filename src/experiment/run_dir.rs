@@ -395,9 +395,66 @@ fn names_to_values<'n>(names: &'n [String], values: &[f64]) -> Vec<(&'n str, f64
         .collect()
 }
 
+/// What `tradeoff.json` says of the chosen design, read back.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct ChosenDesign {
+    /// Design variable names and values, in the run's order.
+    #[serde(deserialize_with = "from_map")]
+    pub design: Vec<(String, f64)>,
+    /// Objective names and values as the run saw them, in the run's order.
+    #[serde(deserialize_with = "from_map")]
+    pub objectives: Vec<(String, f64)>,
+}
+
+/// Reads the trade-off design of the run in `dir` from its `tradeoff.json`.
+pub fn read_chosen_design(dir: &Path) -> anyhow::Result<ChosenDesign> {
+    let path = dir.join(files::TRADEOFF);
+    let hint = || {
+        format!(
+            "{} is not a finished run directory: it needs the {} that `mfde optimize --out {}` \
+             writes when the run ends (e.g. `mfde optimize --preset paper-5obj --out {}`)",
+            dir.display(),
+            files::TRADEOFF,
+            dir.display(),
+            dir.display()
+        )
+    };
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read {}", path.display()))
+        .with_context(hint)?;
+    serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a trade-off record", path.display()))
+        .with_context(hint)
+}
+
 /// Name-value pairs as a JSON object, in their order.
 fn as_map<S: serde::Serializer>(pairs: &[(&str, f64)], serializer: S) -> Result<S::Ok, S::Error> {
     serializer.collect_map(pairs.iter().map(|(k, v)| (k, v)))
+}
+
+/// A JSON object of numbers as name-value pairs, in the file's order (the inverse of
+/// `as_map`).
+fn from_map<'de, D: serde::Deserializer<'de>>(
+    deserializer: D,
+) -> Result<Vec<(String, f64)>, D::Error> {
+    struct Pairs;
+    impl<'de> serde::de::Visitor<'de> for Pairs {
+        type Value = Vec<(String, f64)>;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("an object of names and numbers")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut map: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut pairs = Vec::new();
+            while let Some(pair) = map.next_entry()? {
+                pairs.push(pair);
+            }
+            Ok(pairs)
+        }
+    }
+    deserializer.deserialize_map(Pairs)
 }
 
 /// The population in the plane of its first two objectives, as `front.svg` and the
