@@ -6,6 +6,7 @@
 
 mod bench;
 mod bench_suite;
+mod holdout;
 mod inspect;
 mod interrupt;
 mod montecarlo;
@@ -51,6 +52,10 @@ pub enum Command {
     /// Drive designs (a CSV with a `point` column) over random roads 1..=N; write
     /// per-road extremes, summary statistics, pairwise dominance fractions and a figure.
     Montecarlo(montecarlo::MonteCarloArgs),
+    /// Validate run directories' trade-off designs and literature points on held-out
+    /// random roads (default 1001..=2000): per-road peaks, mean, sd and 95 % quantile,
+    /// dominance fractions, the standard error against the number of roads, a figure.
+    Holdout(holdout::HoldoutArgs),
     /// Time series of designs (name=value pairs or literature points) on the double bump
     /// or a random road; write response.csv and response.svg.
     Response(response::ResponseArgs),
@@ -96,6 +101,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::BenchSuite(args) => bench_suite::run(args),
         Command::Bench(args) => bench::command::run(&args),
         Command::Montecarlo(args) => montecarlo::run(&args),
+        Command::Holdout(args) => holdout::run(&args),
         Command::Response(args) => response::run(&args),
         Command::Paper(args) => paper::run(&args),
         Command::Tui(args) => tui::run(args),
