@@ -17,7 +17,7 @@ use mfde::paper::holdout::{
 use mfde::paper::literature::Design;
 use mfde::paper::montecarlo::{parse_designs, run_monte_carlo};
 
-use super::montecarlo::open_fmu;
+use super::montecarlo::{EvaluationArgs, open_fmu};
 
 /// One `--run LABEL=DIR`.
 #[derive(Clone, Debug)]
@@ -60,13 +60,9 @@ pub struct HoldoutArgs {
     /// Number of held-out roads (seeds first-road ..= first-road + roads - 1).
     #[arg(long, default_value_t = DEFAULT_ROADS)]
     pub roads: u32,
-    /// The FMU (default: $MFDE_FMU, then <exe dir>/../fmu/Vehicle5Dof.fmu, then
-    /// ./target/fmu/Vehicle5Dof.fmu).
-    #[arg(long, value_name = "FILE")]
-    pub fmu: Option<PathBuf>,
-    /// Evaluation threads (0 = all cores); results do not depend on it.
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    /// The FMU and the threads.
+    #[command(flatten)]
+    pub evaluation: EvaluationArgs,
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -77,11 +73,17 @@ pub fn run(args: &HoldoutArgs) -> anyhow::Result<()> {
     if args.roads == 0 {
         bail!("--roads must be at least 1; give the number of held-out roads, e.g. --roads 1000");
     }
-    let fmu = open_fmu(args.fmu.as_deref())?;
+    let fmu = open_fmu(args.evaluation.fmu.as_deref())?;
     let designs = designs_of(args, &fmu)?;
     ensure_directory(&args.out)?;
     let started = Instant::now();
-    let result = run_monte_carlo(&fmu, &designs, args.first_road, args.roads, args.threads)?;
+    let result = run_monte_carlo(
+        &fmu,
+        &designs,
+        args.first_road,
+        args.roads,
+        args.evaluation.threads,
+    )?;
     let seconds = started.elapsed().as_secs_f64();
     let report = HoldoutReport::new(&result);
     write_holdout(&report, &args.out)?;
@@ -110,7 +112,10 @@ fn designs_of(args: &HoldoutArgs, fmu: &mfde::fmi::Fmu) -> anyhow::Result<Vec<De
     let mut designs = args
         .runs
         .iter()
-        .map(|r| run_design(&r.label, &r.dir))
+        .map(|r| {
+            run_design(&r.label, &r.dir)
+                .with_context(|| format!("--run {}={}", r.label, r.dir.display()))
+        })
         .collect::<anyhow::Result<Vec<_>>>()?;
     match &args.designs {
         Some(path) => {
@@ -119,9 +124,13 @@ fn designs_of(args: &HoldoutArgs, fmu: &mfde::fmi::Fmu) -> anyhow::Result<Vec<De
             let origin = path.display().to_string();
             designs.extend(parse_designs(&text, &origin, fmu.model_description())?);
         }
-        None => designs.extend(literature_designs(
-            args.literature.as_deref().unwrap_or(DEFAULT_LITERATURE),
-        )?),
+        None => {
+            let labels = args.literature.as_deref().unwrap_or(DEFAULT_LITERATURE);
+            let points = literature_designs(labels).with_context(|| {
+                format!("--literature `{labels}`: give labels of data/literature_points.csv")
+            })?;
+            designs.extend(points);
+        }
     }
     if designs.is_empty() {
         bail!(

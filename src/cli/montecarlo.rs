@@ -24,6 +24,18 @@ pub struct MonteCarloArgs {
     /// Number of random roads (road_seed 1..=N).
     #[arg(long, default_value_t = 1000)]
     pub roads: u32,
+    /// The FMU and the threads.
+    #[command(flatten)]
+    pub evaluation: EvaluationArgs,
+    /// Output directory (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Where the vehicle FMU is and how many threads drive it, for the commands that run
+/// designs over roads.
+#[derive(Debug, Args)]
+pub struct EvaluationArgs {
     /// The FMU (default: $MFDE_FMU, then <exe dir>/../fmu/Vehicle5Dof.fmu, then
     /// ./target/fmu/Vehicle5Dof.fmu).
     #[arg(long, value_name = "FILE")]
@@ -31,21 +43,18 @@ pub struct MonteCarloArgs {
     /// Evaluation threads (0 = all cores); results do not depend on it.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// Output directory (created if missing).
-    #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
 }
 
 /// Runs `mfde montecarlo`.
 pub fn run(args: &MonteCarloArgs) -> anyhow::Result<()> {
-    let fmu = open_fmu(args.fmu.as_deref())?;
+    let fmu = open_fmu(args.evaluation.fmu.as_deref())?;
     let text = std::fs::read_to_string(&args.designs)
         .with_context(|| format!("cannot read the designs file {}", args.designs.display()))?;
     let origin = args.designs.display().to_string();
     let designs = parse_designs(&text, &origin, fmu.model_description())?;
     ensure_directory(&args.out)?;
     let started = Instant::now();
-    let result = run_monte_carlo(&fmu, &designs, 1, args.roads, args.threads)?;
+    let result = run_monte_carlo(&fmu, &designs, 1, args.roads, args.evaluation.threads)?;
     let seconds = started.elapsed().as_secs_f64();
     write_monte_carlo(&result, &args.out)?;
     let failed = result.outcomes.iter().filter(|o| o.is_err()).count();
