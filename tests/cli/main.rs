@@ -11,6 +11,7 @@ mod fmi_vehicle;
 mod golden;
 mod hardening_isolate;
 mod hardening_kill;
+mod holdout_cli;
 mod optim_cli;
 mod paper_cli;
 mod tui_e2e;

@@ -22,7 +22,7 @@ fn mfde(args: &[&str]) -> Output {
         .expect("the mfde binary runs")
 }
 
-fn succeed(args: &[&str]) -> Output {
+pub(crate) fn succeed(args: &[&str]) -> Output {
     let output = mfde(args);
     assert!(
         output.status.success(),
@@ -39,8 +39,22 @@ fn fail(args: &[&str]) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
 }
 
+/// The header of `montecarlo.csv` and of `mfde holdout`'s `holdout.csv`.
+pub(crate) const VALUES_HEADER: [&str; 10] = [
+    "road",
+    "design",
+    "min_acc_seat",
+    "max_acc_seat",
+    "peak_acc_seat",
+    "peak_v_1",
+    "peak_v_2",
+    "peak_d_1",
+    "peak_d_2",
+    "error",
+];
+
 /// A CSV row as column name → cell.
-type Row = HashMap<String, String>;
+pub(crate) type Row = HashMap<String, String>;
 
 /// The header and the rows of a CSV file.
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Row>) {
@@ -62,7 +76,7 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Row>) {
     (header, rows)
 }
 
-fn assert_header(path: &Path, expected: &[&str]) -> Vec<Row> {
+pub(crate) fn assert_header(path: &Path, expected: &[&str]) -> Vec<Row> {
     let (header, rows) = read_csv(path);
     assert_eq!(header, expected, "{}", path.display());
     assert!(!rows.is_empty(), "{} has no rows", path.display());
@@ -71,7 +85,7 @@ fn assert_header(path: &Path, expected: &[&str]) -> Vec<Row> {
 
 /// Parses an SVG file with quick-xml to the end; its root must be `<svg>` and it must
 /// hold text (axis labels).
-fn assert_valid_svg(path: &Path) {
+pub(crate) fn assert_valid_svg(path: &Path) {
     use quick_xml::events::Event;
     let text = std::fs::read_to_string(path)
         .unwrap_or_else(|e| panic!("{} is not readable: {e}", path.display()));
@@ -93,7 +107,7 @@ fn assert_valid_svg(path: &Path) {
     assert!(texts > 3, "{} has no labels", path.display());
 }
 
-fn number(row: &Row, column: &str) -> f64 {
+pub(crate) fn number(row: &Row, column: &str) -> f64 {
     row[column]
         .parse()
         .unwrap_or_else(|_| panic!("column {column}: `{}` is not a number", row[column]))
@@ -171,21 +185,7 @@ fn paper_quick_writes_every_file_plot_and_verdict() {
     );
     assert_verdicts_follow_from_the_written_values(&out, &points, &verdicts);
     let mc = out.join("montecarlo");
-    assert_header(
-        &mc.join("montecarlo.csv"),
-        &[
-            "road",
-            "design",
-            "min_acc_seat",
-            "max_acc_seat",
-            "peak_acc_seat",
-            "peak_v_1",
-            "peak_v_2",
-            "peak_d_1",
-            "peak_d_2",
-            "error",
-        ],
-    );
+    assert_header(&mc.join("montecarlo.csv"), &VALUES_HEADER);
     let summary = read_csv(&mc.join("summary.csv")).1;
     assert_eq!(summary.len(), 2 * 7, "7 designs x (max, -min)");
     assert!(
