@@ -1,7 +1,7 @@
 //! `mfde holdout`: the trade-off designs of run directories and literature points
 //! driven over held-out random roads ([`mfde::paper::holdout`]), writing `holdout.csv`,
-//! `summary.csv`, `summary.md`, `dominance.csv`, `standard_error.csv` and
-//! `holdout.svg`, and printing which design wins.
+//! `summary.csv`, `summary.md`, `dominance.csv`, `standard_error.csv`,
+//! `paired_standard_error.csv` and `holdout.svg`, and printing which design wins.
 
 use std::path::PathBuf;
 use std::time::Instant;

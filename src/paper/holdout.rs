@@ -141,6 +141,47 @@ pub fn standard_errors(result: &MonteCarlo, summary: &[SummaryRow]) -> Vec<Stand
     rows
 }
 
+/// For the first design against every other, objective and n in [`ROADS_PER_MEAN`]:
+/// the standard error of the n-road mean of the per-road difference `first - other`
+/// (on the roads both ran, in road order), relative to the first design's mean. The
+/// optimisation compares designs on the same roads (common random numbers), so this,
+/// not the standard error of one design's mean, is the noise in its decisions. The
+/// rows' `design` is `first - other`.
+pub fn paired_standard_errors(
+    result: &MonteCarlo,
+    summary: &[SummaryRow],
+) -> Vec<StandardErrorRow> {
+    let Some(first) = result.designs.first() else {
+        return Vec::new();
+    };
+    let mut rows = Vec::new();
+    for (other, label) in result.designs.iter().enumerate().skip(1) {
+        for objective in PAPER_OBJECTIVES {
+            let k = quantity_index(objective);
+            let differences: Vec<f64> = result
+                .road_seeds()
+                .filter_map(
+                    |road| match (result.outcome(road, 0), result.outcome(road, other)) {
+                        (Ok(a), Ok(b)) => Some(a[k] - b[k]),
+                        _ => None,
+                    },
+                )
+                .collect();
+            let mean = summary
+                .iter()
+                .find(|s| &s.design == first && s.quantity == objective)
+                .map_or(f64::NAN, |s| s.mean);
+            rows.extend(ROADS_PER_MEAN.map(|n| StandardErrorRow {
+                design: format!("{first} - {label}"),
+                objective,
+                mean,
+                error: standard_error(&differences, n),
+            }));
+        }
+    }
+    rows
+}
+
 /// Per objective, the design with the smallest mean and the one with the smallest
 /// 95 % quantile (ties: the first design).
 #[derive(Clone, Debug, PartialEq)]
@@ -197,6 +238,8 @@ pub struct HoldoutReport<'a> {
     pub dominance: Vec<DominanceRow>,
     /// [`standard_errors`].
     pub standard_errors: Vec<StandardErrorRow>,
+    /// [`paired_standard_errors`].
+    pub paired_errors: Vec<StandardErrorRow>,
     /// [`best_per_objective`].
     pub best: Vec<Best>,
 }
@@ -209,6 +252,7 @@ impl<'a> HoldoutReport<'a> {
             result,
             dominance: result.dominance(),
             standard_errors: standard_errors(result, &summary),
+            paired_errors: paired_standard_errors(result, &summary),
             best: best_per_objective(&summary),
             summary,
         }
@@ -216,7 +260,7 @@ impl<'a> HoldoutReport<'a> {
 }
 
 /// Writes `holdout.csv`, `summary.csv`, `summary.md`, `dominance.csv`,
-/// `standard_error.csv` and `holdout.svg` into `directory`.
+/// `standard_error.csv`, `paired_standard_error.csv` and `holdout.svg` into `directory`.
 pub fn write_holdout(report: &HoldoutReport<'_>, directory: &Path) -> anyhow::Result<()> {
     montecarlo::write_values(report.result, &directory.join(files::VALUES))?;
     montecarlo::write_summary_csv(&report.summary, &directory.join(files::SUMMARY))?;
@@ -244,6 +288,8 @@ pub mod files {
     pub const DOMINANCE: &str = "dominance.csv";
     /// Standard error of the n-road mean.
     pub const STANDARD_ERROR: &str = "standard_error.csv";
+    /// Standard error of the n-road mean difference from the first design.
+    pub const PAIRED_STANDARD_ERROR: &str = "paired_standard_error.csv";
     /// Means and 5-95 % ranges relative to the first design.
     pub const FIGURE: &str = "holdout.svg";
 }
@@ -446,34 +492,66 @@ fn standard_error_section(text: &mut String, report: &HoldoutReport<'_>) {
         }
         text.push('\n');
     }
-    let _ = writeln!(text, "\n{}", robust_roads_verdict(&rows));
+    paired_section(text, report, first);
+    let paired: Vec<&StandardErrorRow> = report.paired_errors.iter().collect();
+    let _ = writeln!(text, "\n{}", robust_roads_verdict(&rows, &paired));
 }
 
-/// One sentence on the robust preset's 16 roads: the largest standard error of a 16-road
-/// mean over the objectives, in % of the mean, and where it falls below 1 %.
-fn robust_roads_verdict(rows: &[&StandardErrorRow]) -> String {
-    let worst = |n: usize| {
+fn paired_section(text: &mut String, report: &HoldoutReport<'_>, first: &str) {
+    if report.paired_errors.is_empty() {
+        return;
+    }
+    let _ = write!(
+        text,
+        "\n### Standard error of an n-road mean difference from {first}\n\n\
+         Designs are compared on the same roads, so what decides a comparison is the noise \
+         of the mean per-road difference, in % of {first}'s mean (formula). It is smaller \
+         than one design's where a road moves both designs alike, and not much smaller where \
+         it does not (a peak hit at another instant). All values, blocks included, are in \
+         `paired_standard_error.csv`.\n\n| difference | objective |"
+    );
+    for n in ROADS_PER_MEAN {
+        let _ = write!(text, " n = {n} |");
+    }
+    text.push_str("\n|---|---|");
+    text.push_str(&"---:|".repeat(ROADS_PER_MEAN.len()));
+    text.push('\n');
+    for pair in report.paired_errors.chunks(ROADS_PER_MEAN.len()) {
+        let _ = write!(text, "| {} | {} |", pair[0].design, pair[0].objective);
+        for row in pair {
+            let _ = write!(text, " {} |", percent(row.formula_percent()));
+        }
+        text.push('\n');
+    }
+}
+
+/// Two sentences on the robust preset's 16 roads: the largest standard error of a
+/// 16-road mean over the objectives, and of a 16-road mean difference from the first
+/// design, both in % of the mean.
+fn robust_roads_verdict(rows: &[&StandardErrorRow], paired: &[&StandardErrorRow]) -> String {
+    let worst = |rows: &[&StandardErrorRow], n: usize| {
         rows.iter()
             .filter(|r| r.error.n == n)
             .map(|r| r.formula_percent())
             .fold(f64::NAN, f64::max)
     };
-    let at_robust = worst(ROBUST_ROADS);
-    let enough = ROADS_PER_MEAN.iter().find(|&&n| worst(n) < 1.0);
-    let below = enough.map_or_else(
-        || {
-            format!(
-                "stays above 1 % up to n = {}",
-                ROADS_PER_MEAN[ROADS_PER_MEAN.len() - 1]
-            )
-        },
-        |n| format!("falls below 1 % from n = {n} on"),
+    let mut text = format!(
+        "With n = {ROBUST_ROADS} roads, the largest standard error of one design's mean over \
+         the five objectives is {} of the mean (formula; halving it takes four times the \
+         roads)",
+        percent(worst(rows, ROBUST_ROADS))
     );
-    format!(
-        "With n = {ROBUST_ROADS} roads, the largest standard error over the five objectives \
-         is {} of the mean (formula); it {below}. Halving it takes four times the roads.",
-        percent(at_robust)
-    )
+    if paired.is_empty() {
+        text.push('.');
+    } else {
+        let _ = write!(
+            text,
+            "; that of a mean difference between two designs on the same {ROBUST_ROADS} roads \
+             is at most {}.",
+            percent(worst(paired, ROBUST_ROADS))
+        );
+    }
+    text
 }
 
 /// The figure: per objective (x), each design's mean (markers joined by a line per
@@ -633,6 +711,22 @@ mod tests {
     }
 
     #[test]
+    fn paired_differences_skip_failed_roads_and_are_relative_to_the_first_design() {
+        let result = synthetic();
+        let rows = paired_standard_errors(&result, &holdout_summary(&result));
+        assert_eq!(rows.len(), 5 * ROADS_PER_MEAN.len());
+        let acc_1 = &rows[0];
+        assert_eq!(
+            (acc_1.design.as_str(), acc_1.objective),
+            ("A - B", "peak_acc_seat")
+        );
+        // Differences -0.1, -0.2, -0.3 on roads 1001-1003 (B failed on 1004).
+        assert_eq!(acc_1.error.blocks, 3);
+        assert!((acc_1.error.formula - 0.1).abs() < 1e-12);
+        assert_eq!(acc_1.mean, 2.5);
+    }
+
+    #[test]
     fn the_markdown_and_the_figure_render() {
         let result = synthetic();
         let report = HoldoutReport::new(&result);
@@ -640,6 +734,7 @@ mod tests {
         assert!(text.contains("roads 1001..=1004"), "{text}");
         assert!(text.contains("| A | - | 1.000 |"), "{text}");
         assert!(text.contains("With n = 16 roads"), "{text}");
+        assert!(text.contains("| A - B | peak_v_1 |"), "{text}");
         assert!(holdout_svg(&report).unwrap().contains("peak_d_2"));
         let console = console_summary(&report);
         assert!(console.contains("A in 5 of 5"), "{console}");

@@ -104,13 +104,13 @@ pub enum MonteCarloError {
     Empty(&'static str),
     /// Road seeds past the model's Integer range.
     #[error(
-        "road seeds {first}..={first}+{count}-1 go past {max}, the largest `road_seed` (an FMI Integer); lower the first road or the number of roads"
+        "road seeds {first}..={last} go past {max}, the largest `road_seed` (an FMI Integer); lower the first road or the number of roads"
     )]
     RoadSeedRange {
         /// The first seed.
         first: u32,
-        /// The number of roads.
-        count: u32,
+        /// The last seed asked for.
+        last: u64,
         /// The largest seed the model takes.
         max: i32,
     },
@@ -294,7 +294,7 @@ pub fn run_monte_carlo(
     if last > i32::MAX as u64 {
         return Err(MonteCarloError::RoadSeedRange {
             first: first_road,
-            count: roads,
+            last,
             max: i32::MAX,
         });
     }

@@ -8,13 +8,26 @@ use std::process::Command;
 
 use super::paper_cli::{Row, VALUES_HEADER, assert_header, assert_valid_svg, number, succeed};
 
-const FILES: [&str; 6] = [
+const FILES: [&str; 7] = [
     "holdout.csv",
     "summary.csv",
     "summary.md",
     "dominance.csv",
     "standard_error.csv",
+    "paired_standard_error.csv",
     "holdout.svg",
+];
+
+const STANDARD_ERROR_HEADER: [&str; 9] = [
+    "design",
+    "objective",
+    "roads_per_mean",
+    "blocks",
+    "mean",
+    "se_formula",
+    "se_blocks",
+    "se_formula_percent",
+    "se_blocks_percent",
 ];
 
 /// A short run of `preset` into `out`.
@@ -93,20 +106,7 @@ fn holdout_writes_consistent_tables_whatever_the_thread_count() {
         ],
     );
     assert_dominance_is_a_fraction(&dominance);
-    let errors = assert_header(
-        &one.join("standard_error.csv"),
-        &[
-            "design",
-            "objective",
-            "roads_per_mean",
-            "blocks",
-            "mean",
-            "se_formula",
-            "se_blocks",
-            "se_formula_percent",
-            "se_blocks_percent",
-        ],
-    );
+    let errors = assert_header(&one.join("standard_error.csv"), &STANDARD_ERROR_HEADER);
     assert_eq!(errors.len(), 4 * 5 * 7);
     let sixteen = errors
         .iter()
@@ -115,6 +115,16 @@ fn holdout_writes_consistent_tables_whatever_the_thread_count() {
         })
         .expect("a row for n = 16");
     assert_eq!(sixteen["blocks"], "2");
+    let paired = assert_header(
+        &one.join("paired_standard_error.csv"),
+        &STANDARD_ERROR_HEADER,
+    );
+    assert_eq!(
+        paired.len(),
+        3 * 5 * 7,
+        "five against each of the other three"
+    );
+    assert_eq!(paired[0]["design"], "five - plane");
     let markdown = std::fs::read_to_string(one.join("summary.md")).unwrap();
     for section in [
         "## Dominance in the five peaks",
