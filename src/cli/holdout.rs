@@ -11,13 +11,13 @@ use clap::Args;
 
 use mfde::experiment::output::ensure_directory;
 use mfde::paper::holdout::{
-    DEFAULT_FIRST_ROAD, DEFAULT_LITERATURE, DEFAULT_ROADS, HoldoutReport, console_summary,
+    DEFAULT_FIRST_ROAD, DEFAULT_LITERATURE, DEFAULT_ROADS, HoldoutReport, console_summary, files,
     literature_designs, repeated_label, run_design, write_holdout,
 };
 use mfde::paper::literature::Design;
 use mfde::paper::montecarlo::{parse_designs, run_monte_carlo};
 
-use super::montecarlo::{EvaluationArgs, open_fmu};
+use super::montecarlo::{EvaluationArgs, open_fmu, warn_of_failures};
 
 /// One `--run LABEL=DIR`.
 #[derive(Clone, Debug)]
@@ -87,13 +87,7 @@ pub fn run(args: &HoldoutArgs) -> anyhow::Result<()> {
     let seconds = started.elapsed().as_secs_f64();
     let report = HoldoutReport::new(&result);
     write_holdout(&report, &args.out)?;
-    let failed = result.outcomes.iter().filter(|o| o.is_err()).count();
-    if failed > 0 {
-        eprintln!(
-            "warning: {failed} of {} evaluations failed; their rows in holdout.csv carry the FMU's message",
-            result.outcomes.len()
-        );
-    }
+    warn_of_failures(&result, files::VALUES);
     println!(
         "{} designs x {} roads ({}..={}) = {} evaluations in {seconds:.2} s; results in {}",
         designs.len(),

@@ -11,7 +11,7 @@ use clap::Args;
 use mfde::experiment::output::ensure_directory;
 use mfde::experiment::presets::locate_fmu;
 use mfde::fmi::Fmu;
-use mfde::paper::montecarlo::{parse_designs, run_monte_carlo, write_monte_carlo};
+use mfde::paper::montecarlo::{MonteCarlo, parse_designs, run_monte_carlo, write_monte_carlo};
 
 /// Arguments of `mfde montecarlo`.
 #[derive(Debug, Args)]
@@ -57,13 +57,7 @@ pub fn run(args: &MonteCarloArgs) -> anyhow::Result<()> {
     let result = run_monte_carlo(&fmu, &designs, 1, args.roads, args.evaluation.threads)?;
     let seconds = started.elapsed().as_secs_f64();
     write_monte_carlo(&result, &args.out)?;
-    let failed = result.outcomes.iter().filter(|o| o.is_err()).count();
-    if failed > 0 {
-        eprintln!(
-            "warning: {failed} of {} evaluations failed; their rows in montecarlo.csv carry the FMU's message",
-            result.outcomes.len()
-        );
-    }
+    warn_of_failures(&result, "montecarlo.csv");
     println!(
         "{} designs x {} roads = {} evaluations in {seconds:.2} s; results in {}",
         designs.len(),
@@ -72,6 +66,17 @@ pub fn run(args: &MonteCarloArgs) -> anyhow::Result<()> {
         args.out.display()
     );
     Ok(())
+}
+
+/// Warns on stderr when some road runs failed, naming the file that holds their messages.
+pub fn warn_of_failures(result: &MonteCarlo, values_file: &str) {
+    let failed = result.outcomes.iter().filter(|o| o.is_err()).count();
+    if failed > 0 {
+        eprintln!(
+            "warning: {failed} of {} evaluations failed; their rows in {values_file} carry the FMU's message",
+            result.outcomes.len()
+        );
+    }
 }
 
 /// Opens the FMU given on the command line or found in the default places.

@@ -269,6 +269,10 @@ pub fn write_holdout(report: &HoldoutReport<'_>, directory: &Path) -> anyhow::Re
         &report.standard_errors,
         &directory.join(files::STANDARD_ERROR),
     )?;
+    write_standard_errors(
+        &report.paired_errors,
+        &directory.join(files::PAIRED_STANDARD_ERROR),
+    )?;
     crate::experiment::output::write_atomically(&directory.join(files::SUMMARY_MD), |out| {
         out.write_all(holdout_markdown(report).as_bytes())
     })?;

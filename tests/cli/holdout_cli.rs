@@ -6,6 +6,8 @@
 use std::path::Path;
 use std::process::Command;
 
+use mfde::paper::holdout::STANDARD_ERROR_HEADER;
+
 use super::paper_cli::{Row, VALUES_HEADER, assert_header, assert_valid_svg, number, succeed};
 
 const FILES: [&str; 7] = [
@@ -16,18 +18,6 @@ const FILES: [&str; 7] = [
     "standard_error.csv",
     "paired_standard_error.csv",
     "holdout.svg",
-];
-
-const STANDARD_ERROR_HEADER: [&str; 9] = [
-    "design",
-    "objective",
-    "roads_per_mean",
-    "blocks",
-    "mean",
-    "se_formula",
-    "se_blocks",
-    "se_formula_percent",
-    "se_blocks_percent",
 ];
 
 /// A short run of `preset` into `out`.
