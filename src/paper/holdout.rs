@@ -632,16 +632,32 @@ pub fn console_summary(report: &HoldoutReport<'_>) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     };
+    let designs = &report.result.designs;
+    // Beyond a handful of designs every pair is a long list: keep the first design's.
+    let all_pairs = designs.len() <= CONSOLE_ALL_PAIRS;
+    let scope = if all_pairs {
+        String::new()
+    } else {
+        format!(
+            ", pairs with {} only; every pair in dominance.csv",
+            designs[0]
+        )
+    };
     let mut text = format!(
-        "lowest mean: {}\nlowest q95:  {}\ndominance in the five peaks (fraction of roads):\n",
+        "lowest mean: {}\nlowest q95:  {}\ndominance in the five peaks (fraction of roads{scope}):\n",
         tally(|c| c.1),
         tally(|c| c.2)
     );
     for r in &report.dominance {
-        let _ = writeln!(text, "  {} dominates {}: {:.3}", r.a, r.b, r.peaks);
+        if all_pairs || r.a == designs[0] || r.b == designs[0] {
+            let _ = writeln!(text, "  {} dominates {}: {:.3}", r.a, r.b, r.peaks);
+        }
     }
     text
 }
+
+/// Up to this many designs the terminal shows every ordered pair's dominance fraction.
+const CONSOLE_ALL_PAIRS: usize = 5;
 
 #[cfg(test)]
 mod tests {
