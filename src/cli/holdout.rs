@@ -1,5 +1,6 @@
 //! `mfde holdout`: the trade-off designs of run directories and literature points
-//! driven over held-out random roads ([`mfde::paper::holdout`]), writing `holdout.csv`,
+//! driven over held-out random roads ([`mfde::paper::holdout`]), writing `designs.csv`,
+//! `holdout.csv`,
 //! `summary.csv`, `summary.md`, `dominance.csv`, `standard_error.csv`,
 //! `paired_standard_error.csv` and `holdout.svg`, and printing which design wins.
 
@@ -12,7 +13,7 @@ use clap::Args;
 use mfde::experiment::output::ensure_directory;
 use mfde::paper::holdout::{
     DEFAULT_FIRST_ROAD, DEFAULT_LITERATURE, DEFAULT_ROADS, HoldoutReport, console_summary, files,
-    literature_designs, repeated_label, run_design, write_holdout,
+    literature_designs, repeated_label, run_design, write_designs, write_holdout,
 };
 use mfde::paper::literature::Design;
 use mfde::paper::montecarlo::{parse_designs, run_monte_carlo};
@@ -87,6 +88,7 @@ pub fn run(args: &HoldoutArgs) -> anyhow::Result<()> {
     let seconds = started.elapsed().as_secs_f64();
     let report = HoldoutReport::new(&result);
     write_holdout(&report, &args.out)?;
+    write_designs(&designs, &args.out.join(files::DESIGNS))?;
     warn_of_failures(&result, files::VALUES);
     println!(
         "{} designs x {} roads ({}..={}) = {} evaluations in {seconds:.2} s; results in {}",

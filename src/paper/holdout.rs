@@ -280,8 +280,40 @@ pub fn write_holdout(report: &HoldoutReport<'_>, directory: &Path) -> anyhow::Re
     Ok(())
 }
 
+/// A row of `designs.csv`: the label and the design's values.
+#[derive(Serialize)]
+struct DesignCells<'a> {
+    point: &'a str,
+    values: Vec<Cell>,
+}
+
+/// Writes the designs as evaluated to `designs.csv`, in `mfde montecarlo`'s designs
+/// layout (`point`, then one column per parameter of the first design), so that
+/// `mfde holdout --designs` or `mfde montecarlo --designs` can rerun them.
+pub fn write_designs(designs: &[Design], path: &Path) -> anyhow::Result<()> {
+    let names = designs.first().map(Design::names).unwrap_or_default();
+    let mut header = vec!["point".to_owned()];
+    header.extend(names.iter().cloned());
+    let rows = designs
+        .iter()
+        .map(|d| {
+            Ok(DesignCells {
+                point: &d.label,
+                values: d
+                    .values_of(&names)?
+                    .into_iter()
+                    .map(|v| Cell(Some(v)))
+                    .collect(),
+            })
+        })
+        .collect::<Result<Vec<_>, LiteratureError>>()?;
+    write_table(path, &header, rows)
+}
+
 /// File names of the hold-out directory.
 pub mod files {
+    /// The designs as evaluated, in `mfde montecarlo --designs`' layout.
+    pub const DESIGNS: &str = "designs.csv";
     /// Every design's values on every road (`montecarlo.csv`'s layout).
     pub const VALUES: &str = "holdout.csv";
     /// Statistics per design and objective.

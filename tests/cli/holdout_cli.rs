@@ -10,7 +10,8 @@ use mfde::paper::holdout::STANDARD_ERROR_HEADER;
 
 use super::paper_cli::{Row, VALUES_HEADER, assert_header, assert_valid_svg, number, succeed};
 
-const FILES: [&str; 7] = [
+const FILES: [&str; 8] = [
+    "designs.csv",
     "holdout.csv",
     "summary.csv",
     "summary.md",
@@ -123,6 +124,17 @@ fn holdout_writes_consistent_tables_whatever_the_thread_count() {
         assert!(markdown.contains(section), "{markdown}");
     }
     assert_valid_svg(&one.join("holdout.svg"));
+    let designs = assert_header(
+        &one.join("designs.csv"),
+        &["point", "k_ss", "c_ss", "k_s1", "c_s1", "k_s2", "c_s2", "r"],
+    );
+    let labels: Vec<&str> = designs.iter().map(|d| d["point"].as_str()).collect();
+    assert_eq!(labels, ["five", "plane", "F", "F'"]);
+    assert_eq!(
+        number(&designs[2], "k_ss"),
+        50976.6,
+        "F as in the literature table"
+    );
 
     let two = dir.path().join("threads-2");
     holdout(dir.path(), "2", &two);
