@@ -12,8 +12,9 @@ use clap::Args;
 
 use mfde::experiment::output::ensure_directory;
 use mfde::paper::holdout::{
-    DEFAULT_FIRST_ROAD, DEFAULT_LITERATURE, DEFAULT_ROADS, HoldoutReport, console_summary, files,
-    literature_designs, repeated_label, run_design, write_designs, write_holdout,
+    DEFAULT_FIRST_ROAD, DEFAULT_LITERATURE, DEFAULT_ROADS, HoldoutReport, TunedObjectives,
+    console_summary, files, literature_designs, repeated_label, run_design, write_designs,
+    write_holdout,
 };
 use mfde::paper::literature::Design;
 use mfde::paper::montecarlo::{parse_designs, run_monte_carlo};
@@ -75,7 +76,7 @@ pub fn run(args: &HoldoutArgs) -> anyhow::Result<()> {
         bail!("--roads must be at least 1; give the number of held-out roads, e.g. --roads 1000");
     }
     let fmu = open_fmu(args.evaluation.fmu.as_deref())?;
-    let designs = designs_of(args, &fmu)?;
+    let (designs, tuned) = designs_of(args, &fmu)?;
     ensure_directory(&args.out)?;
     let started = Instant::now();
     let result = run_monte_carlo(
@@ -86,7 +87,7 @@ pub fn run(args: &HoldoutArgs) -> anyhow::Result<()> {
         args.evaluation.threads,
     )?;
     let seconds = started.elapsed().as_secs_f64();
-    let report = HoldoutReport::new(&result);
+    let report = HoldoutReport::new(&result).with_tuned(tuned);
     write_holdout(&report, &args.out)?;
     write_designs(&designs, &args.out.join(files::DESIGNS))?;
     warn_of_failures(&result, files::VALUES);
@@ -103,16 +104,22 @@ pub fn run(args: &HoldoutArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The runs' trade-off designs, then the literature points or the designs file.
-fn designs_of(args: &HoldoutArgs, fmu: &mfde::fmi::Fmu) -> anyhow::Result<Vec<Design>> {
-    let mut designs = args
+/// The runs' trade-off designs, then the literature points or the designs file; and
+/// the runs' own objective values of their designs.
+fn designs_of(
+    args: &HoldoutArgs,
+    fmu: &mfde::fmi::Fmu,
+) -> anyhow::Result<(Vec<Design>, Vec<TunedObjectives>)> {
+    let (mut designs, tuned): (Vec<Design>, Vec<TunedObjectives>) = args
         .runs
         .iter()
         .map(|r| {
             run_design(&r.label, &r.dir)
                 .with_context(|| format!("--run {}={}", r.label, r.dir.display()))
         })
-        .collect::<anyhow::Result<Vec<_>>>()?;
+        .collect::<anyhow::Result<Vec<_>>>()?
+        .into_iter()
+        .unzip();
     match &args.designs {
         Some(path) => {
             let text = std::fs::read_to_string(path)
@@ -136,5 +143,5 @@ fn designs_of(args: &HoldoutArgs, fmu: &mfde::fmi::Fmu) -> anyhow::Result<Vec<De
     if let Some(label) = repeated_label(&designs) {
         bail!("two designs are labelled `{label}`; give each --run a label no other design has");
     }
-    Ok(designs)
+    Ok((designs, tuned))
 }

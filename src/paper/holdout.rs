@@ -37,12 +37,30 @@ pub const ROBUST_ROADS: usize = 16;
 /// The paper's points the hold-out compares by default.
 pub const DEFAULT_LITERATURE: &str = "F,F'";
 
-/// The trade-off design of the run directory `dir` (its `tradeoff.json`), labelled.
-pub fn run_design(label: &str, dir: &Path) -> anyhow::Result<Design> {
-    Ok(Design {
-        label: label.to_owned(),
-        assignments: read_chosen_design(dir)?.design,
-    })
+/// The objective values a run saw for its trade-off design (on its own roads), to set
+/// beside the hold-out means.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TunedObjectives {
+    /// The design's label.
+    pub design: String,
+    /// Objective names as the run wrote them, and values.
+    pub values: Vec<(String, f64)>,
+}
+
+/// The trade-off design of the run directory `dir` (its `tradeoff.json`), labelled, and
+/// the objective values the run saw for it.
+pub fn run_design(label: &str, dir: &Path) -> anyhow::Result<(Design, TunedObjectives)> {
+    let chosen = read_chosen_design(dir)?;
+    Ok((
+        Design {
+            label: label.to_owned(),
+            assignments: chosen.design,
+        },
+        TunedObjectives {
+            design: label.to_owned(),
+            values: chosen.objectives,
+        },
+    ))
 }
 
 /// The literature points of a comma-separated list of labels (`F,F'`), in its order;
@@ -242,6 +260,8 @@ pub struct HoldoutReport<'a> {
     pub paired_errors: Vec<StandardErrorRow>,
     /// [`best_per_objective`].
     pub best: Vec<Best>,
+    /// The runs' own objective values of their designs ([`HoldoutReport::with_tuned`]).
+    pub tuned: Vec<TunedObjectives>,
 }
 
 impl<'a> HoldoutReport<'a> {
@@ -255,7 +275,15 @@ impl<'a> HoldoutReport<'a> {
             paired_errors: paired_standard_errors(result, &summary),
             best: best_per_objective(&summary),
             summary,
+            tuned: Vec::new(),
         }
+    }
+
+    /// Adds the runs' own objective values, for the section that compares them with
+    /// the hold-out means.
+    pub fn with_tuned(mut self, tuned: Vec<TunedObjectives>) -> HoldoutReport<'a> {
+        self.tuned = tuned;
+        self
     }
 }
 
@@ -414,6 +442,7 @@ pub fn holdout_markdown(report: &HoldoutReport<'_>) -> String {
         result.road_seeds().end()
     );
     statistics_section(&mut text, report);
+    tuned_section(&mut text, report);
     best_section(&mut text, report);
     dominance_section(&mut text, report);
     standard_error_section(&mut text, report);
@@ -448,6 +477,44 @@ fn statistics_section(text: &mut String, report: &HoldoutReport<'_>) {
             number(s.quantiles[4]),
             number(s.mean / reference)
         );
+    }
+    text.push('\n');
+}
+
+/// The runs' objective values (on the roads they were tuned on) beside the hold-out
+/// means: how far a run's own figures are from what the design does on new roads. A
+/// run objective is matched to the paper objective its name contains (`peak_v_1`, or a
+/// statistic of it such as `mean(peak_v_1)`); others are left out.
+fn tuned_section(text: &mut String, report: &HoldoutReport<'_>) {
+    if report.tuned.is_empty() {
+        return;
+    }
+    text.push_str(
+        "## The runs' own values against the hold-out\n\nEach run's objective values of its \
+         trade-off design, on the roads it was tuned on, beside the design's mean on the \
+         hold-out roads; a ratio above 1 means the run's figures were optimistic.\n\n\
+         | design | run objective | run value | hold-out mean | hold-out / run |\n\
+         |---|---|---:|---:|---:|\n",
+    );
+    for tuned in &report.tuned {
+        for (name, value) in &tuned.values {
+            let Some(objective) = PAPER_OBJECTIVES.iter().find(|o| name.contains(*o)) else {
+                continue;
+            };
+            let mean = report
+                .summary
+                .iter()
+                .find(|s| s.design == tuned.design && s.quantity == *objective)
+                .map_or(f64::NAN, |s| s.mean);
+            let _ = writeln!(
+                text,
+                "| {} | {name} | {} | {} | {} |",
+                tuned.design,
+                number(*value),
+                number(mean),
+                number(mean / value)
+            );
+        }
     }
     text.push('\n');
 }
@@ -781,8 +848,16 @@ mod tests {
     #[test]
     fn the_markdown_and_the_figure_render() {
         let result = synthetic();
-        let report = HoldoutReport::new(&result);
+        let report = HoldoutReport::new(&result).with_tuned(vec![TunedObjectives {
+            design: "A".into(),
+            values: vec![("mean(peak_v_1)".into(), 4.0), ("rms_acc".into(), 1.0)],
+        }]);
         let text = holdout_markdown(&report);
+        assert!(
+            text.contains("| A | mean(peak_v_1) | 4.000 | 5.000 | 1.250 |"),
+            "{text}"
+        );
+        assert!(!text.contains("rms_acc"), "{text}");
         assert!(text.contains("roads 1001..=1004"), "{text}");
         assert!(text.contains("| A | - | 1.000 |"), "{text}");
         assert!(text.contains("With n = 16 roads"), "{text}");

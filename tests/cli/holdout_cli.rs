@@ -120,6 +120,8 @@ fn holdout_writes_consistent_tables_whatever_the_thread_count() {
     for section in [
         "## Dominance in the five peaks",
         "## Standard error of an n-road mean",
+        "| five | peak_acc_seat |",
+        "| plane | peak_v_1 |",
     ] {
         assert!(markdown.contains(section), "{markdown}");
     }
