@@ -360,21 +360,14 @@ fn direct_evaluation(fmu: &Fmu, design: &[(&str, f64)], seed: i32) -> HashMap<St
     instance.enter_initialization_mode().unwrap();
     instance.exit_initialization_mode().unwrap();
     instance.do_step(0.0, 5.0, true).unwrap();
-    [
-        "min_acc_seat",
-        "max_acc_seat",
-        "peak_acc_seat",
-        "peak_v_1",
-        "peak_v_2",
-        "peak_d_1",
-        "peak_d_2",
-    ]
-    .iter()
-    .map(|name| match instance.get_value(name).unwrap() {
-        Value::Real(v) => ((*name).to_owned(), v),
-        other => panic!("{name} is {other:?}"),
-    })
-    .collect()
+    // The quantities between `road, design` and `error`.
+    VALUES_HEADER[2..9]
+        .iter()
+        .map(|name| match instance.get_value(name).unwrap() {
+            Value::Real(v) => ((*name).to_owned(), v),
+            other => panic!("{name} is {other:?}"),
+        })
+        .collect()
 }
 
 #[test]
