@@ -59,7 +59,12 @@ pub trait Problem: Sync {
 
 /// Objective values as the user reads them: maximised objectives negated back.
 pub fn in_user_sense(problem: &dyn Problem, objectives: &[f64]) -> Vec<f64> {
-    let maximized = problem.maximized();
+    negate_maximized(&problem.maximized(), objectives)
+}
+
+/// `objectives` with every entry flagged in `maximized` negated (missing flags: not
+/// maximised); the one conversion between the optimizer's sense and the user's.
+pub fn negate_maximized(maximized: &[bool], objectives: &[f64]) -> Vec<f64> {
     objectives
         .iter()
         .zip(maximized.iter().chain(std::iter::repeat(&false)))

@@ -17,7 +17,7 @@ use mfde_tui::{
 use mfde::experiment::tradeoff::tradeoff_point;
 use mfde::optim::fuzzy::{FuzzyState, INPUT_SETS, OUTPUT_SETS, RULES, TriangularSet};
 use mfde::optim::observer::{FrontMember as OptimFrontMember, GenerationSnapshot};
-use mfde::optim::problem::Problem;
+use mfde::optim::problem::{Problem, in_user_sense, negate_maximized};
 use mfde::paper::literature::LiteraturePoint as PublishedPoint;
 
 /// What the UI shows of a problem: each objective and design variable with its unit
@@ -80,23 +80,31 @@ pub fn literature_points(
         .into_iter()
         .zip(results)
         .filter_map(|(label, result)| {
-            result
-                .ok()
-                .map(|objectives| LiteraturePoint { label, objectives })
+            result.ok().map(|objectives| LiteraturePoint {
+                label,
+                objectives: in_user_sense(problem, &objectives),
+            })
         })
         .collect()
 }
 
 /// The view of one generation. `trade_off` is the first-front index of the trade-off
-/// point, computed by the caller with the experiment's trade-off rule.
-pub fn snapshot(snapshot: &GenerationSnapshot, trade_off: Option<usize>) -> ViewSnapshot {
+/// point, computed by the caller with the experiment's trade-off rule; `maximized`
+/// ([`Problem::maximized`]) says which objectives to show negated back, in the user's
+/// sense.
+pub fn snapshot(
+    snapshot: &GenerationSnapshot,
+    trade_off: Option<usize>,
+    maximized: &[bool],
+) -> ViewSnapshot {
+    let shown = |objectives: &[f64]| negate_maximized(maximized, objectives);
     let population = snapshot
         .objectives
         .iter()
         .zip(&snapshot.ranks)
         .filter_map(|(objectives, &rank)| {
             objectives.as_ref().map(|objectives| RankedPoint {
-                objectives: objectives.clone(),
+                objectives: shown(objectives),
                 rank,
                 feasible: true,
             })
@@ -106,7 +114,7 @@ pub fn snapshot(snapshot: &GenerationSnapshot, trade_off: Option<usize>) -> View
         .first_front
         .iter()
         .map(|member| FrontMember {
-            objectives: member.objectives.clone(),
+            objectives: shown(&member.objectives),
             variables: member.x.clone(),
         })
         .collect();
@@ -217,7 +225,7 @@ mod tests {
 
     #[test]
     fn ranks_follow_their_members_and_failed_evaluations_are_left_out() {
-        let view = snapshot(&optim_snapshot(), None);
+        let view = snapshot(&optim_snapshot(), None, &[]);
         let ranked: Vec<(Vec<f64>, usize)> = view
             .population
             .iter()
@@ -235,8 +243,15 @@ mod tests {
     }
 
     #[test]
+    fn maximised_objectives_are_shown_in_the_user_s_sense() {
+        let view = snapshot(&optim_snapshot(), None, &[false, true]);
+        assert_eq!(view.population[0].objectives, vec![0.0, -1.0]);
+        assert_eq!(view.first_front[1].objectives, vec![1.0, -0.0]);
+    }
+
+    #[test]
     fn the_first_front_keeps_each_design_with_its_objectives() {
-        let view = snapshot(&optim_snapshot(), Some(1));
+        let view = snapshot(&optim_snapshot(), Some(1), &[]);
         assert_eq!(view.first_front.len(), 2);
         assert_eq!(view.first_front[1].variables, vec![0.3, 0.4]);
         assert_eq!(view.first_front[1].objectives, vec![1.0, 0.0]);
@@ -262,7 +277,7 @@ mod tests {
     fn a_run_without_a_mutation_factor_shows_none_rather_than_a_number() {
         let mut optim = optim_snapshot();
         optim.control = ControlInfo::default();
-        let view = snapshot(&optim, None);
+        let view = snapshot(&optim, None, &[]);
         assert!(view.mutation_factor.is_nan());
         assert!(view.diversity.is_nan());
         assert!(view.fuzzy.is_none());

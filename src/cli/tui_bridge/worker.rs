@@ -235,7 +235,12 @@ impl<'a> Publisher<'a> {
     /// Offers the generation's view to the UI without waiting.
     fn publish(&mut self, view: &RunView<'_>) {
         let trade_off = (self.trade_off)(&view.snapshot.first_front);
-        let event = UiEvent::Snapshot(Box::new(convert::snapshot(view.snapshot, trade_off)));
+        let maximized = view.problem.maximized();
+        let event = UiEvent::Snapshot(Box::new(convert::snapshot(
+            view.snapshot,
+            trade_off,
+            &maximized,
+        )));
         match self.channels.events.try_send(event) {
             Ok(()) => self.undelivered = None,
             Err(TrySendError::Full(event)) => {
