@@ -223,3 +223,46 @@ fn a_robust_config_error_exits_non_zero_with_its_line() {
     assert!(!stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE"));
     assert!(!dir.path().join("run").exists(), "nothing runs");
 }
+
+#[test]
+fn another_algorithm_over_a_preset_takes_or_drops_its_mfde_options() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let run = |algorithm: &str| {
+        let out = dir.path().join(algorithm);
+        let output = run_ok(&[
+            "optimize",
+            "--preset",
+            "paper-acc-v1",
+            "--algorithm",
+            algorithm,
+            "--generations",
+            "2",
+            "--population",
+            "8",
+            "--quiet",
+            "--out",
+            out.to_str().expect("utf-8"),
+        ]);
+        (
+            read(out.join("config.toml")),
+            String::from_utf8_lossy(&output.stderr).into_owned(),
+        )
+    };
+    let (nsga2, note) = run("nsga2");
+    assert!(
+        note.contains(
+            "does not use the configuration's MFDE options (cr, mutation, diversity, repair)"
+        ),
+        "{note}"
+    );
+    assert!(
+        !nsga2.contains("cr =") && nsga2.contains("algorithm = \"nsga2\""),
+        "{nsga2}"
+    );
+    let (hv, note) = run("mfde-hv");
+    assert!(note.is_empty(), "{note}");
+    assert!(
+        hv.contains("cr = 0.9") && hv.contains("algorithm = \"mfde-hv\""),
+        "{hv}"
+    );
+}
