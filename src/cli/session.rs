@@ -38,7 +38,8 @@ pub struct RunArgs {
     /// Experiment configuration file (TOML; see `mfde optimize --print-config paper-5obj`).
     #[arg(long, value_name = "FILE", conflicts_with_all = ["problem", "resume"])]
     pub config: Option<PathBuf>,
-    /// Benchmark problem: zdt1, zdt2, zdt3, zdt4, zdt6, dtlz1, dtlz2, dtlz2-5.
+    /// Benchmark problem: zdt1, zdt2, zdt3, zdt4, zdt6, dtlz1, dtlz2, dtlz2-5, and the
+    /// constrained bnh, srn, tnk, osy.
     #[arg(long, conflicts_with = "resume")]
     pub problem: Option<String>,
     /// Continue the run in this directory from its checkpoint.json.

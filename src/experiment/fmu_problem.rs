@@ -18,7 +18,7 @@ use serde::Serialize;
 
 use super::pool::{Aggregate, Evaluator, FmuPool, Plan, PlanError};
 use crate::fmi::Fmu;
-use crate::optim::problem::{EvalError, Problem};
+use crate::optim::problem::{EvalError, Evaluation, Problem};
 
 /// One design variable with its search bounds.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -186,7 +186,7 @@ impl Problem for FmuProblem {
         self.spec.design.iter().map(|d| d.unit.clone()).collect()
     }
 
-    fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>> {
+    fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Evaluation, EvalError>> {
         let results: Vec<Result<Vec<f64>, EvalError>> = self
             .evaluator
             .evaluate(xs)
@@ -198,5 +198,8 @@ impl Problem for FmuProblem {
             failures.record(&error.message);
         }
         results
+            .into_iter()
+            .map(|r| r.map(Evaluation::from))
+            .collect()
     }
 }

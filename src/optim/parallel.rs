@@ -12,7 +12,7 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use super::problem::{EvalError, Problem};
+use super::problem::{EvalError, Evaluation, Problem};
 
 /// `job(worker, index, item)` for every item, spread over `workers`; the result of item
 /// `k` is at index `k`. A panic in a job is resumed on the calling thread once every
@@ -100,7 +100,7 @@ impl ParallelEvaluator {
         &self,
         problem: &dyn Problem,
         xs: &[Vec<f64>],
-    ) -> Vec<Result<Vec<f64>, EvalError>> {
+    ) -> Vec<Result<Evaluation, EvalError>> {
         if self.threads == 1 || xs.len() <= 1 {
             return problem.evaluate_batch(xs);
         }
@@ -132,8 +132,8 @@ mod tests {
         fn n_objectives(&self) -> usize {
             1
         }
-        fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>> {
-            xs.iter().map(|x| Ok(vec![x[0] * 2.0])).collect()
+        fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Evaluation, EvalError>> {
+            xs.iter().map(|x| Ok(vec![x[0] * 2.0].into())).collect()
         }
     }
 
@@ -144,7 +144,7 @@ mod tests {
         for threads in [2, 4, 8, 64] {
             assert_eq!(ParallelEvaluator::new(threads).evaluate(&Echo, &xs), one);
         }
-        assert_eq!(one[36], Ok(vec![72.0]));
+        assert_eq!(one[36], Ok(vec![72.0].into()));
     }
 }
 

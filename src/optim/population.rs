@@ -1,8 +1,12 @@
-//! Individuals and populations as the algorithms and the survival step see them.
+//! Individuals and populations as the algorithms and the survival step see them, and
+//! the one order between two individuals every comparison uses:
+//! [`constrained_dominance`], Deb's feasibility rules.
+
+use std::cmp::Ordering;
 
 use serde::{Deserialize, Serialize};
 
-use super::problem::EvalError;
+use super::problem::{EvalError, Evaluation};
 
 /// One evaluated decision vector.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -11,6 +15,15 @@ pub struct Individual {
     pub x: Vec<f64>,
     /// Objective values (all finite), or why the evaluation failed.
     pub evaluation: Result<Vec<f64>, EvalError>,
+    /// Constraint values `g_j` (all finite; feasible when every `g_j <= 0`); empty for an
+    /// unconstrained problem or a failed evaluation. Left out of the JSON when empty, so
+    /// unconstrained checkpoints are as before.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub constraints: Vec<f64>,
+    /// Total constraint violation `sum_j max(0, g_j)`; 0 when feasible (and left out of
+    /// the JSON then).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub violation: f64,
     /// Non-domination rank from the last survival (0 = first front); failures are last.
     pub rank: usize,
     /// Crowding distance from the last survival; infinite at the ends of a front.
@@ -19,13 +32,30 @@ pub struct Individual {
 }
 
 impl Individual {
-    /// A freshly evaluated individual, not yet ranked.
+    /// A freshly evaluated individual of an unconstrained problem, not yet ranked.
     pub fn new(x: Vec<f64>, evaluation: Result<Vec<f64>, EvalError>) -> Individual {
         Individual {
             x,
             evaluation,
+            constraints: Vec::new(),
+            violation: 0.0,
             rank: usize::MAX,
             crowding: 0.0,
+        }
+    }
+
+    /// A freshly evaluated individual with its constraint values, not yet ranked.
+    pub fn evaluated(x: Vec<f64>, evaluation: Result<Evaluation, EvalError>) -> Individual {
+        match evaluation {
+            Ok(Evaluation {
+                objectives,
+                constraints,
+            }) => Individual {
+                violation: total_violation(&constraints),
+                constraints,
+                ..Individual::new(x, Ok(objectives))
+            },
+            Err(e) => Individual::new(x, Err(e)),
         }
     }
 
@@ -33,6 +63,20 @@ impl Individual {
     pub fn objectives(&self) -> Option<&[f64]> {
         self.evaluation.as_deref().ok()
     }
+
+    /// Evaluated successfully and no constraint violated.
+    pub fn is_feasible(&self) -> bool {
+        self.evaluation.is_ok() && self.violation == 0.0
+    }
+}
+
+fn is_zero(value: &f64) -> bool {
+    *value == 0.0
+}
+
+/// `sum_j max(0, g_j)`, summed in order (so it is the same on every thread).
+pub fn total_violation(constraints: &[f64]) -> f64 {
+    constraints.iter().fold(0.0, |total, g| total + g.max(0.0))
 }
 
 /// Pareto dominance for minimisation: `a` is nowhere worse and somewhere better.
@@ -48,8 +92,7 @@ pub fn dominates(a: &[f64], b: &[f64]) -> bool {
 }
 
 /// Which of `a` and `b` dominates the other, in one pass over the objectives.
-pub fn dominance(a: &[f64], b: &[f64]) -> std::cmp::Ordering {
-    use std::cmp::Ordering;
+pub fn dominance(a: &[f64], b: &[f64]) -> Ordering {
     let (mut a_better, mut b_better) = (false, false);
     for (x, y) in a.iter().zip(b) {
         a_better |= x < y;
@@ -65,26 +108,80 @@ pub fn dominance(a: &[f64], b: &[f64]) -> std::cmp::Ordering {
     }
 }
 
-/// Dominance between two individuals where a failed evaluation is worse than any success.
-pub fn individual_dominates(a: &Individual, b: &Individual) -> bool {
+/// Deb's feasibility rules (constrained domination), the order every survival, selection
+/// and choice of a best member uses. `Less` means `a` is better (constrain-dominates
+/// `b`), `Greater` that `b` is, `Equal` that neither is:
+/// 1. a failed evaluation is worse than any success, and two failures are equal;
+/// 2. the smaller total violation wins, so a feasible design (violation 0) beats any
+///    infeasible one and of two infeasible ones the less violating wins;
+/// 3. at equal violation (both feasible, or both infeasible by exactly as much) Pareto
+///    dominance of the objectives decides, as in pymoo's `Dominator.get_relation`
+///    (Deb 2002 leaves such a pair mutually non-dominated).
+///
+/// Without constraints every violation is 0 and this is plain Pareto dominance with
+/// failures last.
+pub fn constrained_dominance(a: &Individual, b: &Individual) -> Ordering {
     match (a.objectives(), b.objectives()) {
-        (Some(fa), Some(fb)) => dominates(fa, fb),
-        (Some(_), None) => true,
-        _ => false,
+        (Some(fa), Some(fb)) => {
+            if a.violation < b.violation {
+                Ordering::Less
+            } else if b.violation < a.violation {
+                Ordering::Greater
+            } else {
+                dominance(fa, fb)
+            }
+        }
+        (Some(_), None) => Ordering::Less,
+        (None, Some(_)) => Ordering::Greater,
+        (None, None) => Ordering::Equal,
     }
 }
 
-/// The members of the first front (rank 0) that were evaluated successfully.
+/// `a` constrain-dominates `b` ([`constrained_dominance`]).
+pub fn individual_dominates(a: &Individual, b: &Individual) -> bool {
+    constrained_dominance(a, b) == Ordering::Less
+}
+
+/// The feasible members of the first front (rank 0): the reported front. Empty when no
+/// member is feasible (see [`feasibility`] for the best of such a population).
 pub fn first_front(population: &[Individual]) -> impl Iterator<Item = &Individual> {
-    population.iter().filter(|i| is_in_first_front(i))
+    population.iter().filter(|i| i.rank == 0 && i.is_feasible())
+}
+
+/// Whether a population holds a feasible design, and its best member if not.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Feasibility<'a> {
+    /// At least one member is feasible.
+    Feasible,
+    /// Every success violates a constraint: the least violating member (the first of
+    /// equals).
+    Infeasible(&'a Individual),
+    /// No evaluation succeeded.
+    NoneEvaluated,
+}
+
+/// Whether `population` holds a feasible member, else its least violating one.
+pub fn feasibility(population: &[Individual]) -> Feasibility<'_> {
+    let mut least: Option<&Individual> = None;
+    for individual in population.iter().filter(|i| i.objectives().is_some()) {
+        if individual.violation == 0.0 {
+            return Feasibility::Feasible;
+        }
+        if least.is_none_or(|l| individual.violation < l.violation) {
+            least = Some(individual);
+        }
+    }
+    least.map_or(Feasibility::NoneEvaluated, Feasibility::Infeasible)
 }
 
 fn is_in_first_front(individual: &Individual) -> bool {
     individual.rank == 0 && individual.objectives().is_some()
 }
 
-/// Indices of the first non-dominated front (rank 0) of a ranked population; all
-/// indices when every evaluation failed, so that a base vector always exists.
+/// Indices of the first front (rank 0) of a ranked population, the best members by
+/// [`constrained_dominance`]: the feasible non-dominated ones, or when none is feasible
+/// the least violating ones. All indices when every evaluation failed, so that a base
+/// vector always exists.
 pub fn first_front_indices(population: &[Individual]) -> Vec<usize> {
     let front: Vec<usize> = (0..population.len())
         .filter(|&i| is_in_first_front(&population[i]))

@@ -18,7 +18,28 @@ impl fmt::Display for EvalError {
 
 impl std::error::Error for EvalError {}
 
-/// A box-constrained multi-objective minimisation problem.
+/// One successful evaluation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    /// The `n_objectives()` objective values, all minimised.
+    pub objectives: Vec<f64>,
+    /// Constraint values g_j, already normalised by the problem; feasible when every g_j <= 0.
+    pub constraints: Vec<f64>,
+}
+
+impl From<Vec<f64>> for Evaluation {
+    /// An evaluation of an unconstrained problem.
+    fn from(objectives: Vec<f64>) -> Evaluation {
+        Evaluation {
+            objectives,
+            constraints: Vec::new(),
+        }
+    }
+}
+
+/// A box-bounded multi-objective minimisation problem, optionally with inequality
+/// constraints `g_j(x) <= 0`, which the algorithms handle by Deb's feasibility rules
+/// ([`crate::optim::population::constrained_dominance`]).
 ///
 /// Evaluation must be a pure function of the decision vector, so that results do not
 /// depend on how a batch is split across threads.
@@ -37,9 +58,20 @@ pub trait Problem: Sync {
     fn objective_names(&self) -> Vec<String> {
         (1..=self.n_objectives()).map(|i| format!("f{i}")).collect()
     }
+    /// Number of inequality constraints `g_j(x) <= 0`; none unless overridden.
+    fn n_constraints(&self) -> usize {
+        0
+    }
+    /// Names of the constraints, for result files.
+    fn constraint_names(&self) -> Vec<String> {
+        (1..=self.n_constraints())
+            .map(|j| format!("g{j}"))
+            .collect()
+    }
     /// Evaluates a batch of decision vectors; one result per input, in order.
-    /// Each result holds `n_objectives()` values or says why it failed.
-    fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>>;
+    /// Each result holds `n_objectives()` objective values and `n_constraints()`
+    /// constraint values, or says why it failed.
+    fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Evaluation, EvalError>>;
     /// Unit of each objective (e.g. `m/s^2`), where the problem knows one; for axis
     /// labels and screens. An FMU problem takes them from its model description.
     fn objective_units(&self) -> Vec<Option<String>> {

@@ -17,7 +17,7 @@ use super::indicators::hypervolume;
 use super::observer::{FrontMember, GenerationSnapshot};
 use super::parallel::ParallelEvaluator;
 use super::population::Individual;
-use super::problem::{EvalError, Problem};
+use super::problem::{EvalError, Evaluation, Problem};
 use super::rng::{RngState, seeded};
 use super::survival::nsga2_survival;
 
@@ -357,14 +357,14 @@ impl<'p> Runner<'p> {
     }
 
     /// Evaluates in parallel and turns malformed results into failures, so survival only
-    /// ever sees finite objective vectors of the right length.
+    /// ever sees finite objective and constraint vectors of the right lengths.
     fn evaluate(&mut self, xs: Vec<Vec<f64>>) -> Vec<Individual> {
         let results = self.evaluator.evaluate(self.problem, &xs);
-        let m = self.problem.n_objectives();
+        let (m, c) = (self.problem.n_objectives(), self.problem.n_constraints());
         let individuals: Vec<Individual> = xs
             .into_iter()
             .zip(results)
-            .map(|(x, result)| Individual::new(x, result.and_then(|f| checked_objectives(f, m))))
+            .map(|(x, result)| Individual::evaluated(x, result.and_then(|e| checked(e, m, c))))
             .collect();
         self.evaluations += individuals.len();
         self.failed_evaluations += individuals
@@ -375,20 +375,29 @@ impl<'p> Runner<'p> {
     }
 }
 
-fn checked_objectives(f: Vec<f64>, m: usize) -> Result<Vec<f64>, EvalError> {
+fn checked(e: Evaluation, m: usize, c: usize) -> Result<Evaluation, EvalError> {
+    let fail = |message: String| Err(EvalError { message });
+    let (f, g) = (&e.objectives, &e.constraints);
     if f.len() != m {
-        Err(EvalError {
-            message: format!(
-                "the problem returned {} objective values, expected {m}",
-                f.len()
-            ),
-        })
+        fail(format!(
+            "the problem returned {} objective values, expected {m}",
+            f.len()
+        ))
     } else if f.iter().any(|v| !v.is_finite()) {
-        Err(EvalError {
-            message: format!("the problem returned a non-finite objective vector {f:?}"),
-        })
+        fail(format!(
+            "the problem returned a non-finite objective vector {f:?}"
+        ))
+    } else if g.len() != c {
+        fail(format!(
+            "the problem returned {} constraint values, expected {c}",
+            g.len()
+        ))
+    } else if g.iter().any(|v| !v.is_finite()) {
+        fail(format!(
+            "the problem returned a non-finite constraint vector {g:?}"
+        ))
     } else {
-        Ok(f)
+        Ok(e)
     }
 }
 
@@ -559,14 +568,14 @@ mod tests {
         fn n_objectives(&self) -> usize {
             2
         }
-        fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>> {
+        fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Evaluation, EvalError>> {
             xs.iter()
                 .map(|x| match x[0] {
                     v if v < 0.3 => Err(EvalError {
                         message: "solver diverged".into(),
                     }),
-                    v if v < 0.35 => Ok(vec![f64::NAN, 0.0]),
-                    v => Ok(vec![v, 1.0 - v + x[1]]),
+                    v if v < 0.35 => Ok(vec![f64::NAN, 0.0].into()),
+                    v => Ok(vec![v, 1.0 - v + x[1]].into()),
                 })
                 .collect()
         }

@@ -5,8 +5,14 @@
 //! test oracle; for two objectives a sort by `f1` followed by a sweep that places each
 //! point in its front by binary search (Jensen 2003), `O(N log N)`; for more objectives
 //! the efficient non-dominated sort with sequential search (ENS-SS, Zhang et al. 2015),
-//! which needs only one-way dominance checks and no dominance lists. Failed evaluations
-//! form one extra, worst front.
+//! which needs only one-way dominance checks and no dominance lists.
+//!
+//! Constraints: [`rank_fronts`] sorts by Deb's feasibility rules
+//! ([`constrained_dominance`]) without comparing every pair under them: the feasible
+//! members are sorted as above; a smaller violation dominates, so the infeasible ones
+//! follow in groups of equal violation, least violating first, each group sorted by
+//! Pareto dominance; the failed evaluations form one last front. Without constraints
+//! every member is feasible and the fronts are the plain Pareto fronts.
 //!
 //! [`hv_survival`] is the SMS-EMOA alternative to crowding: the front that does not fit
 //! is cut by removing its least hypervolume contributor, one at a time.
@@ -14,6 +20,8 @@
 use std::cmp::Ordering;
 
 use super::indicators::least_contributor_removals;
+#[cfg(doc)]
+use super::population::constrained_dominance;
 use super::population::{Individual, dominance, dominates};
 
 /// Fronts of `points` (all of the same dimension) as lists of indices, best first; each
@@ -32,12 +40,17 @@ pub fn non_dominated_fronts(points: &[&[f64]]) -> Vec<Vec<usize>> {
 
 /// Deb's fast non-dominated sort.
 pub fn deb_fronts(points: &[&[f64]]) -> Vec<Vec<usize>> {
-    let n = points.len();
+    deb_fronts_by(points.len(), |i, j| dominance(points[i], points[j]))
+}
+
+/// Deb's fast non-dominated sort of `n` items under any dominance relation (`Less`: `i`
+/// dominates `j`); the test oracle of the sorts.
+pub fn deb_fronts_by(n: usize, relation: impl Fn(usize, usize) -> Ordering) -> Vec<Vec<usize>> {
     let mut dominated_by_count = vec![0usize; n];
     let mut dominates_list: Vec<Vec<usize>> = vec![Vec::new(); n];
     for i in 0..n {
         for j in i + 1..n {
-            match dominance(points[i], points[j]) {
+            match relation(i, j) {
                 Ordering::Less => {
                     dominates_list[i].push(j);
                     dominated_by_count[j] += 1;
@@ -174,7 +187,9 @@ pub fn nsga2_survival(population: Vec<Individual>, n: usize) -> Vec<Individual> 
 /// reference point is put at `1 + reference_offset` in every normalised objective, and
 /// the member with the least exclusive hypervolume contribution is removed, contributions
 /// updated, until the front fits (ties: the latest member goes first). When the cut
-/// falls in the front of failed evaluations, its first members stay.
+/// falls in an infeasible front (whose members violate the constraints by the same
+/// amount, see [`rank_fronts`]) or in the front of failed evaluations, the largest
+/// violation goes first and then the latest member, so its first members stay.
 ///
 /// Returns the kept indices of `population`, by front, each front in index order, with
 /// their ranks. Deterministic: no random numbers.
@@ -191,28 +206,50 @@ pub fn hv_survival_selection(
         }
         let mut front = front;
         if front.len() > room {
-            let points: Option<Vec<&[f64]>> =
-                front.iter().map(|&i| population[i].objectives()).collect();
-            match points {
-                Some(points) => {
-                    let normalised = normalise_to_front(&points);
-                    let reference = vec![1.0 + reference_offset; normalised[0].len()];
-                    let removed =
-                        least_contributor_removals(&normalised, front.len() - room, &reference);
-                    let mut keep = vec![true; front.len()];
-                    removed.into_iter().for_each(|k| keep[k] = false);
-                    front = front
-                        .into_iter()
-                        .zip(keep)
-                        .filter_map(|(i, k)| k.then_some(i))
-                        .collect();
-                }
-                None => front.truncate(room),
+            if population[front[0]].is_feasible() {
+                front = least_contributors_removed(population, front, room, reference_offset);
+            } else {
+                front.sort_by(|&a, &b| {
+                    population[a]
+                        .violation
+                        .total_cmp(&population[b].violation)
+                        .then(a.cmp(&b))
+                });
+                front.truncate(room);
+                front.sort_unstable();
             }
         }
         kept.extend(front.into_iter().map(|i| (i, rank)));
     }
     kept
+}
+
+/// The `room` members of a feasible `front` left after removing its least hypervolume
+/// contributors one at a time, in index order.
+fn least_contributors_removed(
+    population: &[Individual],
+    front: Vec<usize>,
+    room: usize,
+    reference_offset: f64,
+) -> Vec<usize> {
+    let points: Vec<&[f64]> = front
+        .iter()
+        .map(|&i| {
+            population[i]
+                .objectives()
+                .expect("a feasible member was evaluated")
+        })
+        .collect();
+    let normalised = normalise_to_front(&points);
+    let reference = vec![1.0 + reference_offset; normalised[0].len()];
+    let removed = least_contributor_removals(&normalised, front.len() - room, &reference);
+    let mut keep = vec![true; front.len()];
+    removed.into_iter().for_each(|k| keep[k] = false);
+    front
+        .into_iter()
+        .zip(keep)
+        .filter_map(|(i, k)| k.then_some(i))
+        .collect()
 }
 
 /// [`hv_survival_selection`] applied: the survivors, each with its rank and its
@@ -298,22 +335,46 @@ fn add_normalised_gaps(values: &[f64], order: &mut [usize], distance: &mut [f64]
     }
 }
 
-/// Fronts of successful evaluations, then one front of failures (if any).
+/// The fronts of [`constrained_dominance`], best first, each in index order: the Pareto
+/// fronts of the feasible members; then, least violating first, the Pareto fronts of each
+/// group of infeasible members of equal violation; then one front of failures (if any).
 pub fn rank_fronts(population: &[Individual]) -> Vec<Vec<usize>> {
-    let (ok, failed): (Vec<usize>, Vec<usize>) =
-        (0..population.len()).partition(|&i| population[i].objectives().is_some());
-    let points: Vec<&[f64]> = ok
-        .iter()
-        .filter_map(|&i| population[i].objectives())
-        .collect();
-    let mut fronts: Vec<Vec<usize>> = non_dominated_fronts(&points)
-        .into_iter()
-        .map(|front| front.into_iter().map(|k| ok[k]).collect())
-        .collect();
+    let mut feasible = Vec::with_capacity(population.len());
+    let (mut infeasible, mut failed) = (Vec::new(), Vec::new());
+    for (i, individual) in population.iter().enumerate() {
+        match individual.objectives() {
+            None => failed.push(i),
+            Some(_) if individual.violation > 0.0 => infeasible.push(i),
+            Some(_) => feasible.push(i),
+        }
+    }
+    let mut fronts = pareto_fronts(population, &feasible);
+    infeasible.sort_by(|&a, &b| {
+        population[a]
+            .violation
+            .total_cmp(&population[b].violation)
+            .then(a.cmp(&b))
+    });
+    for group in infeasible.chunk_by(|&a, &b| population[a].violation == population[b].violation) {
+        fronts.extend(pareto_fronts(population, group));
+    }
     if !failed.is_empty() {
         fronts.push(failed);
     }
     fronts
+}
+
+/// The Pareto fronts of the successfully evaluated `members` (in increasing order), as
+/// indices of `population`.
+fn pareto_fronts(population: &[Individual], members: &[usize]) -> Vec<Vec<usize>> {
+    let points: Vec<&[f64]> = members
+        .iter()
+        .filter_map(|&i| population[i].objectives())
+        .collect();
+    non_dominated_fronts(&points)
+        .into_iter()
+        .map(|front| front.into_iter().map(|k| members[k]).collect())
+        .collect()
 }
 
 fn front_crowding(slots: &[Option<Individual>], front: &[usize]) -> Vec<f64> {

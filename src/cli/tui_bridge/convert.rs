@@ -80,9 +80,10 @@ pub fn literature_points(
         .into_iter()
         .zip(results)
         .filter_map(|(label, result)| {
-            result
-                .ok()
-                .map(|objectives| LiteraturePoint { label, objectives })
+            result.ok().map(|evaluation| LiteraturePoint {
+                label,
+                objectives: evaluation.objectives,
+            })
         })
         .collect()
 }
@@ -340,7 +341,8 @@ mod tests {
             fn evaluate_batch(
                 &self,
                 xs: &[Vec<f64>],
-            ) -> Vec<Result<Vec<f64>, mfde::optim::problem::EvalError>> {
+            ) -> Vec<Result<mfde::optim::problem::Evaluation, mfde::optim::problem::EvalError>>
+            {
                 self.0.evaluate_batch(xs)
             }
             fn objective_units(&self) -> Vec<Option<String>> {

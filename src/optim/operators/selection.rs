@@ -6,7 +6,9 @@ use rand::seq::SliceRandom;
 
 #[cfg(doc)]
 use crate::optim::population::first_front_indices;
-use crate::optim::population::{Individual, dominates};
+use std::cmp::Ordering;
+
+use crate::optim::population::{Individual, constrained_dominance};
 
 /// A base vector index drawn uniformly from `front`, the indices of the first front of
 /// the parents (see [`first_front_indices`]).
@@ -36,8 +38,10 @@ pub fn distinct_donors<R: Rng + ?Sized>(
     chosen
 }
 
-/// pymoo's binary tournament for NSGA-II (`comp_by_dom_and_crowding`): dominance decides,
-/// else the larger crowding distance, else a coin flip. Competitors come from consecutive
+/// pymoo's binary tournament for NSGA-II (`comp_by_dom_and_crowding`): constrained
+/// dominance decides (Deb's feasibility rules, [`constrained_dominance`]; pymoo compares
+/// two infeasible ones by violation alone), else the larger crowding distance, else a
+/// coin flip. Competitors come from consecutive
 /// random permutations, as in pymoo's `TournamentSelection`. Returns `n_select` winners.
 pub fn binary_tournament<R: Rng + ?Sized>(
     parents: &[Individual],
@@ -64,12 +68,10 @@ fn tournament_winner<R: Rng + ?Sized>(
     pair: &[usize],
     rng: &mut R,
 ) -> usize {
-    match (a.objectives(), b.objectives()) {
-        (Some(_), None) => return pair[0],
-        (None, Some(_)) => return pair[1],
-        (Some(fa), Some(fb)) if dominates(fa, fb) => return pair[0],
-        (Some(fa), Some(fb)) if dominates(fb, fa) => return pair[1],
-        _ => {}
+    match constrained_dominance(a, b) {
+        Ordering::Less => return pair[0],
+        Ordering::Greater => return pair[1],
+        Ordering::Equal => {}
     }
     if a.crowding > b.crowding {
         pair[0]

@@ -50,7 +50,7 @@ pub fn zdt6(x: &[f64]) -> Vec<f64> {
 }
 
 /// `count` evenly spaced values from `start` to `end` inclusive, like `numpy.linspace`.
-fn linspace(start: f64, end: f64, count: usize) -> impl Iterator<Item = f64> {
+pub(super) fn linspace(start: f64, end: f64, count: usize) -> impl Iterator<Item = f64> {
     let step = if count > 1 {
         (end - start) / (count - 1) as f64
     } else {
