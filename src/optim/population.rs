@@ -224,7 +224,7 @@ mod extended_f64 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     #[test]
@@ -237,6 +237,135 @@ mod tests {
         assert_eq!(dominance(&[1.0, 3.0], &[1.0, 2.0]), Greater);
         assert_eq!(dominance(&[0.0, 3.0], &[1.0, 2.0]), Equal);
         assert_eq!(dominance(&[1.0, 2.0], &[1.0, 2.0]), Equal);
+    }
+
+    /// An evaluated individual with objectives `f` and constraint values `g`.
+    pub(crate) fn constrained(f: &[f64], g: &[f64]) -> Individual {
+        Individual::evaluated(
+            vec![0.0],
+            Ok(Evaluation {
+                objectives: f.to_vec(),
+                constraints: g.to_vec(),
+            }),
+        )
+    }
+
+    pub(crate) fn failed() -> Individual {
+        Individual::new(
+            vec![0.0],
+            Err(EvalError {
+                message: "failed".into(),
+            }),
+        )
+    }
+
+    #[test]
+    fn feasibility_rules_order_feasible_infeasible_and_failed() {
+        use Ordering::*;
+        let feasible = constrained(&[5.0, 5.0], &[-1.0, 0.0]);
+        let slightly = constrained(&[0.0, 0.0], &[0.1, -3.0]);
+        let badly = constrained(&[-1.0, -1.0], &[0.2, 0.3]);
+        assert_eq!((feasible.violation, slightly.violation), (0.0, 0.1));
+        assert!((badly.violation - 0.5).abs() < 1e-15);
+        // A feasible design beats an infeasible one whose objectives dominate it.
+        assert_eq!(constrained_dominance(&feasible, &slightly), Less);
+        assert_eq!(constrained_dominance(&slightly, &feasible), Greater);
+        // Of two infeasible ones the smaller violation wins, whatever the objectives.
+        assert_eq!(constrained_dominance(&slightly, &badly), Less);
+        assert!(individual_dominates(&slightly, &badly));
+        assert!(!individual_dominates(&badly, &slightly));
+        // A failure is worse than an infeasible design; two failures tie.
+        assert_eq!(constrained_dominance(&badly, &failed()), Less);
+        assert_eq!(constrained_dominance(&failed(), &badly), Greater);
+        assert_eq!(constrained_dominance(&failed(), &failed()), Equal);
+        assert!(!failed().is_feasible() && feasible.is_feasible() && !badly.is_feasible());
+    }
+
+    #[test]
+    fn equal_violation_falls_back_to_pareto_dominance() {
+        use Ordering::*;
+        // Both infeasible by exactly 0.5 (different constraints violated).
+        let a = constrained(&[1.0, 1.0], &[0.5, -1.0]);
+        let b = constrained(&[1.0, 2.0], &[-1.0, 0.5]);
+        let c = constrained(&[0.0, 3.0], &[0.25, 0.25]);
+        assert_eq!(a.violation, b.violation);
+        assert_eq!(constrained_dominance(&a, &b), Less);
+        assert_eq!(constrained_dominance(&b, &a), Greater);
+        assert_eq!(
+            constrained_dominance(&a, &c),
+            Equal,
+            "mutually non-dominated"
+        );
+        // Equal violation and equal objectives: neither wins.
+        let twin = constrained(&[1.0, 1.0], &[-2.0, 0.5]);
+        assert_eq!(constrained_dominance(&a, &twin), Equal);
+        // Both feasible: plain dominance, and equal objectives tie.
+        let (p, q) = (
+            constrained(&[1.0, 2.0], &[-1.0]),
+            constrained(&[1.0, 3.0], &[0.0]),
+        );
+        assert_eq!(constrained_dominance(&p, &q), Less);
+        assert_eq!(constrained_dominance(&p, &p.clone()), Equal);
+        // Unconstrained individuals: exactly `dominates`.
+        let (u, v) = (
+            Individual::new(vec![0.0], Ok(vec![1.0, 2.0])),
+            Individual::new(vec![0.0], Ok(vec![2.0, 2.0])),
+        );
+        assert!(individual_dominates(&u, &v) && !individual_dominates(&v, &u));
+    }
+
+    #[test]
+    fn feasibility_finds_the_least_violating_member_when_none_is_feasible() {
+        let mut pop = vec![
+            failed(),
+            constrained(&[0.0, 0.0], &[0.3]),
+            constrained(&[1.0, 0.0], &[0.1]),
+            constrained(&[0.0, 1.0], &[0.1]),
+        ];
+        match feasibility(&pop) {
+            Feasibility::Infeasible(best) => assert_eq!(best, &pop[2], "the first of equals"),
+            other => panic!("{other:?}"),
+        }
+        pop.push(constrained(&[9.0, 9.0], &[-0.1]));
+        assert_eq!(feasibility(&pop), Feasibility::Feasible);
+        assert_eq!(feasibility(&[failed()]), Feasibility::NoneEvaluated);
+        assert_eq!(feasibility(&[]), Feasibility::NoneEvaluated);
+    }
+
+    #[test]
+    fn the_reported_front_holds_only_feasible_members() {
+        let mut pop = vec![
+            constrained(&[0.0, 0.0], &[0.3]),
+            constrained(&[1.0, 1.0], &[-0.3]),
+        ];
+        pop.iter_mut().for_each(|i| i.rank = 0);
+        let front: Vec<&Individual> = first_front(&pop).collect();
+        assert_eq!(front, vec![&pop[1]]);
+        // For x_best, rank 0 counts whatever the feasibility.
+        assert_eq!(first_front_indices(&pop), vec![0, 1]);
+    }
+
+    #[test]
+    fn unconstrained_json_is_unchanged_and_constraints_round_trip() {
+        let plain = Individual::new(vec![0.5], Ok(vec![1.0, 2.0]));
+        let json = serde_json::to_string(&plain).expect("ser");
+        assert_eq!(
+            json,
+            r#"{"x":[0.5],"evaluation":{"Ok":[1.0,2.0]},"rank":18446744073709551615,"crowding":0.0}"#
+        );
+        assert_eq!(
+            serde_json::from_str::<Individual>(&json).expect("de"),
+            plain
+        );
+        for ind in [
+            constrained(&[1.0, 2.0], &[0.25, -1.0]),
+            constrained(&[1.0, 2.0], &[-0.25, -1.0]),
+        ] {
+            let json = serde_json::to_string(&ind).expect("ser");
+            assert!(json.contains("constraints"), "{json}");
+            assert_eq!(json.contains("violation"), ind.violation > 0.0, "{json}");
+            assert_eq!(serde_json::from_str::<Individual>(&json).expect("de"), ind);
+        }
     }
 
     #[test]

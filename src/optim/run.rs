@@ -501,6 +501,159 @@ mod tests {
         }
     }
 
+    fn every_algorithm() -> Vec<AlgorithmConfig> {
+        AlgorithmConfig::NAMES
+            .iter()
+            .map(|name| AlgorithmConfig::from_name(name).expect("listed name"))
+            .collect()
+    }
+
+    fn constrained_config(
+        algorithm: AlgorithmConfig,
+        threads: usize,
+        problem: &Benchmark,
+    ) -> RunConfig {
+        RunConfig {
+            hv_reference: Some(problem.hypervolume_reference()),
+            ..config(algorithm, 16, threads)
+        }
+    }
+
+    #[test]
+    fn constrained_runs_are_identical_for_one_and_two_threads_and_after_a_resume() {
+        for name in ["osy", "tnk"] {
+            let problem = Benchmark::by_name(name).expect("benchmark");
+            for algorithm in every_algorithm() {
+                let label = format!("{name} {}", algorithm.name());
+                let one =
+                    final_population(&problem, constrained_config(algorithm.clone(), 1, &problem));
+                let two =
+                    final_population(&problem, constrained_config(algorithm.clone(), 2, &problem));
+                assert_eq!(one, two, "{label}");
+                assert!(one.iter().any(|i| !i.constraints.is_empty()), "{label}");
+                let mut first =
+                    Runner::new(&problem, constrained_config(algorithm.clone(), 1, &problem))
+                        .expect("valid");
+                for _ in 0..5 {
+                    first.step();
+                }
+                let json = serde_json::to_string(&first.checkpoint()).expect("serialise");
+                assert!(json.contains("\"constraints\""), "{label}");
+                drop(first);
+                let checkpoint: Checkpoint = serde_json::from_str(&json).expect("parse");
+                let resumed = to_the_end(Runner::resume(&problem, checkpoint).expect("resume"));
+                assert_eq!(resumed.population(), one.as_slice(), "{label}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_constrained_run_reports_only_feasible_members() {
+        // OSY's random designs are mostly infeasible; within 16 generations NSGA-II finds
+        // feasible ones, and only they are reported and counted in the hypervolume.
+        let osy = Benchmark::by_name("osy").expect("osy");
+        let runner = Runner::new(
+            &osy,
+            constrained_config(AlgorithmConfig::Nsga2(Nsga2Config::default()), 1, &osy),
+        )
+        .expect("valid");
+        let initial = runner
+            .population()
+            .iter()
+            .filter(|i| i.is_feasible())
+            .count();
+        let runner = to_the_end(runner);
+        let snapshot = runner.snapshot();
+        assert!(!snapshot.first_front.is_empty());
+        assert!(runner.first_front().iter().all(|i| i.is_feasible()));
+        let feasible = runner
+            .population()
+            .iter()
+            .filter(|i| i.is_feasible())
+            .count();
+        assert!(
+            feasible > initial,
+            "{feasible} feasible, {initial} at the start"
+        );
+        let front: Vec<Vec<f64>> = snapshot
+            .first_front
+            .iter()
+            .map(|m| m.objectives.clone())
+            .collect();
+        let expected = hypervolume(&front, &osy.hypervolume_reference());
+        assert_eq!(snapshot.hypervolume, Some(expected));
+        assert!(expected > 0.0);
+    }
+
+    /// One constraint, `x1 - 0.9 <= 0`; returns none for `x1 < 0.2` and NaN for `x1 < 0.3`.
+    struct MalformedConstraints;
+    impl Problem for MalformedConstraints {
+        fn name(&self) -> &str {
+            "malformed-constraints"
+        }
+        fn bounds(&self) -> &[(f64, f64)] {
+            &[(0.0, 1.0), (0.0, 1.0)]
+        }
+        fn n_objectives(&self) -> usize {
+            2
+        }
+        fn n_constraints(&self) -> usize {
+            1
+        }
+        fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Evaluation, EvalError>> {
+            xs.iter()
+                .map(|x| {
+                    let constraints = match x[0] {
+                        v if v < 0.2 => vec![],
+                        v if v < 0.3 => vec![f64::NAN],
+                        v => vec![v - 0.9],
+                    };
+                    Ok(Evaluation {
+                        objectives: vec![x[0], 1.0 - x[0] + x[1]],
+                        constraints,
+                    })
+                })
+                .collect()
+        }
+    }
+
+    #[test]
+    fn malformed_constraints_are_failures_and_violations_are_ranked_below_feasibility() {
+        let runner = Runner::new(
+            &MalformedConstraints,
+            config(AlgorithmConfig::default(), 0, 1),
+        )
+        .expect("valid");
+        let pop = runner.population();
+        let message = |i: &Individual| i.evaluation.as_ref().err().map(|e| e.message.clone());
+        for i in pop {
+            match i.x[0] {
+                v if v < 0.2 => assert!(
+                    message(i).is_some_and(|m| m.contains("0 constraint values, expected 1")),
+                    "{:?}",
+                    message(i)
+                ),
+                v if v < 0.3 => {
+                    assert!(message(i).is_some_and(|m| m.contains("non-finite constraint")))
+                }
+                v if v > 0.9 => assert!(i.violation > 0.0 && i.objectives().is_some()),
+                _ => assert!(i.is_feasible()),
+            }
+        }
+        // Feasible, then infeasible, then failed: ranks never go back.
+        let class = |i: &Individual| {
+            if i.is_feasible() {
+                0
+            } else if i.objectives().is_some() {
+                1
+            } else {
+                2
+            }
+        };
+        assert!(pop.windows(2).all(|w| class(&w[0]) <= class(&w[1])));
+        assert!(pop.iter().any(|i| class(i) == 1) && pop.iter().any(|i| class(i) == 2));
+    }
+
     fn zdt1_final_hv(algorithm: AlgorithmConfig) -> (f64, f64) {
         let zdt1 = Benchmark::by_name("zdt1").expect("zdt1");
         let run = RunConfig {

@@ -429,6 +429,129 @@ mod tests {
         }
     }
 
+    /// A random mix of feasible, infeasible (few violation levels, so ties) and failed
+    /// members with few objective levels (so ties in objectives too).
+    fn random_mixed(rng: &mut impl Rng, n: usize, m: usize) -> Vec<Individual> {
+        use crate::optim::population::tests::{constrained, failed};
+        random_points(rng, n, m, 4)
+            .into_iter()
+            .map(|f| match rng.random_range(0..5) {
+                0 => failed(),
+                1 | 2 => constrained(&f, &[-1.0, -0.5]),
+                _ => {
+                    let g = [f64::from(rng.random_range(0..3)) * 0.25, -1.0];
+                    constrained(&f, &g)
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn constrained_fronts_match_deb_under_the_feasibility_rules() {
+        use crate::optim::population::constrained_dominance;
+        let mut rng = seeded(17);
+        for &m in &[2usize, 3] {
+            for trial in 0..40 {
+                let pop = random_mixed(&mut rng, 1 + trial * 2, m);
+                let mut oracle =
+                    deb_fronts_by(pop.len(), |i, j| constrained_dominance(&pop[i], &pop[j]));
+                oracle.iter_mut().for_each(|f| f.sort_unstable());
+                assert_eq!(rank_fronts(&pop), oracle, "m={m} trial={trial}");
+            }
+        }
+    }
+
+    #[test]
+    fn survival_of_a_mixed_population_ranks_feasible_infeasible_failed() {
+        use crate::optim::population::tests::{constrained, failed};
+        let pop = vec![
+            failed(),
+            constrained(&[0.0, 0.0], &[0.4]),
+            constrained(&[3.0, 3.0], &[-1.0]),
+            constrained(&[5.0, 5.0], &[0.1]),
+            constrained(&[1.0, 4.0], &[-0.5]),
+            constrained(&[4.0, 1.0], &[0.0]),
+            constrained(&[9.0, 0.0], &[0.1]),
+        ];
+        let kept = nsga2_survival(pop.clone(), 6);
+        let x: Vec<(Vec<f64>, usize)> = kept
+            .iter()
+            .map(|i| (i.objectives().map_or(vec![], <[f64]>::to_vec), i.rank))
+            .collect();
+        assert_eq!(
+            x,
+            vec![
+                (vec![3.0, 3.0], 0),
+                (vec![1.0, 4.0], 0),
+                (vec![4.0, 1.0], 0),
+                (vec![5.0, 5.0], 1),
+                (vec![9.0, 0.0], 1),
+                (vec![0.0, 0.0], 2),
+            ]
+        );
+        // Room for all: the failure comes last, below the worst infeasible design.
+        let all = nsga2_survival(pop.clone(), 7);
+        assert!(all[6].objectives().is_none());
+        assert_eq!(all[6].rank, 3);
+        // Room for four: the two members of the infeasible front violate equally, so
+        // crowding (both infinite), then position, decides.
+        let four = nsga2_survival(pop, 4);
+        assert_eq!(four[3].objectives(), Some(&[5.0, 5.0][..]));
+    }
+
+    #[test]
+    fn all_infeasible_survival_keeps_the_least_violating_and_x_best_exists() {
+        use crate::optim::population::tests::constrained;
+        use crate::optim::population::{
+            Feasibility, feasibility, first_front, first_front_indices,
+        };
+        let pop: Vec<Individual> = [0.5, 0.2, 0.9, 0.2, 0.7]
+            .iter()
+            .enumerate()
+            .map(|(k, &g)| constrained(&[k as f64, 4.0 - k as f64], &[g]))
+            .collect();
+        for kept in [
+            nsga2_survival(pop.clone(), 3),
+            hv_survival(pop.clone(), 3, 1.0),
+        ] {
+            let violations: Vec<f64> = kept.iter().map(|i| i.violation).collect();
+            assert_eq!(violations, vec![0.2, 0.2, 0.5]);
+            assert_eq!(kept.iter().map(|i| i.rank).collect::<Vec<_>>(), [0, 0, 1]);
+            assert_eq!(
+                first_front_indices(&kept),
+                vec![0, 1],
+                "x_best from the least violating"
+            );
+            assert_eq!(first_front(&kept).count(), 0, "nothing feasible to report");
+            assert_eq!(feasibility(&kept), Feasibility::Infeasible(&kept[0]));
+        }
+    }
+
+    #[test]
+    fn hv_survival_cuts_an_infeasible_front_by_violation_not_contribution() {
+        use crate::optim::population::tests::constrained;
+        // Feasible: (0, 4) and (4, 0); then violation 0.1 (two, mutually non-dominated),
+        // 0.2 and 0.3, whose fronts follow by violation although (1, 1) dominates the
+        // 0.1 group in objectives.
+        let pop = vec![
+            constrained(&[0.0, 4.0], &[-1.0]),
+            constrained(&[3.0, 3.0], &[0.3]),
+            constrained(&[1.0, 1.0], &[0.2]),
+            constrained(&[2.0, 9.0], &[0.1]),
+            constrained(&[9.0, 2.0], &[0.1]),
+            constrained(&[4.0, 0.0], &[-1.0]),
+        ];
+        assert_eq!(
+            hv_survival_selection(&pop, 5, 1.0),
+            vec![(0, 0), (5, 0), (3, 1), (4, 1), (2, 2)]
+        );
+        // The cut in the 0.1 front keeps its first member.
+        assert_eq!(
+            hv_survival_selection(&pop, 3, 1.0),
+            vec![(0, 0), (5, 0), (3, 1)]
+        );
+    }
+
     #[test]
     fn fronts_respect_dominance() {
         let pts = [

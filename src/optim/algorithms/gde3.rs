@@ -1,8 +1,10 @@
 //! GDE3 as in pymoo 0.6.2 (`GDE3(variant="DE/rand/1/bin", CR=0.5, F=(0, 1))`): Latin
 //! hypercube start; per child a uniform `F` in (0, 1) with a small per-coordinate jitter;
 //! bounce-back repair against the base vector, then pymoo's binomial crossover with the
-//! target (a coordinate is forced from the mutant only when none was drawn); a child replaces its parent if it dominates it, is dropped if dominated, and otherwise
-//! joins the pool, which NSGA-II survival truncates.
+//! target (a coordinate is forced from the mutant only when none was drawn); a child
+//! replaces its parent if it dominates it, is dropped if dominated, and otherwise joins
+//! the pool, which NSGA-II survival truncates. With constraints "dominates" is Deb's
+//! constrained dominance ([`crate::optim::population::constrained_dominance`]).
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -149,6 +151,40 @@ impl Algorithm for Gde3 {
 mod tests {
     use super::*;
     use crate::optim::rng::seeded;
+
+    use crate::optim::population::tests::{constrained, failed};
+
+    /// The objectives and violations the one-to-one rule keeps of parent and child.
+    fn kept(parent: Individual, child: Individual) -> Vec<(Option<Vec<f64>>, f64)> {
+        one_to_one_survival(vec![parent], vec![child], 2)
+            .iter()
+            .map(|i| (i.objectives().map(<[f64]>::to_vec), i.violation))
+            .collect()
+    }
+
+    #[test]
+    fn one_to_one_selection_follows_the_feasibility_rules() {
+        let feasible = || constrained(&[5.0, 5.0], &[-1.0]);
+        let slightly = || constrained(&[1.0, 1.0], &[0.1]);
+        let badly = || constrained(&[0.0, 0.0], &[0.7]);
+        // A feasible child replaces an infeasible parent with better objectives, and an
+        // infeasible child never replaces a feasible parent.
+        assert_eq!(kept(slightly(), feasible()), [(Some(vec![5.0, 5.0]), 0.0)]);
+        assert_eq!(kept(feasible(), slightly()), [(Some(vec![5.0, 5.0]), 0.0)]);
+        // Of two infeasible ones the less violating survives alone.
+        assert_eq!(kept(badly(), slightly()), [(Some(vec![1.0, 1.0]), 0.1)]);
+        assert_eq!(kept(slightly(), badly()), [(Some(vec![1.0, 1.0]), 0.1)]);
+        // Equal violation: dominance decides, and a non-dominated pair both stay.
+        let a = constrained(&[1.0, 2.0], &[0.1]);
+        let b = constrained(&[2.0, 1.0], &[0.1]);
+        let c = constrained(&[2.0, 3.0], &[0.1]);
+        assert_eq!(kept(c.clone(), a.clone()), [(Some(vec![1.0, 2.0]), 0.1)]);
+        assert_eq!(kept(a, b).len(), 2);
+        // A failed child is dropped even against an infeasible parent; a failed parent
+        // is replaced.
+        assert_eq!(kept(badly(), failed()), [(Some(vec![0.0, 0.0]), 0.7)]);
+        assert_eq!(kept(failed(), c), [(Some(vec![2.0, 3.0]), 0.1)]);
+    }
 
     /// Share of coordinates taken from the mutant over many crossovers of 7 variables.
     fn mutant_share(cr: f64) -> f64 {

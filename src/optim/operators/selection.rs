@@ -119,6 +119,24 @@ mod tests {
     }
 
     #[test]
+    fn tournament_prefers_the_feasible_then_the_less_violating() {
+        use crate::optim::population::tests::constrained;
+        // The losers' objectives dominate the winners': plain dominance would pick them.
+        let feasible_wins = vec![
+            constrained(&[0.0, 0.0], &[0.2]),
+            constrained(&[9.0, 9.0], &[-0.5]),
+        ];
+        let less_violating_wins = vec![
+            constrained(&[0.0, 0.0], &[0.5]),
+            constrained(&[9.0, 9.0], &[0.2]),
+        ];
+        for pop in [feasible_wins, less_violating_wins] {
+            let winners = binary_tournament(&pop, 20, &mut seeded(5));
+            assert!(winners.iter().all(|&w| w == 1), "{winners:?}");
+        }
+    }
+
+    #[test]
     fn tournament_prefers_the_dominating_individual() {
         let pop = vec![
             Individual::new(vec![0.0], Ok(vec![0.0, 0.0])),

@@ -170,3 +170,123 @@ fn das_dennis_points_cover_the_simplex() {
     assert_eq!(points[0], [0.0, 0.0, 1.0]);
     assert_eq!(points[14], [1.0, 0.0, 0.0]);
 }
+
+/// Problem, decision vector, objectives, constraints, feasible.
+type ConstrainedCase = (&'static str, &'static [f64], [f64; 2], &'static [f64], bool);
+
+/// Objectives, constraints and feasibility computed by pymoo 0.6.2
+/// (`get_problem(name).evaluate(X, return_values_of=["F", "G"])`, feasible when every
+/// `G <= 0`) at hand-picked points, feasible and infeasible.
+#[test]
+fn constrained_problems_match_pymoo() {
+    #[rustfmt::skip]
+    let cases: [ConstrainedCase; 13] = [
+        ("bnh", &[1.2, 0.7], [7.72, 32.93], &[-0.40280000000000005, -6.7831168831168815], true),
+        ("bnh", &[4.5, 2.9], [114.64, 4.66], &[-0.6536, -5.111688311688311], true),
+        ("bnh", &[0.1, 2.95], [34.85, 28.212500000000006], &[0.3085000000000002, -11.702922077922077], false),
+        ("srn", &[-2.5, 7.0], [58.25, -58.5], &[-169.75, -13.5], true),
+        ("srn", &[15.0, 10.0], [252.0, 54.0], &[100.0, -5.0], false),
+        ("srn", &[-10.0, 0.5], [146.25, -90.25], &[-124.75, -1.5], true),
+        ("tnk", &[0.8, 0.6], [0.8, 0.6], &[-0.06438784522453, -0.7999999999999999], true),
+        ("tnk", &[0.3, 0.4], [0.3, 0.4], &[0.6856121547754701, -0.9], false),
+        ("tnk", &[1.05, 0.1], [1.05, 0.1], &[-0.10734538284549335, -0.07499999999999984], true),
+        ("osy", &[5.0, 1.0, 3.0, 0.0, 5.0, 0.0], [-262.0, 60.0], &[-2.0, -0.0, -3.0, -0.0, -1.0, -0.0], true),
+        ("osy", &[2.0, 3.0, 2.5, 1.0, 2.0, 4.0], [-13.25, 40.25], &[-1.5, -0.16666666666666666, -0.5, -4.5, -0.6875, -0.25], true),
+        ("osy", &[0.5, 1.5, 1.0, 0.0, 1.0, 0.0], [-72.5, 4.5], &[-0.0, -0.6666666666666666, -0.5, -3.0, -0.0, -0.0], true),
+        ("osy", &[0.2, 0.3, 4.0, 5.0, 3.0, 6.0], [-97.89, 86.13], &[0.75, -0.9166666666666666, -0.95, -1.35, 0.5, -0.5], false),
+    ];
+    for (name, x, f, g, feasible) in cases {
+        let problem = Benchmark::by_name(name).unwrap();
+        assert_eq!(problem.n_constraints(), g.len(), "{name}");
+        let e = problem.evaluation(x);
+        let matches = |got: &[f64], want: &[f64]| {
+            got.len() == want.len() && got.iter().zip(want).all(|(a, b)| close(*a, *b))
+        };
+        assert!(matches(&e.objectives, &f), "{name} {x:?}: f {e:?}");
+        assert!(matches(&e.constraints, g), "{name} {x:?}: g {e:?}");
+        assert_eq!(
+            e.constraints.iter().all(|v| *v <= 0.0),
+            feasible,
+            "{name} {x:?}"
+        );
+        let individual = crate::optim::population::Individual::evaluated(x.to_vec(), Ok(e));
+        assert_eq!(individual.is_feasible(), feasible, "{name} {x:?}");
+        assert_eq!(individual.violation > 0.0, !feasible);
+    }
+    // The total violation of BNH's infeasible point is its one positive g.
+    let bnh = Benchmark::by_name("bnh").unwrap();
+    let violated =
+        crate::optim::population::total_violation(&bnh.evaluation(&[0.1, 2.95]).constraints);
+    assert!(close(violated, 0.3085000000000002));
+}
+
+#[test]
+fn constrained_problems_have_pymoo_bounds_and_feasible_fronts() {
+    let bounds = |name: &str| Benchmark::by_name(name).unwrap().bounds().to_vec();
+    assert_eq!(bounds("bnh"), [(0.0, 5.0), (0.0, 3.0)]);
+    assert_eq!(bounds("srn"), [(-20.0, 20.0); 2]);
+    assert_eq!(
+        bounds("tnk"),
+        [(0.0, std::f64::consts::PI), (1e-30, std::f64::consts::PI)]
+    );
+    assert_eq!(
+        bounds("osy"),
+        [
+            (0.0, 10.0),
+            (0.0, 10.0),
+            (1.0, 5.0),
+            (0.0, 6.0),
+            (1.0, 5.0),
+            (0.0, 10.0)
+        ]
+    );
+    for name in ["zdt1", "dtlz2"] {
+        assert_eq!(Benchmark::by_name(name).unwrap().n_constraints(), 0);
+    }
+    // pymoo's pareto_front() of BNH and SRN at indices 0, 50 and 99.
+    let front = |name: &str| Benchmark::by_name(name).unwrap().pareto_front();
+    let samples: [(&str, usize, [f64; 2]); 6] = [
+        ("bnh", 0, [0.0, 50.0]),
+        ("bnh", 50, [51.01520253035404, 12.248750127538008]),
+        ("bnh", 99, [136.0, 4.0]),
+        ("srn", 0, [24.5, -24.75]),
+        ("srn", 50, [81.65049587797165, -81.90049587797165]),
+        ("srn", 99, [212.41961604000002, -212.66961604000002]),
+    ];
+    for (name, index, point) in samples {
+        let got = &front(name)[index];
+        assert!(
+            got.iter().zip(point).all(|(a, b)| close(*a, b)),
+            "{name}[{index}] {got:?}"
+        );
+    }
+    // TNK's and OSY's sampled fronts span the ranges of pymoo's published fronts and
+    // lie inside the reference points.
+    for (name, lo, hi) in [
+        ("tnk", [0.0417, 0.0417], [1.0385, 1.0385]),
+        ("osy", [-274.0, 4.0], [-42.0, 76.0]),
+    ] {
+        let front = front(name);
+        let reference = Benchmark::by_name(name).unwrap().hypervolume_reference();
+        for k in 0..2 {
+            let min = front.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min);
+            let max = front.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max);
+            assert!(
+                (min - lo[k]).abs() < 2e-3 * lo[k].abs().max(1.0),
+                "{name} f{k} min {min}"
+            );
+            assert!(
+                (max - hi[k]).abs() < 2e-3 * hi[k].abs().max(1.0),
+                "{name} f{k} max {max}"
+            );
+            assert!(max < reference[k], "{name}");
+        }
+    }
+    // Every front sample of a constrained problem is the image of a feasible design:
+    // TNK's are the designs themselves.
+    let tnk = Benchmark::by_name("tnk").unwrap();
+    for p in front("tnk") {
+        let g = tnk.evaluation(&p).constraints;
+        assert!(g.iter().all(|v| *v <= 1e-12), "{p:?}: {g:?}");
+    }
+}
