@@ -1,7 +1,10 @@
 //! `mfde bench-suite`: every algorithm on every benchmark problem for seeds `1..=N`,
 //! HV and IGD of each final non-dominated set, and a Markdown table of medians and
 //! interquartile ranges beside pymoo 0.6.2's medians (`data/pymoo_nsga2_baseline.csv`,
-//! embedded at build time; `--baseline` reads another copy).
+//! embedded at build time; `--baseline` reads another copy). The constrained problems
+//! (`--problems bnh,srn,tnk,osy`) count only the feasible members of the final front
+//! (none feasible: HV 0); their pymoo runs are per seed in
+//! `data/pymoo_constrained_baseline.csv`, compared by `docs/benchmarks/compare_with_pymoo.py`.
 //!
 //! Runs are spread over `--threads` worker threads, one run per thread at a time, each
 //! run single-threaded; each run depends only on its seed, so the tables do not depend
@@ -51,7 +54,8 @@ pub struct BenchSuiteArgs {
     /// Runs in parallel (default: the number of CPUs).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Problems, comma-separated (default: the seven of the pymoo baseline).
+    /// Problems, comma-separated (default: the seven of the pymoo baseline; the
+    /// constrained bnh, srn, tnk and osy on request).
     #[arg(long, value_delimiter = ',')]
     pub problems: Vec<String>,
     /// Algorithms, comma-separated (default: all).

@@ -118,7 +118,8 @@ pub fn benchmark_run_config(
 }
 
 /// Hypervolume (at the baseline's reference point) and IGD (against the sampled true
-/// front) of a final population's non-dominated set.
+/// front) of a final population's non-dominated set, its feasible members only (HV 0 and
+/// IGD infinite when none is feasible).
 pub fn final_quality(
     population: &[mfde::optim::population::Individual],
     benchmark: &Benchmark,
