@@ -187,9 +187,10 @@ pub fn nsga2_survival(population: Vec<Individual>, n: usize) -> Vec<Individual> 
 /// reference point is put at `1 + reference_offset` in every normalised objective, and
 /// the member with the least exclusive hypervolume contribution is removed, contributions
 /// updated, until the front fits (ties: the latest member goes first). When the cut
-/// falls in an infeasible front (whose members violate the constraints by the same
-/// amount, see [`rank_fronts`]) or in the front of failed evaluations, the largest
-/// violation goes first and then the latest member, so its first members stay.
+/// falls in an infeasible front or in the front of failed evaluations, its first members
+/// stay: the largest violation goes first, but an infeasible front's members all violate
+/// the constraints by the same amount (the less violating ones form earlier fronts, see
+/// [`rank_fronts`]), so no contributions are computed for it.
 ///
 /// Returns the kept indices of `population`, by front, each front in index order, with
 /// their ranks. Deterministic: no random numbers.
@@ -209,14 +210,8 @@ pub fn hv_survival_selection(
             if population[front[0]].is_feasible() {
                 front = least_contributors_removed(population, front, room, reference_offset);
             } else {
-                front.sort_by(|&a, &b| {
-                    population[a]
-                        .violation
-                        .total_cmp(&population[b].violation)
-                        .then(a.cmp(&b))
-                });
+                // Infeasible fronts are ordered by violation already (see above).
                 front.truncate(room);
-                front.sort_unstable();
             }
         }
         kept.extend(front.into_iter().map(|i| (i, rank)));
