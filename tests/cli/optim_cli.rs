@@ -203,6 +203,72 @@ fn bench_suite_writes_one_row_per_run_and_a_table_beside_pymoo() {
 }
 
 #[test]
+fn a_constrained_problem_runs_end_to_end_and_reports_feasible_designs() {
+    use mfde::optim::problems::Benchmark;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("osy");
+    let output = mfde(&[
+        "optimize",
+        "--problem",
+        "osy",
+        "--algorithm",
+        "nsga2",
+        "--population",
+        "40",
+        "--generations",
+        "30",
+        "--seed",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let osy = Benchmark::by_name("osy").unwrap();
+    let (_, rows) = read_csv(&out.join("front.csv"));
+    let first: Vec<&Vec<String>> = rows.iter().filter(|r| r[8] == "0").collect();
+    assert!(!first.is_empty());
+    for row in first {
+        let x: Vec<f64> = row[..6].iter().map(|v| v.parse().unwrap()).collect();
+        let g = osy.evaluation(&x).constraints;
+        assert!(g.iter().all(|v| *v <= 0.0), "{x:?} violates {g:?}");
+    }
+    let suite = dir.path().join("suite");
+    let output = mfde(&[
+        "bench-suite",
+        "--seeds",
+        "1",
+        "--generations",
+        "20",
+        "--population",
+        "20",
+        "--threads",
+        "1",
+        "--problems",
+        "bnh,srn,tnk,osy",
+        "--algorithms",
+        "nsga2",
+        "--out",
+        suite.to_str().unwrap(),
+    ]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let (_, rows) = read_csv(&suite.join("suite.csv"));
+    let problems: Vec<&str> = rows.iter().map(|r| r[0].as_str()).collect();
+    assert_eq!(problems, ["bnh", "srn", "tnk", "osy"]);
+    for row in &rows {
+        let hv: f64 = row[5].parse().unwrap();
+        assert!(hv > 0.0, "{row:?}");
+    }
+}
+
+#[test]
 fn bench_suite_results_do_not_depend_on_the_thread_count() {
     let suite = |threads: &str| {
         let dir = tempfile::tempdir().unwrap();
