@@ -109,4 +109,28 @@ fn report(driver: &mfde::optim::driver::Driver<'_>, plan: &Plan, finish: &Finish
             finish.ending.name(),
         ),
     }
+    report_feasibility(driver.runner(), &plan.out);
+}
+
+/// Says plainly when no design meets every constraint, and which comes closest.
+fn report_feasibility(runner: &mfde::optim::run::Runner<'_>, out: &std::path::Path) {
+    use mfde::optim::population::{Feasibility, feasibility};
+    let problem = runner.problem();
+    if problem.n_constraints() == 0 {
+        return;
+    }
+    if let Feasibility::Infeasible(least) = feasibility(runner.population()) {
+        let design: Vec<String> = problem
+            .variable_names()
+            .iter()
+            .zip(&least.x)
+            .map(|(name, value)| format!("{name} = {value}"))
+            .collect();
+        eprintln!(
+            "warning: no design of the final population meets every constraint. The least violating one (total violation {:.4}: {}) is in {}; relax the limits, widen the design bounds or run longer",
+            least.violation,
+            design.join(", "),
+            out.join("tradeoff.json").display()
+        );
+    }
 }

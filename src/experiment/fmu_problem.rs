@@ -29,7 +29,7 @@ use super::pool::{Aggregate, Evaluator, FmuPool, Plan, PlanError};
 use super::scenarios::ScenarioSet;
 use super::statistic::Statistic;
 use crate::fmi::Fmu;
-use crate::optim::problem::{EvalError, Problem};
+use crate::optim::problem::{EvalError, Evaluation, Problem};
 
 /// One design variable with its search bounds.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -129,16 +129,6 @@ pub struct ScenarioRecord {
     pub values: Result<Vec<f64>, String>,
 }
 
-/// A design's objectives (in the optimizer's sense: maximised ones negated) and
-/// normalised constraint values ([`OutputConstraint::push_values`]).
-#[derive(Clone, Debug, PartialEq)]
-pub struct DesignValues {
-    /// One per objective.
-    pub objectives: Vec<f64>,
-    /// One per constraint bound; feasible when all are `<= 0`.
-    pub constraints: Vec<f64>,
-}
-
 /// See the module documentation.
 pub struct FmuProblem {
     spec: ProblemSpec,
@@ -230,7 +220,7 @@ impl FmuProblem {
 
     /// Evaluates every design on every scenario and reduces the scenarios' values to
     /// objectives and constraint values; one result per design, in order.
-    pub fn evaluate_designs(&self, xs: &[Vec<f64>]) -> Vec<Result<DesignValues, EvalError>> {
+    pub fn evaluate_designs(&self, xs: &[Vec<f64>]) -> Vec<Result<Evaluation, EvalError>> {
         let scenarios = &self.spec.scenarios.scenarios;
         let jobs: Vec<Vec<f64>> = xs
             .iter()
@@ -254,7 +244,7 @@ impl FmuProblem {
                 values: r.clone().map_err(|e| e.message),
             }));
         }
-        let designs: Vec<Result<DesignValues, (EvalError, usize)>> = results
+        let designs: Vec<Result<Evaluation, (EvalError, usize)>> = results
             .chunks(per_design)
             .map(|design| self.reduce(design))
             .collect();
@@ -275,7 +265,7 @@ impl FmuProblem {
     fn reduce(
         &self,
         results: &[Result<Vec<f64>, EvalError>],
-    ) -> Result<DesignValues, (EvalError, usize)> {
+    ) -> Result<Evaluation, (EvalError, usize)> {
         let spec = &self.spec;
         let declared = spec.scenarios.declared;
         let mut first_failure = None;
@@ -337,7 +327,7 @@ impl FmuProblem {
             let value = statistic_of(probe, c.statistic);
             c.push_values(value, &mut constraints);
         }
-        Ok(DesignValues {
+        Ok(Evaluation {
             objectives,
             constraints,
         })
@@ -409,11 +399,19 @@ impl Problem for FmuProblem {
             .collect()
     }
 
-    fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>> {
-        // TODO(merge): Evaluation with constraints.
+    fn n_constraints(&self) -> usize {
+        self.spec
+            .constraints
+            .iter()
+            .map(OutputConstraint::n_values)
+            .sum()
+    }
+
+    fn constraint_names(&self) -> Vec<String> {
+        self.constraint_value_names()
+    }
+
+    fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Evaluation, EvalError>> {
         self.evaluate_designs(xs)
-            .into_iter()
-            .map(|r| r.map(|d| d.objectives))
-            .collect()
     }
 }

@@ -23,7 +23,9 @@
 //!   objectives', then the constraints' not read already; `<output>` or
 //!   `<aggregate>_<output>`, as the FMU gives it per scenario, before any statistic or
 //!   change of sense) and `error`;
-//! - `tradeoff.json`: the trade-off point of the final first front ([`super::tradeoff`]);
+//! - `tradeoff.json`: the trade-off point of the final first front ([`super::tradeoff`]),
+//!   among feasible designs only; `feasible` is false when no design meets every
+//!   constraint, and the record then holds the least violating design;
 //! - `front.svg`: the final population in the plane of the first two objectives, first
 //!   front coloured, trade-off point marked; `history.svg`: F, diversity and
 //!   hypervolume over the generations ([`super::plots`]);
@@ -51,7 +53,7 @@ use super::table::{AppendTable, Cell, Num, write_table};
 use super::tradeoff::{Tradeoff, tradeoff_point};
 use crate::optim::fuzzy::{FuzzyState, INPUT_SETS};
 use crate::optim::observer::{Finish, GenerationSnapshot, Observer, ObserverError, RunView};
-use crate::optim::population::{Individual, first_front};
+use crate::optim::population::{Feasibility, Individual, feasibility, first_front};
 use crate::optim::problem::{Problem, in_user_sense};
 use crate::optim::run::{Checkpoint, RunConfig};
 
@@ -210,8 +212,14 @@ struct TableLengths {
 /// `tradeoff.json`.
 #[derive(Clone, Debug, Serialize)]
 struct TradeoffRecord<'a> {
-    /// Size of the final first front.
+    /// Size of the final first front (of feasible designs).
     front_size: usize,
+    /// False when no design of the final population meets every constraint: the
+    /// record then holds the least violating design.
+    feasible: bool,
+    /// The chosen design's total constraint violation (problems with constraints).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    violation: Option<f64>,
     /// Design variable names and values of the chosen point, in the problem's order.
     #[serde(serialize_with = "as_map")]
     design: Vec<(&'a str, f64)>,
@@ -389,6 +397,11 @@ impl<'a> RunDirectory<'a> {
     /// succeeded).
     fn write_tradeoff(&self, view: &RunView<'_>) -> anyhow::Result<Option<Vec<f64>>> {
         let front: Vec<&Individual> = first_front(view.population).collect();
+        // No feasible design: the least violating one stands in, marked as such.
+        let (front, feasible) = match (front.is_empty(), feasibility(view.population)) {
+            (true, Feasibility::Infeasible(least)) => (vec![least], false),
+            _ => (front, true),
+        };
         let objectives: Vec<Vec<f64>> = front
             .iter()
             .filter_map(|i| i.objectives().map(<[f64]>::to_vec))
@@ -402,6 +415,8 @@ impl<'a> RunDirectory<'a> {
         let shown = in_user_sense(view.problem, &objectives[choice.index]);
         let record = TradeoffRecord {
             front_size: front.len(),
+            feasible,
+            violation: (view.problem.n_constraints() > 0).then_some(chosen.violation),
             design: names_to_values(&variable_names, &chosen.x),
             objectives: names_to_values(&objective_names, &shown),
             choice,
@@ -434,6 +449,11 @@ impl<'a> RunDirectory<'a> {
             problem_spec: None,
         };
         (self.extras)(view, &mut record);
+        if let Some(spec) = &mut record.problem_spec
+            && !spec.constraints.is_empty()
+        {
+            spec.final_feasible = Some(view.population.iter().filter(|i| i.is_feasible()).count());
+        }
         record
     }
 }
@@ -590,7 +610,7 @@ pub fn front_plot(
     let (mut first, mut dominated) = (Vec::new(), Vec::new());
     for individual in population {
         if let Some(f) = individual.objectives() {
-            let target = if individual.rank == 0 {
+            let target = if individual.rank == 0 && individual.is_feasible() {
                 &mut first
             } else {
                 &mut dominated
@@ -619,10 +639,13 @@ fn population_header(problem: &dyn Problem) -> Vec<String> {
     header
 }
 
-/// Variables, objectives, rank, crowding.
+/// Variables, objectives, `violation` (problems with constraints), rank, crowding.
 fn individual_header(problem: &dyn Problem) -> Vec<String> {
     let mut header = problem.variable_names();
     header.extend(problem.objective_names());
+    if problem.n_constraints() > 0 {
+        header.push("violation".to_owned());
+    }
     header.extend(["rank".to_owned(), "crowding".to_owned()]);
     header
 }
@@ -633,6 +656,10 @@ fn individual_header(problem: &dyn Problem) -> Vec<String> {
 struct MemberCells {
     x: Vec<Num>,
     objectives: Vec<Cell>,
+    /// Total constraint violation, for problems with constraints (empty for a failed
+    /// evaluation).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    violation: Option<Cell>,
     rank: usize,
     crowding: Num,
 }
@@ -648,6 +675,8 @@ impl MemberCells {
                     .collect(),
                 None => vec![Cell(None); problem.n_objectives()],
             },
+            violation: (problem.n_constraints() > 0)
+                .then(|| Cell(individual.objectives().map(|_| individual.violation))),
             rank: individual.rank,
             crowding: Num(individual.crowding),
         }

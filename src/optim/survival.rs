@@ -5,8 +5,14 @@
 //! test oracle; for two objectives a sort by `f1` followed by a sweep that places each
 //! point in its front by binary search (Jensen 2003), `O(N log N)`; for more objectives
 //! the efficient non-dominated sort with sequential search (ENS-SS, Zhang et al. 2015),
-//! which needs only one-way dominance checks and no dominance lists. Failed evaluations
-//! form one extra, worst front.
+//! which needs only one-way dominance checks and no dominance lists.
+//!
+//! Constraints: [`rank_fronts`] sorts by Deb's feasibility rules
+//! ([`constrained_dominance`]) without comparing every pair under them: the feasible
+//! members are sorted as above; a smaller violation dominates, so the infeasible ones
+//! follow in groups of equal violation, least violating first, each group sorted by
+//! Pareto dominance; the failed evaluations form one last front. Without constraints
+//! every member is feasible and the fronts are the plain Pareto fronts.
 //!
 //! [`hv_survival`] is the SMS-EMOA alternative to crowding: the front that does not fit
 //! is cut by removing its least hypervolume contributor, one at a time.
@@ -14,6 +20,8 @@
 use std::cmp::Ordering;
 
 use super::indicators::least_contributor_removals;
+#[cfg(doc)]
+use super::population::constrained_dominance;
 use super::population::{Individual, dominance, dominates};
 
 /// Fronts of `points` (all of the same dimension) as lists of indices, best first; each
@@ -32,12 +40,17 @@ pub fn non_dominated_fronts(points: &[&[f64]]) -> Vec<Vec<usize>> {
 
 /// Deb's fast non-dominated sort.
 pub fn deb_fronts(points: &[&[f64]]) -> Vec<Vec<usize>> {
-    let n = points.len();
+    deb_fronts_by(points.len(), |i, j| dominance(points[i], points[j]))
+}
+
+/// Deb's fast non-dominated sort of `n` items under any dominance relation (`Less`: `i`
+/// dominates `j`); the test oracle of the sorts.
+pub fn deb_fronts_by(n: usize, relation: impl Fn(usize, usize) -> Ordering) -> Vec<Vec<usize>> {
     let mut dominated_by_count = vec![0usize; n];
     let mut dominates_list: Vec<Vec<usize>> = vec![Vec::new(); n];
     for i in 0..n {
         for j in i + 1..n {
-            match dominance(points[i], points[j]) {
+            match relation(i, j) {
                 Ordering::Less => {
                     dominates_list[i].push(j);
                     dominated_by_count[j] += 1;
@@ -174,7 +187,10 @@ pub fn nsga2_survival(population: Vec<Individual>, n: usize) -> Vec<Individual> 
 /// reference point is put at `1 + reference_offset` in every normalised objective, and
 /// the member with the least exclusive hypervolume contribution is removed, contributions
 /// updated, until the front fits (ties: the latest member goes first). When the cut
-/// falls in the front of failed evaluations, its first members stay.
+/// falls in an infeasible front or in the front of failed evaluations, its first members
+/// stay: the largest violation goes first, but an infeasible front's members all violate
+/// the constraints by the same amount (the less violating ones form earlier fronts, see
+/// [`rank_fronts`]), so no contributions are computed for it.
 ///
 /// Returns the kept indices of `population`, by front, each front in index order, with
 /// their ranks. Deterministic: no random numbers.
@@ -191,28 +207,44 @@ pub fn hv_survival_selection(
         }
         let mut front = front;
         if front.len() > room {
-            let points: Option<Vec<&[f64]>> =
-                front.iter().map(|&i| population[i].objectives()).collect();
-            match points {
-                Some(points) => {
-                    let normalised = normalise_to_front(&points);
-                    let reference = vec![1.0 + reference_offset; normalised[0].len()];
-                    let removed =
-                        least_contributor_removals(&normalised, front.len() - room, &reference);
-                    let mut keep = vec![true; front.len()];
-                    removed.into_iter().for_each(|k| keep[k] = false);
-                    front = front
-                        .into_iter()
-                        .zip(keep)
-                        .filter_map(|(i, k)| k.then_some(i))
-                        .collect();
-                }
-                None => front.truncate(room),
+            if population[front[0]].is_feasible() {
+                front = least_contributors_removed(population, front, room, reference_offset);
+            } else {
+                // Infeasible fronts are ordered by violation already (see above).
+                front.truncate(room);
             }
         }
         kept.extend(front.into_iter().map(|i| (i, rank)));
     }
     kept
+}
+
+/// The `room` members of a feasible `front` left after removing its least hypervolume
+/// contributors one at a time, in index order.
+fn least_contributors_removed(
+    population: &[Individual],
+    front: Vec<usize>,
+    room: usize,
+    reference_offset: f64,
+) -> Vec<usize> {
+    let points: Vec<&[f64]> = front
+        .iter()
+        .map(|&i| {
+            population[i]
+                .objectives()
+                .expect("a feasible member was evaluated")
+        })
+        .collect();
+    let normalised = normalise_to_front(&points);
+    let reference = vec![1.0 + reference_offset; normalised[0].len()];
+    let removed = least_contributor_removals(&normalised, front.len() - room, &reference);
+    let mut keep = vec![true; front.len()];
+    removed.into_iter().for_each(|k| keep[k] = false);
+    front
+        .into_iter()
+        .zip(keep)
+        .filter_map(|(i, k)| k.then_some(i))
+        .collect()
 }
 
 /// [`hv_survival_selection`] applied: the survivors, each with its rank and its
@@ -298,22 +330,46 @@ fn add_normalised_gaps(values: &[f64], order: &mut [usize], distance: &mut [f64]
     }
 }
 
-/// Fronts of successful evaluations, then one front of failures (if any).
+/// The fronts of [`constrained_dominance`], best first, each in index order: the Pareto
+/// fronts of the feasible members; then, least violating first, the Pareto fronts of each
+/// group of infeasible members of equal violation; then one front of failures (if any).
 pub fn rank_fronts(population: &[Individual]) -> Vec<Vec<usize>> {
-    let (ok, failed): (Vec<usize>, Vec<usize>) =
-        (0..population.len()).partition(|&i| population[i].objectives().is_some());
-    let points: Vec<&[f64]> = ok
-        .iter()
-        .filter_map(|&i| population[i].objectives())
-        .collect();
-    let mut fronts: Vec<Vec<usize>> = non_dominated_fronts(&points)
-        .into_iter()
-        .map(|front| front.into_iter().map(|k| ok[k]).collect())
-        .collect();
+    let mut feasible = Vec::with_capacity(population.len());
+    let (mut infeasible, mut failed) = (Vec::new(), Vec::new());
+    for (i, individual) in population.iter().enumerate() {
+        match individual.objectives() {
+            None => failed.push(i),
+            Some(_) if individual.violation > 0.0 => infeasible.push(i),
+            Some(_) => feasible.push(i),
+        }
+    }
+    let mut fronts = pareto_fronts(population, &feasible);
+    infeasible.sort_by(|&a, &b| {
+        population[a]
+            .violation
+            .total_cmp(&population[b].violation)
+            .then(a.cmp(&b))
+    });
+    for group in infeasible.chunk_by(|&a, &b| population[a].violation == population[b].violation) {
+        fronts.extend(pareto_fronts(population, group));
+    }
     if !failed.is_empty() {
         fronts.push(failed);
     }
     fronts
+}
+
+/// The Pareto fronts of the successfully evaluated `members` (in increasing order), as
+/// indices of `population`.
+fn pareto_fronts(population: &[Individual], members: &[usize]) -> Vec<Vec<usize>> {
+    let points: Vec<&[f64]> = members
+        .iter()
+        .filter_map(|&i| population[i].objectives())
+        .collect();
+    non_dominated_fronts(&points)
+        .into_iter()
+        .map(|front| front.into_iter().map(|k| members[k]).collect())
+        .collect()
 }
 
 fn front_crowding(slots: &[Option<Individual>], front: &[usize]) -> Vec<f64> {
@@ -366,6 +422,129 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A random mix of feasible, infeasible (few violation levels, so ties) and failed
+    /// members with few objective levels (so ties in objectives too).
+    fn random_mixed(rng: &mut impl Rng, n: usize, m: usize) -> Vec<Individual> {
+        use crate::optim::population::tests::{constrained, failed};
+        random_points(rng, n, m, 4)
+            .into_iter()
+            .map(|f| match rng.random_range(0..5) {
+                0 => failed(),
+                1 | 2 => constrained(&f, &[-1.0, -0.5]),
+                _ => {
+                    let g = [f64::from(rng.random_range(0..3)) * 0.25, -1.0];
+                    constrained(&f, &g)
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn constrained_fronts_match_deb_under_the_feasibility_rules() {
+        use crate::optim::population::constrained_dominance;
+        let mut rng = seeded(17);
+        for &m in &[2usize, 3] {
+            for trial in 0..40 {
+                let pop = random_mixed(&mut rng, 1 + trial * 2, m);
+                let mut oracle =
+                    deb_fronts_by(pop.len(), |i, j| constrained_dominance(&pop[i], &pop[j]));
+                oracle.iter_mut().for_each(|f| f.sort_unstable());
+                assert_eq!(rank_fronts(&pop), oracle, "m={m} trial={trial}");
+            }
+        }
+    }
+
+    #[test]
+    fn survival_of_a_mixed_population_ranks_feasible_infeasible_failed() {
+        use crate::optim::population::tests::{constrained, failed};
+        let pop = vec![
+            failed(),
+            constrained(&[0.0, 0.0], &[0.4]),
+            constrained(&[3.0, 3.0], &[-1.0]),
+            constrained(&[5.0, 5.0], &[0.1]),
+            constrained(&[1.0, 4.0], &[-0.5]),
+            constrained(&[4.0, 1.0], &[0.0]),
+            constrained(&[9.0, 0.0], &[0.1]),
+        ];
+        let kept = nsga2_survival(pop.clone(), 6);
+        let x: Vec<(Vec<f64>, usize)> = kept
+            .iter()
+            .map(|i| (i.objectives().map_or(vec![], <[f64]>::to_vec), i.rank))
+            .collect();
+        assert_eq!(
+            x,
+            vec![
+                (vec![3.0, 3.0], 0),
+                (vec![1.0, 4.0], 0),
+                (vec![4.0, 1.0], 0),
+                (vec![5.0, 5.0], 1),
+                (vec![9.0, 0.0], 1),
+                (vec![0.0, 0.0], 2),
+            ]
+        );
+        // Room for all: the failure comes last, below the worst infeasible design.
+        let all = nsga2_survival(pop.clone(), 7);
+        assert!(all[6].objectives().is_none());
+        assert_eq!(all[6].rank, 3);
+        // Room for four: the two members of the infeasible front violate equally, so
+        // crowding (both infinite), then position, decides.
+        let four = nsga2_survival(pop, 4);
+        assert_eq!(four[3].objectives(), Some(&[5.0, 5.0][..]));
+    }
+
+    #[test]
+    fn all_infeasible_survival_keeps_the_least_violating_and_x_best_exists() {
+        use crate::optim::population::tests::constrained;
+        use crate::optim::population::{
+            Feasibility, feasibility, first_front, first_front_indices,
+        };
+        let pop: Vec<Individual> = [0.5, 0.2, 0.9, 0.2, 0.7]
+            .iter()
+            .enumerate()
+            .map(|(k, &g)| constrained(&[k as f64, 4.0 - k as f64], &[g]))
+            .collect();
+        for kept in [
+            nsga2_survival(pop.clone(), 3),
+            hv_survival(pop.clone(), 3, 1.0),
+        ] {
+            let violations: Vec<f64> = kept.iter().map(|i| i.violation).collect();
+            assert_eq!(violations, vec![0.2, 0.2, 0.5]);
+            assert_eq!(kept.iter().map(|i| i.rank).collect::<Vec<_>>(), [0, 0, 1]);
+            assert_eq!(
+                first_front_indices(&kept),
+                vec![0, 1],
+                "x_best from the least violating"
+            );
+            assert_eq!(first_front(&kept).count(), 0, "nothing feasible to report");
+            assert_eq!(feasibility(&kept), Feasibility::Infeasible(&kept[0]));
+        }
+    }
+
+    #[test]
+    fn hv_survival_cuts_an_infeasible_front_by_violation_not_contribution() {
+        use crate::optim::population::tests::constrained;
+        // Feasible: (0, 4) and (4, 0); then violation 0.1 (two, mutually non-dominated),
+        // 0.2 and 0.3, whose fronts follow by violation although (1, 1) dominates the
+        // 0.1 group in objectives.
+        let pop = vec![
+            constrained(&[0.0, 4.0], &[-1.0]),
+            constrained(&[3.0, 3.0], &[0.3]),
+            constrained(&[1.0, 1.0], &[0.2]),
+            constrained(&[2.0, 9.0], &[0.1]),
+            constrained(&[9.0, 2.0], &[0.1]),
+            constrained(&[4.0, 0.0], &[-1.0]),
+        ];
+        assert_eq!(
+            hv_survival_selection(&pop, 5, 1.0),
+            vec![(0, 0), (5, 0), (3, 1), (4, 1), (2, 2)]
+        );
+        // The cut in the 0.1 front keeps its first member.
+        assert_eq!(
+            hv_survival_selection(&pop, 3, 1.0),
+            vec![(0, 0), (5, 0), (3, 1)]
+        );
     }
 
     #[test]

@@ -266,3 +266,91 @@ fn another_algorithm_over_a_preset_takes_or_drops_its_mfde_options() {
         "{hv}"
     );
 }
+
+#[test]
+fn constrained_fronts_hold_feasible_designs_and_the_violation_is_written() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let config = short_config(dir.path());
+    let out = dir.path().join("run");
+    robust_run(&config, &out, &[]);
+    for file in ["front.csv", "population.csv"] {
+        let (header, _) = table(&out.join(file));
+        let at = header
+            .iter()
+            .position(|h| h == "violation")
+            .expect("violation");
+        assert_eq!(header[at + 1], "rank", "{file}: violation before rank");
+    }
+    let (header, rows) = table(&out.join("front.csv"));
+    let (violation, rank) = (
+        header
+            .iter()
+            .position(|h| h == "violation")
+            .expect("violation"),
+        header.iter().position(|h| h == "rank").expect("rank"),
+    );
+    let feasible = rows.iter().filter(|r| r[violation] == "0.0").count();
+    assert!(feasible > 0, "some design meets 4.5 cm on 4 roads");
+    for row in rows.iter().filter(|r| r[rank] == "0") {
+        assert_eq!(
+            row[violation], "0.0",
+            "the first front is feasible: {row:?}"
+        );
+    }
+    let tradeoff = json(out.join("tradeoff.json"));
+    assert_eq!(tradeoff["feasible"], true);
+    assert_eq!(tradeoff["violation"], 0.0);
+    let record = json(out.join("run.json"));
+    assert_eq!(
+        record["problem_spec"]["final_feasible"].as_u64(),
+        Some(feasible as u64)
+    );
+}
+
+#[test]
+fn a_run_without_a_feasible_design_says_so_and_shows_the_least_violating() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let config = dir.path().join("impossible.toml");
+    let text = mfde_preset("paper-5obj-robust-constrained")
+        .replace("count = 16", "count = 2")
+        .replace("upper = 0.05", "upper = 0.001");
+    std::fs::write(&config, text).expect("write");
+    let out = dir.path().join("run");
+    let output = run_ok(&[
+        "optimize",
+        "--config",
+        config.to_str().expect("utf-8"),
+        "--generations",
+        "2",
+        "--population",
+        "8",
+        "--quiet",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("no design of the final population meets every constraint"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("relax the limits"), "{stderr}");
+    let tradeoff = json(out.join("tradeoff.json"));
+    assert_eq!(tradeoff["feasible"], false);
+    let least = tradeoff["violation"].as_f64().expect("violation");
+    let (header, rows) = table(&out.join("population.csv"));
+    let at = header
+        .iter()
+        .position(|h| h == "violation")
+        .expect("violation");
+    let smallest = rows
+        .iter()
+        .rev()
+        .take(8)
+        .map(|r| r[at].parse::<f64>().expect("number"))
+        .fold(f64::MAX, f64::min);
+    assert!(least > 0.0);
+    assert_eq!(
+        least, smallest,
+        "the least violating design of the final population"
+    );
+}

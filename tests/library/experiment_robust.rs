@@ -5,9 +5,10 @@
 use mfde_test_support as common;
 
 use mfde::experiment::config::ExperimentConfig;
-use mfde::experiment::fmu_problem::{DesignValues, FmuProblem};
+use mfde::experiment::fmu_problem::FmuProblem;
 use mfde::experiment::presets::preset;
 use mfde::fmi::{Fmu, ModelDescription, read_model_description};
+use mfde::optim::problem::Evaluation;
 use mfde::optim::problem::Problem;
 
 fn model() -> ModelDescription {
@@ -42,7 +43,7 @@ fn designs() -> Vec<Vec<f64>> {
     ]
 }
 
-fn values(problem: &FmuProblem, xs: &[Vec<f64>]) -> Vec<DesignValues> {
+fn values(problem: &FmuProblem, xs: &[Vec<f64>]) -> Vec<Evaluation> {
     problem
         .evaluate_designs(xs)
         .into_iter()
@@ -142,7 +143,7 @@ fn a_robust_objective_is_the_statistic_of_single_road_evaluations() {
     let xs = designs();
     let got = values(&robust, &xs);
     // The same designs, one road at a time, without [scenarios].
-    let per_road: Vec<Vec<DesignValues>> = (3..=7)
+    let per_road: Vec<Vec<Evaluation>> = (3..=7)
         .map(|road| {
             let single = problem(
                 &config(&format!("[parameters]\nroad_seed = {road}\n{PLAIN}")),

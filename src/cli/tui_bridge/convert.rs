@@ -80,9 +80,9 @@ pub fn literature_points(
         .into_iter()
         .zip(results)
         .filter_map(|(label, result)| {
-            result.ok().map(|objectives| LiteraturePoint {
+            result.ok().map(|evaluation| LiteraturePoint {
                 label,
-                objectives: in_user_sense(problem, &objectives),
+                objectives: in_user_sense(problem, &evaluation.objectives),
             })
         })
         .collect()
@@ -91,22 +91,25 @@ pub fn literature_points(
 /// The view of one generation. `trade_off` is the first-front index of the trade-off
 /// point, computed by the caller with the experiment's trade-off rule; `maximized`
 /// ([`Problem::maximized`]) says which objectives to show negated back, in the user's
-/// sense.
+/// sense; `feasible` says for each member of the population whether it meets every
+/// constraint (missing entries: feasible).
 pub fn snapshot(
     snapshot: &GenerationSnapshot,
     trade_off: Option<usize>,
     maximized: &[bool],
+    feasible: &[bool],
 ) -> ViewSnapshot {
     let shown = |objectives: &[f64]| negate_maximized(maximized, objectives);
     let population = snapshot
         .objectives
         .iter()
         .zip(&snapshot.ranks)
-        .filter_map(|(objectives, &rank)| {
+        .zip(feasible.iter().chain(std::iter::repeat(&true)))
+        .filter_map(|((objectives, &rank), &feasible)| {
             objectives.as_ref().map(|objectives| RankedPoint {
                 objectives: shown(objectives),
                 rank,
-                feasible: true,
+                feasible,
             })
         })
         .collect();
@@ -225,7 +228,7 @@ mod tests {
 
     #[test]
     fn ranks_follow_their_members_and_failed_evaluations_are_left_out() {
-        let view = snapshot(&optim_snapshot(), None, &[]);
+        let view = snapshot(&optim_snapshot(), None, &[], &[]);
         let ranked: Vec<(Vec<f64>, usize)> = view
             .population
             .iter()
@@ -244,14 +247,15 @@ mod tests {
 
     #[test]
     fn maximised_objectives_are_shown_in_the_user_s_sense() {
-        let view = snapshot(&optim_snapshot(), None, &[false, true]);
+        let view = snapshot(&optim_snapshot(), None, &[false, true], &[true, false]);
         assert_eq!(view.population[0].objectives, vec![0.0, -1.0]);
+        assert!(view.population[0].feasible && !view.population[1].feasible);
         assert_eq!(view.first_front[1].objectives, vec![1.0, -0.0]);
     }
 
     #[test]
     fn the_first_front_keeps_each_design_with_its_objectives() {
-        let view = snapshot(&optim_snapshot(), Some(1), &[]);
+        let view = snapshot(&optim_snapshot(), Some(1), &[], &[]);
         assert_eq!(view.first_front.len(), 2);
         assert_eq!(view.first_front[1].variables, vec![0.3, 0.4]);
         assert_eq!(view.first_front[1].objectives, vec![1.0, 0.0]);
@@ -277,7 +281,7 @@ mod tests {
     fn a_run_without_a_mutation_factor_shows_none_rather_than_a_number() {
         let mut optim = optim_snapshot();
         optim.control = ControlInfo::default();
-        let view = snapshot(&optim, None, &[]);
+        let view = snapshot(&optim, None, &[], &[]);
         assert!(view.mutation_factor.is_nan());
         assert!(view.diversity.is_nan());
         assert!(view.fuzzy.is_none());
@@ -356,7 +360,8 @@ mod tests {
             fn evaluate_batch(
                 &self,
                 xs: &[Vec<f64>],
-            ) -> Vec<Result<Vec<f64>, mfde::optim::problem::EvalError>> {
+            ) -> Vec<Result<mfde::optim::problem::Evaluation, mfde::optim::problem::EvalError>>
+            {
                 self.0.evaluate_batch(xs)
             }
             fn objective_units(&self) -> Vec<Option<String>> {

@@ -236,10 +236,12 @@ impl<'a> Publisher<'a> {
     fn publish(&mut self, view: &RunView<'_>) {
         let trade_off = (self.trade_off)(&view.snapshot.first_front);
         let maximized = view.problem.maximized();
+        let feasible: Vec<bool> = view.population.iter().map(|i| i.is_feasible()).collect();
         let event = UiEvent::Snapshot(Box::new(convert::snapshot(
             view.snapshot,
             trade_off,
             &maximized,
+            &feasible,
         )));
         match self.channels.events.try_send(event) {
             Ok(()) => self.undelivered = None,

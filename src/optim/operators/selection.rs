@@ -6,7 +6,9 @@ use rand::seq::SliceRandom;
 
 #[cfg(doc)]
 use crate::optim::population::first_front_indices;
-use crate::optim::population::{Individual, dominates};
+use std::cmp::Ordering;
+
+use crate::optim::population::{Individual, constrained_dominance};
 
 /// A base vector index drawn uniformly from `front`, the indices of the first front of
 /// the parents (see [`first_front_indices`]).
@@ -36,8 +38,10 @@ pub fn distinct_donors<R: Rng + ?Sized>(
     chosen
 }
 
-/// pymoo's binary tournament for NSGA-II (`comp_by_dom_and_crowding`): dominance decides,
-/// else the larger crowding distance, else a coin flip. Competitors come from consecutive
+/// pymoo's binary tournament for NSGA-II (`comp_by_dom_and_crowding`): constrained
+/// dominance decides (Deb's feasibility rules, [`constrained_dominance`]; pymoo compares
+/// two infeasible ones by violation alone), else the larger crowding distance, else a
+/// coin flip. Competitors come from consecutive
 /// random permutations, as in pymoo's `TournamentSelection`. Returns `n_select` winners.
 pub fn binary_tournament<R: Rng + ?Sized>(
     parents: &[Individual],
@@ -64,12 +68,10 @@ fn tournament_winner<R: Rng + ?Sized>(
     pair: &[usize],
     rng: &mut R,
 ) -> usize {
-    match (a.objectives(), b.objectives()) {
-        (Some(_), None) => return pair[0],
-        (None, Some(_)) => return pair[1],
-        (Some(fa), Some(fb)) if dominates(fa, fb) => return pair[0],
-        (Some(fa), Some(fb)) if dominates(fb, fa) => return pair[1],
-        _ => {}
+    match constrained_dominance(a, b) {
+        Ordering::Less => return pair[0],
+        Ordering::Greater => return pair[1],
+        Ordering::Equal => {}
     }
     if a.crowding > b.crowding {
         pair[0]
@@ -114,6 +116,24 @@ mod tests {
             seen[best_of_front(&first_front_indices(&pop), &mut rng)] = true;
         }
         assert_eq!(seen, [true, false, false, true, false, false]);
+    }
+
+    #[test]
+    fn tournament_prefers_the_feasible_then_the_less_violating() {
+        use crate::optim::population::tests::constrained;
+        // The losers' objectives dominate the winners': plain dominance would pick them.
+        let feasible_wins = vec![
+            constrained(&[0.0, 0.0], &[0.2]),
+            constrained(&[9.0, 9.0], &[-0.5]),
+        ];
+        let less_violating_wins = vec![
+            constrained(&[0.0, 0.0], &[0.5]),
+            constrained(&[9.0, 9.0], &[0.2]),
+        ];
+        for pop in [feasible_wins, less_violating_wins] {
+            let winners = binary_tournament(&pop, 20, &mut seeded(5));
+            assert!(winners.iter().all(|&w| w == 1), "{winners:?}");
+        }
     }
 
     #[test]
