@@ -11,7 +11,9 @@
 //!
 //! Baseline: `MFDE_BASELINE_SO=path/libvehicle5dof.so MFDE_BASELINE_XML=path/modelDescription.xml`
 //! (the baseline's source model description, for its GUID). Both libraries must give the
-//! same objectives bit for bit, which is checked before timing.
+//! same objectives bit for bit, which is checked before timing. "Same design" repeats
+//! one design, which times the loop without the per-design setup; the difference to a
+//! new design each evaluation is the setup.
 
 // It drives the FMU through its raw C ABI, which takes unsafe calls.
 #![allow(unsafe_code)]
@@ -138,13 +140,18 @@ fn directly(simulator: &mut Simulator, index: usize) -> [f64; 5] {
     ]
 }
 
-/// Mean milliseconds per evaluation over `evaluations` evaluations.
-fn mean_ms(evaluations: usize, mut evaluate: impl FnMut(usize) -> [f64; 5]) -> f64 {
-    let start = Instant::now();
-    (0..evaluations).for_each(|i| {
-        black_box(evaluate(i));
-    });
-    start.elapsed().as_secs_f64() * 1e3 / evaluations as f64
+/// Median milliseconds of one evaluation over `evaluations` evaluations, each timed
+/// alone (a median of single timings is barely moved by other processes' time slices,
+/// unlike a batch mean on a shared machine).
+fn median_ms(evaluations: usize, mut evaluate: impl FnMut(usize) -> [f64; 5]) -> f64 {
+    let times = (0..evaluations)
+        .map(|i| {
+            let start = Instant::now();
+            black_box(evaluate(i));
+            start.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    median(times)
 }
 
 fn median(mut samples: Vec<f64>) -> f64 {
@@ -191,30 +198,47 @@ fn main() {
         }
     }
     // Interleaved repetitions, so that a slower or faster phase of a shared machine
-    // affects every path alike.
+    // affects every path alike. "Same design" repeats design 0: the discretisation is
+    // reused, so it times the 5000-step loop, the restart and the calls alone.
     let (mut abi, mut direct, mut base) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut abi_same, mut base_same) = (Vec::new(), Vec::new());
     for _ in 0..repetitions {
-        abi.push(mean_ms(evaluations, |i| through_the_abi(api(), c, i)));
+        abi.push(median_ms(evaluations, |i| through_the_abi(api(), c, i)));
+        abi_same.push(median_ms(evaluations, |_| through_the_abi(api(), c, 0)));
         if let Some((library, instance)) = &baseline {
-            base.push(mean_ms(evaluations, |i| {
+            base.push(median_ms(evaluations, |i| {
                 through_the_abi(library, *instance, i)
             }));
+            base_same.push(median_ms(evaluations, |_| {
+                through_the_abi(library, *instance, 0)
+            }));
         }
-        direct.push(mean_ms(evaluations, |i| directly(&mut simulator, i)));
+        direct.push(median_ms(evaluations, |i| directly(&mut simulator, i)));
     }
-    let (abi, direct) = (median(abi), median(direct));
+    let (abi, direct, abi_same) = (median(abi), median(direct), median(abi_same));
     unsafe { (api().fmi2FreeInstance)(c) };
     println!(
-        "{evaluations} evaluations x {repetitions} repetitions (median of per-evaluation means)"
+        "{evaluations} evaluations x {repetitions} repetitions (median of the repetitions' \
+         medians of single evaluations)"
     );
-    println!("  through the C ABI: {abi:.4} ms/eval");
-    if let Some((library, instance)) = &baseline {
-        let base = median(base);
-        unsafe { (library.fmi2FreeInstance)(*instance) };
-        println!("  baseline C ABI   : {base:.4} ms/eval");
+    let steps = 5000.0;
+    let report = |label: &str, new: f64, same: f64| {
         println!(
-            "  cost of the new states and measures: {:+.2} %",
-            (abi / base - 1.0) * 100.0
+            "  {label}: {new:.4} ms/eval new design, {same:.4} ms/eval same design \
+             ({:.1} ns/step), setup {:.1} us",
+            same * 1e6 / steps,
+            (new - same) * 1e3
+        );
+    };
+    report("through the C ABI", abi, abi_same);
+    if let Some((library, instance)) = &baseline {
+        let (base, base_same) = (median(base), median(base_same));
+        unsafe { (library.fmi2FreeInstance)(*instance) };
+        report("baseline C ABI   ", base, base_same);
+        println!(
+            "  baseline / this library: {:.2}x new design, {:.2}x same design",
+            base / abi,
+            base_same / abi_same
         );
     }
     println!("  model::Simulator : {direct:.4} ms/eval");

@@ -46,6 +46,17 @@ pub(crate) struct ModalStep {
     g1: SMatrix<f64, STATES, 2>,
 }
 
+/// The modal recurrence's coefficients, borrowed.
+pub(crate) struct ModalParts<'a> {
+    /// Per block `[p, q, r, s]`: `(a, b) -> (p a + q b, r a + s b)`.
+    pub blocks: &'a [[f64; 4]; BLOCKS],
+    /// Columns of `W^-1 (Phi G1 + G0)`.
+    pub input: &'a [State; 2],
+    /// Columns of the signals in `eta` and in `u`.
+    pub signal_of_mode: &'a [Signals; STATES],
+    pub signal_of_input: &'a [Signals; 2],
+}
+
 /// One 2x2 block of the real modal form.
 #[derive(Clone, Copy, Debug)]
 enum EigenBlock {
@@ -191,6 +202,16 @@ impl ModalStep {
             let rest = (c[8][i] * eta[8] + c[9][i] * eta[9]) + (d[0][i] * u[0] + d[1][i] * u[1]);
             (modes01 + modes45) + rest
         })
+    }
+
+    /// The pieces of the recurrence, for [`super::fused::FusedStep`].
+    pub fn parts(&self) -> ModalParts<'_> {
+        ModalParts {
+            blocks: &self.blocks,
+            input: &self.input,
+            signal_of_mode: &self.signal_of_mode,
+            signal_of_input: &self.signal_of_input,
+        }
     }
 
     /// `W^-1`.

@@ -15,7 +15,9 @@
 //!
 //! The grid recurrence runs in the modal form of [`super::modal`] when the design's
 //! modes are well conditioned (every design of the MODEL.md §1.4 box is), in the dense form
-//! otherwise; the fractional steps always use the dense form.
+//! otherwise; the fractional steps always use the dense form. With the modal form and the
+//! decoupled filter (the common case) the grid loop is that of [`super::fused`], which
+//! gives the generic loop's numbers bit for bit.
 //!
 //! The W_k filter of [`super::weighting`] and the measures of [`super::measures`] run
 //! alongside, in the same pass over the grid: they read the vehicle's coordinates and
@@ -27,6 +29,7 @@ use super::dynamics::{
     Discretisation, INPUTS, InputMatrix, MechanicalMatrices, OutputMap, RoadInput, STATES, State,
     SystemMatrix,
 };
+use super::fused::FusedStep;
 use super::measures::{Measures, static_wheel_loads};
 use super::modal::ModalStep;
 use super::road::{MAX_GRID_REQUEST, RoadCache, front_wheel_position, speed};
@@ -66,6 +69,8 @@ struct Dynamics {
     outputs: OutputMap,
     /// The faster modal recurrence, when the modes are well conditioned.
     modal: Option<ModalStep>,
+    /// The modal recurrence and the decoupled filter as one loop, when both are there.
+    fused: Option<FusedStep>,
     /// The W_k filter and the tyre forces, read from the coordinates of the recurrence
     /// in use (modal when `modal` is there, physical otherwise).
     measures: MeasureMaps,
@@ -318,9 +323,11 @@ impl Dynamics {
         let outputs = OutputMap::new(p);
         let modal = ModalStep::new(&a, &grid_step, &outputs, p.h_internal);
         let seat = outputs.signal_rows().row(0).transpose().into();
+        let measures = MeasureMaps::new((&a, &b, &seat), p, modal.as_ref());
         Dynamics {
             key: p.dynamics_key(),
-            measures: MeasureMaps::new((&a, &b, &seat), p, modal.as_ref()),
+            fused: fused_step(modal.as_ref(), &measures),
+            measures,
             modal,
             seat,
             weighting_row: weighting_output_row(),
@@ -361,6 +368,9 @@ impl Dynamics {
     /// `inputs[i]` is the road input at the `i`-th grid point from the current one.
     fn advance_on_grid(&self, run: &mut SimState, inputs: &[RoadInput]) {
         let (loads, readout) = (self.static_loads, &self.measures.readout);
+        if let Some(fused) = &self.fused {
+            return fused.run(run, inputs, loads);
+        }
         match (&self.modal, &self.measures.filter) {
             (Some(modal), FilterForm::Decoupled(filter)) => {
                 run_grid(run, inputs, modal, filter.as_ref(), readout, loads)
@@ -384,6 +394,7 @@ impl Dynamics {
     #[cfg(test)]
     fn force_dense(&mut self, p: &Parameters) {
         self.modal = None;
+        self.fused = None;
         self.measures = MeasureMaps::new((&self.a, &self.b, &self.seat), p, None);
     }
 
@@ -391,6 +402,7 @@ impl Dynamics {
     #[cfg(test)]
     fn force_coupled_filter(&mut self, p: &Parameters) {
         let modal = self.modal.as_ref().expect("the modal form");
+        self.fused = None;
         let (modes, g1) = (modal.modes(), modal.g1());
         self.measures.filter = FilterForm::Coupled(Box::new(
             FilterStep::new(&self.a, &self.b, &self.seat, p.h_internal)
@@ -421,6 +433,16 @@ impl Dynamics {
         };
         let (_, step, filter) = &self.fractional[position];
         (step, filter)
+    }
+}
+
+/// The fused loop of the modal recurrence with the decoupled filter, when both are used.
+fn fused_step(modal: Option<&ModalStep>, measures: &MeasureMaps) -> Option<FusedStep> {
+    match (modal, &measures.filter) {
+        (Some(modal), FilterForm::Decoupled(filter)) => {
+            Some(FusedStep::new(modal, filter, &measures.readout.columns))
+        }
+        _ => None,
     }
 }
 
@@ -1377,9 +1399,71 @@ mod tests {
             .collect()
     }
 
+    /// `count` designs drawn uniformly from the design box of MODEL.md §1.4 (seeded).
+    fn random_designs(count: usize) -> Vec<Parameters> {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(15);
+        let box_ = design_box_corners();
+        let (low, high) = (&box_[0], &box_[127]);
+        (0..count)
+            .map(|_| {
+                let mut pick = |l: f64, h: f64| l + (h - l) * rng.random::<f64>();
+                Parameters {
+                    k_ss: pick(low.k_ss, high.k_ss),
+                    c_ss: pick(low.c_ss, high.c_ss),
+                    k_s1: pick(low.k_s1, high.k_s1),
+                    c_s1: pick(low.c_s1, high.c_s1),
+                    k_s2: pick(low.k_s2, high.k_s2),
+                    c_s2: pick(low.c_s2, high.c_s2),
+                    r: pick(low.r, high.r),
+                    ..Parameters::default()
+                }
+            })
+            .collect()
+    }
+
+    /// Every output and the whole state, bit for bit (`-0.0` and `0.0` differ).
+    fn bits(sim: &Simulator) -> (String, Vec<u8>) {
+        (format!("{:?}", sim.outputs()), sim.state().to_bytes())
+    }
+
+    #[test]
+    fn the_fused_loop_gives_the_generic_loops_numbers_bit_for_bit() {
+        for params in design_box_corners().into_iter().chain(random_designs(32)) {
+            let fused = run_in_steps(&params, &[2.5003, 2.4997]);
+            assert!(fused.dynamics.fused.is_some(), "fused loop at {params:?}");
+            let mut generic = started(&params);
+            generic.dynamics.fused = None;
+            for h in [2.5003, 2.4997] {
+                generic.do_step(h, &NO_INPUT).expect("valid step");
+            }
+            assert_eq!(bits(&fused), bits(&generic), "at {params:?}");
+        }
+    }
+
+    #[test]
+    fn the_fused_loop_gives_the_same_bits_on_every_instruction_set() {
+        // `run` takes the widest vectors the CPU has; `run_portable` the baseline ones.
+        let mut sim = started(&Parameters::default());
+        sim.do_step(0.5, &NO_INPUT).expect("valid step");
+        let inputs = sim
+            .road
+            .grid_inputs(&sim.run.params, 0.0, 500, 4500)
+            .to_vec();
+        let fused = sim.dynamics.fused.as_ref().expect("the fused loop");
+        let (mut dispatched, mut portable) = (sim.run.clone(), sim.run.clone());
+        fused.run(&mut dispatched, &inputs, sim.dynamics.static_loads);
+        fused.run_portable(&mut portable, &inputs, sim.dynamics.static_loads);
+        assert_eq!(dispatched.to_bytes(), portable.to_bytes());
+        assert!(
+            dispatched.aggregates.peak[0] > 0.1,
+            "the road moved the seat"
+        );
+    }
+
     #[test]
     fn modal_and_dense_forms_agree_over_the_design_box() {
-        for params in design_box_corners() {
+        for params in design_box_corners().into_iter().chain(random_designs(32)) {
             let modal = run_in_steps(&params, &[5.0]);
             assert!(
                 modal.dynamics.modal.is_some(),

@@ -504,6 +504,19 @@ impl DecoupledFilter {
         })
     }
 
+    /// The diagonal and off-diagonal entries of `Lambda`, the input columns and the
+    /// row `c V` of the filter's own part of `a_w`, for [`super::fused::FusedStep`].
+    pub fn parts(
+        &self,
+    ) -> (
+        &FilterState,
+        &FilterState,
+        &[FilterState; INPUTS],
+        &FilterState,
+    ) {
+        (&self.diagonal, &self.across, &self.input, &self.of_filter)
+    }
+
     /// The filter's own part `c V psi` of `a_w`.
     #[inline(always)]
     pub fn weighted_own(&self, psi: &FilterState) -> f64 {

@@ -1,0 +1,314 @@
+//! The grid loop of the common case (every design of the MODEL.md §1.4 box): the modal
+//! vehicle recurrence of [`super::modal`] and the decoupled W_k filter of
+//! [`super::weighting`] stepped as one system, its outputs read in one pass.
+//!
+//! The generic loop of [`super::simulator`] steps the vehicle (5 blocks), then the filter
+//! (4 blocks), reads the 5 objective signals, then the 3 measure signals, and folds
+//! each into its own accumulator. Here the 9 blocks are one structure of arrays (the
+//! first coordinate of every block in one array, the second in another, so a step is
+//! element-wise with no shuffles), the 8 signals are one matrix-vector product whose
+//! columns are 8 wide, and their peaks and sums of squares one element-wise update.
+//! Every value is computed by the same operations in the same order as in the generic
+//! loop, so both give the same numbers bit for bit (tested); only the grouping into
+//! vectors differs.
+
+use super::aggregates::SIGNALS;
+use super::dynamics::{INPUTS, RoadInput, STATES};
+use super::modal::{ModalParts, ModalStep};
+use super::state::SimState;
+use super::weighting::{DecoupledFilter, FILTER_STATES};
+
+/// Number of 2x2 blocks: the vehicle's 5, then the filter's 4.
+const BLOCKS: usize = (STATES + FILTER_STATES) / 2;
+/// Lanes of each half of the coordinates: the blocks, padded with still ones to a
+/// multiple of 4 so that vectors of 2 or 4 lanes cover them without a remainder.
+const LANES: usize = 12;
+/// The lanes of the filter's 4 blocks: one vector of 4, so that its part of `a_w` is
+/// one element-wise product and a sum of 4.
+const FILTER_LANES: std::ops::Range<usize> = 4..8;
+/// The lane of the vehicle's last block; its first 4 are in lanes 0 to 3.
+const LAST_VEHICLE_LANE: usize = 8;
+
+/// The block in a lane: the vehicle's `0..5`, the filter's `5..9`, none in the padding.
+fn block_at(lane: usize) -> Option<usize> {
+    match lane {
+        0..4 => Some(lane),
+        4..8 => Some(STATES / 2 + lane - 4),
+        LAST_VEHICLE_LANE => Some(STATES / 2 - 1),
+        _ => None,
+    }
+}
+
+/// The lane of a block, the inverse of [`block_at`].
+fn lane_of(block: usize) -> usize {
+    (0..LANES)
+        .find(|&lane| block_at(lane) == Some(block))
+        .expect("every block has a lane")
+}
+/// `[acc_seat, v_1, v_2, d_1, d_2, a_w, front tyre force, rear tyre force]`: the five
+/// objective signals, then the weighted seat acceleration (the vehicle's part of it in
+/// the matrix) and the dynamic tyre forces.
+const OUTPUTS: usize = 8;
+/// Where `a_w` is in the outputs.
+const WEIGHTED: usize = SIGNALS;
+
+/// One half of the coordinates: the first (`a`) or the second (`b`) of every block.
+type Half = [f64; LANES];
+type Outputs = [f64; OUTPUTS];
+
+/// The fused recurrence and its read-out, as a structure of arrays: block `m`'s
+/// coordinates `(a_m, b_m)` go to `(p_m a_m + q_m b_m, s_m b_m + r_m a_m) + J_m u`.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct FusedStep {
+    p: Half,
+    q: Half,
+    r: Half,
+    s: Half,
+    /// `J` by half and input: `[a of u_0, a of u_1, b of u_0, b of u_1]`.
+    input: [Half; 4],
+    /// Columns of the outputs in `(eta, u)`.
+    outputs: [Outputs; STATES + INPUTS],
+    /// The filter's own part of `a_w`, `c V psi`, by half: `c V` at `(a, b)` of each
+    /// filter block.
+    weighting: [[f64; 4]; 2],
+}
+
+impl FusedStep {
+    /// From the modal vehicle, the decoupled filter and the measure read-out columns
+    /// `[vehicle part of a_w, front tyre force, rear tyre force, _]` in `(eta, u)`.
+    pub fn new(
+        modal: &ModalStep,
+        filter: &DecoupledFilter,
+        readout: &[[f64; 4]; STATES + INPUTS],
+    ) -> Self {
+        let ModalParts {
+            blocks,
+            input: vehicle_input,
+            signal_of_mode: of_mode,
+            signal_of_input: of_input,
+        } = modal.parts();
+        let (filter_diagonal, filter_across, filter_input, weighting) = filter.parts();
+        // Entry `(row, column)` of block `m`'s 2x2 matrix, and its input entries.
+        let entry = |m: usize, row: usize, column: usize| -> f64 {
+            if m < STATES / 2 {
+                blocks[m][2 * row + column]
+            } else if m < BLOCKS {
+                let i = 2 * (m - STATES / 2) + row;
+                if row == column {
+                    filter_diagonal[i]
+                } else {
+                    filter_across[i]
+                }
+            } else {
+                0.0
+            }
+        };
+        let input_of = |m: usize, row: usize, k: usize| -> f64 {
+            if m < STATES / 2 {
+                vehicle_input[k][2 * m + row]
+            } else if m < BLOCKS {
+                filter_input[k][2 * (m - STATES / 2) + row]
+            } else {
+                0.0
+            }
+        };
+        let half = |f: &dyn Fn(usize) -> f64| -> Half {
+            std::array::from_fn(|lane| block_at(lane).map_or(0.0, f))
+        };
+        let outputs = std::array::from_fn(|j| {
+            let signals = if j < STATES {
+                of_mode[j]
+            } else {
+                of_input[j - STATES]
+            };
+            std::array::from_fn(|i| {
+                if i < SIGNALS {
+                    signals[i]
+                } else {
+                    readout[j][i - SIGNALS]
+                }
+            })
+        });
+        FusedStep {
+            p: half(&|m| entry(m, 0, 0)),
+            q: half(&|m| entry(m, 0, 1)),
+            r: half(&|m| entry(m, 1, 0)),
+            s: half(&|m| entry(m, 1, 1)),
+            input: [(0, 0), (0, 1), (1, 0), (1, 1)].map(|(row, k)| half(&|m| input_of(m, row, k))),
+            outputs,
+            weighting: [0, 1].map(|k| std::array::from_fn(|f| weighting[2 * f + k])),
+        }
+    }
+
+    /// One step of the vehicle and the filter.
+    #[inline(always)]
+    fn step(&self, a: &mut Half, b: &mut Half, u: RoadInput) {
+        let [ja0, ja1, jb0, jb1] = &self.input;
+        let (p, q, r, s) = (&self.p, &self.q, &self.r, &self.s);
+        for i in 0..LANES {
+            let (ai, bi) = (a[i], b[i]);
+            a[i] = (p[i] * ai + q[i] * bi) + (ja0[i] * u[0] + ja1[i] * u[1]);
+            b[i] = (s[i] * bi + r[i] * ai) + (jb0[i] * u[0] + jb1[i] * u[1]);
+        }
+    }
+
+    /// The outputs at a grid point from its coordinates and road input (whole columns
+    /// scaled and summed in the tree of [`ModalStep::signals`]), with the vehicle's part
+    /// of `a_w` in its place, and `a_w`.
+    #[inline(always)]
+    fn read(&self, a: &Half, b: &Half, u: RoadInput) -> (Outputs, f64) {
+        let c = &self.outputs;
+        let term = |j: usize, x: f64, k: usize, y: f64| sum(&scaled(&c[j], x), &scaled(&c[k], y));
+        let modes01 = sum(&term(0, a[0], 1, b[0]), &term(2, a[1], 3, b[1]));
+        let modes45 = sum(&term(4, a[2], 5, b[2]), &term(6, a[3], 7, b[3]));
+        let (a4, b4) = (a[LAST_VEHICLE_LANE], b[LAST_VEHICLE_LANE]);
+        let rest = sum(&term(8, a4, 9, b4), &term(10, u[0], 11, u[1]));
+        let out = sum(&sum(&modes01, &modes45), &rest);
+        // The tree of `weighted` in [`super::weighting`]: a sum of 4 block terms.
+        let [wa, wb] = &self.weighting;
+        let (fa, fb) = (&a[FILTER_LANES], &b[FILTER_LANES]);
+        let mut blocks = [0.0; 4];
+        for (f, block) in blocks.iter_mut().enumerate() {
+            *block = wa[f] * fa[f] + wb[f] * fb[f];
+        }
+        let own = (blocks[0] + blocks[1]) + (blocks[2] + blocks[3]);
+        let weighted = own + out[WEIGHTED];
+        (out, weighted)
+    }
+
+    /// The grid loop: one step per grid interval, the aggregates and measures of the
+    /// sample at its end. `inputs[i]` is the road input at the `i`-th grid point from the
+    /// current one.
+    ///
+    /// The loop is compiled twice: for the baseline x86-64 (SSE2, two lanes) and with
+    /// AVX2 (four lanes), chosen at run time. Both do the same IEEE operations in the
+    /// same order on each lane (no fused multiply-add: Rust never contracts `a * b + c`),
+    /// so they give the same numbers bit for bit on every machine (tested). AVX-512
+    /// (eight lanes) was measured 1.8x slower than AVX2 on the development machine.
+    pub fn run(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: calling a `target_feature` function is sound when the CPU has the
+            // feature, checked just above; `run_avx2` is otherwise the safe
+            // `run_portable`, compiled for AVX2.
+            #[allow(unsafe_code)]
+            unsafe {
+                self.run_avx2(run, inputs, loads)
+            };
+            return;
+        }
+        self.run_portable(run, inputs, loads);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn run_avx2(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
+        self.run_portable(run, inputs, loads);
+    }
+
+    /// [`FusedStep::run`] for the instruction set the crate is compiled for.
+    #[inline(always)]
+    pub(crate) fn run_portable(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
+        let (agg, measures) = (&mut run.aggregates, &mut run.measures);
+        // Coordinate `k` of block `m`: the vehicle's, then the filter's.
+        let coordinate = |m: usize, k: usize| -> f64 {
+            if m < STATES / 2 {
+                run.grid_state[2 * m + k]
+            } else {
+                run.grid_filter[2 * (m - STATES / 2) + k]
+            }
+        };
+        let lanes = |k: usize| -> Half {
+            std::array::from_fn(|lane| block_at(lane).map_or(0.0, |m| coordinate(m, k)))
+        };
+        let (mut a, mut b) = (lanes(0), lanes(1));
+        let mut peak = fuse(&agg.peak, measures.tyre_peak);
+        let mut squares = fuse(&agg.sum_of_squares, measures.tyre_sum_of_squares);
+        // Lane `WEIGHTED` of `peak` and `squares` follows the vehicle's part of `a_w`
+        // (the lanes are updated alike, which keeps the update one vector operation);
+        // `a_w`'s own accumulators are these.
+        let mut weighted_peak = measures.weighted_peak;
+        let mut weighted_squares = measures.weighted_sum_of_squares;
+        let mut fourth_powers = measures.weighted_sum_of_fourth_powers;
+        let (mut lowest, mut highest) = (agg.min_acc_seat, agg.max_acc_seat);
+        let mut lift_off = measures.lift_off_samples;
+        for pair in inputs.windows(2) {
+            self.step(&mut a, &mut b, pair[0]);
+            let (out, weighted) = self.read(&a, &b, pair[1]);
+            for i in 0..OUTPUTS {
+                peak[i] = larger(peak[i], out[i].abs());
+                squares[i] += out[i] * out[i];
+            }
+            let square = weighted * weighted;
+            weighted_squares += square;
+            fourth_powers += square * square;
+            weighted_peak = larger(weighted_peak, weighted.abs());
+            lowest = smaller(lowest, out[0]);
+            highest = larger(highest, out[0]);
+            for axle in 0..2 {
+                lift_off[axle] += u64::from(loads[axle] + out[WEIGHTED + 1 + axle] < 0.0);
+            }
+        }
+        let interleaved = |i: usize| {
+            let lane = lane_of(i / 2);
+            if i.is_multiple_of(2) {
+                a[lane]
+            } else {
+                b[lane]
+            }
+        };
+        run.grid_state = std::array::from_fn(interleaved);
+        run.grid_filter = std::array::from_fn(|i| interleaved(STATES + i));
+        agg.peak = std::array::from_fn(|i| peak[i]);
+        agg.sum_of_squares = std::array::from_fn(|i| squares[i]);
+        (agg.min_acc_seat, agg.max_acc_seat) = (lowest, highest);
+        agg.samples += inputs.len().saturating_sub(1) as u64;
+        measures.weighted_peak = weighted_peak;
+        measures.tyre_peak = [peak[WEIGHTED + 1], peak[WEIGHTED + 2]];
+        measures.weighted_sum_of_squares = weighted_squares;
+        measures.tyre_sum_of_squares = [squares[WEIGHTED + 1], squares[WEIGHTED + 2]];
+        measures.weighted_sum_of_fourth_powers = fourth_powers;
+        measures.lift_off_samples = lift_off;
+    }
+}
+
+#[inline(always)]
+fn scaled(column: &Outputs, factor: f64) -> Outputs {
+    let mut scaled = [0.0; OUTPUTS];
+    for (scaled, c) in scaled.iter_mut().zip(column) {
+        *scaled = c * factor;
+    }
+    scaled
+}
+
+#[inline(always)]
+fn sum(x: &Outputs, y: &Outputs) -> Outputs {
+    let mut sum = [0.0; OUTPUTS];
+    for ((sum, x), y) in sum.iter_mut().zip(x).zip(y) {
+        *sum = x + y;
+    }
+    sum
+}
+
+/// The accumulators of the five signals, then 0 in the place of `a_w`, then those of
+/// the two tyre forces.
+fn fuse(signals: &[f64; SIGNALS], tyres: [f64; 2]) -> Outputs {
+    std::array::from_fn(|i| match i {
+        i if i < SIGNALS => signals[i],
+        WEIGHTED => 0.0,
+        i => tyres[i - WEIGHTED - 1],
+    })
+}
+
+/// `a.max(b)` for a running peak `a` that is never NaN: the same value (a NaN `b` is
+/// ignored by both), as one compare-and-select (`f64::max` also orders a NaN `a`).
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a { b } else { a }
+}
+
+/// `a.min(b)` for a running minimum `a` that is never NaN, see [`larger`].
+#[inline(always)]
+fn smaller(a: f64, b: f64) -> f64 {
+    if b < a { b } else { a }
+}
