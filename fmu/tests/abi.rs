@@ -349,6 +349,47 @@ fn a_full_lifecycle_twice_through_reset_matches_the_model() {
     assert!(first.iter().all(|v| v.is_finite() && *v > 0.0), "{first:?}");
 }
 
+/// Every Real output, after one evaluation of `design` on the road of `seed`.
+fn every_output(fmu: &Fmu, design: &[(u32, f64)], seed: i32) -> Vec<u64> {
+    assert_eq!(fmu.set_integer(&[(vr::ROAD_SEED, seed)]), OK);
+    fmu.evaluate(design);
+    let outputs: Vec<u32> = vehicle5dof::model_description::VARIABLES
+        .iter()
+        .filter(|v| {
+            v.variable_type == vehicle5dof::model_description::VariableType::Real
+                && v.causality == vehicle5dof::model_description::Causality::Output
+        })
+        .map(|v| v.value_reference)
+        .collect();
+    assert!(outputs.len() > 30, "{} outputs", outputs.len());
+    let values = fmu.get_real(&outputs).expect("outputs are readable");
+    values.into_iter().map(f64::to_bits).collect()
+}
+
+#[test]
+fn reset_then_new_parameters_or_a_new_road_gives_a_fresh_instances_numbers() {
+    // The instance keeps its discretisation across fmi2Reset and reuses it when only the
+    // road changes (issue 15); the numbers must be those of a fresh instance anyway.
+    let other: Vec<(u32, f64)> = DESIGN.iter().map(|&(r, v)| (r, v * 1.1)).collect();
+    let reused = Fmu::new();
+    let mut results = Vec::new();
+    for (design, seed) in [
+        (&DESIGN[..], 1),
+        (&DESIGN[..], 7),
+        (&other[..], 7),
+        (&DESIGN[..], 1),
+    ] {
+        assert_eq!(reused.reset(), OK);
+        let fresh = every_output(&Fmu::new(), design, seed);
+        let again = every_output(&reused, design, seed);
+        assert_eq!(again, fresh, "seed {seed}, design {design:?}");
+        results.push(fresh);
+    }
+    assert_ne!(results[0], results[1], "a new road seed moves the outputs");
+    assert_ne!(results[1], results[2], "a new design moves the outputs");
+    assert_eq!(results[0], results[3]);
+}
+
 #[test]
 fn reset_restores_the_start_values() {
     let fmu = Fmu::new();

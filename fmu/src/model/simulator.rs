@@ -1320,6 +1320,36 @@ mod tests {
     }
 
     #[test]
+    fn a_new_road_seed_reuses_the_discretisation_and_a_new_design_does_not() {
+        // The fractional discretisations belong to the cached `Dynamics`: they survive
+        // exactly when the discretisation is reused (keyed on the bitwise mechanics).
+        let params = Parameters::default();
+        let mut sim = run_in_steps(&params, &[0.0105]);
+        assert_eq!(sim.dynamics.fractional.len(), 1);
+        let new_road = Parameters {
+            road_seed: 99,
+            ..params.clone()
+        };
+        sim.initialize(&new_road, 0.0).expect("valid");
+        assert_eq!(sim.dynamics.fractional.len(), 1, "discretisation rebuilt");
+        sim.do_step(5.0, &NO_INPUT).expect("valid step");
+        assert_eq!(
+            bits(&sim),
+            bits(&run_in_steps(&new_road, &[5.0])),
+            "a reused discretisation gives a fresh simulator's numbers"
+        );
+        let new_design = Parameters {
+            k_ss: params.k_ss.next_up(),
+            ..new_road
+        };
+        sim.initialize(&new_design, 0.0).expect("valid");
+        assert!(
+            sim.dynamics.fractional.is_empty(),
+            "one ulp is a new design"
+        );
+    }
+
+    #[test]
     fn repeated_runs_reuse_the_road_and_give_the_same_result() {
         let params = Parameters::default();
         let mut sim = run_in_steps(&params, &[5.0]);
