@@ -129,7 +129,7 @@ fn sections() -> [Section; 4] {
 }
 
 /// The continuous-time filter `w' = A_w w + b_w a`, `a_w = c_w . w`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Realisation {
     pub a: FilterMatrix,
     pub b: SVector<f64, FILTER_STATES>,
@@ -361,6 +361,78 @@ fn filter_modes(filter: &Realisation) -> (FilterMatrix, [Complex<f64>; 4]) {
     (modes, eigenvalues)
 }
 
+/// What the decoupled form needs of the filter alone: it does not depend on the design,
+/// so it is computed once per process.
+#[derive(Clone, Copy, Debug)]
+struct FilterBasis {
+    filter: Realisation,
+    modes: FilterMatrix,
+    inverse_modes: FilterMatrix,
+    eigenvalues: [Complex<f64>; 4],
+}
+
+fn filter_basis() -> Option<FilterBasis> {
+    static BASIS: std::sync::OnceLock<Option<FilterBasis>> = std::sync::OnceLock::new();
+    *BASIS.get_or_init(|| {
+        let filter = realisation();
+        let (modes, eigenvalues) = filter_modes(&filter);
+        Some(FilterBasis {
+            inverse_modes: modes.try_inverse()?,
+            filter,
+            modes,
+            eigenvalues,
+        })
+    })
+}
+
+type Matrix2 = SMatrix<f64, 2, 2>;
+
+/// Each filter block discretised over `h` with the first-order hold of its input:
+/// `(Lambda_j as [p, q, r, s], Gamma1, Gamma2 / h)`.
+#[derive(Clone, Copy, Debug)]
+struct FilterBlocks {
+    h: u64,
+    blocks: [([f64; 4], Matrix2, Matrix2); 4],
+}
+
+/// [`FilterBlocks`] for `h`. They depend on `h` alone, so each thread keeps the last
+/// one: the designs of a run share it, and the 6x6 exponentials are computed once.
+fn filter_blocks(eigenvalues: &[Complex<f64>; 4], h: f64) -> FilterBlocks {
+    thread_local! {
+        static LAST: std::cell::Cell<Option<FilterBlocks>> = const { std::cell::Cell::new(None) };
+    }
+    LAST.with(|last| match last.get() {
+        Some(cached) if cached.h == h.to_bits() => cached,
+        _ => {
+            let computed = FilterBlocks {
+                h: h.to_bits(),
+                blocks: eigenvalues.map(|mu| discretised_block(mu, h)),
+            };
+            last.set(Some(computed));
+            computed
+        }
+    })
+}
+
+/// One filter block `[[sigma, omega], [-omega, sigma]]` over `h`, from the exponential
+/// of the block augmented with its input and the input's slope.
+fn discretised_block(mu: Complex<f64>, h: f64) -> ([f64; 4], Matrix2, Matrix2) {
+    let mut augmented = SMatrix::<f64, 6, 6>::zeros();
+    augmented[(0, 0)] = mu.re * h;
+    augmented[(0, 1)] = mu.im * h;
+    augmented[(1, 0)] = -mu.im * h;
+    augmented[(1, 1)] = mu.re * h;
+    for i in 0..2 {
+        augmented[(i, 2 + i)] = h;
+        augmented[(2 + i, 4 + i)] = h;
+    }
+    let exp = augmented.exp();
+    let block = [exp[(0, 0)], exp[(0, 1)], exp[(1, 0)], exp[(1, 1)]];
+    let gamma1 = exp.fixed_view::<2, 2>(0, 2).into_owned();
+    let gamma2 = exp.fixed_view::<2, 2>(0, 4).into_owned() / h;
+    (block, gamma1, gamma2)
+}
+
 /// Largest accepted condition number of one 4x4 Sylvester block of
 /// [`DecoupledFilter::new`]: a vehicle mode this close to a filter mode would cost
 /// digits in the cancellation of `a_w = c V psi + c V Y eta + ...`.
@@ -407,9 +479,12 @@ impl DecoupledFilter {
         (modes_w, inverse_w, g1): (&SystemMatrix, &SystemMatrix, &InputMatrix),
         h: f64,
     ) -> Option<Self> {
-        let filter = realisation();
-        let (v, eigenvalues) = filter_modes(&filter);
-        let inverse_v = v.try_inverse()?;
+        let FilterBasis {
+            filter,
+            modes: v,
+            inverse_modes: inverse_v,
+            eigenvalues,
+        } = filter_basis()?;
         let d = inverse_w * a * modes_w;
         let coupling = inverse_v * filter.b * SVector::from(*seat).transpose() * modes_w;
         let mut y = SMatrix::<f64, FILTER_STATES, STATES>::zeros();
@@ -444,20 +519,9 @@ impl DecoupledFilter {
         let mut blocks = [[0.0; 4]; 4];
         let mut g0_phi = SMatrix::<f64, FILTER_STATES, INPUTS>::zeros();
         let mut g1_phi = SMatrix::<f64, FILTER_STATES, INPUTS>::zeros();
-        for (fb, mu) in eigenvalues.iter().enumerate() {
-            let mut augmented = SMatrix::<f64, 6, 6>::zeros();
-            augmented[(0, 0)] = mu.re * h;
-            augmented[(0, 1)] = mu.im * h;
-            augmented[(1, 0)] = -mu.im * h;
-            augmented[(1, 1)] = mu.re * h;
-            for i in 0..2 {
-                augmented[(i, 2 + i)] = h;
-                augmented[(2 + i, 4 + i)] = h;
-            }
-            let exp = augmented.exp();
-            blocks[fb] = [exp[(0, 0)], exp[(0, 1)], exp[(1, 0)], exp[(1, 1)]];
-            let gamma1 = exp.fixed_view::<2, 2>(0, 2).into_owned();
-            let gamma2 = exp.fixed_view::<2, 2>(0, 4).into_owned() / h;
+        let discretised = filter_blocks(&eigenvalues, h);
+        for (fb, &(block, gamma1, gamma2)) in discretised.blocks.iter().enumerate() {
+            blocks[fb] = block;
             let e_f = e.fixed_view::<2, INPUTS>(2 * fb, 0).into_owned();
             g0_phi
                 .fixed_view_mut::<2, INPUTS>(2 * fb, 0)
