@@ -154,7 +154,7 @@ impl FusedStep {
 
     /// The outputs at a grid point from its coordinates and road input (whole columns
     /// scaled and summed in the tree of [`ModalStep::signals`]), with the vehicle's part
-    /// of `a_w` in its place, and `a_w`.
+    /// of `a_w` in its place, and the filter's own part of `a_w`.
     #[inline(always)]
     fn read(&self, a: &Half, b: &Half, u: RoadInput) -> (Outputs, f64) {
         let c = &self.outputs;
@@ -172,8 +172,7 @@ impl FusedStep {
             *block = wa[f] * fa[f] + wb[f] * fb[f];
         }
         let own = (blocks[0] + blocks[1]) + (blocks[2] + blocks[3]);
-        let weighted = own + out[WEIGHTED];
-        (out, weighted)
+        (out, own)
     }
 
     /// The grid loop: one step per grid interval, the aggregates and measures of the
@@ -222,31 +221,40 @@ impl FusedStep {
             std::array::from_fn(|lane| block_at(lane).map_or(0.0, |m| coordinate(m, k)))
         };
         let (mut a, mut b) = (lanes(0), lanes(1));
-        let mut peak = fuse(&agg.peak, measures.tyre_peak);
-        let mut squares = fuse(&agg.sum_of_squares, measures.tyre_sum_of_squares);
-        // Lane `WEIGHTED` of `peak` and `squares` follows the vehicle's part of `a_w`
-        // (the lanes are updated alike, which keeps the update one vector operation);
-        // `a_w`'s own accumulators are these.
-        let mut weighted_peak = measures.weighted_peak;
-        let mut weighted_squares = measures.weighted_sum_of_squares;
-        let mut fourth_powers = measures.weighted_sum_of_fourth_powers;
-        let (mut lowest, mut highest) = (agg.min_acc_seat, agg.max_acc_seat);
-        let mut lift_off = measures.lift_off_samples;
+        // The accumulators are updated a quarter of the outputs at a time, each on the
+        // 4 lanes of one vector: the peaks and sums of squares on all 8 lanes, the
+        // minimum and maximum on the first 4 (the seat acceleration is lane 0), `a_w`'s
+        // own and the lift-off counts on the last 4 (`a_w` is lane 5, the tyre forces
+        // 6 and 7). Lanes that are not read back cost nothing more than the vector.
+        let mut peak = fuse(&agg.peak, 0.0, measures.tyre_peak);
+        let mut squares = fuse(&agg.sum_of_squares, 0.0, measures.tyre_sum_of_squares);
+        let mut weighted_peak = [measures.weighted_peak; 4];
+        let mut weighted_squares = [measures.weighted_sum_of_squares; 4];
+        let mut fourth_powers = [measures.weighted_sum_of_fourth_powers; 4];
+        let mut lowest = [agg.min_acc_seat; 4];
+        let mut highest = [agg.max_acc_seat; 4];
+        let mut lift_off = [0; 4];
+        // No load on the other lanes: `inf + x < 0` is false for every `x`.
+        let lane_loads = [f64::INFINITY, f64::INFINITY, loads[0], loads[1]];
         for pair in inputs.windows(2) {
             self.step(&mut a, &mut b, pair[0]);
-            let (out, weighted) = self.read(&a, &b, pair[1]);
+            let (out, own) = self.read(&a, &b, pair[1]);
             for i in 0..OUTPUTS {
                 peak[i] = larger(peak[i], out[i].abs());
                 squares[i] += out[i] * out[i];
             }
-            let square = weighted * weighted;
-            weighted_squares += square;
-            fourth_powers += square * square;
-            weighted_peak = larger(weighted_peak, weighted.abs());
-            lowest = smaller(lowest, out[0]);
-            highest = larger(highest, out[0]);
-            for axle in 0..2 {
-                lift_off[axle] += u64::from(loads[axle] + out[WEIGHTED + 1 + axle] < 0.0);
+            for i in 0..4 {
+                lowest[i] = smaller(lowest[i], out[i]);
+                highest[i] = larger(highest[i], out[i]);
+            }
+            for i in 0..4 {
+                let value = out[4 + i];
+                lift_off[i] += u64::from(lane_loads[i] + value < 0.0);
+                let weighted = own + value;
+                let square = weighted * weighted;
+                weighted_squares[i] += square;
+                fourth_powers[i] += square * square;
+                weighted_peak[i] = larger(weighted_peak[i], weighted.abs());
             }
         }
         let interleaved = |i: usize| {
@@ -261,14 +269,17 @@ impl FusedStep {
         run.grid_filter = std::array::from_fn(|i| interleaved(STATES + i));
         agg.peak = std::array::from_fn(|i| peak[i]);
         agg.sum_of_squares = std::array::from_fn(|i| squares[i]);
-        (agg.min_acc_seat, agg.max_acc_seat) = (lowest, highest);
+        (agg.min_acc_seat, agg.max_acc_seat) = (lowest[0], highest[0]);
         agg.samples += inputs.len().saturating_sub(1) as u64;
-        measures.weighted_peak = weighted_peak;
+        let upper = WEIGHTED - 4;
+        measures.weighted_peak = weighted_peak[upper];
         measures.tyre_peak = [peak[WEIGHTED + 1], peak[WEIGHTED + 2]];
-        measures.weighted_sum_of_squares = weighted_squares;
+        measures.weighted_sum_of_squares = weighted_squares[upper];
         measures.tyre_sum_of_squares = [squares[WEIGHTED + 1], squares[WEIGHTED + 2]];
-        measures.weighted_sum_of_fourth_powers = fourth_powers;
-        measures.lift_off_samples = lift_off;
+        measures.weighted_sum_of_fourth_powers = fourth_powers[upper];
+        for axle in 0..2 {
+            measures.lift_off_samples[axle] += lift_off[upper + 1 + axle];
+        }
     }
 }
 
@@ -290,12 +301,11 @@ fn sum(x: &Outputs, y: &Outputs) -> Outputs {
     sum
 }
 
-/// The accumulators of the five signals, then 0 in the place of `a_w`, then those of
-/// the two tyre forces.
-fn fuse(signals: &[f64; SIGNALS], tyres: [f64; 2]) -> Outputs {
+/// One value per lane: the five signals', `a_w`'s, the two tyre forces'.
+fn fuse(signals: &[f64; SIGNALS], weighted: f64, tyres: [f64; 2]) -> Outputs {
     std::array::from_fn(|i| match i {
         i if i < SIGNALS => signals[i],
-        WEIGHTED => 0.0,
+        WEIGHTED => weighted,
         i => tyres[i - WEIGHTED - 1],
     })
 }
