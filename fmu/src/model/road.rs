@@ -8,7 +8,10 @@
 //! seed and the road parameters, never on the time steps.
 //!
 //! Memory is bounded whatever the time, the step or the run length, while repeated runs
-//! on the same road (an optimisation) reuse what was generated:
+//! on the same roads (an optimisation, a robust one on a few roads) reuse what was
+//! generated:
+//! - up to [`ROADS_KEPT`] roads are kept, each in its own slot, the least recently used
+//!   dropped first, and the slots together hold at most [`GRID_WINDOW`] grid points;
 //! - the wheel inputs are cached for a window of at most [`GRID_WINDOW`] consecutive grid
 //!   points (8 MiB). A run that outgrows it drops the points before its current one; a
 //!   run that restarts before the window regenerates from its own first point. The
@@ -297,11 +300,113 @@ struct GridInputs {
     inputs: Vec<RoadInput>,
 }
 
-/// The road under both wheels, cached across runs of one simulator.
+/// The roads under both wheels, cached across runs of one simulator: up to
+/// [`ROADS_KEPT`] roads (a robust optimisation evaluates every design on the same few
+/// roads), the least recently used dropped first, and never more than [`GRID_WINDOW`]
+/// grid points in all, so memory stays bounded whatever the runs.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct RoadCache {
+    slots: Vec<RoadSlot>,
+    /// Counts look-ups, to drop the least recently used road.
+    clock: u64,
+}
+
+/// One road: its random profile and its wheel inputs on the grid.
+#[derive(Clone, Debug, Default)]
+struct RoadSlot {
     random: Option<RandomRoad>,
     grid: Option<GridInputs>,
+    last_used: u64,
+}
+
+/// Most roads one simulator keeps (a 5 s run's road: 80 KiB of wheel inputs and at most
+/// [`CACHED_BLOCKS`] blocks of profile).
+pub(crate) const ROADS_KEPT: usize = 32;
+
+impl RoadCache {
+    /// The wheel inputs at grid points `from..=to` (at most [`MAX_GRID_REQUEST`] of
+    /// them) of the grid starting at `start_time`, for a road of `p` other than External
+    /// (which has no stored road), from the road's own slot: a road seen before is not
+    /// generated again.
+    pub fn grid_inputs(
+        &mut self,
+        p: &Parameters,
+        start_time: f64,
+        from: u64,
+        to: u64,
+    ) -> &[RoadInput] {
+        self.clock += 1;
+        let key = p.wheel_input_key();
+        let holds = |slot: &RoadSlot| {
+            slot.grid
+                .as_ref()
+                .is_some_and(|g| g.key == key && g.start_time.to_bits() == start_time.to_bits())
+        };
+        let points = (to + 1 - from) as usize;
+        let index = match self.slots.iter().position(holds) {
+            Some(index) => index,
+            None => self.free_slot(points),
+        };
+        let index = self.keep_within_window(index, points);
+        let slot = &mut self.slots[index];
+        slot.last_used = self.clock;
+        slot.grid_inputs(p, start_time, from, to)
+    }
+
+    /// A slot for a new road: a new one, after dropping the least recently used road
+    /// when [`ROADS_KEPT`] are kept.
+    fn free_slot(&mut self, points: usize) -> usize {
+        if self.slots.len() >= ROADS_KEPT {
+            self.drop_oldest_but(usize::MAX);
+        }
+        self.slots.push(RoadSlot::default());
+        let index = self.slots.len() - 1;
+        self.keep_within_window(index, points)
+    }
+
+    /// Drops other roads, least recently used first, until the grid points cached in
+    /// all, with `points` more for the road in `index`, fit in [`GRID_WINDOW`]; returns
+    /// that road's index after the drops.
+    fn keep_within_window(&mut self, mut index: usize, points: usize) -> usize {
+        let held = |slot: &RoadSlot| slot.grid.as_ref().map_or(0, |g| g.inputs.capacity());
+        loop {
+            let others: usize = (0..self.slots.len())
+                .filter(|&i| i != index)
+                .map(|i| held(&self.slots[i]))
+                .sum();
+            let own = held(&self.slots[index]).max(points).min(GRID_WINDOW);
+            if others + own <= GRID_WINDOW || self.slots.len() == 1 {
+                return index;
+            }
+            let dropped = self.drop_oldest_but(index);
+            if dropped < index {
+                index -= 1;
+            }
+        }
+    }
+
+    /// Drops the least recently used road other than the one in `keep`; returns the
+    /// dropped index.
+    fn drop_oldest_but(&mut self, keep: usize) -> usize {
+        let oldest = (0..self.slots.len())
+            .filter(|&i| i != keep)
+            .min_by_key(|&i| self.slots[i].last_used)
+            .expect("another road to drop");
+        self.slots.remove(oldest);
+        oldest
+    }
+
+    /// Bytes held by the cached wheel inputs and road profiles.
+    #[cfg(test)]
+    pub(crate) fn footprint_bytes(&self) -> usize {
+        self.slots.iter().map(RoadSlot::footprint_bytes).sum()
+    }
+
+    /// Number of roads kept.
+    #[cfg(test)]
+    pub(crate) fn roads(&self) -> usize {
+        self.slots.len()
+    }
 }
 
 /// Most grid points whose wheel inputs are cached (16 bytes each: 8 MiB, 524 s at the
@@ -310,7 +415,7 @@ pub(crate) const GRID_WINDOW: usize = 1 << 19;
 /// Most grid points one request may span: callers cut longer runs into chunks of this.
 pub(crate) const MAX_GRID_REQUEST: usize = 1 << 16;
 
-impl RoadCache {
+impl RoadSlot {
     /// Road heights under both wheels at time `t`, for the road of `p`.
     fn wheel_heights(random: &mut Option<RandomRoad>, p: &Parameters, t: f64) -> RoadInput {
         let front = front_wheel_position(p, t);
@@ -328,15 +433,9 @@ impl RoadCache {
     /// them) of the grid starting at `start_time`, for a road of `p` other than External
     /// (which has no stored road). Regenerates only what `p` or `start_time`
     /// invalidated, or what the window dropped.
-    pub fn grid_inputs(
-        &mut self,
-        p: &Parameters,
-        start_time: f64,
-        from: u64,
-        to: u64,
-    ) -> &[RoadInput] {
+    fn grid_inputs(&mut self, p: &Parameters, start_time: f64, from: u64, to: u64) -> &[RoadInput] {
         debug_assert!(from <= to && to - from < MAX_GRID_REQUEST as u64);
-        let RoadCache { random, grid } = self;
+        let RoadSlot { random, grid, .. } = self;
         if p.road_type == RoadType::Random
             && random.as_ref().is_none_or(|r| r.key != p.random_road_key())
         {
@@ -378,7 +477,7 @@ impl RoadCache {
 
     /// Bytes held by the cached wheel inputs and road profile.
     #[cfg(test)]
-    pub(crate) fn footprint_bytes(&self) -> usize {
+    fn footprint_bytes(&self) -> usize {
         let grid = self
             .grid
             .as_ref()
@@ -476,6 +575,63 @@ mod tests {
         assert!(
             all[5000][1] != 0.0,
             "the rear wheel is on the road after 5 s"
+        );
+    }
+
+    #[test]
+    fn roads_seen_before_are_kept_and_give_the_same_inputs() {
+        let roads: Vec<Parameters> = (1..=16).map(random_parameters).collect();
+        let fresh: Vec<Vec<RoadInput>> = roads
+            .iter()
+            .map(|p| RoadCache::default().grid_inputs(p, 0.0, 0, 5000).to_vec())
+            .collect();
+        let mut cache = RoadCache::default();
+        for round in 0..3 {
+            for (p, expected) in roads.iter().zip(&fresh) {
+                assert_eq!(
+                    cache.grid_inputs(p, 0.0, 0, 5000),
+                    &expected[..],
+                    "round {round}"
+                );
+            }
+            assert_eq!(cache.roads(), 16, "every road kept, none generated twice");
+        }
+    }
+
+    #[test]
+    fn the_road_cache_stays_bounded_in_roads_and_in_grid_points() {
+        let mut cache = RoadCache::default();
+        for seed in 1..=(ROADS_KEPT as i32 + 9) {
+            cache.grid_inputs(&random_parameters(seed), 0.0, 0, 5000);
+            assert!(cache.roads() <= ROADS_KEPT);
+        }
+        assert_eq!(cache.roads(), ROADS_KEPT);
+        // The least recently used went first: seed 1 is generated again, bit for bit.
+        let again = cache
+            .grid_inputs(&random_parameters(1), 0.0, 0, 5000)
+            .to_vec();
+        assert_eq!(
+            again,
+            RoadCache::default().grid_inputs(&random_parameters(1), 0.0, 0, 5000)
+        );
+        // A long road makes room for itself within the window.
+        let long = random_parameters(99);
+        let mut from = 0;
+        while from < GRID_WINDOW as u64 {
+            let to = from + MAX_GRID_REQUEST as u64 - 1;
+            cache.grid_inputs(&long, 0.0, from, to);
+            from = to + 1;
+        }
+        assert!(
+            cache.roads() < ROADS_KEPT,
+            "older roads dropped for the long one"
+        );
+        let grid_bytes = GRID_WINDOW * size_of::<RoadInput>();
+        let profile_bytes = ROADS_KEPT * CACHED_BLOCKS * (BLOCK_LEN * 8 + 64);
+        assert!(
+            cache.footprint_bytes() <= grid_bytes + profile_bytes,
+            "{} bytes",
+            cache.footprint_bytes()
         );
     }
 
