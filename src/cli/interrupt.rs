@@ -1,7 +1,7 @@
-//! Ctrl-C as a request to stop: the first SIGINT (or SIGTERM) raises a flag that the run
-//! loop reads between generations, so the current generation finishes and the results
-//! and a checkpoint are written; a second one ends the process at once with exit code
-//! 130 (128 + SIGINT, the shell convention).
+//! Ctrl-C as a request to stop: the first SIGINT (and, in the `mpi` build, SIGTERM)
+//! raises a flag that the run loop reads between generations, so the current
+//! generation finishes and the results and a checkpoint are written; a second one ends
+//! the process at once with exit code 130 (128 + SIGINT, the shell convention).
 
 use std::sync::Arc;
 use std::sync::OnceLock;
@@ -36,4 +36,24 @@ pub fn stop_flag() -> Arc<AtomicBool> {
         }
         flag
     }))
+}
+
+/// On the evaluating ranks of an MPI job: the first signal is left to rank 0, which
+/// finishes the generation, checkpoints and shuts them down; a second one ends the
+/// process at once.
+#[cfg(feature = "mpi")]
+#[allow(
+    clippy::exit,
+    reason = "a second signal ends an evaluating rank at once, as on rank 0"
+)]
+pub fn defer_to_root() {
+    let seen = AtomicBool::new(false);
+    let installed = ctrlc::set_handler(move || {
+        if seen.swap(true, Ordering::SeqCst) {
+            std::process::exit(INTERRUPTED_EXIT_CODE);
+        }
+    });
+    if let Err(e) = installed {
+        eprintln!("warning: a signal will end this rank at once: {e}");
+    }
 }

@@ -6,6 +6,7 @@
 
 mod bench;
 mod bench_suite;
+mod distributed;
 mod inspect;
 mod interrupt;
 mod montecarlo;
@@ -89,15 +90,28 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
+    let requested = match &cli.command {
+        Command::Optimize(args) => args.run.distributed,
+        Command::Montecarlo(args) => args.distributed,
+        Command::Paper(args) => args.distributed,
+        _ => None,
+    };
+    // Ranks 1..N of an MPI job evaluate for rank 0 and run nothing of the command.
+    let cluster = match distributed::start(requested)? {
+        distributed::Role::Alone => None,
+        distributed::Role::Root(cluster) => Some(cluster),
+        distributed::Role::Served => return Ok(()),
+    };
+    let cluster = cluster.as_ref();
     match cli.command {
         Command::Inspect(args) => inspect::run(&args),
         Command::Simulate(args) => simulate::run(&args),
-        Command::Optimize(args) => optimize::run(args),
+        Command::Optimize(args) => optimize::run(args, cluster),
         Command::BenchSuite(args) => bench_suite::run(args),
         Command::Bench(args) => bench::command::run(&args),
-        Command::Montecarlo(args) => montecarlo::run(&args),
+        Command::Montecarlo(args) => montecarlo::run(&args, cluster),
         Command::Response(args) => response::run(&args),
-        Command::Paper(args) => paper::run(&args),
+        Command::Paper(args) => paper::run(&args, cluster),
         Command::Tui(args) => tui::run(args),
         Command::Worker => Ok(mfde::experiment::isolate::run_worker()?),
     }

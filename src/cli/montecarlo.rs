@@ -11,7 +11,9 @@ use clap::Args;
 use mfde::experiment::output::ensure_directory;
 use mfde::experiment::presets::locate_fmu;
 use mfde::fmi::Fmu;
-use mfde::paper::montecarlo::{parse_designs, run_monte_carlo, write_monte_carlo};
+use mfde::paper::montecarlo::{MonteCarloJobs, parse_designs, run_monte_carlo, write_monte_carlo};
+
+use crate::distributed::{Cluster, Distributed, Timeouts};
 
 /// Arguments of `mfde montecarlo`.
 #[derive(Debug, Args)]
@@ -34,18 +36,38 @@ pub struct MonteCarloArgs {
     /// Output directory (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Evaluate on the other ranks of an MPI job, `mpirun -np N mfde montecarlo ...
+    /// --distributed mpi` (the `mpi` build); rank 0 writes the results; --threads is per
+    /// rank (0 = all cores of its node).
+    #[arg(long, value_enum, value_name = "KIND")]
+    pub distributed: Option<Distributed>,
 }
 
-/// Runs `mfde montecarlo`.
-pub fn run(args: &MonteCarloArgs) -> anyhow::Result<()> {
-    let fmu = open_fmu(args.fmu.as_deref())?;
+/// Runs `mfde montecarlo`, on the other ranks of `cluster` with `--distributed`.
+pub fn run(args: &MonteCarloArgs, cluster: Option<&Cluster>) -> anyhow::Result<()> {
+    let fmu_path = locate_fmu(args.fmu.as_deref())?;
+    let fmu = crate::session::open_fmu(&fmu_path)?;
     let text = std::fs::read_to_string(&args.designs)
         .with_context(|| format!("cannot read the designs file {}", args.designs.display()))?;
     let origin = args.designs.display().to_string();
     let designs = parse_designs(&text, &origin, fmu.model_description())?;
     ensure_directory(&args.out)?;
     let started = Instant::now();
-    let result = run_monte_carlo(&fmu, &designs, args.roads, args.threads)?;
+    let result = match cluster {
+        None => run_monte_carlo(&fmu, &designs, args.roads, args.threads)?,
+        Some(cluster) => {
+            let work = MonteCarloJobs::new(&fmu, &designs, args.roads)?;
+            let evaluator = cluster.fmu_evaluator(
+                &fmu_path,
+                &work.plan,
+                args.threads,
+                Timeouts::default(),
+                None,
+                String::new(),
+            )?;
+            work.evaluate(evaluator.as_ref())
+        }
+    };
     let seconds = started.elapsed().as_secs_f64();
     write_monte_carlo(&result, &args.out)?;
     let failed = result.outcomes.iter().filter(|o| o.is_err()).count();

@@ -16,6 +16,7 @@ use clap::{ArgGroup, Args};
 use mfde::experiment::presets::preset;
 use mfde::optim::observer::{Ending, Finish, Observer, StopReason};
 
+use crate::distributed::Cluster;
 use crate::interrupt::{INTERRUPTED_EXIT_CODE, stop_flag};
 use crate::progress::Progress;
 use crate::session::{Plan, RunArgs};
@@ -47,12 +48,12 @@ pub struct OptimizeArgs {
     clippy::exit,
     reason = "the command's exit code tells scripts the run was interrupted"
 )]
-pub fn run(args: OptimizeArgs) -> anyhow::Result<()> {
+pub fn run(args: OptimizeArgs, cluster: Option<&Cluster>) -> anyhow::Result<()> {
     if let Some(name) = &args.print_config {
         print!("{}", preset(name)?);
         return Ok(());
     }
-    let finish = run_session(&args)?;
+    let finish = run_session(&args, cluster)?;
     match finish.ending {
         Ending::Stopped {
             reason: StopReason::Signal,
@@ -62,7 +63,7 @@ pub fn run(args: OptimizeArgs) -> anyhow::Result<()> {
     }
 }
 
-fn run_session(args: &OptimizeArgs) -> anyhow::Result<Finish> {
+fn run_session(args: &OptimizeArgs, cluster: Option<&Cluster>) -> anyhow::Result<Finish> {
     let plan = Plan::from_args(
         &args.run,
         args.out.as_deref(),
@@ -70,7 +71,7 @@ fn run_session(args: &OptimizeArgs) -> anyhow::Result<Finish> {
         &|_, _| PathBuf::new(),
         stop_flag(),
     )?;
-    let open = plan.open()?;
+    let open = plan.open(cluster)?;
     let (mut driver, mut dir, mut events) = plan.start(&open)?;
     let runner = driver.runner();
     let mut progress = Progress::new(runner.config().generations, runner.generation(), args.quiet);

@@ -42,10 +42,14 @@ pub struct PaperArgs {
     /// No progress output (as for `mfde optimize`); the closing summary is printed.
     #[arg(long)]
     pub quiet: bool,
+    /// Run the five optimisations on the other ranks of an MPI job, as `mfde optimize
+    /// --distributed mpi` does; the analysis after them runs on rank 0.
+    #[arg(long, value_enum, value_name = "KIND")]
+    pub distributed: Option<crate::distributed::Distributed>,
 }
 
 /// Runs `mfde paper`.
-pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
+pub fn run(args: &PaperArgs, cluster: Option<&crate::distributed::Cluster>) -> anyhow::Result<()> {
     let started = Instant::now();
     let (population, generations, default_roads) = if args.quick {
         (16, 10, 20)
@@ -67,7 +71,7 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
                 presets.len()
             );
         }
-        optimize(args, name, population, generations)?;
+        optimize(args, name, population, generations, cluster)?;
     }
     if !args.quiet {
         println!("re-evaluating the literature points, Monte Carlo on {roads} roads, double bump");
@@ -99,6 +103,7 @@ fn optimize(
     preset: &str,
     population: usize,
     generations: usize,
+    cluster: Option<&crate::distributed::Cluster>,
 ) -> anyhow::Result<()> {
     let out = args.out.join(preset);
     let mut argv: Vec<String> = [
@@ -126,9 +131,12 @@ fn optimize(
     if args.quiet {
         argv.push("--quiet".to_owned());
     }
+    if cluster.is_some() {
+        argv.extend(["--distributed".to_owned(), "mpi".to_owned()]);
+    }
     let cli = Cli::try_parse_from(&argv)?;
     let Command::Optimize(optimize_args) = cli.command else {
         unreachable!("the command line starts with `optimize`");
     };
-    super::optimize::run(optimize_args)
+    super::optimize::run(optimize_args, cluster)
 }

@@ -9,12 +9,12 @@ use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 use anyhow::{Context, bail};
-use clap::Args;
+use clap::{ArgGroup, Args};
 
 use mfde::experiment::config::{ConfigSource, DEFAULT_ALGORITHM, ExperimentConfig};
 use mfde::experiment::events::EventStream;
 use mfde::experiment::fmu_problem::FmuProblem;
-use mfde::experiment::isolate::{IsolatedPool, WorkerCommand};
+use mfde::experiment::isolate::{DEFAULT_EVAL_TIMEOUT_SECONDS, IsolatedPool, WorkerCommand};
 use mfde::experiment::output::write_atomically;
 use mfde::experiment::presets::locate_fmu;
 use mfde::experiment::run_dir::{FmuRecord, RecordExtras, RunDirectory, RunInfo, files};
@@ -27,8 +27,11 @@ use mfde::optim::problem::Problem;
 use mfde::optim::problems::Benchmark;
 use mfde::optim::run::{Checkpoint, RunConfig, Runner};
 
+use crate::distributed::{Cluster, Distributed, Timeouts};
+
 /// The options of one run, the same for `mfde optimize` and `mfde tui`.
 #[derive(Debug, Args)]
+#[command(group(ArgGroup::new("evaluation_mode").args(["isolate", "distributed"]).multiple(true)))]
 pub struct RunArgs {
     /// Built-in experiment on the vehicle FMU: paper-acc-v1, paper-acc-v2, paper-acc-d1,
     /// paper-acc-d2, paper-5obj (the paper's), comfort-holding (ISO 2631-1 comfort
@@ -82,9 +85,15 @@ pub struct RunArgs {
     /// Evaluate in child processes: an FMU that crashes or hangs costs one evaluation.
     #[arg(long)]
     pub isolate: bool,
-    /// With --isolate: kill an evaluation's child after this many seconds.
-    #[arg(long, value_name = "SECONDS", default_value_t = mfde::experiment::isolate::DEFAULT_EVAL_TIMEOUT_SECONDS, requires = "isolate")]
-    pub eval_timeout: f64,
+    /// With --isolate: kill an evaluation's child after this many seconds [default: 60].
+    /// With --distributed alone: abort the MPI job when an evaluation takes longer.
+    #[arg(long, value_name = "SECONDS", requires = "evaluation_mode")]
+    pub eval_timeout: Option<f64>,
+    /// Evaluate on the other ranks of an MPI job, `mpirun -np N mfde optimize ...
+    /// --distributed mpi` (a build with the `mpi` feature; docs/CLUSTER.md): rank 0 runs
+    /// the optimizer and writes every file; --threads is per rank [default: 1 per rank].
+    #[arg(long, value_enum, value_name = "KIND")]
+    pub distributed: Option<Distributed>,
 }
 
 /// The default configuration of a named algorithm, or an error listing the valid names.
@@ -158,6 +167,8 @@ pub struct Plan {
     pub events: Option<PathBuf>,
     /// `Some(timeout)` with --isolate.
     pub isolate: Option<Duration>,
+    /// `--distributed`, with `--eval-timeout` as rank 0 applies it.
+    pub distributed: Option<(Distributed, Timeouts)>,
 }
 
 impl Plan {
@@ -255,6 +266,7 @@ impl Plan {
             settings: driver_settings(args, every),
             events: args.events.clone(),
             isolate: isolation(args)?,
+            distributed: distribution(args)?,
         })
     }
 
@@ -300,25 +312,49 @@ impl Plan {
             settings: driver_settings(args, every),
             events: args.events.clone(),
             isolate: isolation(args)?,
+            distributed: distribution(args)?,
         })
     }
 
-    /// Opens the FMU (for FMU runs) and builds the problem.
-    pub fn open(&self) -> anyhow::Result<OpenProblem> {
+    /// Opens the FMU (for FMU runs) and builds the problem; with `--distributed`, its
+    /// evaluations go to the other ranks of `cluster`.
+    pub fn open(&self, cluster: Option<&Cluster>) -> anyhow::Result<OpenProblem> {
+        let cluster = match (self.distributed, cluster) {
+            (None, _) => None,
+            (Some((_, timeouts)), Some(cluster)) => Some((cluster, timeouts)),
+            (Some(_), None) => bail!(
+                "--distributed is for headless runs (`mpirun -np N mfde optimize ... --distributed mpi`); the terminal UI evaluates in its own process"
+            ),
+        };
+        let out = self.out.display();
+        let hint = format!(
+            "; the last checkpoint in {out} is intact: continue with `mfde optimize --resume {out}`, with any number of ranks or in one process"
+        );
+        let stop = self.settings.stop.clone();
         match &self.source {
             Source::Benchmark(benchmark) => Ok(OpenProblem::Benchmark {
                 benchmark: benchmark.clone(),
                 threads: self.threads.unwrap_or(1),
+                distributed: cluster
+                    .map(|(cluster, timeouts)| cluster.benchmark(benchmark, timeouts, stop, hint))
+                    .transpose()?,
             }),
             Source::Fmu { config, origin } => {
                 let fmu_path = locate_fmu(config.fmu.path.as_deref())?;
                 let fmu = open_fmu(&fmu_path)?;
                 let model = fmu.model_description();
                 let spec = config.problem_spec(model)?;
-                let threads = self.threads.unwrap_or(0);
-                let problem = match self.isolate {
-                    None => FmuProblem::new(&fmu, spec, threads)?,
-                    Some(timeout) => {
+                let threads = self
+                    .threads
+                    .unwrap_or(if cluster.is_some() { 1 } else { 0 });
+                let problem = match (self.isolate, cluster) {
+                    (_, Some((cluster, timeouts))) => {
+                        let evaluator = cluster
+                            .fmu_evaluator(&fmu_path, &spec.plan, threads, timeouts, stop, hint)?;
+                        FmuProblem::with_evaluator(spec, evaluator)
+                    }
+                    (None, None) => FmuProblem::new(&fmu, spec, threads)?,
+                    (Some(timeout), None) => {
                         let command = WorkerCommand::current_exe()?;
                         let pool =
                             IsolatedPool::new(&fmu_path, &spec.plan, threads, timeout, command)?;
@@ -399,10 +435,11 @@ impl Plan {
 
 /// The problem of a run, open for its duration.
 pub enum OpenProblem {
-    /// A benchmark, evaluated on `threads` threads.
+    /// A benchmark, evaluated on `threads` threads, or on other MPI ranks.
     Benchmark {
         benchmark: Benchmark,
         threads: usize,
+        distributed: Option<Box<dyn Problem>>,
     },
     /// An FMU experiment.
     Fmu {
@@ -419,6 +456,10 @@ impl OpenProblem {
     /// The problem the optimizer sees.
     pub fn problem(&self) -> &dyn Problem {
         match self {
+            OpenProblem::Benchmark {
+                distributed: Some(problem),
+                ..
+            } => problem.as_ref(),
             OpenProblem::Benchmark { benchmark, .. } => benchmark,
             OpenProblem::Fmu { problem, .. } => problem.as_ref(),
         }
@@ -494,11 +535,27 @@ fn isolation(args: &RunArgs) -> anyhow::Result<Option<Duration>> {
     if !args.isolate {
         return Ok(None);
     }
-    match Duration::try_from_secs_f64(args.eval_timeout) {
-        Ok(timeout) if !timeout.is_zero() => Ok(Some(timeout)),
-        _ => bail!(
-            "--eval-timeout {} must be a positive number of seconds",
-            args.eval_timeout
-        ),
+    eval_timeout(args.eval_timeout.unwrap_or(DEFAULT_EVAL_TIMEOUT_SECONDS)).map(Some)
+}
+
+/// `--distributed`, with the timeouts the ranks (`--isolate`) or rank 0 apply.
+fn distribution(args: &RunArgs) -> anyhow::Result<Option<(Distributed, Timeouts)>> {
+    let Some(kind) = args.distributed else {
+        return Ok(None);
+    };
+    let timeouts = Timeouts {
+        isolate: isolation(args)?,
+        root: match (args.isolate, args.eval_timeout) {
+            (false, Some(seconds)) => Some(eval_timeout(seconds)?),
+            _ => None,
+        },
+    };
+    Ok(Some((kind, timeouts)))
+}
+
+fn eval_timeout(seconds: f64) -> anyhow::Result<Duration> {
+    match Duration::try_from_secs_f64(seconds) {
+        Ok(timeout) if !timeout.is_zero() => Ok(timeout),
+        _ => bail!("--eval-timeout {seconds} must be a positive number of seconds"),
     }
 }

@@ -48,7 +48,7 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
         &|name, seed| Path::new("runs").join(format!("tui-{name}-seed{seed}")),
         stop_flag(),
     )?;
-    let open = plan.open()?;
+    let open = plan.open(None)?;
     let problem = open.problem();
     let designs = convert::literature_designs(published_points(), &problem.variable_names());
     let literature = convert::literature_points(problem, designs);

@@ -51,18 +51,19 @@ pub enum IsolateError {
     Io(#[from] std::io::Error),
 }
 
-/// The plan by names, resolved again in the child against the same FMU.
+/// The plan by names, resolved again in the child (or another MPI rank) against the
+/// same FMU.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-struct PlanByName {
+pub(crate) struct PlanByName {
     fixed: Vec<(String, u64)>,
-    inputs: Vec<String>,
+    pub(crate) inputs: Vec<String>,
     probes: Vec<(String, Aggregate)>,
     stop_time: u64,
     step: u64,
 }
 
 impl PlanByName {
-    fn of(plan: &Plan) -> PlanByName {
+    pub(crate) fn of(plan: &Plan) -> PlanByName {
         PlanByName {
             fixed: plan
                 .fixed
@@ -80,7 +81,7 @@ impl PlanByName {
         }
     }
 
-    fn resolve(&self, fmu: &Fmu) -> Result<Plan, String> {
+    pub(crate) fn resolve(&self, fmu: &Fmu) -> Result<Plan, String> {
         let model = fmu.model_description();
         let settable = |name: &str| Settable::parameter(model, name).map_err(|e| e.to_string());
         Ok(Plan {

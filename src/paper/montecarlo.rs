@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use super::literature::{Design, LiteratureError};
 use crate::experiment::plots::{self, Marker, PALETTE, PlotError, ScatterPanel};
-use crate::experiment::pool::{Aggregate, FmuPool, Plan, PlanError, Probe, Settable};
+use crate::experiment::pool::{Aggregate, Evaluator, FmuPool, Plan, PlanError, Probe, Settable};
 use crate::experiment::table::{Cell, write_table};
 use crate::fmi::{Fmu, ModelDescription};
 use crate::optim::population::dominates;
@@ -267,32 +267,66 @@ pub fn run_monte_carlo(
     roads: u32,
     threads: usize,
 ) -> Result<MonteCarlo, MonteCarloError> {
-    let first = designs.first().ok_or(MonteCarloError::Empty(
-        "no designs to evaluate; give at least one",
-    ))?;
-    if roads == 0 {
-        return Err(MonteCarloError::Empty("--roads must be at least 1"));
-    }
-    let names = first.names();
-    let design_values = designs
-        .iter()
-        .map(|d| d.values_of(&names))
-        .collect::<Result<Vec<_>, _>>()?;
-    let pool = FmuPool::new(fmu, road_plan(fmu.model_description(), &names)?, threads)?;
-    let jobs: Vec<Vec<f64>> = (1..=roads)
-        .flat_map(|road| {
-            design_values.iter().map(move |values| {
-                let mut job = values.clone();
-                job.push(f64::from(road));
-                job
+    let work = MonteCarloJobs::new(fmu, designs, roads)?;
+    let pool = FmuPool::new(fmu, work.plan.clone(), threads)?;
+    Ok(work.evaluate(&pool))
+}
+
+/// The evaluations of a Monte Carlo, for any [`Evaluator`] that follows `plan` (the
+/// in-process pool of [`run_monte_carlo`], or other processes).
+#[derive(Clone, Debug)]
+pub struct MonteCarloJobs {
+    /// One evaluation: the designs' parameters, then `road_seed`.
+    pub plan: Plan,
+    /// Road-major: every design on road 1, then on road 2, ...
+    pub jobs: Vec<Vec<f64>>,
+    designs: Vec<String>,
+    roads: u32,
+}
+
+impl MonteCarloJobs {
+    /// Every design of `designs` on roads `1..=roads`.
+    pub fn new(
+        fmu: &Fmu,
+        designs: &[Design],
+        roads: u32,
+    ) -> Result<MonteCarloJobs, MonteCarloError> {
+        let first = designs.first().ok_or(MonteCarloError::Empty(
+            "no designs to evaluate; give at least one",
+        ))?;
+        if roads == 0 {
+            return Err(MonteCarloError::Empty("--roads must be at least 1"));
+        }
+        let names = first.names();
+        let design_values = designs
+            .iter()
+            .map(|d| d.values_of(&names))
+            .collect::<Result<Vec<_>, _>>()?;
+        let jobs: Vec<Vec<f64>> = (1..=roads)
+            .flat_map(|road| {
+                design_values.iter().map(move |values| {
+                    let mut job = values.clone();
+                    job.push(f64::from(road));
+                    job
+                })
             })
+            .collect();
+        Ok(MonteCarloJobs {
+            plan: road_plan(fmu.model_description(), &names)?,
+            jobs,
+            designs: designs.iter().map(|d| d.label.clone()).collect(),
+            roads,
         })
-        .collect();
-    Ok(MonteCarlo {
-        designs: designs.iter().map(|d| d.label.clone()).collect(),
-        roads,
-        outcomes: pool.evaluate_jobs(&jobs),
-    })
+    }
+
+    /// Runs the evaluations on `evaluator`.
+    pub fn evaluate(&self, evaluator: &dyn Evaluator) -> MonteCarlo {
+        MonteCarlo {
+            designs: self.designs.clone(),
+            roads: self.roads,
+            outcomes: evaluator.evaluate(&self.jobs),
+        }
+    }
 }
 
 /// The plan of one road run: the design's parameters then `road_seed` per job, the
