@@ -52,7 +52,7 @@ fn finish(mut command: Command) {
 }
 
 /// Parses every finished file of `dir` completely; returns the checkpoint's generation.
-fn check_every_file(dir: &Path) -> Option<usize> {
+pub fn check_every_file(dir: &Path) -> Option<usize> {
     let mut generation = None;
     for entry in std::fs::read_dir(dir).expect("the run directory exists") {
         let path = entry.unwrap().path();

@@ -4,6 +4,7 @@
 //! results that refactors must keep bit for bit.
 
 mod bench_cli;
+mod distributed_mpi;
 mod experiment_optimize;
 mod fmi_cli;
 mod fmi_pythonfmu;

@@ -1,5 +1,5 @@
 //! The library is not the command line: its normal dependencies, read from
-//! `cargo metadata`, include none of the binary's crates.
+//! `cargo metadata`, include none of the binary's crates, and MPI is optional.
 
 use std::process::Command;
 
@@ -70,5 +70,27 @@ fn the_library_depends_on_none_of_the_binarys_crates() {
     assert!(
         cli_dependencies.contains(&"clap"),
         "the check would notice clap: {cli_dependencies:?}"
+    );
+    // The default build needs no MPI installation: `mpi` is behind the feature of the
+    // same name, which the command line forwards.
+    let mpi = library["dependencies"]
+        .as_array()
+        .expect("dependencies")
+        .iter()
+        .find(|d| d["name"] == "mpi")
+        .expect("the mpi dependency");
+    assert_eq!(mpi["optional"], true, "mpi must stay optional: {mpi}");
+    assert_eq!(library["features"]["mpi"][0], "dep:mpi");
+    assert!(
+        library["features"]["default"].is_null(),
+        "no default features: {}",
+        library["features"]
+    );
+    let forwarded = cli["features"]["mpi"]
+        .as_array()
+        .expect("mfde-cli's mpi feature");
+    assert!(
+        forwarded.iter().any(|f| f == "mfde/mpi"),
+        "mfde-cli --features mpi enables the library's: {forwarded:?}"
     );
 }

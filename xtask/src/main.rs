@@ -8,9 +8,10 @@
 //!   (`mfde tui`, release build) on the paper's five-objective problem; ARGS go to
 //!   `mfde tui` unchanged (e.g. `--seed 2`, `--preset paper-acc-v1`).
 //! - `cargo xtask test` packages the FMU, makes sure the Python test dependencies are
-//!   installed, then runs `cargo test --workspace` and the fmpy tests in `tests/python`,
-//!   then `cargo xtask valgrind`; a missing valgrind fails the task (as a missing FMU or
-//!   fmpy fails the tests), it is never skipped.
+//!   installed, then runs `cargo test --workspace`, the `mpi` feature's tests (`mpirun
+//!   -np 3`, needing Open MPI and libclang), the fmpy tests in `tests/python`, then
+//!   `cargo xtask valgrind`; a missing valgrind or mpirun fails the task (as a missing
+//!   FMU or fmpy fails the tests), it is never skipped.
 //! - `cargo xtask valgrind` runs `fmu/examples/valgrind_driver.rs` under memcheck against
 //!   the `.so` extracted from the packaged FMU ([`valgrind`]).
 //!
@@ -36,7 +37,7 @@ fn main() -> Result<()> {
         Some("tui") => tui(&std::env::args().skip(2).collect::<Vec<_>>()),
         Some("valgrind") => valgrind::run_valgrind(),
         _ => bail!(
-            "usage: cargo xtask <fmu|tui|test|valgrind>\n  fmu       build and package target/fmu/{MODEL_IDENTIFIER}.fmu\n  tui       package the FMU, then open the terminal optimizer (arguments go to `mfde tui`)\n  test      package the FMU, then run the Rust and the fmpy tests (and valgrind)\n  valgrind  run the FMU's lifecycle and misuse matrix under valgrind memcheck"
+            "usage: cargo xtask <fmu|tui|test|valgrind>\n  fmu       build and package target/fmu/{MODEL_IDENTIFIER}.fmu\n  tui       package the FMU, then open the terminal optimizer (arguments go to `mfde tui`)\n  test      package the FMU, then run the Rust (with and without MPI) and the fmpy tests (and valgrind)\n  valgrind  run the FMU's lifecycle and misuse matrix under valgrind memcheck"
         ),
     }
 }
@@ -126,6 +127,37 @@ pub(crate) fn package_fmu() -> Result<PathBuf> {
     Ok(fmu_path)
 }
 
+/// The `mpi` feature's tests: its unit tests and `mpirun -np 3` end to end (they fail,
+/// not skip, without Open MPI).
+fn test_mpi(cargo: &str) -> Result<()> {
+    let unit = run(
+        cargo,
+        &[
+            "test",
+            "-p",
+            "mfde",
+            "--features",
+            "mpi",
+            "--lib",
+            "distributed",
+        ],
+    );
+    let cli = run(
+        cargo,
+        &[
+            "test",
+            "-p",
+            "mfde-cli",
+            "--features",
+            "mpi",
+            "--test",
+            "cli",
+            "distributed_mpi",
+        ],
+    );
+    unit.and(cli)
+}
+
 fn tui(arguments: &[String]) -> Result<()> {
     package_fmu()?;
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
@@ -164,12 +196,13 @@ fn test() -> Result<()> {
     }
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_owned());
     let rust = run(&cargo, &["test", "--workspace", "--no-fail-fast"]);
+    let mpi = test_mpi(&cargo);
     let python = run("python3", &["-m", "pytest", "-q", "tests/python"]);
     let memory = valgrind::run_valgrind();
-    match (rust, python, memory) {
-        (Ok(()), Ok(()), Ok(())) => Ok(()),
-        (rust, python, memory) => {
-            let failures: Vec<String> = [rust.err(), python.err(), memory.err()]
+    match (rust, mpi, python, memory) {
+        (Ok(()), Ok(()), Ok(()), Ok(())) => Ok(()),
+        (rust, mpi, python, memory) => {
+            let failures: Vec<String> = [rust.err(), mpi.err(), python.err(), memory.err()]
                 .into_iter()
                 .flatten()
                 .map(|e| e.to_string())
