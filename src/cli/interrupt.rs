@@ -10,6 +10,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// Exit code of a run stopped by Ctrl-C.
 pub const INTERRUPTED_EXIT_CODE: i32 = 130;
 
+/// A command stopped by Ctrl-C after writing its results (and saying where); the
+/// process ends with [`INTERRUPTED_EXIT_CODE`] and no further message.
+#[derive(Debug, thiserror::Error)]
+#[error("interrupted")]
+pub struct Interrupted;
+
 static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
 
 /// The process-wide stop flag, with the signal handler installed on first use. If the

@@ -82,6 +82,9 @@ fn main() -> ExitCode {
     crate::bench::memory::report_peak_if_asked();
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<interrupt::Interrupted>() => {
+            ExitCode::from(interrupt::INTERRUPTED_EXIT_CODE as u8)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE

@@ -17,7 +17,7 @@ use mfde::experiment::presets::preset;
 use mfde::optim::observer::{Ending, Finish, Observer, StopReason};
 
 use crate::distributed::Cluster;
-use crate::interrupt::{INTERRUPTED_EXIT_CODE, stop_flag};
+use crate::interrupt::{Interrupted, stop_flag};
 use crate::progress::Progress;
 use crate::session::{Plan, RunArgs};
 
@@ -42,12 +42,9 @@ pub struct OptimizeArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Runs `mfde optimize`; a run stopped by Ctrl-C exits with code 130 once its files are
-/// written and every FMU instance and temporary directory is released.
-#[allow(
-    clippy::exit,
-    reason = "the command's exit code tells scripts the run was interrupted"
-)]
+/// Runs `mfde optimize`; a run stopped by Ctrl-C returns [`Interrupted`] once its files
+/// are written, so that the process exits with code 130 after every FMU instance,
+/// temporary directory and MPI rank is released.
 pub fn run(args: OptimizeArgs, cluster: Option<&Cluster>) -> anyhow::Result<()> {
     if let Some(name) = &args.print_config {
         print!("{}", preset(name)?);
@@ -58,7 +55,7 @@ pub fn run(args: OptimizeArgs, cluster: Option<&Cluster>) -> anyhow::Result<()> 
         Ending::Stopped {
             reason: StopReason::Signal,
             ..
-        } => std::process::exit(INTERRUPTED_EXIT_CODE),
+        } => Err(Interrupted.into()),
         _ => Ok(()),
     }
 }

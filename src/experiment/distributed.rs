@@ -437,8 +437,8 @@ struct InFlight {
 }
 
 impl MpiEvaluator {
-    /// What to add to fault messages, e.g. where the last checkpoint is and how to
-    /// resume.
+    /// What to add to fault messages, e.g. `"; the run directory D keeps its last
+    /// checkpoint: ..."`.
     pub fn with_fault_hint(mut self, hint: String) -> MpiEvaluator {
         self.hint = hint;
         self
@@ -521,7 +521,7 @@ impl MpiEvaluator {
         if !*told && self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst)) {
             *told = true;
             eprintln!(
-                "rank 0: stop requested; waiting for the evaluations in flight ({}). If a rank died, MPI ends the job now and the run directory keeps its last checkpoint{}",
+                "rank 0: stop requested while evaluations are in flight ({}); waiting for them. If a rank died, MPI ends the job now{}",
                 self.describe_in_flight(batch, total, in_flight),
                 self.hint
             );
