@@ -4,7 +4,6 @@
 
 use crate::testfmu;
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 pub use testfmu::oscillator;
@@ -23,23 +22,5 @@ pub fn crash_fmu(dir: &Path, crash: Crash) -> PathBuf {
         Crash::Hang => ("crash-hang", "-DCRASH_HANG"),
     };
     let source = crate::workspace_root().join("tests/fixtures/crashfmu/crash.c");
-    let library = dir.join(format!("{name}.so"));
-    let status = std::process::Command::new("cc")
-        .args(["-shared", "-fPIC", "-O2", "-Wall", "-Werror", flag, "-o"])
-        .arg(&library)
-        .arg(&source)
-        .arg("-lm")
-        .status()
-        .expect("the system C compiler `cc` must be installed to build the test FMU");
-    assert!(status.success(), "compiling {} failed", source.display());
-    let path = dir.join(format!("{name}.fmu"));
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).expect("create the .fmu"));
-    let options = zip::write::SimpleFileOptions::default();
-    zip.start_file("modelDescription.xml", options).unwrap();
-    zip.write_all(testfmu::XML.as_bytes()).unwrap();
-    zip.start_file("binaries/linux64/TestOscillator.so", options)
-        .unwrap();
-    zip.write_all(&std::fs::read(&library).unwrap()).unwrap();
-    zip.finish().unwrap();
-    path
+    testfmu::package_variant(dir, name, &source, &[flag], testfmu::XML)
 }

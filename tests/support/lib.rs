@@ -1,7 +1,8 @@
 //! Helpers shared by the workspace's test suites (a crate, so that no test includes
 //! another crate's files by `#[path]`): locating the packaged vehicle FMU, building
-//! the TestOscillator and CrashOscillator fixture FMUs, and the byte-mutation fuzzer.
+//! the TestOscillator, CrashOscillator and BusyOscillator fixture FMUs, and the byte-mutation fuzzer.
 
+pub mod busyfmu;
 pub mod crashfmu;
 pub mod mutation;
 pub mod testfmu;

@@ -74,6 +74,38 @@ pub fn build_fmu(dir: &Path, name: &str, recipe: Recipe<'_>) -> PathBuf {
     path
 }
 
+/// Compiles `source` (a variant of the oscillator) with `cflags` and zips it with `xml`
+/// into `<dir>/<name>.fmu`, as the TestOscillator binary.
+pub fn package_variant(
+    dir: &Path,
+    name: &str,
+    source: &Path,
+    cflags: &[&str],
+    xml: &str,
+) -> PathBuf {
+    let library = dir.join(format!("{name}.so"));
+    let status = Command::new("cc")
+        .args(["-shared", "-fPIC", "-O2", "-Wall", "-Werror"])
+        .args(cflags)
+        .arg("-o")
+        .arg(&library)
+        .arg(source)
+        .arg("-lm")
+        .status()
+        .expect("the system C compiler `cc` must be installed to build the test FMU");
+    assert!(status.success(), "compiling {} failed", source.display());
+    let path = dir.join(format!("{name}.fmu"));
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).expect("create the .fmu"));
+    let options = zip::write::SimpleFileOptions::default();
+    zip.start_file("modelDescription.xml", options).unwrap();
+    zip.write_all(xml.as_bytes()).unwrap();
+    zip.start_file("binaries/linux64/TestOscillator.so", options)
+        .unwrap();
+    zip.write_all(&std::fs::read(&library).unwrap()).unwrap();
+    zip.finish().unwrap();
+    path
+}
+
 /// The working oscillator FMU.
 pub fn oscillator(dir: &Path) -> PathBuf {
     build_fmu(dir, "TestOscillator", Recipe::default())
