@@ -6,9 +6,10 @@
 //! into the rank's own temporary directory; an [`IsolatedPool`] with `--isolate`; or a
 //! benchmark function) and answers chunks of jobs until rank 0 says to shut down.
 //!
-//! Jobs are handed out dynamically: every idle rank gets the next chunk (guided
-//! scheduling, chunks shrinking towards the end of a batch, never smaller than the
-//! rank's thread count), and results are stored at their job's index. Numbers travel
+//! Jobs are handed out dynamically: every rank has two chunks queued and gets the next
+//! one when it returns one (guided scheduling, chunks shrinking towards the end of a
+//! batch, never smaller than the rank's thread count), and results are stored at their
+//! job's index. Numbers travel
 //! as their IEEE-754 bits, and each evaluation depends on its job alone, so the results
 //! are bit-identical to a single-process run for any number of ranks.
 //!
@@ -25,9 +26,11 @@
 //!
 //! Messages (tag: payload), all from or to rank 0: `SETUP` (JSON [`Work`]) → `READY`
 //! (JSON: host, pid, threads, or why the rank cannot evaluate); `JOBS` (batch, first
-//! index, count, width, then the values) → `RESULTS` (first index, count, then per job
-//! the values or the error message); `SHUTDOWN` (empty).
+//! index, count, width, then the values; split into `JOBS_MORE` pieces under MPI's
+//! eager limit, sent buffered) → `RESULTS` (first index, count, then per job the values
+//! or the error message); `SHUTDOWN` (empty).
 
+use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
@@ -53,6 +56,14 @@ const READY: i32 = 2;
 const JOBS: i32 = 3;
 const RESULTS: i32 = 4;
 const SHUTDOWN: i32 = 5;
+/// The rest of a `JOBS` message, in pieces of at most [`PIECE`] bytes.
+const JOBS_MORE: i32 = 6;
+
+/// Bytes per message of a chunk: under Open MPI's shared-memory eager limit (4 KiB with
+/// its header), so that a send completes without the receiver, and a receive without
+/// the sender, calling into MPI again (a larger message waits, spinning, for the
+/// other side's next call).
+const PIECE: usize = 3968;
 
 /// Why distributed evaluation could not start or serve.
 #[derive(Debug, thiserror::Error)]
@@ -201,7 +212,8 @@ enum Ready {
 /// rank 0 told the other ranks to shut down). Evaluators made from it must be dropped
 /// before it.
 pub struct Mpi {
-    _universe: Universe,
+    /// Shared with the evaluators, which size its buffer for `MPI_Bsend`.
+    universe: Arc<Mutex<Universe>>,
     rank: Rank,
     size: Rank,
 }
@@ -230,7 +242,7 @@ impl Mpi {
             });
         }
         Ok(Mpi {
-            _universe: universe,
+            universe: Arc::new(Mutex::new(universe)),
             rank,
             size,
         })
@@ -263,7 +275,6 @@ impl Mpi {
                 pause.wait();
                 continue;
             };
-            pause = Backoff::new();
             let (bytes, status) = probed.matched_receive_vec::<u8>();
             match status.tag() {
                 SETUP => {
@@ -290,11 +301,17 @@ impl Mpi {
                     root.send_with_tag(&reply[..], READY);
                 }
                 JOBS => {
-                    let chunk =
-                        Chunk::decode(&bytes).map_err(|detail| DistributedError::Protocol {
-                            rank: self.rank,
-                            detail,
-                        })?;
+                    let protocol = |detail| DistributedError::Protocol {
+                        rank: self.rank,
+                        detail,
+                    };
+                    let mut bytes = bytes;
+                    let whole = Chunk::length(&bytes).map_err(protocol)?;
+                    while bytes.len() < whole {
+                        let (more, _) = root.receive_vec_with_tag::<u8>(JOBS_MORE);
+                        bytes.extend_from_slice(&more);
+                    }
+                    let chunk = Chunk::decode(&bytes).map_err(protocol)?;
                     let results = match &evaluator {
                         Some(evaluator) => evaluator.evaluate(&chunk.jobs),
                         None => Err(DistributedError::Protocol {
@@ -312,6 +329,8 @@ impl Mpi {
                     });
                 }
             }
+            // The wait for the next message starts now, not when this one arrived.
+            pause = Backoff::new();
         }
     }
 
@@ -362,6 +381,7 @@ impl Mpi {
             return Err(error);
         }
         Ok(MpiEvaluator {
+            universe: Arc::clone(&self.universe),
             peers,
             width: work.width(),
             eval_timeout,
@@ -411,6 +431,7 @@ impl std::fmt::Display for Peer {
 
 /// Rank 0's evaluator; see the module documentation.
 pub struct MpiEvaluator {
+    universe: Arc<Mutex<Universe>>,
     peers: Vec<Peer>,
     width: Option<usize>,
     eval_timeout: Option<Duration>,
@@ -433,8 +454,17 @@ impl std::fmt::Debug for MpiEvaluator {
 struct InFlight {
     first: usize,
     count: usize,
-    sent: Instant,
+    /// When the rank started on it, as far as rank 0 knows: when it was sent, or when
+    /// the chunk before it came back.
+    started: Instant,
 }
+
+/// Chunks out at each rank, oldest first: a rank works on its first and has the next
+/// one queued, so that it never waits for rank 0 between chunks.
+type Queues = [VecDeque<InFlight>];
+
+/// Chunks queued per rank.
+const QUEUED: usize = 2;
 
 impl MpiEvaluator {
     /// What to add to fault messages, e.g. `"; the run directory D keeps its last
@@ -447,6 +477,21 @@ impl MpiEvaluator {
     /// Number of evaluating ranks.
     pub fn ranks(&self) -> usize {
         self.peers.len()
+    }
+
+    /// Makes the `MPI_Bsend` buffer large enough for every chunk of `jobs` to be queued
+    /// at once (more than [`QUEUED`] per rank never are).
+    fn reserve_send_buffer(&self, jobs: &[Vec<f64>]) {
+        /// Header and `MPI_BSEND_OVERHEAD` of one message, generously.
+        const PER_MESSAGE: usize = 512;
+        let bytes = 8 * jobs.iter().map(Vec::len).sum::<usize>();
+        let messages = bytes / PIECE + 2 * QUEUED * self.peers.len();
+        let needed = bytes + PER_MESSAGE * messages;
+        let mut universe = self.universe.lock().unwrap_or_else(|p| p.into_inner());
+        if universe.buffer_size() < needed {
+            // Nothing is pending between batches, so detaching the old buffer is immediate.
+            universe.set_buffer_size(needed.next_power_of_two());
+        }
     }
 
     /// The next chunk for `peer`: guided scheduling, at least the peer's threads.
@@ -462,44 +507,45 @@ impl MpiEvaluator {
         batch: u64,
         jobs: &[Vec<f64>],
         next: &mut usize,
-        in_flight: &mut [Option<InFlight>],
+        in_flight: &mut Queues,
     ) {
         let peer = &self.peers[slot];
         let count = self.chunk_size(peer, jobs.len() - *next);
-        if count == 0 {
+        if count == 0 || in_flight[slot].len() >= QUEUED {
             return;
         }
         let first = *next;
         let message = encode_chunk(batch, first, &jobs[first..first + count]);
-        world
-            .process_at_rank(peer.rank)
-            .send_with_tag(&message[..], JOBS);
-        in_flight[slot] = Some(InFlight {
+        // Buffered: a plain send of a chunk to a rank that is busy with the one before
+        // would wait (spinning) until that rank is ready to receive.
+        let rank = world.process_at_rank(peer.rank);
+        let mut pieces = message.chunks(PIECE);
+        if let Some(head) = pieces.next() {
+            rank.buffered_send_with_tag(head, JOBS);
+        }
+        for piece in pieces {
+            rank.buffered_send_with_tag(piece, JOBS_MORE);
+        }
+        in_flight[slot].push_back(InFlight {
             first,
             count,
-            sent: Instant::now(),
+            started: Instant::now(),
         });
         *next += count;
     }
 
-    fn describe_in_flight(
-        &self,
-        batch: u64,
-        total: usize,
-        in_flight: &[Option<InFlight>],
-    ) -> String {
+    fn describe_in_flight(&self, batch: u64, total: usize, in_flight: &Queues) -> String {
         let busy: Vec<String> = self
             .peers
             .iter()
             .zip(in_flight)
-            .filter_map(|(peer, chunk)| {
-                chunk.map(|c| {
-                    format!(
-                        "{peer}: jobs {}..={} of batch {batch} ({total} jobs)",
-                        c.first,
-                        c.first + c.count - 1
-                    )
-                })
+            .filter_map(|(peer, queue)| {
+                let (first, last) = (queue.front()?, queue.back()?);
+                Some(format!(
+                    "{peer}: jobs {}..={} of batch {batch} ({total} jobs)",
+                    first.first,
+                    last.first + last.count - 1
+                ))
             })
             .collect();
         busy.join("; ")
@@ -511,13 +557,7 @@ impl MpiEvaluator {
         SimpleCommunicator::world().abort(FAULT_EXIT_CODE)
     }
 
-    fn check_waiting(
-        &self,
-        batch: u64,
-        total: usize,
-        in_flight: &[Option<InFlight>],
-        told: &mut bool,
-    ) {
+    fn check_waiting(&self, batch: u64, total: usize, in_flight: &Queues, told: &mut bool) {
         if !*told && self.stop.as_ref().is_some_and(|s| s.load(Ordering::SeqCst)) {
             *told = true;
             eprintln!(
@@ -529,10 +569,10 @@ impl MpiEvaluator {
         let Some(timeout) = self.eval_timeout else {
             return;
         };
-        for (peer, chunk) in self.peers.iter().zip(in_flight) {
-            let Some(chunk) = chunk else { continue };
+        for (peer, queue) in self.peers.iter().zip(in_flight) {
+            let Some(chunk) = queue.front() else { continue };
             let rounds = chunk.count.div_ceil(peer.threads) as u32;
-            if chunk.sent.elapsed() > timeout * rounds {
+            if chunk.started.elapsed() > timeout * rounds {
                 self.abort(format!(
                     "{peer} did not return jobs {}..={} of batch {batch} within {} s (--eval-timeout {} s per evaluation): an evaluation hangs or the rank is stuck; the MPI job is aborted",
                     chunk.first,
@@ -566,12 +606,15 @@ impl Evaluator for MpiEvaluator {
                 })
                 .collect();
         }
+        self.reserve_send_buffer(jobs);
         let world = SimpleCommunicator::world();
         let mut results: Vec<Option<Result<Vec<f64>, EvalError>>> = vec![None; jobs.len()];
-        let mut in_flight: Vec<Option<InFlight>> = vec![None; self.peers.len()];
+        let mut in_flight: Vec<VecDeque<InFlight>> = vec![VecDeque::new(); self.peers.len()];
         let mut next = 0;
-        for slot in 0..self.peers.len() {
-            self.send(&world, slot, batch, jobs, &mut next, &mut in_flight);
+        for _ in 0..QUEUED {
+            for slot in 0..self.peers.len() {
+                self.send(&world, slot, batch, jobs, &mut next, &mut in_flight);
+            }
         }
         let mut told = false;
         let mut done = 0;
@@ -607,7 +650,10 @@ impl Evaluator for MpiEvaluator {
                     done += 1;
                 }
             }
-            in_flight[slot] = None;
+            in_flight[slot].pop_front();
+            if let Some(queued) = in_flight[slot].front_mut() {
+                queued.started = Instant::now();
+            }
             self.send(&world, slot, batch, jobs, &mut next, &mut in_flight);
         }
         results
@@ -676,7 +722,9 @@ fn host_name() -> String {
 }
 
 /// Waits for `attempt` to succeed: spins for a few microseconds, then sleeps a tenth of
-/// the time waited so far (at most a millisecond), calling `idle` between attempts.
+/// the time waited so far (at most 100 µs: a rank pulling a chunk larger than MPI's
+/// eager limit waits for the sender's next call into MPI), calling `idle` between
+/// attempts.
 fn poll<T>(mut attempt: impl FnMut() -> Option<T>, mut idle: impl FnMut()) -> T {
     let mut pause = Backoff::new();
     loop {
@@ -694,7 +742,7 @@ struct Backoff {
 
 impl Backoff {
     const SPIN: Duration = Duration::from_micros(20);
-    const LONGEST: Duration = Duration::from_millis(1);
+    const LONGEST: Duration = Duration::from_micros(100);
 
     fn new() -> Backoff {
         Backoff {
@@ -731,6 +779,20 @@ struct Chunk {
 }
 
 impl Chunk {
+    /// The length of the whole message whose first piece is `head`.
+    fn length(head: &[u8]) -> Result<usize, String> {
+        let mut reader = Reader(head);
+        let _batch = reader.word()?;
+        let _first = reader.word()?;
+        let count = reader.word()? as usize;
+        let width = reader.word()? as usize;
+        count
+            .checked_mul(width)
+            .and_then(|values| values.checked_mul(8))
+            .and_then(|bytes| bytes.checked_add(32))
+            .ok_or_else(|| format!("a chunk of {count} jobs of {width} values"))
+    }
+
     fn decode(bytes: &[u8]) -> Result<Chunk, String> {
         let mut reader = Reader(bytes);
         let _batch = reader.word()?;
@@ -832,7 +894,9 @@ mod tests {
     #[test]
     fn chunks_and_results_round_trip_bit_for_bit() {
         let jobs = vec![vec![0.1, -0.0, f64::MIN_POSITIVE], vec![1e300, 2.5, -7.0]];
-        let chunk = Chunk::decode(&encode_chunk(3, 40, &jobs)).expect("decodes");
+        let message = encode_chunk(3, 40, &jobs);
+        assert_eq!(Chunk::length(&message[..32]), Ok(message.len()));
+        let chunk = Chunk::decode(&message).expect("decodes");
         assert_eq!(chunk.first, 40);
         let bits = |jobs: &[Vec<f64>]| -> Vec<Vec<u64>> {
             jobs.iter()
