@@ -1,8 +1,10 @@
 //! `--distributed mpi` end to end under `mpirun --oversubscribe -np 3` (the `mpi`
 //! build: `cargo test -p mfde-cli --features mpi --test cli mpi`, which `cargo xtask
-//! test` runs): the results are bit-identical to one process, a worker rank killed
-//! mid-run leaves a valid checkpoint that one process resumes to the uninterrupted
-//! result, and a one-rank world is a clear error. A missing `mpirun` fails the tests.
+//! test` runs): optimize (ZDT1, `paper-acc-v1`, the BusyOscillator) and montecarlo are
+//! bit-identical to one process, a worker rank killed mid-run leaves a valid checkpoint
+//! that one process resumes to the uninterrupted result, an evaluation past
+//! `--eval-timeout` aborts the job naming the rank, and a one-rank world is a clear
+//! error. A missing `mpirun` fails the tests.
 //! The default build's test checks that `--distributed mpi` names the fix.
 
 #[cfg(feature = "mpi")]
@@ -210,6 +212,104 @@ mod with_mpi {
                 "{file}: the resumed run differs from the uninterrupted one"
             );
         }
+    }
+
+    #[test]
+    fn montecarlo_on_three_ranks_is_bit_identical_to_one_process() {
+        let dir = tempfile::tempdir().unwrap();
+        let designs = common::workspace_root().join("data/literature_points.csv");
+        let run = |out: &Path| -> Vec<String> {
+            [
+                "montecarlo",
+                "--designs",
+                designs.to_str().unwrap(),
+                "--roads",
+                "4",
+                "--threads",
+                "1",
+                "--out",
+                out.to_str().unwrap(),
+            ]
+            .map(String::from)
+            .to_vec()
+        };
+        let (one, three) = (dir.path().join("one"), dir.path().join("three"));
+        succeed(single(&run(&one)));
+        succeed(distributed(&run(&three)));
+        for file in ["montecarlo.csv", "summary.csv", "dominance.csv"] {
+            assert_eq!(
+                read(one.join(file)),
+                read(three.join(file)),
+                "{file} differs from the single-process run"
+            );
+        }
+    }
+
+    /// An experiment on the BusyOscillator whose evaluations take `cost_ms` of CPU.
+    fn busy_config(dir: &Path, cost_ms: f64) -> PathBuf {
+        let fmu = common::busyfmu::busy_fmu(dir);
+        let config = dir.join("busy.toml");
+        let text = format!(
+            "[fmu]\npath = {fmu:?}\n\n[simulation]\nstop_time = 1.0\nstep = 0.01\n\n\
+             [parameters]\ncost_ms = {cost_ms}\n\n\
+             [[design]]\nname = \"k\"\nlower = 0.5\nupper = 2.0\n\n\
+             [[design]]\nname = \"d\"\nlower = 0.05\nupper = 0.5\n\n\
+             [[objective]]\noutput = \"x\"\naggregate = \"fmu\"\n\n\
+             [[objective]]\noutput = \"v\"\naggregate = \"fmu\"\n\n\
+             [optimizer]\npopulation = 8\ngenerations = 2\n"
+        );
+        std::fs::write(&config, text).unwrap();
+        config
+    }
+
+    #[test]
+    fn an_evaluation_past_the_timeout_aborts_the_job_naming_the_rank() {
+        let dir = tempfile::tempdir().unwrap();
+        let config = busy_config(dir.path(), 20_000.0);
+        let out = dir.path().join("run");
+        let started = Instant::now();
+        let ended = output(distributed(&[
+            "optimize",
+            "--config",
+            config.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--eval-timeout",
+            "0.5",
+        ]));
+        let stderr = String::from_utf8_lossy(&ended.stderr);
+        assert!(!ended.status.success(), "{stderr}");
+        assert!(
+            started.elapsed() < Duration::from_secs(15),
+            "the timeout ends the job, not the 20 s evaluations"
+        );
+        assert!(
+            stderr.contains("did not return jobs") && stderr.contains("--eval-timeout"),
+            "the rank and its jobs are named: {stderr}"
+        );
+    }
+
+    #[test]
+    fn the_busy_fmu_on_three_ranks_is_bit_identical_to_one_process() {
+        let dir = tempfile::tempdir().unwrap();
+        let config = busy_config(dir.path(), 2.0);
+        let (one, three) = (dir.path().join("one"), dir.path().join("three"));
+        let run = |out: &Path| {
+            vec![
+                "optimize".to_owned(),
+                "--config".to_owned(),
+                config.display().to_string(),
+                "--threads".to_owned(),
+                "1".to_owned(),
+                "--quiet".to_owned(),
+                "--out".to_owned(),
+                out.display().to_string(),
+            ]
+        };
+        succeed(single(&run(&one)));
+        succeed(distributed(&run(&three)));
+        assert_same_run(&one, &three);
     }
 
     #[test]
