@@ -3,8 +3,8 @@
 //! test` runs): optimize (ZDT1, `paper-acc-v1`, the BusyOscillator) and montecarlo are
 //! bit-identical to one process, a worker rank killed mid-run leaves a valid checkpoint
 //! that one process resumes to the uninterrupted result, an evaluation past
-//! `--eval-timeout` aborts the job naming the rank, and a one-rank world is a clear
-//! error. A missing `mpirun` fails the tests.
+//! `--eval-timeout` aborts the job naming the rank, an FMU that aborts ends the job
+//! (or, with `--isolate`, costs its evaluations), and a one-rank world is a clear error. A missing `mpirun` fails the tests.
 //! The default build's test checks that `--distributed mpi` names the fix.
 
 #[cfg(feature = "mpi")]
@@ -310,6 +310,57 @@ mod with_mpi {
         succeed(single(&run(&one)));
         succeed(distributed(&run(&three)));
         assert_same_run(&one, &three);
+    }
+
+    /// An experiment on the CrashOscillator: designs whose `fail_at_time` falls before
+    /// the stop time abort the evaluating process.
+    fn crash_config(dir: &Path) -> PathBuf {
+        let fmu = common::crashfmu::crash_fmu(dir, common::crashfmu::Crash::Abort);
+        let config = dir.join("crash.toml");
+        let text = format!(
+            "[fmu]\npath = {fmu:?}\n\n[simulation]\nstop_time = 1.0\nstep = 0.01\n\n\
+             [[design]]\nname = \"k\"\nlower = 0.5\nupper = 2.0\n\n\
+             [[design]]\nname = \"fail_at_time\"\nlower = 0.5\nupper = 5.0\n\n\
+             [[objective]]\noutput = \"x\"\naggregate = \"fmu\"\n\n\
+             [[objective]]\noutput = \"v\"\naggregate = \"fmu\"\n\n\
+             [optimizer]\npopulation = 8\ngenerations = 2\n"
+        );
+        std::fs::write(&config, text).unwrap();
+        config
+    }
+
+    #[test]
+    fn an_fmu_crashing_a_rank_ends_the_job_and_with_isolate_costs_one_evaluation() {
+        let dir = tempfile::tempdir().unwrap();
+        let config = crash_config(dir.path());
+        let run = |out: &Path, extra: &[&str]| {
+            let mut all = vec![
+                "optimize".to_owned(),
+                "--config".to_owned(),
+                config.display().to_string(),
+                "--quiet".to_owned(),
+                "--out".to_owned(),
+                out.display().to_string(),
+            ];
+            all.extend(extra.iter().map(|s| (*s).to_owned()));
+            all
+        };
+        let crashed = output(distributed(&run(&dir.path().join("crashed"), &[])));
+        let stderr = String::from_utf8_lossy(&crashed.stderr);
+        assert!(!crashed.status.success(), "{stderr}");
+        assert!(
+            stderr.contains("rank") && stderr.contains("signal 6"),
+            "the aborted rank is named: {stderr}"
+        );
+
+        let (one, three) = (dir.path().join("one"), dir.path().join("three"));
+        succeed(single(&run(&one, &["--isolate", "--threads", "1"])));
+        succeed(distributed(&run(&three, &["--isolate"])));
+        assert_same_run(&one, &three);
+        assert!(
+            read(three.join("run.json")).contains("worker process died"),
+            "the aborting evaluations failed, the run went on"
+        );
     }
 
     #[test]
