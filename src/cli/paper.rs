@@ -29,7 +29,8 @@ pub struct PaperArgs {
     /// Seed of every optimisation run.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Evaluation threads (0 = all cores); results do not depend on it.
+    /// Evaluation threads (0 = all cores; with --distributed, per rank, and 0 is 1);
+    /// results do not depend on it.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
     /// Random roads of the Monte Carlo [default: 1000, or 20 with --quick].
@@ -106,6 +107,11 @@ fn optimize(
     cluster: Option<&crate::distributed::Cluster>,
 ) -> anyhow::Result<()> {
     let out = args.out.join(preset);
+    // One MPI rank per core: "all cores" on every rank would oversubscribe each node.
+    let threads = match (cluster, args.threads) {
+        (Some(_), 0) => 1,
+        (_, threads) => threads,
+    };
     let mut argv: Vec<String> = [
         "mfde",
         "optimize",
@@ -118,7 +124,7 @@ fn optimize(
         "--seed",
         &args.seed.to_string(),
         "--threads",
-        &args.threads.to_string(),
+        &threads.to_string(),
     ]
     .map(String::from)
     .to_vec();

@@ -474,11 +474,6 @@ impl MpiEvaluator {
         self
     }
 
-    /// Number of evaluating ranks.
-    pub fn ranks(&self) -> usize {
-        self.peers.len()
-    }
-
     /// Makes the `MPI_Bsend` buffer large enough for every chunk of `jobs` to be queued
     /// at once (more than [`QUEUED`] per rank never are).
     fn reserve_send_buffer(&self, jobs: &[Vec<f64>]) {

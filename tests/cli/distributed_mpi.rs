@@ -1,7 +1,7 @@
 //! `--distributed mpi` end to end under `mpirun --oversubscribe -np 3` (the `mpi`
 //! build: `cargo test -p mfde-cli --features mpi --test cli mpi`, which `cargo xtask
-//! test` runs): optimize (ZDT1, `paper-acc-v1`, the BusyOscillator) and montecarlo are
-//! bit-identical to one process, a worker rank killed mid-run leaves a valid checkpoint
+//! test` runs): optimize (ZDT1, `paper-acc-v1`, the BusyOscillator), montecarlo and
+//! paper's runs are bit-identical to one process, a worker rank killed mid-run leaves a valid checkpoint
 //! that one process resumes to the uninterrupted result, an evaluation past
 //! `--eval-timeout` aborts the job naming the rank, an FMU that aborts ends the job
 //! (or, with `--isolate`, costs its evaluations), and a one-rank world is a clear error. A missing `mpirun` fails the tests.
@@ -242,6 +242,34 @@ mod with_mpi {
                 read(three.join(file)),
                 "{file} differs from the single-process run"
             );
+        }
+    }
+
+    #[test]
+    fn paper_quick_on_three_ranks_has_the_single_process_fronts() {
+        let dir = tempfile::tempdir().unwrap();
+        let (one, three) = (dir.path().join("one"), dir.path().join("three"));
+        let run = |out: &Path| {
+            [
+                "paper",
+                "--quick",
+                "--quiet",
+                "--out",
+                out.to_str().unwrap(),
+            ]
+            .map(String::from)
+            .to_vec()
+        };
+        succeed(single(&run(&one)));
+        succeed(distributed(&run(&three)));
+        for preset in [
+            "paper-acc-v1",
+            "paper-acc-v2",
+            "paper-acc-d1",
+            "paper-acc-d2",
+            "paper-5obj",
+        ] {
+            assert_same_run(&one.join(preset), &three.join(preset));
         }
     }
 
