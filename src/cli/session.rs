@@ -328,7 +328,7 @@ impl Plan {
         };
         let out = self.out.display();
         let hint = format!(
-            "; the run directory {out} keeps its last checkpoint: continue with `mfde optimize --resume {out}`, with any number of ranks or in one process"
+            "; the run directory {out} keeps its last checkpoint, if a generation was checkpointed yet: continue with `mfde optimize --resume {out}`, with any number of ranks or in one process"
         );
         let stop = self.settings.stop.clone();
         match &self.source {
