@@ -16,7 +16,8 @@ use clap::{ArgGroup, Args};
 use mfde::experiment::presets::preset;
 use mfde::optim::observer::{Ending, Finish, Observer, StopReason};
 
-use crate::interrupt::{INTERRUPTED_EXIT_CODE, stop_flag};
+use crate::distributed::Cluster;
+use crate::interrupt::{Interrupted, stop_flag};
 use crate::progress::Progress;
 use crate::session::{Plan, RunArgs};
 
@@ -41,28 +42,25 @@ pub struct OptimizeArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Runs `mfde optimize`; a run stopped by Ctrl-C exits with code 130 once its files are
-/// written and every FMU instance and temporary directory is released.
-#[allow(
-    clippy::exit,
-    reason = "the command's exit code tells scripts the run was interrupted"
-)]
-pub fn run(args: OptimizeArgs) -> anyhow::Result<()> {
+/// Runs `mfde optimize`; a run stopped by Ctrl-C returns [`Interrupted`] once its files
+/// are written, so that the process exits with code 130 after every FMU instance,
+/// temporary directory and MPI rank is released.
+pub fn run(args: OptimizeArgs, cluster: Option<&Cluster>) -> anyhow::Result<()> {
     if let Some(name) = &args.print_config {
         print!("{}", preset(name)?);
         return Ok(());
     }
-    let finish = run_session(&args)?;
+    let finish = run_session(&args, cluster)?;
     match finish.ending {
         Ending::Stopped {
             reason: StopReason::Signal,
             ..
-        } => std::process::exit(INTERRUPTED_EXIT_CODE),
+        } => Err(Interrupted.into()),
         _ => Ok(()),
     }
 }
 
-fn run_session(args: &OptimizeArgs) -> anyhow::Result<Finish> {
+fn run_session(args: &OptimizeArgs, cluster: Option<&Cluster>) -> anyhow::Result<Finish> {
     let plan = Plan::from_args(
         &args.run,
         args.out.as_deref(),
@@ -70,7 +68,7 @@ fn run_session(args: &OptimizeArgs) -> anyhow::Result<Finish> {
         &|_, _| PathBuf::new(),
         stop_flag(),
     )?;
-    let open = plan.open()?;
+    let open = plan.open(cluster)?;
     let (mut driver, mut dir, mut events) = plan.start(&open)?;
     let runner = driver.runner();
     let mut progress = Progress::new(runner.config().generations, runner.generation(), args.quiet);

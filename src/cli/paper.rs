@@ -29,7 +29,8 @@ pub struct PaperArgs {
     /// Seed of every optimisation run.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Evaluation threads (0 = all cores); results do not depend on it.
+    /// Evaluation threads (0 = all cores; with --distributed, per rank, and 0 is 1);
+    /// results do not depend on it.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
     /// Random roads of the Monte Carlo [default: 1000, or 20 with --quick].
@@ -42,10 +43,14 @@ pub struct PaperArgs {
     /// No progress output (as for `mfde optimize`); the closing summary is printed.
     #[arg(long)]
     pub quiet: bool,
+    /// Run the five optimisations on the other ranks of an MPI job, as `mfde optimize
+    /// --distributed mpi` does; the analysis after them runs on rank 0.
+    #[arg(long, value_enum, value_name = "KIND")]
+    pub distributed: Option<crate::distributed::Distributed>,
 }
 
 /// Runs `mfde paper`.
-pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
+pub fn run(args: &PaperArgs, cluster: Option<&crate::distributed::Cluster>) -> anyhow::Result<()> {
     let started = Instant::now();
     let (population, generations, default_roads) = if args.quick {
         (16, 10, 20)
@@ -67,7 +72,7 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
                 presets.len()
             );
         }
-        optimize(args, name, population, generations)?;
+        optimize(args, name, population, generations, cluster)?;
     }
     if !args.quiet {
         println!("re-evaluating the literature points, Monte Carlo on {roads} roads, double bump");
@@ -99,8 +104,14 @@ fn optimize(
     preset: &str,
     population: usize,
     generations: usize,
+    cluster: Option<&crate::distributed::Cluster>,
 ) -> anyhow::Result<()> {
     let out = args.out.join(preset);
+    // One MPI rank per core: "all cores" on every rank would oversubscribe each node.
+    let threads = match (cluster, args.threads) {
+        (Some(_), 0) => 1,
+        (_, threads) => threads,
+    };
     let mut argv: Vec<String> = [
         "mfde",
         "optimize",
@@ -113,7 +124,7 @@ fn optimize(
         "--seed",
         &args.seed.to_string(),
         "--threads",
-        &args.threads.to_string(),
+        &threads.to_string(),
     ]
     .map(String::from)
     .to_vec();
@@ -126,9 +137,12 @@ fn optimize(
     if args.quiet {
         argv.push("--quiet".to_owned());
     }
+    if cluster.is_some() {
+        argv.extend(["--distributed".to_owned(), "mpi".to_owned()]);
+    }
     let cli = Cli::try_parse_from(&argv)?;
     let Command::Optimize(optimize_args) = cli.command else {
         unreachable!("the command line starts with `optimize`");
     };
-    super::optimize::run(optimize_args)
+    super::optimize::run(optimize_args, cluster)
 }

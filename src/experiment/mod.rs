@@ -1,15 +1,17 @@
 //! Optimising any FMI 2.0 Co-Simulation FMU: experiment configurations and presets
 //! ([`config`], [`presets`]), the FMU-backed problem ([`fmu_problem`]) with its
 //! scenarios ([`scenarios`]), statistics over them ([`statistic`]) and output
-//! constraints ([`constraint`]), evaluation in
-//! threads ([`pool`]) or child processes ([`isolate`]), measured references for
-//! calibration objectives ([`reference`]), the run directory ([`run_dir`])
+//! constraints ([`constraint`]), evaluation in threads ([`pool`]), child processes
+//! ([`isolate`]) or, with the `mpi` feature, MPI ranks (`distributed`), measured
+//! references for calibration objectives ([`reference`]), the run directory ([`run_dir`])
 //! with its typed result tables ([`table`]) and event stream ([`events`]), the
 //! trade-off point ([`tradeoff`]), plots ([`plots`]) and atomic file writing
 //! ([`output`]). Nothing here knows the paper; that is [`crate::paper`].
 
 pub mod config;
 pub mod constraint;
+#[cfg(feature = "mpi")]
+pub mod distributed;
 pub mod events;
 pub mod fmu_problem;
 pub mod isolate;
