@@ -140,8 +140,11 @@ mod tests {
             assert_eq!(config.optimizer.generations, 240, "{name}");
             assert_eq!(config.design.len(), 7, "{name}");
             let (expected, first) = match name {
-                "paper-5obj" => (5, "peak_acc_seat"),
-                "comfort-holding" => (3, "awk_seat"),
+                "paper-5obj"
+                | "paper-5obj-robust"
+                | "paper-5obj-robust-q95"
+                | "paper-5obj-robust-constrained" => (5, "peak_acc_seat"),
+                "comfort-holding" | "comfort-holding-robust" => (3, "awk_seat"),
                 _ => (2, "peak_acc_seat"),
             };
             assert_eq!(config.objective.len(), expected, "{name}");

@@ -176,14 +176,14 @@ mod tests {
     #[test]
     fn statistics_match_numpy() {
         // numpy: a = [3, 1, 4, 1, 5]; a.mean() = 2.8, a.std(ddof=1) = 1.7888543819998317,
-        // np.quantile(a, 0.95) = 4.8, np.quantile(a, 0.3) = 1.2.
+        // np.quantile(a, 0.95) = 4.8, np.quantile(a, 0.3) = 1.4.
         let a = [3.0, 1.0, 4.0, 1.0, 5.0];
         assert_eq!(Statistic::Mean.of(&a), 2.8);
         assert!((Statistic::Sd.of(&a) - 1.788_854_381_999_831_7).abs() < 1e-15);
         let k2 = Statistic::MeanPlusKSd { k: 2.0 }.of(&a);
         assert!((k2 - (2.8 + 2.0 * 1.788_854_381_999_831_7)).abs() < 1e-14);
         assert!((Statistic::Quantile { q: 0.95 }.of(&a) - 4.8).abs() < 1e-15);
-        assert!((Statistic::Quantile { q: 0.3 }.of(&a) - 1.2).abs() < 1e-15);
+        assert!((Statistic::Quantile { q: 0.3 }.of(&a) - 1.4).abs() < 1e-15);
         assert_eq!(Statistic::Max.of(&a), 5.0);
         assert_eq!(Statistic::Min.of(&a), 1.0);
     }

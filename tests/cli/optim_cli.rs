@@ -228,13 +228,17 @@ fn a_constrained_problem_runs_end_to_end_and_reports_feasible_designs() {
         String::from_utf8_lossy(&output.stderr)
     );
     let osy = Benchmark::by_name("osy").unwrap();
-    let (_, rows) = read_csv(&out.join("front.csv"));
-    let first: Vec<&Vec<String>> = rows.iter().filter(|r| r[8] == "0").collect();
+    let (header, rows) = read_csv(&out.join("front.csv"));
+    let column = |name: &str| header.iter().position(|h| h == name).expect(name);
+    let (rank, violation) = (column("rank"), column("violation"));
+    assert_eq!(violation, 8, "after x1..x6, f1, f2");
+    let first: Vec<&Vec<String>> = rows.iter().filter(|r| r[rank] == "0").collect();
     assert!(!first.is_empty());
     for row in first {
         let x: Vec<f64> = row[..6].iter().map(|v| v.parse().unwrap()).collect();
         let g = osy.evaluation(&x).constraints;
         assert!(g.iter().all(|v| *v <= 0.0), "{x:?} violates {g:?}");
+        assert_eq!(row[violation], "0.0", "the file says feasible too");
     }
     let suite = dir.path().join("suite");
     let output = mfde(&[
