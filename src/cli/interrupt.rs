@@ -1,4 +1,5 @@
-//! Ctrl-C as a request to stop: the first SIGINT (and, in the `mpi` build, SIGTERM)
+//! Ctrl-C as a request to stop: the first SIGINT or SIGTERM (a batch scheduler's time
+//! limit, mpirun passing on a kill)
 //! raises a flag that the run loop reads between generations, so the current
 //! generation finishes and the results and a checkpoint are written; a second one ends
 //! the process at once with exit code 130 (128 + SIGINT, the shell convention).

@@ -373,6 +373,16 @@ fn failing_evaluations_are_counted_and_the_run_finishes() {
 
 #[test]
 fn ctrl_c_writes_results_and_a_checkpoint_and_exits_130() {
+    stop_signal_writes_results_and_a_checkpoint_and_exits_130("-INT");
+}
+
+/// A batch scheduler's time limit (SIGTERM) stops a run as Ctrl-C does.
+#[test]
+fn sigterm_writes_results_and_a_checkpoint_and_exits_130() {
+    stop_signal_writes_results_and_a_checkpoint_and_exits_130("-TERM");
+}
+
+fn stop_signal_writes_results_and_a_checkpoint_and_exits_130(signal: &str) {
     let dir = tempfile::tempdir().expect("temp dir");
     let out = dir.path().join("run");
     let mut child = mfde()
@@ -394,7 +404,7 @@ fn ctrl_c_writes_results_and_a_checkpoint_and_exits_130() {
         );
     }
     let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([signal, &child.id().to_string()])
         .status()
         .expect("kill");
     assert!(killed.success());
