@@ -3,7 +3,7 @@
 //! scenarios ([`scenarios`]), statistics over them ([`statistic`]) and output
 //! constraints ([`constraint`]), evaluation in threads ([`pool`]), child processes
 //! ([`isolate`]) or, with the `mpi` feature, MPI ranks (`distributed`), measured
-//! references for calibration objectives ([`reference`]), the run directory ([`run_dir`])
+//! references for calibration objectives ([`reference`](mod@reference)), the run directory ([`run_dir`])
 //! with its typed result tables ([`table`]) and event stream ([`events`]), the
 //! trade-off point ([`tradeoff`]), plots ([`plots`]) and atomic file writing
 //! ([`output`]). Nothing here knows the paper; that is [`crate::paper`].
