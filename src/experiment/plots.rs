@@ -123,11 +123,13 @@ pub struct LinePanel {
 }
 
 /// An axis label: the name with its unit in brackets (the unit comes from the problem,
-/// an FMU's model description); without a unit, the name alone.
+/// an FMU's model description); without a unit, or with the dimensionless unit `1`, the
+/// name alone.
 pub fn axis_label(name: &str, unit: Option<&str>) -> String {
     match unit {
-        Some(unit) => format!("{name} [{unit}]"),
-        None => name.to_owned(),
+        // Dimensionless: the unit "1" says nothing on an axis.
+        Some(unit) if unit != "1" => format!("{name} [{unit}]"),
+        _ => name.to_owned(),
     }
 }
 
@@ -650,5 +652,6 @@ mod tests {
             axis_label("peak_acc_seat", Some("m/s2")),
             "peak_acc_seat [m/s2]"
         );
+        assert_eq!(axis_label("dtl_rms_1", Some("1")), "dtl_rms_1");
     }
 }

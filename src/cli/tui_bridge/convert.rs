@@ -24,8 +24,11 @@ use mfde::paper::literature::LiteraturePoint as PublishedPoint;
 /// (from the problem: an FMU's model description; none for a benchmark), and the
 /// literature designs.
 pub fn problem_info(problem: &dyn Problem, literature: Vec<LiteraturePoint>) -> ProblemInfo {
-    let quantity =
-        |name: String, unit: Option<String>| Quantity::new(name, unit.unwrap_or_default());
+    // A dimensionless quantity's unit "1" (SI, and the model description's) is shown as
+    // none: "dtl_rms_1 0.12", not "dtl_rms_1 (1) 0.12 1".
+    let quantity = |name: String, unit: Option<String>| {
+        Quantity::new(name, unit.filter(|u| u != "1").unwrap_or_default())
+    };
     let objectives = problem
         .objective_names()
         .into_iter()
@@ -365,7 +368,7 @@ mod tests {
                 self.0.evaluate_batch(xs)
             }
             fn objective_units(&self) -> Vec<Option<String>> {
-                vec![Some("m".to_owned()), None]
+                vec![Some("m".to_owned()), Some("1".to_owned())]
             }
             fn variable_units(&self) -> Vec<Option<String>> {
                 let mut units = vec![None; 10];
@@ -376,7 +379,11 @@ mod tests {
         let zdt4 = WithUnits(Benchmark::by_name("zdt4").expect("zdt4"));
         let info = problem_info(&zdt4, Vec::new());
         assert_eq!(info.objectives[0].label(), "f1 (m)");
-        assert_eq!(info.objectives[1].label(), "f2");
+        assert_eq!(
+            info.objectives[1].label(),
+            "f2",
+            "dimensionless: no unit shown"
+        );
         assert_eq!(info.variables[1].quantity.label(), "x2 (N/m)");
         assert_eq!(info.variables.len(), 10);
         assert_eq!(
