@@ -120,6 +120,9 @@ pub struct LinePanel {
     pub y_label: String,
     /// The curves.
     pub series: Vec<LineSeriesData>,
+    /// For a categorical horizontal axis: the name of category `k` at `x = k + 1`, shown
+    /// as the tick label there and no tick label between; empty for a numeric axis.
+    pub x_categories: Vec<String>,
 }
 
 /// An axis label: the name with its unit in brackets (the unit comes from the problem,
@@ -278,6 +281,7 @@ pub fn history_plot_svg(title: &str, history: &[HistoryPoint]) -> Result<String,
                     .filter_map(|h| pick(h).map(|v| (h.generation as f64, v)))
                     .collect(),
             }],
+            x_categories: Vec::new(),
         })
         .collect();
     render(title, (900, 900), |root| {
@@ -405,6 +409,7 @@ fn draw_scatter(area: &Area<'_>, panel: &ScatterPanel) -> DrawResult {
         (&panel.title, 21),
         45,
         (&panel.x_label, &panel.y_label),
+        &[],
         points,
     )?;
     for layer in &panel.layers {
@@ -431,6 +436,7 @@ fn framed_chart<'a, 'b, P>(
     (caption, caption_size): (&str, u32),
     x_label_area: u32,
     (x_label, y_label): (&str, &str),
+    x_categories: &[String],
     points: impl Fn() -> P,
 ) -> Result<Chart<'a, SVGBackend<'b>>, String>
 where
@@ -445,11 +451,29 @@ where
         .y_label_area_size(70)
         .build_cartesian_2d(x_range.0..x_range.1, y_range.0..y_range.1)
         .map_err(|e| e.to_string())?;
+    // A categorical axis labels the whole numbers with their category and leaves the
+    // ticks between blank.
+    let category = |x: &f64| -> String {
+        let k = x.round();
+        if (x - k).abs() < 1e-9 && k >= 1.0 {
+            x_categories
+                .get(k as usize - 1)
+                .cloned()
+                .unwrap_or_default()
+        } else {
+            String::new()
+        }
+    };
+    let x_tick: &dyn Fn(&f64) -> String = if x_categories.is_empty() {
+        &tick_label
+    } else {
+        &category
+    };
     chart
         .configure_mesh()
         .x_desc(x_label)
         .y_desc(y_label)
-        .x_label_formatter(&tick_label)
+        .x_label_formatter(x_tick)
         .y_label_formatter(&tick_label)
         .label_style(("sans-serif", 15))
         .axis_desc_style(("sans-serif", 17))
@@ -539,6 +563,7 @@ fn draw_lines(area: &Area<'_>, panel: &LinePanel) -> DrawResult {
         (&title, 20),
         40,
         (&panel.x_label, &panel.y_label),
+        &panel.x_categories,
         points,
     )?;
     for series in &panel.series {
@@ -643,6 +668,36 @@ mod tests {
         assert_eq!(tick_label(&0.0125), "0.0125");
         assert_eq!(tick_label(&-2.5), "-2.5");
         assert_eq!(tick_label(&123456.0), "123456");
+    }
+
+    #[test]
+    fn a_categorical_axis_names_its_categories_and_no_ticks_between() {
+        let panel = LinePanel {
+            title: "categories".to_owned(),
+            x_label: "objective".to_owned(),
+            y_label: "ratio".to_owned(),
+            series: vec![LineSeriesData {
+                legend: "a".to_owned(),
+                color: PALETTE[0],
+                points: vec![(1.0, 1.0), (2.0, 1.2), (3.0, 0.9)],
+            }],
+            x_categories: ["peak_acc_seat", "peak_v_1", "peak_d_2"]
+                .map(String::from)
+                .to_vec(),
+        };
+        let svg = line_svg(&panel, (600, 400)).expect("renders");
+        // The texts of the SVG's elements.
+        let texts: Vec<&str> = svg
+            .split('>')
+            .filter_map(|part| part.split('<').next())
+            .map(str::trim)
+            .collect();
+        for name in &panel.x_categories {
+            assert!(texts.contains(&name.as_str()), "{name} is a tick label");
+        }
+        for between in ["1.5", "2.5"] {
+            assert!(!texts.contains(&between), "no tick label {between}");
+        }
     }
 
     #[test]

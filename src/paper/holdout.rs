@@ -699,11 +699,7 @@ pub fn holdout_svg(report: &HoldoutReport<'_>) -> Result<String, PlotError> {
             points: means,
         });
     }
-    let objectives: Vec<String> = PAPER_OBJECTIVES
-        .iter()
-        .enumerate()
-        .map(|(k, o)| format!("{} {o}", k + 1))
-        .collect();
+    let objectives: Vec<String> = PAPER_OBJECTIVES.iter().map(|o| (*o).to_owned()).collect();
     let panel = LinePanel {
         title: format!(
             "Hold-out roads {}..={}: mean (line) and 5-95 % range (bars), relative to {}'s mean",
@@ -711,9 +707,10 @@ pub fn holdout_svg(report: &HoldoutReport<'_>) -> Result<String, PlotError> {
             report.result.road_seeds().end(),
             designs.first().map_or("", String::as_str)
         ),
-        x_label: format!("objective: {}", objectives.join(", ")),
+        x_label: "objective".to_owned(),
         y_label: "value / first design's mean".to_owned(),
         series,
+        x_categories: objectives,
     };
     plots::line_svg(&panel, (1100, 650))
 }

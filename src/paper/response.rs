@@ -328,6 +328,7 @@ pub fn response_svg(response: &Response) -> Result<String, PlotError> {
         x_label: "time [s]".to_owned(),
         y_label: plots::axis_label(SIGNALS[0], response.units[0].as_deref()),
         series,
+        x_categories: Vec::new(),
     };
     plots::line_svg(&panel, (1000, 550))
 }
