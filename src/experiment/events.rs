@@ -41,7 +41,7 @@ use anyhow::Context;
 use serde::Serialize;
 
 use crate::optim::observer::{Observer, ObserverError, RunView};
-use crate::optim::problem::in_user_sense;
+use crate::optim::problem::negate_maximized;
 
 /// One evaluation.
 #[derive(Serialize)]
@@ -112,6 +112,7 @@ impl Observer for EventStream {
         if view.seen_before_resume() {
             return Ok(ControlFlow::Continue(()));
         }
+        let maximized = view.problem.maximized();
         for (index, individual) in view.evaluated.iter().enumerate() {
             self.line(&EvaluationEvent {
                 event: "evaluation",
@@ -120,7 +121,7 @@ impl Observer for EventStream {
                 x: &individual.x,
                 objectives: individual
                     .objectives()
-                    .map(|f| in_user_sense(view.problem, f)),
+                    .map(|f| negate_maximized(&maximized, f)),
                 error: individual
                     .evaluation
                     .as_ref()

@@ -222,18 +222,24 @@ impl FmuProblem {
     /// objectives and constraint values; one result per design, in order.
     pub fn evaluate_designs(&self, xs: &[Vec<f64>]) -> Vec<Result<Evaluation, EvalError>> {
         let scenarios = &self.spec.scenarios.scenarios;
-        let jobs: Vec<Vec<f64>> = xs
-            .iter()
-            .flat_map(|x| {
-                scenarios.iter().map(move |s| {
-                    let mut job = Vec::with_capacity(x.len() + s.values.len());
-                    job.extend_from_slice(x);
-                    job.extend_from_slice(&s.values);
-                    job
+        // Without scenario parameters (one scenario that sets nothing) a design is its
+        // own job: no copy of the batch.
+        let results = if self.spec.scenarios.parameters.is_empty() {
+            self.evaluator.evaluate(xs)
+        } else {
+            let jobs: Vec<Vec<f64>> = xs
+                .iter()
+                .flat_map(|x| {
+                    scenarios.iter().map(move |s| {
+                        let mut job = Vec::with_capacity(x.len() + s.values.len());
+                        job.extend_from_slice(x);
+                        job.extend_from_slice(&s.values);
+                        job
+                    })
                 })
-            })
-            .collect();
-        let results = self.evaluator.evaluate(&jobs);
+                .collect();
+            self.evaluator.evaluate(&jobs)
+        };
         let per_design = scenarios.len();
         if let Some(records) = &self.scenario_records {
             let mut records = records.lock().unwrap_or_else(|p| p.into_inner());

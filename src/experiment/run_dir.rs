@@ -54,7 +54,7 @@ use super::tradeoff::{Tradeoff, tradeoff_point};
 use crate::optim::fuzzy::{FuzzyState, INPUT_SETS};
 use crate::optim::observer::{Finish, GenerationSnapshot, Observer, ObserverError, RunView};
 use crate::optim::population::{Feasibility, Individual, feasibility, first_front};
-use crate::optim::problem::{Problem, in_user_sense};
+use crate::optim::problem::{Problem, in_user_sense, negate_maximized};
 use crate::optim::run::{Checkpoint, RunConfig};
 
 /// File names inside a run directory.
@@ -371,11 +371,12 @@ impl<'a> RunDirectory<'a> {
         let row = HistoryRow::of(snapshot, self.elapsed_before);
         self.history_points.push(row.point());
         self.history.push(row)?;
+        let maximized = view.problem.maximized();
         for (index, individual) in view.population.iter().enumerate() {
             self.population.push(PopulationRow {
                 generation: snapshot.generation,
                 individual: index,
-                member: MemberCells::of(individual, view.problem),
+                member: MemberCells::of(individual, view.problem, &maximized),
             })?;
         }
         Ok(())
@@ -603,8 +604,9 @@ pub fn front_plot(
     }
     let units = problem.objective_units();
     let label = |k: usize| axis_label(&names[k], units.get(k).and_then(Option::as_deref));
+    let maximized = problem.maximized();
     let plane = |f: &[f64]| {
-        let f = in_user_sense(problem, f);
+        let f = negate_maximized(&maximized, f);
         (f[0], f[1])
     };
     let (mut first, mut dominated) = (Vec::new(), Vec::new());
@@ -665,11 +667,12 @@ struct MemberCells {
 }
 
 impl MemberCells {
-    fn of(individual: &Individual, problem: &dyn Problem) -> MemberCells {
+    /// `maximized`: the problem's [`Problem::maximized`], asked once per table.
+    fn of(individual: &Individual, problem: &dyn Problem, maximized: &[bool]) -> MemberCells {
         MemberCells {
             x: individual.x.iter().map(|&v| Num(v)).collect(),
             objectives: match individual.objectives() {
-                Some(f) => in_user_sense(problem, f)
+                Some(f) => negate_maximized(maximized, f)
                     .into_iter()
                     .map(|v| Cell(Some(v)))
                     .collect(),
@@ -697,7 +700,10 @@ pub fn write_front(
     problem: &dyn Problem,
     population: &[Individual],
 ) -> anyhow::Result<()> {
-    let rows = population.iter().map(|i| MemberCells::of(i, problem));
+    let maximized = problem.maximized();
+    let rows = population
+        .iter()
+        .map(|i| MemberCells::of(i, problem, &maximized));
     write_table(path, &individual_header(problem), rows)
 }
 
