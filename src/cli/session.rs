@@ -59,7 +59,7 @@ pub struct RunArgs {
     /// Algorithm: mfde (faithful), mfde-plus (improved), mfde-hv (hypervolume survival),
     /// nsga2, gde3 [default: the configuration's; mfde-hv, the best on the benchmarks,
     /// for --problem and configurations that name none; the paper presets use mfde]. Over
-    /// a configuration, its MFDE options (cr, mutation, diversity, repair) carry over to
+    /// a configuration, its MFDE options (cr, diversity, repair, mutation) carry over to
     /// the MFDE variants and are left out, with a note, for nsga2 and gde3.
     #[arg(long)]
     pub algorithm: Option<String>,
@@ -253,7 +253,7 @@ impl Plan {
                 let chosen = algorithm_by_name(algorithm)?;
                 o.algorithm = algorithm.clone();
                 // The rule for --algorithm over a configuration: the configuration's MFDE
-                // options (cr, mutation, diversity, repair) carry over to every MFDE
+                // options (cr, diversity, repair, mutation) carry over to every MFDE
                 // variant, and are dropped, with a note, for an algorithm without them.
                 let takes_mfde_options = matches!(
                     chosen,
@@ -261,26 +261,13 @@ impl Plan {
                         | AlgorithmConfig::MfdePlus(_)
                         | AlgorithmConfig::MfdeHv(_)
                 );
-                let given = [
-                    ("cr", o.cr.is_some()),
-                    ("mutation", o.mutation.is_some()),
-                    ("diversity", o.diversity.is_some()),
-                    ("repair", o.repair.is_some()),
-                ];
-                let dropped: Vec<&str> = given
-                    .iter()
-                    .filter(|(_, set)| *set)
-                    .map(|(name, _)| *name)
-                    .collect();
+                let dropped = o.mfde_options_given();
                 if !takes_mfde_options && !dropped.is_empty() {
                     eprintln!(
                         "note: --algorithm {algorithm} does not use the configuration's MFDE options ({}); they are left out",
                         dropped.join(", ")
                     );
-                    o.cr = None;
-                    o.mutation = None;
-                    o.diversity = None;
-                    o.repair = None;
+                    o.clear_mfde_options();
                 }
             }
             o.population = args.population.unwrap_or(o.population);

@@ -843,19 +843,37 @@ impl ExperimentConfig {
 
     fn refuse_mfde_options(&self) -> Result<(), ConfigError> {
         let o = &self.optimizer;
-        let given = [
-            ("cr", o.cr.is_some()),
-            ("diversity", o.diversity.is_some()),
-            ("repair", o.repair.is_some()),
-            ("mutation", o.mutation.is_some()),
-        ];
-        match given.iter().find(|(_, set)| *set) {
-            Some((option, _)) => Err(ConfigError::NotForAlgorithm {
+        match o.mfde_options_given().first() {
+            Some(option) => Err(ConfigError::NotForAlgorithm {
                 option,
                 algorithm: o.algorithm.clone(),
             }),
             None => Ok(()),
         }
+    }
+}
+
+impl OptimizerSection {
+    /// The MFDE-only options (`cr`, `diversity`, `repair`, `mutation`) this section
+    /// sets, in that order.
+    pub fn mfde_options_given(&self) -> Vec<&'static str> {
+        [
+            ("cr", self.cr.is_some()),
+            ("diversity", self.diversity.is_some()),
+            ("repair", self.repair.is_some()),
+            ("mutation", self.mutation.is_some()),
+        ]
+        .into_iter()
+        .filter_map(|(name, set)| set.then_some(name))
+        .collect()
+    }
+
+    /// Removes every MFDE-only option.
+    pub fn clear_mfde_options(&mut self) {
+        self.cr = None;
+        self.diversity = None;
+        self.repair = None;
+        self.mutation = None;
     }
 }
 

@@ -10,13 +10,13 @@ use std::process::{Command, Output, Stdio};
 
 use serde_json::Value;
 
-fn mfde() -> Command {
+pub(super) fn mfde() -> Command {
     let mut command = Command::new(env!("CARGO_BIN_EXE_mfde"));
     command.env("MFDE_FMU", common::vehicle_fmu());
     command
 }
 
-fn run_ok(args: &[&str]) -> Output {
+pub(super) fn run_ok(args: &[&str]) -> Output {
     let output = mfde().args(args).output().expect("mfde runs");
     assert!(
         output.status.success(),
@@ -34,16 +34,16 @@ fn small_run(preset: &str, out: &Path, extra: &[&str]) -> Output {
     run_ok(&args)
 }
 
-fn read(path: impl AsRef<Path>) -> String {
+pub(super) fn read(path: impl AsRef<Path>) -> String {
     let path = path.as_ref();
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-fn json(path: impl AsRef<Path>) -> Value {
+pub(super) fn json(path: impl AsRef<Path>) -> Value {
     serde_json::from_str(&read(path)).expect("valid JSON")
 }
 
-fn csv_table(path: impl AsRef<Path>) -> (Vec<String>, Vec<Vec<String>>) {
+pub(super) fn csv_table(path: impl AsRef<Path>) -> (Vec<String>, Vec<Vec<String>>) {
     common::read_csv_table(path.as_ref())
 }
 

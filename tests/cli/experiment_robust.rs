@@ -3,37 +3,10 @@
 //! constraints, `evaluations.csv` against the front, and maximised objectives shown in
 //! the user's sense.
 
-use mfde_test_support as common;
-
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-use serde_json::Value;
-
-fn mfde() -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_mfde"));
-    command.env("MFDE_FMU", common::vehicle_fmu());
-    command
-}
-
-fn run_ok(args: &[&str]) -> Output {
-    let output = mfde().args(args).output().expect("mfde runs");
-    assert!(
-        output.status.success(),
-        "mfde {args:?} failed: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    output
-}
-
-fn read(path: impl AsRef<Path>) -> String {
-    let path = path.as_ref();
-    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
-fn json(path: impl AsRef<Path>) -> Value {
-    serde_json::from_str(&read(path)).expect("valid JSON")
-}
+use super::experiment_optimize::{csv_table, json, mfde, read, run_ok};
 
 /// The constrained robust preset, shortened: 4 roads instead of 16.
 fn short_config(dir: &Path) -> std::path::PathBuf {
@@ -128,11 +101,6 @@ fn a_resumed_robust_run_ends_as_the_uninterrupted_one() {
     );
 }
 
-/// Parses a CSV written by mfde into its header and rows of cells.
-fn table(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    common::read_csv_table(path)
-}
-
 #[test]
 fn front_values_are_the_statistics_of_the_per_scenario_values() {
     let dir = tempfile::tempdir().expect("temp dir");
@@ -159,8 +127,8 @@ fn front_values_are_the_statistics_of_the_per_scenario_values() {
         "--out",
         out.to_str().expect("utf-8"),
     ]);
-    let (front_header, front) = table(&out.join("front.csv"));
-    let (eval_header, evaluations) = table(&out.join("evaluations.csv"));
+    let (front_header, front) = csv_table(out.join("front.csv"));
+    let (eval_header, evaluations) = csv_table(out.join("evaluations.csv"));
     let column = |header: &[String], name: &str| {
         header
             .iter()
@@ -251,7 +219,7 @@ fn another_algorithm_over_a_preset_takes_or_drops_its_mfde_options() {
     let (nsga2, note) = run("nsga2");
     assert!(
         note.contains(
-            "does not use the configuration's MFDE options (cr, mutation, diversity, repair)"
+            "does not use the configuration's MFDE options (cr, diversity, repair, mutation)"
         ),
         "{note}"
     );
@@ -274,14 +242,14 @@ fn constrained_fronts_hold_feasible_designs_and_the_violation_is_written() {
     let out = dir.path().join("run");
     robust_run(&config, &out, &[]);
     for file in ["front.csv", "population.csv"] {
-        let (header, _) = table(&out.join(file));
+        let (header, _) = csv_table(out.join(file));
         let at = header
             .iter()
             .position(|h| h == "violation")
             .expect("violation");
         assert_eq!(header[at + 1], "rank", "{file}: violation before rank");
     }
-    let (header, rows) = table(&out.join("front.csv"));
+    let (header, rows) = csv_table(out.join("front.csv"));
     let (violation, rank) = (
         header
             .iter()
@@ -337,7 +305,7 @@ fn a_run_without_a_feasible_design_says_so_and_shows_the_least_violating() {
     let tradeoff = json(out.join("tradeoff.json"));
     assert_eq!(tradeoff["feasible"], false);
     let least = tradeoff["violation"].as_f64().expect("violation");
-    let (header, rows) = table(&out.join("population.csv"));
+    let (header, rows) = csv_table(out.join("population.csv"));
     let at = header
         .iter()
         .position(|h| h == "violation")
