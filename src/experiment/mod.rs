@@ -10,6 +10,7 @@
 
 pub mod config;
 pub mod constraint;
+pub mod decide;
 #[cfg(feature = "mpi")]
 pub mod distributed;
 pub mod events;
