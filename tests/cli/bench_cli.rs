@@ -25,28 +25,38 @@ fn positive(report: &Value, pointer: &str) -> f64 {
     number
 }
 
-#[test]
-fn quick_bench_writes_every_figure() {
+/// `mfde bench --quick` and `extra` arguments into a fresh directory; the printed
+/// table, the parsed bench.json and the directory.
+fn quick_bench(extra: &[&str]) -> (String, Value, tempfile::TempDir) {
     let out = tempfile::tempdir().unwrap();
     let output = Command::new(env!("CARGO_BIN_EXE_mfde"))
         .args(["bench", "--quick", "--fmu"])
         .arg(vehicle_fmu())
         .arg("--out")
         .arg(out.path())
+        .args(extra)
         .output()
         .unwrap();
     assert!(
         output.status.success(),
-        "mfde bench --quick failed: {}",
+        "mfde bench --quick {extra:?} failed: {}",
         String::from_utf8_lossy(&output.stderr)
     );
-    let table = String::from_utf8_lossy(&output.stdout);
+    let table = String::from_utf8_lossy(&output.stdout).into_owned();
     assert!(
         table.contains("| figure | mfde |"),
         "no table printed: {table}"
     );
     let json = std::fs::read_to_string(out.path().join("bench.json")).unwrap();
-    let report: Value = serde_json::from_str(&json).unwrap();
+    (table, serde_json::from_str(&json).unwrap(), out)
+}
+
+/// The evaluations of a `--quick` paper run: 80 designs x (1 + 10 generations).
+const QUICK_PAPER_EVALUATIONS: f64 = 880.0;
+
+#[test]
+fn quick_bench_writes_every_figure() {
+    let (table, report, out) = quick_bench(&[]);
     for pointer in [
         "/evaluation/c_abi_ms/median",
         "/evaluation/direct_ms/median",
@@ -55,6 +65,9 @@ fn quick_bench_writes_every_figure() {
         "/paper_run/wall_seconds/median",
         "/paper_run/cpu_seconds/median",
         "/paper_run/peak_rss_mb",
+        "/paper_one_thread/wall_seconds/median",
+        "/paper_one_thread/cpu_seconds/median",
+        "/master/replay_seconds/median",
         "/monte_carlo/wall_seconds/median",
         "/monte_carlo/cpu_seconds/median",
         "/monte_carlo/peak_rss_mb",
@@ -64,7 +77,20 @@ fn quick_bench_writes_every_figure() {
     ] {
         positive(&report, pointer);
     }
-    assert_eq!(positive(&report, "/paper_run/evaluations"), 19_280.0);
+    for run in ["paper_run", "paper_one_thread", "master"] {
+        assert_eq!(
+            positive(&report, &format!("/{run}/evaluations")),
+            QUICK_PAPER_EVALUATIONS,
+            "{run}"
+        );
+    }
+    // The difference of two timings on a shared machine: finite, of either sign.
+    let master = report.pointer("/master/us_per_evaluation/median").unwrap();
+    assert!(master.as_f64().is_some_and(f64::is_finite), "{master}");
+    assert!(
+        table.contains("the master's cost per evaluation"),
+        "{table}"
+    );
     assert_eq!(positive(&report, "/monte_carlo/evaluations"), 18_000.0);
     let overhead = report
         .pointer("/evaluation/c_abi_overhead_percent")
@@ -74,10 +100,45 @@ fn quick_bench_writes_every_figure() {
         "overhead {overhead}"
     );
     assert!(report["peers"].is_null(), "peers ran without --peers");
+    assert!(report["pipelines"].is_null(), "pymoo ran without --peers");
     let markdown = std::fs::read_to_string(out.path().join("bench.md")).unwrap();
     assert_eq!(
         markdown.trim_end(),
         table.trim_end(),
         "bench.md is the printed table"
     );
+}
+
+/// With `--peers`, the pymoo + fmpy pipeline runs in full at the bench's budget, serial
+/// and on a pool of as many processes as mfde has threads, beside mfde's own runs. Needs
+/// python3 with fmpy and pymoo (tests/requirements.txt); fails without them.
+#[test]
+fn bench_with_peers_runs_the_whole_pymoo_pipeline() {
+    let (table, report, _out) = quick_bench(&["--peers"]);
+    let threads = positive(&report, "/throughput/threads");
+    for (pipeline, processes) in [("serial", 1.0), ("pool", threads)] {
+        let at = |field: &str| format!("/pipelines/{pipeline}/{field}");
+        assert_eq!(
+            positive(&report, &at("evaluations")),
+            QUICK_PAPER_EVALUATIONS,
+            "{pipeline}: the peer runs the same budget as mfde"
+        );
+        assert_eq!(positive(&report, &at("processes")), processes);
+        positive(&report, &at("wall_seconds/median"));
+        let pymoo = report
+            .pointer(&at("versions/pymoo"))
+            .and_then(Value::as_str);
+        assert_eq!(pymoo, Some("0.6.2"), "{pipeline}: {report:#}");
+    }
+    positive(&report, "/peers/fmpy_fmu2slave/seconds_per_evaluation");
+    let row = table
+        .lines()
+        .find(|l| l.contains("vs pymoo NSGA-II + fmpy, serial"))
+        .unwrap_or_else(|| panic!("no pipeline row: {table}"));
+    let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+    let ratio: f64 = cells[4]
+        .strip_suffix('x')
+        .and_then(|r| r.parse().ok())
+        .unwrap_or_else(|| panic!("no peer / mfde ratio in {row}"));
+    assert!(ratio > 0.0, "{row}");
 }

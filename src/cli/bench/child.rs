@@ -52,21 +52,63 @@ pub fn run_mfde(mfde_binary: &Path, arguments: &[String]) -> Result<ChildRun, Be
     })
 }
 
-/// (c) `mfde optimize --preset paper-5obj`, `config.repetitions` times.
-pub fn paper_run(config: &BenchConfig, scratch: &Path) -> Result<CommandFigures, BenchError> {
-    let arguments = |k: usize| {
-        vec![
-            "optimize".to_owned(),
-            "--preset".to_owned(),
-            "paper-5obj".to_owned(),
-            "--quiet".to_owned(),
-            "--fmu".to_owned(),
-            config.fmu.display().to_string(),
-            "--out".to_owned(),
-            scratch.join(format!("paper-{k}")).display().to_string(),
+/// (c) `mfde optimize --preset paper-5obj` as a child process, on a given number of
+/// threads; `--quick` runs 10 generations instead of 240.
+pub struct PaperRun {
+    fmu: String,
+    generations: Option<usize>,
+}
+
+impl PaperRun {
+    pub fn new(config: &BenchConfig) -> PaperRun {
+        PaperRun {
+            fmu: config.fmu.display().to_string(),
+            generations: config.quick.then_some(QUICK_GENERATIONS),
+        }
+    }
+
+    /// Generations after the initial population (the preset's 240 unless `--quick`).
+    pub fn generations(&self) -> usize {
+        self.generations.unwrap_or(PAPER_GENERATIONS)
+    }
+
+    /// Evaluations of one run: 80 designs x (1 + generations).
+    pub fn evaluations(&self) -> usize {
+        PAPER_POPULATION * (1 + self.generations())
+    }
+
+    /// The command line of one run on `threads` threads writing to `out`.
+    pub fn arguments(&self, threads: usize, out: &Path) -> Vec<String> {
+        let mut arguments: Vec<String> = [
+            "optimize",
+            "--preset",
+            "paper-5obj",
+            "--quiet",
+            "--threads",
+            &threads.to_string(),
+            "--fmu",
+            &self.fmu,
+            "--out",
+            &out.display().to_string(),
         ]
-    };
-    repeated(config, PAPER_EVALUATIONS, arguments)
+        .map(str::to_owned)
+        .to_vec();
+        if let Some(generations) = self.generations {
+            arguments.extend(["--generations".to_owned(), generations.to_string()]);
+        }
+        arguments
+    }
+}
+
+/// The figures of `runs` of the command `arguments`, each doing `evaluations`.
+pub fn figures(arguments: &[String], evaluations: usize, runs: &[ChildRun]) -> CommandFigures {
+    CommandFigures {
+        command: format!("mfde {}", arguments.join(" ")),
+        evaluations,
+        wall_seconds: Measured::from_samples(runs.iter().map(|r| r.wall_seconds).collect()),
+        cpu_seconds: Measured::from_samples(runs.iter().map(|r| r.cpu_seconds).collect()),
+        peak_rss_mb: runs.iter().map(|r| r.peak_rss_kb).max().unwrap_or(0) as f64 / 1024.0,
+    }
 }
 
 /// (d) `mfde montecarlo` over the 18 literature designs x 1000 roads,
@@ -97,7 +139,10 @@ pub fn monte_carlo(config: &BenchConfig, scratch: &Path) -> Result<CommandFigure
 }
 
 /// The paper's five-objective run: 80 designs x (1 initial + 240) generations.
-pub const PAPER_EVALUATIONS: usize = 80 * 241;
+pub const PAPER_POPULATION: usize = 80;
+pub const PAPER_GENERATIONS: usize = 240;
+/// Generations of a `--quick` paper run.
+const QUICK_GENERATIONS: usize = 10;
 /// Roads and designs of the Monte Carlo check.
 pub const MONTE_CARLO_ROADS: usize = 1000;
 pub const MONTE_CARLO_DESIGNS: usize = 18;
@@ -111,11 +156,5 @@ fn repeated(
     for k in 0..config.repetitions.max(1) {
         runs.push(run_mfde(&config.mfde_binary, &arguments(k))?);
     }
-    Ok(CommandFigures {
-        command: format!("mfde {}", arguments(0).join(" ")),
-        evaluations,
-        wall_seconds: Measured::from_samples(runs.iter().map(|r| r.wall_seconds).collect()),
-        cpu_seconds: Measured::from_samples(runs.iter().map(|r| r.cpu_seconds).collect()),
-        peak_rss_mb: runs.iter().map(|r| r.peak_rss_kb).max().unwrap_or(0) as f64 / 1024.0,
-    })
+    Ok(figures(&arguments(0), evaluations, &runs))
 }

@@ -5,14 +5,16 @@
 //! [`evaluation`] times one 5 s evaluation through the importer's C ABI and as a direct
 //! Rust call, [`throughput`] counts evaluations per second through the experiment's
 //! pool, [`child`] runs whole `mfde` commands in child processes for their wall time,
-//! CPU time and peak memory, [`memory`] reads those, [`peers`] runs the scripts in
-//! `benches/peers/`, [`machine`] records where it all ran, [`timing`] takes medians,
-//! and [`report`] holds the results and renders the table of `bench.md`.
+//! CPU time and peak memory, [`memory`] reads those, [`master`] takes the evaluations'
+//! own time out of a whole run, [`peers`] runs the scripts in `benches/peers/`,
+//! [`machine`] records where it all ran, [`timing`] takes medians, and [`report`] holds
+//! the results and renders the table of `bench.md`.
 
 pub mod child;
 pub mod command;
 pub mod evaluation;
 pub mod machine;
+pub mod master;
 pub mod memory;
 pub mod peers;
 pub mod report;
@@ -21,9 +23,11 @@ pub mod timing;
 
 use evaluation::{AbiEvaluator, DirectEvaluator, check_agreement, design};
 use mfde::fmi::Fmu;
-use report::{BenchReport, EvaluationFigures, Settings};
+use report::{
+    BenchReport, CommandFigures, EvaluationFigures, MasterFigures, PipelineFigures, Settings,
+};
 use std::hint::black_box;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 use timing::Measured;
 
@@ -77,6 +81,19 @@ pub enum BenchError {
         command: String,
         marker: &'static str,
     },
+    #[error("--peers: {0}")]
+    PeersUnavailable(String),
+    #[error("cannot read the recorded run {path}: {reason}")]
+    Recorded { path: String, reason: String },
+    #[error(
+        "replaying the recorded run gave other objectives at evaluation {index}: {replayed:?} \
+         instead of {recorded:?}; the run and the bench used different FMUs or settings"
+    )]
+    ReplayDiffers {
+        index: usize,
+        replayed: [f64; 5],
+        recorded: [f64; 5],
+    },
     #[error("the peer script {script} printed no valid JSON ({reason}); its output:\n{output}")]
     PeerOutput {
         script: String,
@@ -125,28 +142,23 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport, BenchError> {
         command: "a temporary directory for the child runs".to_owned(),
         source,
     })?;
-    eprintln!("(c) the paper's five-objective run, in a child process ...");
-    let paper_run = child::paper_run(config, scratch.path())?;
-    eprintln!(
-        "    {:.2} s wall, {:.2} s CPU, peak RSS {:.1} MB",
-        paper_run.wall_seconds.median, paper_run.cpu_seconds.median, paper_run.peak_rss_mb
-    );
+    if config.peers_dir.is_some() {
+        peers::availability().map_err(BenchError::PeersUnavailable)?;
+    }
+    let paper = paper_runs(config, &fmu, throughput.threads, scratch.path())?;
     eprintln!("(d) the Monte Carlo, in a child process ...");
     let monte_carlo = child::monte_carlo(config, scratch.path())?;
-    let (peers, peers_skipped) = match &config.peers_dir {
-        None => (None, None),
-        Some(dir) => match peers::availability() {
-            Err(reason) => (None, Some(reason)),
-            Ok(()) => {
-                eprintln!("peers: fmpy simulate_fmu, fmpy FMU2Slave, pymoo NSGA-II ...");
-                let budget = peers::PeerBudget {
-                    repetitions,
-                    simulate_evaluations: if config.quick { 2 } else { 5 },
-                    slave_evaluations: n,
-                };
-                (Some(peers::run_all(dir, &config.fmu, budget)?), None)
-            }
-        },
+    let peers = match &config.peers_dir {
+        None => None,
+        Some(dir) => {
+            eprintln!("peers: fmpy simulate_fmu, fmpy FMU2Slave ...");
+            let budget = peers::PeerBudget {
+                repetitions,
+                simulate_evaluations: if config.quick { 2 } else { 5 },
+                slave_evaluations: n,
+            };
+            Some(peers::run_all(dir, &config.fmu, budget)?)
+        }
     };
     Ok(BenchReport {
         machine,
@@ -158,11 +170,107 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport, BenchError> {
         },
         evaluation,
         throughput,
-        paper_run,
+        paper_one_thread: paper.one_thread,
+        paper_run: paper.all_threads,
+        master: paper.master,
         monte_carlo,
         bench_peak_rss_mb: memory::peak_rss_kb().map_or(f64::NAN, |kb| kb as f64 / 1024.0),
         peers,
-        peers_skipped,
+        pipelines: paper.pipelines,
+    })
+}
+
+/// What [`paper_runs`] measured.
+struct PaperFigures {
+    one_thread: CommandFigures,
+    all_threads: CommandFigures,
+    master: MasterFigures,
+    pipelines: Option<PipelineFigures>,
+}
+
+/// (c), (e) and peer (iii), interleaved repetition by repetition so that a slow phase of
+/// a shared machine hits all alike: the paper run on one thread, the replay of its
+/// evaluations alone, the run on `threads` threads, then (with `--peers`) the pymoo +
+/// fmpy pipeline serial and on a pool of `threads` processes, all on the same budget.
+fn paper_runs(
+    config: &BenchConfig,
+    fmu: &Fmu,
+    threads: usize,
+    scratch: &Path,
+) -> Result<PaperFigures, BenchError> {
+    let paper = child::PaperRun::new(config);
+    let with_peers = if config.peers_dir.is_some() {
+        ", pymoo + fmpy"
+    } else {
+        ""
+    };
+    eprintln!(
+        "(c) the paper's five-objective run on 1 and {threads} threads{with_peers}; \
+         (e) its evaluations replayed alone ..."
+    );
+    let recorded = master::record(config, &paper, scratch)?;
+    let evaluations = recorded.designs.len();
+    if evaluations != paper.evaluations() {
+        return Err(BenchError::Recorded {
+            path: scratch.join("recorded").display().to_string(),
+            reason: format!(
+                "{evaluations} evaluations recorded where the run makes {}",
+                paper.evaluations()
+            ),
+        });
+    }
+    let (mut one, mut all, mut replays, mut costs) = (vec![], vec![], vec![], vec![]);
+    let (mut serial, mut pool) = (vec![], vec![]);
+    for k in 0..config.repetitions {
+        let out = scratch.join(format!("paper-1-{k}"));
+        let run = child::run_mfde(&config.mfde_binary, &paper.arguments(1, &out))?;
+        let replay = master::replay(fmu, &recorded)?;
+        costs.push(master::cost_per_evaluation_us(&run, replay, evaluations));
+        replays.push(replay);
+        one.push(run);
+        let out = scratch.join(format!("paper-{threads}-{k}"));
+        all.push(child::run_mfde(
+            &config.mfde_binary,
+            &paper.arguments(threads, &out),
+        )?);
+        if let Some(dir) = &config.peers_dir {
+            let seed = 1 + k as u64;
+            let generations = paper.generations();
+            serial.push(peers::pipeline(dir, &config.fmu, 1, generations, seed)?);
+            pool.push(peers::pipeline(
+                dir,
+                &config.fmu,
+                threads,
+                generations,
+                seed,
+            )?);
+        }
+    }
+    let shown = scratch.join("paper");
+    let figures = |threads: usize, runs: &[child::ChildRun]| {
+        child::figures(&paper.arguments(threads, &shown), evaluations, runs)
+    };
+    let (one_thread, all_threads) = (figures(1, &one), figures(threads, &all));
+    let master = MasterFigures {
+        evaluations,
+        replay_seconds: Measured::from_samples(replays),
+        us_per_evaluation: Measured::from_samples(costs),
+    };
+    eprintln!(
+        "    {:.2} s wall on 1 thread, {:.2} s on {threads}; the master costs {:.1} us per evaluation",
+        one_thread.wall_seconds.median,
+        all_threads.wall_seconds.median,
+        master.us_per_evaluation.median
+    );
+    let pipelines = config.peers_dir.as_ref().map(|_| PipelineFigures {
+        serial: peers::PipelineFigure::from_runs(&serial),
+        pool: peers::PipelineFigure::from_runs(&pool),
+    });
+    Ok(PaperFigures {
+        one_thread,
+        all_threads,
+        master,
+        pipelines,
     })
 }
 

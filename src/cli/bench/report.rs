@@ -3,7 +3,7 @@
 //! and the ratio peer / mfde (above 1: mfde is faster).
 
 use super::machine::Machine;
-use super::peers::PeerFigures;
+use super::peers::{PeerFigures, PipelineFigure};
 use super::timing::Measured;
 use serde::Serialize;
 use std::fmt::Write;
@@ -15,15 +15,36 @@ pub struct BenchReport {
     pub settings: Settings,
     pub evaluation: EvaluationFigures,
     pub throughput: ThroughputFigures,
+    /// (c) The paper run on one thread.
+    pub paper_one_thread: CommandFigures,
+    /// (c) The paper run on all threads (`throughput.threads`).
     pub paper_run: CommandFigures,
+    /// (e) The master's cost per evaluation of the one-thread paper run.
+    pub master: MasterFigures,
     pub monte_carlo: CommandFigures,
     /// Peak RSS of the `mfde bench` process itself (the evaluations of (a) and (b)), MB.
     pub bench_peak_rss_mb: f64,
-    /// `None` without `--peers`, or when python3 with fmpy and pymoo is missing.
+    /// Peers (i) and (ii); `None` without `--peers`.
     pub peers: Option<PeerFigures>,
-    /// Why the peers did not run, if they did not.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub peers_skipped: Option<String>,
+    /// Peer (iii), the whole pymoo + fmpy paper run; `None` without `--peers`.
+    pub pipelines: Option<PipelineFigures>,
+}
+
+/// (e) The one-thread paper run's wall time minus its evaluations replayed alone.
+#[derive(Clone, Debug, Serialize)]
+pub struct MasterFigures {
+    pub evaluations: usize,
+    /// The replay of the run's evaluations through the C ABI, s.
+    pub replay_seconds: Measured,
+    /// (run wall - replay) / evaluations, per repetition, µs.
+    pub us_per_evaluation: Measured,
+}
+
+/// Peer (iii): the whole paper run in pymoo + fmpy, serial and on a process pool.
+#[derive(Clone, Debug, Serialize)]
+pub struct PipelineFigures {
+    pub serial: PipelineFigure,
+    pub pool: PipelineFigure,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -101,9 +122,6 @@ impl BenchReport {
                 row.figure, row.mfde, row.peer, row.ratio, row.target
             );
         }
-        if let Some(reason) = &self.peers_skipped {
-            let _ = writeln!(text, "\npeers not run: {reason}");
-        }
         text
     }
 
@@ -113,7 +131,10 @@ impl BenchReport {
         let all_threads_ms = 1e3 / self.throughput.all_threads_per_second.median;
         let slave_ms = peers.map(|p| p.fmpy_fmu2slave.seconds_per_evaluation * 1e3);
         let simulate_ms = peers.map(|p| p.fmpy_simulate_fmu.seconds_per_evaluation * 1e3);
-        let pymoo_paper = peers.and_then(|p| p.pymoo_nsga2.paper_run_seconds_extrapolated);
+        let pipelines = self.pipelines.as_ref();
+        let serial = pipelines.map(|p| p.serial.wall_seconds.median);
+        let pool = pipelines.map(|p| p.pool.wall_seconds.median);
+        let threads = self.throughput.threads;
         let monte_carlo_slave = slave_ms.map(|ms| ms * 1e-3 * self.monte_carlo.evaluations as f64);
         let mb = |v: f64| format!("{v:.1} MB");
         vec![
@@ -175,14 +196,41 @@ impl BenchReport {
             ),
             compared(
                 &format!(
-                    "paper run, {} evaluations (wall) vs pymoo NSGA-II extrapolated",
-                    self.paper_run.evaluations
+                    "paper run, {} evaluations, 1 thread (wall) vs pymoo NSGA-II + fmpy, serial",
+                    self.paper_one_thread.evaluations
+                ),
+                self.paper_one_thread.wall_seconds.median,
+                serial,
+                seconds,
+                "<= 1.3 s, >= 2x",
+            ),
+            compared(
+                &format!(
+                    "paper run, {threads} threads (wall) vs pymoo NSGA-II + fmpy, {threads}-process pool"
                 ),
                 self.paper_run.wall_seconds.median,
-                pymoo_paper,
+                pool,
                 seconds,
-                "<= 3 s (goal 1 s)",
+                "<= 0.8 s",
             ),
+            compared(
+                &format!("paper run, {threads} threads (wall) vs pymoo NSGA-II + fmpy, serial"),
+                self.paper_run.wall_seconds.median,
+                serial,
+                seconds,
+                ">= 3.5x",
+            ),
+            Row {
+                figure: format!(
+                    "the master's cost per evaluation: 1-thread paper run minus its {} evaluations replayed alone ({})",
+                    self.master.evaluations,
+                    seconds(self.master.replay_seconds.median)
+                ),
+                mfde: format!("{:.1} µs", self.master.us_per_evaluation.median),
+                peer: String::new(),
+                ratio: String::new(),
+                target: "<= 5 µs",
+            },
             compared(
                 &format!(
                     "Monte Carlo, {} evaluations (wall) vs FMU2Slave 1-core median x N (no waiting)",
@@ -194,9 +242,12 @@ impl BenchReport {
                 "",
             ),
             Row {
-                figure: "CPU time (user + system): paper run / Monte Carlo".to_owned(),
+                figure: format!(
+                    "CPU time (user + system): paper run on 1 / {threads} threads / Monte Carlo"
+                ),
                 mfde: format!(
-                    "{} / {}",
+                    "{} / {} / {}",
+                    seconds(self.paper_one_thread.cpu_seconds.median),
                     seconds(self.paper_run.cpu_seconds.median),
                     seconds(self.monte_carlo.cpu_seconds.median)
                 ),
