@@ -68,6 +68,7 @@ fn quick_bench_writes_every_figure() {
         "/paper_one_thread/wall_seconds/median",
         "/paper_one_thread/cpu_seconds/median",
         "/master/replay_seconds/median",
+        "/master/replay_cpu_seconds/median",
         "/monte_carlo/wall_seconds/median",
         "/monte_carlo/cpu_seconds/median",
         "/monte_carlo/peak_rss_mb",
@@ -85,8 +86,13 @@ fn quick_bench_writes_every_figure() {
         );
     }
     // The difference of two timings on a shared machine: finite, of either sign.
-    let master = report.pointer("/master/us_per_evaluation/median").unwrap();
-    assert!(master.as_f64().is_some_and(f64::is_finite), "{master}");
+    for figure in ["us_per_evaluation", "cpu_us_per_evaluation"] {
+        let master = report.pointer(&format!("/master/{figure}/median")).unwrap();
+        assert!(
+            master.as_f64().is_some_and(f64::is_finite),
+            "{figure}: {master}"
+        );
+    }
     assert!(
         table.contains("the master's cost per evaluation"),
         "{table}"

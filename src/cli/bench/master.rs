@@ -8,10 +8,13 @@
 //! around them ([`AbiEvaluator`]: reset, setup, set, initialise, one step, get), checking
 //! that every replayed objective equals the run's bit for bit, so that the two timings
 //! are of the same work. The difference over the number of evaluations is the master's
-//! cost per evaluation.
+//! cost per evaluation, in wall time and in CPU time; on a loaded machine the wall times
+//! include waiting for a core, and the CPU times (the child's user + system time against
+//! the replay's) are the steadier figure.
 
 use super::child::{ChildRun, PaperRun};
 use super::evaluation::{AbiEvaluator, DESIGN_VARIABLES, OBJECTIVES};
+use super::memory::cpu_seconds;
 use super::{BenchConfig, BenchError};
 use mfde::fmi::Fmu;
 use std::path::Path;
@@ -88,15 +91,27 @@ fn read_evaluations(path: &Path) -> Result<RecordedRun, BenchError> {
     Ok(run)
 }
 
-/// The replay's wall time, s: every recorded design through the C ABI, one instance.
-pub fn replay(fmu: &Fmu, run: &RecordedRun) -> Result<f64, BenchError> {
+/// The time of one replay.
+#[derive(Clone, Copy, Debug)]
+pub struct Replay {
+    pub wall_seconds: f64,
+    /// This process's user + system time during the replay (it runs nothing else).
+    pub cpu_seconds: f64,
+}
+
+/// Every recorded design through the C ABI, one instance, timed.
+pub fn replay(fmu: &Fmu, run: &RecordedRun) -> Result<Replay, BenchError> {
     let mut evaluator = AbiEvaluator::new(fmu)?;
     let mut replayed = Vec::with_capacity(run.designs.len());
-    let start = Instant::now();
+    let cpu = || cpu_seconds().unwrap_or(f64::NAN);
+    let (start, cpu_start) = (Instant::now(), cpu());
     for design in &run.designs {
         replayed.push(evaluator.evaluate(design)?);
     }
-    let seconds = start.elapsed().as_secs_f64();
+    let timed = Replay {
+        wall_seconds: start.elapsed().as_secs_f64(),
+        cpu_seconds: cpu() - cpu_start,
+    };
     for (index, (got, want)) in replayed.iter().zip(&run.objectives).enumerate() {
         if got.map(f64::to_bits) != want.map(f64::to_bits) {
             return Err(BenchError::ReplayDiffers {
@@ -106,12 +121,16 @@ pub fn replay(fmu: &Fmu, run: &RecordedRun) -> Result<f64, BenchError> {
             });
         }
     }
-    Ok(seconds)
+    Ok(timed)
 }
 
-/// The master's cost per evaluation of one repetition, µs.
-pub fn cost_per_evaluation_us(run: &ChildRun, replay_seconds: f64, evaluations: usize) -> f64 {
-    (run.wall_seconds - replay_seconds) / evaluations as f64 * 1e6
+/// The master's cost per evaluation of one repetition, µs: `(wall, cpu)`.
+pub fn cost_per_evaluation_us(run: &ChildRun, replay: &Replay, evaluations: usize) -> (f64, f64) {
+    let per = |run: f64, replay: f64| (run - replay) / evaluations as f64 * 1e6;
+    (
+        per(run.wall_seconds, replay.wall_seconds),
+        per(run.cpu_seconds, replay.cpu_seconds),
+    )
 }
 
 #[cfg(test)]
@@ -157,6 +176,14 @@ mod tests {
             cpu_seconds: 2.9,
             peak_rss_kb: 1,
         };
-        assert!((cost_per_evaluation_us(&run, 2.0, 100_000) - 10.0).abs() < 1e-9);
+        let replay = Replay {
+            wall_seconds: 2.0,
+            cpu_seconds: 2.4,
+        };
+        let (wall, cpu) = cost_per_evaluation_us(&run, &replay, 100_000);
+        assert!(
+            (wall - 10.0).abs() < 1e-9 && (cpu - 5.0).abs() < 1e-9,
+            "{wall} {cpu}"
+        );
     }
 }

@@ -219,14 +219,18 @@ fn paper_runs(
             ),
         });
     }
-    let (mut one, mut all, mut replays, mut costs) = (vec![], vec![], vec![], vec![]);
+    let (mut one, mut all) = (vec![], vec![]);
+    let (mut replays, mut replays_cpu, mut costs, mut costs_cpu) = (vec![], vec![], vec![], vec![]);
     let (mut serial, mut pool) = (vec![], vec![]);
     for k in 0..config.repetitions {
         let out = scratch.join(format!("paper-1-{k}"));
         let run = child::run_mfde(&config.mfde_binary, &paper.arguments(1, &out))?;
         let replay = master::replay(fmu, &recorded)?;
-        costs.push(master::cost_per_evaluation_us(&run, replay, evaluations));
-        replays.push(replay);
+        let (cost, cost_cpu) = master::cost_per_evaluation_us(&run, &replay, evaluations);
+        costs.push(cost);
+        costs_cpu.push(cost_cpu);
+        replays.push(replay.wall_seconds);
+        replays_cpu.push(replay.cpu_seconds);
         one.push(run);
         let out = scratch.join(format!("paper-{threads}-{k}"));
         all.push(child::run_mfde(
@@ -254,13 +258,17 @@ fn paper_runs(
     let master = MasterFigures {
         evaluations,
         replay_seconds: Measured::from_samples(replays),
+        replay_cpu_seconds: Measured::from_samples(replays_cpu),
         us_per_evaluation: Measured::from_samples(costs),
+        cpu_us_per_evaluation: Measured::from_samples(costs_cpu),
     };
     eprintln!(
-        "    {:.2} s wall on 1 thread, {:.2} s on {threads}; the master costs {:.1} us per evaluation",
+        "    {:.2} s wall on 1 thread, {:.2} s on {threads}; the master costs {:.1} us \
+         (wall) or {:.1} us (CPU) per evaluation",
         one_thread.wall_seconds.median,
         all_threads.wall_seconds.median,
-        master.us_per_evaluation.median
+        master.us_per_evaluation.median,
+        master.cpu_us_per_evaluation.median
     );
     let pipelines = config.peers_dir.as_ref().map(|_| PipelineFigures {
         serial: peers::PipelineFigure::from_runs(&serial),

@@ -34,10 +34,14 @@ pub struct BenchReport {
 #[derive(Clone, Debug, Serialize)]
 pub struct MasterFigures {
     pub evaluations: usize,
-    /// The replay of the run's evaluations through the C ABI, s.
+    /// The replay of the run's evaluations through the C ABI, wall and CPU, s.
     pub replay_seconds: Measured,
-    /// (run wall - replay) / evaluations, per repetition, µs.
+    pub replay_cpu_seconds: Measured,
+    /// (run wall - replay wall) / evaluations, per repetition, µs.
     pub us_per_evaluation: Measured,
+    /// (run CPU - replay CPU) / evaluations, per repetition, µs: the steadier figure on
+    /// a loaded machine.
+    pub cpu_us_per_evaluation: Measured,
 }
 
 /// Peer (iii): the whole paper run in pymoo + fmpy, serial and on a process pool.
@@ -222,11 +226,16 @@ impl BenchReport {
             ),
             Row {
                 figure: format!(
-                    "the master's cost per evaluation: 1-thread paper run minus its {} evaluations replayed alone ({})",
+                    "the master's cost per evaluation, wall / CPU: 1-thread paper run minus its \
+                     {} evaluations replayed alone ({} / {})",
                     self.master.evaluations,
-                    seconds(self.master.replay_seconds.median)
+                    seconds(self.master.replay_seconds.median),
+                    seconds(self.master.replay_cpu_seconds.median)
                 ),
-                mfde: format!("{:.1} µs", self.master.us_per_evaluation.median),
+                mfde: format!(
+                    "{:.1} / {:.1} µs",
+                    self.master.us_per_evaluation.median, self.master.cpu_us_per_evaluation.median
+                ),
                 peer: String::new(),
                 ratio: String::new(),
                 target: "<= 5 µs",
