@@ -47,6 +47,10 @@ const GRID_SNAP: f64 = 1e-7;
 const FRACTION_BITS: i32 = 40;
 /// How many fractional discretisations are kept.
 const FRACTION_CACHE: usize = 4;
+/// How many discretisations of other parameter sets are kept besides the current one,
+/// the least recently used dropped first (about 20 KiB each, under 1 MiB in all): a Monte Carlo runs
+/// every design on one road before the next, so each instance cycles through the designs.
+pub(crate) const DYNAMICS_KEPT: usize = 31;
 /// Upper limit of the grid index. The index of a time is computed as
 /// `(time - start_time) / h_internal`, with a relative rounding error of about 1e-16:
 /// at 1e8 steps that is 1e-8 steps, still ten times below [`GRID_SNAP`], so a
@@ -465,6 +469,8 @@ fn grid_position(p: &Parameters, start_time: f64, time: f64) -> (u64, u64) {
 pub struct Simulator {
     road: RoadCache,
     dynamics: Dynamics,
+    /// Discretisations of earlier parameter sets, most recently used last.
+    kept: Vec<Dynamics>,
     run: SimState,
     /// Inputs of the grid points of one step on an external road (reused buffer).
     external_inputs: Vec<RoadInput>,
@@ -505,16 +511,31 @@ impl Simulator {
         Simulator {
             road: RoadCache::default(),
             dynamics: Dynamics::new(&params),
+            kept: Vec::new(),
             run: state_at_rest(&params, 0.0),
             external_inputs: Vec::new(),
         }
     }
 
+    /// Makes `p`'s discretisation the current one: the current one if its key matches,
+    /// else a kept one (the same bits: a discretisation is a function of its key), else a
+    /// new one. The one it replaces is kept.
     fn prepare_dynamics(&mut self, p: &Parameters) -> Result<(), ModelError> {
-        if self.dynamics.key != p.dynamics_key() {
-            check_rates(p)?;
-            self.dynamics = Dynamics::new(p);
+        let key = p.dynamics_key();
+        if self.dynamics.key == key {
+            return Ok(());
         }
+        let next = match self.kept.iter().position(|d| d.key == key) {
+            Some(index) => self.kept.remove(index),
+            None => {
+                check_rates(p)?;
+                Dynamics::new(p)
+            }
+        };
+        if self.kept.len() >= DYNAMICS_KEPT {
+            self.kept.remove(0);
+        }
+        self.kept.push(std::mem::replace(&mut self.dynamics, next));
         Ok(())
     }
 
@@ -560,6 +581,7 @@ impl Simulator {
             dynamics,
             run,
             external_inputs,
+            ..
         } = self;
         let end_time = run.time + h;
         check_grid_length(&run.params, run.start_time, end_time)?;
@@ -1347,6 +1369,48 @@ mod tests {
             sim.dynamics.fractional.is_empty(),
             "one ulp is a new design"
         );
+    }
+
+    #[test]
+    fn designs_met_before_are_kept_and_give_a_fresh_simulators_numbers() {
+        // A Monte Carlo cycles through its designs road by road: each design's
+        // discretisation is built once per instance, and reused bit for bit.
+        const STEPS: [f64; 2] = [0.0105, 5.0 - 0.0105];
+        let on_road = |i: usize, road_seed: i32| Parameters {
+            k_ss: 60_000.0 + 2_000.0 * i as f64,
+            road_seed,
+            ..Parameters::default()
+        };
+        let mut sim = Simulator::new();
+        for road_seed in 1..=2 {
+            for i in 0..DYNAMICS_KEPT {
+                let p = on_road(i, road_seed);
+                sim.initialize(&p, 0.0).expect("valid");
+                let reused = !sim.dynamics.fractional.is_empty();
+                assert_eq!(reused, road_seed == 2, "design {i} on road {road_seed}");
+                for h in STEPS {
+                    sim.do_step(h, &NO_INPUT).expect("valid step");
+                }
+                assert_eq!(bits(&sim), bits(&run_in_steps(&p, &STEPS)), "design {i}");
+            }
+        }
+        assert_eq!(
+            sim.kept.len(),
+            DYNAMICS_KEPT - 1,
+            "the current one is not kept twice"
+        );
+        // Two designs more: the kept ones are full, then the least recently used, design 0,
+        // is dropped.
+        for i in [DYNAMICS_KEPT, DYNAMICS_KEPT + 1] {
+            sim.initialize(&on_road(i, 1), 0.0).expect("valid");
+            assert_eq!(sim.kept.len(), DYNAMICS_KEPT, "kept at most");
+        }
+        sim.initialize(&on_road(0, 1), 0.0).expect("valid");
+        assert!(sim.dynamics.fractional.is_empty(), "design 0 was dropped");
+        for h in STEPS {
+            sim.do_step(h, &NO_INPUT).expect("valid step");
+        }
+        assert_eq!(bits(&sim), bits(&run_in_steps(&on_road(0, 1), &STEPS)));
     }
 
     #[test]
