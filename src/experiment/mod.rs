@@ -5,7 +5,8 @@
 //! ([`isolate`]) or, with the `mpi` feature, MPI ranks (`distributed`), measured
 //! references for calibration objectives ([`reference`](mod@reference)), the run directory ([`run_dir`])
 //! with its typed result tables ([`table`]) and event stream ([`events`]), the
-//! trade-off point ([`tradeoff`]), plots ([`plots`]) and atomic file writing
+//! trade-off point ([`tradeoff`]), the decision methods ([`decide`]) on a front read back
+//! from a run or a CSV file ([`front`]), plots ([`plots`]) and atomic file writing
 //! ([`output`]). Nothing here knows the paper; that is [`crate::paper`].
 
 pub mod config;
@@ -15,6 +16,7 @@ pub mod decide;
 pub mod distributed;
 pub mod events;
 pub mod fmu_problem;
+pub mod front;
 pub mod isolate;
 pub mod output;
 pub mod plots;
