@@ -6,6 +6,7 @@
 
 mod bench;
 mod bench_suite;
+mod decide;
 mod distributed;
 mod holdout;
 mod inspect;
@@ -50,6 +51,10 @@ pub enum Command {
     /// Measure mfde's speed on Vehicle5Dof (per evaluation, throughput, the paper run, the
     /// Monte Carlo, peak memory), optionally beside fmpy and pymoo; write bench.json/.md.
     Bench(bench::command::BenchArgs),
+    /// Choose one design of a run's feasible first front (or of a CSV front) by a
+    /// decision method: normalised-sum, asf, pseudo-weights, knee, compromise (see
+    /// docs/DECIDE.md); print it as a table or as JSON.
+    Decide(decide::DecideArgs),
     /// Drive designs (a CSV with a `point` column) over random roads 1..=N; write
     /// per-road extremes, summary statistics, pairwise dominance fractions and a figure.
     Montecarlo(montecarlo::MonteCarloArgs),
@@ -117,6 +122,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Optimize(args) => optimize::run(args, cluster),
         Command::BenchSuite(args) => bench_suite::run(args),
         Command::Bench(args) => bench::command::run(&args),
+        Command::Decide(args) => decide::run(&args),
         Command::Montecarlo(args) => montecarlo::run(&args, cluster),
         Command::Holdout(args) => holdout::run(&args),
         Command::Response(args) => response::run(&args),

@@ -5,6 +5,7 @@
 
 mod bench_cli;
 mod calibration;
+mod decide_cli;
 mod distributed_mpi;
 mod experiment_optimize;
 mod experiment_robust;
