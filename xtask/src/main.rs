@@ -9,7 +9,7 @@
 //!   `mfde tui` unchanged (e.g. `--seed 2`, `--preset paper-acc-v1`).
 //! - `cargo xtask test` packages the FMU, makes sure the Python test dependencies are
 //!   installed, then runs `cargo test --workspace`, the `mpi` feature's tests (`mpirun
-//!   -np 3`, needing Open MPI and libclang), the fmpy tests in `tests/python`, then
+//!   -np 3`, needing Open MPI and libclang), the fmpy and pymoo tests in `tests/python`, then
 //!   `cargo xtask valgrind`; a missing valgrind or mpirun fails the task (as a missing
 //!   FMU or fmpy fails the tests), it is never skipped.
 //! - `cargo xtask valgrind` runs `fmu/examples/valgrind_driver.rs` under memcheck against
@@ -188,7 +188,7 @@ fn without_debug_info(library: &Path, stripped: &Path) -> PathBuf {
 fn test() -> Result<()> {
     let fmu = package_fmu()?;
     println!("packaged {}", fmu.display());
-    if run("python3", &["-c", "import fmpy, pytest, pythonfmu, scipy"]).is_err() {
+    if run("python3", &["-c", "import fmpy, pymoo, pytest, pythonfmu, scipy"]).is_err() {
         run(
             "python3",
             &["-m", "pip", "install", "-r", "tests/requirements.txt"],
