@@ -286,9 +286,7 @@ fn settings_of(method: &Method, args: &DecideArgs) -> Ordered<Value> {
             set("p", p);
             set(
                 "weights",
-                weights
-                    .clone()
-                    .map_or(Value::from("equal"), |w| Value::from(w)),
+                weights.clone().map_or(Value::from("equal"), Value::from),
             );
         }
     }

@@ -188,7 +188,12 @@ fn without_debug_info(library: &Path, stripped: &Path) -> PathBuf {
 fn test() -> Result<()> {
     let fmu = package_fmu()?;
     println!("packaged {}", fmu.display());
-    if run("python3", &["-c", "import fmpy, pymoo, pytest, pythonfmu, scipy"]).is_err() {
+    if run(
+        "python3",
+        &["-c", "import fmpy, pymoo, pytest, pythonfmu, scipy"],
+    )
+    .is_err()
+    {
         run(
             "python3",
             &["-m", "pip", "install", "-r", "tests/requirements.txt"],
