@@ -160,23 +160,11 @@ fn a_csv_front_honours_maximised_objectives() {
     assert_eq!(decide_json(&front)["row"], 1, "both minimised");
 }
 
-/// Runs `mfde decide` with a backtrace asked for; it must fail with a message naming
-/// `needles` and no backtrace.
+/// `mfde decide ARGS` must fail naming `needles`, without a backtrace.
 fn refuse(args: &[&str], needles: &[&str]) {
-    let output = Command::new(env!("CARGO_BIN_EXE_mfde"))
-        .arg("decide")
-        .args(args)
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("the mfde binary runs");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(!output.status.success(), "mfde decide {args:?} should fail");
-    for needle in needles {
-        assert!(stderr.contains(needle), "{needle} in:\n{stderr}");
-    }
-    for symptom in ["panicked", "stack backtrace", "RUST_BACKTRACE"] {
-        assert!(!stderr.contains(symptom), "{symptom} in:\n{stderr}");
-    }
+    let mut command = Command::new(super::MFDE);
+    command.arg("decide").args(args);
+    super::assert_refused(command, needles);
 }
 
 #[test]

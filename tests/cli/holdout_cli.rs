@@ -189,28 +189,16 @@ fn assert_dominance_is_a_fraction(dominance: &[Row]) {
     }
 }
 
-/// Runs `mfde holdout` with a backtrace asked for; it must fail with a message naming
-/// `needles` and no backtrace.
+/// `mfde holdout ARGS` on the vehicle FMU must fail naming `needles`, without a
+/// backtrace.
 fn refuse(args: &[&str], needles: &[&str]) {
-    let output = Command::new(env!("CARGO_BIN_EXE_mfde"))
+    let mut command = Command::new(super::MFDE);
+    command
         .arg("holdout")
         .args(args)
         .arg("--fmu")
-        .arg(mfde_test_support::vehicle_fmu())
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("the mfde binary runs");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(
-        !output.status.success(),
-        "mfde holdout {args:?} should fail"
-    );
-    for needle in needles {
-        assert!(stderr.contains(needle), "{needle} in:\n{stderr}");
-    }
-    for symptom in ["panicked", "stack backtrace", "RUST_BACKTRACE"] {
-        assert!(!stderr.contains(symptom), "{symptom} in:\n{stderr}");
-    }
+        .arg(mfde_test_support::vehicle_fmu());
+    super::assert_refused(command, needles);
 }
 
 #[test]

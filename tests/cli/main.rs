@@ -32,3 +32,20 @@ pub fn mfde(args: &[&str]) -> Output {
         .output()
         .expect("run the mfde binary")
 }
+
+/// Runs `command` with a backtrace asked for; it must fail with a message naming every
+/// one of `needles`, and print no backtrace.
+pub fn assert_refused(mut command: Command, needles: &[&str]) {
+    let output = command
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .expect("the mfde binary runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success(), "{command:?} should fail");
+    for needle in needles {
+        assert!(stderr.contains(needle), "{needle} in:\n{stderr}");
+    }
+    for symptom in ["panicked", "stack backtrace", "RUST_BACKTRACE"] {
+        assert!(!stderr.contains(symptom), "{symptom} in:\n{stderr}");
+    }
+}
