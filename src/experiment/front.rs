@@ -207,6 +207,8 @@ impl Front {
     }
 
     /// `objectives` (minimisation sense) in the user's sense: maximised ones negated back.
+    /// The negation is its own inverse, so this also turns a vector given in the user's
+    /// sense (an ASF reference point) into the minimisation sense.
     pub fn in_user_sense(&self, objectives: &[f64]) -> Vec<f64> {
         let maximized: Vec<bool> = self.objectives.iter().map(|o| o.maximized).collect();
         negate_maximized(&maximized, objectives)
