@@ -9,9 +9,9 @@
 //!   `mfde tui` unchanged (e.g. `--seed 2`, `--preset paper-acc-v1`).
 //! - `cargo xtask test` packages the FMU, makes sure the Python test dependencies are
 //!   installed, then runs `cargo test --workspace`, the `mpi` feature's tests (`mpirun
-//!   -np 3`, needing Open MPI and libclang), the fmpy and pymoo tests in `tests/python`, then
-//!   `cargo xtask valgrind`; a missing valgrind or mpirun fails the task (as a missing
-//!   FMU or fmpy fails the tests), it is never skipped.
+//!   -np 3`, needing Open MPI and libclang), the fmpy and pymoo tests in `tests/python`,
+//!   then `cargo xtask valgrind`; a missing valgrind or mpirun fails the task (as a
+//!   missing FMU, fmpy or pymoo fails the tests), it is never skipped.
 //! - `cargo xtask valgrind` runs `fmu/examples/valgrind_driver.rs` under memcheck against
 //!   the `.so` extracted from the packaged FMU ([`valgrind`]).
 //!
