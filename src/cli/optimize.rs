@@ -13,13 +13,15 @@ use std::path::PathBuf;
 
 use clap::{ArgGroup, Args};
 
+use mfde::experiment::baseline::{BaselineRecord, summarize};
 use mfde::experiment::presets::preset;
+use mfde::experiment::run_dir::files;
 use mfde::optim::observer::{Ending, Finish, Observer, StopReason};
 
 use crate::distributed::Cluster;
 use crate::interrupt::{Interrupted, stop_flag};
 use crate::progress::Progress;
-use crate::session::{Plan, RunArgs};
+use crate::session::{Plan, RunArgs, Target};
 
 /// Arguments of `mfde optimize`.
 #[derive(Debug, Args)]
@@ -69,7 +71,9 @@ fn run_session(args: &OptimizeArgs, cluster: Option<&Cluster>) -> anyhow::Result
         stop_flag(),
     )?;
     let open = plan.open(cluster)?;
-    let (mut driver, mut dir, mut events) = plan.start(&open)?;
+    let baseline = plan.baseline(&open)?;
+    let target = Target::new(&open, baseline.as_ref());
+    let (mut driver, mut dir, mut events) = plan.start(&target)?;
     let runner = driver.runner();
     let mut progress = Progress::new(runner.config().generations, runner.generation(), args.quiet);
     let mut observers: Vec<&mut dyn Observer> = vec![&mut dir, &mut progress];
@@ -78,6 +82,18 @@ fn run_session(args: &OptimizeArgs, cluster: Option<&Cluster>) -> anyhow::Result
     }
     let finish = driver.run(&mut observers)?;
     report(&driver, &plan, &finish);
+    match &baseline {
+        // Its bounds are constraints too: the report on them replaces the warning.
+        Some(baseline) => {
+            report_improvements(
+                open.problem(),
+                baseline,
+                driver.runner().population(),
+                &plan.out,
+            );
+        }
+        None => report_feasibility(driver.runner(), &plan.out),
+    }
     Ok(finish)
 }
 
@@ -107,7 +123,47 @@ fn report(driver: &mfde::optim::driver::Driver<'_>, plan: &Plan, finish: &Finish
             finish.ending.name(),
         ),
     }
-    report_feasibility(driver.runner(), &plan.out);
+}
+
+/// What the run found against its `--improve-on` baseline: how many designs dominate
+/// it and the best gain per objective, or, if none does, the closest design.
+fn report_improvements(
+    problem: &dyn mfde::optim::problem::Problem,
+    baseline: &BaselineRecord,
+    population: &[mfde::optim::population::Individual],
+    out: &std::path::Path,
+) {
+    let (summary, _) = summarize(problem, baseline, population);
+    let listed = |pairs: &[(String, f64)], unit: &str| {
+        pairs
+            .iter()
+            .map(|(name, value)| format!("{name} {value:+.2}{unit}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let label = &baseline.label;
+    match &summary.closest {
+        None if summary.dominating > 0 => println!(
+            "{} designs dominate the baseline `{label}`; best gain per objective: {}; in {}",
+            summary.dominating,
+            listed(&summary.best_gain_percent, " %"),
+            out.join(files::IMPROVEMENTS).display()
+        ),
+        Some(closest) => println!(
+            "no design found dominates the baseline `{label}`. The closest{} falls short by epsilon = {:.6} (gain per objective: {}); it is in {}. Run longer, or improve on another design",
+            if closest.feasible {
+                ""
+            } else {
+                " (which breaks the configuration's constraints)"
+            },
+            closest.epsilon,
+            listed(&closest.gain_percent, " %"),
+            out.join(files::RUN).display()
+        ),
+        None => println!(
+            "no design was evaluated successfully, so none improves on the baseline `{label}`"
+        ),
+    }
 }
 
 /// Says plainly when no design meets every constraint, and which comes closest.

@@ -1,16 +1,19 @@
 //! What `mfde optimize` and `mfde tui` share: the command-line options of a run
 //! ([`RunArgs`]), and turning them into a problem, a runner (new or resumed from a
-//! checkpoint) and the observers every run has (the run directory, the event stream).
-//! Both commands then hand the runner to one [`Driver`].
+//! checkpoint) and the observers every run has (the run directory, the event stream);
+//! with `--improve-on`, the baseline design, evaluated first, and the problem restricted
+//! to the designs that dominate it ([`Target`]). Both commands then hand the runner to
+//! one [`Driver`].
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
-use anyhow::{Context, bail};
+use anyhow::{Context, anyhow, bail};
 use clap::{ArgGroup, Args};
 
+use mfde::experiment::baseline::{BaselineRecord, resolve_design};
 use mfde::experiment::config::{ConfigSource, DEFAULT_ALGORITHM, ExperimentConfig};
 use mfde::experiment::events::EventStream;
 use mfde::experiment::fmu_problem::FmuProblem;
@@ -23,11 +26,13 @@ use mfde::experiment::run_dir::{
 use mfde::fmi::Fmu;
 use mfde::optim::algorithms::AlgorithmConfig;
 use mfde::optim::driver::{Driver, DriverSettings};
+use mfde::optim::improve::{Baseline, Dominating};
 use mfde::optim::indicators::{hypervolume, igd};
 use mfde::optim::observer::RunView;
 use mfde::optim::problem::Problem;
 use mfde::optim::problems::Benchmark;
 use mfde::optim::run::{Checkpoint, RunConfig, Runner};
+use mfde::paper::literature::LITERATURE_CSV;
 
 use crate::distributed::{Cluster, Distributed, Timeouts};
 
@@ -105,6 +110,19 @@ pub struct RunArgs {
     /// the optimizer and writes every file; --threads is per rank [default: 1 per rank].
     #[arg(long, value_enum, value_name = "KIND")]
     pub distributed: Option<Distributed>,
+    /// Search only for designs that dominate DESIGN, evaluated first in the run's own
+    /// scenarios and statistics: a label (looked up in the literature table of the
+    /// vehicle's published designs, e.g. "F'", or in --designs), or every design
+    /// variable as name=value,... (e.g. x1=0.5,x2=0.1,... for zdt1). Its objective values
+    /// become upper bounds, added to the configuration's constraints; the run ends with
+    /// the designs that dominate it and their gain in % per objective, in
+    /// improvements.csv, or, if none does, the closest one (docs/DECIDE.md).
+    #[arg(long, value_name = "DESIGN")]
+    pub improve_on: Option<String>,
+    /// With --improve-on LABEL: the CSV to look the label up in (a `point` column of
+    /// labels and one column per design variable) instead of the literature table.
+    #[arg(long, value_name = "FILE", requires = "improve_on")]
+    pub designs: Option<PathBuf>,
 }
 
 /// The default configuration of a named algorithm, or an error listing the valid names.
@@ -183,6 +201,51 @@ pub struct Plan {
     pub per_scenario: bool,
     /// `--distributed`, with `--eval-timeout` as rank 0 applies it.
     pub distributed: Option<(Distributed, Timeouts)>,
+    /// The baseline of `--improve-on`, to be evaluated or as recorded.
+    pub baseline: BaselineSource,
+}
+
+/// Where a run's baseline comes from.
+pub enum BaselineSource {
+    /// No `--improve-on`.
+    None,
+    /// A new run's `--improve-on DESIGN`, with the designs table to look labels up in:
+    /// its text and its name.
+    Given {
+        design: String,
+        table: (String, String),
+    },
+    /// A resumed run's `baseline.json`.
+    Recorded(BaselineRecord),
+}
+
+impl BaselineSource {
+    /// `--improve-on` and `--designs` as given for a new run; the designs file is read
+    /// here, so that a missing one fails before anything is opened.
+    fn of_args(args: &RunArgs) -> anyhow::Result<BaselineSource> {
+        let Some(design) = &args.improve_on else {
+            return Ok(BaselineSource::None);
+        };
+        let table = match &args.designs {
+            Some(path) => (
+                std::fs::read_to_string(path).with_context(|| {
+                    format!(
+                        "cannot read the designs file {} (--designs)",
+                        path.display()
+                    )
+                })?,
+                path.display().to_string(),
+            ),
+            None => (
+                LITERATURE_CSV.to_owned(),
+                "the literature table (data/literature_points.csv)".to_owned(),
+            ),
+        };
+        Ok(BaselineSource::Given {
+            design: design.clone(),
+            table,
+        })
+    }
 }
 
 impl Plan {
@@ -299,6 +362,7 @@ impl Plan {
             isolate: isolation(args)?,
             per_scenario: args.per_scenario,
             distributed: distribution(args)?,
+            baseline: BaselineSource::of_args(args)?,
         })
     }
 
@@ -314,7 +378,17 @@ impl Plan {
                 "{flag} cannot change a resumed run (its results would no longer match the uninterrupted run); start a new run with --out instead"
             );
         }
+        if args.improve_on.is_some() {
+            bail!(
+                "--improve-on cannot be given with --resume: a resumed run keeps the baseline it started with ({} in its directory, if it had one); drop --improve-on, or start a new run with --out",
+                files::BASELINE
+            );
+        }
         let checkpoint = RunDirectory::load_checkpoint(dir)?;
+        let baseline = match BaselineRecord::read(&dir.join(files::BASELINE))? {
+            Some(record) => BaselineSource::Recorded(record),
+            None => BaselineSource::None,
+        };
         let (source, every) = if checkpoint.problem.starts_with("fmu:") {
             let path = dir.join(files::CONFIG);
             let text = std::fs::read_to_string(&path)
@@ -346,6 +420,7 @@ impl Plan {
             isolate: isolation(args)?,
             per_scenario: args.per_scenario || RunDirectory::has_scenario_values(dir)?,
             distributed: distribution(args)?,
+            baseline,
         })
     }
 
@@ -416,14 +491,64 @@ impl Plan {
         }
     }
 
+    /// With `--improve-on`: the baseline, evaluated by the opened problem (a new run;
+    /// before any file is written, so that a bad design leaves no run directory) or as
+    /// the run's `baseline.json` recorded it (a resumed run, not evaluated again).
+    pub fn baseline(&self, open: &OpenProblem) -> anyhow::Result<Option<BaselineRecord>> {
+        let problem = open.problem();
+        let record = match &self.baseline {
+            BaselineSource::None => return Ok(None),
+            BaselineSource::Recorded(record) => {
+                let evaluation = &record.evaluation;
+                if evaluation.x.len() != problem.bounds().len()
+                    || evaluation.objectives.len() != problem.n_objectives()
+                {
+                    bail!(
+                        "{} does not fit the run's problem (its design or objectives have another length); it was not written by this run",
+                        self.out.join(files::BASELINE).display()
+                    );
+                }
+                record.clone()
+            }
+            BaselineSource::Given { design, table } => {
+                let (text, origin) = table;
+                let given = resolve_design(
+                    design,
+                    &problem.variable_names(),
+                    problem.bounds(),
+                    (text, origin),
+                )?;
+                let baseline = Baseline::evaluate(problem, &given.label, given.x).map_err(|e| {
+                    anyhow!(
+                        "the baseline design `{design}` could not be evaluated, so there is nothing to improve on: {e}; check its values, or choose another design"
+                    )
+                })?;
+                if let OpenProblem::Fmu { problem, .. } = open {
+                    // baseline.json holds its values; evaluations.csv holds the run's.
+                    drop(problem.take_scenario_records());
+                }
+                BaselineRecord::of(&baseline, problem)
+            }
+        };
+        if record.evaluation.constraints.iter().any(|g| *g > 0.0) {
+            eprintln!(
+                "note: the baseline `{}` does not meet the configuration's constraints; the designs found must meet them and dominate it",
+                record.label
+            );
+        }
+        Ok(Some(record))
+    }
+
     /// The runner (new or resumed) and the observers every run has: the run directory
     /// and, with `--events`, the event stream. A new FMU run also gets its
-    /// `config.toml`, which `--resume` reads.
+    /// `config.toml`, which `--resume` reads, and a run with a baseline its
+    /// `baseline.json`.
     pub fn start<'p>(
         &self,
-        open: &'p OpenProblem,
+        target: &'p Target<'p>,
     ) -> anyhow::Result<(Driver<'p>, RunDirectory<'p>, Option<EventStream>)> {
-        let problem = open.problem();
+        let open = target.open;
+        let problem = target.problem();
         let info = open.info();
         let extras = open.extras();
         let (runner, dir, events) = match &self.checkpoint {
@@ -473,7 +598,44 @@ impl Plan {
             }
             _ => dir,
         };
+        let dir = match target.baseline {
+            Some(record) => {
+                if self.checkpoint.is_none() {
+                    record.write(&self.out.join(files::BASELINE))?;
+                }
+                dir.with_baseline(record.clone(), open.problem())
+            }
+            None => dir,
+        };
         Ok((Driver::new(runner, self.settings.clone()), dir, events))
+    }
+}
+
+/// The problem a run optimises: the opened one, or with `--improve-on`, the same
+/// restricted to the designs that are at least as good as the baseline in every
+/// objective ([`Dominating`]).
+pub struct Target<'p> {
+    open: &'p OpenProblem,
+    baseline: Option<&'p BaselineRecord>,
+    restricted: Option<Dominating<'p>>,
+}
+
+impl<'p> Target<'p> {
+    /// `open`, restricted by `baseline` if there is one ([`Plan::baseline`]).
+    pub fn new(open: &'p OpenProblem, baseline: Option<&'p BaselineRecord>) -> Target<'p> {
+        Target {
+            open,
+            baseline,
+            restricted: baseline.map(|b| Dominating::new(open.problem(), &b.evaluation)),
+        }
+    }
+
+    /// The problem the optimizer sees.
+    pub fn problem(&self) -> &dyn Problem {
+        match &self.restricted {
+            Some(restricted) => restricted,
+            None => self.open.problem(),
+        }
     }
 }
 

@@ -20,7 +20,7 @@ use mfde::optim::problem::Problem;
 use mfde::paper::literature::literature_points as published_points;
 
 use crate::interrupt::stop_flag;
-use crate::session::{OpenProblem, Plan, RunArgs};
+use crate::session::{OpenProblem, Plan, RunArgs, Target};
 use crate::tui_bridge::convert;
 use crate::tui_bridge::response::{self, ResponseSetup};
 use crate::tui_bridge::worker::{self, Channels, Exporter, SNAPSHOT_CHANNEL_CAPACITY};
@@ -49,12 +49,14 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
         stop_flag(),
     )?;
     let open = plan.open(None)?;
-    let problem = open.problem();
+    let baseline = plan.baseline(&open)?;
+    let target = Target::new(&open, baseline.as_ref());
+    let problem = target.problem();
     let designs = convert::literature_designs(published_points(), &problem.variable_names());
     let literature = convert::literature_points(problem, designs);
     let info = convert::problem_info(problem, literature.clone());
     let responses = response_setup(&open);
-    let (mut driver, mut dir, mut events) = plan.start(&open)?;
+    let (mut driver, mut dir, mut events) = plan.start(&target)?;
     let mut exporter = TuiExporter {
         dir: plan.out.clone(),
         title: plan.name.clone(),

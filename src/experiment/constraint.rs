@@ -20,6 +20,7 @@ use serde::Serialize;
 
 use super::pool::Aggregate;
 use super::statistic::Statistic;
+use crate::optim::improve::relative_scale as scale;
 
 /// One validated constraint.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -67,10 +68,6 @@ impl OutputConstraint {
             out.push((value - upper) / scale(upper));
         }
     }
-}
-
-fn scale(bound: f64) -> f64 {
-    if bound == 0.0 { 1.0 } else { bound.abs() }
 }
 
 #[cfg(test)]

@@ -5,9 +5,10 @@
 //! ([`isolate`]) or, with the `mpi` feature, MPI ranks (`distributed`), measured
 //! references for calibration objectives ([`reference`](mod@reference)), the run directory ([`run_dir`])
 //! with its typed result tables ([`table`]) and event stream ([`events`]), the
-//! trade-off point ([`tradeoff`]), plots ([`plots`]) and atomic file writing
-//! ([`output`]). Nothing here knows the paper; that is [`crate::paper`].
+//! trade-off point ([`tradeoff`]), the baseline of `--improve-on` ([`baseline`]), plots
+//! ([`plots`]) and atomic file writing ([`output`]). Nothing here knows the paper; that is [`crate::paper`].
 
+pub mod baseline;
 pub mod config;
 pub mod constraint;
 pub mod decide;

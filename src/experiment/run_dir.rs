@@ -29,6 +29,10 @@
 //! - `front.svg`: the final population in the plane of the first two objectives, first
 //!   front coloured, trade-off point marked; `history.svg`: F, diversity and
 //!   hypervolume over the generations ([`super::plots`]);
+//! - `baseline.json` and `improvements.csv` (`--improve-on`): the baseline as evaluated,
+//!   and the non-dominated designs of the final population that dominate it, with their
+//!   gain in % per objective and their epsilon ([`super::baseline`]); `run.json`'s
+//!   `improve_on` sums them up;
 //! - `checkpoint.json`: the runner's state and the length of the two growing tables,
 //!   every `checkpoint_every` generations, when a run stops early and at the end;
 //!   `--resume <dir>` continues from it.
@@ -44,6 +48,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
+use super::baseline::{BaselineRecord, ImprovementSummary, write_improvements};
 use super::fmu_problem::{FailureLog, FmuProblem, ProblemSpec};
 use super::output::{ensure_directory, write_json_atomically};
 use super::plots::{
@@ -79,6 +84,10 @@ pub mod files {
     pub const FRONT_SVG: &str = "front.svg";
     /// F, diversity and hypervolume over the generations.
     pub const HISTORY_SVG: &str = "history.svg";
+    /// The baseline of `--improve-on`, as evaluated.
+    pub const BASELINE: &str = "baseline.json";
+    /// The designs that dominate the baseline (`--improve-on`).
+    pub const IMPROVEMENTS: &str = "improvements.csv";
 }
 
 /// The FMU a run used.
@@ -133,6 +142,9 @@ pub struct RunRecord {
     /// statistics over the scenarios, senses and limits, and the scenarios.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub problem_spec: Option<SpecRecord>,
+    /// With `--improve-on`: the baseline and the designs found that dominate it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub improve_on: Option<ImprovementSummary>,
 }
 
 /// The part of an FMU problem's specification that `run.json` records.
@@ -244,6 +256,8 @@ pub struct RunDirectory<'a> {
     resumed_from: Option<usize>,
     /// `evaluations.csv` and the problem whose scenario values it holds.
     evaluations: Option<(AppendTable, &'a FmuProblem)>,
+    /// With `--improve-on`: the baseline, and the problem without its bounds.
+    baseline: Option<(BaselineRecord, &'a dyn Problem)>,
 }
 
 impl<'a> RunDirectory<'a> {
@@ -268,6 +282,7 @@ impl<'a> RunDirectory<'a> {
             elapsed_before: 0.0,
             resumed_from: None,
             evaluations: None,
+            baseline: None,
         })
     }
 
@@ -293,6 +308,14 @@ impl<'a> RunDirectory<'a> {
         };
         self.evaluations = Some((table, problem));
         Ok(self)
+    }
+
+    /// Also writes `improvements.csv` and the `improve_on` summary of `run.json`: the
+    /// designs that dominate `baseline`, which `problem` (the problem without the
+    /// baseline's bounds) evaluated.
+    pub fn with_baseline(mut self, baseline: BaselineRecord, problem: &'a dyn Problem) -> Self {
+        self.baseline = Some((baseline, problem));
+        self
     }
 
     /// Continues the run in `dir` from its checkpoint: keeps the rows written up to it
@@ -324,6 +347,7 @@ impl<'a> RunDirectory<'a> {
             history_points: kept.iter().map(HistoryReadBack::point).collect(),
             resumed_from: Some(generation),
             evaluations: None,
+            baseline: None,
         })
     }
 
@@ -448,6 +472,7 @@ impl<'a> RunDirectory<'a> {
             final_hypervolume: snapshot.hypervolume,
             final_igd: None,
             problem_spec: None,
+            improve_on: None,
         };
         (self.extras)(view, &mut record);
         if let Some(spec) = &mut record.problem_spec
@@ -491,7 +516,17 @@ impl Observer for RunDirectory<'_> {
         write_front(&self.file(files::FRONT), view.problem, view.population)?;
         let tradeoff = self.write_tradeoff(view)?;
         self.write_plots(view, tradeoff.as_deref())?;
-        write_json_atomically(&self.file(files::RUN), &self.record_of(view, finish))?;
+        let mut record = self.record_of(view, finish);
+        if let Some((baseline, problem)) = &self.baseline {
+            let path = self.file(files::IMPROVEMENTS);
+            record.improve_on = Some(write_improvements(
+                &path,
+                *problem,
+                baseline,
+                view.population,
+            )?);
+        }
+        write_json_atomically(&self.file(files::RUN), &record)?;
         Ok(())
     }
 }
@@ -561,13 +596,16 @@ pub fn read_chosen_design(dir: &Path) -> anyhow::Result<ChosenDesign> {
 }
 
 /// Name-value pairs as a JSON object, in their order.
-fn as_map<S: serde::Serializer>(pairs: &[(&str, f64)], serializer: S) -> Result<S::Ok, S::Error> {
+pub(crate) fn as_map<K: Serialize, S: serde::Serializer>(
+    pairs: &[(K, f64)],
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
     serializer.collect_map(pairs.iter().map(|(k, v)| (k, v)))
 }
 
 /// A JSON object of numbers as name-value pairs, in the file's order (the inverse of
 /// `as_map`).
-fn from_map<'de, D: serde::Deserializer<'de>>(
+pub(crate) fn from_map<'de, D: serde::Deserializer<'de>>(
     deserializer: D,
 ) -> Result<Vec<(String, f64)>, D::Error> {
     struct Pairs;

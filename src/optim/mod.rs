@@ -11,6 +11,7 @@
 pub mod algorithms;
 pub mod driver;
 pub mod fuzzy;
+pub mod improve;
 pub mod indicators;
 pub mod observer;
 pub mod operators;
