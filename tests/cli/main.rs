@@ -15,6 +15,7 @@ mod golden;
 mod hardening_isolate;
 mod hardening_kill;
 mod holdout_cli;
+mod improve_cli;
 mod optim_cli;
 mod paper_cli;
 mod tui_e2e;
