@@ -315,12 +315,7 @@ fn a_resumed_run_ends_as_the_uninterrupted_one_without_evaluating_the_baseline_a
     let changed = recorded.replace(&first_value.to_string(), "1000.5");
     std::fs::write(&baseline, &changed).expect("write");
     let resumed = path("resumed");
-    run_ok(&[
-        "optimize",
-        "--resume",
-        resumed.to_str().expect("utf-8"),
-        "--quiet",
-    ]);
+    resume(&resumed);
     assert_eq!(
         improve_on(&resumed)["baseline"]["evaluation"]["objectives"][0],
         1000.5
@@ -328,12 +323,7 @@ fn a_resumed_run_ends_as_the_uninterrupted_one_without_evaluating_the_baseline_a
     std::fs::write(&baseline, &recorded).expect("write");
     let again = path("again");
     vehicle_run(&again, None, &stopped);
-    run_ok(&[
-        "optimize",
-        "--resume",
-        again.to_str().expect("utf-8"),
-        "--quiet",
-    ]);
+    resume(&again);
     for file in FILES {
         assert_eq!(
             read(path("full").join(file)),
@@ -344,6 +334,15 @@ fn a_resumed_run_ends_as_the_uninterrupted_one_without_evaluating_the_baseline_a
     let (full, resumed) = (improve_on(&path("full")), improve_on(&again));
     assert_eq!(full, resumed);
     assert_eq!(json(again.join("run.json"))["resumed_from_generation"], 2);
+}
+
+fn resume(dir: &Path) {
+    run_ok(&[
+        "optimize",
+        "--resume",
+        dir.to_str().expect("utf-8"),
+        "--quiet",
+    ]);
 }
 
 /// A copy of `paper-5obj-robust` on `count` roads from `from`.
