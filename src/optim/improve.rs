@@ -325,6 +325,55 @@ mod tests {
         assert_eq!(bounds, [1.5, -0.21875]);
     }
 
+    /// One variable; objective 1 is `x`, objective 2 `x` maximised (negated); fails
+    /// for `x > 0.5`.
+    struct Fragile;
+
+    impl Problem for Fragile {
+        fn name(&self) -> &str {
+            "fragile"
+        }
+        fn bounds(&self) -> &[(f64, f64)] {
+            &[(0.0, 1.0)]
+        }
+        fn n_objectives(&self) -> usize {
+            2
+        }
+        fn maximized(&self) -> Vec<bool> {
+            vec![false, true]
+        }
+        fn evaluate_batch(&self, xs: &[Vec<f64>]) -> Vec<Result<Evaluation, EvalError>> {
+            xs.iter()
+                .map(|x| match x[0] {
+                    v if v > 0.5 => Err(EvalError {
+                        message: format!("diverged at x = {v}"),
+                    }),
+                    v => Ok(vec![v, -v].into()),
+                })
+                .collect()
+        }
+    }
+
+    #[test]
+    fn a_failed_baseline_evaluation_says_why_and_a_maximised_bound_reads_as_lower() {
+        let error = Baseline::evaluate(&Fragile, "given", vec![0.75]).unwrap_err();
+        assert_eq!(error.message, "diverged at x = 0.75");
+        let baseline = Baseline::evaluate(&Fragile, "given", vec![0.25]).unwrap();
+        let restricted = Dominating::new(&Fragile, &baseline);
+        assert_eq!(
+            restricted.constraint_names(),
+            ["f1<=baseline", "f2>=baseline"]
+        );
+        // A failed evaluation stays failed, with no bounds added.
+        let results = restricted.evaluate_batch(&[vec![0.2], vec![0.9]]);
+        let bounds = &results[0].as_ref().unwrap().constraints;
+        assert!(
+            (bounds[0] + 0.2).abs() < 1e-12 && (bounds[1] - 0.2).abs() < 1e-12,
+            "{bounds:?}"
+        );
+        assert!(results[1].is_err());
+    }
+
     #[test]
     fn only_non_dominated_designs_that_dominate_the_baseline_are_kept() {
         let baseline = [2.0, 2.0];
