@@ -1,7 +1,8 @@
 //! `mfde optimize`: one headless optimisation run, of an FMU (a built-in `--preset` or a
 //! `--config` file) or of a benchmark `--problem`, writing its run directory
 //! ([`mfde::experiment::run_dir`]). `--print-config` prints a preset's TOML, `--resume`
-//! continues a run from its checkpoint.
+//! continues a run from its checkpoint, `--improve-on DESIGN` searches only for designs
+//! that dominate a baseline and ends by saying what they gain (`docs/DECIDE.md`).
 //!
 //! The run goes through the library's one driver, with the run directory, the progress
 //! output and, with `--events`, the event stream as its observers. Ctrl-C stops after
@@ -144,8 +145,12 @@ fn report_improvements(
     let label = &baseline.label;
     match &summary.closest {
         None if summary.dominating > 0 => println!(
-            "{} designs dominate the baseline `{label}`; best gain per objective: {}; in {}",
-            summary.dominating,
+            "{} dominate{} the baseline `{label}`; best gain per objective: {}; in {}",
+            match summary.dominating {
+                1 => "1 design".to_owned(),
+                n => format!("{n} designs"),
+            },
+            if summary.dominating == 1 { "s" } else { "" },
             listed(&summary.best_gain_percent, " %"),
             out.join(files::IMPROVEMENTS).display()
         ),
