@@ -6,9 +6,11 @@
 //! references for calibration objectives ([`reference`](mod@reference)), the run directory ([`run_dir`])
 //! with its typed result tables ([`table`]) and event stream ([`events`]), the
 //! trade-off point ([`tradeoff`]), the decision methods ([`decide`]) on a front read back
-//! from a run or a CSV file ([`front`]), plots ([`plots`]) and atomic file writing
-//! ([`output`]). Nothing here knows the paper; that is [`crate::paper`].
+//! from a run or a CSV file ([`front`]), the baseline of `--improve-on` ([`baseline`]),
+//! plots ([`plots`]) and atomic file writing ([`output`]). Nothing here knows the paper;
+//! that is [`crate::paper`].
 
+pub mod baseline;
 pub mod config;
 pub mod constraint;
 pub mod decide;
