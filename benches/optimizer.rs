@@ -1,7 +1,10 @@
 //! The optimizer's own cost per generation (selection, variation, survival, bookkeeping),
 //! with cheap analytic problems so that evaluation time is negligible (a few µs of the
 //! total): ZDT1 (2 objectives, 30 variables) and DTLZ2 (5 objectives, 14 variables), N=80.
-//! `Runner::step` builds no observer snapshot, so no hypervolume is included.
+//! `Runner::step` builds no observer snapshot, so no hypervolume is included;
+//! `snapshot_hypervolume` measures the snapshot observers get every generation, with and
+//! without the first front's hypervolume (DTLZ2 in 5-D, N=80, the reference derived from
+//! the initial population as an FMU run without `hv_reference` does).
 //!
 //! `cargo bench --bench optimizer`
 
@@ -21,6 +24,7 @@ fn generation_time(c: &mut Criterion) {
                 generations: 1_000_000,
                 seed: 1,
                 hv_reference: None,
+                derive_hv_reference: false,
                 threads: 1,
             };
             let mut runner = Runner::new(&problem, config).expect("valid configuration");
@@ -34,5 +38,31 @@ fn generation_time(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, generation_time);
+fn snapshot_hypervolume(c: &mut Criterion) {
+    let problem = Benchmark::by_name("dtlz2-5").expect("registered problem");
+    for derive_hv_reference in [false, true] {
+        let config = RunConfig {
+            algorithm: AlgorithmConfig::from_name("mfde").expect("known algorithm"),
+            population_size: 80,
+            generations: 1_000_000,
+            seed: 1,
+            hv_reference: None,
+            derive_hv_reference,
+            threads: 1,
+        };
+        let mut runner = Runner::new(&problem, config).expect("valid configuration");
+        for _ in 0..50 {
+            runner.step();
+        }
+        let front = runner.first_front().len();
+        let name = if derive_hv_reference {
+            format!("snapshot/dtlz2-5/N80/with-hypervolume/front{front}")
+        } else {
+            format!("snapshot/dtlz2-5/N80/without-hypervolume/front{front}")
+        };
+        c.bench_function(&name, |b| b.iter(|| runner.snapshot()));
+    }
+}
+
+criterion_group!(benches, generation_time, snapshot_hypervolume);
 criterion_main!(benches);

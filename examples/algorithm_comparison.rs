@@ -47,6 +47,7 @@ fn main() -> anyhow::Result<()> {
                         generations: 240,
                         seed,
                         hv_reference: None,
+                        derive_hv_reference: false,
                         threads: 1,
                     };
                     let mut driver =

@@ -56,6 +56,7 @@ fn main() -> anyhow::Result<()> {
                 generations,
                 seed,
                 hv_reference: None,
+                derive_hv_reference: false,
                 threads: 1,
             };
             let mut driver = Driver::new(Runner::new(&problem, config)?, DriverSettings::default());

@@ -39,6 +39,7 @@ fn main() -> anyhow::Result<()> {
                     generations: 240,
                     seed,
                     hv_reference: None,
+                    derive_hv_reference: false,
                     threads: 1,
                 };
                 let started = Instant::now();

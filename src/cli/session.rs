@@ -132,6 +132,7 @@ pub fn benchmark_run_config(
         generations,
         seed,
         hv_reference: Some(benchmark.hypervolume_reference()),
+        derive_hv_reference: false,
         threads,
     }
 }

@@ -49,7 +49,7 @@
 //! diversity = "init"                # init | diag
 //! repair = "midpoint"               # midpoint | clip | reflect | random | bounce-back
 //! seed = 1
-//! hv_reference = [30.0, 2.0]        # optional, 2-3 objectives
+//! hv_reference = [30.0, 2.0]        # optional, up to 5 objectives; else derived
 //!
 //! [output]
 //! checkpoint_every = 10             # generations; 0 = only at the end
@@ -286,7 +286,9 @@ pub struct OptimizerSection {
     /// Bound repair (MFDE variants).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub repair: Option<BoundRepair>,
-    /// Hypervolume reference point for history.csv.
+    /// Hypervolume reference point for history.csv, the progress line and the TUI, in
+    /// the user's sense (up to five objectives); without it the run derives one from
+    /// its initial population (`RunConfig::derive_hv_reference`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hv_reference: Option<Vec<f64>>,
     /// How `F` is set (MFDE variants); last, because TOML writes it as a sub-table.
@@ -836,6 +838,9 @@ impl ExperimentConfig {
             population_size: o.population,
             generations: o.generations,
             seed: o.seed,
+            // Without a reference, one is derived from the initial population, so that
+            // every run shows and records a hypervolume (`RunConfig::derive_hv_reference`).
+            derive_hv_reference: hv_reference.is_none(),
             hv_reference,
             threads: 1,
         })

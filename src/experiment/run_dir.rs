@@ -15,8 +15,10 @@
 //!   in the user's sense: a maximised objective is written as the FMU gives it, not as
 //!   the optimizer's negation;
 //! - `history.csv`: one row per generation: evaluations, failures, `F`, diversity, the
-//!   fuzzy controller's memberships and rule firing strengths, hypervolume, elapsed
-//!   seconds (cumulative across resumes);
+//!   fuzzy controller's memberships and rule firing strengths, hypervolume (of the
+//!   first front, up to five objectives, at `run.json`'s `config.hv_reference`: the
+//!   configuration's, or when it gives none one derived from the initial population,
+//!   `config.derive_hv_reference`), elapsed seconds (cumulative across resumes);
 //! - `evaluations.csv` (FMU runs with `--per-scenario`): every design's values on every
 //!   scenario: `generation`, `design` (its position in the generation's batch),
 //!   `scenario`, `scenario_label`, variables, one column per output read (the

@@ -184,6 +184,7 @@ mod tests {
             generations,
             seed: 3,
             hv_reference: Some(vec![1.1, 1.1]),
+            derive_hv_reference: false,
             threads: 1,
         };
         Runner::new(zdt1, config).expect("valid")

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use super::algorithms::{
     Algorithm, AlgorithmConfig, AlgorithmState, ControlInfo, GenerationContext,
 };
-use super::indicators::hypervolume;
+use super::indicators::{derived_reference, hypervolume};
 use super::observer::{FrontMember, GenerationSnapshot};
 use super::parallel::ParallelEvaluator;
 use super::population::Individual;
@@ -33,8 +33,16 @@ pub struct RunConfig {
     pub generations: usize,
     /// Seed of the run's `ChaCha8Rng`.
     pub seed: u64,
-    /// Reference point for the per-generation hypervolume (2-3 objectives only).
+    /// Reference point for the per-generation hypervolume (up to
+    /// [`MAX_HV_OBJECTIVES`] objectives), in the optimizer's sense (maximised
+    /// objectives negated).
     pub hv_reference: Option<Vec<f64>>,
+    /// When `hv_reference` is `None`, derive one from the initial population
+    /// ([`derived_reference`] of its feasible members, or of every evaluated member when
+    /// none is feasible) and record it in `hv_reference`, so that checkpoints, a resumed
+    /// run and `run.json` keep the same one. Stays `true` in the record to say the
+    /// reference was derived.
+    pub derive_hv_reference: bool,
     /// Evaluation threads; results do not depend on it.
     pub threads: usize,
 }
@@ -47,10 +55,16 @@ impl Default for RunConfig {
             generations: 240,
             seed: 1,
             hv_reference: None,
+            derive_hv_reference: false,
             threads: 1,
         }
     }
 }
+
+/// The most objectives the per-generation hypervolume is computed for: WFG's cost grows
+/// steeply with the dimension (80 points in 5-D take about a millisecond, see
+/// `docs/TUI.md`), and beyond five a front is not read by its hypervolume anyway.
+pub const MAX_HV_OBJECTIVES: usize = 5;
 
 /// Why a run cannot start or resume.
 #[derive(Debug, thiserror::Error)]
@@ -198,6 +212,12 @@ impl<'p> Runner<'p> {
         let initial = runner.evaluate(xs);
         runner.last_evaluated.clone_from(&initial);
         runner.population = nsga2_survival(initial, n);
+        if runner.config.derive_hv_reference
+            && runner.config.hv_reference.is_none()
+            && problem.n_objectives() <= MAX_HV_OBJECTIVES
+        {
+            runner.config.hv_reference = initial_reference(&runner.population);
+        }
         Ok(runner)
     }
 
@@ -349,7 +369,7 @@ impl<'p> Runner<'p> {
 
     fn front_hypervolume(&self, front: &[FrontMember]) -> Option<f64> {
         let reference = self.config.hv_reference.as_deref()?;
-        if reference.len() > 3 {
+        if reference.len() > MAX_HV_OBJECTIVES {
             return None;
         }
         let points: Vec<Vec<f64>> = front.iter().map(|m| m.objectives.clone()).collect();
@@ -373,6 +393,25 @@ impl<'p> Runner<'p> {
             .count();
         individuals
     }
+}
+
+/// The derived hypervolume reference of an initial population: from its feasible
+/// members, or from every evaluated one when none is feasible.
+fn initial_reference(population: &[Individual]) -> Option<Vec<f64>> {
+    let of = |feasible_only: bool| -> Vec<Vec<f64>> {
+        population
+            .iter()
+            .filter(|i| !feasible_only || i.is_feasible())
+            .filter_map(|i| i.objectives().map(<[f64]>::to_vec))
+            .collect()
+    };
+    let feasible = of(true);
+    let points = if feasible.is_empty() {
+        of(false)
+    } else {
+        feasible
+    };
+    derived_reference(&points)
 }
 
 fn checked(e: Evaluation, m: usize, c: usize) -> Result<Evaluation, EvalError> {
@@ -449,6 +488,7 @@ mod tests {
             generations,
             seed: 42,
             hv_reference: Some(vec![1.1, 1.1]),
+            derive_hv_reference: false,
             threads,
         }
     }
@@ -583,6 +623,60 @@ mod tests {
         let expected = hypervolume(&front, &osy.hypervolume_reference());
         assert_eq!(snapshot.hypervolume, Some(expected));
         assert!(expected > 0.0);
+    }
+
+    #[test]
+    fn a_derived_reference_comes_from_the_initial_feasible_members_and_survives_a_resume() {
+        let osy = Benchmark::by_name("osy").expect("osy");
+        let derived = RunConfig {
+            hv_reference: None,
+            derive_hv_reference: true,
+            ..config(AlgorithmConfig::default(), 6, 1)
+        };
+        let runner = Runner::new(&osy, derived.clone()).expect("valid");
+        let feasible: Vec<Vec<f64>> = runner
+            .population()
+            .iter()
+            .filter(|i| i.is_feasible())
+            .filter_map(|i| i.objectives().map(<[f64]>::to_vec))
+            .collect();
+        assert!(
+            feasible.len() < runner.population().len(),
+            "OSY has infeasible starts"
+        );
+        let reference = derived_reference(&feasible).expect("feasible members");
+        assert_eq!(runner.config().hv_reference.as_ref(), Some(&reference));
+        assert!(runner.snapshot().hypervolume.is_some_and(|hv| hv > 0.0));
+        let mut first = runner;
+        first.step();
+        let checkpoint = first.checkpoint();
+        assert_eq!(checkpoint.config.hv_reference.as_ref(), Some(&reference));
+        let resumed = to_the_end(Runner::resume(&osy, checkpoint).expect("resume"));
+        let uninterrupted = to_the_end(Runner::new(&osy, derived).expect("valid"));
+        assert_eq!(resumed.config().hv_reference.as_ref(), Some(&reference));
+        assert_eq!(
+            resumed.snapshot().hypervolume,
+            uninterrupted.snapshot().hypervolume
+        );
+    }
+
+    #[test]
+    fn five_objectives_get_a_hypervolume_and_a_given_reference_is_kept() {
+        let dtlz2 = Benchmark::by_name("dtlz2-5").expect("dtlz2-5");
+        let derived = RunConfig {
+            hv_reference: None,
+            derive_hv_reference: true,
+            ..config(AlgorithmConfig::default(), 0, 1)
+        };
+        let runner = Runner::new(&dtlz2, derived.clone()).expect("valid");
+        assert_eq!(runner.config().hv_reference.as_ref().map(Vec::len), Some(5));
+        assert!(runner.snapshot().hypervolume.is_some_and(|hv| hv > 0.0));
+        let given = RunConfig {
+            hv_reference: Some(vec![3.0; 5]),
+            ..derived
+        };
+        let runner = Runner::new(&dtlz2, given).expect("valid");
+        assert_eq!(runner.config().hv_reference, Some(vec![3.0; 5]));
     }
 
     /// One constraint, `x1 - 0.9 <= 0`; returns none for `x1 < 0.2` and NaN for `x1 < 0.3`.

@@ -419,6 +419,7 @@ mod tests {
             generations,
             seed: 42,
             hv_reference: Some(problem.hypervolume_reference()),
+            derive_hv_reference: false,
             threads,
         }
     }

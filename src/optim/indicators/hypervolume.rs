@@ -35,6 +35,43 @@ pub fn hypervolume(points: &[Vec<f64>], reference: &[f64]) -> f64 {
     volume(non_dominated(inside), reference)
 }
 
+/// Share of the ideal-to-nadir span by which [`derived_reference`] lies beyond the nadir.
+pub const DERIVED_REFERENCE_MARGIN: f64 = 0.1;
+
+/// A hypervolume reference point for a problem that gives none, from a set of objective
+/// vectors (minimisation; a run passes its initial population's feasible members):
+/// `r_j = nadir_j + 0.1 (nadir_j - ideal_j)`, per objective over the set.
+///
+/// Unlike `1.1 × nadir` this lies beyond the nadir whatever the sign of the values. An
+/// objective with no spread in the set takes `0.1 |nadir_j|` as its margin, or 0.1 when
+/// the nadir is 0, so that the reference still lies strictly beyond every point. `None`
+/// for an empty set or one with a non-finite value.
+pub fn derived_reference(points: &[Vec<f64>]) -> Option<Vec<f64>> {
+    let first = points.first()?;
+    if points.iter().flatten().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let reference = (0..first.len())
+        .map(|j| {
+            let (ideal, nadir) = points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p[j]), hi.max(p[j]))
+                });
+            let span = nadir - ideal;
+            let margin = if span > 0.0 {
+                DERIVED_REFERENCE_MARGIN * span
+            } else if nadir != 0.0 {
+                DERIVED_REFERENCE_MARGIN * nadir.abs()
+            } else {
+                DERIVED_REFERENCE_MARGIN
+            };
+            nadir + margin
+        })
+        .collect();
+    Some(reference)
+}
+
 /// Hypervolume of a set whose points all strictly dominate the reference and are
 /// mutually non-dominated and distinct.
 fn volume(points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
@@ -237,6 +274,27 @@ mod tests {
                 assert!((exact - hypervolume(&points, &reference)).abs() < 1e-12);
             }
         }
+    }
+
+    #[test]
+    fn the_derived_reference_lies_a_tenth_of_the_span_beyond_the_nadir_whatever_the_sign() {
+        let points = vec![vec![-3.0, 10.0, 5.0], vec![-1.0, 20.0, 5.0]];
+        let reference = derived_reference(&points).expect("points");
+        assert_eq!(
+            reference[0],
+            -1.0 + 0.1 * 2.0,
+            "negative values: beyond -1, not 1.1 x -1"
+        );
+        assert_eq!(reference[1], 20.0 + 0.1 * 10.0);
+        assert_eq!(
+            reference[2],
+            5.0 + 0.1 * 5.0,
+            "no spread: a tenth of |nadir|"
+        );
+        assert_eq!(derived_reference(&[vec![0.0]]), Some(vec![0.1]));
+        assert!(hypervolume(&points, &reference) > 0.0, "every point counts");
+        assert_eq!(derived_reference(&[]), None);
+        assert_eq!(derived_reference(&[vec![f64::NAN, 1.0]]), None);
     }
 
     #[test]

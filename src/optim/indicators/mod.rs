@@ -10,4 +10,4 @@ pub use contribution::{
     exclusive_contribution, exclusive_contributions, least_contributor_removals,
 };
 pub use distance::{igd, igd_plus, spacing};
-pub use hypervolume::hypervolume;
+pub use hypervolume::{DERIVED_REFERENCE_MARGIN, derived_reference, hypervolume};
