@@ -52,9 +52,13 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
     let problem = open.problem();
     let designs = convert::literature_designs(published_points(), &problem.variable_names());
     let literature = convert::literature_points(problem, designs);
-    let info = convert::problem_info(problem, literature.clone());
+    let mut info = convert::problem_info(problem, literature.clone());
     let responses = response_setup(&open);
     let (mut driver, mut dir, mut events) = plan.start(&open)?;
+    // Known once the initial population is evaluated, when the run derives it.
+    info.hypervolume_reference =
+        convert::hypervolume_reference(driver.runner().config(), &problem.maximized());
+    let app = mfde_tui::App::new(info).with_decider(convert::decider(problem.maximized()));
     let mut exporter = TuiExporter {
         dir: plan.out.clone(),
         title: plan.name.clone(),
@@ -92,7 +96,7 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
                 finish
             })
             .context("cannot start the optimisation thread")?;
-        let ui = mfde_tui::run_terminal(info, ui_events, actions);
+        let ui = mfde_tui::run_terminal(app, ui_events, actions);
         let finish = optimiser
             .join()
             .map_err(|_| anyhow::anyhow!("the optimisation thread panicked"))?;

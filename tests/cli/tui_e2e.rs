@@ -286,6 +286,57 @@ fn the_paper_preset_shows_literature_points_and_simulates_the_selected_design() 
     });
     assert!(peak(&screen).is_some(), "{screen}");
 
+    // The preset gives no hypervolume reference: the run derived one for its five
+    // objectives, shows it with the hypervolume, and recorded it in run.json.
+    session.press("3");
+    let screen = session.wait_for("the progress panel", |s| s.contains("HV reference"));
+    assert!(screen.contains("derived from generation 0"), "{screen}");
+    let hypervolume = screen
+        .lines()
+        .find_map(|l| l.split("hypervolume ").nth(1))
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|value| value.parse::<f64>().ok());
+    assert!(hypervolume.is_some_and(|hv| hv > 0.0), "{screen}");
+    let run: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(wrapper.out().join("run.json")).expect("run.json"),
+    )
+    .expect("JSON");
+    assert_eq!(run["config"]["derive_hv_reference"], true, "{run}");
+    assert_eq!(
+        run["config"]["hv_reference"].as_array().map(Vec::len),
+        Some(5),
+        "{run}"
+    );
+    assert!(
+        run["final_hypervolume"].as_f64().is_some_and(|hv| hv > 0.0),
+        "{run}"
+    );
+
+    // The decision panel: the paper's rule first, then asf with a heavier first weight.
+    session.press("5");
+    let screen = session.wait_for("the decision panel", |s| s.contains("5 Decide ─"));
+    assert!(screen.contains("◆ chosen: design"), "{screen}");
+    session.press("m");
+    session.wait_for("asf's keys", |s| s.contains("[] reference"));
+    session.press("+");
+    let screen = session.wait_for("the raised weight", |s| {
+        s.lines()
+            .any(|l| l.contains("▸ peak_acc_seat") && l.contains("0.25"))
+    });
+    assert!(screen.contains("◆ chosen: design"), "{screen}");
+
+    // The Fronts panel in parallel coordinates: one labelled axis per objective.
+    session.press("1");
+    session.press("v");
+    let screen = session.wait_for("parallel coordinates", |s| s.contains("v projection"));
+    for axis in ["peak_v_1 (m/s)", "peak_d_2 (m)"] {
+        assert!(screen.contains(axis), "{axis}:\n{screen}");
+    }
+    assert!(
+        screen.contains("◆ asf"),
+        "the legend names the method:\n{screen}"
+    );
+
     session.press("q");
     assert_exited_cleanly(&session, &wrapper);
 }

@@ -2,7 +2,7 @@
 //! protocol as the optimiser: it sends a snapshot per generation, obeys pause, step and
 //! quit, and answers response requests. `cargo run -p mfde-tui --example demo`
 
-use mfde_tui::{Action, UiEvent, demo, run_terminal};
+use mfde_tui::{Action, App, UiEvent, demo, run_terminal};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError, Sender};
 use std::thread;
 use std::time::Duration;
@@ -14,7 +14,8 @@ fn main() -> std::io::Result<()> {
     let (events_tx, events_rx) = mpsc::channel();
     let (actions_tx, actions_rx) = mpsc::channel();
     let worker = thread::spawn(move || stand_in_worker(&events_tx, &actions_rx));
-    run_terminal(demo::problem(), events_rx, actions_tx)?;
+    let app = App::new(demo::problem()).with_decider(demo::decider());
+    run_terminal(app, events_rx, actions_tx)?;
     // The worker ends when it sees Quit, or when the actions channel closes.
     let _ = worker.join();
     Ok(())

@@ -4,6 +4,7 @@
 //! produce an [`Action`] for the worker (pause, export, simulate a design): the UI never
 //! calls into the optimiser, it asks.
 
+use crate::decision::{Decider, DecisionSettings};
 use crate::model::{
     FrontMember, GenerationSnapshot, History, ProblemInfo, Road, RunState, TimeResponse,
 };
@@ -11,20 +12,27 @@ use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 
 /// Below this size nothing but a message is drawn.
 pub const MIN_SIZE: (u16, u16) = (80, 24);
-/// From this size on all four panels are shown at once.
+/// From this size on all five panels are shown at once.
 pub const GRID_SIZE: (u16, u16) = (160, 48);
 
-/// The four panels, in tab order.
+/// The five panels, in tab order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Panel {
     Fronts,
     Fuzzy,
     Progress,
     Design,
+    Decide,
 }
 
 impl Panel {
-    pub const ALL: [Panel; 4] = [Panel::Fronts, Panel::Fuzzy, Panel::Progress, Panel::Design];
+    pub const ALL: [Panel; 5] = [
+        Panel::Fronts,
+        Panel::Fuzzy,
+        Panel::Progress,
+        Panel::Design,
+        Panel::Decide,
+    ];
 
     pub fn title(self) -> &'static str {
         match self {
@@ -32,6 +40,7 @@ impl Panel {
             Panel::Fuzzy => "Fuzzy F",
             Panel::Progress => "Progress",
             Panel::Design => "Design",
+            Panel::Decide => "Decide",
         }
     }
 
@@ -50,8 +59,18 @@ pub enum ScreenLayout {
     TooSmall,
     /// One panel at a time under a tab bar.
     Single,
-    /// All four panels in a 2x2 grid; the current panel has the focus frame.
+    /// All five panels at once (Fronts and Design on the left; Fuzzy, Progress and
+    /// Decide on the right); the current panel has the focus frame.
     Grid,
+}
+
+/// What the Fronts panel draws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrontsView {
+    /// The population in the plane of two objectives (`x`, `y`).
+    Projection,
+    /// One normalised axis per objective, a line per design (three objectives or more).
+    ParallelCoordinates,
 }
 
 /// What the UI asks of the worker.
@@ -101,8 +120,18 @@ pub struct App {
     pub panel: Panel,
     pub x_objective: usize,
     pub y_objective: usize,
-    /// Position in the first front sorted by the x objective; `None` follows the trade-off point.
+    /// Position in the first front sorted by the x objective; `None` follows the chosen
+    /// design ([`App::chosen`]).
     pub selection: Option<usize>,
+    pub fronts_view: FrontsView,
+    /// The decision method and its settings.
+    pub decision: DecisionSettings,
+    /// The objective whose weight or reference the decision keys change.
+    pub decision_objective: usize,
+    /// The decision for the current snapshot: the chosen first-front index, or why
+    /// there is none; `None` without a decider or a snapshot.
+    pub decided: Option<Result<usize, String>>,
+    decider: Option<Decider>,
     /// The road the Design panel shows the response on.
     pub response_road: Road,
     pub help_visible: bool,
@@ -114,6 +143,7 @@ pub struct App {
 impl App {
     pub fn new(problem: ProblemInfo) -> Self {
         let y_objective = usize::from(problem.objectives.len() > 1);
+        let decision = DecisionSettings::new(problem.objectives.len());
         Self {
             problem,
             snapshot: None,
@@ -124,12 +154,53 @@ impl App {
             x_objective: 0,
             y_objective,
             selection: None,
+            fronts_view: FrontsView::Projection,
+            decision,
+            decision_objective: 0,
+            decided: None,
+            decider: None,
             response_road: Road::Optimisation,
             help_visible: false,
             terminal_size: MIN_SIZE,
             notice: None,
             last_request: None,
         }
+    }
+
+    /// The app with `decider` choosing the design the decision panel shows.
+    pub fn with_decider(mut self, decider: Decider) -> Self {
+        self.decider = Some(decider);
+        self.decide();
+        self
+    }
+
+    /// The first-front index of the chosen design: the decider's choice, or without a
+    /// decider the optimiser's trade-off point; `None` when the decision failed.
+    pub fn chosen(&self) -> Option<usize> {
+        match &self.decided {
+            Some(Ok(index)) => Some(*index),
+            Some(Err(_)) => None,
+            None if self.decider.is_none() => self.snapshot.as_ref()?.trade_off,
+            None => None,
+        }
+    }
+
+    /// The label of the chosen design on the plots: its method's name.
+    pub fn chosen_label(&self) -> &'static str {
+        if self.decider.is_some() {
+            self.decision.method.name()
+        } else {
+            "trade-off"
+        }
+    }
+
+    pub fn has_decider(&self) -> bool {
+        self.decider.is_some()
+    }
+
+    /// True if the parallel-coordinates view can be drawn (three objectives or more).
+    pub fn parallel_coordinates_available(&self) -> bool {
+        self.problem.objectives.len() >= 3
     }
 
     pub fn layout(&self) -> ScreenLayout {
@@ -185,7 +256,7 @@ impl App {
             }
             KeyCode::Tab => self.show_panel(self.panel.offset(1)),
             KeyCode::BackTab => self.show_panel(self.panel.offset(Panel::ALL.len() - 1)),
-            KeyCode::Char(digit @ '1'..='4') => {
+            KeyCode::Char(digit @ '1'..='5') => {
                 let index = digit as usize - '1' as usize;
                 self.show_panel(Panel::ALL[index])
             }
@@ -196,6 +267,34 @@ impl App {
             }
             KeyCode::Left => self.move_selection(-1),
             KeyCode::Right => self.move_selection(1),
+            KeyCode::Char('v') => {
+                self.fronts_view = match self.fronts_view {
+                    FrontsView::Projection if self.parallel_coordinates_available() => {
+                        FrontsView::ParallelCoordinates
+                    }
+                    _ => FrontsView::Projection,
+                };
+                None
+            }
+            KeyCode::Char('m') => self.change_decision(|d, _| d.method = d.method.offset(1)),
+            KeyCode::Char('M') => self.change_decision(|d, _| d.method = d.method.offset(-1)),
+            KeyCode::Up => self.step_decision_objective(-1),
+            KeyCode::Down => self.step_decision_objective(1),
+            KeyCode::Char('+' | '=') => self.change_decision(|d, j| d.adjust_weight(j, 1)),
+            KeyCode::Char('-') => self.change_decision(|d, j| d.adjust_weight(j, -1)),
+            KeyCode::Char(']') => self.change_decision(|d, j| d.adjust_reference(j, 1)),
+            KeyCode::Char('[') => self.change_decision(|d, j| d.adjust_reference(j, -1)),
+            KeyCode::Char('p') => self.change_decision(|d, _| d.adjust_p(1)),
+            KeyCode::Char('P') => self.change_decision(|d, _| d.adjust_p(-1)),
+            KeyCode::Char('r') => {
+                let method = self.decision.method;
+                self.change_decision(|d, _| {
+                    *d = DecisionSettings {
+                        method,
+                        ..DecisionSettings::new(d.weights.len())
+                    }
+                })
+            }
             KeyCode::Char('b') => {
                 self.response_road = self.response_road.other();
                 if self.layout() != ScreenLayout::Grid {
@@ -213,6 +312,7 @@ impl App {
             UiEvent::Snapshot(snapshot) => {
                 self.history.record(&snapshot);
                 self.snapshot = Some(*snapshot);
+                self.decide();
                 if let Some(position) = self.selection {
                     self.selection = Some(position.min(self.front_len().saturating_sub(1)));
                 }
@@ -265,7 +365,7 @@ impl App {
         }
         let position = match self.selection {
             Some(position) => position,
-            None => self.trade_off_position().unwrap_or(0),
+            None => self.chosen_position().unwrap_or(0),
         };
         Some(position.min(len - 1))
     }
@@ -297,9 +397,44 @@ impl App {
         self.snapshot.as_ref().map_or(0, |s| s.first_front.len())
     }
 
-    fn trade_off_position(&self) -> Option<usize> {
-        let trade_off = self.snapshot.as_ref()?.trade_off?;
-        self.front_order().iter().position(|&i| i == trade_off)
+    fn chosen_position(&self) -> Option<usize> {
+        let chosen = self.chosen()?;
+        self.front_order().iter().position(|&i| i == chosen)
+    }
+
+    /// Asks the decider again, for a new snapshot or new settings.
+    fn decide(&mut self) {
+        let (Some(decider), Some(snapshot)) = (&self.decider, &self.snapshot) else {
+            self.decided = None;
+            return;
+        };
+        let front: Vec<Vec<f64>> = snapshot
+            .first_front
+            .iter()
+            .map(|m| m.objectives.clone())
+            .collect();
+        self.decided = Some(decider.decide(&self.decision, &front));
+    }
+
+    /// Applies a change of the decision settings (given the selected objective); the
+    /// selection then follows the newly chosen design.
+    fn change_decision(
+        &mut self,
+        change: impl FnOnce(&mut DecisionSettings, usize),
+    ) -> Option<Action> {
+        change(&mut self.decision, self.decision_objective);
+        self.decide();
+        self.selection = None;
+        self.request_response_if_needed()
+    }
+
+    fn step_decision_objective(&mut self, step: isize) -> Option<Action> {
+        let count = self.problem.objectives.len();
+        if count > 0 {
+            self.decision_objective =
+                (self.decision_objective as isize + step).rem_euclid(count as isize) as usize;
+        }
+        None
     }
 
     fn toggle_pause(&mut self) -> Option<Action> {
@@ -416,7 +551,7 @@ mod tests {
     fn tab_cycles_panels_and_digits_jump() {
         let mut app = single();
         let mut seen = vec![app.panel];
-        for _ in 0..4 {
+        for _ in 0..5 {
             press(&mut app, KeyCode::Tab);
             seen.push(app.panel);
         }
@@ -427,12 +562,13 @@ mod tests {
                 Panel::Fuzzy,
                 Panel::Progress,
                 Panel::Design,
+                Panel::Decide,
                 Panel::Fronts
             ]
         );
         press(&mut app, KeyCode::BackTab);
-        assert_eq!(app.panel, Panel::Design);
-        for (digit, panel) in ['1', '2', '3', '4'].into_iter().zip(Panel::ALL) {
+        assert_eq!(app.panel, Panel::Decide);
+        for (digit, panel) in ['1', '2', '3', '4', '5'].into_iter().zip(Panel::ALL) {
             press(&mut app, KeyCode::Char(digit));
             assert_eq!(app.panel, panel);
         }
@@ -461,10 +597,99 @@ mod tests {
     }
 
     #[test]
-    fn selection_starts_on_the_trade_off_point() {
+    fn selection_starts_on_the_chosen_design() {
         let app = single();
         let (index, _) = app.selected_member().expect("front");
-        assert_eq!(Some(index), app.snapshot.as_ref().and_then(|s| s.trade_off));
+        assert_eq!(Some(index), app.chosen());
+        // The demo's normalised sum and the trade-off point are the same rule.
+        assert_eq!(
+            app.chosen(),
+            app.snapshot.as_ref().and_then(|s| s.trade_off)
+        );
+        let without = App::new(testing::problem());
+        assert_eq!(without.chosen(), None, "no snapshot, no decider");
+    }
+
+    #[test]
+    fn the_decider_chooses_and_the_selection_follows_a_new_decision() {
+        use crate::decision::{Decider, DecisionMethod};
+        // A decider that picks the member with the smallest objective `weights` favours.
+        let decider = Decider::new(|settings, front| {
+            let j = (0..settings.weights.len())
+                .max_by(|&a, &b| settings.weights[a].total_cmp(&settings.weights[b]))
+                .unwrap_or(0);
+            (0..front.len())
+                .min_by(|&a, &b| front[a][j].total_cmp(&front[b][j]))
+                .ok_or_else(|| "empty".to_owned())
+        });
+        let mut app = App::new(testing::problem()).with_decider(decider);
+        app.resize(100, 30);
+        app.apply(UiEvent::Snapshot(Box::new(testing::snapshot(
+            testing::GENERATION,
+        ))));
+        let best_in = |app: &App, j: usize| {
+            let front = &app.snapshot.as_ref().expect("snapshot").first_front;
+            (0..front.len())
+                .min_by(|&a, &b| front[a].objectives[j].total_cmp(&front[b].objectives[j]))
+        };
+        assert_eq!(
+            app.chosen(),
+            best_in(&app, 0),
+            "equal weights: the first wins ties"
+        );
+        press(&mut app, KeyCode::Right);
+        assert!(app.selection.is_some());
+        press(&mut app, KeyCode::Char('m'));
+        assert_eq!(app.decision.method, DecisionMethod::Asf);
+        assert_eq!(
+            app.selection, None,
+            "a new decision selects the chosen design"
+        );
+        press(&mut app, KeyCode::Down);
+        press(&mut app, KeyCode::Down);
+        assert_eq!(app.decision_objective, 2);
+        press(&mut app, KeyCode::Char('+'));
+        assert_eq!(app.chosen(), best_in(&app, 2));
+        assert_eq!(app.selected_member().map(|(i, _)| i), app.chosen());
+        press(&mut app, KeyCode::Char('r'));
+        assert_eq!(app.decision.weights, vec![0.2; 5]);
+        assert_eq!(
+            app.decision.method,
+            DecisionMethod::Asf,
+            "r keeps the method"
+        );
+        press(&mut app, KeyCode::Up);
+        press(&mut app, KeyCode::Up);
+        press(&mut app, KeyCode::Up);
+        assert_eq!(app.decision_objective, 4, "up wraps around");
+    }
+
+    #[test]
+    fn a_failed_decision_chooses_nothing_and_says_why() {
+        let refusing = crate::decision::Decider::new(|_, _| Err("weights are all zero".into()));
+        let mut app = App::new(testing::problem()).with_decider(refusing);
+        app.apply(UiEvent::Snapshot(Box::new(testing::snapshot(1))));
+        assert_eq!(app.chosen(), None);
+        assert_eq!(app.decided, Some(Err("weights are all zero".to_owned())));
+        assert_eq!(
+            app.selected_position(),
+            Some(0),
+            "the selection falls back to the first"
+        );
+    }
+
+    #[test]
+    fn v_switches_to_parallel_coordinates_only_with_three_objectives_or_more() {
+        let mut app = single();
+        press(&mut app, KeyCode::Char('v'));
+        assert_eq!(app.fronts_view, FrontsView::ParallelCoordinates);
+        press(&mut app, KeyCode::Char('v'));
+        assert_eq!(app.fronts_view, FrontsView::Projection);
+        let mut problem = testing::problem();
+        problem.objectives.truncate(2);
+        let mut two = App::new(problem);
+        press(&mut two, KeyCode::Char('v'));
+        assert_eq!(two.fronts_view, FrontsView::Projection);
     }
 
     #[test]

@@ -2,8 +2,9 @@
 //! problem of MODEL.md §1-3 with its literature points, a 30-point first front that closes in
 //! over the generations, the fuzzy controller of MODEL.md §5, and seat-acceleration traces.
 //! The `demo` example animates it; the snapshot tests render it. Nothing here is a
-//! result of the model.
+//! result of the model, and [`decider`] is a stand-in for mfde's decision methods.
 
+use crate::decision::{Decider, DecisionMethod};
 use crate::model::*;
 use std::time::Duration;
 
@@ -71,7 +72,65 @@ pub fn problem() -> ProblemInfo {
                 objectives: o.to_vec(),
             })
             .collect(),
+        hypervolume_reference: Some(HypervolumeReference {
+            point: vec![4.2, 1.6, 1.4, 0.085, 0.075],
+            derived: true,
+        }),
     }
+}
+
+/// The demo's stand-in for the decision methods `mfde tui` takes from the library:
+/// on objectives min-max normalised over the front, normalised-sum is the smallest sum,
+/// asf the smallest weighted largest excess over the reference, compromise the smallest
+/// weighted L_p distance to the ideal point. Pseudo-weights and the knee are left to
+/// mfde and answer with a message, which also shows how the panel reports an error.
+pub fn decider() -> Decider {
+    Decider::new(|settings, front| {
+        let m = front.first().map_or(0, Vec::len);
+        let range = |j: usize| {
+            let values = front.iter().map(|p| p[j]);
+            let lo = values.clone().fold(f64::INFINITY, f64::min);
+            let hi = values.fold(f64::NEG_INFINITY, f64::max);
+            (lo, (hi - lo).max(f64::MIN_POSITIVE))
+        };
+        let ranges: Vec<(f64, f64)> = (0..m).map(range).collect();
+        let normalised = |p: &[f64]| -> Vec<f64> {
+            p.iter()
+                .zip(&ranges)
+                .map(|(v, (lo, span))| (v - lo) / span)
+                .collect()
+        };
+        let w = &settings.weights;
+        let score = |p: &[f64]| -> f64 {
+            let f = normalised(p);
+            match settings.method {
+                DecisionMethod::NormalisedSum => f.iter().sum(),
+                DecisionMethod::Asf => (0..m)
+                    .map(|j| w[j] * (f[j] - settings.reference[j]))
+                    .fold(f64::NEG_INFINITY, f64::max),
+                DecisionMethod::Compromise if settings.p.is_infinite() => {
+                    (0..m).map(|j| w[j] * f[j]).fold(0.0, f64::max)
+                }
+                DecisionMethod::Compromise => (0..m)
+                    .map(|j| w[j] * f[j].powf(settings.p))
+                    .sum::<f64>()
+                    .powf(1.0 / settings.p),
+                DecisionMethod::PseudoWeights | DecisionMethod::Knee => f64::NAN,
+            }
+        };
+        if matches!(
+            settings.method,
+            DecisionMethod::PseudoWeights | DecisionMethod::Knee
+        ) {
+            return Err(format!(
+                "{} is not in the demo; `mfde tui` computes it",
+                settings.method.name()
+            ));
+        }
+        (0..front.len())
+            .min_by(|&a, &b| score(&front[a]).total_cmp(&score(&front[b])))
+            .ok_or_else(|| "the first front is empty".to_owned())
+    })
 }
 
 /// The fractional part of `k * phi`: a deterministic, well-spread sequence in [0, 1).

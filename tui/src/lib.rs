@@ -7,6 +7,7 @@
 //! (e.g. on a `TestBackend`).
 
 pub mod app;
+pub mod decision;
 pub mod demo;
 mod format;
 pub mod model;
@@ -19,9 +20,11 @@ pub mod ui;
 #[cfg(test)]
 mod testing;
 
-pub use app::{Action, App, Panel, ResponseRequest, UiEvent};
+pub use app::{Action, App, FrontsView, Panel, ResponseRequest, UiEvent};
+pub use decision::{DecideFn, Decider, DecisionMethod, DecisionSettings};
 pub use model::{
     DesignVariable, FrontMember, FuzzySet, FuzzyState, GenerationSnapshot, History,
-    LiteraturePoint, ProblemInfo, Quantity, RankedPoint, Road, RunState, TimeResponse, Triangle,
+    HypervolumeReference, LiteraturePoint, ProblemInfo, Quantity, RankedPoint, Road, RunState,
+    TimeResponse, Triangle,
 };
 pub use terminal::run_terminal;

@@ -2,8 +2,8 @@
 //!
 //! `mfde-tui` does not depend on `mfde` (which depends on it), so everything the panels
 //! draw arrives as these types. They carry values and their units, never behaviour: the
-//! fuzzy controller, the dominance ranks and the trade-off point are computed by the
-//! optimiser and only displayed here.
+//! fuzzy controller, the dominance ranks, the trade-off point and the decisions are
+//! computed by the optimiser and only displayed here.
 
 use std::time::Duration;
 
@@ -48,12 +48,24 @@ pub struct LiteraturePoint {
     pub objectives: Vec<f64>,
 }
 
+/// The reference point of the run's hypervolume.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HypervolumeReference {
+    /// One value per objective, in the order of [`ProblemInfo::objectives`], in the
+    /// objectives' own sense and units.
+    pub point: Vec<f64>,
+    /// True when the run derived it from its initial population (no reference given).
+    pub derived: bool,
+}
+
 /// What does not change during a run; sent once, before the first snapshot.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct ProblemInfo {
     pub objectives: Vec<Quantity>,
     pub variables: Vec<DesignVariable>,
     pub literature: Vec<LiteraturePoint>,
+    /// `None` when the run computes no hypervolume (more than five objectives).
+    pub hypervolume_reference: Option<HypervolumeReference>,
 }
 
 /// A triangular membership function with feet `a`, `c` and peak `b` (`a <= b <= c`).

@@ -2,7 +2,6 @@
 //! way out (return, error, panic), and the loop that merges keys and worker events.
 
 use crate::app::{Action, App, UiEvent};
-use crate::model::ProblemInfo;
 use crate::ui;
 use crossterm::{
     event::{self, Event},
@@ -35,19 +34,15 @@ static PANIC_HOOK: Once = Once::new();
 /// can be studied; it also stays open if the worker hangs up, showing that as an error.
 /// A closed `actions` channel is ignored: the UI remains usable for reading.
 pub fn run_terminal(
-    problem: ProblemInfo,
+    app: App,
     events: Receiver<UiEvent>,
     actions: Sender<Action>,
 ) -> io::Result<()> {
     install_panic_hook();
     let mut terminal = take_terminal()?;
-    let result = event_loop(
-        &mut terminal,
-        App::new(problem),
-        &events,
-        &actions,
-        |timeout| event::poll(timeout)?.then(event::read).transpose(),
-    );
+    let result = event_loop(&mut terminal, app, &events, &actions, |timeout| {
+        event::poll(timeout)?.then(event::read).transpose()
+    });
     let restored = restore_terminal();
     result.and(restored)
 }

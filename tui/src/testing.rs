@@ -2,7 +2,7 @@
 //! [`crate::demo`] after generation 96 of 240.
 
 use crate::app::{App, Panel, UiEvent};
-pub use crate::demo::{FRONT_SIZE, problem, response, snapshot};
+pub use crate::demo::{FRONT_SIZE, decider, problem, response, snapshot};
 use crate::model::Road;
 use crate::ui;
 use ratatui::{Terminal, backend::TestBackend, buffer::Buffer};
@@ -11,7 +11,7 @@ pub const GENERATION: usize = 96;
 
 /// An app that has seen generations 0..=GENERATION, at `width` x `height`.
 pub fn app(width: u16, height: u16) -> App {
-    let mut app = App::new(problem());
+    let mut app = App::new(problem()).with_decider(decider());
     app.resize(width, height);
     for generation in 0..=GENERATION {
         app.apply(UiEvent::Snapshot(Box::new(snapshot(generation))));
@@ -148,6 +148,71 @@ mod screens {
         let mut app = app(80, 24);
         app.panel = Panel::Design;
         assert!(screen(&app).contains("waiting for the worker to simulate this design on the"));
+    }
+
+    /// Presses `keys` in order.
+    fn pressing(mut app: App, keys: &[crossterm::event::KeyCode]) -> App {
+        for &key in keys {
+            app.handle_key(crossterm::event::KeyEvent::from(key));
+        }
+        app
+    }
+
+    #[test]
+    fn decide_80x24() {
+        assert_snapshot!(screen(&showing(app(80, 24), Panel::Decide)));
+    }
+
+    #[test]
+    fn decide_asf_with_a_heavier_seat_acceleration_80x24() {
+        use crossterm::event::KeyCode::{Char, Down};
+        // asf; peak_acc_seat weighted 0.50, its reference 0.20 towards the nadir; then the
+        // cursor on peak_v_1.
+        let keys = [
+            Char('m'),
+            Char('+'),
+            Char('+'),
+            Char('+'),
+            Char('+'),
+            Char('+'),
+            Char('+'),
+            Char(']'),
+            Char(']'),
+            Char(']'),
+            Char(']'),
+            Down,
+        ];
+        let app = pressing(app(80, 24), &keys);
+        assert_eq!(app.decision.method, crate::decision::DecisionMethod::Asf);
+        assert_eq!(app.decision.weights[0], 0.5);
+        assert_eq!(app.decision.reference[0], 0.2);
+        let text = screen(&showing(app, Panel::Decide));
+        assert!(text.contains("0.50       0.20"), "{text}");
+        assert_snapshot!(text);
+    }
+
+    #[test]
+    fn decide_reports_a_method_the_decider_refuses_80x24() {
+        use crossterm::event::KeyCode::Char;
+        let app = pressing(app(80, 24), &[Char('m'), Char('m'), Char('m')]);
+        assert_eq!(app.decision.method, crate::decision::DecisionMethod::Knee);
+        let text = screen(&showing(app, Panel::Decide));
+        assert!(
+            text.contains("no design chosen: knee is not in the demo"),
+            "{text}"
+        );
+        assert_snapshot!(text);
+    }
+
+    #[test]
+    fn parallel_coordinates_80x24() {
+        use crossterm::event::KeyCode::Char;
+        let app = pressing(showing(app(80, 24), Panel::Fronts), &[Char('v')]);
+        let text = screen(&app);
+        for name in ["peak_acc_seat", "peak_v_1", "peak_d_2"] {
+            assert!(text.contains(name), "{name}: {text}");
+        }
+        assert_snapshot!(text);
     }
 
     #[test]
@@ -296,6 +361,25 @@ mod colors {
     }
 
     #[test]
+    fn parallel_coordinates_draw_infeasible_designs_in_their_own_colour() {
+        let mut app = app(80, 24);
+        let mut last = snapshot(GENERATION + 1);
+        for point in last.population.iter_mut().filter(|p| p.rank > 0).take(5) {
+            point.feasible = false;
+        }
+        app.apply(UiEvent::Snapshot(Box::new(last)));
+        let mut app = showing(app, Panel::Fronts);
+        app.fronts_view = crate::app::FrontsView::ParallelCoordinates;
+        let buf = rendered(&app);
+        let red = cells_with(&buf, |c| braille(c) && c.fg == theme::INFEASIBLE);
+        let front = cells_with(&buf, |c| braille(c) && c.fg == theme::FRONT);
+        assert!(red >= 10, "{red} infeasible cells");
+        assert!(front >= 10, "{front} first-front cells");
+        let selected = cells_with(&buf, |c| c.symbol() == "◎" && c.fg == theme::SELECTED);
+        assert_eq!(selected, 5, "the selection marked on each of the five axes");
+    }
+
+    #[test]
     fn rule_cells_are_shaded_by_firing_strength() {
         let app = showing(app(80, 24), Panel::Fuzzy);
         let buf = rendered(&app);
@@ -321,7 +405,7 @@ mod colors {
 /// Each panel alone in a 160x48 area, as documented in docs/TUI.md.
 mod panels_160x48 {
     use super::*;
-    use crate::panels::{design, fronts, fuzzy, progress};
+    use crate::panels::{decide, design, fronts, fuzzy, progress};
     use insta::assert_snapshot;
     use ratatui::layout::Rect;
 
@@ -355,5 +439,24 @@ mod panels_160x48 {
     #[test]
     fn design() {
         assert_snapshot!(panel(design::render, Panel::Design));
+    }
+
+    #[test]
+    fn decide() {
+        assert_snapshot!(panel(decide::render, Panel::Decide));
+    }
+
+    #[test]
+    fn parallel_coordinates() {
+        let mut app = showing(app(160, 48), Panel::Fronts);
+        app.fronts_view = crate::app::FrontsView::ParallelCoordinates;
+        let mut terminal = Terminal::new(TestBackend::new(160, 48)).expect("test backend");
+        terminal
+            .draw(|frame| {
+                let area = frame.area();
+                fronts::render(&app, area, frame.buffer_mut(), true)
+            })
+            .expect("draw");
+        assert_snapshot!(terminal.backend().to_string());
     }
 }

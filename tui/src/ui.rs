@@ -1,7 +1,7 @@
 //! Arranges the screen for the terminal size and draws every part from the [`App`].
 
 use crate::app::{App, MIN_SIZE, Panel, ScreenLayout};
-use crate::panels::{design, fronts, fuzzy, header, help, progress};
+use crate::panels::{decide, design, fronts, fuzzy, header, help, progress};
 use crate::theme;
 use ratatui::{
     Frame,
@@ -41,19 +41,26 @@ fn render(app: &App, area: Rect, buf: &mut Buffer) {
     }
 }
 
-/// Fronts and Design on the left, where the eye starts; Fuzzy and Progress on the right.
+/// Fronts and Design on the left, where the eye starts; Fuzzy, Progress and Decide on
+/// the right, Decide as tall as its table.
 fn render_grid(app: &App, area: Rect, buf: &mut Buffer) {
     let [left, right] =
         Layout::horizontal([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(area);
-    let halves = |column| -> [Rect; 2] {
-        Layout::vertical([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(column)
-    };
-    let ([fronts, design], [fuzzy, progress]) = (halves(left), halves(right));
+    let [fronts, design] =
+        Layout::vertical([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(left);
+    let decide_rows = decide::FIXED_ROWS + app.problem.objectives.len() as u16;
+    let [fuzzy, progress, decision] = Layout::vertical([
+        Constraint::Fill(1),
+        Constraint::Fill(1),
+        Constraint::Length(decide_rows),
+    ])
+    .areas(right);
     for (panel, area) in [
         (Panel::Fronts, fronts),
         (Panel::Fuzzy, fuzzy),
         (Panel::Progress, progress),
         (Panel::Design, design),
+        (Panel::Decide, decision),
     ] {
         render_panel(app, panel, area, buf, app.panel == panel);
     }
@@ -65,6 +72,7 @@ fn render_panel(app: &App, panel: Panel, area: Rect, buf: &mut Buffer, focused: 
         Panel::Fuzzy => fuzzy::render(app, area, buf, focused),
         Panel::Progress => progress::render(app, area, buf, focused),
         Panel::Design => design::render(app, area, buf, focused),
+        Panel::Decide => decide::render(app, area, buf, focused),
     }
 }
 

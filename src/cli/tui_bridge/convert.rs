@@ -1,7 +1,8 @@
 //! The optimiser's state as the view model of `mfde-tui`: names and units of the
 //! objectives and design variables, the published designs evaluated on the run's own
-//! objectives, and one view snapshot per generation (ranks, first front, fuzzy state,
-//! trade-off point).
+//! objectives, the hypervolume's reference point, one view snapshot per generation
+//! (ranks, first front, fuzzy state, trade-off point), and the decision panel's
+//! [`decider`], which is `mfde::experiment::decide`.
 //!
 //! A conversion is a copy of what the optimiser already computed, never a second
 //! computation of it: the fuzzy state comes from `optim::fuzzy`, the ranks from survival.
@@ -9,15 +10,17 @@
 use std::time::Duration;
 
 use mfde_tui::{
-    DesignVariable, FrontMember, FuzzySet, FuzzyState as ViewFuzzyState,
-    GenerationSnapshot as ViewSnapshot, LiteraturePoint, ProblemInfo, Quantity, RankedPoint,
-    Triangle,
+    Decider, DecisionMethod, DecisionSettings, DesignVariable, FrontMember, FuzzySet,
+    FuzzyState as ViewFuzzyState, GenerationSnapshot as ViewSnapshot, HypervolumeReference,
+    LiteraturePoint, ProblemInfo, Quantity, RankedPoint, Triangle,
 };
 
+use mfde::experiment::decide::{Method, decide, ideal_and_nadir};
 use mfde::experiment::tradeoff::tradeoff_point;
 use mfde::optim::fuzzy::{FuzzyState, INPUT_SETS, OUTPUT_SETS, RULES, TriangularSet};
 use mfde::optim::observer::{FrontMember as OptimFrontMember, GenerationSnapshot};
 use mfde::optim::problem::{Problem, in_user_sense, negate_maximized};
+use mfde::optim::run::{MAX_HV_OBJECTIVES, RunConfig};
 use mfde::paper::literature::LiteraturePoint as PublishedPoint;
 
 /// What the UI shows of a problem: each objective and design variable with its unit
@@ -50,6 +53,61 @@ pub fn problem_info(problem: &dyn Problem, literature: Vec<LiteraturePoint>) -> 
         objectives,
         variables,
         literature,
+        hypervolume_reference: None,
+    }
+}
+
+/// The run's hypervolume reference point in the user's sense (the run keeps it in the
+/// optimizer's, maximised objectives negated), and whether the run derived it; `None`
+/// when the run computes no hypervolume.
+pub fn hypervolume_reference(
+    config: &RunConfig,
+    maximized: &[bool],
+) -> Option<HypervolumeReference> {
+    let point = config.hv_reference.as_deref()?;
+    (point.len() <= MAX_HV_OBJECTIVES).then(|| HypervolumeReference {
+        point: negate_maximized(maximized, point),
+        derived: config.derive_hv_reference,
+    })
+}
+
+/// The decision panel's choices by `mfde::experiment::decide`. The view sends the first
+/// front as displayed (maximised objectives in the user's sense); the methods minimise,
+/// so those are negated first, and the panel's normalised reference point (0 the
+/// front's ideal, 1 its nadir, per objective) becomes a point in the objectives' units.
+pub fn decider(maximized: Vec<bool>) -> Decider {
+    Decider::new(move |settings: &DecisionSettings, front: &[Vec<f64>]| {
+        let minimised: Vec<Vec<f64>> = front
+            .iter()
+            .map(|objectives| negate_maximized(&maximized, objectives))
+            .collect();
+        decide(&minimised, &method(settings, &minimised))
+            .map(|decision| decision.index)
+            .map_err(|error| error.to_string())
+    })
+}
+
+/// The library's method for the panel's settings on `front` (minimised).
+fn method(settings: &DecisionSettings, front: &[Vec<f64>]) -> Method {
+    let weights = settings.weights.clone();
+    match settings.method {
+        DecisionMethod::NormalisedSum => Method::NormalisedSum,
+        DecisionMethod::Asf => {
+            let (ideal, nadir) = ideal_and_nadir(front);
+            let reference = settings
+                .reference
+                .iter()
+                .zip(ideal.iter().zip(&nadir))
+                .map(|(r, (lo, hi))| lo + r * (hi - lo))
+                .collect();
+            Method::Asf { reference, weights }
+        }
+        DecisionMethod::PseudoWeights => Method::PseudoWeights { weights },
+        DecisionMethod::Knee => Method::Knee,
+        DecisionMethod::Compromise => Method::Compromise {
+            p: settings.p,
+            weights: Some(weights),
+        },
     }
 }
 
@@ -278,6 +336,87 @@ mod tests {
         let front = vec![member(0.0, 1.0), member(200.0, 0.3), member(1000.0, 0.0)];
         assert_eq!(trade_off_index(&front), Some(1));
         assert_eq!(trade_off_index(&[]), None);
+    }
+
+    fn front_of(points: &[[f64; 2]]) -> Vec<Vec<f64>> {
+        points.iter().map(|p| p.to_vec()).collect()
+    }
+
+    #[test]
+    fn the_decider_is_the_library_s_decide_for_every_method() {
+        // A convex front with a knee at (0.2, 0.2).
+        let front = front_of(&[[0.0, 1.0], [0.2, 0.2], [0.5, 0.1], [1.0, 0.0]]);
+        let decider = decider(vec![false, false]);
+        let mut settings = DecisionSettings::new(2);
+        for view_method in DecisionMethod::ALL {
+            settings.method = view_method;
+            let expected = decide(&front, &method(&settings, &front))
+                .expect("valid")
+                .index;
+            assert_eq!(
+                decider.decide(&settings, &front),
+                Ok(expected),
+                "{}",
+                view_method.name()
+            );
+        }
+        settings.method = DecisionMethod::Knee;
+        assert_eq!(decider.decide(&settings, &front), Ok(1), "the knee");
+    }
+
+    #[test]
+    fn the_panel_s_normalised_reference_becomes_a_point_in_units() {
+        let front = front_of(&[[10.0, 300.0], [20.0, 100.0]]);
+        let mut settings = DecisionSettings::new(2);
+        settings.method = DecisionMethod::Asf;
+        settings.reference = vec![0.5, 1.0];
+        let Method::Asf { reference, weights } = method(&settings, &front) else {
+            panic!("asf");
+        };
+        assert_eq!(reference, vec![15.0, 300.0]);
+        assert_eq!(weights, vec![0.5, 0.5]);
+    }
+
+    #[test]
+    fn a_maximised_objective_is_chosen_in_the_user_s_sense() {
+        // f2 is maximised: shown as is, (1, 5) is better than (1, 3) in f2.
+        let shown = front_of(&[[1.0, 3.0], [1.0, 5.0]]);
+        let mut settings = DecisionSettings::new(2);
+        settings.method = DecisionMethod::Compromise;
+        assert_eq!(decider(vec![false, true]).decide(&settings, &shown), Ok(1));
+        assert_eq!(decider(vec![false, false]).decide(&settings, &shown), Ok(0));
+    }
+
+    #[test]
+    fn bad_settings_and_an_empty_front_are_messages_not_panics() {
+        let decider = decider(vec![false, false]);
+        let mut settings = DecisionSettings::new(2);
+        settings.method = DecisionMethod::PseudoWeights;
+        settings.weights = vec![0.0, 0.0];
+        let front = front_of(&[[0.0, 1.0], [1.0, 0.0]]);
+        let error = decider.decide(&settings, &front).expect_err("all zero");
+        assert!(error.contains("not all zero"), "{error}");
+        let error = decider.decide(&settings, &[]).expect_err("empty");
+        assert!(error.contains("empty"), "{error}");
+    }
+
+    #[test]
+    fn the_hypervolume_reference_is_shown_in_the_user_s_sense() {
+        let config = RunConfig {
+            hv_reference: Some(vec![2.0, -3.0]),
+            derive_hv_reference: true,
+            ..RunConfig::default()
+        };
+        let shown = hypervolume_reference(&config, &[false, true]).expect("reference");
+        assert_eq!(shown.point, vec![2.0, 3.0]);
+        assert!(shown.derived);
+        let none = RunConfig::default();
+        assert_eq!(hypervolume_reference(&none, &[false, false]), None);
+        let six = RunConfig {
+            hv_reference: Some(vec![1.0; 6]),
+            ..RunConfig::default()
+        };
+        assert_eq!(hypervolume_reference(&six, &[false; 6]), None);
     }
 
     #[test]

@@ -86,9 +86,9 @@ fn render_title(app: &App, front_index: usize, area: Rect, buf: &mut Buffer) {
             theme::muted(),
         ),
     ];
-    if snapshot.trade_off == Some(front_index) {
+    if app.chosen() == Some(front_index) {
         spans.push(Span::styled(
-            "  ◆ trade-off point",
+            format!("  ◆ chosen by {}", app.chosen_label()),
             Style::new()
                 .fg(theme::TRADE_OFF)
                 .add_modifier(Modifier::BOLD),

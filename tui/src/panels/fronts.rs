@@ -1,8 +1,10 @@
 //! The population in one objective plane: the first front bright, dominated points dim,
-//! the literature designs and the trade-off point marked and labelled.
+//! infeasible ones apart, the literature designs and the chosen design (the decision
+//! panel's, [`App::chosen`]) marked and labelled; or, with `v`, the parallel coordinates
+//! of [`super::parallel`].
 
 use super::{panel_block, placeholder};
-use crate::app::App;
+use crate::app::{App, FrontsView};
 use crate::format;
 use crate::model::GenerationSnapshot;
 use crate::plot::{self, Axis, LabelPlacer, Plot};
@@ -16,18 +18,28 @@ use ratatui::{
 };
 
 const LITERATURE_MARK: char = '+';
-const TRADE_OFF_MARK: char = '◆';
-const SELECTED_MARK: char = '◎';
+/// The chosen design's mark, here and in the Design and Decide panels.
+pub const CHOSEN_MARK: char = '◆';
+pub const SELECTED_MARK: char = '◎';
 /// Share of each axis span left empty on both sides of the data.
 const PADDING: f64 = 0.06;
 
 pub fn render(app: &App, area: Rect, buf: &mut Buffer, focused: bool) {
-    let block = panel_block(1, "Fronts", "x/y axes  ←→ select", focused);
+    let parallel = app.fronts_view == FrontsView::ParallelCoordinates;
+    let keys = match (parallel, app.parallel_coordinates_available()) {
+        (true, _) => "v projection  ←→ select",
+        (false, true) => "x/y axes  v parallel  ←→ select",
+        (false, false) => "x/y axes  ←→ select",
+    };
+    let block = panel_block(1, "Fronts", keys, focused);
     let inner = block.inner(area);
     block.render(area, buf);
     let Some(snapshot) = &app.snapshot else {
         return placeholder(buf, inner, "waiting for the first generation…");
     };
+    if parallel {
+        return super::parallel::render(app, snapshot, inner, buf);
+    }
     let [legend_area, plot_area, info_area] = Layout::vertical([
         Constraint::Length(1),
         Constraint::Fill(1),
@@ -133,7 +145,7 @@ struct Marker {
     label: Option<(String, Style)>,
 }
 
-/// Literature points, the trade-off point and the selection, with labels placed so that
+/// Literature points, the chosen design and the selection, with labels placed so that
 /// none overlaps another or a marker, in the order of [`markers`].
 fn render_markers(app: &App, snapshot: &GenerationSnapshot, plot: &Plot, buf: &mut Buffer) {
     let plane = (app.x_objective, app.y_objective);
@@ -163,7 +175,7 @@ fn render_markers(app: &App, snapshot: &GenerationSnapshot, plot: &Plot, buf: &m
 }
 
 /// Markers by priority, for drawing (an earlier one wins a shared cell) and labelling:
-/// the selection, the trade-off point, then the literature.
+/// the selection, the chosen design, then the literature.
 fn markers(
     app: &App,
     snapshot: &GenerationSnapshot,
@@ -172,16 +184,16 @@ fn markers(
     let trade_off_style = Style::new()
         .fg(theme::TRADE_OFF)
         .add_modifier(Modifier::BOLD);
-    let trade_off = snapshot
-        .trade_off
+    let trade_off = app
+        .chosen()
         .and_then(|i| snapshot.first_front.get(i))
         .and_then(|m| cell_of(&m.objectives));
     let mut markers: Vec<Marker> = trade_off
         .map(|cell| Marker {
             cell,
-            symbol: TRADE_OFF_MARK,
+            symbol: CHOSEN_MARK,
             style: trade_off_style,
-            label: Some(("trade-off".into(), Style::new().fg(theme::TRADE_OFF))),
+            label: Some((app.chosen_label().into(), Style::new().fg(theme::TRADE_OFF))),
         })
         .into_iter()
         .collect();
@@ -207,10 +219,10 @@ fn markers(
         .selected_member()
         .and_then(|(_, m)| cell_of(&m.objectives))
     {
-        // On the trade-off point itself the selection highlights its marker instead.
+        // On the chosen design itself the selection highlights its marker instead.
         let (symbol, style) = if trade_off == Some(cell) {
             (
-                TRADE_OFF_MARK,
+                CHOSEN_MARK,
                 trade_off_style.add_modifier(Modifier::REVERSED),
             )
         } else {
@@ -234,7 +246,12 @@ fn markers(
     markers
 }
 
-fn render_legend(app: &App, snapshot: &GenerationSnapshot, area: Rect, buf: &mut Buffer) {
+pub(super) fn render_legend(
+    app: &App,
+    snapshot: &GenerationSnapshot,
+    area: Rect,
+    buf: &mut Buffer,
+) {
     let infeasible = snapshot.population.iter().filter(|p| !p.feasible).count();
     let front = snapshot
         .population
@@ -263,11 +280,8 @@ fn render_legend(app: &App, snapshot: &GenerationSnapshot, area: Rect, buf: &mut
         spans.push(Span::styled("literature  ", theme::text()));
     }
     spans.extend([
-        Span::styled(
-            format!("{TRADE_OFF_MARK} "),
-            Style::new().fg(theme::TRADE_OFF),
-        ),
-        Span::styled("trade-off  ", theme::text()),
+        Span::styled(format!("{CHOSEN_MARK} "), Style::new().fg(theme::TRADE_OFF)),
+        Span::styled(format!("{}  ", app.chosen_label()), theme::text()),
         Span::styled(
             format!("{SELECTED_MARK} "),
             Style::new().fg(theme::SELECTED),

@@ -103,11 +103,11 @@ pub fn render_footer(app: &App, area: Rect, buf: &mut Buffer) {
     let pause = if app.is_paused() { "resume" } else { "pause" };
     let all = [
         ("space", pause),
-        ("n", "step"),
         ("tab", "panel"),
         ("x/y", "axes"),
+        ("v", "view"),
         ("←→", "design"),
-        ("b", "bump"),
+        ("m", "decide"),
         ("e", "export"),
         ("?", "help"),
         ("q", "quit"),

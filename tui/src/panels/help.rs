@@ -9,13 +9,20 @@ use ratatui::{
     widgets::{Block, Clear, Paragraph, Widget},
 };
 
-const KEYS: [(&str, &str); 12] = [
+const KEYS: [(&str, &str); 19] = [
     ("space", "pause / resume the optimisation"),
     ("n", "run one generation (while paused)"),
-    ("tab, 1-4", "switch panel (shift-tab: back)"),
+    ("tab, 1-5", "switch panel (shift-tab: back)"),
     ("x", "next objective on the x axis"),
     ("y", "next objective on the y axis"),
+    ("v", "projection / parallel coordinates"),
     ("← →", "walk the first front along x"),
+    ("m / M", "next / previous decision method"),
+    ("↑ ↓", "objective to weigh (Decide panel)"),
+    ("+ / -", "raise / lower its weight"),
+    ("] / [", "its asf reference towards nadir / ideal"),
+    ("p / P", "compromise: higher / lower order p"),
+    ("r", "reset weights, reference and p"),
     ("b", "double bump / optimisation road"),
     ("e", "export the current state"),
     ("?", "show / hide this help"),
@@ -25,7 +32,7 @@ const KEYS: [(&str, &str); 12] = [
 ];
 
 pub fn render(area: Rect, buf: &mut Buffer) {
-    let width = 50.min(area.width);
+    let width = 54.min(area.width);
     let height = (KEYS.len() as u16 + 4).min(area.height);
     let popup = Rect::new(
         area.x + (area.width - width) / 2,

@@ -1,11 +1,13 @@
 //! One module per panel; each renders from [`crate::app::App`] into a buffer area and
 //! knows nothing of the others. The helpers here are the pieces they share.
 
+pub mod decide;
 pub mod design;
 pub mod fronts;
 pub mod fuzzy;
 pub mod header;
 pub mod help;
+pub mod parallel;
 pub mod progress;
 
 use crate::theme;

@@ -1,4 +1,5 @@
-//! How far the run is: generations, evaluation rate, time, hypervolume, failures.
+//! How far the run is: generations, evaluation rate, time, hypervolume and its
+//! reference point, failures.
 
 use super::{panel_block, placeholder};
 use crate::app::App;
@@ -26,10 +27,19 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer, focused: bool) {
         .width()
         .div_ceil(usize::from(inner.width.max(1)))
         .max(1) as u16;
-    let [gauge_area, _, facts_area, failure_area, _, chart_area] = Layout::vertical([
+    let [
+        gauge_area,
+        _,
+        facts_area,
+        reference_area,
+        failure_area,
+        _,
+        chart_area,
+    ] = Layout::vertical([
         Constraint::Length(1),
         Constraint::Length(1),
         Constraint::Length(2),
+        Constraint::Length(1),
         Constraint::Length(failure_rows),
         Constraint::Length(1),
         Constraint::Fill(1),
@@ -37,6 +47,7 @@ pub fn render(app: &App, area: Rect, buf: &mut Buffer, focused: bool) {
     .areas(inner);
     render_gauge(snapshot, gauge_area, buf);
     render_facts(app, snapshot, facts_area, buf);
+    Paragraph::new(reference_line(app)).render(reference_area, buf);
     render_failures(snapshot, failure_area, buf);
     render_hypervolume(app, snapshot.max_generations, chart_area, buf);
 }
@@ -113,6 +124,32 @@ fn render_facts(app: &App, snapshot: &GenerationSnapshot, area: Rect, buf: &mut 
     Paragraph::new(lines).render(area, buf);
 }
 
+/// The hypervolume's reference point, and where it came from.
+fn reference_line(app: &App) -> Line<'static> {
+    let mut spans = vec![Span::styled("HV reference ", theme::muted())];
+    match &app.problem.hypervolume_reference {
+        Some(reference) => {
+            let point: Vec<String> = reference
+                .point
+                .iter()
+                .map(|&v| format::compact(v))
+                .collect();
+            spans.push(Span::styled(
+                format!("({})", point.join(", ")),
+                theme::text(),
+            ));
+            let origin = if reference.derived {
+                "  derived from generation 0"
+            } else {
+                "  from the configuration"
+            };
+            spans.push(Span::styled(origin, theme::muted()));
+        }
+        None => spans.push(Span::styled("none", theme::text())),
+    }
+    Line::from(spans)
+}
+
 fn render_failures(snapshot: &GenerationSnapshot, area: Rect, buf: &mut Buffer) {
     Paragraph::new(failure_line(snapshot))
         .wrap(Wrap { trim: true })
@@ -156,7 +193,7 @@ fn render_hypervolume(app: &App, max_generations: usize, area: Rect, buf: &mut B
         return placeholder(
             buf,
             area,
-            "no hypervolume in this run (it needs a reference point)",
+            "no hypervolume in this run (it is computed for up to five objectives)",
         );
     };
     let x = Axis::new(
