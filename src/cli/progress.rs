@@ -1,6 +1,7 @@
 //! Progress of a run on stderr, as an observer of its driver: an indicatif bar when
 //! stderr is a terminal, otherwise one plain line per tenth of the run (logs and CI),
-//! nothing with `--quiet`.
+//! nothing with `--quiet`. A hypervolume reference the run derived is named once, at
+//! the first generation shown, so the HV figures can be read.
 
 use std::io::IsTerminal;
 
@@ -9,10 +10,13 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::ops::ControlFlow;
 
 use mfde::optim::observer::{Finish, GenerationSnapshot, Observer, ObserverError, RunView};
+use mfde::optim::problem::negate_maximized;
+use mfde::optim::run::RunConfig;
 
 /// See the module documentation.
 pub struct Progress {
     mode: Mode,
+    reference_named: bool,
 }
 
 enum Mode {
@@ -42,7 +46,19 @@ impl Progress {
                 next_tenth: tenths_done(start, generations) + 1,
             }
         };
-        Progress { mode }
+        Progress {
+            mode,
+            reference_named: false,
+        }
+    }
+
+    /// Prints a line above the bar, or as a plain line.
+    fn note(&self, line: &str) {
+        match &self.mode {
+            Mode::Quiet => {}
+            Mode::Bar(bar) => bar.println(line),
+            Mode::Lines { .. } => eprintln!("{line}"),
+        }
     }
 
     /// Shows one generation.
@@ -72,6 +88,12 @@ impl Progress {
 
 impl Observer for Progress {
     fn observe(&mut self, view: &RunView<'_>) -> Result<ControlFlow<()>, ObserverError> {
+        if !self.reference_named {
+            self.reference_named = true;
+            if let Some(line) = derived_reference_note(view.config, &view.problem.maximized()) {
+                self.note(&line);
+            }
+        }
         self.update(view.snapshot);
         Ok(ControlFlow::Continue(()))
     }
@@ -85,6 +107,23 @@ impl Observer for Progress {
     }
 }
 
+/// `HV reference derived from the initial population: (...)`, in the user's sense, for a
+/// run that derived its reference; `None` otherwise.
+fn derived_reference_note(config: &RunConfig, maximized: &[bool]) -> Option<String> {
+    let point = config.hv_reference.as_deref()?;
+    if !config.derive_hv_reference {
+        return None;
+    }
+    let shown: Vec<String> = negate_maximized(maximized, point)
+        .iter()
+        .map(|v| format!("{v:.6}"))
+        .collect();
+    Some(format!(
+        "HV reference derived from the initial population (nadir + 0.1 x (nadir - ideal)): ({}); recorded in run.json",
+        shown.join(", ")
+    ))
+}
+
 fn tenths_done(generation: usize, generations: usize) -> usize {
     10 * generation / generations.max(1)
 }
@@ -95,10 +134,38 @@ fn summary(s: &GenerationSnapshot) -> String {
         text.push_str(&format!(", F {f:.3}"));
     }
     if let Some(hv) = s.hypervolume {
-        text.push_str(&format!(", HV {hv:.4}"));
+        // Five objectives' hypervolumes are products of five spans: 1e-4 is common.
+        let hv = if hv == 0.0 || hv.abs() >= 0.01 {
+            format!("{hv:.4}")
+        } else {
+            format!("{hv:.3e}")
+        };
+        text.push_str(&format!(", HV {hv}"));
     }
     if s.failed_evaluations > 0 {
         text.push_str(&format!(", {} failed", s.failed_evaluations));
     }
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_a_derived_reference_is_named_and_in_the_user_s_sense() {
+        let derived = RunConfig {
+            hv_reference: Some(vec![1.5, -2.0]),
+            derive_hv_reference: true,
+            ..RunConfig::default()
+        };
+        let line = derived_reference_note(&derived, &[false, true]).expect("derived");
+        assert!(line.contains("(1.500000, 2.000000)"), "{line}");
+        let given = RunConfig {
+            derive_hv_reference: false,
+            ..derived
+        };
+        assert_eq!(derived_reference_note(&given, &[false, true]), None);
+        assert_eq!(derived_reference_note(&RunConfig::default(), &[]), None);
+    }
 }

@@ -97,7 +97,7 @@ fn render_facts(app: &App, snapshot: &GenerationSnapshot, area: Rect, buf: &mut 
     };
     let hypervolume = snapshot
         .hypervolume
-        .map_or_else(|| "not computed".into(), |hv| format!("{hv:.4}"));
+        .map_or_else(|| "not computed".into(), format::compact);
     let lines = [
         [
             fact("evaluations", snapshot.evaluations.to_string()),
@@ -141,7 +141,7 @@ fn reference_line(app: &App) -> Line<'static> {
             let origin = if reference.derived {
                 "  derived from generation 0"
             } else {
-                "  from the configuration"
+                "  as given (configuration or benchmark)"
             };
             spans.push(Span::styled(origin, theme::muted()));
         }
