@@ -7,6 +7,7 @@ use super::{fraction_bar, panel_block, placeholder};
 use crate::app::App;
 use crate::decision::DecisionMethod;
 use crate::format;
+use crate::model::Quantity;
 use crate::plot;
 use crate::theme;
 use ratatui::{
@@ -79,22 +80,21 @@ fn heading(app: &App) -> Line<'static> {
 }
 
 fn unit_width(app: &App) -> usize {
-    app.problem
-        .objectives
-        .iter()
-        .map(|q| q.unit.chars().count())
-        .max()
-        .unwrap_or(0)
+    widest(app, |q| q.unit.as_str())
 }
 
 fn name_width(app: &App) -> usize {
+    widest(app, |q| q.name.as_str()).max("objective".len())
+}
+
+/// The widest of one text of every objective, in characters.
+fn widest(app: &App, text: impl Fn(&Quantity) -> &str) -> usize {
     app.problem
         .objectives
         .iter()
-        .map(|q| q.name.chars().count())
+        .map(|q| text(q).chars().count())
         .max()
         .unwrap_or(0)
-        .max("objective".len())
 }
 
 /// One row per objective: its weight and reference (where the method uses them) and the
