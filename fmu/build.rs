@@ -86,6 +86,14 @@ struct ScalarVariable {
     integer: Option<TypedAttributes>,
     #[serde(rename = "Enumeration")]
     enumeration: Option<TypedAttributes>,
+    #[serde(rename = "Boolean")]
+    boolean: Option<BooleanAttributes>,
+}
+
+#[derive(Deserialize)]
+struct BooleanAttributes {
+    #[serde(rename = "@start")]
+    start: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -207,16 +215,29 @@ fn generate(description: &FmiModelDescription, source: &str, xml_path: &Path) ->
 }
 
 fn write_variable(code: &mut String, variable: &ScalarVariable, types: &TypeDefinitions) {
-    let (variable_type, attributes) =
-        match (&variable.real, &variable.integer, &variable.enumeration) {
-            (Some(a), None, None) => ("Real", a),
-            (None, Some(a), None) => ("Integer", a),
-            (None, None, Some(a)) => ("Enumeration", a),
-            _ => panic!(
-                "{} must have exactly one of Real, Integer, Enumeration",
-                variable.name
-            ),
-        };
+    // A Boolean's start travels as 0 or 1, like an Integer's.
+    let boolean = variable.boolean.as_ref().map(|b| TypedAttributes {
+        declared_type: None,
+        unit: None,
+        start: b.start.map(|start| f64::from(u8::from(start))),
+        min: None,
+        max: None,
+    });
+    let (variable_type, attributes) = match (
+        &variable.real,
+        &variable.integer,
+        &variable.enumeration,
+        &boolean,
+    ) {
+        (Some(a), None, None, None) => ("Real", a),
+        (None, Some(a), None, None) => ("Integer", a),
+        (None, None, Some(a), None) => ("Enumeration", a),
+        (None, None, None, Some(a)) => ("Boolean", a),
+        _ => panic!(
+            "{} must have exactly one of Real, Integer, Enumeration, Boolean",
+            variable.name
+        ),
+    };
     let items: &[Item] = match variable_type {
         "Enumeration" => {
             let declared = attributes

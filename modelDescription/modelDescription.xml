@@ -164,173 +164,176 @@
       <Real unit="s" start="-1"/>
     </ScalarVariable>
     <!-- 31 -->
+    <ScalarVariable name="iso_weighting" valueReference="31" description="Run the ISO 2631-1 W_k frequency weighting of the seat acceleration (8 extra states). false leaves it out of every step, which makes each run cheaper; awk_seat, vdv_seat, crest_seat and acc_seat_wk are then NaN, every other output is unchanged bit for bit" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <!-- 32 -->
     <ScalarVariable name="z_p1_in" valueReference="101" description="Road height under the front wheel, used when road_type = 2 (external)" causality="input" variability="continuous">
       <Real unit="m" start="0"/>
     </ScalarVariable>
-    <!-- 32 -->
+    <!-- 33 -->
     <ScalarVariable name="z_p2_in" valueReference="102" description="Road height under the rear wheel, used when road_type = 2 (external)" causality="input" variability="continuous">
       <Real unit="m" start="0"/>
     </ScalarVariable>
-    <!-- 33 -->
+    <!-- 34 -->
     <ScalarVariable name="acc_seat" valueReference="201" description="Seat (driver) vertical acceleration" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <!-- 34 -->
+    <!-- 35 -->
     <ScalarVariable name="z_c" valueReference="202" description="Seat vertical displacement" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 35 -->
+    <!-- 36 -->
     <ScalarVariable name="z_s" valueReference="203" description="Sprung-mass bounce displacement" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 36 -->
+    <!-- 37 -->
     <ScalarVariable name="theta" valueReference="204" description="Sprung-mass pitch angle" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <!-- 37 -->
+    <!-- 38 -->
     <ScalarVariable name="z_1" valueReference="205" description="Front unsprung-mass displacement" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 38 -->
+    <!-- 39 -->
     <ScalarVariable name="z_2" valueReference="206" description="Rear unsprung-mass displacement" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 39 -->
+    <!-- 40 -->
     <ScalarVariable name="v_c" valueReference="207" description="Seat vertical velocity" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 40 -->
+    <!-- 41 -->
     <ScalarVariable name="v_s" valueReference="208" description="Sprung-mass bounce velocity" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 41 -->
+    <!-- 42 -->
     <ScalarVariable name="omega" valueReference="209" description="Sprung-mass pitch rate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <!-- 42 -->
+    <!-- 43 -->
     <ScalarVariable name="v_1" valueReference="210" description="Front unsprung-mass velocity" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 43 -->
+    <!-- 44 -->
     <ScalarVariable name="v_2" valueReference="211" description="Rear unsprung-mass velocity" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 44 -->
+    <!-- 45 -->
     <ScalarVariable name="d_1" valueReference="212" description="Front suspension travel z_s1 - z_1" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 45 -->
+    <!-- 46 -->
     <ScalarVariable name="d_2" valueReference="213" description="Rear suspension travel z_s2 - z_2" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 46 -->
+    <!-- 47 -->
     <ScalarVariable name="z_p1" valueReference="214" description="Road height under the front wheel" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 47 -->
+    <!-- 48 -->
     <ScalarVariable name="z_p2" valueReference="215" description="Road height under the rear wheel" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 48 -->
+    <!-- 49 -->
     <ScalarVariable name="x" valueReference="216" description="Distance travelled by the front wheel" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 49 -->
+    <!-- 50 -->
     <ScalarVariable name="speed" valueReference="217" description="Vehicle speed" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 50 -->
+    <!-- 51 -->
     <ScalarVariable name="peak_acc_seat" valueReference="218" description="Peak absolute seat acceleration since the start time (objective)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <!-- 51 -->
+    <!-- 52 -->
     <ScalarVariable name="peak_v_1" valueReference="219" description="Peak absolute front unsprung-mass velocity since the start time (objective)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 52 -->
+    <!-- 53 -->
     <ScalarVariable name="peak_v_2" valueReference="220" description="Peak absolute rear unsprung-mass velocity since the start time (objective)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 53 -->
+    <!-- 54 -->
     <ScalarVariable name="peak_d_1" valueReference="221" description="Peak absolute front suspension travel since the start time (objective)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 54 -->
+    <!-- 55 -->
     <ScalarVariable name="peak_d_2" valueReference="222" description="Peak absolute rear suspension travel since the start time (objective)" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 55 -->
+    <!-- 56 -->
     <ScalarVariable name="rms_acc_seat" valueReference="223" description="RMS seat acceleration since the start time" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <!-- 56 -->
+    <!-- 57 -->
     <ScalarVariable name="rms_v_1" valueReference="224" description="RMS front unsprung-mass velocity since the start time" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 57 -->
+    <!-- 58 -->
     <ScalarVariable name="rms_v_2" valueReference="225" description="RMS rear unsprung-mass velocity since the start time" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <!-- 58 -->
+    <!-- 59 -->
     <ScalarVariable name="rms_d_1" valueReference="226" description="RMS front suspension travel since the start time" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 59 -->
+    <!-- 60 -->
     <ScalarVariable name="rms_d_2" valueReference="227" description="RMS rear suspension travel since the start time" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
-    <!-- 60 -->
+    <!-- 61 -->
     <ScalarVariable name="min_acc_seat" valueReference="228" description="Minimum (signed) seat acceleration since the start time" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <!-- 61 -->
+    <!-- 62 -->
     <ScalarVariable name="max_acc_seat" valueReference="229" description="Maximum (signed) seat acceleration since the start time" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <!-- 62 -->
-    <ScalarVariable name="awk_seat" valueReference="230" description="W_k-weighted RMS seat acceleration since the start time (ISO 2631-1 a_w; frequency weighting W_k with ISO 8041 parameters)" causality="output" variability="continuous" initial="calculated">
+    <!-- 63 -->
+    <ScalarVariable name="awk_seat" valueReference="230" description="W_k-weighted RMS seat acceleration since the start time (ISO 2631-1 a_w; frequency weighting W_k with ISO 8041 parameters); NaN when iso_weighting = false" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <!-- 63 -->
-    <ScalarVariable name="vdv_seat" valueReference="231" description="Vibration dose value of the W_k-weighted seat acceleration since the start time, (integral of a_w^4 dt)^(1/4) (ISO 2631-1)" causality="output" variability="continuous" initial="calculated">
+    <!-- 64 -->
+    <ScalarVariable name="vdv_seat" valueReference="231" description="Vibration dose value of the W_k-weighted seat acceleration since the start time, (integral of a_w^4 dt)^(1/4) (ISO 2631-1); NaN when iso_weighting = false" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s1.75"/>
     </ScalarVariable>
-    <!-- 64 -->
-    <ScalarVariable name="crest_seat" valueReference="232" description="Crest factor of the W_k-weighted seat acceleration since the start time: peak |a_w| over awk_seat (0 at rest)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="1"/>
-    </ScalarVariable>
     <!-- 65 -->
-    <ScalarVariable name="dtl_rms_1" valueReference="233" description="RMS front dynamic tyre force k_p1 (z_p1 - z_1) over the static front wheel load, since the start time" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="crest_seat" valueReference="232" description="Crest factor of the W_k-weighted seat acceleration since the start time: peak |a_w| over awk_seat (0 at rest); NaN when iso_weighting = false" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
     <!-- 66 -->
-    <ScalarVariable name="dtl_rms_2" valueReference="234" description="RMS rear dynamic tyre force k_p2 (z_p2 - z_2) over the static rear wheel load, since the start time" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="dtl_rms_1" valueReference="233" description="RMS front dynamic tyre force k_p1 (z_p1 - z_1) over the static front wheel load, since the start time" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
     <!-- 67 -->
-    <ScalarVariable name="dtl_peak_1" valueReference="235" description="Peak absolute front dynamic tyre force over the static front wheel load, since the start time" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="dtl_rms_2" valueReference="234" description="RMS rear dynamic tyre force k_p2 (z_p2 - z_2) over the static rear wheel load, since the start time" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
     <!-- 68 -->
-    <ScalarVariable name="dtl_peak_2" valueReference="236" description="Peak absolute rear dynamic tyre force over the static rear wheel load, since the start time" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="dtl_peak_1" valueReference="235" description="Peak absolute front dynamic tyre force over the static front wheel load, since the start time" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
     <!-- 69 -->
-    <ScalarVariable name="lift_off_1" valueReference="237" description="Fraction of the time since the start in which the total front tyre force (static + dynamic) would be negative (a flag: the linear model keeps contact)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="dtl_peak_2" valueReference="236" description="Peak absolute rear dynamic tyre force over the static rear wheel load, since the start time" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
     <!-- 70 -->
-    <ScalarVariable name="lift_off_2" valueReference="238" description="Fraction of the time since the start in which the total rear tyre force (static + dynamic) would be negative (a flag: the linear model keeps contact)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="lift_off_1" valueReference="237" description="Fraction of the time since the start in which the total front tyre force (static + dynamic) would be negative (a flag: the linear model keeps contact)" causality="output" variability="continuous" initial="calculated">
       <Real unit="1"/>
     </ScalarVariable>
     <!-- 71 -->
-    <ScalarVariable name="acc_seat_wk" valueReference="239" description="W_k-weighted seat acceleration a_w at the current time (ISO 2631-1, ISO 8041 parameters)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="lift_off_2" valueReference="238" description="Fraction of the time since the start in which the total rear tyre force (static + dynamic) would be negative (a flag: the linear model keeps contact)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <!-- 72 -->
+    <ScalarVariable name="acc_seat_wk" valueReference="239" description="W_k-weighted seat acceleration a_w at the current time (ISO 2631-1, ISO 8041 parameters); NaN when iso_weighting = false" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="33"/>
       <Unknown index="34"/>
       <Unknown index="35"/>
       <Unknown index="36"/>
@@ -369,9 +372,9 @@
       <Unknown index="69"/>
       <Unknown index="70"/>
       <Unknown index="71"/>
+      <Unknown index="72"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="33"/>
       <Unknown index="34"/>
       <Unknown index="35"/>
       <Unknown index="36"/>
@@ -410,6 +413,7 @@
       <Unknown index="69"/>
       <Unknown index="70"/>
       <Unknown index="71"/>
+      <Unknown index="72"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -6,6 +6,9 @@
 //! reset, set the 7 design variables, enter/exit initialization, one 5 s step, read the
 //! 5 objectives; the instance (and the simulator) is created once, as in an optimisation
 //! run, and every evaluation is a new design, so each pays for its discretisation.
+//! This library is timed twice, with the W_k filter on (the default) and switched off
+//! (`iso_weighting = false` set with the design, as the paper's presets do), after
+//! checking that both give the same objectives bit for bit.
 //!
 //! `cargo xtask fmu && cargo run --release -p vehicle5dof --example eval_bench [evaluations] [repetitions]`
 //!
@@ -82,7 +85,15 @@ fn instantiate(api: &Api, guid: &str) -> C {
     c
 }
 
-fn through_the_abi(api: &Api, c: C, index: usize) -> [f64; 5] {
+/// Whether an evaluation leaves the W_k filter at its default (on, and the only choice
+/// of a baseline library without the switch) or switches it off.
+#[derive(Clone, Copy, PartialEq)]
+enum Weighting {
+    Default,
+    Off,
+}
+
+fn through_the_abi(api: &Api, c: C, index: usize, weighting: Weighting) -> [f64; 5] {
     let values = design(index);
     let mut objectives = [0.0; 5];
     unsafe {
@@ -95,6 +106,12 @@ fn through_the_abi(api: &Api, c: C, index: usize) -> [f64; 5] {
             (api.fmi2SetReal)(c, DESIGN_REFERENCES.as_ptr(), 7, values.as_ptr()),
             "fmi2SetReal",
         );
+        if weighting == Weighting::Off {
+            check(
+                (api.fmi2SetBoolean)(c, &vr::ISO_WEIGHTING, 1, &0),
+                "fmi2SetBoolean",
+            );
+        }
         check(
             (api.fmi2EnterInitializationMode)(c),
             "fmi2EnterInitializationMode",
@@ -177,22 +194,28 @@ fn main() {
     let repetitions = arguments.next().unwrap_or(7);
     println!("library: {}", library_path().display());
     let c = instantiate(api(), GUID);
+    let unweighted = instantiate(api(), GUID);
     let baseline = baseline().map(|(library, guid)| {
         let instance = instantiate(&library, &guid);
         (library, instance)
     });
     let mut simulator = Simulator::new();
     for index in 0..17 {
-        let objectives = through_the_abi(api(), c, index);
+        let objectives = through_the_abi(api(), c, index, Weighting::Default);
         assert_eq!(
             objectives,
             directly(&mut simulator, index),
             "the ABI and the model agree bit for bit"
         );
+        assert_eq!(
+            objectives,
+            through_the_abi(api(), unweighted, index, Weighting::Off),
+            "the filter switched off gives the same objectives bit for bit"
+        );
         if let Some((library, instance)) = &baseline {
             assert_eq!(
                 objectives,
-                through_the_abi(library, *instance, index),
+                through_the_abi(library, *instance, index, Weighting::Default),
                 "the baseline gives the same objectives bit for bit"
             );
         }
@@ -202,21 +225,31 @@ fn main() {
     // reused, so it times the 5000-step loop, the restart and the calls alone.
     let (mut abi, mut direct, mut base) = (Vec::new(), Vec::new(), Vec::new());
     let (mut abi_same, mut base_same) = (Vec::new(), Vec::new());
+    let (mut off, mut off_same) = (Vec::new(), Vec::new());
+    let on = Weighting::Default;
     for _ in 0..repetitions {
-        abi.push(median_ms(evaluations, |i| through_the_abi(api(), c, i)));
-        abi_same.push(median_ms(evaluations, |_| through_the_abi(api(), c, 0)));
+        abi.push(median_ms(evaluations, |i| through_the_abi(api(), c, i, on)));
+        abi_same.push(median_ms(evaluations, |_| through_the_abi(api(), c, 0, on)));
+        off.push(median_ms(evaluations, |i| {
+            through_the_abi(api(), unweighted, i, Weighting::Off)
+        }));
+        off_same.push(median_ms(evaluations, |_| {
+            through_the_abi(api(), unweighted, 0, Weighting::Off)
+        }));
         if let Some((library, instance)) = &baseline {
             base.push(median_ms(evaluations, |i| {
-                through_the_abi(library, *instance, i)
+                through_the_abi(library, *instance, i, on)
             }));
             base_same.push(median_ms(evaluations, |_| {
-                through_the_abi(library, *instance, 0)
+                through_the_abi(library, *instance, 0, on)
             }));
         }
         direct.push(median_ms(evaluations, |i| directly(&mut simulator, i)));
     }
     let (abi, direct, abi_same) = (median(abi), median(direct), median(abi_same));
+    let (off, off_same) = (median(off), median(off_same));
     unsafe { (api().fmi2FreeInstance)(c) };
+    unsafe { (api().fmi2FreeInstance)(unweighted) };
     println!(
         "{evaluations} evaluations x {repetitions} repetitions (median of the repetitions' \
          medians of single evaluations)"
@@ -231,6 +264,12 @@ fn main() {
         );
     };
     report("through the C ABI", abi, abi_same);
+    report("W_k filter off   ", off, off_same);
+    println!(
+        "  filter on / off: {:.2}x new design, {:.2}x same design",
+        abi / off,
+        abi_same / off_same
+    );
     if let Some((library, instance)) = &baseline {
         let (base, base_same) = (median(base), median(base_same));
         unsafe { (library.fmi2FreeInstance)(*instance) };

@@ -8,6 +8,7 @@ pub enum VariableType {
     Real,
     Integer,
     Enumeration,
+    Boolean,
 }
 
 /// FMI 2.0 causality of a variable.
@@ -41,7 +42,7 @@ pub struct Variable {
     pub variable_type: VariableType,
     pub causality: Causality,
     pub variability: Variability,
-    /// Integer and enumeration starts are stored exactly as `f64`.
+    /// Integer and enumeration starts are stored exactly as `f64`, a Boolean's as 0 or 1.
     pub start: Option<f64>,
     /// Inclusive lower bound; for an enumeration, its smallest item.
     pub min: Option<f64>,

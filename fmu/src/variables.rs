@@ -206,6 +206,38 @@ impl VariableValues {
     }
 }
 
+impl VariableValues {
+    /// The value of a Boolean variable.
+    pub fn get_boolean(&self, value_reference: u32) -> Result<bool, VariableError> {
+        match value_reference {
+            vr::ISO_WEIGHTING => Ok(self.parameters.iso_weighting),
+            _ => Err(unknown_boolean(value_reference)),
+        }
+    }
+
+    /// Sets a Boolean parameter.
+    pub fn set_boolean(
+        &mut self,
+        value_reference: u32,
+        value: bool,
+        phase: SetPhase,
+    ) -> Result<(), VariableError> {
+        settable(value_reference, VariableType::Boolean, phase)?;
+        match value_reference {
+            vr::ISO_WEIGHTING => self.parameters.iso_weighting = value,
+            _ => return Err(unknown_boolean(value_reference)),
+        }
+        Ok(())
+    }
+}
+
+fn unknown_boolean(value_reference: u32) -> VariableError {
+    VariableError::UnknownReference {
+        value_reference,
+        variable_type: VariableType::Boolean,
+    }
+}
+
 /// Integer and Enumeration variables both travel as `fmi2Integer`.
 fn integer_variable(value_reference: u32) -> Result<&'static Variable, VariableError> {
     find(value_reference, VariableType::Integer)
@@ -339,6 +371,7 @@ mod tests {
                 VariableType::Real => values
                     .get_real(&Outputs::default(), variable.value_reference)
                     .is_ok(),
+                VariableType::Boolean => values.get_boolean(variable.value_reference).is_ok(),
                 _ => values.get_integer(variable.value_reference).is_ok(),
             };
             assert!(read, "{} has no accessor", variable.name);
@@ -356,6 +389,9 @@ mod tests {
                 VariableType::Real => values
                     .get_real(&Outputs::default(), variable.value_reference)
                     .unwrap(),
+                VariableType::Boolean => f64::from(u8::from(
+                    values.get_boolean(variable.value_reference).unwrap(),
+                )),
                 _ => f64::from(values.get_integer(variable.value_reference).unwrap()),
             };
             assert_eq!(Some(actual), variable.start, "start of {}", variable.name);
@@ -455,6 +491,29 @@ mod tests {
             .unwrap();
         assert_eq!(values.external.dz_p2, 0.0);
         assert!(values.set_input_derivative(vr::K_SS, 1.0).is_err());
+    }
+
+    #[test]
+    fn the_weighting_switch_is_a_boolean_parameter_fixed_after_initialization() {
+        let mut values = VariableValues::default();
+        assert_eq!(values.get_boolean(vr::ISO_WEIGHTING), Ok(true));
+        values
+            .set_boolean(vr::ISO_WEIGHTING, false, SetPhase::BeforeInitializationEnd)
+            .unwrap();
+        assert!(!values.parameters.iso_weighting);
+        assert!(matches!(
+            values.set_boolean(vr::ISO_WEIGHTING, true, SetPhase::AfterInitialization),
+            Err(VariableError::FixedAfterInitialization {
+                name: "iso_weighting"
+            })
+        ));
+        assert!(values.get_boolean(vr::K_SS).is_err());
+        assert!(
+            values
+                .set_boolean(vr::K_SS, true, SetPhase::BeforeInitializationEnd)
+                .is_err()
+        );
+        assert!(values.get_integer(vr::ISO_WEIGHTING).is_err());
     }
 
     #[test]

@@ -3,7 +3,8 @@
 //! by the code of commit 858d7cc (before the filter states were added) from the runs of
 //! `support/golden_cases.rs` (four designs, four roads, two step patterns, readings on
 //! and between grid points), one line per reading, each value as the hex bits of its f64.
-//! The optimizer's stored results depend on these numbers.
+//! The optimizer's stored results depend on these numbers. They stay the same with the
+//! filter switched off (`iso_weighting = false`).
 
 #[path = "support/golden_cases.rs"]
 mod golden_cases;
@@ -24,8 +25,17 @@ fn parse(line: &str) -> (String, Vec<u64>) {
 
 #[test]
 fn every_existing_output_is_bit_for_bit_the_unchanged_codes() {
+    compare_with_the_golden_file(true);
+}
+
+#[test]
+fn every_existing_output_keeps_its_bits_with_the_weighting_switched_off() {
+    compare_with_the_golden_file(false);
+}
+
+fn compare_with_the_golden_file(iso_weighting: bool) {
     let golden: Vec<(String, Vec<u64>)> = GOLDEN.lines().map(parse).collect();
-    let now = records();
+    let now = records(iso_weighting);
     assert_eq!(golden.len(), 80, "the golden file holds 80 readings");
     assert_eq!(
         now.len(),
@@ -47,7 +57,7 @@ fn every_existing_output_is_bit_for_bit_the_unchanged_codes() {
     }
     assert!(
         differences.is_empty(),
-        "{} existing outputs changed:\n{}",
+        "{} existing outputs changed (iso_weighting = {iso_weighting}):\n{}",
         differences.len(),
         differences.join("\n")
     );

@@ -217,14 +217,23 @@ fn fmu_seeds() -> &'static [Vec<u8>] {
             assert_eq!((api().fmi2DoStep)(c, 0.0, 0.0123, 1), OK);
             assert_eq!((api().fmi2Terminate)(c), OK);
         }
-        [fresh, stepped, external]
+        let unweighted = Instance::new();
+        unsafe {
+            let c = unweighted.c;
+            assert_eq!((api().fmi2SetBoolean)(c, &vr::ISO_WEIGHTING, 1, &0), OK);
+            assert_eq!((api().fmi2EnterInitializationMode)(c), OK);
+            assert_eq!((api().fmi2ExitInitializationMode)(c), OK);
+            assert_eq!((api().fmi2DoStep)(c, 0.0, 0.0123, 1), OK);
+        }
+        [fresh, stepped, external, unweighted]
             .iter()
             .map(|instance| serialized_state(instance.c).expect("serializes"))
             .collect()
     })
 }
 
-/// Model states: at rest, on a grid point, between grid points.
+/// Model states: at rest, on a grid point, between grid points, and between grid points
+/// with the W_k filter off.
 fn sim_seeds() -> &'static [Vec<u8>] {
     static SEEDS: OnceLock<Vec<Vec<u8>>> = OnceLock::new();
     SEEDS.get_or_init(|| {
@@ -234,6 +243,14 @@ fn sim_seeds() -> &'static [Vec<u8>] {
         simulator.do_step(0.25, &ExternalRoad::default()).unwrap();
         seeds.push(simulator.state().to_bytes());
         simulator.do_step(0.0004, &ExternalRoad::default()).unwrap();
+        seeds.push(simulator.state().to_bytes());
+        // The W_k filter switched off: its states and accumulators must stay 0.
+        let off = Parameters {
+            iso_weighting: false,
+            ..Parameters::default()
+        };
+        simulator.initialize(&off, 0.0).unwrap();
+        simulator.do_step(0.2504, &ExternalRoad::default()).unwrap();
         seeds.push(simulator.state().to_bytes());
         seeds
     })
@@ -419,10 +436,11 @@ fn the_checksum_fix_lets_mutations_reach_the_contents_checks() {
 #[test]
 fn a_grid_index_of_u64_max_is_refused_without_overflow() {
     let mut bytes = sim_seeds()[0].clone();
-    // Payload: 27 parameter reals, road type, seed, start time, time, then the index;
-    // the sample count is followed (format version 2) by the two filter states (16
-    // reals) and the measures (7 reals, 2 counts), then the checksum.
-    let grid_index_at = 12 + 27 * 8 + 4 + 4 + 2 * 8;
+    // Payload: 27 parameter reals, road type, seed, iso_weighting (format version 3),
+    // start time, time, then the index; the sample count is followed (since version 2)
+    // by the two filter states (16 reals) and the measures (7 reals, 2 counts), then
+    // the checksum.
+    let grid_index_at = 12 + 27 * 8 + 4 + 4 + 4 + 2 * 8;
     let samples_at = bytes.len() - 8 - (16 + 7 + 2) * 8 - 8;
     let read = |bytes: &[u8], at: usize| u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap());
     assert_eq!(

@@ -372,6 +372,44 @@ fn failing_evaluations_are_counted_and_the_run_finishes() {
 }
 
 #[test]
+fn an_objective_the_fmu_switched_off_fails_every_evaluation_by_name() {
+    // `comfort-holding` optimises awk_seat; with the W_k filter switched off the FMU
+    // reports it as NaN, and every design fails with a message naming the objective.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let preset = run_ok(&["optimize", "--print-config", "comfort-holding"]);
+    let text = String::from_utf8(preset.stdout).expect("utf-8");
+    assert!(text.contains("[parameters]\n"), "{text}");
+    let config = dir.path().join("switched_off.toml");
+    let switched_off = text.replacen("[parameters]\n", "[parameters]\niso_weighting = false\n", 1);
+    std::fs::write(&config, switched_off).expect("write config");
+    let out = dir.path().join("run");
+    let config = config.to_str().expect("utf-8");
+    let out_arg = out.to_str().expect("utf-8");
+    run_ok(&[
+        "optimize",
+        "--config",
+        config,
+        "--population",
+        "8",
+        "--generations",
+        "1",
+        "--quiet",
+        "--out",
+        out_arg,
+    ]);
+    let run = json(out.join("run.json"));
+    assert_eq!(
+        run["evaluations"], 16,
+        "population 8, the first generation and one more"
+    );
+    assert_eq!(run["failed_evaluations"], 16, "{run}");
+    let first = run["failures"]["first_messages"][0]
+        .as_str()
+        .expect("a message");
+    assert!(first.contains("`awk_seat` is NaN"), "{first}");
+}
+
+#[test]
 fn ctrl_c_writes_results_and_a_checkpoint_and_exits_130() {
     stop_signal_writes_results_and_a_checkpoint_and_exits_130("-INT");
 }

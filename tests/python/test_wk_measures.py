@@ -119,3 +119,35 @@ def test_the_measures_have_units_and_stay_within_their_ranges(fmu):
     assert 0.0 < last["dtl_rms_1"] < last["dtl_peak_1"] and 0.0 < last["dtl_rms_2"] < last["dtl_peak_2"]
     assert 0.0 <= last["lift_off_1"] <= 1.0 and 0.0 <= last["lift_off_2"] <= 1.0
     assert last["crest_seat"] > 1.0
+
+
+def test_switching_the_weighting_off_leaves_nan_and_every_other_output_unchanged(fmu):
+    from fmpy import read_model_description
+
+    description = read_model_description(fmu)
+    switch = next(v for v in description.modelVariables if v.name == "iso_weighting")
+    assert (switch.type, switch.causality, switch.variability, switch.start) == (
+        "Boolean", "parameter", "fixed", "true"
+    )
+    outputs = [v.name for v in description.modelVariables if v.causality == "output"]
+    weighted = {"awk_seat", "vdv_seat", "crest_seat", "acc_seat_wk"}
+    runs = {
+        on: simulate_fmu(
+            fmu,
+            stop_time=2.0,
+            output_interval=0.0123,  # communication points between the grid points too
+            start_values={"iso_weighting": on},
+            output=outputs,
+        )
+        for on in (True, False)
+    }
+    assert len(runs[False]["time"]) == len(runs[True]["time"]) > 100
+    for name in outputs:
+        on, off = runs[True][name], runs[False][name]
+        if name in weighted:
+            assert np.all(np.isnan(off)), name
+            assert np.all(np.isfinite(on)), name
+        else:
+            # Bit for bit: the filter never feeds back into the vehicle.
+            np.testing.assert_array_equal(on, off, err_msg=name)
+    assert runs[True]["awk_seat"][-1] > 0.05

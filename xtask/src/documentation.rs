@@ -14,10 +14,19 @@ fn number(value: Option<f64>) -> String {
     value.map_or_else(String::new, |v| format!("{v}"))
 }
 
+/// The start value as the model description writes it.
+fn start(variable: &Variable) -> String {
+    match (variable.variable_type, variable.start) {
+        (VariableType::Boolean, Some(start)) => (start != 0.0).to_string(),
+        (_, start) => number(start),
+    }
+}
+
 fn row(variable: &Variable) -> String {
     let kind = match variable.variable_type {
         VariableType::Real => "Real".to_owned(),
         VariableType::Integer => "Integer".to_owned(),
+        VariableType::Boolean => "Boolean".to_owned(),
         VariableType::Enumeration => {
             let items: Vec<String> = variable
                 .items
@@ -33,7 +42,7 @@ fn row(variable: &Variable) -> String {
         variable.value_reference,
         escape(&kind),
         escape(variable.unit.unwrap_or("")),
-        number(variable.start),
+        start(variable),
         number(variable.min),
         number(variable.max),
         escape(variable.description),
@@ -69,7 +78,10 @@ pub fn index_html() -> String {
          <code>dtl_rms_i</code> and <code>dtl_peak_i</code> are the dynamic tyre force \
          k<sub>pi</sub> (z<sub>pi</sub> - z<sub>i</sub>) over the static wheel load of axle i, \
          <code>lift_off_i</code> the fraction of time in which the total tyre force would be \
-         negative. Unit 1 means dimensionless; m/s1.75 is m s<sup>-1.75</sup>.</p>\n{}{}{}</body>\n</html>\n",
+         negative. Unit 1 means dimensionless; m/s1.75 is m s<sup>-1.75</sup>. \
+         The W<sub>k</sub> filter costs every run its 8 states; a master that reads none of \
+         the weighted outputs may set <code>iso_weighting = false</code> to leave it out: \
+         the weighted outputs are then NaN and every other output is unchanged.</p>\n{}{}{}</body>\n</html>\n",
         section("Parameters", Causality::Parameter),
         section("Inputs", Causality::Input),
         section("Outputs", Causality::Output),
@@ -110,5 +122,8 @@ mod tests {
             assert!(html.contains(&format!("<code>{name}</code>")), "{name}");
         }
         assert!(html.contains("<td>m/s1.75</td>"));
+        assert!(html.contains(
+            "<tr><td><code>iso_weighting</code></td><td>31</td><td>Boolean</td><td></td><td>true</td>"
+        ));
     }
 }

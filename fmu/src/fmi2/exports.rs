@@ -307,10 +307,12 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
-    _value: *mut fmi2Boolean,
+    value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, machine::GET_BOOLEAN, |_| {
-        refuse_all(unsafe { input_slice(vr, nvr, "vr[]") }?, "Boolean")
+    with_instance(c, machine::GET_BOOLEAN, |instance| {
+        let references = unsafe { input_slice(vr, nvr, "vr[]") }?;
+        let values = unsafe { output_slice(value, nvr, "value[]") }?;
+        instance.get_boolean(references, values)
     })
 }
 
@@ -367,10 +369,12 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
-    _value: *const fmi2Boolean,
+    value: *const fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, machine::SET_BOOLEAN, |_| {
-        refuse_all(unsafe { input_slice(vr, nvr, "vr[]") }?, "Boolean")
+    with_instance(c, machine::SET_BOOLEAN, |instance| {
+        let references = unsafe { input_slice(vr, nvr, "vr[]") }?;
+        let values = unsafe { input_slice(value, nvr, "value[]") }?;
+        instance.set_boolean(references, values)
     })
 }
 

@@ -24,7 +24,8 @@ pub struct FmuState {
 
 impl FmuState {
     /// Little-endian: magic, version, machine state, flag, start time, then every
-    /// parameter and input in value-reference order as (value reference, f64), the two
+    /// parameter and input in value-reference order as (value reference, f64; a Boolean
+    /// as 0 or 1), the two
     /// input derivatives, and the length-prefixed model state.
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut bytes = MAGIC.to_vec();
@@ -42,6 +43,10 @@ impl FmuState {
                 VariableType::Real => self
                     .values
                     .get_real(&Default::default(), variable.value_reference),
+                VariableType::Boolean => self
+                    .values
+                    .get_boolean(variable.value_reference)
+                    .map(|flag| f64::from(u8::from(flag))),
                 _ => self
                     .values
                     .get_integer(variable.value_reference)
@@ -129,6 +134,14 @@ fn read_values(reader: &mut Reader) -> Result<VariableValues, String> {
         let set = match variable.variable_type {
             VariableType::Real => {
                 values.set_real(value_reference, value, SetPhase::BeforeInitializationEnd)
+            }
+            VariableType::Boolean if value == 0.0 || value == 1.0 => values.set_boolean(
+                value_reference,
+                value == 1.0,
+                SetPhase::BeforeInitializationEnd,
+            ),
+            VariableType::Boolean => {
+                return Err(format!("{} = {value} is not 0 or 1", variable.name));
             }
             _ => {
                 if value.fract() != 0.0

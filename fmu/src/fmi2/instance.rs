@@ -5,7 +5,7 @@
 use super::fmu_state::FmuState;
 use super::logging::{LOG_CALLS, LOG_STATUS_DISCARD, LOG_STATUS_ERROR, LOG_STATUS_FATAL, Logger};
 use super::machine::{FmiFunction, MachineState};
-use super::types::fmi2Status;
+use super::types::{FMI2_FALSE, fmi2Boolean, fmi2Status};
 use crate::model::{ModelError, Simulator};
 use crate::variables::{SetPhase, VariableError, VariableValues};
 
@@ -254,6 +254,32 @@ impl Instance {
         let phase = self.set_phase();
         for (&value, &value_reference) in values.iter().zip(value_references) {
             self.values.set_integer(value_reference, value, phase)?;
+            self.needs_initialize = true;
+        }
+        Ok(())
+    }
+
+    pub fn get_boolean(
+        &mut self,
+        value_references: &[u32],
+        values: &mut [fmi2Boolean],
+    ) -> Result<(), FmiError> {
+        for (value, &value_reference) in values.iter_mut().zip(value_references) {
+            *value = fmi2Boolean::from(self.values.get_boolean(value_reference)?);
+        }
+        Ok(())
+    }
+
+    /// Sets Boolean variables in order; any non-zero value is `fmi2True`.
+    pub fn set_boolean(
+        &mut self,
+        value_references: &[u32],
+        values: &[fmi2Boolean],
+    ) -> Result<(), FmiError> {
+        let phase = self.set_phase();
+        for (&value, &value_reference) in values.iter().zip(value_references) {
+            self.values
+                .set_boolean(value_reference, value != FMI2_FALSE, phase)?;
             self.needs_initialize = true;
         }
         Ok(())

@@ -11,6 +11,11 @@
 //! Every value is computed by the same operations in the same order as in the generic
 //! loop, so both give the same numbers bit for bit (tested); only the grouping into
 //! vectors differs.
+//!
+//! With the weighting switched off (`iso_weighting = false`) the same loop runs without
+//! the filter: the vehicle's 5 blocks in 8 lanes instead of 12, no `a_w` and none of
+//! its accumulators. The vehicle's lanes do the same operations either way, so every
+//! other output keeps its bits (tested).
 
 use super::aggregates::SIGNALS;
 use super::dynamics::{INPUTS, RoadInput, STATES};
@@ -23,26 +28,34 @@ const BLOCKS: usize = (STATES + FILTER_STATES) / 2;
 /// Lanes of each half of the coordinates: the blocks, padded with still ones to a
 /// multiple of 4 so that vectors of 2 or 4 lanes cover them without a remainder.
 const LANES: usize = 12;
+/// The lanes in use: all 12 with the filter, 8 without it.
+const fn lanes_in_use(weighting: bool) -> usize {
+    if weighting { LANES } else { 8 }
+}
 /// The lanes of the filter's 4 blocks: one vector of 4, so that its part of `a_w` is
 /// one element-wise product and a sum of 4.
 const FILTER_LANES: std::ops::Range<usize> = 4..8;
-/// The lane of the vehicle's last block; its first 4 are in lanes 0 to 3.
-const LAST_VEHICLE_LANE: usize = 8;
+/// The lane of the vehicle's last block; its first 4 are in lanes 0 to 3. Without the
+/// filter it takes the filter's first lane.
+const fn last_vehicle_lane(weighting: bool) -> usize {
+    if weighting { 8 } else { 4 }
+}
 
-/// The block in a lane: the vehicle's `0..5`, the filter's `5..9`, none in the padding.
-fn block_at(lane: usize) -> Option<usize> {
+/// The block in a lane: the vehicle's `0..5`, the filter's `5..9` (with the
+/// weighting on), none in the padding.
+fn block_at(lane: usize, weighting: bool) -> Option<usize> {
     match lane {
         0..4 => Some(lane),
-        4..8 => Some(STATES / 2 + lane - 4),
-        LAST_VEHICLE_LANE => Some(STATES / 2 - 1),
+        lane if lane == last_vehicle_lane(weighting) => Some(STATES / 2 - 1),
+        4..8 if weighting => Some(STATES / 2 + lane - 4),
         _ => None,
     }
 }
 
 /// The lane of a block, the inverse of [`block_at`].
-fn lane_of(block: usize) -> usize {
+fn lane_of(block: usize, weighting: bool) -> usize {
     (0..LANES)
-        .find(|&lane| block_at(lane) == Some(block))
+        .find(|&lane| block_at(lane, weighting) == Some(block))
         .expect("every block has a lane")
 }
 /// `[acc_seat, v_1, v_2, d_1, d_2, a_w, front tyre force, rear tyre force]`: the five
@@ -69,16 +82,17 @@ pub(crate) struct FusedStep {
     /// Columns of the outputs in `(eta, u)`.
     outputs: [Outputs; STATES + INPUTS],
     /// The filter's own part of `a_w`, `c V psi`, by half: `c V` at `(a, b)` of each
-    /// filter block.
-    weighting: [[f64; 4]; 2],
+    /// filter block; `None` with the weighting off.
+    weighting: Option<[[f64; 4]; 2]>,
 }
 
 impl FusedStep {
-    /// From the modal vehicle, the decoupled filter and the measure read-out columns
-    /// `[vehicle part of a_w, front tyre force, rear tyre force, _]` in `(eta, u)`.
+    /// From the modal vehicle, the decoupled filter (`None`: the weighting is off) and
+    /// the measure read-out columns `[vehicle part of a_w, front tyre force, rear tyre
+    /// force, _]` in `(eta, u)`.
     pub fn new(
         modal: &ModalStep,
-        filter: &DecoupledFilter,
+        filter: Option<&DecoupledFilter>,
         readout: &[[f64; 4]; STATES + INPUTS],
     ) -> Self {
         let ModalParts {
@@ -87,7 +101,12 @@ impl FusedStep {
             signal_of_mode: of_mode,
             signal_of_input: of_input,
         } = modal.parts();
-        let (filter_diagonal, filter_across, filter_input, weighting) = filter.parts();
+        let (still, still_input) = ([0.0; FILTER_STATES], [[0.0; FILTER_STATES]; INPUTS]);
+        let (filter_diagonal, filter_across, filter_input, weighting) = filter.map_or(
+            (&still, &still, &still_input, &still),
+            DecoupledFilter::parts,
+        );
+        let on = filter.is_some();
         // Entry `(row, column)` of block `m`'s 2x2 matrix, and its input entries.
         let entry = |m: usize, row: usize, column: usize| -> f64 {
             if m < STATES / 2 {
@@ -113,7 +132,7 @@ impl FusedStep {
             }
         };
         let half = |f: &dyn Fn(usize) -> f64| -> Half {
-            std::array::from_fn(|lane| block_at(lane).map_or(0.0, f))
+            std::array::from_fn(|lane| block_at(lane, on).map_or(0.0, f))
         };
         let outputs = std::array::from_fn(|j| {
             let signals = if j < STATES {
@@ -136,16 +155,16 @@ impl FusedStep {
             s: half(&|m| entry(m, 1, 1)),
             input: [(0, 0), (0, 1), (1, 0), (1, 1)].map(|(row, k)| half(&|m| input_of(m, row, k))),
             outputs,
-            weighting: [0, 1].map(|k| std::array::from_fn(|f| weighting[2 * f + k])),
+            weighting: on.then(|| [0, 1].map(|k| std::array::from_fn(|f| weighting[2 * f + k]))),
         }
     }
 
-    /// One step of the vehicle and the filter.
+    /// One step of the vehicle and (`W`) the filter.
     #[inline(always)]
-    fn step(&self, a: &mut Half, b: &mut Half, u: RoadInput) {
+    fn step<const W: bool>(&self, a: &mut Half, b: &mut Half, u: RoadInput) {
         let [ja0, ja1, jb0, jb1] = &self.input;
         let (p, q, r, s) = (&self.p, &self.q, &self.r, &self.s);
-        for i in 0..LANES {
+        for i in 0..lanes_in_use(W) {
             let (ai, bi) = (a[i], b[i]);
             a[i] = (p[i] * ai + q[i] * bi) + (ja0[i] * u[0] + ja1[i] * u[1]);
             b[i] = (s[i] * bi + r[i] * ai) + (jb0[i] * u[0] + jb1[i] * u[1]);
@@ -154,18 +173,21 @@ impl FusedStep {
 
     /// The outputs at a grid point from its coordinates and road input (whole columns
     /// scaled and summed in the tree of [`ModalStep::signals`]), with the vehicle's part
-    /// of `a_w` in its place, and the filter's own part of `a_w`.
+    /// of `a_w` in its place, and the filter's own part of `a_w` (0 unless `W`).
     #[inline(always)]
-    fn read(&self, a: &Half, b: &Half, u: RoadInput) -> (Outputs, f64) {
+    fn read<const W: bool>(&self, a: &Half, b: &Half, u: RoadInput) -> (Outputs, f64) {
         let c = &self.outputs;
         let term = |j: usize, x: f64, k: usize, y: f64| sum(&scaled(&c[j], x), &scaled(&c[k], y));
         let modes01 = sum(&term(0, a[0], 1, b[0]), &term(2, a[1], 3, b[1]));
         let modes45 = sum(&term(4, a[2], 5, b[2]), &term(6, a[3], 7, b[3]));
-        let (a4, b4) = (a[LAST_VEHICLE_LANE], b[LAST_VEHICLE_LANE]);
+        let last = last_vehicle_lane(W);
+        let (a4, b4) = (a[last], b[last]);
         let rest = sum(&term(8, a4, 9, b4), &term(10, u[0], 11, u[1]));
         let out = sum(&sum(&modes01, &modes45), &rest);
+        let Some([wa, wb]) = self.weighting.as_ref().filter(|_| W) else {
+            return (out, 0.0);
+        };
         // The tree of `weighted` in [`super::weighting`]: a sum of 4 block terms.
-        let [wa, wb] = &self.weighting;
         let (fa, fb) = (&a[FILTER_LANES], &b[FILTER_LANES]);
         let mut blocks = [0.0; 4];
         for (f, block) in blocks.iter_mut().enumerate() {
@@ -192,7 +214,11 @@ impl FusedStep {
             // `run_portable`, compiled for AVX2.
             #[allow(unsafe_code)]
             unsafe {
-                self.run_avx2(run, inputs, loads)
+                if self.weighting.is_some() {
+                    self.run_avx2::<true>(run, inputs, loads)
+                } else {
+                    self.run_avx2::<false>(run, inputs, loads)
+                }
             };
             return;
         }
@@ -201,13 +227,22 @@ impl FusedStep {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn run_avx2(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
-        self.run_portable(run, inputs, loads);
+    fn run_avx2<const W: bool>(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
+        self.run_lanes::<W>(run, inputs, loads);
     }
 
     /// [`FusedStep::run`] for the instruction set the crate is compiled for.
-    #[inline(always)]
     pub(crate) fn run_portable(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
+        if self.weighting.is_some() {
+            self.run_lanes::<true>(run, inputs, loads)
+        } else {
+            self.run_lanes::<false>(run, inputs, loads)
+        }
+    }
+
+    /// The loop with (`W`) or without the filter.
+    #[inline(always)]
+    fn run_lanes<const W: bool>(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
         let (agg, measures) = (&mut run.aggregates, &mut run.measures);
         // Coordinate `k` of block `m`: the vehicle's, then the filter's.
         let coordinate = |m: usize, k: usize| -> f64 {
@@ -218,7 +253,7 @@ impl FusedStep {
             }
         };
         let lanes = |k: usize| -> Half {
-            std::array::from_fn(|lane| block_at(lane).map_or(0.0, |m| coordinate(m, k)))
+            std::array::from_fn(|lane| block_at(lane, W).map_or(0.0, |m| coordinate(m, k)))
         };
         let (mut a, mut b) = (lanes(0), lanes(1));
         // The accumulators are updated a quarter of the outputs at a time, each on the
@@ -237,8 +272,8 @@ impl FusedStep {
         // No load on the other lanes: `inf + x < 0` is false for every `x`.
         let lane_loads = [f64::INFINITY, f64::INFINITY, loads[0], loads[1]];
         for pair in inputs.windows(2) {
-            self.step(&mut a, &mut b, pair[0]);
-            let (out, own) = self.read(&a, &b, pair[1]);
+            self.step::<W>(&mut a, &mut b, pair[0]);
+            let (out, own) = self.read::<W>(&a, &b, pair[1]);
             for i in 0..OUTPUTS {
                 peak[i] = larger(peak[i], out[i].abs());
                 squares[i] += out[i] * out[i];
@@ -250,15 +285,17 @@ impl FusedStep {
             for i in 0..4 {
                 let value = out[4 + i];
                 lift_off[i] += u64::from(lane_loads[i] + value < 0.0);
-                let weighted = own + value;
-                let square = weighted * weighted;
-                weighted_squares[i] += square;
-                fourth_powers[i] += square * square;
-                weighted_peak[i] = larger(weighted_peak[i], weighted.abs());
+                if W {
+                    let weighted = own + value;
+                    let square = weighted * weighted;
+                    weighted_squares[i] += square;
+                    fourth_powers[i] += square * square;
+                    weighted_peak[i] = larger(weighted_peak[i], weighted.abs());
+                }
             }
         }
         let interleaved = |i: usize| {
-            let lane = lane_of(i / 2);
+            let lane = lane_of(i / 2, W);
             if i.is_multiple_of(2) {
                 a[lane]
             } else {
@@ -266,7 +303,9 @@ impl FusedStep {
             }
         };
         run.grid_state = std::array::from_fn(interleaved);
-        run.grid_filter = std::array::from_fn(|i| interleaved(STATES + i));
+        if W {
+            run.grid_filter = std::array::from_fn(|i| interleaved(STATES + i));
+        }
         agg.peak = std::array::from_fn(|i| peak[i]);
         agg.sum_of_squares = std::array::from_fn(|i| squares[i]);
         (agg.min_acc_seat, agg.max_acc_seat) = (lowest[0], highest[0]);

@@ -93,6 +93,10 @@ pub struct Parameters {
     pub bump_spacing: f64,
     /// Internal integration step, s.
     pub h_internal: f64,
+    /// Whether the ISO 2631-1 W_k filter runs (docs/MEASURES.md §1). Off, its 8 states
+    /// are left out of the grid loop and `awk_seat`, `vdv_seat`, `crest_seat` and
+    /// `acc_seat_wk` are NaN; every other output keeps its bits.
+    pub iso_weighting: bool,
 }
 
 /// Road heights supplied by the master for `RoadType::External`, with optional time

@@ -37,6 +37,7 @@ impl Default for Parameters {
             bump_start: 5.0,
             bump_spacing: 5.0,
             h_internal: 1e-3,
+            iso_weighting: true,
         }
     }
 }
@@ -45,7 +46,8 @@ impl Default for Parameters {
 /// default set-up is lost and nothing checks the road's bandwidth any more.
 pub(crate) const MAX_H_INTERNAL: f64 = 0.1;
 
-/// How many Real parameters there are (all but `road_type` and `road_seed`).
+/// How many Real parameters there are (all but `road_type`, `road_seed` and
+/// `iso_weighting`).
 pub(crate) const REAL_FIELD_COUNT: usize = 27;
 
 impl Parameters {
@@ -84,11 +86,10 @@ impl Parameters {
     }
 
     /// Builds a parameter set from the values of [`Parameters::real_fields`] (same order)
-    /// plus the two discrete fields.
+    /// plus the three discrete fields.
     pub(crate) fn from_real_fields(
         values: &[f64; REAL_FIELD_COUNT],
-        road_type: RoadType,
-        road_seed: i32,
+        (road_type, road_seed, iso_weighting): (RoadType, i32, bool),
     ) -> Parameters {
         let [
             k_ss,
@@ -149,6 +150,7 @@ impl Parameters {
             bump_start,
             bump_spacing,
             h_internal,
+            iso_weighting,
         }
     }
 
@@ -210,14 +212,16 @@ impl Parameters {
         Ok(())
     }
 
-    /// What the discretisation depends on: the mechanics and the internal step.
-    pub(crate) fn dynamics_key(&self) -> [u64; 17] {
+    /// What the discretisation depends on: the mechanics, the internal step and whether
+    /// the W_k filter runs.
+    pub(crate) fn dynamics_key(&self) -> [u64; 18] {
         let f = self.real_fields();
-        let mut key = [0; 17];
+        let mut key = [0; 18];
         for (slot, (_, value)) in key.iter_mut().zip(f[..16].iter()) {
             *slot = value.to_bits();
         }
         key[16] = self.h_internal.to_bits();
+        key[17] = u64::from(self.iso_weighting);
         key
     }
 
@@ -297,6 +301,7 @@ mod tests {
         let p = Parameters {
             road_seed: -7,
             road_type: RoadType::External,
+            iso_weighting: false,
             ..Parameters::default()
         };
         // Distinct values in every field, so that two swapped fields cannot pass
@@ -304,7 +309,8 @@ mod tests {
         let defaults = p.real_fields();
         let distinct: [f64; REAL_FIELD_COUNT] =
             std::array::from_fn(|i| defaults[i].1 * (1.0 + 1e-3 * (i + 1) as f64) + 1e-6);
-        let p = Parameters::from_real_fields(&distinct, p.road_type, p.road_seed);
+        let p =
+            Parameters::from_real_fields(&distinct, (p.road_type, p.road_seed, p.iso_weighting));
         let fields = p.real_fields();
         let values: [f64; REAL_FIELD_COUNT] = std::array::from_fn(|i| fields[i].1);
         assert_eq!(
@@ -312,7 +318,7 @@ mod tests {
             "real_fields reads back what from_real_fields set"
         );
         assert_eq!(
-            Parameters::from_real_fields(&values, p.road_type, p.road_seed),
+            Parameters::from_real_fields(&values, (p.road_type, p.road_seed, p.iso_weighting)),
             p
         );
     }

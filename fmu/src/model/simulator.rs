@@ -39,6 +39,9 @@ use super::weighting::{
 };
 use super::{ExternalRoad, ModelError, Outputs, Parameters, RoadType, SimState};
 
+/// `awk_seat`, `vdv_seat` and `crest_seat` with the weighting switched off.
+const NOT_WEIGHTED: (f64, f64, f64) = (f64::NAN, f64::NAN, f64::NAN);
+
 /// Distance to a grid point, in internal steps, below which a time is on that point.
 const GRID_SNAP: f64 = 1e-7;
 /// Fractions of a step are rounded to multiples of `2^-FRACTION_BITS` (below the time
@@ -62,7 +65,7 @@ const MAX_ROAD_POINTS: f64 = 1e8;
 /// The discretisation of one parameter set, with the fractional steps met so far.
 #[derive(Clone, Debug)]
 struct Dynamics {
-    key: [u64; 17],
+    key: [u64; 18],
     a: SystemMatrix,
     b: InputMatrix,
     grid_step: Discretisation,
@@ -80,8 +83,8 @@ struct Dynamics {
     /// Static wheel loads, N.
     static_loads: [f64; 2],
     /// `(fraction in units of 2^-FRACTION_BITS steps, discretisation, filter update)`,
-    /// newest last.
-    fractional: Vec<(u64, Discretisation, FilterStep)>,
+    /// newest last; no filter update with the weighting off.
+    fractional: Vec<(u64, Discretisation, Option<FilterStep>)>,
 }
 
 /// How the filter and the dynamic tyre forces follow from the recurrence's coordinates
@@ -102,6 +105,9 @@ enum FilterForm {
     /// the physical filter state. With the dense recurrence, and with the modal one
     /// when a vehicle mode is too close to a filter mode.
     Coupled(Box<FilterStep>),
+    /// Switched off (`iso_weighting = false`): no filter states in the grid loop, its
+    /// coordinates stay 0.
+    Off,
 }
 
 /// The signals of the measures that are linear in `(z, u)`, column-wise like the modal
@@ -165,6 +171,16 @@ impl MeasureMaps {
     ) -> Self {
         let h = p.h_internal;
         let physical = Readout::physical(p);
+        if !p.iso_weighting {
+            let readout = match modal {
+                Some(modal) => physical.in_modal_coordinates(modal.modes(), modal.g1()),
+                None => physical,
+            };
+            return MeasureMaps {
+                filter: FilterForm::Off,
+                readout,
+            };
+        }
         let Some(modal) = modal else {
             return MeasureMaps {
                 filter: FilterForm::Coupled(Box::new(FilterStep::new(a, b, seat, h))),
@@ -194,7 +210,7 @@ impl MeasureMaps {
     fn physical_filter(&self, coordinates: &FilterState, z: &State, u: RoadInput) -> FilterState {
         match &self.filter {
             FilterForm::Decoupled(d) => d.physical_state(coordinates, z, u),
-            FilterForm::Coupled(_) => *coordinates,
+            FilterForm::Coupled(_) | FilterForm::Off => *coordinates,
         }
     }
 
@@ -202,7 +218,7 @@ impl MeasureMaps {
     fn filter_coordinates(&self, w: &FilterState, z: &State, u: RoadInput) -> FilterState {
         match &self.filter {
             FilterForm::Decoupled(d) => d.coordinates(w, z, u),
-            FilterForm::Coupled(_) => *w,
+            FilterForm::Coupled(_) | FilterForm::Off => *w,
         }
     }
 }
@@ -289,7 +305,7 @@ impl GridFilter for FilterStep {
     }
 }
 
-/// No filter (`a_w = 0`), for a combination of forms that is never built.
+/// No filter (`a_w = 0`): the weighting switched off on the dense recurrence.
 struct NoFilter;
 
 impl GridFilter for NoFilter {
@@ -382,8 +398,12 @@ impl Dynamics {
                 let dense = Dense(&self.grid_step, &self.outputs);
                 run_grid(run, inputs, &dense, filter.as_ref(), readout, loads);
             }
+            // The modal recurrence without the filter is always fused.
+            (Some(modal), FilterForm::Off) => {
+                run_grid(run, inputs, modal, &NoFilter, readout, loads)
+            }
             // Not built: the decoupled form exists only with the modal recurrence.
-            (None, FilterForm::Decoupled(_)) => {
+            (None, FilterForm::Off | FilterForm::Decoupled(_)) => {
                 let dense = Dense(&self.grid_step, &self.outputs);
                 run_grid(run, inputs, &dense, &NoFilter, readout, loads);
             }
@@ -413,9 +433,14 @@ impl Dynamics {
         }
     }
 
-    /// The discretisation and the filter update over `quantum * 2^-FRACTION_BITS`
-    /// internal steps.
-    fn fractional_step(&mut self, quantum: u64, h_internal: f64) -> (&Discretisation, &FilterStep) {
+    /// The discretisation and the filter update (none with the weighting off) over
+    /// `quantum * 2^-FRACTION_BITS` internal steps.
+    fn fractional_step(
+        &mut self,
+        quantum: u64,
+        h_internal: f64,
+    ) -> (&Discretisation, Option<&FilterStep>) {
+        let weighting = !matches!(self.measures.filter, FilterForm::Off);
         let position = match self.fractional.iter().position(|(q, _, _)| *q == quantum) {
             Some(position) => position,
             None => {
@@ -426,24 +451,25 @@ impl Dynamics {
                 self.fractional.push((
                     quantum,
                     Discretisation::new(&self.a, &self.b, delta),
-                    FilterStep::new(&self.a, &self.b, &self.seat, delta),
+                    weighting.then(|| FilterStep::new(&self.a, &self.b, &self.seat, delta)),
                 ));
                 self.fractional.len() - 1
             }
         };
         let (_, step, filter) = &self.fractional[position];
-        (step, filter)
+        (step, filter.as_ref())
     }
 }
 
-/// The fused loop of the modal recurrence with the decoupled filter, when both are used.
+/// The fused loop of the modal recurrence with the decoupled filter or without the
+/// filter, when the modal recurrence is used.
 fn fused_step(modal: Option<&ModalStep>, measures: &MeasureMaps) -> Option<FusedStep> {
-    match (modal, &measures.filter) {
-        (Some(modal), FilterForm::Decoupled(filter)) => {
-            Some(FusedStep::new(modal, filter, &measures.readout.columns))
-        }
-        _ => None,
-    }
+    let filter = match (modal, &measures.filter) {
+        (Some(_), FilterForm::Decoupled(filter)) => Some(filter.as_ref()),
+        (Some(_), FilterForm::Off) => None,
+        _ => return None,
+    };
+    Some(FusedStep::new(modal?, filter, &measures.readout.columns))
 }
 
 /// Where a time lies on the grid: the last grid index at or before it and the fraction
@@ -603,7 +629,10 @@ impl Simulator {
             };
             let (step, filter) = dynamics.fractional_step(quantum, run.params.h_internal);
             run.current_state = step.step(&grid_state, run.grid_input, end_input);
-            run.current_filter = filter.step(&grid_filter, &grid_state, run.grid_input, end_input);
+            if let Some(filter) = filter {
+                run.current_filter =
+                    filter.step(&grid_filter, &grid_state, run.grid_input, end_input);
+            }
             run.current_input = end_input;
         }
         run.time = end_time;
@@ -621,9 +650,15 @@ impl Simulator {
         let (x, map, agg) = (&run.current_state, &self.dynamics.outputs, &run.aggregates);
         let rms = agg.rms();
         let dynamics = &self.dynamics;
-        let measures =
+        let mut measures =
             run.measures
                 .values(agg.samples, run.params.h_internal, dynamics.static_loads);
+        let mut acc_seat_wk = weighted_acceleration(&dynamics.weighting_row, &run.current_filter);
+        if !run.params.iso_weighting {
+            // Not computed: NaN, so that a run optimising them fails loudly.
+            (measures.awk_seat, measures.vdv_seat, measures.crest_seat) = NOT_WEIGHTED;
+            acc_seat_wk = f64::NAN;
+        }
         Outputs {
             acc_seat: map.seat_acceleration(x),
             z_c: x[0],
@@ -663,7 +698,7 @@ impl Simulator {
             dtl_peak_2: measures.dtl_peak[1],
             lift_off_1: measures.lift_off[0],
             lift_off_2: measures.lift_off[1],
-            acc_seat_wk: weighted_acceleration(&dynamics.weighting_row, &run.current_filter),
+            acc_seat_wk,
         }
     }
 
@@ -1471,6 +1506,92 @@ mod tests {
         }
     }
 
+    /// Every output but the four weighted ones, as bits.
+    fn unweighted_bits(o: &Outputs) -> Vec<u64> {
+        let weighted = Outputs {
+            awk_seat: 0.0,
+            vdv_seat: 0.0,
+            crest_seat: 0.0,
+            acc_seat_wk: 0.0,
+            ..*o
+        };
+        format!("{weighted:?}").bytes().map(u64::from).collect()
+    }
+
+    #[test]
+    fn the_weighting_switch_changes_only_the_weighted_outputs() {
+        // The fused loop (every corner and random designs), the dense recurrence, and
+        // steps that end between grid points (fractional steps without the filter).
+        for params in design_box_corners().into_iter().chain(random_designs(16)) {
+            let off = Parameters {
+                iso_weighting: false,
+                ..params.clone()
+            };
+            let steps = [2.5003, 0.0123, 2.4874];
+            let (with, without) = (run_in_steps(&params, &steps), run_in_steps(&off, &steps));
+            assert!(
+                without.dynamics.fused.is_some(),
+                "the fused loop at {off:?}"
+            );
+            let (w, o) = (with.outputs(), without.outputs());
+            assert_eq!(unweighted_bits(&w), unweighted_bits(&o), "at {params:?}");
+            assert!(w.awk_seat > 0.0 && w.acc_seat_wk.is_finite());
+            for value in [o.awk_seat, o.vdv_seat, o.crest_seat, o.acc_seat_wk] {
+                assert!(
+                    value.is_nan(),
+                    "a weighted output is NaN with the switch off"
+                );
+            }
+            assert!(o.dtl_rms_1 > 0.0 && o.peak_acc_seat > 0.1);
+            assert_eq!(without.run.grid_filter, [0.0; FILTER_STATES]);
+            assert_eq!(without.run.measures.weighted_sum_of_squares, 0.0);
+        }
+        for params in [Parameters::default(), design_box_corners().remove(77)] {
+            let off = Parameters {
+                iso_weighting: false,
+                ..params.clone()
+            };
+            let (mut with, mut without) = (started(&params), started(&off));
+            with.dynamics.force_dense(&params);
+            without.dynamics.force_dense(&off);
+            for h in [1.2345, 3.7655] {
+                with.do_step(h, &NO_INPUT).expect("valid step");
+                without.do_step(h, &NO_INPUT).expect("valid step");
+            }
+            let (w, o) = (with.outputs(), without.outputs());
+            assert_eq!(
+                unweighted_bits(&w),
+                unweighted_bits(&o),
+                "dense at {params:?}"
+            );
+            assert!(o.awk_seat.is_nan() && w.awk_seat > 0.0);
+        }
+    }
+
+    #[test]
+    fn switching_the_weighting_rebuilds_the_dynamics_and_a_state_resumes_with_it() {
+        let on = Parameters::default();
+        let off = Parameters {
+            iso_weighting: false,
+            ..on.clone()
+        };
+        let mut sim = started(&on);
+        sim.initialize(&off, 0.0).expect("valid");
+        assert!(matches!(sim.dynamics.measures.filter, FilterForm::Off));
+        sim.do_step(1.0005, &NO_INPUT).expect("valid step");
+        let state = sim.state();
+        let mut resumed = started(&on);
+        resumed
+            .set_state(&state)
+            .expect("a state with the switch off");
+        assert!(matches!(resumed.dynamics.measures.filter, FilterForm::Off));
+        for sim in [&mut sim, &mut resumed] {
+            sim.do_step(1.5, &NO_INPUT).expect("valid step");
+        }
+        assert_eq!(bits(&sim), bits(&resumed));
+        assert!(resumed.outputs().awk_seat.is_nan());
+    }
+
     #[test]
     fn the_fused_loop_gives_the_same_bits_on_every_instruction_set() {
         // `run` takes the widest vectors the CPU has; `run_portable` the baseline ones.
@@ -1488,6 +1609,21 @@ mod tests {
         assert!(
             dispatched.aggregates.peak[0] > 0.1,
             "the road moved the seat"
+        );
+        let off = Parameters {
+            iso_weighting: false,
+            ..Parameters::default()
+        };
+        let mut sim = started(&off);
+        sim.do_step(0.5, &NO_INPUT).expect("valid step");
+        let fused = sim.dynamics.fused.as_ref().expect("the fused loop");
+        let (mut dispatched, mut portable) = (sim.run.clone(), sim.run.clone());
+        fused.run(&mut dispatched, &inputs, sim.dynamics.static_loads);
+        fused.run_portable(&mut portable, &inputs, sim.dynamics.static_loads);
+        assert_eq!(
+            dispatched.to_bytes(),
+            portable.to_bytes(),
+            "without the filter"
         );
     }
 

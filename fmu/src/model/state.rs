@@ -2,11 +2,12 @@
 //!
 //! Format, all little-endian: magic `b"V5DS"`, `u32` version, `u32` payload length, the
 //! payload, then the FNV-1a 64 hash of the payload. The payload holds the parameters
-//! (the 27 reals in [`Parameters::real_fields`] order, `u32` road type, `i32` seed),
-//! then the times, the grid index, the states, the road inputs and the aggregate
-//! accumulators, then (since version 2) the W_k filter states at the grid point and at
-//! the current time and the accumulators of the measures. Reading checks every part and
-//! never panics.
+//! (the 27 reals in [`Parameters::real_fields`] order, `u32` road type, `i32` seed,
+//! since version 3 `u32` `iso_weighting` as 0 or 1), then the times, the grid index, the
+//! states, the road inputs and the aggregate accumulators, then (since version 2) the
+//! W_k filter states at the grid point and at the current time and the accumulators of
+//! the measures. Reading checks every part and never panics; older versions are refused
+//! with a message (a state is resumed by the FMU build that wrote it).
 
 use super::aggregates::{Aggregates, SIGNALS};
 use super::dynamics::{INPUTS, RoadInput, STATES, State};
@@ -16,14 +17,16 @@ use super::weighting::{FILTER_STATES, FilterState};
 use super::{ModelError, Parameters, RoadType};
 
 const MAGIC: &[u8; 4] = b"V5DS";
-/// Version 2 added the W_k filter states and the measures' accumulators.
-const VERSION: u32 = 2;
+/// Version 2 added the W_k filter states and the measures' accumulators, version 3 the
+/// `iso_weighting` switch.
+const VERSION: u32 = 3;
 const HEADER_LEN: usize = 12;
 const CHECKSUM_LEN: usize = 8;
 /// The measures: three weighted-acceleration sums, two tyre sums of squares, two tyre
 /// peaks (f64), two lift-off counts (u64).
 const MEASURES_LEN: usize = (3 + 2 + 2) * 8 + 2 * 8;
 const PAYLOAD_LEN: usize = REAL_FIELD_COUNT * 8
+    + 4
     + 4
     + 4
     + 3 * 8
@@ -134,6 +137,7 @@ impl SimState {
         reals(&fields, &mut payload);
         payload.extend_from_slice(&(self.params.road_type as u32).to_le_bytes());
         payload.extend_from_slice(&self.params.road_seed.to_le_bytes());
+        payload.extend_from_slice(&u32::from(self.params.iso_weighting).to_le_bytes());
         reals(&[self.start_time, self.time], &mut payload);
         payload.extend_from_slice(&self.grid_index.to_le_bytes());
         reals(&self.grid_state, &mut payload);
@@ -210,7 +214,12 @@ impl SimState {
         let fields: [f64; REAL_FIELD_COUNT] = r.reals("a parameter")?;
         let road_type = road_type_from(u32::from_le_bytes(r.take()?))?;
         let road_seed = i32::from_le_bytes(r.take()?);
-        let params = Parameters::from_real_fields(&fields, road_type, road_seed);
+        let iso_weighting = match u32::from_le_bytes(r.take()?) {
+            0 => false,
+            1 => true,
+            other => return Err(corrupt(&format!("iso_weighting {other} is not 0 or 1"))),
+        };
+        let params = Parameters::from_real_fields(&fields, (road_type, road_seed, iso_weighting));
         let [start_time, time] = r.reals("a time")?;
         let grid_index = r.u64()?;
         let grid_state = r.reals("the grid state")?;
@@ -302,6 +311,17 @@ impl SimState {
         if m.lift_off_samples.iter().any(|&count| count > agg.samples) {
             return Err(corrupt("more lift-off samples than samples"));
         }
+        let filter_at_rest = self
+            .grid_filter
+            .iter()
+            .chain(&self.current_filter)
+            .chain(&accumulators)
+            .all(|&v| v == 0.0);
+        if !self.params.iso_weighting && !filter_at_rest {
+            return Err(corrupt(
+                "W_k filter states or accumulators with iso_weighting off",
+            ));
+        }
         Ok(())
     }
 }
@@ -351,6 +371,26 @@ mod tests {
         let bytes = state.to_bytes();
         assert_eq!(bytes.len(), HEADER_LEN + PAYLOAD_LEN + CHECKSUM_LEN);
         assert_eq!(SimState::from_bytes(&bytes), Ok(state));
+    }
+
+    #[test]
+    fn the_weighting_switch_round_trips_and_version_2_is_refused() {
+        let mut state = sample_state();
+        state.params.iso_weighting = false;
+        state.grid_filter = [0.0; FILTER_STATES];
+        state.current_filter = [0.0; FILTER_STATES];
+        let m = &mut state.measures;
+        (m.weighted_sum_of_squares, m.weighted_sum_of_fourth_powers) = (0.0, 0.0);
+        m.weighted_peak = 0.0;
+        let bytes = state.to_bytes();
+        assert_eq!(SimState::from_bytes(&bytes), Ok(state));
+        let mut version_2 = bytes;
+        version_2[4] = 2;
+        let message = SimState::from_bytes(&version_2).unwrap_err().0;
+        assert!(
+            message.contains("format version 2, this FMU reads version 3"),
+            "{message}"
+        );
     }
 
     #[test]
@@ -435,6 +475,22 @@ mod tests {
                 .unwrap_err()
                 .0
                 .contains("tyre-force")
+        );
+        let switch_at = REAL_FIELD_COUNT * 8 + 8;
+        let bad_switch = with_valid_envelope(&state, |p| p[switch_at] = 2);
+        assert!(
+            SimState::from_bytes(&bad_switch)
+                .unwrap_err()
+                .0
+                .contains("iso_weighting 2 is not 0 or 1")
+        );
+        let mut filter_left_on = state.clone();
+        filter_left_on.params.iso_weighting = false;
+        assert!(
+            SimState::from_bytes(&filter_left_on.to_bytes())
+                .unwrap_err()
+                .0
+                .contains("iso_weighting off")
         );
         let mut negative_mass = state;
         negative_mass.params.m_s = -1.0;

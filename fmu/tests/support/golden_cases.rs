@@ -144,12 +144,16 @@ fn external_at(t: f64) -> ExternalRoad {
     }
 }
 
-/// One record per (design, road, step pattern, reading): its label and the 29 values.
-pub fn records() -> Vec<(String, [f64; 29])> {
+/// One record per (design, road, step pattern, reading): its label and the 29 values,
+/// with the W_k filter on or off (`iso_weighting`).
+pub fn records(iso_weighting: bool) -> Vec<(String, [f64; 29])> {
     let mut records = Vec::new();
     for (design, base) in designs() {
         for road in ROADS {
-            let params = with_road(&base, road);
+            let params = Parameters {
+                iso_weighting,
+                ..with_road(&base, road)
+            };
             let patterns: [(&str, Vec<f64>); 2] = [
                 ("one_step", vec![5.0]),
                 ("uneven", {

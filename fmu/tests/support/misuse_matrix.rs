@@ -375,16 +375,38 @@ pub fn probes() -> Vec<Probe> {
         probe("fmi2GetInteger", "vr = u32::MAX", IS_ERROR, |c| {
             get_integer(c, &[u32::MAX])
         }),
-        // ---- Boolean and String: the FMU has none
+        // ---- Boolean: the one Boolean, iso_weighting
+        probe("fmi2GetBoolean", "iso_weighting", IS_OK, |c| unsafe {
+            (api().fmi2GetBoolean)(c, [vr::ISO_WEIGHTING].as_ptr(), 1, [0].as_mut_ptr())
+        }),
         probe("fmi2GetBoolean", "nvr = 0", IS_OK, |c| unsafe {
             (api().fmi2GetBoolean)(c, null(), 0, null_mut())
         }),
-        probe("fmi2GetBoolean", "any vr", IS_ERROR, |c| unsafe {
+        probe("fmi2GetBoolean", "10000 references", IS_OK, |c| unsafe {
+            let mut values = vec![0; LONG];
+            (api().fmi2GetBoolean)(
+                c,
+                [vr::ISO_WEIGHTING; LONG].as_ptr(),
+                LONG,
+                values.as_mut_ptr(),
+            )
+        }),
+        probe("fmi2GetBoolean", "Real vr", IS_ERROR, |c| unsafe {
             (api().fmi2GetBoolean)(c, [vr::K_SS].as_ptr(), 1, [0].as_mut_ptr())
         }),
         probe("fmi2GetBoolean", "NULL vr", IS_ERROR, |c| unsafe {
             (api().fmi2GetBoolean)(c, null(), 1, [0].as_mut_ptr())
         }),
+        probe("fmi2GetBoolean", "NULL value", IS_ERROR, |c| unsafe {
+            (api().fmi2GetBoolean)(c, [vr::ISO_WEIGHTING].as_ptr(), 1, null_mut())
+        }),
+        probe("fmi2GetInteger", "Boolean vr", IS_ERROR, |c| {
+            get_integer(c, &[vr::ISO_WEIGHTING])
+        }),
+        probe("fmi2GetReal", "Boolean vr", IS_ERROR, |c| {
+            get_real(c, &[vr::ISO_WEIGHTING])
+        }),
+        // ---- String: the FMU has none
         probe("fmi2GetString", "nvr = 0", IS_OK, |c| unsafe {
             (api().fmi2GetString)(c, null(), 0, null_mut())
         }),
@@ -397,8 +419,31 @@ pub fn probes() -> Vec<Probe> {
         probe("fmi2SetBoolean", "nvr = 0", IS_OK, |c| unsafe {
             (api().fmi2SetBoolean)(c, null(), 0, null())
         }),
-        probe("fmi2SetBoolean", "any vr", IS_ERROR, |c| unsafe {
+        probe("fmi2SetBoolean", "iso_weighting off", FIXED, |c| unsafe {
+            (api().fmi2SetBoolean)(c, [vr::ISO_WEIGHTING].as_ptr(), 1, [0].as_ptr())
+        }),
+        probe(
+            "fmi2SetBoolean",
+            "iso_weighting, any non-zero",
+            FIXED,
+            |c| unsafe {
+                (api().fmi2SetBoolean)(c, [vr::ISO_WEIGHTING].as_ptr(), 1, [-7].as_ptr())
+            },
+        ),
+        probe("fmi2SetBoolean", "Real vr", IS_ERROR, |c| unsafe {
             (api().fmi2SetBoolean)(c, [vr::K_SS].as_ptr(), 1, [1].as_ptr())
+        }),
+        probe("fmi2SetBoolean", "output vr", IS_ERROR, |c| unsafe {
+            (api().fmi2SetBoolean)(c, [vr::AWK_SEAT].as_ptr(), 1, [1].as_ptr())
+        }),
+        probe("fmi2SetBoolean", "NULL vr", IS_ERROR, |c| unsafe {
+            (api().fmi2SetBoolean)(c, null(), 1, [1].as_ptr())
+        }),
+        probe("fmi2SetBoolean", "NULL value", IS_ERROR, |c| unsafe {
+            (api().fmi2SetBoolean)(c, [vr::ISO_WEIGHTING].as_ptr(), 1, null())
+        }),
+        probe("fmi2SetInteger", "Boolean vr", IS_ERROR, |c| {
+            set_integer(c, &[vr::ISO_WEIGHTING], &[0])
         }),
         probe("fmi2SetString", "nvr = 0", IS_OK, |c| unsafe {
             (api().fmi2SetString)(c, null(), 0, null())
