@@ -1,6 +1,7 @@
 //! `mfde montecarlo`: designs from a CSV file driven over random roads `1..=N`
 //! ([`mfde::paper::montecarlo`]), writing `montecarlo.csv`, `summary.csv`,
-//! `summary.md`, `dominance.csv` and `montecarlo.svg`.
+//! `summary.md`, `dominance.csv`, `montecarlo.svg`, and the designs by the field's
+//! measures ([`mfde::paper::measures`]) in `measures.csv` and `winners.csv`.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -11,6 +12,7 @@ use clap::Args;
 use mfde::experiment::output::ensure_directory;
 use mfde::experiment::presets::locate_fmu;
 use mfde::fmi::Fmu;
+use mfde::paper::measures::{field_measures, write_measures, write_winners};
 use mfde::paper::montecarlo::{
     MonteCarlo, MonteCarloJobs, parse_designs, run_monte_carlo, write_monte_carlo,
 };
@@ -82,6 +84,9 @@ pub fn run(args: &MonteCarloArgs, cluster: Option<&Cluster>) -> anyhow::Result<(
     };
     let seconds = started.elapsed().as_secs_f64();
     write_monte_carlo(&result, &args.out)?;
+    let scored = field_measures(&result);
+    write_measures(&scored, &args.out.join("measures.csv"))?;
+    write_winners(&scored, &args.out.join("winners.csv"))?;
     warn_of_failures(&result, "montecarlo.csv");
     println!(
         "{} designs x {} roads = {} evaluations in {seconds:.2} s; results in {}",

@@ -4,7 +4,8 @@
 //! same evaluation plan as the optimisation, dominance verdicts per plane and in the
 //! five-objective space, the fronts projected on the four `peak_acc_seat` planes
 //! (Figures 7-10), the Monte Carlo of C1 against C'1 and C''1 and of F against F'
-//! (Figures 6 and 11) and the double-bump response of F and F' (Figure 13).
+//! (Figures 6 and 11), every point scored by the field's measures on the same roads
+//! ([`super::measures`]) and the double-bump response of F and F' (Figure 13).
 //!
 //! The literature's printed objectives come from an unknown road realisation (MODEL.md §3),
 //! so every comparison here uses values on our road; the printed ones only show orders
@@ -15,6 +16,7 @@ use std::path::Path;
 use anyhow::Context;
 
 use super::literature::{DESIGN_VARIABLES, Design, PAPER_OBJECTIVES, literature_points};
+use super::measures::{FieldMeasures, field_measures};
 use super::montecarlo::{self, MonteCarlo};
 use super::response::{self, Response, Road};
 use crate::experiment::config::ExperimentConfig;
@@ -256,6 +258,10 @@ pub struct PaperResults {
     pub verdicts: Vec<Verdict>,
     /// C1 (ours), C1 (paper), C'1, C''1, F (ours), F (paper), F' on the random roads.
     pub monte_carlo: MonteCarlo,
+    /// Every point, ours and the literature's, on the same roads.
+    pub all_points_monte_carlo: MonteCarlo,
+    /// Every point scored by the field's measures over those roads.
+    pub field_measures: FieldMeasures,
     /// F (ours), F (paper), F' on the double bump.
     pub double_bump: Response,
     /// The unit of each of the paper's objectives, from the model description.
@@ -272,8 +278,9 @@ pub const MONTE_CARLO_GROUPS: [&[&str]; 2] = [
 pub const DOUBLE_BUMP_DESIGNS: [&str; 3] = ["F (ours)", "F (paper)", "F'"];
 
 /// Reads the five runs under `out`, evaluates every point on the optimisation road,
-/// judges the literature points, and runs the Monte Carlo (`roads` roads) and the
-/// double bump.
+/// judges the literature points, runs every point over `roads` random roads (the
+/// Monte Carlo of the figures is the selection of its designs, and every point is
+/// scored by the field's measures) and the double bump.
 pub fn analyse(fmu: &Fmu, out: &Path, roads: u32, threads: usize) -> anyhow::Result<PaperResults> {
     let runs = PLANE_PRESETS
         .iter()
@@ -289,12 +296,25 @@ pub fn analyse(fmu: &Fmu, out: &Path, roads: u32, threads: usize) -> anyhow::Res
             .with_context(|| format!("no point labelled {label}"))?;
         Ok(design_of(&point.label, &point.design))
     };
-    let monte_carlo_designs = MONTE_CARLO_GROUPS
+    let every_design: Vec<Design> = points
+        .iter()
+        .map(|p| design_of(&p.label, &p.design))
+        .collect();
+    let all_points_monte_carlo =
+        montecarlo::run_monte_carlo(fmu, &every_design, 1, roads, threads)?;
+    let figure_designs = MONTE_CARLO_GROUPS
         .iter()
         .flat_map(|group| group.iter())
-        .map(|label| by_label(label))
+        .map(|label| {
+            all_points_monte_carlo
+                .designs
+                .iter()
+                .position(|d| d == label)
+                .with_context(|| format!("no point labelled {label}"))
+        })
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let monte_carlo = montecarlo::run_monte_carlo(fmu, &monte_carlo_designs, 1, roads, threads)?;
+    let monte_carlo = all_points_monte_carlo.subset(&figure_designs);
+    let field_measures = field_measures(&all_points_monte_carlo);
     let bump_designs = DOUBLE_BUMP_DESIGNS
         .iter()
         .map(|label| by_label(label))
@@ -313,6 +333,8 @@ pub fn analyse(fmu: &Fmu, out: &Path, roads: u32, threads: usize) -> anyhow::Res
         points,
         verdicts,
         monte_carlo,
+        all_points_monte_carlo,
+        field_measures,
         double_bump,
         objective_units,
     })

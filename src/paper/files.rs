@@ -16,3 +16,7 @@ pub const MONTE_CARLO_C1: &str = "montecarlo/montecarlo_c1.svg";
 pub const MONTE_CARLO_F: &str = "montecarlo/montecarlo_f.svg";
 /// The double-bump directory (`mfde response`'s files).
 pub const DOUBLE_BUMP: &str = "double_bump";
+/// The field's measures directory: every point's per-road values
+/// (`montecarlo.csv`), their statistics and ranks (`measures.csv`) and the winners by
+/// the paper's and the field's measures (`winners.csv`).
+pub const MEASURES: &str = "measures";

@@ -1,8 +1,9 @@
 //! The Monte Carlo check of the paper's Figures 6 and 11: every design driven over the
 //! random roads `road_seed = 1..=N` (MODEL.md §2.1, one 5 s run each, read in one large
 //! step from the FMU's running aggregates), with per-road extremes of the seat
-//! acceleration and the five peak objectives, summary statistics per design and, for
-//! each ordered pair of designs, the fraction of roads on which one dominates the other.
+//! acceleration, the five peak objectives and the field's measures (docs/MEASURES.md,
+//! scored by [`super::measures`]), summary statistics per design and, for each ordered
+//! pair of designs, the fraction of roads on which one dominates the other.
 //! It is also the one home of the road-by-road evaluation for any range of seeds, which
 //! the hold-out validation ([`super::holdout`]) runs on roads 1001..=2000.
 //!
@@ -13,7 +14,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use super::literature::{Design, LiteratureError};
+use super::literature::{Design, LiteratureError, PAPER_OBJECTIVES};
 use crate::experiment::plots::{self, Marker, PALETTE, PlotError, ScatterPanel};
 use crate::experiment::pool::{Aggregate, Evaluator, FmuPool, Plan, PlanError, Probe, Settable};
 use crate::experiment::table::{Cell, write_table};
@@ -21,16 +22,50 @@ use crate::fmi::{Fmu, ModelDescription};
 use crate::optim::population::dominates;
 use crate::optim::problem::EvalError;
 
-/// Outputs read per road and design, in this order.
-pub const QUANTITIES: [&str; 7] = [
-    "min_acc_seat",
-    "max_acc_seat",
-    "peak_acc_seat",
-    "peak_v_1",
-    "peak_v_2",
-    "peak_d_1",
-    "peak_d_2",
+/// The field's measures the FMU reports as running aggregates (docs/MEASURES.md), read
+/// with the paper's peaks; [`super::measures`] scores the designs by them.
+pub const FIELD_OUTPUTS: [&str; 9] = [
+    "awk_seat",
+    "vdv_seat",
+    "crest_seat",
+    "dtl_rms_1",
+    "dtl_rms_2",
+    "dtl_peak_1",
+    "dtl_peak_2",
+    "lift_off_1",
+    "lift_off_2",
 ];
+
+/// Outputs read per road and design, in this order: the extremes of the seat
+/// acceleration, the paper's five peaks ([`PAPER_OBJECTIVES`]), then the
+/// [`FIELD_OUTPUTS`] (the W_k filter is on, the FMU's default).
+pub const QUANTITIES: [&str; 16] = concatenated(
+    &["min_acc_seat", "max_acc_seat"],
+    &PAPER_OBJECTIVES,
+    &FIELD_OUTPUTS,
+);
+
+/// `a`, `b` and `c` one after the other, as a constant.
+const fn concatenated<const N: usize>(
+    a: &[&'static str],
+    b: &[&'static str],
+    c: &[&'static str],
+) -> [&'static str; N] {
+    assert!(a.len() + b.len() + c.len() == N, "the lengths add up");
+    let mut all = [""; N];
+    let mut i = 0;
+    while i < N {
+        all[i] = if i < a.len() {
+            a[i]
+        } else if i < a.len() + b.len() {
+            b[i - a.len()]
+        } else {
+            c[i - a.len() - b.len()]
+        };
+        i += 1;
+    }
+    all
+}
 
 /// Horizon of every road run, s (MODEL.md §3).
 pub const HORIZON: f64 = 5.0;
@@ -432,6 +467,20 @@ impl MonteCarlo {
         &self.outcomes[(road - self.first_road) as usize * self.designs.len() + design]
     }
 
+    /// The designs at `indices` (in that order) on the same roads, with their outcomes.
+    pub fn subset(&self, indices: &[usize]) -> MonteCarlo {
+        let outcomes = self
+            .road_seeds()
+            .flat_map(|road| indices.iter().map(move |&d| self.outcome(road, d).clone()))
+            .collect();
+        MonteCarlo {
+            designs: indices.iter().map(|&d| self.designs[d].clone()).collect(),
+            first_road: self.first_road,
+            roads: self.roads,
+            outcomes,
+        }
+    }
+
     /// The successful outcomes of one design, with their road, in road order.
     pub fn successes(&self, design: usize) -> impl Iterator<Item = (u32, &[f64])> + '_ {
         self.road_seeds().filter_map(move |road| {
@@ -742,7 +791,11 @@ mod tests {
 
     fn synthetic() -> MonteCarlo {
         // Road-major: (road 1: A, B), (road 2: A, B), (road 3: A failed, B).
-        let v = |lo: f64, hi: f64, p: f64| vec![lo, hi, p, p, p, p, p];
+        let v = |lo: f64, hi: f64, p: f64| {
+            let mut values = vec![lo, hi, p, p, p, p, p];
+            values.resize(QUANTITIES.len(), 0.25);
+            values
+        };
         MonteCarlo {
             designs: vec!["A".into(), "B".into()],
             first_road: 1,
@@ -773,6 +826,20 @@ mod tests {
         );
         assert_eq!(a_over_b.peaks, 1.0);
         assert_eq!(rows[1].envelope, 0.0);
+    }
+
+    #[test]
+    fn a_subset_keeps_each_designs_outcomes_on_each_road() {
+        let all = synthetic();
+        let b = all.subset(&[1]);
+        assert_eq!(b.designs, ["B"]);
+        assert_eq!(b.roads, 3);
+        for road in all.road_seeds() {
+            assert_eq!(b.outcome(road, 0), all.outcome(road, 1));
+        }
+        let swapped = all.subset(&[1, 0]);
+        assert_eq!(swapped.outcome(3, 1), all.outcome(3, 0));
+        assert!(swapped.outcome(3, 1).is_err());
     }
 
     #[test]

@@ -2,7 +2,8 @@
 //! literature's (all evaluated on our road), the literature's printed values beside
 //! ours for orders of magnitude, one dominance verdict per literature point and space,
 //! the five-objective comparison of F with F and F', the Monte Carlo and double-bump
-//! summaries, and links to the figures. Every statement is computed from the results;
+//! summaries, every point by the field's measures (do the peak winners stay winners?),
+//! and links to the figures. Every statement is computed from the results;
 //! nothing is claimed that the numbers do not show.
 
 use std::fmt::Write;
@@ -10,6 +11,7 @@ use std::fmt::Write;
 use super::analysis::{EvaluatedPoint, MONTE_CARLO_GROUPS, PaperResults, Space, Verdict};
 use super::files;
 use super::literature::{DESIGN_VARIABLES, PAPER_OBJECTIVES};
+use super::measures::{CREST_LIMIT, FieldMeasures, PAPER_MEASURES, field_measure_names};
 use super::montecarlo::MonteCarlo;
 use super::response::Response;
 use crate::optim::population::dominates;
@@ -32,6 +34,7 @@ pub fn report_markdown(results: &PaperResults, settings: &str) -> String {
     verdicts_section(&mut text, &results.verdicts);
     five_objective_section(&mut text, &results.points);
     monte_carlo_section(&mut text, &results.monte_carlo);
+    field_measures_section(&mut text, &results.field_measures);
     double_bump_section(&mut text, &results.double_bump);
     figures_section(&mut text);
     text
@@ -288,6 +291,122 @@ fn monte_carlo_section(text: &mut String, result: &MonteCarlo) {
         }
     }
     text.push('\n');
+}
+
+/// Every point by the field's measures: the means with ranks, the 95 % quantiles, and
+/// per criterion whether the paper's winner stays the winner.
+fn field_measures_section(text: &mut String, scored: &FieldMeasures) {
+    let _ = writeln!(
+        text,
+        "## The field's measures on {} random roads: do the paper's winners stay winners?\n\n\
+         Every point on roads 1..={} (5 s each, the W_k filter on), scored by the paper's \
+         peaks and by the measures vehicle engineers use (docs/MEASURES.md): `awk_seat` \
+         (ISO 2631-1 W_k-weighted RMS, m/s^2), `vdv_seat` (m/s^1.75), `crest_seat`, the \
+         dynamic tyre loads `dtl_*` (over the static wheel load), the lift-off fractions \
+         `lift_off_*` and the rattle space `peak_d_*` (m). Mean over the roads, and in \
+         brackets the point's rank among the {} points by that mean (1 = lowest; ties \
+         share a rank). Full statistics: `{m}/measures.csv`; per-road values: \
+         `{m}/montecarlo.csv`; winners: `{m}/winners.csv`.\n",
+        scored.roads,
+        scored.roads,
+        scored.designs.len(),
+        m = files::MEASURES,
+    );
+    let measures: Vec<&str> = PAPER_MEASURES
+        .into_iter()
+        .chain(field_measure_names())
+        .collect();
+    let cell = |measure: &str, d: usize, statistic: fn(&super::measures::MeasureRow) -> String| {
+        scored.row(measure, d).map_or("-".to_owned(), statistic)
+    };
+    for (title, statistic) in [
+        (
+            "mean (rank)",
+            mean_and_rank as fn(&super::measures::MeasureRow) -> String,
+        ),
+        ("95 % quantile", |r| number(r.summary.quantiles[4])),
+    ] {
+        let _ = writeln!(text, "{title}:\n");
+        let mut header = vec!["point"];
+        header.extend(&measures);
+        table_header(text, &header);
+        for (d, label) in scored.designs.iter().enumerate() {
+            let mut cells = vec![label.clone()];
+            cells.extend(measures.iter().map(|m| cell(m, d, statistic)));
+            table_row(text, &cells);
+        }
+        text.push('\n');
+    }
+    let _ = writeln!(
+        text,
+        "Per criterion, the point(s) with the lowest mean by the paper's measure and by each \
+         of the field's, the field rank of the paper's winner, and Spearman's rank \
+         correlation of all {} points' means by the two measures.\n",
+        scored.designs.len()
+    );
+    table_header(
+        text,
+        &[
+            "criterion",
+            "paper measure",
+            "its winner",
+            "field measure",
+            "its winner",
+            "rank of the paper's winner",
+            "stays the winner",
+            "rank correlation",
+        ],
+    );
+    let winners = |names: &[String]| {
+        if names.len() == scored.designs.len() && names.len() > 1 {
+            "every point (a tie)".to_owned()
+        } else {
+            names.join(", ")
+        }
+    };
+    for w in &scored.winners {
+        table_row(
+            text,
+            &[
+                w.criterion.to_owned(),
+                w.paper_measure.to_owned(),
+                winners(&w.paper_winners),
+                w.field_measure.to_owned(),
+                winners(&w.field_winners),
+                w.paper_winner_rank.to_string(),
+                yes_no(w.stays()).to_owned(),
+                if w.rank_correlation.is_finite() {
+                    format!("{:.2}", w.rank_correlation)
+                } else {
+                    "- (a measure ties every point)".to_owned()
+                },
+            ],
+        );
+    }
+    let stay = scored.winners.iter().filter(|w| w.stays()).count();
+    let crest = scored.largest_crest_q95();
+    let _ = writeln!(
+        text,
+        "\nThe paper's winner stays the winner by {stay} of the {} field measures. The \
+         largest 95 % quantile of the crest factor over the points is {}: {} ISO 2631-1's \
+         limit of {CREST_LIMIT}, {}.\n",
+        scored.winners.len(),
+        number(crest),
+        if crest <= CREST_LIMIT {
+            "within"
+        } else {
+            "above"
+        },
+        if crest <= CREST_LIMIT {
+            "so the weighted RMS `awk_seat` is the standard's basic measure here"
+        } else {
+            "so on some roads the vibration dose value `vdv_seat` is the measure to use"
+        },
+    );
+}
+
+fn mean_and_rank(row: &super::measures::MeasureRow) -> String {
+    format!("{} ({})", number(row.summary.mean), row.rank)
 }
 
 fn double_bump_section(text: &mut String, response: &Response) {

@@ -1,6 +1,7 @@
 //! Writers and renderers of the paper's comparison: `points.csv`, `verdicts.csv`, the
 //! fronts figure (Figures 7-10), the Monte Carlo figures (6 and 11), the double-bump
-//! files and `report.md`, from the data of [`super::analysis`].
+//! files, the field's measures (`measures/`) and `report.md`, from the data of
+//! [`super::analysis`].
 
 use std::path::{Path, PathBuf};
 
@@ -11,6 +12,7 @@ use super::analysis::{
 };
 use super::files;
 use super::literature::{DESIGN_VARIABLES, PAPER_OBJECTIVES};
+use super::measures;
 use super::montecarlo::{self, MonteCarlo};
 use super::response;
 use crate::experiment::plots::{self, DOMINATED_GREY, Marker, NamedPoint, PALETTE, ScatterPanel};
@@ -88,6 +90,14 @@ pub fn write_paper(results: &PaperResults, out: &Path, settings: &str) -> anyhow
     write_table(&out.join(files::VERDICTS), &header, rows)?;
     plots::write_svg(&out.join(files::FRONTS), &fronts_svg(results)?)?;
     write_monte_carlo_files(&results.monte_carlo, &out.join(files::MONTE_CARLO))?;
+    let measures_dir = out.join(files::MEASURES);
+    crate::experiment::output::ensure_directory(&measures_dir)?;
+    montecarlo::write_values(
+        &results.all_points_monte_carlo,
+        &measures_dir.join("montecarlo.csv"),
+    )?;
+    measures::write_measures(&results.field_measures, &measures_dir.join("measures.csv"))?;
+    measures::write_winners(&results.field_measures, &measures_dir.join("winners.csv"))?;
     let bump_dir = out.join(files::DOUBLE_BUMP);
     crate::experiment::output::ensure_directory(&bump_dir)?;
     response::write_response(&results.double_bump, &bump_dir)?;

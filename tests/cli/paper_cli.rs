@@ -40,7 +40,7 @@ fn fail(args: &[&str]) -> String {
 }
 
 /// The header of `montecarlo.csv` and of `mfde holdout`'s `holdout.csv`.
-pub(crate) const VALUES_HEADER: [&str; 10] = [
+pub(crate) const VALUES_HEADER: [&str; 19] = [
     "road",
     "design",
     "min_acc_seat",
@@ -50,8 +50,139 @@ pub(crate) const VALUES_HEADER: [&str; 10] = [
     "peak_v_2",
     "peak_d_1",
     "peak_d_2",
+    "awk_seat",
+    "vdv_seat",
+    "crest_seat",
+    "dtl_rms_1",
+    "dtl_rms_2",
+    "dtl_peak_1",
+    "dtl_peak_2",
+    "lift_off_1",
+    "lift_off_2",
     "error",
 ];
+
+/// The measures of `measures.csv`: the paper's three peaks, then the field's.
+fn scored_measures() -> Vec<&'static str> {
+    use mfde::paper::measures::{PAPER_MEASURES, field_measure_names};
+    PAPER_MEASURES
+        .into_iter()
+        .chain(field_measure_names())
+        .collect()
+}
+
+/// Quantile `p` of sorted values, numpy's default (linear between order statistics),
+/// written here independently of mfde's.
+fn quantile(sorted: &[f64], p: f64) -> f64 {
+    let position = p * (sorted.len() - 1) as f64;
+    let (below, weight) = (position.floor() as usize, position.fract());
+    let above = (below + 1).min(sorted.len() - 1);
+    sorted[below] + weight * (sorted[above] - sorted[below])
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+}
+
+/// `measures.csv` and `winners.csv` of `directory` against the per-road values of
+/// `values` (`montecarlo.csv`'s layout): every statistic, rank and winner is the
+/// reduction of those values.
+fn assert_measures_reduce_the_per_road_values(directory: &Path, values: &[Row], designs: usize) {
+    let scored = assert_header(
+        &directory.join("measures.csv"),
+        &[
+            "design", "quantity", "roads", "failed", "mean", "sd", "min", "q05", "q25", "median",
+            "q75", "q95", "max", "rank",
+        ],
+    );
+    let measures = scored_measures();
+    assert_eq!(
+        measures.len(),
+        3 + 11,
+        "three peaks; comfort, tyre loads, rattle space"
+    );
+    assert_eq!(scored.len(), measures.len() * designs);
+    for measure in measures {
+        let rows: Vec<&Row> = scored.iter().filter(|r| r["quantity"] == measure).collect();
+        assert_eq!(rows.len(), designs, "{measure}");
+        let means: Vec<f64> = rows.iter().map(|r| number(r, "mean")).collect();
+        for (row, &mean) in rows.iter().zip(&means) {
+            let mut per_road: Vec<f64> = values
+                .iter()
+                .filter(|v| v["design"] == row["design"] && v["error"].is_empty())
+                .map(|v| number(v, measure))
+                .collect();
+            assert_eq!(row["roads"], per_road.len().to_string());
+            let expected_mean = per_road.iter().sum::<f64>() / per_road.len() as f64;
+            assert!(
+                close(mean, expected_mean),
+                "{measure} {}: mean",
+                row["design"]
+            );
+            per_road.sort_by(f64::total_cmp);
+            for (column, p) in [("q05", 0.05), ("median", 0.5), ("q95", 0.95), ("max", 1.0)] {
+                let expected = quantile(&per_road, p);
+                assert!(close(number(row, column), expected), "{measure} {column}");
+            }
+            let rank = 1 + means.iter().filter(|&&m| m < mean).count();
+            assert_eq!(row["rank"], rank.to_string(), "{measure} {}", row["design"]);
+        }
+    }
+    let winners = assert_header(
+        &directory.join("winners.csv"),
+        &[
+            "criterion",
+            "paper_measure",
+            "paper_winners",
+            "field_measure",
+            "field_winners",
+            "paper_winner_rank",
+            "paper_winner_stays",
+            "rank_correlation",
+        ],
+    );
+    assert_eq!(
+        winners.len(),
+        2 + 3 + 3,
+        "awk, vdv; dtl_rms, dtl_peak, lift_off per axle"
+    );
+    let first = |measure: &str| -> Vec<String> {
+        scored
+            .iter()
+            .filter(|r| r["quantity"] == measure && r["rank"] == "1")
+            .map(|r| r["design"].clone())
+            .collect()
+    };
+    for w in &winners {
+        assert_eq!(w["paper_winners"], first(&w["paper_measure"]).join("; "));
+        assert_eq!(w["field_winners"], first(&w["field_measure"]).join("; "));
+        let rank_of_winner = scored
+            .iter()
+            .filter(|r| r["quantity"] == w["field_measure"])
+            .filter(|r| first(&w["paper_measure"]).contains(&r["design"]))
+            .map(|r| r["rank"].parse::<usize>().unwrap())
+            .min()
+            .unwrap();
+        assert_eq!(w["paper_winner_rank"], rank_of_winner.to_string());
+        assert_eq!(w["paper_winner_stays"], (rank_of_winner == 1).to_string());
+        // Spearman's correlation has no value when one measure ties every point
+        // (lift-off on roads too smooth to lift a wheel).
+        let constant = |measure: &str| {
+            let means: Vec<&String> = scored
+                .iter()
+                .filter(|r| r["quantity"] == measure)
+                .map(|r| &r["mean"])
+                .collect();
+            means.iter().all(|m| *m == means[0])
+        };
+        if constant(&w["paper_measure"]) || constant(&w["field_measure"]) {
+            assert_eq!(w["rank_correlation"], "", "{w:?}");
+        } else {
+            let rho = number(w, "rank_correlation");
+            assert!((-1.0..=1.0).contains(&rho), "{rho}");
+        }
+    }
+}
 
 /// A CSV row as column name → cell.
 pub(crate) type Row = HashMap<String, String>;
@@ -185,7 +316,24 @@ fn paper_quick_writes_every_file_plot_and_verdict() {
     );
     assert_verdicts_follow_from_the_written_values(&out, &points, &verdicts);
     let mc = out.join("montecarlo");
-    assert_header(&mc.join("montecarlo.csv"), &VALUES_HEADER);
+    let figure_values = assert_header(&mc.join("montecarlo.csv"), &VALUES_HEADER);
+    // The field's measures: every point on the same roads; the figures' Monte Carlo is
+    // the selection of its designs.
+    let measures = out.join("measures");
+    let all_values = assert_header(&measures.join("montecarlo.csv"), &VALUES_HEADER);
+    assert_eq!(
+        all_values.len(),
+        27 * 20,
+        "every point on the 20 roads of --quick"
+    );
+    for row in &figure_values {
+        let same = all_values
+            .iter()
+            .find(|r| r["road"] == row["road"] && r["design"] == row["design"])
+            .unwrap_or_else(|| panic!("{} on road {}", row["design"], row["road"]));
+        assert_eq!(same, row);
+    }
+    assert_measures_reduce_the_per_road_values(&measures, &all_values, 27);
     let summary = read_csv(&mc.join("summary.csv")).1;
     assert_eq!(summary.len(), 2 * 7, "7 designs x (max, -min)");
     assert!(
@@ -217,6 +365,26 @@ fn paper_quick_writes_every_file_plot_and_verdict() {
         "the MODEL.md §3 caveat is stated"
     );
     assert!(report.contains("## Five objectives: F (ours) against F (paper) and F'"));
+    let section = report
+        .split("## The field's measures on 20 random roads: do the paper's winners stay winners?")
+        .nth(1)
+        .expect("the field's measures section");
+    let section = section.split("\n## ").next().unwrap();
+    for point in &points {
+        assert_eq!(
+            section
+                .matches(&format!("\n| {} |", point["point"]))
+                .count(),
+            2,
+            "{}: a row in the means and in the quantiles table",
+            point["point"]
+        );
+    }
+    assert!(
+        section.contains("| ride comfort | peak_acc_seat |"),
+        "{section}"
+    );
+    assert!(section.contains("The paper's winner stays the winner by "));
     for literature in [
         "C'1", "C''1", "C'2", "C''2", "C'3", "C''3", "C'4", "C''4", "F'",
     ] {
@@ -341,10 +509,10 @@ fn monte_carlo(csv: &str, roads: &str) -> (Vec<Row>, Vec<Row>) {
         assert!(out.join(file).is_file(), "{file}");
     }
     assert_valid_svg(&out.join("montecarlo.svg"));
-    (
-        read_csv(&out.join("montecarlo.csv")).1,
-        read_csv(&out.join("dominance.csv")).1,
-    )
+    let values = assert_header(&out.join("montecarlo.csv"), &VALUES_HEADER);
+    let designs = values.iter().filter(|r| r["road"] == "1").count();
+    assert_measures_reduce_the_per_road_values(&out, &values, designs);
+    (values, read_csv(&out.join("dominance.csv")).1)
 }
 
 /// One 5 s step of the FMU on road `seed`, read from its running aggregates.
@@ -361,7 +529,7 @@ fn direct_evaluation(fmu: &Fmu, design: &[(&str, f64)], seed: i32) -> HashMap<St
     instance.exit_initialization_mode().unwrap();
     instance.do_step(0.0, 5.0, true).unwrap();
     // The quantities between `road, design` and `error`.
-    VALUES_HEADER[2..9]
+    VALUES_HEADER[2..VALUES_HEADER.len() - 1]
         .iter()
         .map(|name| match instance.get_value(name).unwrap() {
             Value::Real(v) => ((*name).to_owned(), v),
@@ -583,6 +751,8 @@ fn montecarlo_files_do_not_depend_on_the_thread_count() {
             "summary.csv",
             "dominance.csv",
             "montecarlo.svg",
+            "measures.csv",
+            "winners.csv",
         ]
         .map(|file| std::fs::read(out.join(file)).unwrap())
     };
