@@ -212,4 +212,6 @@ fn montecarlo_is_unchanged() {
     check_file("montecarlo", &out, "montecarlo.csv", false, &[]);
     check_file("montecarlo", &out, "summary.csv", false, &[]);
     check_file("montecarlo", &out, "dominance.csv", false, &[]);
+    check_file("montecarlo", &out, "measures.csv", false, &[]);
+    check_file("montecarlo", &out, "winners.csv", false, &[]);
 }
