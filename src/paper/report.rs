@@ -45,6 +45,9 @@ fn number(value: f64) -> String {
         "-".to_owned()
     } else if value.abs() >= 1000.0 {
         format!("{value:.0}")
+    } else if value != 0.0 && value.abs() < 1e-3 {
+        // Lift-off fractions of a few samples in 5000: four decimals would show 0.
+        format!("{value:.2e}")
     } else {
         format!("{value:.4}")
     }
