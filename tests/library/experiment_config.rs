@@ -59,8 +59,20 @@ fn the_presets_resolve_against_the_fmu() {
                 .all(|o| o.aggregate == Aggregate::Fmu)
         );
         assert_eq!(spec.plan.stop_time, 5.0);
-        assert_eq!(spec.plan.fixed.len(), 1, "road_seed");
-        assert_eq!(spec.plan.fixed[0].0.name, "road_seed");
+        // road_seed = 1; the paper's presets read peaks only and switch the W_k filter
+        // off, comfort-holding reads awk_seat and keeps it at its default (on).
+        let fixed: Vec<(&str, f64)> = spec
+            .plan
+            .fixed
+            .iter()
+            .map(|(p, v)| (p.name.as_str(), *v))
+            .collect();
+        let expected: &[(&str, f64)] = if name.starts_with("paper-") {
+            &[("iso_weighting", 0.0), ("road_seed", 1.0)]
+        } else {
+            &[("road_seed", 1.0)]
+        };
+        assert_eq!(fixed, expected, "{name}");
         let run = config.run_config().expect("valid optimizer");
         assert_eq!(
             (run.population_size, run.generations, run.seed),

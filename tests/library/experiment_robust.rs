@@ -249,10 +249,14 @@ fn the_robust_presets_resolve() {
         assert_eq!(spec.scenarios.len(), 16, "{name}");
         assert_eq!(spec.scenarios.parameters[0].name, "road_seed");
         assert_eq!(spec.objectives.len(), 5);
-        assert!(
-            spec.plan.fixed.is_empty(),
-            "road_seed is a scenario parameter"
-        );
+        // road_seed is a scenario parameter; the peaks need no W_k filter.
+        let fixed: Vec<(&str, f64)> = spec
+            .plan
+            .fixed
+            .iter()
+            .map(|(p, v)| (p.name.as_str(), *v))
+            .collect();
+        assert_eq!(fixed, [("iso_weighting", 0.0)], "{name}");
         assert_eq!(
             spec.plan.inputs.len(),
             8,
