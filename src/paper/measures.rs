@@ -15,7 +15,7 @@ use serde::Serialize;
 use super::literature::PAPER_OBJECTIVES;
 
 use super::montecarlo::{
-    FIELD_OUTPUTS, MonteCarlo, QUANTITIES, SUMMARY_HEADER, SummaryRow, summarise,
+    FIELD_OUTPUTS, MonteCarlo, QUANTITIES, SUMMARY_HEADER, SummaryCells, SummaryRow, summarise,
 };
 use crate::experiment::table::{Cell, write_table};
 
@@ -267,38 +267,13 @@ pub fn measures_header() -> Vec<String> {
     header
 }
 
-/// A row of `measures.csv`.
-#[derive(Serialize)]
-struct MeasureCells<'a> {
-    design: &'a str,
-    quantity: &'a str,
-    roads: usize,
-    failed: usize,
-    mean: Cell,
-    sd: Cell,
-    min: Cell,
-    quantiles: [Cell; 5],
-    max: Cell,
-    rank: usize,
-}
-
-/// Writes `measures.csv`: per measure and design, the statistics and the rank.
+/// Writes `measures.csv`: per measure and design, the statistics and the rank (a row is
+/// `summary.csv`'s cells followed by the rank).
 pub fn write_measures(scored: &FieldMeasures, path: &Path) -> anyhow::Result<()> {
-    let rows = scored.rows.iter().map(|r| {
-        let s = &r.summary;
-        MeasureCells {
-            design: &s.design,
-            quantity: s.quantity,
-            roads: s.roads,
-            failed: s.failed,
-            mean: Cell(Some(s.mean)),
-            sd: Cell(Some(s.sd)),
-            min: Cell(Some(s.min)),
-            quantiles: s.quantiles.map(|q| Cell(Some(q))),
-            max: Cell(Some(s.max)),
-            rank: r.rank,
-        }
-    });
+    let rows = scored
+        .rows
+        .iter()
+        .map(|r| (SummaryCells::of(&r.summary), r.rank));
     write_table(path, &measures_header(), rows)
 }
 

@@ -635,9 +635,9 @@ pub const SUMMARY_HEADER: [&str; 13] = [
     "q95", "max",
 ];
 
-/// A row of `summary.csv`.
+/// A row of `summary.csv`; the first columns of `measures.csv` ([`super::measures`]).
 #[derive(Serialize)]
-struct SummaryCells<'a> {
+pub(crate) struct SummaryCells<'a> {
     design: &'a str,
     quantity: &'a str,
     roads: usize,
@@ -652,18 +652,24 @@ struct SummaryCells<'a> {
 /// Writes summary rows in `summary.csv`'s layout ([`SUMMARY_HEADER`]).
 pub fn write_summary_csv(summary: &[SummaryRow], path: &Path) -> anyhow::Result<()> {
     let header: Vec<String> = SUMMARY_HEADER.iter().map(|h| (*h).to_owned()).collect();
-    let rows = summary.iter().map(|s| SummaryCells {
-        design: &s.design,
-        quantity: s.quantity,
-        roads: s.roads,
-        failed: s.failed,
-        mean: Cell(Some(s.mean)),
-        sd: Cell(Some(s.sd)),
-        min: Cell(Some(s.min)),
-        quantiles: s.quantiles.map(|q| Cell(Some(q))),
-        max: Cell(Some(s.max)),
-    });
-    write_table(path, &header, rows)
+    write_table(path, &header, summary.iter().map(SummaryCells::of))
+}
+
+impl<'a> SummaryCells<'a> {
+    /// The cells of one summary row.
+    pub(crate) fn of(s: &'a SummaryRow) -> Self {
+        SummaryCells {
+            design: &s.design,
+            quantity: s.quantity,
+            roads: s.roads,
+            failed: s.failed,
+            mean: Cell(Some(s.mean)),
+            sd: Cell(Some(s.sd)),
+            min: Cell(Some(s.min)),
+            quantiles: s.quantiles.map(|q| Cell(Some(q))),
+            max: Cell(Some(s.max)),
+        }
+    }
 }
 
 /// Column names of `dominance.csv`.
