@@ -424,7 +424,14 @@ impl Plan {
         open: &'p OpenProblem,
     ) -> anyhow::Result<(Driver<'p>, RunDirectory<'p>, Option<EventStream>)> {
         let problem = open.problem();
-        let info = open.info();
+        let algorithm = match &self.checkpoint {
+            Some(checkpoint) => &checkpoint.config.algorithm,
+            None => &self.run_config.algorithm,
+        };
+        let info = RunInfo {
+            operators: algorithm.operator_names(),
+            ..open.info()
+        };
         let extras = open.extras();
         let (runner, dir, events) = match &self.checkpoint {
             Some(checkpoint) => {
@@ -509,13 +516,15 @@ impl OpenProblem {
         }
     }
 
-    /// What `run.json` records besides the run itself.
+    /// What `run.json` records besides the run itself; the operators are the
+    /// algorithm's, which [`Plan::start`] fills in.
     pub fn info(&self) -> RunInfo {
         match self {
             OpenProblem::Benchmark { threads, .. } => RunInfo {
                 source: "benchmark".to_owned(),
                 fmu: None,
                 threads: *threads,
+                operators: &[],
             },
             OpenProblem::Fmu {
                 problem,
@@ -526,6 +535,7 @@ impl OpenProblem {
                 source: origin.clone(),
                 fmu: Some(record.clone()),
                 threads: problem.threads(),
+                operators: &[],
             },
         }
     }

@@ -15,8 +15,10 @@
 //!   in the user's sense: a maximised objective is written as the FMU gives it, not as
 //!   the optimizer's negation;
 //! - `history.csv`: one row per generation: evaluations, failures, `F`, diversity, the
-//!   fuzzy controller's memberships and rule firing strengths, hypervolume, elapsed
-//!   seconds (cumulative across resumes);
+//!   fuzzy controller's memberships and rule firing strengths, for algorithms that
+//!   adapt operator shares (`mfde-hv`) one `share_<operator>` column each (the shares
+//!   the generation's children were drawn with), hypervolume, elapsed seconds
+//!   (cumulative across resumes);
 //! - `evaluations.csv` (FMU runs with `--per-scenario`): every design's values on every
 //!   scenario: `generation`, `design` (its position in the generation's batch),
 //!   `scenario`, `scenario_label`, variables, one column per output read (the
@@ -186,6 +188,10 @@ pub struct RunInfo {
     pub fmu: Option<FmuRecord>,
     /// Evaluation threads.
     pub threads: usize,
+    /// The algorithm's operators with adapted shares
+    /// ([`AlgorithmConfig::operator_names`](crate::optim::algorithms::AlgorithmConfig::operator_names)):
+    /// `history.csv` gets a `share_<name>` column for each.
+    pub operators: &'static [&'static str],
 }
 
 /// Adds problem-specific figures to `run.json` (failure messages, IGD, ...).
@@ -256,7 +262,10 @@ impl<'a> RunDirectory<'a> {
     ) -> anyhow::Result<RunDirectory<'a>> {
         ensure_directory(dir)?;
         Ok(RunDirectory {
-            history: AppendTable::create(&dir.join(files::HISTORY), &history_header())?,
+            history: AppendTable::create(
+                &dir.join(files::HISTORY),
+                &history_header(info.operators),
+            )?,
             population: AppendTable::create(
                 &dir.join(files::POPULATION),
                 &population_header(problem),
@@ -306,8 +315,11 @@ impl<'a> RunDirectory<'a> {
         let checkpoint = read_checkpoint(dir)?;
         let generation = checkpoint.run.generation;
         let history_path = dir.join(files::HISTORY);
-        let history =
-            AppendTable::resume(&history_path, &history_header(), checkpoint.tables.history)?;
+        let history = AppendTable::resume(
+            &history_path,
+            &history_header(info.operators),
+            checkpoint.tables.history,
+        )?;
         let population = AppendTable::resume(
             &dir.join(files::POPULATION),
             &population_header(problem),
@@ -368,7 +380,7 @@ impl<'a> RunDirectory<'a> {
         if view.seen_before_resume() {
             return Ok(());
         }
-        let row = HistoryRow::of(snapshot, self.elapsed_before);
+        let row = HistoryRow::of(snapshot, self.elapsed_before, self.info.operators.len());
         self.history_points.push(row.point());
         self.history.push(row)?;
         let maximized = view.problem.maximized();
@@ -756,8 +768,9 @@ impl<'r> EvaluationRow<'r> {
     }
 }
 
-/// The columns of `history.csv`.
-pub fn history_header() -> Vec<String> {
+/// The columns of `history.csv`; `operators` adds a `share_<name>` column for each
+/// operator whose share the algorithm adapts (none for most).
+pub fn history_header(operators: &[&str]) -> Vec<String> {
     let mut header: Vec<String> = [
         "generation",
         "evaluations",
@@ -784,6 +797,7 @@ pub fn history_header() -> Vec<String> {
             ));
         }
     }
+    header.extend(operators.iter().map(|name| format!("share_{name}")));
     header.extend(["hv", "elapsed_s"].map(String::from));
     header
 }
@@ -800,12 +814,16 @@ struct HistoryRow {
     generation_memberships: [Cell; 3],
     diversity_memberships: [Cell; 3],
     firing_strengths: [Cell; 9],
+    /// One cell per operator of the header (empty where the generation drew none, as
+    /// the initial population).
+    operator_shares: Vec<Cell>,
     hypervolume: Cell,
     elapsed_s: Num,
 }
 
 impl HistoryRow {
-    fn of(s: &GenerationSnapshot, elapsed_before: f64) -> HistoryRow {
+    fn of(s: &GenerationSnapshot, elapsed_before: f64, operators: usize) -> HistoryRow {
+        let shares = s.control.operator_shares.as_deref();
         let fuzzy = s.control.fuzzy.as_ref();
         let cells = |pick: fn(&FuzzyState) -> [f64; 3]| {
             std::array::from_fn(|k| Cell(fuzzy.map(|f| pick(f)[k])))
@@ -821,6 +839,9 @@ impl HistoryRow {
             firing_strengths: std::array::from_fn(|k| {
                 Cell(fuzzy.map(|f| f.firing_strengths[k / 3][k % 3]))
             }),
+            operator_shares: (0..operators)
+                .map(|k| Cell(shares.and_then(|v| v.get(k).copied())))
+                .collect(),
             hypervolume: Cell(s.hypervolume),
             elapsed_s: Num(elapsed_before + s.elapsed.as_secs_f64()),
         }

@@ -350,3 +350,108 @@ fn benchmarks_and_configs_default_to_mfde_hv_and_the_paper_presets_keep_mfde() {
     let default = mfde::experiment::config::OptimizerSection::default();
     assert_eq!(default.algorithm, "mfde-hv");
 }
+
+#[test]
+fn mfde_hv_history_has_its_operator_shares_and_a_resume_keeps_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name);
+    let run = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "optimize",
+            "--problem",
+            "zdt4",
+            "--algorithm",
+            "mfde-hv",
+            "--population",
+            "12",
+            "--generations",
+            "6",
+            "--checkpoint-every",
+            "2",
+            "--seed",
+            "5",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let output = mfde(&args);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+    };
+    run(&path("full"), &[]);
+    let (header, rows) = read_csv(&path("full").join("history.csv"));
+    assert_eq!(header.len(), 5 + 6 + 9 + 3 + 2);
+    assert_eq!(
+        &header[20..],
+        ["share_de", "share_de_pm", "share_sbx_pm", "hv", "elapsed_s"]
+    );
+    assert_eq!(rows.len(), 7);
+    assert!(
+        rows[0][20..23].iter().all(String::is_empty),
+        "the initial population was drawn by no operator: {:?}",
+        rows[0]
+    );
+    let shares =
+        |row: &[String]| -> Vec<f64> { row[20..23].iter().map(|v| v.parse().unwrap()).collect() };
+    let first = shares(&rows[1]);
+    assert!(
+        first.iter().all(|s| (s - 1.0 / 3.0).abs() < 1e-12),
+        "generation 1 draws with the equal initial shares: {first:?}"
+    );
+    for row in &rows[1..] {
+        let s = shares(row);
+        assert!((s.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{s:?}");
+        assert!(
+            s.iter().all(|&v| v >= 0.05 / 1.15),
+            "the floor holds: {s:?}"
+        );
+    }
+    assert!(
+        rows[2..].iter().any(|row| shares(row) != first),
+        "the shares adapt after the first survival"
+    );
+
+    run(&path("stopped"), &["--stop-at", "3"]);
+    let resumed = path("stopped");
+    let output = mfde(&["optimize", "--resume", resumed.to_str().unwrap(), "--quiet"]);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let without_elapsed = |dir: &Path| -> Vec<Vec<String>> {
+        let (head, rows) = read_csv(&dir.join("history.csv"));
+        std::iter::once(head)
+            .chain(rows)
+            .map(|mut row| {
+                row.pop();
+                row
+            })
+            .collect()
+    };
+    assert_eq!(without_elapsed(&path("full")), without_elapsed(&resumed));
+    let front = |d: &Path| std::fs::read_to_string(d.join("front.csv")).unwrap();
+    assert_eq!(front(&path("full")), front(&resumed));
+}
+
+#[test]
+fn histories_of_algorithms_without_operator_shares_have_no_share_columns() {
+    for algorithm in ["mfde-plus", "nsga2", "gde3"] {
+        let dir = tempfile::tempdir().unwrap();
+        assert!(
+            optimize("zdt1", algorithm, "1", dir.path())
+                .status
+                .success()
+        );
+        let (header, _) = read_csv(&dir.path().join("history.csv"));
+        assert_eq!(header.len(), 5 + 6 + 9 + 2, "{algorithm}");
+        assert!(
+            !header.iter().any(|h| h.starts_with("share_")),
+            "{algorithm}"
+        );
+    }
+}

@@ -206,6 +206,7 @@ mod tests {
                 mutation_factor: Some(0.42),
                 fuzzy: Some(infer(0.35, 0.8)),
                 diversity: Some(0.8),
+                operator_shares: None,
             },
             first_front: vec![
                 OptimFrontMember {

@@ -58,6 +58,7 @@ impl MutationFactor {
             mutation_factor: Some(f),
             fuzzy,
             diversity: Some(diversity),
+            operator_shares: None,
         }
     }
 }

@@ -17,7 +17,9 @@
 //! `adapt_rate` towards the rates normalised to sum 1, and no share falls below
 //! `share_min`. Problems whose converged variables sit on a bound (ZDT6) favour plain
 //! DE, multimodal ones where DE's shrinking differences stall (ZDT4) the mutated and SBX
-//! children. The shares are saved in checkpoints.
+//! children. The shares are saved in checkpoints and reported in
+//! [`ControlInfo::operator_shares`](super::ControlInfo::operator_shares)
+//! (`share_de`, `share_de_pm`, `share_sbx_pm` in `history.csv`).
 //!
 //! Survival: `(mu + mu)`, non-dominated sorting, then the front that does not fit loses
 //! its least exclusive hypervolume contributor one at a time, in objectives normalised
@@ -97,6 +99,9 @@ enum Operator {
 }
 
 const OPERATORS: [Operator; 3] = [Operator::De, Operator::DePm, Operator::SbxPm];
+
+/// The names of `De`, `DePm` and `SbxPm` in reports (`share_<name>` in `history.csv`).
+pub const OPERATOR_NAMES: [&str; 3] = ["de", "de_pm", "sbx_pm"];
 
 /// MFDE-HV.
 pub struct MfdeHv {
@@ -182,7 +187,7 @@ impl Algorithm for MfdeHv {
     ) -> Proposal {
         let shares = self.shares();
         let c = &self.config;
-        let control = c
+        let mut control = c
             .mutation_factor
             .control(c.diversity, ctx, parents, &mut self.state);
         let f = control.mutation_factor.unwrap_or(0.5);
@@ -210,6 +215,7 @@ impl Algorithm for MfdeHv {
             self.made_by.push(operator);
             children.push(child);
         }
+        control.operator_shares = Some(shares);
         Proposal { children, control }
     }
 
@@ -337,6 +343,11 @@ mod tests {
             let proposal = algorithm.propose(&ctx(&bounds), &parents, &mut seeded(2));
             assert_eq!(proposal.children.len(), 50);
             assert!(algorithm.made_by.iter().all(|&op| op == expected));
+            assert_eq!(
+                proposal.control.operator_shares,
+                Some(initial_shares.to_vec()),
+                "the shares the children were drawn with are reported"
+            );
             let inside = |v: &f64| (0.0..=1.0).contains(v);
             assert!(proposal.children.iter().flatten().all(inside));
         }

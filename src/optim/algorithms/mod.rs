@@ -74,6 +74,16 @@ impl AlgorithmConfig {
     /// Names accepted by [`from_name`](Self::from_name).
     pub const NAMES: [&'static str; 5] = ["mfde", "mfde-plus", "mfde-hv", "nsga2", "gde3"];
 
+    /// The operators whose adapted shares the algorithm reports in
+    /// [`ControlInfo::operator_shares`], in that order; empty for the algorithms that
+    /// have no such shares.
+    pub fn operator_names(&self) -> &'static [&'static str] {
+        match self {
+            AlgorithmConfig::MfdeHv(_) => &mfde_hv::OPERATOR_NAMES,
+            _ => &[],
+        }
+    }
+
     /// The algorithm, with fresh state.
     pub fn build(&self) -> Box<dyn Algorithm> {
         match self {
@@ -106,6 +116,10 @@ pub struct ControlInfo {
     pub fuzzy: Option<FuzzyState>,
     /// The normalised diversity in [0, 1], when the algorithm measures it.
     pub diversity: Option<f64>,
+    /// The shares of the algorithm's operators ([`AlgorithmConfig::operator_names`])
+    /// the generation's children were drawn with, when it adapts them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub operator_shares: Option<Vec<f64>>,
 }
 
 /// Children to evaluate, and the parameters used to make them.
