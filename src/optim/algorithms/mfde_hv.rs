@@ -3,14 +3,22 @@
 //!
 //! Variation: a portfolio of three operators, one drawn per child with probabilities
 //! that adapt to the run:
-//! - `De`: DE/rand/1/bin whose `F` is the fuzzy controller's `F` of the generation
-//!   spread uniformly by ±`f_spread` per child (as MFDE-plus: the controller's inputs
-//!   are the generation progress and the normalised decision-space diversity, so its
-//!   history columns F, diversity and memberships mean what they mean for MFDE), with
-//!   bounce-back repair;
+//! - `De`: DE/rand/1/bin with a binary-tournament winner as base vector, whose `F`
+//!   is the fuzzy controller's `F` of the generation spread uniformly by ±`f_spread`
+//!   per child (as MFDE-plus: the controller's inputs are the generation progress and
+//!   the normalised decision-space diversity, so its history columns F, diversity and
+//!   memberships mean what they mean for MFDE), with bounce-back repair;
 //! - `DePm`: the same, followed by polynomial mutation (probability `1/n` per variable);
-//! - `SbxPm`: SBX of the target with a random mate (pymoo NSGA-II's SBX parameters),
-//!   followed by polynomial mutation.
+//! - `SbxPm`: SBX of two binary-tournament winners (pymoo NSGA-II's mating and SBX
+//!   parameters), followed by polynomial mutation.
+//!
+//! Why tournaments: with the target and uniform mates, nothing but the survival
+//! favours the better members, and on ZDT4 the population settles in one basin of the
+//! multimodal `g` per variable (often not the global one) before it reaches the front;
+//! only polynomial mutation then moves it, one basin every few dozen generations, so
+//! 12 of 31 runs were still on a local front at generation 240. The tournaments' mating
+//! pressure (as in NSGA-II) reaches the front earlier (see
+//! `docs/benchmarks/optimizer.md`).
 //!
 //! Adaptation (probability matching): after each survival every operator's success
 //! rate is the fraction of its children that survived; the shares move by
@@ -27,9 +35,10 @@
 //! ([`hv_survival_selection`]).
 //!
 //! Defaults: DE as MFDE-plus (CR 0.15, `F` spread ±50 %, bounce-back), polynomial
-//! mutation eta 20 and SBX as pymoo's NSGA-II, equal initial shares, `adapt_rate` 0.3,
-//! `share_min` 0.05, reference offset 1 (the nadir of the cut front + 1 front range per
-//! objective). They were chosen in five trials on seeds 1-31 (see
+//! mutation eta 20 and SBX as pymoo's NSGA-II, tournaments, equal initial shares,
+//! `adapt_rate` 0.3, `share_min` 0.25 (no operator above a half), reference offset 1
+//! (the nadir of the cut front + 1 front range per objective). They were chosen in
+//! trials on seeds 1-31 (five, then twenty on ZDT4's reliability; see
 //! `docs/benchmarks/optimizer.md`) and checked on the held-out seeds 32-62.
 
 use rand::Rng;
@@ -42,7 +51,7 @@ use crate::optim::operators::crossover::{SbxParameters, binomial, sbx};
 use crate::optim::operators::diversity::DiversityMeasure;
 use crate::optim::operators::mutation::{de_mutant, polynomial_mutation};
 use crate::optim::operators::repair::BoundRepair;
-use crate::optim::operators::selection::distinct_donors;
+use crate::optim::operators::selection::{binary_tournament, distinct_donors};
 use crate::optim::population::Individual;
 use crate::optim::survival::hv_survival_selection;
 
@@ -71,6 +80,10 @@ pub struct MfdeHvConfig {
     pub share_min: f64,
     /// Reference point of the survival, in objectives normalised to the cut front.
     pub reference_offset: f64,
+    /// Mating selection: both SBX parents and the DE base vector are winners of binary
+    /// tournaments (dominance, then crowding distance) instead of the target and
+    /// uniformly drawn members.
+    pub tournament: bool,
 }
 
 impl Default for MfdeHvConfig {
@@ -84,8 +97,9 @@ impl Default for MfdeHvConfig {
             pm_eta: 20.0,
             initial_shares: [1.0 / 3.0; 3],
             adapt_rate: 0.3,
-            share_min: 0.05,
+            share_min: 0.25,
             reference_offset: 1.0,
+            tournament: true,
         }
     }
 }
@@ -127,6 +141,22 @@ impl MfdeHv {
             .operator_shares
             .clone()
             .unwrap_or_else(|| normalised(&self.config.initial_shares))
+    }
+}
+
+impl MfdeHv {
+    /// The DE base vector of target `i` with donors `d`: a tournament winner unless it
+    /// is the target or one of the difference vectors (then the donor `d[0]`).
+    fn base(&self, i: usize, d: &[usize], parents: &[Individual], rng: &mut ChaCha8Rng) -> usize {
+        if !self.config.tournament {
+            return d[0];
+        }
+        let w = binary_tournament(parents, 1, rng)[0];
+        if w == i || w == d[1] || w == d[2] {
+            d[0]
+        } else {
+            w
+        }
     }
 }
 
@@ -198,12 +228,17 @@ impl Algorithm for MfdeHv {
             let d = distinct_donors(parents.len(), i, 3, rng);
             let operator = OPERATORS[draw(&shares, rng.random::<f64>())];
             let mut child = if operator == Operator::SbxPm {
-                let mate = &parents[d[0]].x;
+                let (a, b) = if c.tournament {
+                    let w = binary_tournament(parents, 2, rng);
+                    (w[0], w[1])
+                } else {
+                    (i, d[0])
+                };
                 let params = SbxParameters::default();
-                sbx(&parents[i].x, mate, ctx.bounds, &params, rng).0
+                sbx(&parents[a].x, &parents[b].x, ctx.bounds, &params, rng).0
             } else {
                 let fi = f * (1.0 + c.f_spread * (2.0 * rng.random::<f64>() - 1.0));
-                let base = &parents[d[0]].x;
+                let base = &parents[self.base(i, &d, parents, rng)].x;
                 let mutant = de_mutant(base, &parents[d[1]].x, &parents[d[2]].x, |_| fi);
                 let mut child = binomial(&parents[i].x, &mutant, c.cr, rng);
                 c.repair.apply(&mut child, base, ctx.bounds, rng);
@@ -365,6 +400,43 @@ mod tests {
         );
         // Generation 0: the diversity is D(0) / D(0) = 1.
         assert_eq!(proposal.control.diversity, Some(1.0));
+    }
+
+    #[test]
+    fn the_base_vector_is_a_tournament_winner_and_never_the_target_or_a_difference() {
+        // A chain: member k dominates every member after it, so a binary tournament
+        // returns the smaller index of two distinct uniform ones, mean (n - 2) / 3 = 19.3
+        // for n = 60 (uniform: 29.5). A winner equal to the target or a difference vector
+        // (about 5 % of draws) is replaced by the uniform donor, which lifts the mean a
+        // little.
+        let n = 60;
+        let chain: Vec<Individual> = (0..n)
+            .map(|k| Individual::new(vec![0.0], Ok(vec![k as f64, k as f64])))
+            .collect();
+        let mean_base = |tournament: bool| {
+            let algorithm = MfdeHv::new(MfdeHvConfig {
+                tournament,
+                ..MfdeHvConfig::default()
+            });
+            let mut rng = seeded(9);
+            let draws = 4000;
+            let mut total = 0;
+            for t in 0..draws {
+                let i = t % n;
+                let d = distinct_donors(n, i, 3, &mut rng);
+                let b = algorithm.base(i, &d, &chain, &mut rng);
+                assert!(b != i && b != d[1] && b != d[2], "{b} of {i}, {d:?}");
+                total += b;
+            }
+            total as f64 / draws as f64
+        };
+        let with = mean_base(true);
+        assert!((18.0..22.0).contains(&with), "tournament base mean {with}");
+        let without = mean_base(false);
+        assert!(
+            (27.0..32.0).contains(&without),
+            "uniform base mean {without}"
+        );
     }
 
     #[test]
