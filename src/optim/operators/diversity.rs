@@ -11,6 +11,10 @@ pub enum DiversityMeasure {
     Init,
     /// `D(g) / sqrt(n)`, the largest possible distance in the unit cube being `sqrt(n)`.
     Diag,
+    /// `D(g) / (sqrt(n) / 2)`: the spread relative to the largest mean distance to the
+    /// centroid any population in the box can have (half of it on one corner, half on
+    /// the opposite one). Never clipped; a uniform sample gives about `1 / sqrt(3)`.
+    Box,
 }
 
 /// `D`: the mean Euclidean distance of the individuals to their centroid, each variable
@@ -51,6 +55,7 @@ impl DiversityMeasure {
         let reference = match self {
             DiversityMeasure::Init => initial,
             DiversityMeasure::Diag => (n_variables as f64).sqrt(),
+            DiversityMeasure::Box => (n_variables as f64).sqrt() / 2.0,
         };
         if reference > 0.0 {
             (distance / reference).clamp(0.0, 1.0)
@@ -73,5 +78,23 @@ mod tests {
         assert_eq!(DiversityMeasure::Diag.normalise(d, 99.0, 2), 0.5);
         assert_eq!(DiversityMeasure::Init.normalise(d, d / 2.0, 2), 1.0);
         assert_eq!(DiversityMeasure::Init.normalise(d, 0.0, 2), 0.0);
+        // Two opposite corners are the box's largest spread: exactly 1.
+        assert_eq!(DiversityMeasure::Box.normalise(d, 99.0, 2), 1.0);
+    }
+
+    #[test]
+    fn a_uniform_sample_sits_near_one_over_sqrt_3_in_the_box_measure() {
+        use rand::Rng;
+        let mut rng = crate::optim::rng::seeded(1);
+        let n = 12;
+        let xs: Vec<Vec<f64>> = (0..2000)
+            .map(|_| (0..n).map(|_| rng.random::<f64>()).collect())
+            .collect();
+        let refs: Vec<&[f64]> = xs.iter().map(Vec::as_slice).collect();
+        let d = mean_distance_to_centroid(&refs, &vec![(0.0, 1.0); n]);
+        let div = DiversityMeasure::Box.normalise(d, 0.0, n);
+        // The root mean square distance is sqrt(n / 12), i.e. 1 / sqrt(3) normalised;
+        // the mean is a little below it.
+        assert!((0.54..=1.0 / 3f64.sqrt()).contains(&div), "{div}");
     }
 }
