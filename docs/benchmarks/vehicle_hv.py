@@ -9,7 +9,7 @@ Mann-Whitney U test of mfde-hv against the best other pipeline (by median HV).
 
 `--suggest` prints, per preset, 1.1 x the worst value of each objective over all rank-0
 fronts of all runs: the rule the fixed points below were chosen by (rounded up).
-Usage: python3 docs/benchmarks/vehicle_hv.py [--runs /tmp/vehicle-runs] [--suggest]
+Usage: python3 docs/benchmarks/vehicle_hv.py [--runs /tmp/vehicle-runs] [--suggest] [--merge]
 """
 
 import argparse
@@ -64,6 +64,9 @@ def main():
     p.add_argument("--runs", default="/tmp/vehicle-runs")
     p.add_argument("--suggest", action="store_true")
     p.add_argument("--csv", default=os.path.join(HERE, "vehicle.csv"))
+    p.add_argument("--merge", action="store_true",
+                   help="keep the CSV's rows of the pipelines that --runs does not hold "
+                        "(to rerun one pipeline)")
     args = p.parse_args()
     all_runs = list(runs(args.runs))
     if args.suggest:
@@ -77,6 +80,14 @@ def main():
     for preset, pipeline, seed, F, wall in all_runs:
         hv = float(HV(ref_point=np.array(REFERENCE[preset]))(F))
         records.append((preset, pipeline, seed, hv, wall))
+    if args.merge:
+        rerun = {(r[0], r[1]) for r in records}
+        with open(args.csv) as f:
+            kept = [(r["preset"], r["algorithm"], int(r["seed"]), float(r["hv"]), float(r["wall_s"]))
+                    for r in csv.DictReader(f) if (r["preset"], r["algorithm"]) not in rerun]
+        records = sorted(kept + records,
+                         key=lambda r: (list(OBJECTIVES).index(r[0]),
+                                        ORDER.index(r[1]) if r[1] in ORDER else 99, r[2]))
     with open(args.csv, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["preset", "algorithm", "seed", "hv", "wall_s"])
