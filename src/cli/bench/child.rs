@@ -4,6 +4,7 @@
 
 use super::memory::{CPU_MARKER, PEAK_MARKER, REPORT_PEAK_ENV, reported};
 use super::report::CommandFigures;
+use super::throughput::PRESET;
 use super::timing::Measured;
 use super::{BenchConfig, BenchError};
 use mfde::paper::literature::LITERATURE_CSV;
@@ -82,7 +83,7 @@ impl PaperRun {
         let mut arguments: Vec<String> = [
             "optimize",
             "--preset",
-            "paper-5obj",
+            PRESET,
             "--quiet",
             "--threads",
             &threads.to_string(),

@@ -12,6 +12,7 @@
 //! evaluation so that no cache inside the model can return an earlier result.
 
 use super::BenchError;
+use mfde::experiment::pool::{Settable, SettableKind};
 use mfde::fmi::library::ValueReference;
 use mfde::fmi::{Fmu, Instance, ModelDescription};
 use vehicle5dof::model::{ExternalRoad, Parameters, Simulator};
@@ -49,6 +50,8 @@ pub struct AbiEvaluator {
     instance: Instance,
     design_references: [ValueReference; 7],
     objective_references: [ValueReference; 5],
+    /// Parameters set before the design in every evaluation (none: the FMU's defaults).
+    fixed: Vec<(Settable, f64)>,
 }
 
 impl AbiEvaluator {
@@ -58,13 +61,30 @@ impl AbiEvaluator {
             design_references: references(model, DESIGN_VARIABLES)?,
             objective_references: references(model, OBJECTIVES)?,
             instance: fmu.instantiate("mfde-bench")?,
+            fixed: Vec::new(),
         })
+    }
+
+    /// Also sets `fixed` (a preset's `[parameters]`, e.g. `iso_weighting = false`) in
+    /// every evaluation, as the preset's runs do.
+    pub fn with_fixed(mut self, fixed: Vec<(Settable, f64)>) -> AbiEvaluator {
+        self.fixed = fixed;
+        self
     }
 
     pub fn evaluate(&mut self, design: &[f64; 7]) -> Result<[f64; 5], BenchError> {
         let instance = &mut self.instance;
         instance.reset()?;
         instance.setup_experiment(None, 0.0, Some(HORIZON))?;
+        for (settable, value) in &self.fixed {
+            let reference = [settable.reference];
+            match settable.kind {
+                SettableKind::Real => instance.set_real(&reference, &[*value])?,
+                // The preset's values were checked to be whole when it was parsed.
+                SettableKind::Integer => instance.set_integer(&reference, &[*value as i32])?,
+                SettableKind::Boolean => instance.set_boolean(&reference, &[*value != 0.0])?,
+            }
+        }
         instance.set_real(&self.design_references, design)?;
         instance.enter_initialization_mode()?;
         instance.exit_initialization_mode()?;

@@ -15,7 +15,10 @@
 use super::child::{ChildRun, PaperRun};
 use super::evaluation::{AbiEvaluator, DESIGN_VARIABLES, OBJECTIVES};
 use super::memory::cpu_seconds;
+use super::throughput::PRESET;
 use super::{BenchConfig, BenchError};
+use mfde::experiment::config::ExperimentConfig;
+use mfde::experiment::presets::preset;
 use mfde::fmi::Fmu;
 use std::path::Path;
 use std::time::Instant;
@@ -99,9 +102,13 @@ pub struct Replay {
     pub cpu_seconds: f64,
 }
 
-/// Every recorded design through the C ABI, one instance, timed.
+/// Every recorded design through the C ABI, one instance, timed; with the preset's
+/// fixed parameters (`[parameters]`) set as its runs set them, so that the replay does
+/// the same work (the peaks do not show whether the W_k filter ran, the time does).
 pub fn replay(fmu: &Fmu, run: &RecordedRun) -> Result<Replay, BenchError> {
-    let mut evaluator = AbiEvaluator::new(fmu)?;
+    let config = ExperimentConfig::parse(preset(PRESET)?, PRESET)?;
+    let fixed = config.problem_spec(fmu.model_description())?.plan.fixed;
+    let mut evaluator = AbiEvaluator::new(fmu)?.with_fixed(fixed);
     let mut replayed = Vec::with_capacity(run.designs.len());
     let cpu = || cpu_seconds().unwrap_or(f64::NAN);
     let (start, cpu_start) = (Instant::now(), cpu());
