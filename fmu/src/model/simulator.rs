@@ -38,6 +38,7 @@ use super::weighting::{
     weighting_output_row,
 };
 use super::{ExternalRoad, ModelError, Outputs, Parameters, RoadType, SimState};
+use std::collections::VecDeque;
 
 /// `awk_seat`, `vdv_seat` and `crest_seat` with the weighting switched off.
 const NOT_WEIGHTED: (f64, f64, f64) = (f64::NAN, f64::NAN, f64::NAN);
@@ -494,9 +495,11 @@ fn grid_position(p: &Parameters, start_time: f64, time: f64) -> (u64, u64) {
 #[derive(Clone, Debug)]
 pub struct Simulator {
     road: RoadCache,
-    dynamics: Dynamics,
+    /// Boxed, like the kept ones, so that changing designs moves pointers, not the
+    /// discretisations' kilobytes.
+    dynamics: Box<Dynamics>,
     /// Discretisations of earlier parameter sets, most recently used last.
-    kept: Vec<Dynamics>,
+    kept: VecDeque<Box<Dynamics>>,
     run: SimState,
     /// Inputs of the grid points of one step on an external road (reused buffer).
     external_inputs: Vec<RoadInput>,
@@ -536,8 +539,8 @@ impl Simulator {
         let params = Parameters::default();
         Simulator {
             road: RoadCache::default(),
-            dynamics: Dynamics::new(&params),
-            kept: Vec::new(),
+            dynamics: Box::new(Dynamics::new(&params)),
+            kept: VecDeque::new(),
             run: state_at_rest(&params, 0.0),
             external_inputs: Vec::new(),
         }
@@ -551,17 +554,19 @@ impl Simulator {
         if self.dynamics.key == key {
             return Ok(());
         }
-        let next = match self.kept.iter().position(|d| d.key == key) {
-            Some(index) => self.kept.remove(index),
+        let kept = self.kept.iter().position(|d| d.key == key);
+        let next = match kept.and_then(|index| self.kept.remove(index)) {
+            Some(dynamics) => dynamics,
             None => {
                 check_rates(p)?;
-                Dynamics::new(p)
+                Box::new(Dynamics::new(p))
             }
         };
         if self.kept.len() >= DYNAMICS_KEPT {
-            self.kept.remove(0);
+            self.kept.pop_front();
         }
-        self.kept.push(std::mem::replace(&mut self.dynamics, next));
+        self.kept
+            .push_back(std::mem::replace(&mut self.dynamics, next));
         Ok(())
     }
 
