@@ -22,7 +22,7 @@
 
 use serde::Serialize;
 
-use super::tradeoff::tradeoff_point;
+use super::tradeoff::normalised_sum;
 
 /// The augmentation `ρ` of [`Method::Asf`]: small enough not to move the choice away
 /// from the Chebyshev term, large enough to prefer a Pareto optimal point over a weakly
@@ -177,10 +177,7 @@ pub fn decide(front: &[Vec<f64>], method: &Method) -> Result<Decision, DecideErr
     let (ideal, nadir) = ideal_and_nadir(front);
     let normalised: Vec<Vec<f64>> = front.iter().map(|p| normalise(p, &ideal, &nadir)).collect();
     let (index, score) = match method {
-        Method::NormalisedSum => {
-            let t = tradeoff_point(front).ok_or(DecideError::Empty)?;
-            (t.index, t.score)
-        }
+        Method::NormalisedSum => argmin(&normalised, |f| normalised_sum(f)),
         Method::Asf { reference, weights } => {
             let r = normalise(reference, &ideal, &nadir);
             argmin(&normalised, |f| asf(f, &r, weights))
@@ -248,7 +245,7 @@ pub fn ideal_and_nadir(front: &[Vec<f64>]) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// `point` normalised by `ideal` and `nadir`: `(f - ideal) / (nadir - ideal)`, 0 where
-/// the two are equal (the arithmetic of [`super::tradeoff`]).
+/// the two are equal (also the normalisation of [`super::tradeoff`]).
 pub fn normalise(point: &[f64], ideal: &[f64], nadir: &[f64]) -> Vec<f64> {
     point
         .iter()
@@ -403,6 +400,7 @@ fn knee_neighbours(normalised: &[Vec<f64>], i: usize) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::experiment::tradeoff::tradeoff_point;
 
     /// A convex front `f2 = (1 - sqrt(f1))^2`-like, sampled unevenly.
     fn convex() -> Vec<Vec<f64>> {

@@ -4,6 +4,8 @@
 
 use serde::Serialize;
 
+use super::decide::{ideal_and_nadir, normalise};
+
 /// The chosen point.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Tradeoff {
@@ -18,34 +20,12 @@ pub struct Tradeoff {
 /// The trade-off point of `front` (each entry one objective vector), or `None` if the
 /// set is empty.
 pub fn tradeoff_point(front: &[Vec<f64>]) -> Option<Tradeoff> {
-    let first = front.first()?;
-    let m = first.len();
-    let mut lowest = vec![f64::INFINITY; m];
-    let mut highest = vec![f64::NEG_INFINITY; m];
-    for point in front {
-        for (k, &v) in point.iter().enumerate() {
-            lowest[k] = lowest[k].min(v);
-            highest[k] = highest[k].max(v);
-        }
-    }
-    let normalise = |point: &[f64]| -> Vec<f64> {
-        point
-            .iter()
-            .enumerate()
-            .map(|(k, &v)| {
-                let span = highest[k] - lowest[k];
-                if span > 0.0 {
-                    (v - lowest[k]) / span
-                } else {
-                    0.0
-                }
-            })
-            .collect()
-    };
+    front.first()?;
+    let (ideal, nadir) = ideal_and_nadir(front);
     let mut best: Option<Tradeoff> = None;
     for (index, point) in front.iter().enumerate() {
-        let normalised = normalise(point);
-        let score: f64 = normalised.iter().sum();
+        let normalised = normalise(point, &ideal, &nadir);
+        let score = normalised_sum(&normalised);
         if best.as_ref().is_none_or(|b| score < b.score) {
             best = Some(Tradeoff {
                 index,
@@ -55,6 +35,11 @@ pub fn tradeoff_point(front: &[Vec<f64>]) -> Option<Tradeoff> {
         }
     }
     best
+}
+
+/// The rule's score of one normalised point: the sum of its objectives.
+pub(crate) fn normalised_sum(normalised: &[f64]) -> f64 {
+    normalised.iter().sum()
 }
 
 #[cfg(test)]
