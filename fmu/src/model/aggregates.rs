@@ -39,7 +39,7 @@ impl Aggregates {
             .zip(signals)
         {
             *peak = peak.max(s.abs());
-            *sum += s * s;
+            *sum = s.mul_add(s, *sum);
         }
         self.min_acc_seat = self.min_acc_seat.min(signals[0]);
         self.max_acc_seat = self.max_acc_seat.max(signals[0]);

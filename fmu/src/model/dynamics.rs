@@ -175,6 +175,26 @@ impl Discretisation {
     }
 }
 
+/// `c . x` over four terms as every grid loop computes it, `c0 x0 + (c1 x1 + (c2 x2 +
+/// c3 x3))`: one product and three fused multiply-adds, each rounded once. The fused
+/// loop of [`super::fused`] and the per-form loops of [`super::simulator`] compute their
+/// read-outs from this one definition, so they round alike and agree bit for bit;
+/// `f64::mul_add` is the exactly rounded IEEE operation on every machine (in software
+/// where the CPU has no FMA), so results do not depend on the machine.
+#[inline(always)]
+pub(crate) fn dot4(c: [f64; 4], x: [f64; 4]) -> f64 {
+    c[0].mul_add(x[0], c[1].mul_add(x[1], c[2].mul_add(x[2], c[3] * x[3])))
+}
+
+/// `c . (z, u)` over the 10 coordinates and the 2 road inputs of a grid point, in three
+/// groups of four ([`dot4`]) added as `(g0 + g1) + g2`: the tree of every read-out.
+#[inline(always)]
+pub(crate) fn read_out(c: impl Fn(usize) -> f64, z: &State, u: RoadInput) -> f64 {
+    let group = |j: usize, x: [f64; 4]| dot4([c(j), c(j + 1), c(j + 2), c(j + 3)], x);
+    (group(0, [z[0], z[1], z[2], z[3]]) + group(4, [z[4], z[5], z[6], z[7]]))
+        + group(8, [z[8], z[9], u[0], u[1]])
+}
+
 /// `a * wa + b * wb`, element-wise.
 #[inline(always)]
 pub(crate) fn pair(a: &State, wa: f64, b: &State, wb: f64) -> State {

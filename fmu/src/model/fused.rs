@@ -159,31 +159,34 @@ impl FusedStep {
         }
     }
 
-    /// One step of the vehicle and (`W`) the filter.
+    /// One step of the vehicle and (`W`) the filter: each coordinate in the fused
+    /// multiply-adds of [`ModalStep::step`] and the decoupled filter's step.
     #[inline(always)]
     fn step<const W: bool>(&self, a: &mut Half, b: &mut Half, u: RoadInput) {
         let [ja0, ja1, jb0, jb1] = &self.input;
         let (p, q, r, s) = (&self.p, &self.q, &self.r, &self.s);
         for i in 0..lanes_in_use(W) {
             let (ai, bi) = (a[i], b[i]);
-            a[i] = (p[i] * ai + q[i] * bi) + (ja0[i] * u[0] + ja1[i] * u[1]);
-            b[i] = (s[i] * bi + r[i] * ai) + (jb0[i] * u[0] + jb1[i] * u[1]);
+            a[i] = p[i].mul_add(ai, q[i].mul_add(bi, ja0[i].mul_add(u[0], ja1[i] * u[1])));
+            b[i] = s[i].mul_add(bi, r[i].mul_add(ai, jb0[i].mul_add(u[0], jb1[i] * u[1])));
         }
     }
 
-    /// The outputs at a grid point from its coordinates and road input (whole columns
-    /// scaled and summed in the tree of [`ModalStep::signals`]), with the vehicle's part
-    /// of `a_w` in its place, and the filter's own part of `a_w` (0 unless `W`).
+    /// The outputs at a grid point from its coordinates and road input, whole columns at
+    /// a time in the tree of [`read_out`] (each output's three groups of four terms in
+    /// [`dot4`]'s order), with the vehicle's part of `a_w` in its place, and the filter's
+    /// own part of `a_w` (0 unless `W`).
+    ///
+    /// [`read_out`]: super::dynamics::read_out
+    /// [`dot4`]: super::dynamics::dot4
     #[inline(always)]
     fn read<const W: bool>(&self, a: &Half, b: &Half, u: RoadInput) -> (Outputs, f64) {
         let c = &self.outputs;
-        let term = |j: usize, x: f64, k: usize, y: f64| sum(&scaled(&c[j], x), &scaled(&c[k], y));
-        let modes01 = sum(&term(0, a[0], 1, b[0]), &term(2, a[1], 3, b[1]));
-        let modes45 = sum(&term(4, a[2], 5, b[2]), &term(6, a[3], 7, b[3]));
         let last = last_vehicle_lane(W);
-        let (a4, b4) = (a[last], b[last]);
-        let rest = sum(&term(8, a4, 9, b4), &term(10, u[0], 11, u[1]));
-        let out = sum(&sum(&modes01, &modes45), &rest);
+        let modes01 = group(&c[0..4], [a[0], b[0], a[1], b[1]]);
+        let modes23 = group(&c[4..8], [a[2], b[2], a[3], b[3]]);
+        let rest = group(&c[8..12], [a[last], b[last], u[0], u[1]]);
+        let out = sum(&sum(&modes01, &modes23), &rest);
         let Some([wa, wb]) = self.weighting.as_ref().filter(|_| W) else {
             return (out, 0.0);
         };
@@ -191,7 +194,7 @@ impl FusedStep {
         let (fa, fb) = (&a[FILTER_LANES], &b[FILTER_LANES]);
         let mut blocks = [0.0; 4];
         for (f, block) in blocks.iter_mut().enumerate() {
-            *block = wa[f] * fa[f] + wb[f] * fb[f];
+            *block = wa[f].mul_add(fa[f], wb[f] * fb[f]);
         }
         let own = (blocks[0] + blocks[1]) + (blocks[2] + blocks[3]);
         (out, own)
@@ -201,17 +204,19 @@ impl FusedStep {
     /// sample at its end. `inputs[i]` is the road input at the `i`-th grid point from the
     /// current one.
     ///
-    /// The loop is compiled twice: for the baseline x86-64 (SSE2, two lanes) and with
-    /// AVX2 (four lanes), chosen at run time. Both do the same IEEE operations in the
-    /// same order on each lane (no fused multiply-add: Rust never contracts `a * b + c`),
-    /// so they give the same numbers bit for bit on every machine (tested). AVX-512
-    /// (eight lanes) was measured 1.8x slower than AVX2 on the development machine.
+    /// The loop is compiled twice: for the baseline x86-64 (SSE2, two lanes, the fused
+    /// multiply-adds in software) and with AVX2 and FMA (four lanes), chosen at run time.
+    /// Both do the same IEEE operations in the same order on each lane (`f64::mul_add`
+    /// is one exactly rounded operation either way, and Rust never contracts `a * b + c`
+    /// on its own), so they give the same numbers bit for bit on every machine (tested).
+    /// AVX-512 (eight lanes) was measured 1.8x slower than AVX2 on the development
+    /// machine (before the loop used FMA).
     pub fn run(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if super::simd::has_avx2_fma() {
             // SAFETY: calling a `target_feature` function is sound when the CPU has the
-            // feature, checked just above; `run_avx2` is otherwise the safe
-            // `run_portable`, compiled for AVX2.
+            // features, checked just above; `run_avx2` is otherwise the safe
+            // `run_portable`, compiled for AVX2 and FMA.
             #[allow(unsafe_code)]
             unsafe {
                 if self.weighting.is_some() {
@@ -226,7 +231,7 @@ impl FusedStep {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     fn run_avx2<const W: bool>(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
         self.run_lanes::<W>(run, inputs, loads);
     }
@@ -276,7 +281,7 @@ impl FusedStep {
             let (out, own) = self.read::<W>(&a, &b, pair[1]);
             for i in 0..OUTPUTS {
                 peak[i] = larger(peak[i], out[i].abs());
-                squares[i] += out[i] * out[i];
+                squares[i] = out[i].mul_add(out[i], squares[i]);
             }
             for i in 0..4 {
                 lowest[i] = smaller(lowest[i], out[i]);
@@ -289,7 +294,7 @@ impl FusedStep {
                     let weighted = own + value;
                     let square = weighted * weighted;
                     weighted_squares[i] += square;
-                    fourth_powers[i] += square * square;
+                    fourth_powers[i] = square.mul_add(square, fourth_powers[i]);
                     weighted_peak[i] = larger(weighted_peak[i], weighted.abs());
                 }
             }
@@ -322,13 +327,18 @@ impl FusedStep {
     }
 }
 
+/// `c_0 x + (c_1 y + (c_2 z + c_3 w))` of four columns, element-wise: [`dot4`] of
+/// every output. A plain loop, not `array::from_fn`, which is not always inlined and
+/// would leave its fused multiply-adds compiled without FMA.
+///
+/// [`dot4`]: super::dynamics::dot4
 #[inline(always)]
-fn scaled(column: &Outputs, factor: f64) -> Outputs {
-    let mut scaled = [0.0; OUTPUTS];
-    for (scaled, c) in scaled.iter_mut().zip(column) {
-        *scaled = c * factor;
+fn group(c: &[Outputs], [x, y, z, w]: [f64; 4]) -> Outputs {
+    let mut out = [0.0; OUTPUTS];
+    for (i, out) in out.iter_mut().enumerate() {
+        *out = c[0][i].mul_add(x, c[1][i].mul_add(y, c[2][i].mul_add(z, c[3][i] * w)));
     }
-    scaled
+    out
 }
 
 #[inline(always)]

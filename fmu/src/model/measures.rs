@@ -49,11 +49,12 @@ impl Measures {
     pub fn record(&mut self, weighted: f64, tyre_forces: [f64; 2], static_loads: [f64; 2]) {
         let square = weighted * weighted;
         self.weighted_sum_of_squares += square;
-        self.weighted_sum_of_fourth_powers += square * square;
+        self.weighted_sum_of_fourth_powers =
+            square.mul_add(square, self.weighted_sum_of_fourth_powers);
         self.weighted_peak = self.weighted_peak.max(weighted.abs());
         for axle in 0..2 {
             let force = tyre_forces[axle];
-            self.tyre_sum_of_squares[axle] += force * force;
+            self.tyre_sum_of_squares[axle] = force.mul_add(force, self.tyre_sum_of_squares[axle]);
             self.tyre_peak[axle] = self.tyre_peak[axle].max(force.abs());
             self.lift_off_samples[axle] += u64::from(static_loads[axle] + force < 0.0);
         }

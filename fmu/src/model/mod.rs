@@ -180,6 +180,7 @@ mod measures;
 mod modal;
 mod params;
 mod road;
+mod simd;
 mod simulator;
 mod state;
 mod weighting;

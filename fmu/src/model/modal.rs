@@ -15,7 +15,7 @@ use nalgebra::{Complex, SMatrix, SVector};
 
 use super::aggregates::SIGNALS;
 use super::dynamics::{
-    Discretisation, OutputMap, RoadInput, STATES, State, SystemMatrix, add, pair,
+    Discretisation, OutputMap, RoadInput, STATES, State, SystemMatrix, read_out,
 };
 
 /// Number of 2x2 blocks of `R`.
@@ -173,34 +173,39 @@ impl ModalStep {
         })
     }
 
-    /// `eta[k+1] = R eta[k] + W^-1 H u[k]`.
+    /// `eta[k+1] = R eta[k] + W^-1 H u[k]`, each coordinate `p a + (q b + (j0 u0 + j1
+    /// u1))` in fused multiply-adds, as the lanes of [`super::fused::FusedStep`].
     #[inline(always)]
     pub fn step(&self, eta: &State, u: RoadInput) -> State {
-        let rotated: State = std::array::from_fn(|r| {
+        std::array::from_fn(|r| {
             let m = r / 2;
             let [p, q, s, t] = self.blocks[m];
             let (a, b) = (eta[2 * m], eta[2 * m + 1]);
+            let input = self.input[0][r].mul_add(u[0], self.input[1][r] * u[1]);
             if r % 2 == 0 {
-                p * a + q * b
+                p.mul_add(a, q.mul_add(b, input))
             } else {
-                s * a + t * b
+                t.mul_add(b, s.mul_add(a, input))
             }
-        });
-        add(&rotated, &pair(&self.input[0], u[0], &self.input[1], u[1]))
+        })
     }
 
     /// The objective signals at a grid point from its modal coordinates and road input.
     #[inline(always)]
     pub fn signals(&self, eta: &State, u: RoadInput) -> Signals {
-        let c = &self.signal_of_mode;
-        let d = &self.signal_of_input;
+        let (c, d) = (&self.signal_of_mode, &self.signal_of_input);
         std::array::from_fn(|i| {
-            let modes01 =
-                (c[0][i] * eta[0] + c[1][i] * eta[1]) + (c[2][i] * eta[2] + c[3][i] * eta[3]);
-            let modes45 =
-                (c[4][i] * eta[4] + c[5][i] * eta[5]) + (c[6][i] * eta[6] + c[7][i] * eta[7]);
-            let rest = (c[8][i] * eta[8] + c[9][i] * eta[9]) + (d[0][i] * u[0] + d[1][i] * u[1]);
-            (modes01 + modes45) + rest
+            read_out(
+                |j| {
+                    if j < STATES {
+                        c[j][i]
+                    } else {
+                        d[j - STATES][i]
+                    }
+                },
+                eta,
+                u,
+            )
         })
     }
 

@@ -27,7 +27,7 @@
 use super::aggregates::{Aggregates, SIGNALS};
 use super::dynamics::{
     Discretisation, INPUTS, InputMatrix, MechanicalMatrices, OutputMap, RoadInput, STATES, State,
-    SystemMatrix,
+    SystemMatrix, read_out,
 };
 use super::fused::FusedStep;
 use super::measures::{Measures, static_wheel_loads};
@@ -128,12 +128,7 @@ impl Readout {
     #[inline(always)]
     fn read(&self, z: &State, u: RoadInput) -> [f64; 4] {
         let c = &self.columns;
-        std::array::from_fn(|i| {
-            let modes01 = (c[0][i] * z[0] + c[1][i] * z[1]) + (c[2][i] * z[2] + c[3][i] * z[3]);
-            let modes45 = (c[4][i] * z[4] + c[5][i] * z[5]) + (c[6][i] * z[6] + c[7][i] * z[7]);
-            let rest = (c[8][i] * z[8] + c[9][i] * z[9]) + (c[10][i] * u[0] + c[11][i] * u[1]);
-            (modes01 + modes45) + rest
-        })
+        std::array::from_fn(|i| read_out(|j| c[j][i], z, u))
     }
 
     /// The tyre forces `k_pi (u_i - x[3 + i])` of the physical state.
@@ -388,10 +383,35 @@ impl Dynamics {
     /// The hot loop ([`run_grid`]) with the recurrence and the filter form in use.
     /// `inputs[i]` is the road input at the `i`-th grid point from the current one.
     fn advance_on_grid(&self, run: &mut SimState, inputs: &[RoadInput]) {
-        let (loads, readout) = (self.static_loads, &self.measures.readout);
         if let Some(fused) = &self.fused {
-            return fused.run(run, inputs, loads);
+            return fused.run(run, inputs, self.static_loads);
         }
+        #[cfg(target_arch = "x86_64")]
+        if super::simd::has_avx2_fma() {
+            // SAFETY: calling a `target_feature` function is sound when the CPU has the
+            // features, checked just above; `advance_unfused_avx2` is otherwise the safe
+            // `advance_unfused`, compiled for AVX2 and FMA.
+            #[allow(unsafe_code)]
+            unsafe {
+                self.advance_unfused_avx2(run, inputs)
+            };
+            return;
+        }
+        self.advance_unfused(run, inputs);
+    }
+
+    /// [`Dynamics::advance_unfused`] compiled for AVX2 and FMA, so that its fused
+    /// multiply-adds are instructions, not calls (see [`super::simd`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn advance_unfused_avx2(&self, run: &mut SimState, inputs: &[RoadInput]) {
+        self.advance_unfused(run, inputs);
+    }
+
+    /// The grid loop of the forms the fused loop does not cover.
+    #[inline(always)]
+    fn advance_unfused(&self, run: &mut SimState, inputs: &[RoadInput]) {
+        let (loads, readout) = (self.static_loads, &self.measures.readout);
         match (&self.modal, &self.measures.filter) {
             (Some(modal), FilterForm::Decoupled(filter)) => {
                 run_grid(run, inputs, modal, filter.as_ref(), readout, loads)

@@ -564,7 +564,8 @@ impl DecoupledFilter {
         let (diagonal, across) = (&self.diagonal, &self.across);
         let swapped: FilterState = std::array::from_fn(|i| psi[i ^ 1]);
         std::array::from_fn(|i| {
-            (diagonal[i] * psi[i] + across[i] * swapped[i]) + (j0[i] * u[0] + j1[i] * u[1])
+            let input = j0[i].mul_add(u[0], j1[i] * u[1]);
+            diagonal[i].mul_add(psi[i], across[i].mul_add(swapped[i], input))
         })
     }
 
@@ -622,8 +623,8 @@ pub(crate) fn weighted_acceleration(c: &FilterState, w: &FilterState) -> f64 {
 /// `c_w . w` with the output row of [`realisation`].
 #[inline(always)]
 fn weighted(c: &FilterState, w: &FilterState) -> f64 {
-    ((c[0] * w[0] + c[1] * w[1]) + (c[2] * w[2] + c[3] * w[3]))
-        + ((c[4] * w[4] + c[5] * w[5]) + (c[6] * w[6] + c[7] * w[7]))
+    let block = |f: usize| c[2 * f].mul_add(w[2 * f], c[2 * f + 1] * w[2 * f + 1]);
+    (block(0) + block(1)) + (block(2) + block(3))
 }
 
 #[inline(always)]

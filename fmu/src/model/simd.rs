@@ -1,0 +1,14 @@
+//! The one run-time check of the instruction set the grid loops are compiled for.
+//!
+//! The grid loops ([`super::fused`] and the per-form loop of [`super::simulator`]) use
+//! fused multiply-adds (`f64::mul_add`). On a CPU with AVX2 and FMA they run a copy
+//! compiled for those (vector lanes, one instruction per fused multiply-add); elsewhere
+//! the baseline copy, where a fused multiply-add is a call to the C library's exactly
+//! rounded `fma`. Both give the same numbers bit for bit, only the speed differs.
+
+/// Whether the CPU has AVX2 and FMA (the standard library caches the answer).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+pub(crate) fn has_avx2_fma() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+}
