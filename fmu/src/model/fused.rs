@@ -204,14 +204,27 @@ impl FusedStep {
     /// sample at its end. `inputs[i]` is the road input at the `i`-th grid point from the
     /// current one.
     ///
-    /// The loop is compiled twice: for the baseline x86-64 (SSE2, two lanes, the fused
-    /// multiply-adds in software) and with AVX2 and FMA (four lanes), chosen at run time.
-    /// Both do the same IEEE operations in the same order on each lane (`f64::mul_add`
-    /// is one exactly rounded operation either way, and Rust never contracts `a * b + c`
-    /// on its own), so they give the same numbers bit for bit on every machine (tested).
-    /// AVX-512 (eight lanes) was measured 1.8x slower than AVX2 on the development
-    /// machine (before the loop used FMA).
+    /// The loop is compiled three times: for the baseline x86-64 (SSE2, two lanes, the
+    /// fused multiply-adds in software), with AVX2 and FMA (four lanes), and with
+    /// AVX-512 ([`avx512`]: the 8 outputs and the vehicle's 8 lanes in one register
+    /// each), the widest the CPU has chosen at run time. All do the same IEEE operations
+    /// in the same order on each lane (`f64::mul_add` is one exactly rounded operation
+    /// either way, and Rust never contracts `a * b + c` on its own), so they give the
+    /// same numbers bit for bit on every machine (tested).
     pub fn run(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
+        #[cfg(target_arch = "x86_64")]
+        if super::simd::has_avx512() {
+            // SAFETY: as below, for the AVX-512 features checked just now.
+            #[allow(unsafe_code)]
+            unsafe {
+                if self.weighting.is_some() {
+                    avx512::run::<true>(self, run, inputs, loads)
+                } else {
+                    avx512::run::<false>(self, run, inputs, loads)
+                }
+            };
+            return;
+        }
         #[cfg(target_arch = "x86_64")]
         if super::simd::has_avx2_fma() {
             // SAFETY: calling a `target_feature` function is sound when the CPU has the
@@ -245,40 +258,71 @@ impl FusedStep {
         }
     }
 
+    /// The loop compiled for each instruction set the CPU has, each from a copy of
+    /// `run`: `(name, state after the loop)`, the baseline first (tests compare them).
+    #[cfg(test)]
+    pub(crate) fn run_every_instruction_set(
+        &self,
+        run: &SimState,
+        inputs: &[RoadInput],
+        loads: [f64; 2],
+    ) -> Vec<(&'static str, SimState)> {
+        let mut results = vec![("baseline", run.clone())];
+        self.run_portable(&mut results[0].1, inputs, loads);
+        #[cfg(target_arch = "x86_64")]
+        {
+            let on = self.weighting.is_some();
+            if super::simd::has_avx2_fma() {
+                let mut state = run.clone();
+                // SAFETY: the CPU has AVX2 and FMA, checked just above.
+                #[allow(unsafe_code)]
+                unsafe {
+                    if on {
+                        self.run_avx2::<true>(&mut state, inputs, loads)
+                    } else {
+                        self.run_avx2::<false>(&mut state, inputs, loads)
+                    }
+                };
+                results.push(("avx2+fma", state));
+            }
+            if super::simd::has_avx512() {
+                let mut state = run.clone();
+                // SAFETY: the CPU has the AVX-512 features, checked just above.
+                #[allow(unsafe_code)]
+                unsafe {
+                    if on {
+                        avx512::run::<true>(self, &mut state, inputs, loads)
+                    } else {
+                        avx512::run::<false>(self, &mut state, inputs, loads)
+                    }
+                };
+                results.push(("avx512", state));
+            }
+        }
+        results
+    }
+
     /// The loop with (`W`) or without the filter.
     #[inline(always)]
     fn run_lanes<const W: bool>(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
-        let (agg, measures) = (&mut run.aggregates, &mut run.measures);
-        // Coordinate `k` of block `m`: the vehicle's, then the filter's.
-        let coordinate = |m: usize, k: usize| -> f64 {
-            if m < STATES / 2 {
-                run.grid_state[2 * m + k]
-            } else {
-                run.grid_filter[2 * (m - STATES / 2) + k]
-            }
-        };
-        let lanes = |k: usize| -> Half {
-            std::array::from_fn(|lane| block_at(lane, W).map_or(0.0, |m| coordinate(m, k)))
-        };
-        let (mut a, mut b) = (lanes(0), lanes(1));
-        // The accumulators are updated a quarter of the outputs at a time, each on the
-        // 4 lanes of one vector: the peaks and sums of squares on all 8 lanes, the
-        // minimum and maximum on the first 4 (the seat acceleration is lane 0), `a_w`'s
-        // own and the lift-off counts on the last 4 (`a_w` is lane 5, the tyre forces
-        // 6 and 7). Lanes that are not read back cost nothing more than the vector.
-        let mut peak = fuse(&agg.peak, 0.0, measures.tyre_peak);
-        let mut squares = fuse(&agg.sum_of_squares, 0.0, measures.tyre_sum_of_squares);
-        let mut weighted_peak = [measures.weighted_peak; 4];
-        let mut weighted_squares = [measures.weighted_sum_of_squares; 4];
-        let mut fourth_powers = [measures.weighted_sum_of_fourth_powers; 4];
-        let mut lowest = [agg.min_acc_seat; 4];
-        let mut highest = [agg.max_acc_seat; 4];
-        let mut lift_off = [0; 4];
+        let mut lanes = Lanes::load::<W>(run);
+        let Lanes {
+            a,
+            b,
+            peak,
+            squares,
+            weighted_peak,
+            weighted_squares,
+            fourth_powers,
+            lowest,
+            highest,
+            lift_off,
+        } = &mut lanes;
         // No load on the other lanes: `inf + x < 0` is false for every `x`.
         let lane_loads = [f64::INFINITY, f64::INFINITY, loads[0], loads[1]];
         for pair in inputs.windows(2) {
-            self.step::<W>(&mut a, &mut b, pair[0]);
-            let (out, own) = self.read::<W>(&a, &b, pair[1]);
+            self.step::<W>(a, b, pair[0]);
+            let (out, own) = self.read::<W>(a, b, pair[1]);
             for i in 0..OUTPUTS {
                 peak[i] = larger(peak[i], out[i].abs());
                 squares[i] = out[i].mul_add(out[i], squares[i]);
@@ -299,30 +343,89 @@ impl FusedStep {
                 }
             }
         }
+        lanes.store::<W>(run, inputs.len().saturating_sub(1) as u64);
+    }
+}
+
+/// The loop's state between two calls: the coordinates by lane and the accumulators.
+/// The accumulators are updated a quarter of the outputs at a time, each on the 4 lanes
+/// of one vector: the peaks and sums of squares on all 8 lanes, the minimum and maximum
+/// on the first 4 (the seat acceleration is lane 0), `a_w`'s own and the lift-off
+/// counts on the last 4 (`a_w` is lane 5, the tyre forces 6 and 7). Lanes that are not
+/// read back cost nothing more than the vector.
+struct Lanes {
+    a: Half,
+    b: Half,
+    peak: Outputs,
+    squares: Outputs,
+    weighted_peak: [f64; 4],
+    weighted_squares: [f64; 4],
+    fourth_powers: [f64; 4],
+    lowest: [f64; 4],
+    highest: [f64; 4],
+    lift_off: [u64; 4],
+}
+
+/// Where `a_w`'s accumulators are in the last 4 lanes.
+const UPPER: usize = WEIGHTED - 4;
+
+impl Lanes {
+    /// The coordinates and accumulators of `run`, laid out by lane.
+    #[inline(always)]
+    fn load<const W: bool>(run: &SimState) -> Self {
+        let (agg, measures) = (&run.aggregates, &run.measures);
+        // Coordinate `k` of block `m`: the vehicle's, then the filter's.
+        let coordinate = |m: usize, k: usize| -> f64 {
+            if m < STATES / 2 {
+                run.grid_state[2 * m + k]
+            } else {
+                run.grid_filter[2 * (m - STATES / 2) + k]
+            }
+        };
+        let lanes = |k: usize| -> Half {
+            std::array::from_fn(|lane| block_at(lane, W).map_or(0.0, |m| coordinate(m, k)))
+        };
+        Lanes {
+            a: lanes(0),
+            b: lanes(1),
+            peak: fuse(&agg.peak, 0.0, measures.tyre_peak),
+            squares: fuse(&agg.sum_of_squares, 0.0, measures.tyre_sum_of_squares),
+            weighted_peak: [measures.weighted_peak; 4],
+            weighted_squares: [measures.weighted_sum_of_squares; 4],
+            fourth_powers: [measures.weighted_sum_of_fourth_powers; 4],
+            lowest: [agg.min_acc_seat; 4],
+            highest: [agg.max_acc_seat; 4],
+            lift_off: [0; 4],
+        }
+    }
+
+    /// Back into `run`, after `samples` more grid samples.
+    #[inline(always)]
+    fn store<const W: bool>(&self, run: &mut SimState, samples: u64) {
+        let (agg, measures) = (&mut run.aggregates, &mut run.measures);
         let interleaved = |i: usize| {
             let lane = lane_of(i / 2, W);
             if i.is_multiple_of(2) {
-                a[lane]
+                self.a[lane]
             } else {
-                b[lane]
+                self.b[lane]
             }
         };
         run.grid_state = std::array::from_fn(interleaved);
         if W {
             run.grid_filter = std::array::from_fn(|i| interleaved(STATES + i));
         }
-        agg.peak = std::array::from_fn(|i| peak[i]);
-        agg.sum_of_squares = std::array::from_fn(|i| squares[i]);
-        (agg.min_acc_seat, agg.max_acc_seat) = (lowest[0], highest[0]);
-        agg.samples += inputs.len().saturating_sub(1) as u64;
-        let upper = WEIGHTED - 4;
-        measures.weighted_peak = weighted_peak[upper];
-        measures.tyre_peak = [peak[WEIGHTED + 1], peak[WEIGHTED + 2]];
-        measures.weighted_sum_of_squares = weighted_squares[upper];
-        measures.tyre_sum_of_squares = [squares[WEIGHTED + 1], squares[WEIGHTED + 2]];
-        measures.weighted_sum_of_fourth_powers = fourth_powers[upper];
+        agg.peak = std::array::from_fn(|i| self.peak[i]);
+        agg.sum_of_squares = std::array::from_fn(|i| self.squares[i]);
+        (agg.min_acc_seat, agg.max_acc_seat) = (self.lowest[0], self.highest[0]);
+        agg.samples += samples;
+        measures.weighted_peak = self.weighted_peak[UPPER];
+        measures.tyre_peak = [self.peak[WEIGHTED + 1], self.peak[WEIGHTED + 2]];
+        measures.weighted_sum_of_squares = self.weighted_squares[UPPER];
+        measures.tyre_sum_of_squares = [self.squares[WEIGHTED + 1], self.squares[WEIGHTED + 2]];
+        measures.weighted_sum_of_fourth_powers = self.fourth_powers[UPPER];
         for axle in 0..2 {
-            measures.lift_off_samples[axle] += lift_off[upper + 1 + axle];
+            measures.lift_off_samples[axle] += self.lift_off[UPPER + 1 + axle];
         }
     }
 }
@@ -370,4 +473,221 @@ fn larger(a: f64, b: f64) -> f64 {
 #[inline(always)]
 fn smaller(a: f64, b: f64) -> f64 {
     if b < a { b } else { a }
+}
+
+/// The loop on 8 lanes of AVX-512: the coordinates' first 8 lanes in one register (the
+/// vehicle's 5 blocks without the filter; its first 4 and the filter's 4 with it), the
+/// 8 outputs in one register, so that a read-out column is one fused multiply-add. The
+/// same operations in the same order on each lane as [`FusedStep::run_lanes`], hence
+/// the same numbers bit for bit (tested against the portable loop).
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    use super::{
+        FusedStep, Half, LANES, Lanes, OUTPUTS, Outputs, RoadInput, SimState, UPPER, WEIGHTED,
+        lanes_in_use, last_vehicle_lane,
+    };
+    use std::arch::x86_64::{
+        __m256d, __m512d, _CMP_LT_OQ, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_mul_pd,
+        _mm256_set1_pd, _mm256_storeu_pd, _mm512_abs_pd, _mm512_add_pd, _mm512_cmp_pd_mask,
+        _mm512_fmadd_pd, _mm512_loadu_pd, _mm512_mask_add_epi64, _mm512_max_pd, _mm512_min_pd,
+        _mm512_mul_pd, _mm512_set1_epi64, _mm512_set1_pd, _mm512_setzero_pd, _mm512_setzero_si512,
+        _mm512_storeu_epi64, _mm512_storeu_pd,
+    };
+
+    /// 8 lanes from an array.
+    #[inline(always)]
+    fn load8(x: &[f64; 8]) -> __m512d {
+        // SAFETY: `x` is 8 readable f64s; the load is unaligned.
+        #[allow(unsafe_code)]
+        unsafe {
+            _mm512_loadu_pd(x.as_ptr())
+        }
+    }
+
+    #[inline(always)]
+    fn store8(v: __m512d) -> [f64; 8] {
+        let mut x = [0.0; 8];
+        // SAFETY: `x` is 8 writable f64s; the store is unaligned.
+        #[allow(unsafe_code)]
+        unsafe {
+            _mm512_storeu_pd(x.as_mut_ptr(), v)
+        };
+        x
+    }
+
+    #[inline(always)]
+    fn load4(x: &[f64]) -> __m256d {
+        assert!(x.len() >= 4);
+        // SAFETY: `x` has at least 4 readable f64s (checked); the load is unaligned.
+        #[allow(unsafe_code)]
+        unsafe {
+            _mm256_loadu_pd(x.as_ptr())
+        }
+    }
+
+    #[inline(always)]
+    fn store4(v: __m256d, x: &mut [f64]) {
+        assert!(x.len() >= 4);
+        // SAFETY: `x` has at least 4 writable f64s (checked); the store is unaligned.
+        #[allow(unsafe_code)]
+        unsafe {
+            _mm256_storeu_pd(x.as_mut_ptr(), v)
+        };
+    }
+
+    fn low8(h: &Half) -> [f64; 8] {
+        std::array::from_fn(|i| h[i])
+    }
+
+    /// [`FusedStep::run`] on AVX-512.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512 F, DQ and VL, AVX2 and FMA
+    /// ([`super::super::simd::has_avx512`]).
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
+    #[allow(unsafe_code)]
+    pub(super) unsafe fn run<const W: bool>(
+        fused: &FusedStep,
+        run: &mut SimState,
+        inputs: &[RoadInput],
+        loads: [f64; 2],
+    ) {
+        const { assert!(LANES == 12 && OUTPUTS == 8) };
+        let mut lanes = Lanes::load::<W>(run);
+        let (p, q, r, s) = (
+            load8(&low8(&fused.p)),
+            load8(&low8(&fused.q)),
+            load8(&low8(&fused.r)),
+            load8(&low8(&fused.s)),
+        );
+        let j = fused.input.each_ref().map(|h| load8(&low8(h)));
+        // Lanes 8..12 (the vehicle's last block, with the filter on) in a 4-lane register.
+        let high = |h: &Half| load4(&h[8..]);
+        let (p4, q4, r4, s4) = (
+            high(&fused.p),
+            high(&fused.q),
+            high(&fused.r),
+            high(&fused.s),
+        );
+        let j4 = fused.input.each_ref().map(high);
+        let c: [__m512d; 12] = std::array::from_fn(|k| load8(&fused.outputs[k]));
+        let mut a = load8(&low8(&lanes.a));
+        let mut b = load8(&low8(&lanes.b));
+        let mut a4 = load4(&lanes.a[8..]);
+        let mut b4 = load4(&lanes.b[8..]);
+        let mut peak = load8(&lanes.peak);
+        let mut squares = load8(&lanes.squares);
+        let mut lowest = _mm512_set1_pd(lanes.lowest[0]);
+        let mut highest = _mm512_set1_pd(lanes.highest[0]);
+        // No load on the other lanes: `inf + x < 0` is false for every `x`.
+        let mut lane_loads = [f64::INFINITY; OUTPUTS];
+        lane_loads[WEIGHTED + 1..].copy_from_slice(&loads);
+        let lane_loads = load8(&lane_loads);
+        let (mut lift_off, one) = (_mm512_setzero_si512(), _mm512_set1_epi64(1));
+        let [mut weighted_peak, mut weighted_squares, mut fourth_powers] = [
+            lanes.weighted_peak,
+            lanes.weighted_squares,
+            lanes.fourth_powers,
+        ]
+        .map(|x| x[UPPER]);
+        let (wa, wb) = match &fused.weighting {
+            Some([wa, wb]) => (*wa, *wb),
+            None => ([0.0; 4], [0.0; 4]),
+        };
+        let last = last_vehicle_lane(W);
+        for pair in inputs.windows(2) {
+            let (u0, u1) = (_mm512_set1_pd(pair[0][0]), _mm512_set1_pd(pair[0][1]));
+            let (a0, b0) = (a, b);
+            a = _mm512_fmadd_pd(
+                p,
+                a0,
+                _mm512_fmadd_pd(q, b0, _mm512_fmadd_pd(j[0], u0, _mm512_mul_pd(j[1], u1))),
+            );
+            b = _mm512_fmadd_pd(
+                s,
+                b0,
+                _mm512_fmadd_pd(r, a0, _mm512_fmadd_pd(j[2], u0, _mm512_mul_pd(j[3], u1))),
+            );
+            if W && lanes_in_use(W) > 8 {
+                let (u0, u1) = (_mm256_set1_pd(pair[0][0]), _mm256_set1_pd(pair[0][1]));
+                let (a0, b0) = (a4, b4);
+                a4 = _mm256_fmadd_pd(
+                    p4,
+                    a0,
+                    _mm256_fmadd_pd(q4, b0, _mm256_fmadd_pd(j4[0], u0, _mm256_mul_pd(j4[1], u1))),
+                );
+                b4 = _mm256_fmadd_pd(
+                    s4,
+                    b0,
+                    _mm256_fmadd_pd(r4, a0, _mm256_fmadd_pd(j4[2], u0, _mm256_mul_pd(j4[3], u1))),
+                );
+            }
+            let (za, zb) = (store8(a), store8(b));
+            let (la, lb) = if W {
+                let mut high = [0.0; 4];
+                store4(a4, &mut high);
+                let la = high[last - 8];
+                store4(b4, &mut high);
+                (la, high[last - 8])
+            } else {
+                (za[last], zb[last])
+            };
+            let x = |v: f64| _mm512_set1_pd(v);
+            let group = |k: usize, [w, x_, y, z]: [__m512d; 4]| {
+                _mm512_fmadd_pd(
+                    c[k],
+                    w,
+                    _mm512_fmadd_pd(
+                        c[k + 1],
+                        x_,
+                        _mm512_fmadd_pd(c[k + 2], y, _mm512_mul_pd(c[k + 3], z)),
+                    ),
+                )
+            };
+            let g0 = group(0, [x(za[0]), x(zb[0]), x(za[1]), x(zb[1])]);
+            let g1 = group(4, [x(za[2]), x(zb[2]), x(za[3]), x(zb[3])]);
+            let g2 = group(8, [x(la), x(lb), x(pair[1][0]), x(pair[1][1])]);
+            let out = _mm512_add_pd(_mm512_add_pd(g0, g1), g2);
+            // `larger(peak, |out|)` is `|out| > peak ? |out| : peak`, which is `max(|out|, peak)`.
+            peak = _mm512_max_pd(_mm512_abs_pd(out), peak);
+            squares = _mm512_fmadd_pd(out, out, squares);
+            lowest = _mm512_min_pd(out, lowest);
+            highest = _mm512_max_pd(out, highest);
+            let lifted = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(
+                _mm512_add_pd(lane_loads, out),
+                _mm512_setzero_pd(),
+            );
+            lift_off = _mm512_mask_add_epi64(lift_off, lifted, lift_off, one);
+            if W {
+                let block = |f: usize| wa[f].mul_add(za[4 + f], wb[f] * zb[4 + f]);
+                let own = (block(0) + block(1)) + (block(2) + block(3));
+                let weighted = own + store8(out)[WEIGHTED];
+                let square = weighted * weighted;
+                weighted_squares += square;
+                fourth_powers = square.mul_add(square, fourth_powers);
+                weighted_peak = super::larger(weighted_peak, weighted.abs());
+            }
+        }
+        let (za, zb) = (store8(a), store8(b));
+        lanes.a[..8].copy_from_slice(&za);
+        lanes.b[..8].copy_from_slice(&zb);
+        store4(a4, &mut lanes.a[8..]);
+        store4(b4, &mut lanes.b[8..]);
+        let outputs = |v: __m512d| -> Outputs { store8(v) };
+        lanes.peak = outputs(peak);
+        lanes.squares = outputs(squares);
+        lanes.lowest[0] = outputs(lowest)[0];
+        lanes.highest[0] = outputs(highest)[0];
+        let mut counts = [0_u64; 8];
+        // SAFETY: `counts` is 8 writable u64s; the store is unaligned.
+        #[allow(unsafe_code)]
+        unsafe {
+            _mm512_storeu_epi64(counts.as_mut_ptr().cast(), lift_off)
+        };
+        lanes.lift_off.copy_from_slice(&counts[4..]);
+        lanes.weighted_peak[UPPER] = weighted_peak;
+        lanes.weighted_squares[UPPER] = weighted_squares;
+        lanes.fourth_powers[UPPER] = fourth_powers;
+        lanes.store::<W>(run, inputs.len().saturating_sub(1) as u64);
+    }
 }

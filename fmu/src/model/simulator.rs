@@ -1683,37 +1683,48 @@ mod tests {
 
     #[test]
     fn the_fused_loop_gives_the_same_bits_on_every_instruction_set() {
-        // `run` takes the widest vectors the CPU has; `run_portable` the baseline ones.
-        let mut sim = started(&Parameters::default());
-        sim.do_step(0.5, &NO_INPUT).expect("valid step");
-        let inputs = sim
-            .road
-            .grid_inputs(&sim.run.params, 0.0, 500, 4500)
-            .to_vec();
-        let fused = sim.dynamics.fused.as_ref().expect("the fused loop");
-        let (mut dispatched, mut portable) = (sim.run.clone(), sim.run.clone());
-        fused.run(&mut dispatched, &inputs, sim.dynamics.static_loads);
-        fused.run_portable(&mut portable, &inputs, sim.dynamics.static_loads);
-        assert_eq!(dispatched.to_bytes(), portable.to_bytes());
-        assert!(
-            dispatched.aggregates.peak[0] > 0.1,
-            "the road moved the seat"
-        );
-        let off = Parameters {
-            iso_weighting: false,
-            ..Parameters::default()
+        // The baseline loop (software fused multiply-adds), AVX2 + FMA and AVX-512, as
+        // far as the CPU has them, with the filter on and off, on 4500 grid steps of
+        // the default road; and `run` (the widest the CPU has) as the simulator uses it.
+        #[cfg(target_arch = "x86_64")]
+        let expected_sets = {
+            use crate::model::simd::{has_avx2_fma, has_avx512};
+            1 + usize::from(has_avx2_fma()) + usize::from(has_avx512())
         };
-        let mut sim = started(&off);
-        sim.do_step(0.5, &NO_INPUT).expect("valid step");
-        let fused = sim.dynamics.fused.as_ref().expect("the fused loop");
-        let (mut dispatched, mut portable) = (sim.run.clone(), sim.run.clone());
-        fused.run(&mut dispatched, &inputs, sim.dynamics.static_loads);
-        fused.run_portable(&mut portable, &inputs, sim.dynamics.static_loads);
-        assert_eq!(
-            dispatched.to_bytes(),
-            portable.to_bytes(),
-            "without the filter"
-        );
+        #[cfg(not(target_arch = "x86_64"))]
+        let expected_sets = 1;
+        for iso_weighting in [true, false] {
+            let params = Parameters {
+                iso_weighting,
+                ..Parameters::default()
+            };
+            let mut sim = started(&params);
+            sim.do_step(0.5, &NO_INPUT).expect("valid step");
+            let inputs = sim
+                .road
+                .grid_inputs(&sim.run.params, 0.0, 500, 4500)
+                .to_vec();
+            let fused = sim.dynamics.fused.as_ref().expect("the fused loop");
+            let loads = sim.dynamics.static_loads;
+            let results = fused.run_every_instruction_set(&sim.run, &inputs, loads);
+            assert_eq!(results.len(), expected_sets, "every instruction set ran");
+            let mut dispatched = sim.run.clone();
+            fused.run(&mut dispatched, &inputs, loads);
+            let baseline = results[0].1.to_bytes();
+            for (name, state) in results.iter().chain([&("run", dispatched)]) {
+                assert_eq!(
+                    state.to_bytes(),
+                    baseline,
+                    "{name} against the baseline, iso_weighting = {iso_weighting}"
+                );
+            }
+            let state = &results[0].1;
+            assert!(state.aggregates.peak[0] > 0.1, "the road moved the seat");
+            assert!(state.measures.tyre_peak[0] > 100.0, "the tyre forces moved");
+            if iso_weighting {
+                assert!(state.measures.weighted_peak > 0.01, "a_w moved");
+            }
+        }
     }
 
     #[test]
