@@ -1,6 +1,6 @@
 //! Parallel FMU evaluation: a pool of workers, each owning one FMU [`Instance`]
 //! instantiated once and reset before every evaluation, run over a batch by
-//! [`indexed_map`] (inline on the calling thread when there is one worker).
+//! [`indexed_map_in_groups`] (inline on the calling thread when there is one worker).
 //!
 //! A [`Plan`] says what one evaluation is: which parameters are fixed, which are set per
 //! job (design variables, a per-job `road_seed`, ...), which outputs are read and how
@@ -47,7 +47,7 @@ use crate::fmi::model_description::{
     Causality, ModelDescription, ModelDescriptionError, VariableType,
 };
 use crate::fmi::{Fmu, Instance, InstanceError};
-use crate::optim::parallel::indexed_map;
+use crate::optim::parallel::indexed_map_in_groups;
 use crate::optim::problem::EvalError;
 
 /// How an output becomes one number per evaluation.
@@ -438,6 +438,17 @@ pub trait Evaluator: Send + Sync {
     /// One result per job, in order. A job holds one value per plan input; a result one
     /// value per plan probe, or why the evaluation failed.
     fn evaluate(&self, jobs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>>;
+    /// [`Evaluator::evaluate`], with `group` consecutive jobs kept on one worker where
+    /// the evaluator can (the same results): jobs that share work, such as a Monte
+    /// Carlo's designs on one road, so each instance generates the road once.
+    fn evaluate_in_groups(
+        &self,
+        jobs: &[Vec<f64>],
+        group: usize,
+    ) -> Vec<Result<Vec<f64>, EvalError>> {
+        let _ = group;
+        self.evaluate(jobs)
+    }
     /// Number of evaluations that can run at once.
     fn threads(&self) -> usize;
 }
@@ -512,7 +523,12 @@ impl FmuPool {
 
     /// One aggregate vector (one value per probe) per job, in job order.
     pub fn evaluate_jobs(&self, jobs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>> {
-        self.run(Task::Aggregates, jobs)
+        self.aggregates(jobs, 1)
+    }
+
+    /// [`FmuPool::evaluate_jobs`] with `group` consecutive jobs on one worker.
+    fn aggregates(&self, jobs: &[Vec<f64>], group: usize) -> Vec<Result<Vec<f64>, EvalError>> {
+        self.run(Task::Aggregates, jobs, group)
             .into_iter()
             .map(|outcome| match outcome {
                 Outcome::Values(values) => values,
@@ -523,7 +539,7 @@ impl FmuPool {
 
     /// The probes' raw values at every communication point, one series per job.
     pub fn time_series(&self, jobs: &[Vec<f64>]) -> Vec<Result<TimeSeries, EvalError>> {
-        self.run(Task::TimeSeries, jobs)
+        self.run(Task::TimeSeries, jobs, 1)
             .into_iter()
             .map(|outcome| match outcome {
                 Outcome::Series(series) => series,
@@ -532,14 +548,14 @@ impl FmuPool {
             .collect()
     }
 
-    fn run(&self, task: Task, jobs: &[Vec<f64>]) -> Vec<Outcome> {
+    fn run(&self, task: Task, jobs: &[Vec<f64>], group: usize) -> Vec<Outcome> {
         // A worker that panicked left its instance reset-pending; the next job resets it.
         let mut workers = self
             .workers
             .lock()
             .unwrap_or_else(|poisoned| poisoned.into_inner());
         let width = self.width;
-        indexed_map(&mut workers, jobs, |worker, index, job| {
+        indexed_map_in_groups(&mut workers, jobs, group, |worker, index, job| {
             if job.len() != width {
                 let error = EvalError {
                     message: format!(
@@ -563,6 +579,14 @@ impl FmuPool {
 impl Evaluator for FmuPool {
     fn evaluate(&self, jobs: &[Vec<f64>]) -> Vec<Result<Vec<f64>, EvalError>> {
         self.evaluate_jobs(jobs)
+    }
+
+    fn evaluate_in_groups(
+        &self,
+        jobs: &[Vec<f64>],
+        group: usize,
+    ) -> Vec<Result<Vec<f64>, EvalError>> {
+        self.aggregates(jobs, group)
     }
 
     fn threads(&self) -> usize {

@@ -24,6 +24,26 @@ where
     R: Send,
     F: Fn(&mut W, usize, &T) -> R + Sync,
 {
+    indexed_map_in_groups(workers, items, 1, job)
+}
+
+/// [`indexed_map`] with an idle worker taking the next `group` consecutive items at a
+/// time (the last group may be shorter), so that items that share work stay on one
+/// worker: a Monte Carlo's designs on one road, each worker's FMU instance generating
+/// that road once. The results are the same for every `group` (0 is taken as 1).
+pub fn indexed_map_in_groups<W, T, R, F>(
+    workers: &mut [W],
+    items: &[T],
+    group: usize,
+    job: F,
+) -> Vec<R>
+where
+    W: Send,
+    T: Sync,
+    R: Send,
+    F: Fn(&mut W, usize, &T) -> R + Sync,
+{
+    let group = group.max(1);
     if items.is_empty() {
         return Vec::new();
     }
@@ -50,11 +70,14 @@ where
                 scope.spawn(move || {
                     let mut done = Vec::new();
                     loop {
-                        let index = next.fetch_add(1, Ordering::Relaxed);
-                        let Some(item) = items.get(index) else {
+                        let first = next.fetch_add(group, Ordering::Relaxed);
+                        if first >= items.len() {
                             return done;
-                        };
-                        done.push((index, job(worker, index, item)));
+                        }
+                        let last = (first + group).min(items.len());
+                        for (index, item) in items.iter().enumerate().take(last).skip(first) {
+                            done.push((index, job(worker, index, item)));
+                        }
                     }
                 })
             })
@@ -170,6 +193,30 @@ mod indexed_map_tests {
         }
         assert_eq!(serial[7], 7049);
         assert!(indexed_map(&mut Vec::<()>::new(), &[] as &[u8], |_, _, _| 0).is_empty());
+    }
+
+    #[test]
+    fn a_group_of_consecutive_items_runs_on_one_worker_with_the_same_results() {
+        // Items are (group, member); each worker records the groups it saw.
+        let items: Vec<(usize, usize)> = (0..103).map(|i| (i / 18, i % 18)).collect();
+        let value = |index: usize, &(group, member): &(usize, usize)| index * 7 + group + member;
+        let serial = indexed_map(&mut [()], &items, |_, index, item| value(index, item));
+        for (workers, group) in [(2, 18), (3, 18), (8, 5), (2, 0), (2, 1000)] {
+            let mut seen = vec![Vec::new(); workers];
+            let results = indexed_map_in_groups(&mut seen, &items, group, |seen, index, item| {
+                seen.push(item.0);
+                value(index, item)
+            });
+            assert_eq!(results, serial, "{workers} workers, groups of {group}");
+            if group == 18 {
+                // Every road-like group of 18 was taken whole by one worker.
+                for road in 0..=102 / 18 {
+                    let takers = seen.iter().filter(|s| s.contains(&road)).count();
+                    assert_eq!(takers, 1, "group {road} on {takers} workers");
+                }
+            }
+            assert_eq!(seen.iter().map(Vec::len).sum::<usize>(), items.len());
+        }
     }
 
     #[test]

@@ -388,7 +388,9 @@ impl MonteCarloJobs {
             designs: self.designs.clone(),
             first_road: self.first_road,
             roads: self.roads,
-            outcomes: evaluator.evaluate(&self.jobs),
+            // Road by road: every design on one road stays on one worker, whose FMU
+            // instance then generates that road once.
+            outcomes: evaluator.evaluate_in_groups(&self.jobs, self.designs.len()),
         }
     }
 }
