@@ -483,14 +483,16 @@ fn smaller(a: f64, b: f64) -> f64 {
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
     use super::{
-        FusedStep, Half, LANES, Lanes, OUTPUTS, Outputs, RoadInput, SimState, UPPER, WEIGHTED,
+        FusedStep, Half, LANES, Lanes, OUTPUTS, Outputs, RoadInput, SimState, WEIGHTED,
         lanes_in_use, last_vehicle_lane,
     };
     use std::arch::x86_64::{
-        __m256d, __m512d, _CMP_LT_OQ, _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_mul_pd,
-        _mm256_set1_pd, _mm256_storeu_pd, _mm512_abs_pd, _mm512_add_pd, _mm512_cmp_pd_mask,
-        _mm512_fmadd_pd, _mm512_loadu_pd, _mm512_mask_add_epi64, _mm512_max_pd, _mm512_min_pd,
-        _mm512_mul_pd, _mm512_set1_epi64, _mm512_set1_pd, _mm512_setzero_pd, _mm512_setzero_si512,
+        __m256d, __m512d, _CMP_LT_OQ, _mm256_add_pd, _mm256_and_pd, _mm256_castsi256_pd,
+        _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_max_pd, _mm256_mul_pd, _mm256_permute_pd,
+        _mm256_permute2f128_pd, _mm256_set1_epi64x, _mm256_set1_pd, _mm256_storeu_pd,
+        _mm512_abs_pd, _mm512_add_pd, _mm512_cmp_pd_mask, _mm512_extractf64x4_pd, _mm512_fmadd_pd,
+        _mm512_loadu_pd, _mm512_mask_add_epi64, _mm512_max_pd, _mm512_min_pd, _mm512_mul_pd,
+        _mm512_set1_epi64, _mm512_set1_pd, _mm512_setzero_pd, _mm512_setzero_si512,
         _mm512_storeu_epi64, _mm512_storeu_pd,
     };
 
@@ -584,16 +586,26 @@ mod avx512 {
         lane_loads[WEIGHTED + 1..].copy_from_slice(&loads);
         let lane_loads = load8(&lane_loads);
         let (mut lift_off, one) = (_mm512_setzero_si512(), _mm512_set1_epi64(1));
+        // `a_w`'s accumulators on the 4 upper output lanes, as in `run_lanes` (lane
+        // `UPPER` is read back); its weights on the filter's lanes 4..8 of `a` and `b`.
         let [mut weighted_peak, mut weighted_squares, mut fourth_powers] = [
             lanes.weighted_peak,
             lanes.weighted_squares,
             lanes.fourth_powers,
         ]
-        .map(|x| x[UPPER]);
+        .map(|x| load4(&x));
         let (wa, wb) = match &fused.weighting {
             Some([wa, wb]) => (*wa, *wb),
             None => ([0.0; 4], [0.0; 4]),
         };
+        let on_filter_lanes = |w: [f64; 4]| {
+            load8(&std::array::from_fn(
+                |i| if i >= 4 { w[i - 4] } else { 0.0 },
+            ))
+        };
+        let (wa, wb) = (on_filter_lanes(wa), on_filter_lanes(wb));
+        // `|x|`: the sign bit cleared.
+        let magnitude = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
         let last = last_vehicle_lane(W);
         for pair in inputs.windows(2) {
             let (u0, u1) = (_mm512_set1_pd(pair[0][0]), _mm512_set1_pd(pair[0][1]));
@@ -659,13 +671,18 @@ mod avx512 {
             );
             lift_off = _mm512_mask_add_epi64(lift_off, lifted, lift_off, one);
             if W {
-                let block = |f: usize| wa[f].mul_add(za[4 + f], wb[f] * zb[4 + f]);
-                let own = (block(0) + block(1)) + (block(2) + block(3));
-                let weighted = own + store8(out)[WEIGHTED];
-                let square = weighted * weighted;
-                weighted_squares += square;
-                fourth_powers = square.mul_add(square, fourth_powers);
-                weighted_peak = super::larger(weighted_peak, weighted.abs());
+                // The filter's own part `(t4 + t5) + (t6 + t7)` of `t = wa a + wb b`, in
+                // every lane of `own` (addition commutes exactly, so each lane's sum is
+                // that one), then `a_w = own + out` on the upper 4 outputs.
+                let t = _mm512_fmadd_pd(wa, a, _mm512_mul_pd(wb, b));
+                let filter = _mm512_extractf64x4_pd::<1>(t);
+                let pairs = _mm256_add_pd(filter, _mm256_permute_pd::<0b0101>(filter));
+                let own = _mm256_add_pd(pairs, _mm256_permute2f128_pd::<0x01>(pairs, pairs));
+                let weighted = _mm256_add_pd(own, _mm512_extractf64x4_pd::<1>(out));
+                let square = _mm256_mul_pd(weighted, weighted);
+                weighted_squares = _mm256_add_pd(weighted_squares, square);
+                fourth_powers = _mm256_fmadd_pd(square, square, fourth_powers);
+                weighted_peak = _mm256_max_pd(_mm256_and_pd(weighted, magnitude), weighted_peak);
             }
         }
         let (za, zb) = (store8(a), store8(b));
@@ -685,9 +702,9 @@ mod avx512 {
             _mm512_storeu_epi64(counts.as_mut_ptr().cast(), lift_off)
         };
         lanes.lift_off.copy_from_slice(&counts[4..]);
-        lanes.weighted_peak[UPPER] = weighted_peak;
-        lanes.weighted_squares[UPPER] = weighted_squares;
-        lanes.fourth_powers[UPPER] = fourth_powers;
+        store4(weighted_peak, &mut lanes.weighted_peak);
+        store4(weighted_squares, &mut lanes.weighted_squares);
+        store4(fourth_powers, &mut lanes.fourth_powers);
         lanes.store::<W>(run, inputs.len().saturating_sub(1) as u64);
     }
 }
