@@ -5,7 +5,8 @@
 //! of issue 18, to see what the 8 filter states and the measures cost). An evaluation =
 //! reset, set the 7 design variables, enter/exit initialization, one 5 s step, read the
 //! 5 objectives; the instance (and the simulator) is created once, as in an optimisation
-//! run, and every evaluation is a new design, so each pays for its discretisation.
+//! run, and every evaluation is a design the instance has not seen (a low-discrepancy
+//! sequence over the design box), so each pays for its setup.
 //! This library is timed twice, with the W_k filter on (the default) and switched off
 //! (`iso_weighting = false` set with the design, as the paper's presets do), after
 //! checking that both give the same objectives bit for bit.
@@ -14,7 +15,9 @@
 //!
 //! Baseline: `MFDE_BASELINE_SO=path/libvehicle5dof.so MFDE_BASELINE_XML=path/modelDescription.xml`
 //! (the baseline's source model description, for its GUID). Both libraries must give the
-//! same objectives bit for bit, which is checked before timing. "Same design" repeats
+//! same objectives within 1e-9 relative on 64 designs, which is checked before timing (a
+//! change of the setup's arithmetic moves the last bits); the largest difference is
+//! printed. The baseline is timed with the filter on and off. "Same design" repeats
 //! one design, which times the loop without the per-design setup; the difference to a
 //! new design each evaluation is the setup.
 
@@ -49,18 +52,23 @@ const OBJECTIVES: [u32; 5] = [
     vr::PEAK_D_2,
 ];
 
-/// A design that moves with the evaluation index, so no run sees a cached result.
+/// The `index`-th design of a Kronecker (R_7) low-discrepancy sequence over the design
+/// box of MODEL.md §1.4: no two indices give the same design, so every evaluation pays
+/// for its setup (an instance keeps the discretisations of its last 32 designs, which a
+/// repeating sequence would hit), and the designs cover the box evenly.
 fn design(index: usize) -> [f64; 7] {
-    let s = (index % 17) as f64 / 16.0;
-    [
-        50_000.0 + 1e5 * s,
-        1000.0 + 3000.0 * s,
-        10_000.0 + 1e4 * s,
-        500.0 + 1500.0 * s,
-        20_000.0 - 1e4 * s,
-        2000.0 - 1500.0 * s,
-        0.5 * s,
-    ]
+    const LOWER: [f64; 7] = [50_000.0, 1000.0, 10_000.0, 500.0, 10_000.0, 500.0, 0.0];
+    const UPPER: [f64; 7] = [150_000.0, 4000.0, 20_000.0, 2000.0, 20_000.0, 2000.0, 0.5];
+    // The generalised golden ratio of dimension 7: the root of x^8 = x + 1.
+    let mut phi: f64 = 1.0;
+    for _ in 0..60 {
+        phi = (1.0 + phi).powf(1.0 / 8.0);
+    }
+    std::array::from_fn(|j| {
+        let alpha = phi.powi(-(j as i32 + 1));
+        let s = (0.5 + alpha * index as f64).fract();
+        LOWER[j] + (UPPER[j] - LOWER[j]) * s
+    })
 }
 
 fn check(status: i32, what: &str) {
@@ -160,8 +168,8 @@ fn directly(simulator: &mut Simulator, index: usize) -> [f64; 5] {
 /// Median milliseconds of one evaluation over `evaluations` evaluations, each timed
 /// alone (a median of single timings is barely moved by other processes' time slices,
 /// unlike a batch mean on a shared machine).
-fn median_ms(evaluations: usize, mut evaluate: impl FnMut(usize) -> [f64; 5]) -> f64 {
-    let times = (0..evaluations)
+fn median_ms(indices: std::ops::Range<usize>, mut evaluate: impl FnMut(usize) -> [f64; 5]) -> f64 {
+    let times = indices
         .map(|i| {
             let start = Instant::now();
             black_box(evaluate(i));
@@ -200,7 +208,8 @@ fn main() {
         (library, instance)
     });
     let mut simulator = Simulator::new();
-    for index in 0..17 {
+    let mut largest_move: f64 = 0.0;
+    for index in 0..64 {
         let objectives = through_the_abi(api(), c, index, Weighting::Default);
         assert_eq!(
             objectives,
@@ -213,38 +222,64 @@ fn main() {
             "the filter switched off gives the same objectives bit for bit"
         );
         if let Some((library, instance)) = &baseline {
-            assert_eq!(
-                objectives,
-                through_the_abi(library, *instance, index, Weighting::Default),
-                "the baseline gives the same objectives bit for bit"
-            );
+            let theirs = through_the_abi(library, *instance, index, Weighting::Default);
+            for (ours, theirs) in objectives.iter().zip(theirs) {
+                largest_move = largest_move.max((ours - theirs).abs() / theirs.abs());
+            }
         }
+    }
+    if baseline.is_some() {
+        // A change of the setup's arithmetic moves the last bits, not more.
+        assert!(
+            largest_move <= 1e-9,
+            "the baseline's objectives differ by {largest_move:.2e} relative (more than 1e-9)"
+        );
+        println!(
+            "baseline objectives: largest relative difference {largest_move:.2e} over 64 designs"
+        );
     }
     // Interleaved repetitions, so that a slower or faster phase of a shared machine
     // affects every path alike. "Same design" repeats design 0: the discretisation is
-    // reused, so it times the 5000-step loop, the restart and the calls alone.
+    // reused, so it times the 5000-step loop, the restart and the calls alone. "New
+    // design" takes indices never used before on that instance.
     let (mut abi, mut direct, mut base) = (Vec::new(), Vec::new(), Vec::new());
     let (mut abi_same, mut base_same) = (Vec::new(), Vec::new());
     let (mut off, mut off_same) = (Vec::new(), Vec::new());
+    let (mut base_off, mut base_off_same) = (Vec::new(), Vec::new());
     let on = Weighting::Default;
-    for _ in 0..repetitions {
-        abi.push(median_ms(evaluations, |i| through_the_abi(api(), c, i, on)));
-        abi_same.push(median_ms(evaluations, |_| through_the_abi(api(), c, 0, on)));
-        off.push(median_ms(evaluations, |i| {
+    let same = 0..evaluations;
+    for repetition in 0..repetitions {
+        let fresh = (repetition + 1) * evaluations..(repetition + 2) * evaluations;
+        abi.push(median_ms(fresh.clone(), |i| {
+            through_the_abi(api(), c, i, on)
+        }));
+        abi_same.push(median_ms(same.clone(), |_| {
+            through_the_abi(api(), c, 0, on)
+        }));
+        off.push(median_ms(fresh.clone(), |i| {
             through_the_abi(api(), unweighted, i, Weighting::Off)
         }));
-        off_same.push(median_ms(evaluations, |_| {
+        off_same.push(median_ms(same.clone(), |_| {
             through_the_abi(api(), unweighted, 0, Weighting::Off)
         }));
         if let Some((library, instance)) = &baseline {
-            base.push(median_ms(evaluations, |i| {
+            base.push(median_ms(fresh.clone(), |i| {
                 through_the_abi(library, *instance, i, on)
             }));
-            base_same.push(median_ms(evaluations, |_| {
+            base_same.push(median_ms(same.clone(), |_| {
                 through_the_abi(library, *instance, 0, on)
             }));
+            // The same instance, the filter switched off from now on for these designs:
+            // indices past the filtered ones, so again new designs.
+            let later = fresh.start + 100 * evaluations..fresh.end + 100 * evaluations;
+            base_off.push(median_ms(later, |i| {
+                through_the_abi(library, *instance, i, Weighting::Off)
+            }));
+            base_off_same.push(median_ms(same.clone(), |_| {
+                through_the_abi(library, *instance, 0, Weighting::Off)
+            }));
         }
-        direct.push(median_ms(evaluations, |i| directly(&mut simulator, i)));
+        direct.push(median_ms(fresh, |i| directly(&mut simulator, i)));
     }
     let (abi, direct, abi_same) = (median(abi), median(direct), median(abi_same));
     let (off, off_same) = (median(off), median(off_same));
@@ -273,11 +308,16 @@ fn main() {
     if let Some((library, instance)) = &baseline {
         let (base, base_same) = (median(base), median(base_same));
         unsafe { (library.fmi2FreeInstance)(*instance) };
+        let (base_off, base_off_same) = (median(base_off), median(base_off_same));
         report("baseline C ABI   ", base, base_same);
+        report("baseline, off    ", base_off, base_off_same);
         println!(
-            "  baseline / this library: {:.2}x new design, {:.2}x same design",
+            "  baseline / this library: {:.2}x new design, {:.2}x same design; \
+             filter off: {:.2}x new design, {:.2}x same design",
             base / abi,
-            base_same / abi_same
+            base_same / abi_same,
+            base_off / off,
+            base_off_same / off_same
         );
     }
     println!("  model::Simulator : {direct:.4} ms/eval");

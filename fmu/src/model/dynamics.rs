@@ -83,6 +83,11 @@ impl MechanicalMatrices {
         }
     }
 
+    /// The diagonal of `M`: masses and the pitch inertia.
+    pub fn masses(&self) -> [f64; DOF] {
+        std::array::from_fn(|i| self.mass[i][i])
+    }
+
     /// `x' = A x + B u` with `A = [[0, I], [-M^-1 K, -M^-1 C]]`, `B = [[0], [M^-1 F]]`;
     /// `M` is diagonal, so its inverse is exact.
     pub fn state_space(&self) -> (SystemMatrix, InputMatrix) {
@@ -144,7 +149,8 @@ impl Discretisation {
         Discretisation { columns }
     }
 
-    /// `(Phi, G0, G1)` as matrices.
+    /// `(Phi, G0, G1)` as matrices (the modal form's tests compare its own with them).
+    #[cfg(test)]
     pub fn blocks(&self) -> (SystemMatrix, InputMatrix, InputMatrix) {
         let c = &self.columns;
         let phi = SystemMatrix::from_fn(|r, j| c[j][r]);

@@ -14,8 +14,10 @@ use nalgebra::linalg::Schur;
 use nalgebra::{Complex, SMatrix, SVector};
 
 use super::aggregates::SIGNALS;
+#[cfg(doc)]
+use super::dynamics::Discretisation;
 use super::dynamics::{
-    Discretisation, OutputMap, RoadInput, STATES, State, SystemMatrix, add, pair,
+    DOF, InputMatrix, OutputMap, RoadInput, STATES, State, SystemMatrix, add, pair,
 };
 
 /// Number of 2x2 blocks of `R`.
@@ -26,8 +28,9 @@ const MAX_CONDITION: f64 = 1e8;
 /// Deflation threshold of the Schur iteration that locates the eigenvalues.
 const SCHUR_TOLERANCE: f64 = 1e-12;
 
-type ComplexMatrix = SMatrix<Complex<f64>, STATES, STATES>;
 type ComplexVector = SVector<Complex<f64>, STATES>;
+type DofMatrix = SMatrix<Complex<f64>, DOF, DOF>;
+type DofVector = SVector<Complex<f64>, DOF>;
 type Signals = [f64; SIGNALS];
 
 /// The modal recurrence and the maps to and from the physical state.
@@ -67,54 +70,202 @@ enum EigenBlock {
 }
 
 /// The eigenvalues of `A` grouped in 2x2 blocks: complex pairs (the one with positive
-/// imaginary part) and real eigenvalues two by two.
-fn eigen_blocks(a: &SystemMatrix) -> Option<Vec<EigenBlock>> {
+/// imaginary part) and real eigenvalues two by two, in increasing order.
+fn eigen_blocks(a: &SystemMatrix) -> Option<[EigenBlock; BLOCKS]> {
     // A loose deflation threshold is several times faster; the inverse iteration and
-    // the Rayleigh quotient of `eigenvector` restore full accuracy.
+    // the Rayleigh quotient of `eigenpair` restore full accuracy.
     let schur = Schur::try_new(*a, SCHUR_TOLERANCE, 10_000)?;
     let eigenvalues = schur.complex_eigenvalues();
-    let mut blocks: Vec<_> = eigenvalues
-        .iter()
-        .filter(|l| l.im > 0.0)
-        .map(|&l| EigenBlock::Oscillatory(l))
-        .collect();
-    let mut real: Vec<f64> = eigenvalues
-        .iter()
-        .filter(|l| l.im == 0.0)
-        .map(|l| l.re)
-        .collect();
+    let mut blocks = [EigenBlock::Decaying(0.0, 0.0); BLOCKS];
+    let mut count = 0;
+    for &lambda in eigenvalues.iter().filter(|l| l.im > 0.0) {
+        *blocks.get_mut(count)? = EigenBlock::Oscillatory(lambda);
+        count += 1;
+    }
+    let mut real = [0.0; STATES];
+    let mut reals = 0;
+    for lambda in eigenvalues.iter().filter(|l| l.im == 0.0) {
+        real[reals] = lambda.re;
+        reals += 1;
+    }
+    let real = &mut real[..reals];
     real.sort_by(f64::total_cmp);
-    blocks.extend(
-        real.chunks_exact(2)
-            .map(|pair| EigenBlock::Decaying(pair[0], pair[1])),
-    );
+    for pair in real.chunks_exact(2) {
+        *blocks.get_mut(count)? = EigenBlock::Decaying(pair[0], pair[1]);
+        count += 1;
+    }
     // An odd count of real eigenvalues leaves one out of the chunks, hence too few blocks.
-    (blocks.len() == BLOCKS).then_some(blocks)
+    (count == BLOCKS).then_some(blocks)
 }
 
-/// The eigenvector of `A` for the eigenvalue near `lambda`, by inverse iteration with a
-/// shift just off it, and the eigenvalue refined as its Rayleigh quotient.
-fn eigenpair(a: &SystemMatrix, lambda: Complex<f64>) -> Option<(ComplexVector, Complex<f64>)> {
-    let complex_a: ComplexMatrix = a.map(|v| Complex::new(v, 0.0));
-    let shift = lambda * (1.0 + 1e-9);
-    let mut shifted = complex_a;
-    for i in 0..STATES {
-        shifted[(i, i)] -= shift;
-    }
-    let lu = shifted.lu();
-    let mut v = ComplexVector::from_element(Complex::new(1.0, 0.0));
-    for _ in 0..3 {
-        v = lu.solve(&v)?;
-        let norm = v.norm();
-        if !(norm.is_finite() && norm > 0.0) {
-            return None;
+/// The eigenvector of `A` for the eigenvalue near `estimate`, and the eigenvalue to
+/// full accuracy. `A = [[0, I], [A21, A22]]` with `A21 = -M^-1 K`, `A22 = -M^-1 C`, so
+/// `x = [q; lambda q]` with `q` in the null space of the 5x5
+/// `N(lambda) = lambda^2 I - lambda A22 - A21 = M^-1 P(lambda)`,
+/// `P(lambda) = lambda^2 M + lambda C + K`: an eighth of the work of the 10x10 problem.
+///
+/// Inverse iteration with `N(mu)` converges to the eigenvector of `N(mu)` for its
+/// smallest eigenvalue, which is the null vector of `N(lambda)` only up to
+/// `O(|mu - lambda|)`. So it runs twice: at the estimate (slightly off it, so the
+/// factorisation is not singular), then at the eigenvalue of that vector, which is
+/// exact to rounding: `P` is symmetric, so `M q` is `N`'s left null vector and the
+/// root of `(M q)^T N(mu) q = 0` ([`functional_root`]) is stationary in `q`, its error
+/// the square of the vector's. The residual is checked on `A` itself.
+fn eigenpair(
+    a: &SystemMatrix,
+    masses: &[f64; DOF],
+    estimate: Complex<f64>,
+) -> Option<(ComplexVector, Complex<f64>)> {
+    let mut lambda = estimate;
+    let mut q = DofVector::from_element(Complex::new(1.0, 0.0));
+    for offset in [1e-9, 1e-14] {
+        let shift = lambda * (1.0 + offset);
+        let pencil = DofMatrix::from_fn(|i, j| {
+            let identity = if i == j { shift * shift } else { Complex::ZERO };
+            identity - shift * a[(DOF + i, DOF + j)] - a[(DOF + i, j)]
+        });
+        let lu = pencil.lu();
+        for _ in 0..2 {
+            q = lu.solve(&q)?;
+            let norm = q.norm();
+            if !(norm.is_finite() && norm > 0.0) {
+                return None;
+            }
+            q.unscale_mut(norm);
         }
-        v.unscale_mut(norm);
+        lambda = functional_root(a, masses, &q, shift);
     }
-    let av = complex_a * v;
-    let refined = v.dotc(&av);
-    let residual = (av - v * refined).norm();
-    (residual <= 1e-12 * a.norm()).then_some((v, refined))
+    let mut v = ComplexVector::from_fn(|i, _| if i < DOF { q[i] } else { lambda * q[i - DOF] });
+    let norm = v.norm();
+    if !(norm.is_finite() && norm > 0.0) {
+        return None;
+    }
+    v.unscale_mut(norm);
+    let av = ComplexVector::from_fn(|i, _| {
+        (0..STATES)
+            .map(|j| v[j] * a[(i, j)])
+            .fold(Complex::ZERO, |sum, term| sum + term)
+    });
+    let residual = (av - v * lambda).norm();
+    (residual <= 1e-12 * a.norm()).then_some((v, lambda))
+}
+
+/// The root nearest `near` of `mu^2 y^T q - mu y^T A22 q - y^T A21 q = 0`, `y = M q`
+/// (`y^T N(mu) q = q^T P(mu) q`): the larger root from the formula and the smaller as
+/// the product over it, so that neither cancels.
+fn functional_root(
+    a: &SystemMatrix,
+    masses: &[f64; DOF],
+    q: &DofVector,
+    near: Complex<f64>,
+) -> Complex<f64> {
+    let form = |offset: usize| {
+        (0..DOF)
+            .flat_map(|i| (0..DOF).map(move |j| (i, j)))
+            .map(|(i, j)| q[i] * (masses[i] * a[(DOF + i, offset + j)]) * q[j])
+            .fold(Complex::<f64>::ZERO, |sum, term| sum + term)
+    };
+    let quadratic = (0..DOF)
+        .map(|i| q[i] * masses[i] * q[i])
+        .fold(Complex::<f64>::ZERO, |sum, term| sum + term);
+    let (linear, constant): (Complex<f64>, Complex<f64>) =
+        (-form(DOF) / quadratic, -form(0) / quadratic);
+    let root = (linear * linear - constant * 4.0).sqrt();
+    let (plus, minus) = (-linear + root, -linear - root);
+    let larger = if plus.norm() >= minus.norm() {
+        plus
+    } else {
+        minus
+    } * 0.5;
+    let smaller = constant / larger;
+    if (larger - near).norm() <= (smaller - near).norm() {
+        larger
+    } else {
+        smaller
+    }
+}
+
+/// The two input weights of the exact first-order hold over a step `h` for one
+/// eigenvalue `lambda`, `z = lambda h`: the weights of `u[k]` and `u[k+1]`,
+/// `int_0^h e^(lambda s) (1 - (h - s)/h) ds = h (phi1(z) - phi2(z))` and
+/// `int_0^h e^(lambda s) (h - s)/h ds = h phi2(z)`, with `phi1(z) = (e^z - 1)/z` and
+/// `phi2(z) = (e^z - 1 - z)/z^2`. Below `|z| = 1` they are summed as Taylor series (the
+/// closed forms cancel there: `phi2` at `z = 1e-3` would lose six digits).
+fn hold(lambda: Complex<f64>, h: f64) -> [Complex<f64>; 2] {
+    let z = lambda * h;
+    let [difference, phi2] = if z.norm() < 1.0 {
+        series_weights(z)
+    } else {
+        closed_weights(z)
+    };
+    [difference * h, phi2 * h]
+}
+
+/// `[phi1(z) - phi2(z), phi2(z)]` as Taylor series, for `|z| <= 1`: `phi2 = sum
+/// z^k/(k+2)!`, `phi1 - phi2 = sum z^k (k+1)/(k+2)!`; the terms from `k = 19` on are
+/// below `1/21! ~ 2e-20` of the first.
+fn series_weights(z: Complex<f64>) -> [Complex<f64>; 2] {
+    let (mut phi2, mut difference) = (Complex::ZERO, Complex::ZERO);
+    for k in (0..19).rev() {
+        phi2 = phi2 * z + INVERSE_FACTORIALS[k + 2];
+        difference = difference * z + (k + 1) as f64 * INVERSE_FACTORIALS[k + 2];
+    }
+    [difference, phi2]
+}
+
+/// `[phi1(z) - phi2(z), phi2(z)]` from their closed forms, for `|z| >= 1`.
+fn closed_weights(z: Complex<f64>) -> [Complex<f64>; 2] {
+    let e = z.exp();
+    let phi1 = (e - 1.0) / z;
+    [((z - 1.0) * e + 1.0) / (z * z), (phi1 - 1.0) / z]
+}
+
+/// `1/n!` for `n = 0..21`.
+const INVERSE_FACTORIALS: [f64; 21] = {
+    let mut table = [1.0; 21];
+    let mut factorial = 1.0;
+    let mut n = 1;
+    while n < table.len() {
+        factorial *= n as f64;
+        table[n] = 1.0 / factorial;
+        n += 1;
+    }
+    table
+};
+
+/// The 2x2 blocks of `R`, of the weight of `u[k]` and of the weight of `u[k+1]` in the
+/// real modal basis of one block's eigenvalues.
+fn block_holds(block: EigenBlock, h: f64) -> [[f64; 4]; 3] {
+    match block {
+        EigenBlock::Oscillatory(lambda) => {
+            // A [a b] = [a b] [[sigma, omega], [-omega, sigma]] for v = a + i b.
+            let rho = (lambda.re * h).exp();
+            let (cos, sin) = (rho * (lambda.im * h).cos(), rho * (lambda.im * h).sin());
+            let [now, next] = hold(lambda, h);
+            [[cos, sin, -sin, cos], pair_block(now), pair_block(next)]
+        }
+        EigenBlock::Decaying(l1, l2) => {
+            let [now1, next1] = hold(Complex::new(l1, 0.0), h);
+            let [now2, next2] = hold(Complex::new(l2, 0.0), h);
+            [
+                [(l1 * h).exp(), 0.0, 0.0, (l2 * h).exp()],
+                [now1.re, 0.0, 0.0, now2.re],
+                [next1.re, 0.0, 0.0, next2.re],
+            ]
+        }
+    }
+}
+
+/// `f(J)` of the real 2x2 block `J` of a complex pair, from `f(lambda)`: the block
+/// `[[sigma, omega], [-omega, sigma]]` is `lambda` acting on (real, imaginary) parts.
+fn pair_block(f: Complex<f64>) -> [f64; 4] {
+    [f.re, f.im, -f.im, f.re]
+}
+
+/// `(p a + q b, r a + s b)` for the block `[p, q, r, s]` and the pair `(a, b)`.
+fn apply(block: [f64; 4], (a, b): (f64, f64)) -> (f64, f64) {
+    let [p, q, r, s] = block;
+    (p * a + q * b, r * a + s * b)
 }
 
 fn frobenius_condition(w: &SystemMatrix, inverse: &SystemMatrix) -> f64 {
@@ -122,49 +273,66 @@ fn frobenius_condition(w: &SystemMatrix, inverse: &SystemMatrix) -> f64 {
 }
 
 impl ModalStep {
-    /// The modal form of `step` (the exact discretisation of `x' = A x + B u` over
-    /// `h`), or `None` when the modes are not all oscillatory or `W` is ill-conditioned.
+    /// The modal form of the exact first-order-hold discretisation of
+    /// `x' = A x + B u` over `h`, or `None` when a mode is defective or `W` is
+    /// ill-conditioned. Everything comes from the eigen-decomposition: with
+    /// `beta = W^-1 B`, each 2x2 block of `R = W^-1 Phi W`, of `W^-1 G0` and of `W^-1 G1`
+    /// is a function of the block's eigenvalue ([`hold`]), so no matrix exponential is
+    /// needed (it agrees with [`Discretisation`]'s to rounding, see the tests).
+    /// `masses` is the diagonal of `M` in `A = [[0, I], [-M^-1 K, -M^-1 C]]`, with `K`
+    /// and `C` symmetric (see [`eigenpair`]).
     pub fn new(
-        a: &SystemMatrix,
-        step: &Discretisation,
+        (a, b, masses): (&SystemMatrix, &InputMatrix, &[f64; DOF]),
         outputs: &OutputMap,
         h: f64,
     ) -> Option<Self> {
         let mut modes = SystemMatrix::zeros();
-        let mut blocks = [[0.0; 4]; BLOCKS];
+        // Per block: R, the weight of u[k] and the weight of u[k+1], as 2x2 blocks.
+        let mut holds = [[[0.0; 4]; 3]; BLOCKS];
         for (m, block) in eigen_blocks(a)?.into_iter().enumerate() {
-            let (first, second, matrix) = match block {
+            let (first, second, refined) = match block {
                 EigenBlock::Oscillatory(estimate) => {
-                    let (v, lambda) = eigenpair(a, estimate)?;
-                    // A [a b] = [a b] [[sigma, omega], [-omega, sigma]] for v = a + i b.
-                    let rho = (lambda.re * h).exp();
-                    let (cos, sin) = (rho * (lambda.im * h).cos(), rho * (lambda.im * h).sin());
-                    (v.map(|c| c.re), v.map(|c| c.im), [cos, sin, -sin, cos])
+                    let (v, lambda) = eigenpair(a, masses, estimate)?;
+                    let refined = EigenBlock::Oscillatory(lambda);
+                    (v.map(|c| c.re), v.map(|c| c.im), refined)
                 }
                 EigenBlock::Decaying(estimate1, estimate2) => {
                     // A real shift keeps the inverse iteration real.
-                    let (v1, l1) = eigenpair(a, Complex::new(estimate1, 0.0))?;
-                    let (v2, l2) = eigenpair(a, Complex::new(estimate2, 0.0))?;
-                    let decays = [(l1.re * h).exp(), 0.0, 0.0, (l2.re * h).exp()];
-                    (v1.map(|c| c.re), v2.map(|c| c.re), decays)
+                    let (v1, l1) = eigenpair(a, masses, Complex::new(estimate1, 0.0))?;
+                    let (v2, l2) = eigenpair(a, masses, Complex::new(estimate2, 0.0))?;
+                    let refined = EigenBlock::Decaying(l1.re, l2.re);
+                    (v1.map(|c| c.re), v2.map(|c| c.re), refined)
                 }
             };
+            holds[m] = block_holds(refined, h);
             modes.set_column(2 * m, &first);
             modes.set_column(2 * m + 1, &second);
-            blocks[m] = matrix;
         }
         let inverse_modes = modes.try_inverse()?;
         let condition = frobenius_condition(&modes, &inverse_modes);
         if condition.is_nan() || condition > MAX_CONDITION {
             return None;
         }
-        let (phi, g0, g1) = step.blocks();
-        let input_matrix = inverse_modes * (phi * g1 + g0);
+        let beta = inverse_modes * b;
+        // W^-1 G1 and W^-1 (Phi G1 + G0) = R W^-1 G1 + W^-1 G0, block by block.
+        let mut modal_g1 = InputMatrix::zeros();
+        let mut input = [[0.0; STATES]; 2];
+        for (m, [rotation, now, next]) in holds.iter().enumerate() {
+            for j in 0..2 {
+                let pair = (beta[(2 * m, j)], beta[(2 * m + 1, j)]);
+                let (g1a, g1b) = apply(*next, pair);
+                let (g0a, g0b) = apply(*now, pair);
+                let (ra, rb) = apply(*rotation, (g1a, g1b));
+                (modal_g1[(2 * m, j)], modal_g1[(2 * m + 1, j)]) = (g1a, g1b);
+                (input[j][2 * m], input[j][2 * m + 1]) = (ra + g0a, rb + g0b);
+            }
+        }
+        let g1 = modes * modal_g1;
         let rows = outputs.signal_rows();
         let (of_mode, of_input) = (rows * modes, rows * g1);
         Some(ModalStep {
-            blocks,
-            input: std::array::from_fn(|j| std::array::from_fn(|r| input_matrix[(r, j)])),
+            blocks: holds.map(|[rotation, _, _]| rotation),
+            input,
             signal_of_mode: std::array::from_fn(|j| std::array::from_fn(|i| of_mode[(i, j)])),
             signal_of_input: std::array::from_fn(|j| std::array::from_fn(|i| of_input[(i, j)])),
             modes,
@@ -246,7 +414,44 @@ impl ModalStep {
 mod tests {
     use super::*;
     use crate::model::Parameters;
-    use crate::model::dynamics::MechanicalMatrices;
+    use crate::model::dynamics::{Discretisation, MechanicalMatrices};
+
+    /// A road that excites every mode.
+    fn road(k: usize) -> RoadInput {
+        [
+            0.03 * (k as f64 * 0.011).sin(),
+            0.02 * (k as f64 * 0.007).cos(),
+        ]
+    }
+
+    /// The largest relative difference of the objective signals between the modal
+    /// recurrence and the dense one over 5000 steps, after checking that the physical
+    /// states agree at the end.
+    fn largest_signal_difference(modal: &ModalStep, dense: &Discretisation, p: &Parameters) -> f64 {
+        let outputs = OutputMap::new(p);
+        let mut x = [0.0; STATES];
+        let mut eta = modal.coordinates(&x, road(0));
+        let mut worst: f64 = 0.0;
+        for k in 0..5000 {
+            x = dense.step(&x, road(k), road(k + 1));
+            eta = modal.step(&eta, road(k));
+            let (expected, got) = (
+                outputs.objective_signals(&x),
+                modal.signals(&eta, road(k + 1)),
+            );
+            for i in 0..SIGNALS {
+                worst = worst.max((got[i] - expected[i]).abs() / expected[i].abs().max(1e-3));
+            }
+        }
+        let back = modal.physical_state(&eta, road(5000));
+        assert!(
+            back.iter()
+                .zip(&x)
+                .all(|(b, x)| (b - x).abs() < 1e-10 * x.abs().max(1e-3)),
+            "{back:?} vs {x:?}"
+        );
+        worst
+    }
 
     #[test]
     fn modal_recurrence_follows_the_dense_one() {
@@ -257,41 +462,144 @@ mod tests {
             ..Parameters::default()
         };
         for p in [Parameters::default(), overdamped_seat] {
-            let (a, b) = MechanicalMatrices::new(&p).state_space();
+            let mechanics = MechanicalMatrices::new(&p);
+            let (a, b) = mechanics.state_space();
             let dense = Discretisation::new(&a, &b, p.h_internal);
             let outputs = OutputMap::new(&p);
-            let modal =
-                ModalStep::new(&a, &dense, &outputs, p.h_internal).expect("well-conditioned modes");
-            let road = |k: usize| -> RoadInput {
-                [
-                    0.03 * (k as f64 * 0.011).sin(),
-                    0.02 * (k as f64 * 0.007).cos(),
-                ]
-            };
-            let mut x = [0.0; STATES];
-            let mut eta = modal.coordinates(&x, road(0));
-            let mut worst: f64 = 0.0;
-            for k in 0..5000 {
-                x = dense.step(&x, road(k), road(k + 1));
-                eta = modal.step(&eta, road(k));
-                let (expected, got) = (
-                    outputs.objective_signals(&x),
-                    modal.signals(&eta, road(k + 1)),
-                );
-                for i in 0..SIGNALS {
-                    worst = worst.max((got[i] - expected[i]).abs() / expected[i].abs().max(1e-3));
-                }
-            }
+            let modal = ModalStep::new((&a, &b, &mechanics.masses()), &outputs, p.h_internal)
+                .expect("well-conditioned modes");
+            let worst = largest_signal_difference(&modal, &dense, &p);
             assert!(
                 worst < 1e-9,
                 "largest relative signal difference {worst:.2e}"
             );
-            let back = modal.physical_state(&eta, road(5000));
+        }
+    }
+
+    /// `x' = A x + B u` of five unit masses on springs `k` with dampers `c`, uncoupled.
+    fn uncoupled_oscillators(k: [f64; DOF], c: [f64; DOF]) -> (SystemMatrix, InputMatrix) {
+        let mut a = SystemMatrix::zeros();
+        for i in 0..DOF {
+            a[(i, DOF + i)] = 1.0;
+            a[(DOF + i, i)] = -k[i];
+            a[(DOF + i, DOF + i)] = -c[i];
+        }
+        let b = InputMatrix::from_fn(|r, j| {
+            if r >= DOF {
+                k[r - DOF] / (1.0 + j as f64)
+            } else {
+                0.0
+            }
+        });
+        (a, b)
+    }
+
+    #[test]
+    fn a_critically_damped_mode_falls_back_to_the_dense_form() {
+        let k = [100.0, 400.0, 900.0, 1600.0, 2500.0];
+        let light = k.map(|k: f64| 0.2 * k.sqrt());
+        let critical = [2.0 * 10.0, light[1], light[2], light[3], light[4]];
+        let p = Parameters::default();
+        let outputs = OutputMap::new(&p);
+        // A double eigenvalue with one eigenvector (a Jordan block): no modal basis.
+        let (a, b) = uncoupled_oscillators(k, critical);
+        assert_eq!(
+            ModalStep::new((&a, &b, &[1.0; DOF]), &outputs, p.h_internal),
+            None
+        );
+        // 0.1 % above critical damping: two real eigenvalues 9 % apart, a usable basis
+        // that gives the dense recurrence's numbers; 0.1 % below: a slow rotation.
+        for factor in [1.001, 0.999] {
+            let near = [critical[0] * factor, light[1], light[2], light[3], light[4]];
+            let (a, b) = uncoupled_oscillators(k, near);
+            let modal = ModalStep::new((&a, &b, &[1.0; DOF]), &outputs, p.h_internal)
+                .expect("distinct eigenvalues");
+            let dense = Discretisation::new(&a, &b, p.h_internal);
+            let worst = largest_signal_difference(&modal, &dense, &p);
             assert!(
-                back.iter()
-                    .zip(&x)
-                    .all(|(b, x)| (b - x).abs() < 1e-10 * x.abs().max(1e-3))
+                worst < 1e-9,
+                "largest relative signal difference {worst:.2e} at {factor}"
             );
+        }
+    }
+
+    /// The real 2x2 block of `block` as a matrix: `J` of a pair, the diagonal of two
+    /// real eigenvalues.
+    fn real_block(block: EigenBlock) -> [[f64; 2]; 2] {
+        match block {
+            EigenBlock::Oscillatory(l) => [[l.re, l.im], [-l.im, l.re]],
+            EigenBlock::Decaying(l1, l2) => [[l1, 0.0], [0.0, l2]],
+        }
+    }
+
+    #[test]
+    fn closed_form_holds_match_the_matrix_exponential() {
+        let h = 1e-3;
+        let blocks = [
+            // A wheel-hop-like mode, and one with |lambda h| > 1 (the closed forms).
+            EigenBlock::Oscillatory(Complex::new(-15.8, 66.6)),
+            EigenBlock::Oscillatory(Complex::new(-3000.0, 2000.0)),
+            // An overdamped seat, and two near-critical blocks: a pair rotating 1e-6 of
+            // its decay rate, and two decays 1e-7 apart.
+            EigenBlock::Decaying(-50.0, -12.0),
+            EigenBlock::Oscillatory(Complex::new(-20.0, 2e-5)),
+            EigenBlock::Decaying(-30.0, -30.0 * (1.0 + 1e-7)),
+        ];
+        let mut a = SystemMatrix::zeros();
+        for (m, block) in blocks.iter().enumerate() {
+            for (i, row) in real_block(*block).iter().enumerate() {
+                for (j, value) in row.iter().enumerate() {
+                    a[(2 * m + i, 2 * m + j)] = *value;
+                }
+            }
+        }
+        let b = InputMatrix::from_fn(|r, j| (1.0 + r as f64).sin() + j as f64);
+        let (phi, g0, g1) = Discretisation::new(&a, &b, h).blocks();
+        for (m, block) in blocks.into_iter().enumerate() {
+            let [rotation, now, next] = block_holds(block, h);
+            let exact = [
+                phi[(2 * m, 2 * m)],
+                phi[(2 * m, 2 * m + 1)],
+                phi[(2 * m + 1, 2 * m)],
+                phi[(2 * m + 1, 2 * m + 1)],
+            ];
+            let scale = exact.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+            for (e, x) in rotation.iter().zip(exact) {
+                assert!(
+                    (e - x).abs() <= 1e-14 * scale,
+                    "Phi of {block:?}: {rotation:?} vs {exact:?}"
+                );
+            }
+            for (name, weight, exact) in [("G0", now, &g0), ("G1", next, &g1)] {
+                for j in 0..2 {
+                    let got = apply(weight, (b[(2 * m, j)], b[(2 * m + 1, j)]));
+                    let want = (exact[(2 * m, j)], exact[(2 * m + 1, j)]);
+                    let scale = want.0.abs().max(want.1.abs());
+                    assert!(
+                        (got.0 - want.0).abs() <= 1e-13 * scale
+                            && (got.1 - want.1).abs() <= 1e-13 * scale,
+                        "{name} column {j} of {block:?}: {got:?} vs {want:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_series_and_the_closed_forms_meet_at_the_switch() {
+        // At |z| = 1 (where `hold` switches) and a little below, at several angles, both
+        // branches are accurate, so they agree.
+        for radius in [0.7, 1.0] {
+            for angle in [0.0, 0.5, 1.5, 2.5, std::f64::consts::PI] {
+                let z = Complex::from_polar(radius, angle);
+                let (series, closed) = (series_weights(z), closed_weights(z));
+                for (s, c) in series.iter().zip(&closed) {
+                    assert!(
+                        (s - c).norm() <= 1e-14 * c.norm(),
+                        "{series:?} vs {closed:?} at {z}"
+                    );
+                }
+            }
         }
     }
 }

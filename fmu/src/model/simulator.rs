@@ -73,10 +73,9 @@ struct Dynamics {
     key: [u64; 18],
     a: SystemMatrix,
     b: InputMatrix,
-    grid_step: Discretisation,
     outputs: OutputMap,
-    /// The faster modal recurrence, when the modes are well conditioned.
-    modal: Option<ModalStep>,
+    /// The grid recurrence: modal when the modes are well conditioned, else dense.
+    recurrence: Recurrence,
     /// The modal recurrence and the decoupled filter as one loop, when both are there.
     fused: Option<FusedStep>,
     /// The W_k filter and the tyre forces, read from the coordinates of the recurrence
@@ -90,6 +89,17 @@ struct Dynamics {
     /// `(fraction in units of 2^-FRACTION_BITS steps, discretisation, filter update)`,
     /// newest last; no filter update with the weighting off.
     fractional: Vec<(u64, Discretisation, Option<FilterStep>)>,
+}
+
+/// The grid recurrence in one of its forms. The modal form is built from the
+/// eigen-decomposition alone; the dense discretisation (a 14x14 exponential) is computed
+/// only for the fall-back.
+#[derive(Clone, Debug)]
+// The common variant is the large one, and `Dynamics` is boxed already.
+#[allow(clippy::large_enum_variant)]
+enum Recurrence {
+    Modal(ModalStep),
+    Dense(Discretisation),
 }
 
 /// How the filter and the dynamic tyre forces follow from the recurrence's coordinates
@@ -339,21 +349,23 @@ impl GridFilter for DecoupledFilter {
 
 impl Dynamics {
     fn new(p: &Parameters) -> Self {
-        let (a, b) = MechanicalMatrices::new(p).state_space();
-        let grid_step = Discretisation::new(&a, &b, p.h_internal);
+        let mechanics = MechanicalMatrices::new(p);
+        let (a, b) = mechanics.state_space();
         let outputs = OutputMap::new(p);
-        let modal = ModalStep::new(&a, &grid_step, &outputs, p.h_internal);
+        let modal = ModalStep::new((&a, &b, &mechanics.masses()), &outputs, p.h_internal);
         let seat = outputs.signal_rows().row(0).transpose().into();
         let measures = MeasureMaps::new((&a, &b, &seat), p, modal.as_ref());
         Dynamics {
             key: p.dynamics_key(),
             fused: fused_step(modal.as_ref(), &measures),
             measures,
-            modal,
+            recurrence: match modal {
+                Some(modal) => Recurrence::Modal(modal),
+                None => Recurrence::Dense(Discretisation::new(&a, &b, p.h_internal)),
+            },
             seat,
             weighting_row: weighting_output_row(),
             static_loads: static_wheel_loads(p),
-            grid_step,
             a,
             b,
             outputs,
@@ -361,17 +373,22 @@ impl Dynamics {
         }
     }
 
+    /// The modal recurrence, when it is the one in use.
+    fn modal(&self) -> Option<&ModalStep> {
+        match &self.recurrence {
+            Recurrence::Modal(modal) => Some(modal),
+            Recurrence::Dense(_) => None,
+        }
+    }
+
     /// The recurrence's coordinates of the physical state `x` with road input `u`.
     fn coordinates(&self, x: &State, u: RoadInput) -> State {
-        self.modal
-            .as_ref()
-            .map_or(*x, |modal| modal.coordinates(x, u))
+        self.modal().map_or(*x, |modal| modal.coordinates(x, u))
     }
 
     /// The physical state from the recurrence's coordinates.
     fn physical_state(&self, coordinates: &State, u: RoadInput) -> State {
-        self.modal
-            .as_ref()
+        self.modal()
             .map_or(*coordinates, |modal| modal.physical_state(coordinates, u))
     }
 
@@ -392,24 +409,24 @@ impl Dynamics {
         if let Some(fused) = &self.fused {
             return fused.run(run, inputs, loads);
         }
-        match (&self.modal, &self.measures.filter) {
-            (Some(modal), FilterForm::Decoupled(filter)) => {
+        match (&self.recurrence, &self.measures.filter) {
+            (Recurrence::Modal(modal), FilterForm::Decoupled(filter)) => {
                 run_grid(run, inputs, modal, filter.as_ref(), readout, loads)
             }
-            (Some(modal), FilterForm::Coupled(filter)) => {
+            (Recurrence::Modal(modal), FilterForm::Coupled(filter)) => {
                 run_grid(run, inputs, modal, filter.as_ref(), readout, loads)
             }
-            (None, FilterForm::Coupled(filter)) => {
-                let dense = Dense(&self.grid_step, &self.outputs);
+            (Recurrence::Dense(step), FilterForm::Coupled(filter)) => {
+                let dense = Dense(step, &self.outputs);
                 run_grid(run, inputs, &dense, filter.as_ref(), readout, loads);
             }
             // The modal recurrence without the filter is always fused.
-            (Some(modal), FilterForm::Off) => {
+            (Recurrence::Modal(modal), FilterForm::Off) => {
                 run_grid(run, inputs, modal, &NoFilter, readout, loads)
             }
             // Not built: the decoupled form exists only with the modal recurrence.
-            (None, FilterForm::Off | FilterForm::Decoupled(_)) => {
-                let dense = Dense(&self.grid_step, &self.outputs);
+            (Recurrence::Dense(step), FilterForm::Off | FilterForm::Decoupled(_)) => {
+                let dense = Dense(step, &self.outputs);
                 run_grid(run, inputs, &dense, &NoFilter, readout, loads);
             }
         }
@@ -418,7 +435,8 @@ impl Dynamics {
     /// The dense recurrence from now on, with its measure maps (tests compare forms).
     #[cfg(test)]
     fn force_dense(&mut self, p: &Parameters) {
-        self.modal = None;
+        let dense = Discretisation::new(&self.a, &self.b, p.h_internal);
+        self.recurrence = Recurrence::Dense(dense);
         self.fused = None;
         self.measures = MeasureMaps::new((&self.a, &self.b, &self.seat), p, None);
     }
@@ -426,13 +444,12 @@ impl Dynamics {
     /// The modal recurrence with the coupled filter (tests compare forms).
     #[cfg(test)]
     fn force_coupled_filter(&mut self, p: &Parameters) {
-        let modal = self.modal.as_ref().expect("the modal form");
-        self.fused = None;
+        let modal = self.modal().expect("the modal form");
         let (modes, g1) = (modal.modes(), modal.g1());
-        self.measures.filter = FilterForm::Coupled(Box::new(
-            FilterStep::new(&self.a, &self.b, &self.seat, p.h_internal)
-                .in_modal_coordinates(modes, g1),
-        ));
+        let coupled = FilterStep::new(&self.a, &self.b, &self.seat, p.h_internal)
+            .in_modal_coordinates(modes, g1);
+        self.fused = None;
+        self.measures.filter = FilterForm::Coupled(Box::new(coupled));
         for column in &mut self.measures.readout.columns {
             column[0] = 0.0;
         }
@@ -1697,11 +1714,63 @@ mod tests {
     }
 
     #[test]
+    fn the_closed_form_modal_setup_matches_the_matrix_exponential_over_the_design_box() {
+        // The modal form's coefficients come from the eigen-decomposition alone; the
+        // dense form's from the 14x14 exponential. In the modal basis of the former,
+        // `W^-1 Phi W` must be the block rotation, `W^-1 (Phi G1 + G0)` its input
+        // columns and `G1` its G1, to a few rounding errors of each column's size (at
+        // most 5e-14 of the column's largest entry, measured).
+        for params in design_box_corners().into_iter().chain(random_designs(32)) {
+            let mechanics = MechanicalMatrices::new(&params);
+            let (a, b) = mechanics.state_space();
+            let outputs = OutputMap::new(&params);
+            let h = params.h_internal;
+            let modal = ModalStep::new((&a, &b, &mechanics.masses()), &outputs, h)
+                .unwrap_or_else(|| panic!("dense fallback at {params:?}"));
+            let (phi, g0, g1) = Discretisation::new(&a, &b, h).blocks();
+            let (w, inverse) = (modal.modes(), modal.inverse_modes());
+            let rotation = inverse * phi * w;
+            let parts = modal.parts();
+            let input = inverse * (phi * g1 + g0);
+            let worst = |exact: &[f64], got: &dyn Fn(usize) -> f64| {
+                let scale = exact.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+                (0..exact.len()).fold(0.0_f64, |m, i| m.max((got(i) - exact[i]).abs() / scale))
+            };
+            for j in 0..STATES {
+                let block = parts.blocks[j / 2];
+                let column: Vec<f64> = rotation.column(j).iter().copied().collect();
+                let difference = worst(&column, &|i| match (i / 2 == j / 2, i % 2, j % 2) {
+                    (false, _, _) => 0.0,
+                    (true, row, col) => block[2 * row + col],
+                });
+                assert!(
+                    difference < 1e-12,
+                    "R column {j}: {difference:.1e} at {params:?}"
+                );
+            }
+            for j in 0..INPUTS {
+                let column: Vec<f64> = input.column(j).iter().copied().collect();
+                let difference = worst(&column, &|i| parts.input[j][i]);
+                assert!(
+                    difference < 1e-12,
+                    "input {j}: {difference:.1e} at {params:?}"
+                );
+                let column: Vec<f64> = g1.column(j).iter().copied().collect();
+                let difference = worst(&column, &|i| modal.g1()[(i, j)]);
+                assert!(
+                    difference < 1e-12,
+                    "G1 column {j}: {difference:.1e} at {params:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn modal_and_dense_forms_agree_over_the_design_box() {
         for params in design_box_corners().into_iter().chain(random_designs(32)) {
             let modal = run_in_steps(&params, &[5.0]);
             assert!(
-                modal.dynamics.modal.is_some(),
+                modal.dynamics.modal().is_some(),
                 "dense fallback at {params:?}"
             );
             let mut dense = started(&params);
@@ -1711,6 +1780,8 @@ mod tests {
             let pairs = [
                 (m.peak_acc_seat, d.peak_acc_seat),
                 (m.peak_v_1, d.peak_v_1),
+                (m.peak_v_2, d.peak_v_2),
+                (m.peak_d_1, d.peak_d_1),
                 (m.peak_d_2, d.peak_d_2),
                 (m.rms_acc_seat, d.rms_acc_seat),
                 (m.min_acc_seat, d.min_acc_seat),
