@@ -11,7 +11,9 @@
 //! (`iso_weighting = false` set with the design, as the paper's presets do), after
 //! checking that both give the same objectives bit for bit.
 //!
-//! `cargo xtask fmu && cargo run --release -p vehicle5dof --example eval_bench [evaluations] [repetitions]`
+//! `cargo xtask fmu && cargo run --release -p vehicle5dof --example eval_bench [evaluations] [repetitions]`;
+//! `eval_bench setup <designs> <on|off>` runs only the setups, for callgrind (see
+//! [`setups_only`]).
 //!
 //! Baseline: `MFDE_BASELINE_SO=path/libvehicle5dof.so MFDE_BASELINE_XML=path/modelDescription.xml`
 //! (the baseline's source model description, for its GUID). Both libraries must give the
@@ -102,8 +104,22 @@ enum Weighting {
 }
 
 fn through_the_abi(api: &Api, c: C, index: usize, weighting: Weighting) -> [f64; 5] {
-    let values = design(index);
+    initialise(api, c, index, weighting);
     let mut objectives = [0.0; 5];
+    unsafe {
+        check((api.fmi2DoStep)(c, 0.0, 5.0, 1), "fmi2DoStep");
+        check(
+            (api.fmi2GetReal)(c, OBJECTIVES.as_ptr(), 5, objectives.as_mut_ptr()),
+            "fmi2GetReal",
+        );
+    }
+    objectives
+}
+
+/// Reset, set design `index` (and the weighting), enter and exit initialization: the
+/// per-design setup without the step.
+fn initialise(api: &Api, c: C, index: usize, weighting: Weighting) {
+    let values = design(index);
     unsafe {
         check((api.fmi2Reset)(c), "fmi2Reset");
         check(
@@ -128,13 +144,31 @@ fn through_the_abi(api: &Api, c: C, index: usize, weighting: Weighting) -> [f64;
             (api.fmi2ExitInitializationMode)(c),
             "fmi2ExitInitializationMode",
         );
-        check((api.fmi2DoStep)(c, 0.0, 5.0, 1), "fmi2DoStep");
-        check(
-            (api.fmi2GetReal)(c, OBJECTIVES.as_ptr(), 5, objectives.as_mut_ptr()),
-            "fmi2GetReal",
-        );
     }
-    objectives
+}
+
+/// `eval_bench setup <designs> <on|off>`: only the setups of `designs` new designs through
+/// the C ABI of the library of `MFDE_VEHICLE_FMU_SO` (default: this one), for counting
+/// instructions per design under callgrind, e.g.
+/// `valgrind --tool=callgrind --toggle-collect='*Dynamics*new*' eval_bench setup 200 off`
+/// (the inclusive cost of `Dynamics::new` over its 200 calls).
+fn setups_only(mut arguments: impl Iterator<Item = String>) {
+    let designs: usize = arguments
+        .next()
+        .and_then(|a| a.parse().ok())
+        .expect("eval_bench setup <designs> <on|off>");
+    let weighting = match arguments.next().as_deref() {
+        Some("on") => Weighting::Default,
+        Some("off") => Weighting::Off,
+        _ => panic!("eval_bench setup <designs> <on|off>"),
+    };
+    println!("library: {}", library_path().display());
+    let c = instantiate(api(), GUID);
+    for index in 0..designs {
+        initialise(api(), c, index, weighting);
+    }
+    unsafe { (api().fmi2FreeInstance)(c) };
+    println!("{designs} setups");
 }
 
 fn directly(simulator: &mut Simulator, index: usize) -> [f64; 5] {
@@ -195,9 +229,12 @@ fn baseline() -> Option<(Api, String)> {
 }
 
 fn main() {
-    let mut arguments = std::env::args()
-        .skip(1)
-        .map(|a| a.parse::<usize>().expect("arguments are counts"));
+    let mut arguments = std::env::args().skip(1).peekable();
+    if arguments.peek().map(String::as_str) == Some("setup") {
+        arguments.next();
+        return setups_only(arguments);
+    }
+    let mut arguments = arguments.map(|a| a.parse::<usize>().expect("arguments are counts"));
     let evaluations = arguments.next().unwrap_or(200);
     let repetitions = arguments.next().unwrap_or(7);
     println!("library: {}", library_path().display());
@@ -222,9 +259,12 @@ fn main() {
             "the filter switched off gives the same objectives bit for bit"
         );
         if let Some((library, instance)) = &baseline {
-            let theirs = through_the_abi(library, *instance, index, Weighting::Default);
-            for (ours, theirs) in objectives.iter().zip(theirs) {
-                largest_move = largest_move.max((ours - theirs).abs() / theirs.abs());
+            // With the filter on and off, as this library's two instances ran them.
+            for weighting in [Weighting::Default, Weighting::Off] {
+                let theirs = through_the_abi(library, *instance, index, weighting);
+                for (ours, theirs) in objectives.iter().zip(theirs) {
+                    largest_move = largest_move.max((ours - theirs).abs() / theirs.abs());
+                }
             }
         }
     }

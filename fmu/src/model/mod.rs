@@ -13,7 +13,9 @@
 //!
 //! Inside: `params` (defaults, validation, cache keys), `dynamics` (M, C, K, the
 //! state space, the exact first-order-hold discretisation, the linear outputs),
-//! `modal` (the same recurrence in real modal form, the fast path), `fused` (the modal
+//! `modal` (the same recurrence in real modal form, the fast path, set up from the
+//! eigen-decomposition alone), `eigenvalues` (those of the system matrix, Hessenberg QR
+//! without Schur vectors, for `modal`), `fused` (the modal
 //! vehicle and the decoupled filter as one vectorised grid loop), `road` (random
 //! road, double bump, wheel inputs on the grid), `aggregates` (peaks, RMS, extremes),
 //! `weighting` (the ISO 2631-1 W_k filter as extra states, discretised exactly with the
@@ -175,6 +177,7 @@ impl std::error::Error for ModelError {}
 
 mod aggregates;
 mod dynamics;
+mod eigenvalues;
 mod fused;
 mod measures;
 mod modal;

@@ -10,7 +10,6 @@
 //! signals are read from `eta` and `u` directly. Where `W` is ill-conditioned (nearly
 //! repeated eigenvalues) the dense form is used instead.
 
-use nalgebra::linalg::Schur;
 use nalgebra::{Complex, SMatrix, SVector};
 
 use super::aggregates::SIGNALS;
@@ -19,14 +18,13 @@ use super::dynamics::Discretisation;
 use super::dynamics::{
     DOF, InputMatrix, OutputMap, RoadInput, STATES, State, SystemMatrix, add, pair,
 };
+use super::eigenvalues::eigenvalues;
 
 /// Number of 2x2 blocks of `R`.
 const BLOCKS: usize = STATES / 2;
 /// Largest accepted condition number (Frobenius) of the mode matrix `W`: beyond it the
 /// change of basis could cost more than a few digits.
 const MAX_CONDITION: f64 = 1e8;
-/// Deflation threshold of the Schur iteration that locates the eigenvalues.
-const SCHUR_TOLERANCE: f64 = 1e-12;
 
 type ComplexVector = SVector<Complex<f64>, STATES>;
 type DofMatrix = SMatrix<Complex<f64>, DOF, DOF>;
@@ -72,10 +70,9 @@ enum EigenBlock {
 /// The eigenvalues of `A` grouped in 2x2 blocks: complex pairs (the one with positive
 /// imaginary part) and real eigenvalues two by two, in increasing order.
 fn eigen_blocks(a: &SystemMatrix) -> Option<[EigenBlock; BLOCKS]> {
-    // A loose deflation threshold is several times faster; the inverse iteration and
-    // the Rayleigh quotient of `eigenpair` restore full accuracy.
-    let schur = Schur::try_new(*a, SCHUR_TOLERANCE, 10_000)?;
-    let eigenvalues = schur.complex_eigenvalues();
+    // Estimates: the inverse iteration and the Rayleigh functional of `eigenpair`
+    // refine them to full accuracy.
+    let eigenvalues = eigenvalues(a)?;
     let mut blocks = [EigenBlock::Decaying(0.0, 0.0); BLOCKS];
     let mut count = 0;
     for &lambda in eigenvalues.iter().filter(|l| l.im > 0.0) {
@@ -159,17 +156,21 @@ fn functional_root(
     q: &DofVector,
     near: Complex<f64>,
 ) -> Complex<f64> {
-    let form = |offset: usize| {
-        (0..DOF)
-            .flat_map(|i| (0..DOF).map(move |j| (i, j)))
-            .map(|(i, j)| q[i] * (masses[i] * a[(DOF + i, offset + j)]) * q[j])
-            .fold(Complex::<f64>::ZERO, |sum, term| sum + term)
-    };
-    let quadratic = (0..DOF)
-        .map(|i| q[i] * masses[i] * q[i])
-        .fold(Complex::<f64>::ZERO, |sum, term| sum + term);
-    let (linear, constant): (Complex<f64>, Complex<f64>) =
-        (-form(DOF) / quadratic, -form(0) / quadratic);
+    // y^T A21 q, y^T A22 q and y^T q with y = M q.
+    let zero = Complex::<f64>::ZERO;
+    let (mut stiffness, mut damping, mut mass) = (zero, zero, zero);
+    for i in 0..DOF {
+        let (mut a21q, mut a22q) = (zero, zero);
+        for j in 0..DOF {
+            a21q += q[j] * a[(DOF + i, j)];
+            a22q += q[j] * a[(DOF + i, DOF + j)];
+        }
+        let y = q[i] * masses[i];
+        stiffness += y * a21q;
+        damping += y * a22q;
+        mass += y * q[i];
+    }
+    let (linear, constant): (Complex<f64>, Complex<f64>) = (-damping / mass, -stiffness / mass);
     let root = (linear * linear - constant * 4.0).sqrt();
     let (plus, minus) = (-linear + root, -linear - root);
     let larger = if plus.norm() >= minus.norm() {
