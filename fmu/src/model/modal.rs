@@ -9,6 +9,11 @@
 //! or two decays): `eta = W^-1 xi`, `eta[k+1] = R eta[k] + W^-1 H u[k]`. The objective
 //! signals are read from `eta` and `u` directly. Where `W` is ill-conditioned (nearly
 //! repeated eigenvalues) the dense form is used instead.
+//!
+//! The setup needs no matrix exponential: the eigenvalues come from
+//! [`super::eigenvalues`], each eigenvector from the 5x5 quadratic eigenproblem
+//! ([`eigenpair`]), and the blocks of `R`, `W^-1 G0` and `W^-1 G1` are functions of each
+//! block's eigenvalue applied to `W^-1 B` ([`hold`]).
 
 use nalgebra::{Complex, SMatrix, SVector};
 
