@@ -260,6 +260,15 @@ impl OutputMap {
 pub(crate) mod tests {
     use super::*;
 
+    /// A design with an overdamped seat: two real eigenvalues in one modal block.
+    pub(crate) fn overdamped_seat() -> Parameters {
+        Parameters {
+            k_ss: 50_000.0,
+            c_ss: 4_000.0,
+            ..Parameters::default()
+        }
+    }
+
     fn transpose(m: &[[f64; DOF]; DOF]) -> [[f64; DOF]; DOF] {
         std::array::from_fn(|i| std::array::from_fn(|j| m[j][i]))
     }

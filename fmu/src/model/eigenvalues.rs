@@ -278,6 +278,7 @@ mod tests {
     use super::*;
     use crate::model::Parameters;
     use crate::model::dynamics::MechanicalMatrices;
+    use crate::model::dynamics::tests::overdamped_seat;
     use nalgebra::linalg::Schur;
 
     /// `values` and `expected` as the same multiset, each within `tolerance` of its
@@ -301,12 +302,7 @@ mod tests {
 
     #[test]
     fn the_eigenvalues_are_those_of_a_full_schur_decomposition() {
-        let overdamped_seat = Parameters {
-            k_ss: 50_000.0,
-            c_ss: 4_000.0,
-            ..Parameters::default()
-        };
-        for p in [Parameters::default(), overdamped_seat] {
+        for p in [Parameters::default(), overdamped_seat()] {
             let (a, _) = MechanicalMatrices::new(&p).state_space();
             let values = eigenvalues(&a).expect("converges");
             let schur = Schur::try_new(a, 1e-15, 10_000).expect("converges");

@@ -420,6 +420,7 @@ impl ModalStep {
 mod tests {
     use super::*;
     use crate::model::Parameters;
+    use crate::model::dynamics::tests::overdamped_seat;
     use crate::model::dynamics::{Discretisation, MechanicalMatrices};
 
     /// A road that excites every mode.
@@ -461,13 +462,7 @@ mod tests {
 
     #[test]
     fn modal_recurrence_follows_the_dense_one() {
-        // The second design has an overdamped seat: two real eigenvalues in one block.
-        let overdamped_seat = Parameters {
-            k_ss: 50_000.0,
-            c_ss: 4_000.0,
-            ..Parameters::default()
-        };
-        for p in [Parameters::default(), overdamped_seat] {
+        for p in [Parameters::default(), overdamped_seat()] {
             let mechanics = MechanicalMatrices::new(&p);
             let (a, b) = mechanics.state_space();
             let dense = Discretisation::new(&a, &b, p.h_internal);
