@@ -80,10 +80,13 @@ pub fn deb_fronts_by(n: usize, relation: impl Fn(usize, usize) -> Ordering) -> V
     fronts
 }
 
-/// Lexicographic order of the points: a dominating point always comes first.
+/// Lexicographic order of the points: a dominating point always comes first. Points
+/// equal in this order have the same bits, and a point's front does not depend on the
+/// order of its duplicates (each front is put in index order afterwards), so the sort
+/// need not be stable.
 fn lexicographic_order(points: &[&[f64]]) -> Vec<usize> {
     let mut order: Vec<usize> = (0..points.len()).collect();
-    order.sort_by(|&a, &b| {
+    order.sort_unstable_by(|&a, &b| {
         points[a]
             .iter()
             .zip(points[b])
@@ -140,8 +143,10 @@ pub fn crowding_distances(front: &[&[f64]]) -> Vec<f64> {
     }
     let mut distance = vec![0.0; n];
     let mut order: Vec<usize> = (0..n).collect();
+    let mut values = Vec::with_capacity(n);
     for objective in 0..front[0].len() {
-        let values: Vec<f64> = front.iter().map(|p| p[objective]).collect();
+        values.clear();
+        values.extend(front.iter().map(|p| p[objective]));
         add_normalised_gaps(&values, &mut order, &mut distance);
     }
     distance
@@ -316,10 +321,11 @@ fn normalise_to_front(points: &[&[f64]]) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// Adds one objective's contribution to the crowding distances.
+/// Adds one objective's contribution to the crowding distances. Ties are broken by
+/// position, so the order is unique and the sort need not be stable.
 fn add_normalised_gaps(values: &[f64], order: &mut [usize], distance: &mut [f64]) {
     let n = values.len();
-    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b)));
+    order.sort_unstable_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b)));
     distance[order[0]] = f64::INFINITY;
     distance[order[n - 1]] = f64::INFINITY;
     let range = values[order[n - 1]] - values[order[0]];

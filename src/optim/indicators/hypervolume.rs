@@ -27,12 +27,23 @@ pub fn hypervolume(points: &[Vec<f64>], reference: &[f64]) -> f64 {
             reference.len()
         );
     }
-    let inside: Vec<Vec<f64>> = points
-        .iter()
-        .filter(|p| p.iter().zip(reference).all(|(v, r)| v.is_finite() && v < r))
-        .cloned()
-        .collect();
-    volume(non_dominated(inside), reference)
+    let m = reference.len();
+    if m == 0 {
+        return 0.0;
+    }
+    let mut inside = Vec::with_capacity(points.len() * m);
+    for p in points {
+        if p.iter().zip(reference).all(|(v, r)| v.is_finite() && v < r) {
+            // `+ 0.0` turns -0 into +0 and changes no other value: the sorts order by
+            // `total_cmp`, which would put -0 before +0 where dominance sees them equal.
+            inside.extend(p.iter().map(|v| v + 0.0));
+        }
+    }
+    let mut order = Vec::new();
+    let mut set = Vec::new();
+    non_dominated(&inside, m, &mut order, &mut set);
+    let mut levels: Vec<Level> = (0..m).map(|_| Level::default()).collect();
+    volume(&set, reference, &mut levels)
 }
 
 /// Share of the ideal-to-nadir span by which [`derived_reference`] lies beyond the nadir.
@@ -72,16 +83,39 @@ pub fn derived_reference(points: &[Vec<f64>]) -> Option<Vec<f64>> {
     Some(reference)
 }
 
-/// Hypervolume of a set whose points all strictly dominate the reference and are
-/// mutually non-dominated and distinct.
-fn volume(points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
-    match (points.len(), reference.len()) {
+/// The buffers of one dimension of the recursion, reused by every subproblem of that
+/// dimension, so that WFG's O(n^2) limited sets cost no allocation each. Sets are kept
+/// flat, one point after another.
+#[derive(Default)]
+struct Level {
+    /// A permutation of a set's points (the sorts order indices, not points).
+    order: Vec<usize>,
+    /// The set in the order its sweep visits it.
+    sorted: Vec<f64>,
+    /// WFG: the set limited by one point, one objective fewer.
+    limited: Vec<f64>,
+    /// WFG: the non-dominated points of `limited`, the next dimension's set.
+    kept: Vec<f64>,
+    /// Three objectives: the 2-D front of the points swept so far.
+    staircase: Vec<[f64; 2]>,
+}
+
+/// Hypervolume of a flat set whose points all strictly dominate the reference and are
+/// mutually non-dominated and distinct, in the order [`non_dominated`] leaves them.
+/// `levels` holds one [`Level`] per objective; the last is this dimension's.
+///
+/// Every sum below is taken in the order of the first implementation, which sorted the
+/// set lexicographically and then, stably, by its sweep's objective: the results are
+/// the same bits, checked against it in the tests.
+fn volume(set: &[f64], reference: &[f64], levels: &mut [Level]) -> f64 {
+    let m = reference.len();
+    match (set.len() / m.max(1), m) {
         (0, _) | (_, 0) => 0.0,
         // One objective always leaves a single non-dominated point.
-        (1, _) => box_volume(&points[0], reference),
-        (_, 2) => volume_2d(points, reference),
-        (_, 3) => volume_3d(points, reference),
-        _ => volume_wfg(points, reference),
+        (1, _) => box_volume(set, reference),
+        (_, 2) => volume_2d(set, reference, &mut levels[1]),
+        (_, 3) => volume_3d(set, reference, &mut levels[2]),
+        _ => volume_wfg(set, reference, levels),
     }
 }
 
@@ -92,11 +126,19 @@ fn box_volume(point: &[f64], reference: &[f64]) -> f64 {
 
 /// Two objectives: sorted by the first objective, a non-dominated set has the second
 /// objective decreasing, so the dominated region is a staircase of rectangles.
-fn volume_2d(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
-    points.sort_by(|a, b| a[0].total_cmp(&b[0]));
+fn volume_2d(set: &[f64], reference: &[f64], level: &mut Level) -> f64 {
+    let Level { order, sorted, .. } = level;
+    // Distinct non-dominated points differ in the first objective: no ties.
+    order.clear();
+    order.extend(0..set.len() / 2);
+    order.sort_unstable_by(|&a, &b| set[2 * a].total_cmp(&set[2 * b]));
+    sorted.clear();
+    for &i in order.iter() {
+        sorted.extend_from_slice(&set[2 * i..2 * i + 2]);
+    }
     let mut area = 0.0;
     let mut ceiling = reference[1];
-    for p in &points {
+    for p in sorted.chunks_exact(2) {
         if p[1] < ceiling {
             area += (reference[0] - p[0]) * (ceiling - p[1]);
             ceiling = p[1];
@@ -107,16 +149,23 @@ fn volume_2d(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
 
 /// Three objectives: sweep upwards along the third objective. Between two consecutive
 /// third-objective values the dominated cross-section is the 2-D hypervolume of the points
-/// seen so far, kept as a staircase sorted by the first objective.
-fn volume_3d(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
-    points.sort_by(|a, b| a[2].total_cmp(&b[2]));
-    let mut staircase: Vec<[f64; 2]> = Vec::with_capacity(points.len());
+/// seen so far, kept as a staircase sorted by the first objective. The set comes
+/// from [`non_dominated`] sorted by the third objective already.
+fn volume_3d(set: &[f64], reference: &[f64], level: &mut Level) -> f64 {
+    let staircase = &mut level.staircase;
+    staircase.clear();
     let mut total = 0.0;
-    for (k, p) in points.iter().enumerate() {
-        insert_into_staircase(&mut staircase, [p[0], p[1]]);
-        let next_level = points.get(k + 1).map_or(reference[2], |q| q[2]);
+    let n = set.len() / 3;
+    for k in 0..n {
+        let p = &set[3 * k..3 * k + 3];
+        insert_into_staircase(staircase, [p[0], p[1]]);
+        let next_level = if k + 1 < n {
+            set[3 * (k + 1) + 2]
+        } else {
+            reference[2]
+        };
         if next_level > p[2] {
-            total += staircase_area(&staircase, reference) * (next_level - p[2]);
+            total += staircase_area(staircase, reference) * (next_level - p[2]);
         }
     }
     total
@@ -152,47 +201,81 @@ fn staircase_area(staircase: &[[f64; 2]], reference: &[f64]) -> f64 {
 /// every point after `k` no worse than point `k` in that objective, so the set limited
 /// by point `k` lies in the hyperplane of point `k`'s last objective: each exclusive
 /// contribution is a slab of height `reference - p_k` over an (m-1)-objective problem.
-fn volume_wfg(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
-    let last = reference.len() - 1;
-    points.sort_by(|a, b| b[last].total_cmp(&a[last]));
+fn volume_wfg(set: &[f64], reference: &[f64], levels: &mut [Level]) -> f64 {
+    let m = reference.len();
+    let last = m - 1;
+    let (lower_levels, this) = levels.split_at_mut(last);
+    let Level {
+        order,
+        sorted,
+        limited,
+        kept,
+        ..
+    } = &mut this[0];
+    worst_last_first(set, m, sorted);
     let lower_reference = &reference[..last];
+    let n = sorted.len() / m;
     let mut total = 0.0;
-    for (k, p) in points.iter().enumerate() {
-        let limited: Vec<Vec<f64>> = points[k + 1..]
-            .iter()
-            .map(|q| {
-                q[..last]
-                    .iter()
-                    .zip(&p[..last])
-                    .map(|(a, b)| a.max(*b))
-                    .collect()
-            })
-            .collect();
-        let exclusive = box_volume(&p[..last], lower_reference)
-            - volume(non_dominated(limited), lower_reference);
+    for k in 0..n {
+        let p = &sorted[k * m..(k + 1) * m];
+        limited.clear();
+        for q in sorted[(k + 1) * m..].chunks_exact(m) {
+            limited.extend(q[..last].iter().zip(&p[..last]).map(|(a, b)| a.max(*b)));
+        }
+        non_dominated(limited, last, order, kept);
+        let exclusive =
+            box_volume(&p[..last], lower_reference) - volume(kept, lower_reference, lower_levels);
         total += (reference[last] - p[last]) * exclusive;
     }
     total
 }
 
-/// The points that no other point weakly dominates, one copy of each duplicate.
-fn non_dominated(mut points: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
-    // Lexicographic order puts every dominating point before the points it dominates
-    // and duplicates next to each other, so one forward pass against the kept set works.
-    points.sort_by(|a, b| {
-        a.iter()
-            .zip(b)
-            .map(|(x, y)| x.total_cmp(y))
-            .find(|o| o.is_ne())
-            .unwrap_or(std::cmp::Ordering::Equal)
+/// Fills `sorted` with the points of `set` (in [`non_dominated`]'s order: last
+/// objective increasing, ties lexicographic) by decreasing last objective, ties still
+/// lexicographic: its runs of equal last objective, last run first.
+fn worst_last_first(set: &[f64], m: usize, sorted: &mut Vec<f64>) {
+    sorted.clear();
+    let mut end = set.len() / m;
+    while end > 0 {
+        let key = set[end * m - 1];
+        let mut start = end - 1;
+        while start > 0 && set[start * m - 1].total_cmp(&key).is_eq() {
+            start -= 1;
+        }
+        sorted.extend_from_slice(&set[start * m..end * m]);
+        end = start;
+    }
+}
+
+/// Fills `kept` with the points of the flat `set` that no other point weakly dominates,
+/// one copy of each duplicate, ordered by the last objective and then lexicographically:
+/// the order in which the three-objective sweep visits them, and from which WFG's order
+/// is one pass ([`worst_last_first`]).
+fn non_dominated(set: &[f64], m: usize, order: &mut Vec<usize>, kept: &mut Vec<f64>) {
+    // A point that weakly dominates another is no greater in the last objective and, on
+    // a tie there, lexicographically smaller: it comes first, so one forward pass against
+    // the kept set finds every dominated point and every duplicate. Points equal in this
+    // order have the same bits, so the order of ties cannot matter.
+    let point = |i: usize| &set[i * m..(i + 1) * m];
+    order.clear();
+    order.extend(0..set.len() / m);
+    order.sort_unstable_by(|&a, &b| {
+        let (a, b) = (point(a), point(b));
+        a[m - 1].total_cmp(&b[m - 1]).then_with(|| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| x.total_cmp(y))
+                .find(|o| o.is_ne())
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
     });
-    let mut kept: Vec<Vec<f64>> = Vec::with_capacity(points.len());
-    for p in points {
-        if !kept.iter().any(|k| weakly_dominates(k, &p)) {
-            kept.push(p);
+    kept.clear();
+    for &i in order.iter() {
+        let p = point(i);
+        if !kept.chunks_exact(m).any(|k| weakly_dominates(k, p)) {
+            kept.extend_from_slice(p);
         }
     }
-    kept
 }
 
 fn weakly_dominates(a: &[f64], b: &[f64]) -> bool {
@@ -241,6 +324,192 @@ mod tests {
                     .collect()
             })
             .collect()
+    }
+
+    /// The straightforward nested-`Vec` implementation the flat one replaced, kept as
+    /// the oracle of its bits: the same sorts and sums in the same order.
+    fn nested_hypervolume(points: &[Vec<f64>], reference: &[f64]) -> f64 {
+        let inside: Vec<Vec<f64>> = points
+            .iter()
+            .filter(|p| p.iter().zip(reference).all(|(v, r)| v.is_finite() && v < r))
+            .cloned()
+            .collect();
+        nested_volume(nested_non_dominated(inside), reference)
+    }
+
+    fn nested_volume(points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
+        match (points.len(), reference.len()) {
+            (0, _) | (_, 0) => 0.0,
+            // One objective always leaves a single non-dominated point.
+            (1, _) => box_volume(&points[0], reference),
+            (_, 2) => nested_volume_2d(points, reference),
+            (_, 3) => nested_volume_3d(points, reference),
+            _ => nested_volume_wfg(points, reference),
+        }
+    }
+
+    /// Volume of the box between one point and the reference.
+    fn box_volume(point: &[f64], reference: &[f64]) -> f64 {
+        point.iter().zip(reference).map(|(p, r)| r - p).product()
+    }
+
+    /// Two objectives: sorted by the first objective, a non-dominated set has the second
+    /// objective decreasing, so the dominated region is a staircase of rectangles.
+    fn nested_volume_2d(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
+        points.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        let mut area = 0.0;
+        let mut ceiling = reference[1];
+        for p in &points {
+            if p[1] < ceiling {
+                area += (reference[0] - p[0]) * (ceiling - p[1]);
+                ceiling = p[1];
+            }
+        }
+        area
+    }
+
+    /// Three objectives: sweep upwards along the third objective. Between two consecutive
+    /// third-objective values the dominated cross-section is the 2-D hypervolume of the points
+    /// seen so far, kept as a staircase sorted by the first objective.
+    fn nested_volume_3d(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
+        points.sort_by(|a, b| a[2].total_cmp(&b[2]));
+        let mut staircase: Vec<[f64; 2]> = Vec::with_capacity(points.len());
+        let mut total = 0.0;
+        for (k, p) in points.iter().enumerate() {
+            insert_into_staircase(&mut staircase, [p[0], p[1]]);
+            let next_level = points.get(k + 1).map_or(reference[2], |q| q[2]);
+            if next_level > p[2] {
+                total += staircase_area(&staircase, reference) * (next_level - p[2]);
+            }
+        }
+        total
+    }
+
+    /// Inserts a 2-D point into a staircase (first objective increasing, second strictly
+    /// decreasing), dropping the steps it dominates; a dominated point changes nothing.
+    fn insert_into_staircase(staircase: &mut Vec<[f64; 2]>, point: [f64; 2]) {
+        let at = staircase.partition_point(|s| s[0] < point[0]);
+        // The step just left of `at` (or at `at`, if equal in the first objective) is the
+        // only one that can dominate the new point.
+        let dominated_by_left = at > 0 && staircase[at - 1][1] <= point[1];
+        let dominated_by_equal =
+            at < staircase.len() && staircase[at][0] == point[0] && staircase[at][1] <= point[1];
+        if dominated_by_left || dominated_by_equal {
+            return;
+        }
+        let end = at + staircase[at..].partition_point(|s| s[1] >= point[1]);
+        staircase.splice(at..end, [point]);
+    }
+
+    fn staircase_area(staircase: &[[f64; 2]], reference: &[f64]) -> f64 {
+        let mut area = 0.0;
+        let mut ceiling = reference[1];
+        for s in staircase {
+            area += (reference[0] - s[0]) * (ceiling - s[1]);
+            ceiling = s[1];
+        }
+        area
+    }
+
+    /// WFG for four or more objectives. Sorting by the last objective, worst first, makes
+    /// every point after `k` no worse than point `k` in that objective, so the set limited
+    /// by point `k` lies in the hyperplane of point `k`'s last objective: each exclusive
+    /// contribution is a slab of height `reference - p_k` over an (m-1)-objective problem.
+    fn nested_volume_wfg(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
+        let last = reference.len() - 1;
+        points.sort_by(|a, b| b[last].total_cmp(&a[last]));
+        let lower_reference = &reference[..last];
+        let mut total = 0.0;
+        for (k, p) in points.iter().enumerate() {
+            let limited: Vec<Vec<f64>> = points[k + 1..]
+                .iter()
+                .map(|q| {
+                    q[..last]
+                        .iter()
+                        .zip(&p[..last])
+                        .map(|(a, b)| a.max(*b))
+                        .collect()
+                })
+                .collect();
+            let exclusive = box_volume(&p[..last], lower_reference)
+                - nested_volume(nested_non_dominated(limited), lower_reference);
+            total += (reference[last] - p[last]) * exclusive;
+        }
+        total
+    }
+
+    /// The points that no other point weakly dominates, one copy of each duplicate.
+    fn nested_non_dominated(mut points: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
+        // Lexicographic order puts every dominating point before the points it dominates
+        // and duplicates next to each other, so one forward pass against the kept set works.
+        points.sort_by(|a, b| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| x.total_cmp(y))
+                .find(|o| o.is_ne())
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        let mut kept: Vec<Vec<f64>> = Vec::with_capacity(points.len());
+        for p in points {
+            if !kept.iter().any(|k| weakly_dominates(k, &p)) {
+                kept.push(p);
+            }
+        }
+        kept
+    }
+
+    #[test]
+    fn the_flat_buffers_give_the_nested_implementations_bits() {
+        let mut rng = ChaCha8Rng::from_seed([5; 32]);
+        for m in 1..=6 {
+            for trial in 0..40 {
+                let n = 1 + trial * 2;
+                // Coarse sets have ties in every sort; continuous ones are fronts.
+                let points = if trial % 2 == 0 {
+                    random_set(&mut rng, n, m)
+                } else {
+                    (0..n)
+                        .map(|_| (0..m).map(|_| rng.random::<f64>()).collect())
+                        .collect()
+                };
+                let reference = vec![1.05; m];
+                let flat = hypervolume(&points, &reference);
+                let nested = nested_hypervolume(&points, &reference);
+                assert_eq!(
+                    flat.to_bits(),
+                    nested.to_bits(),
+                    "m={m} n={n}: {flat} vs {nested}"
+                );
+            }
+        }
+        // Fronts of the paper runs' size: 80 mutually non-dominated points (on a simplex).
+        for m in 4..=6 {
+            let points: Vec<Vec<f64>> = (0..80)
+                .map(|_| {
+                    let p: Vec<f64> = (0..m).map(|_| rng.random::<f64>()).collect();
+                    let sum: f64 = p.iter().sum();
+                    p.iter().map(|v| v / sum).collect()
+                })
+                .collect();
+            let reference = vec![1.1; m];
+            let flat = hypervolume(&points, &reference);
+            assert!(flat > 0.0);
+            assert_eq!(
+                flat.to_bits(),
+                nested_hypervolume(&points, &reference).to_bits()
+            );
+        }
+    }
+
+    #[test]
+    fn minus_zero_counts_as_zero() {
+        let reference = [1.0; 4];
+        let plus = vec![vec![0.0, 0.5, 0.2, 0.0], vec![0.5, 0.0, 0.0, 0.2]];
+        let minus = vec![vec![-0.0, 0.5, 0.2, 0.0], vec![0.5, -0.0, 0.0, 0.2]];
+        assert_eq!(
+            hypervolume(&minus, &reference).to_bits(),
+            hypervolume(&plus, &reference).to_bits()
+        );
     }
 
     #[test]
