@@ -88,8 +88,9 @@ pub fn derived_reference(points: &[Vec<f64>]) -> Option<Vec<f64>> {
 /// flat, one point after another.
 #[derive(Default)]
 struct Level {
-    /// A permutation of a set's points (the sorts order indices, not points).
-    order: Vec<usize>,
+    /// A permutation of a set's points, each with its sort key (the sorts order keys
+    /// and indices, not points).
+    order: Vec<(f64, usize)>,
     /// The set in the order its sweep visits it.
     sorted: Vec<f64>,
     /// WFG: the set limited by one point, one objective fewer.
@@ -130,10 +131,10 @@ fn volume_2d(set: &[f64], reference: &[f64], level: &mut Level) -> f64 {
     let Level { order, sorted, .. } = level;
     // Distinct non-dominated points differ in the first objective: no ties.
     order.clear();
-    order.extend(0..set.len() / 2);
-    order.sort_unstable_by(|&a, &b| set[2 * a].total_cmp(&set[2 * b]));
+    order.extend((0..set.len() / 2).map(|i| (set[2 * i], i)));
+    order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
     sorted.clear();
-    for &i in order.iter() {
+    for &(_, i) in order.iter() {
         sorted.extend_from_slice(&set[2 * i..2 * i + 2]);
     }
     let mut area = 0.0;
@@ -251,26 +252,26 @@ fn worst_last_first(set: &[f64], m: usize, sorted: &mut Vec<f64>) {
 /// one copy of each duplicate, ordered by the last objective and then lexicographically:
 /// the order in which the three-objective sweep visits them, and from which WFG's order
 /// is one pass ([`worst_last_first`]).
-fn non_dominated(set: &[f64], m: usize, order: &mut Vec<usize>, kept: &mut Vec<f64>) {
+fn non_dominated(set: &[f64], m: usize, order: &mut Vec<(f64, usize)>, kept: &mut Vec<f64>) {
     // A point that weakly dominates another is no greater in the last objective and, on
     // a tie there, lexicographically smaller: it comes first, so one forward pass against
     // the kept set finds every dominated point and every duplicate. Points equal in this
     // order have the same bits, so the order of ties cannot matter.
     let point = |i: usize| &set[i * m..(i + 1) * m];
     order.clear();
-    order.extend(0..set.len() / m);
-    order.sort_unstable_by(|&a, &b| {
-        let (a, b) = (point(a), point(b));
-        a[m - 1].total_cmp(&b[m - 1]).then_with(|| {
-            a.iter()
-                .zip(b)
+    order.extend((0..set.len() / m).map(|i| (set[i * m + m - 1], i)));
+    order.sort_unstable_by(|a, b| {
+        a.0.total_cmp(&b.0).then_with(|| {
+            point(a.1)
+                .iter()
+                .zip(point(b.1))
                 .map(|(x, y)| x.total_cmp(y))
                 .find(|o| o.is_ne())
                 .unwrap_or(std::cmp::Ordering::Equal)
         })
     });
     kept.clear();
-    for &i in order.iter() {
+    for &(_, i) in order.iter() {
         let p = point(i);
         if !kept.chunks_exact(m).any(|k| weakly_dominates(k, p)) {
             kept.extend_from_slice(p);
