@@ -328,7 +328,8 @@ mod tests {
     }
 
     /// The straightforward nested-`Vec` implementation the flat one replaced, kept as
-    /// the oracle of its bits: the same sorts and sums in the same order.
+    /// the oracle of its bits: the same sorts and sums in the same order (its staircase
+    /// functions are the module's, unchanged).
     fn nested_hypervolume(points: &[Vec<f64>], reference: &[f64]) -> f64 {
         let inside: Vec<Vec<f64>> = points
             .iter()
@@ -384,32 +385,6 @@ mod tests {
             }
         }
         total
-    }
-
-    /// Inserts a 2-D point into a staircase (first objective increasing, second strictly
-    /// decreasing), dropping the steps it dominates; a dominated point changes nothing.
-    fn insert_into_staircase(staircase: &mut Vec<[f64; 2]>, point: [f64; 2]) {
-        let at = staircase.partition_point(|s| s[0] < point[0]);
-        // The step just left of `at` (or at `at`, if equal in the first objective) is the
-        // only one that can dominate the new point.
-        let dominated_by_left = at > 0 && staircase[at - 1][1] <= point[1];
-        let dominated_by_equal =
-            at < staircase.len() && staircase[at][0] == point[0] && staircase[at][1] <= point[1];
-        if dominated_by_left || dominated_by_equal {
-            return;
-        }
-        let end = at + staircase[at..].partition_point(|s| s[1] >= point[1]);
-        staircase.splice(at..end, [point]);
-    }
-
-    fn staircase_area(staircase: &[[f64; 2]], reference: &[f64]) -> f64 {
-        let mut area = 0.0;
-        let mut ceiling = reference[1];
-        for s in staircase {
-            area += (reference[0] - s[0]) * (ceiling - s[1]);
-            ceiling = s[1];
-        }
-        area
     }
 
     /// WFG for four or more objectives. Sorting by the last objective, worst first, makes
