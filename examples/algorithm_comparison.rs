@@ -6,10 +6,8 @@
 use mfde::optim::algorithms::AlgorithmConfig;
 use mfde::optim::driver::{Driver, DriverSettings};
 use mfde::optim::indicators::hypervolume;
-use mfde::optim::problems::Benchmark;
+use mfde::optim::problems::{Benchmark, SUITE};
 use mfde::optim::run::{RunConfig, Runner};
-
-const PROBLEMS: [&str; 7] = ["zdt1", "zdt2", "zdt3", "zdt4", "zdt6", "dtlz1", "dtlz2"];
 
 fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
@@ -35,7 +33,7 @@ fn main() -> anyhow::Result<()> {
                 anyhow::anyhow!("{name} is neither an algorithm name nor a JSON configuration: {e}")
             })?,
         };
-        for problem_name in PROBLEMS {
+        for problem_name in SUITE {
             let problem = Benchmark::by_name(problem_name)?;
             let reference = problem.hypervolume_reference();
             let mut hvs: Vec<f64> = seeds

@@ -13,10 +13,8 @@ use std::time::Instant;
 use mfde::optim::algorithms::AlgorithmConfig;
 use mfde::optim::driver::{Driver, DriverSettings};
 use mfde::optim::indicators::{hypervolume, igd};
-use mfde::optim::problems::Benchmark;
+use mfde::optim::problems::{Benchmark, SUITE};
 use mfde::optim::run::{RunConfig, Runner};
-
-const PROBLEMS: [&str; 7] = ["zdt1", "zdt2", "zdt3", "zdt4", "zdt6", "dtlz1", "dtlz2"];
 
 fn main() -> anyhow::Result<()> {
     let mut args = std::env::args().skip(1);
@@ -27,7 +25,7 @@ fn main() -> anyhow::Result<()> {
     let seeds = first.parse::<u64>()?..=last.parse::<u64>()?;
     let names = args.next().unwrap_or_else(|| "mfde-hv".to_owned());
     println!("problem,algorithm,seed,population,generations,hv,igd,wall_s");
-    for problem_name in PROBLEMS {
+    for problem_name in SUITE {
         let problem = Benchmark::by_name(problem_name)?;
         for name in names.split(',') {
             let algorithm = AlgorithmConfig::from_name(name)

@@ -26,15 +26,12 @@ use mfde::optim::algorithms::AlgorithmConfig;
 use mfde::optim::driver::{Driver, DriverSettings};
 use mfde::optim::parallel::indexed_map;
 use mfde::optim::problem::Problem;
-use mfde::optim::problems::Benchmark;
+use mfde::optim::problems::{Benchmark, SUITE};
 use mfde::optim::run::Runner;
 use mfde::optim::statistics::quantile;
 
 /// pymoo 0.6.2 medians over 31 seeds, kept in `data/pymoo_nsga2_baseline.csv`.
 const EMBEDDED_BASELINE: &str = include_str!("../../data/pymoo_nsga2_baseline.csv");
-
-/// The problems of the pymoo baseline, in report order.
-const SUITE_PROBLEMS: [&str; 7] = ["zdt1", "zdt2", "zdt3", "zdt4", "zdt6", "dtlz1", "dtlz2"];
 
 /// Arguments of `mfde bench-suite`.
 #[derive(Debug, Args)]
@@ -91,7 +88,7 @@ struct BaselineRow {
 /// Runs `mfde bench-suite`.
 pub fn run(args: BenchSuiteArgs) -> anyhow::Result<()> {
     let problems = if args.problems.is_empty() {
-        SUITE_PROBLEMS.map(String::from).to_vec()
+        SUITE.map(String::from).to_vec()
     } else {
         args.problems.clone()
     };
@@ -415,7 +412,7 @@ mod tests {
     #[test]
     fn embedded_baseline_covers_the_suite_with_our_reference_points() {
         let rows = parse_baseline(EMBEDDED_BASELINE).unwrap();
-        for problem in SUITE_PROBLEMS {
+        for problem in SUITE {
             for algorithm in ["pymoo-0.6.2-nsga2", "pymoo-0.6.2-gde3"] {
                 assert!(
                     rows.iter()

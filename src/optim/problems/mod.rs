@@ -19,6 +19,10 @@ pub const NAMES: [&str; 12] = [
     "zdt1", "zdt2", "zdt3", "zdt4", "zdt6", "dtlz1", "dtlz2", "dtlz2-5", "bnh", "srn", "tnk", "osy",
 ];
 
+/// The seven unconstrained problems of the pymoo baseline (`data/pymoo_nsga2_baseline.csv`),
+/// in report order: the suite of `mfde bench-suite` and of the benchmark examples.
+pub const SUITE: [&str; 7] = ["zdt1", "zdt2", "zdt3", "zdt4", "zdt6", "dtlz1", "dtlz2"];
+
 /// A name that is not in [`NAMES`].
 #[derive(Debug, thiserror::Error)]
 #[error("unknown problem `{name}`; valid problems are: {}", NAMES.join(", "))]
