@@ -41,12 +41,9 @@ fn main() -> anyhow::Result<()> {
                 .map(|&seed| {
                     let config = RunConfig {
                         algorithm: algorithm.clone(),
-                        population_size: 80,
-                        generations: 240,
                         seed,
-                        hv_reference: None,
-                        derive_hv_reference: false,
-                        threads: 1,
+                        // Population 80, 240 generations, one thread.
+                        ..RunConfig::default()
                     };
                     let mut driver =
                         Driver::new(Runner::new(&problem, config)?, DriverSettings::default());

@@ -38,12 +38,9 @@ struct Outcome {
 fn one_run(problem: &Benchmark, algorithm: &AlgorithmConfig, seed: u64) -> anyhow::Result<Outcome> {
     let config = RunConfig {
         algorithm: algorithm.clone(),
-        population_size: 80,
-        generations: 240,
         seed,
-        hv_reference: None,
-        derive_hv_reference: false,
-        threads: 1,
+        // Population 80, 240 generations, one thread.
+        ..RunConfig::default()
     };
     let (mut inputs, mut fs) = (Vec::new(), Vec::new());
     let mut watch = |view: &RunView<'_>| {

@@ -1,13 +1,16 @@
 //! Time per generation of MFDE-HV's hypervolume-contribution survival on fronts of the
 //! size of the `paper-5obj` preset (80 parents + 80 children, 5 objectives).
 //!
-//! `cargo run --release --example hv_survival_timing -- [repeats]`
+//! `cargo run --release --example hv_survival_timing -- [repeats] [seeds]`
 //!
 //! Two cases: (1) 160 points drawn uniformly on the positive unit sphere in 5-D (all
 //! mutually non-dominated, so 80 removals from one front of 160: the worst case), and
 //! (2) whole MFDE-HV runs on the 5-objective DTLZ2 (`dtlz2-5`, population 80), whose
 //! evaluations cost next to nothing, so the time per generation is the survival's;
-//! MFDE-plus (NSGA-II survival) on the same runs for comparison, with the final HV.
+//! MFDE-plus (NSGA-II survival) on the same runs for comparison, with the final HV
+//! (all digits, so that two builds can be checked for identical runs).
+//! `repeats` sphere draws (default 20), seeds 1..=`seeds` of the runs (default 3; 0
+//! times the sphere case alone).
 
 use std::time::Instant;
 
@@ -23,8 +26,11 @@ use rand::Rng;
 
 fn main() -> anyhow::Result<()> {
     let repeats: usize = std::env::args().nth(1).map_or(Ok(20), |s| s.parse())?;
+    let seeds: u64 = std::env::args().nth(2).map_or(Ok(3), |s| s.parse())?;
     let mut rng = seeded(1);
     let mut times = Vec::new();
+    // The survivors' objectives of every draw, summed: equal sums, same survivors.
+    let mut checksum = 0.0;
     for _ in 0..repeats {
         let population: Vec<Individual> = (0..160)
             .map(|_| {
@@ -37,10 +43,16 @@ fn main() -> anyhow::Result<()> {
         let kept = hv_survival(population, 80, MfdeHvConfig::default().reference_offset);
         times.push(started.elapsed().as_secs_f64());
         assert_eq!(kept.len(), 80);
+        checksum += kept
+            .iter()
+            .filter_map(|i| i.objectives())
+            .flatten()
+            .sum::<f64>();
     }
     times.sort_by(f64::total_cmp);
     println!(
-        "sphere, 160 -> 80 points, 5 objectives: median {:.1} ms, max {:.1} ms over {repeats}",
+        "sphere, 160 -> 80 points, 5 objectives: median {:.1} ms, max {:.1} ms over {repeats} \
+         (survivors' checksum {checksum})",
         1e3 * times[times.len() / 2],
         1e3 * times[times.len() - 1]
     );
@@ -49,7 +61,7 @@ fn main() -> anyhow::Result<()> {
     let reference = problem.hypervolume_reference();
     let generations = 100;
     for name in ["mfde-hv", "mfde-plus"] {
-        for seed in 1..=3 {
+        for seed in 1..=seeds {
             let config = RunConfig {
                 algorithm: AlgorithmConfig::from_name(name).expect("registered"),
                 population_size: 80,
@@ -71,7 +83,7 @@ fn main() -> anyhow::Result<()> {
                 .collect();
             println!(
                 "dtlz2-5, {name}, seed {seed}: {:.1} ms per generation over {generations} \
-                 generations, final HV {:.4}",
+                 generations, final HV {}",
                 1e3 * per_generation,
                 hypervolume(&front, &reference)
             );

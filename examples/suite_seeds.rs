@@ -33,13 +33,11 @@ fn main() -> anyhow::Result<()> {
             for seed in seeds.clone() {
                 let config = RunConfig {
                     algorithm: algorithm.clone(),
-                    population_size: 80,
-                    generations: 240,
                     seed,
-                    hv_reference: None,
-                    derive_hv_reference: false,
-                    threads: 1,
+                    // Population 80, 240 generations, one thread.
+                    ..RunConfig::default()
                 };
+                let (population, generations) = (config.population_size, config.generations);
                 let started = Instant::now();
                 let mut driver =
                     Driver::new(Runner::new(&problem, config)?, DriverSettings::default());
@@ -53,7 +51,9 @@ fn main() -> anyhow::Result<()> {
                     .collect();
                 let hv = hypervolume(&front, &problem.hypervolume_reference());
                 let igd = igd(&front, &problem.pareto_front());
-                println!("{problem_name},{name},{seed},80,240,{hv},{igd},{wall:.4}");
+                println!(
+                    "{problem_name},{name},{seed},{population},{generations},{hv},{igd},{wall:.4}"
+                );
             }
         }
     }

@@ -13,13 +13,24 @@
 //! up to date, instead of every contribution. In exact arithmetic it removes the same
 //! points as recomputing everything after each removal.
 
-use super::hypervolume;
+use super::hypervolume::hypervolume_of_rows;
 
 /// The volume only `points[k]` dominates within the box bounded by `reference`
 /// (minimisation). Zero when `points[k]` does not strictly dominate the reference, when
 /// another point weakly dominates it (a duplicate included), or when it has a
 /// non-finite objective.
 pub fn exclusive_contribution(points: &[Vec<f64>], k: usize, reference: &[f64]) -> f64 {
+    contribution_among(points, 0..points.len(), k, reference)
+}
+
+/// The exclusive contribution of `points[k]` to the points `members` (which include
+/// `k`), as [`exclusive_contribution`] of those points.
+fn contribution_among(
+    points: &[Vec<f64>],
+    members: impl IntoIterator<Item = usize>,
+    k: usize,
+    reference: &[f64],
+) -> f64 {
     let inside = |q: &[f64]| q.iter().zip(reference).all(|(v, r)| v.is_finite() && v < r);
     let p = &points[k];
     if !inside(p) {
@@ -27,14 +38,15 @@ pub fn exclusive_contribution(points: &[Vec<f64>], k: usize, reference: &[f64]) 
     }
     // Points outside the box dominate nothing in it; a NaN must not be limited away
     // (`f64::max` ignores NaN).
-    let limited: Vec<Vec<f64>> = points
-        .iter()
-        .enumerate()
-        .filter(|&(j, q)| j != k && inside(q))
-        .map(|(_, q)| q.iter().zip(p).map(|(a, b)| a.max(*b)).collect())
-        .collect();
+    let mut limited: Vec<f64> = Vec::with_capacity(points.len() * reference.len());
+    for j in members {
+        let q = &points[j];
+        if j != k && inside(q) {
+            limited.extend(q.iter().zip(p).map(|(a, b)| a.max(*b)));
+        }
+    }
     let own: f64 = p.iter().zip(reference).map(|(v, r)| r - v).product();
-    (own - hypervolume(&limited, reference)).max(0.0)
+    (own - hypervolume_of_rows(limited, reference)).max(0.0)
 }
 
 /// The exclusive contribution of every point (see [`exclusive_contribution`]).
@@ -74,8 +86,7 @@ pub fn least_contributor_removals(
             removed.push(k);
             fresh.iter_mut().for_each(|f| *f = false);
         } else {
-            let current: Vec<Vec<f64>> = alive.iter().map(|&i| points[i].clone()).collect();
-            bound[k] = exclusive_contribution(&current, position, reference);
+            bound[k] = contribution_among(points, alive.iter().copied(), k, reference);
             fresh[k] = true;
         }
     }
@@ -85,6 +96,7 @@ pub fn least_contributor_removals(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::optim::indicators::hypervolume;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -237,6 +249,76 @@ mod tests {
                     naive_removals(&points, count, &reference),
                     "m={m} trial={trial}"
                 );
+            }
+        }
+    }
+
+    /// Random sets of the shapes a cut front and its tests produce: coarse values (ties,
+    /// duplicates, dominated points), points on the simplex (mutually non-dominated),
+    /// chains where every point but the first is dominated, and a point outside the
+    /// reference or with a NaN.
+    fn shaped_set(rng: &mut ChaCha8Rng, shape: usize, n: usize, m: usize) -> Vec<Vec<f64>> {
+        let mut points: Vec<Vec<f64>> = match shape {
+            0 => (0..n)
+                .map(|_| {
+                    (0..m)
+                        .map(|_| f64::from(rng.random_range(0..5u8)) / 4.0)
+                        .collect()
+                })
+                .collect(),
+            1 => (0..n)
+                .map(|_| {
+                    let raw: Vec<f64> = (0..m).map(|_| rng.random::<f64>()).collect();
+                    let sum: f64 = raw.iter().sum();
+                    raw.iter().map(|v| v / sum).collect()
+                })
+                .collect(),
+            _ => {
+                let best: Vec<f64> = (0..m).map(|_| 0.2 * rng.random::<f64>()).collect();
+                (0..n)
+                    .map(|i| {
+                        best.iter()
+                            .map(|b| {
+                                b + if i == 0 {
+                                    0.0
+                                } else {
+                                    rng.random::<f64>() * 0.8
+                                }
+                            })
+                            .collect()
+                    })
+                    .collect()
+            }
+        };
+        if n > 3 && shape != 1 {
+            points[n - 1] = points[1].clone();
+            points[2][m - 1] = if shape == 0 { 1.5 } else { f64::NAN };
+        }
+        points
+    }
+
+    #[test]
+    fn removes_the_same_points_as_the_vector_per_point_code() {
+        use crate::optim::indicators::previous;
+        let mut rng = ChaCha8Rng::from_seed([21; 32]);
+        for m in 2..=5 {
+            for shape in 0..3 {
+                for trial in 0..6 {
+                    let n = 5 + 5 * trial;
+                    let points = shaped_set(&mut rng, shape, n, m);
+                    let reference = vec![1.1; m];
+                    let now = exclusive_contributions(&points, &reference);
+                    let before = previous::exclusive_contributions(&points, &reference);
+                    let bits = |c: &[f64]| c.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&now), bits(&before), "m={m} shape={shape} n={n}");
+                    for count in [1, n / 2, n - 1, n] {
+                        assert_eq!(
+                            least_contributor_removals(&points, count, &reference),
+                            previous::least_contributor_removals(&points, count, &reference),
+                            "m={m} shape={shape} n={n} count={count}"
+                        );
+                    }
+                }
             }
         }
     }

@@ -27,12 +27,23 @@ pub fn hypervolume(points: &[Vec<f64>], reference: &[f64]) -> f64 {
             reference.len()
         );
     }
-    let inside: Vec<Vec<f64>> = points
-        .iter()
+    hypervolume_of_rows(points.iter().flatten().copied().collect(), reference)
+}
+
+/// [`hypervolume`] of points stored one after the other, `reference.len()` values each
+/// (a flat buffer: one allocation instead of one per point).
+pub(super) fn hypervolume_of_rows(rows: Vec<f64>, reference: &[f64]) -> f64 {
+    let m = reference.len();
+    if m == 0 {
+        return 0.0;
+    }
+    let inside: Vec<f64> = rows
+        .chunks_exact(m)
         .filter(|p| p.iter().zip(reference).all(|(v, r)| v.is_finite() && v < r))
-        .cloned()
+        .flatten()
+        .copied()
         .collect();
-    volume(non_dominated(inside), reference)
+    volume(&non_dominated(&inside, m), reference)
 }
 
 /// Share of the ideal-to-nadir span by which [`derived_reference`] lies beyond the nadir.
@@ -72,16 +83,28 @@ pub fn derived_reference(points: &[Vec<f64>]) -> Option<Vec<f64>> {
     Some(reference)
 }
 
+// The sets below are flat: point `i` of an `m`-objective set is `rows[i * m..(i + 1) * m]`.
+// Every function does the arithmetic of the one-vector-per-point code it replaced (the
+// same operations in the same order, the points sorted into the same order), so the
+// volumes are bit-identical to it; `tests::bit_identical_to_one_vector_per_point` checks that
+// against a copy of that code.
+
 /// Hypervolume of a set whose points all strictly dominate the reference and are
-/// mutually non-dominated and distinct.
-fn volume(points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
-    match (points.len(), reference.len()) {
-        (0, _) | (_, 0) => 0.0,
+/// mutually non-dominated and distinct, in lexicographic order (as [`non_dominated`]
+/// returns them: the sorts below rely on it to order ties as the stable sorts of the
+/// replaced code did).
+fn volume(rows: &[f64], reference: &[f64]) -> f64 {
+    let m = reference.len();
+    if m == 0 {
+        return 0.0;
+    }
+    match (rows.len() / m, m) {
+        (0, _) => 0.0,
         // One objective always leaves a single non-dominated point.
-        (1, _) => box_volume(&points[0], reference),
-        (_, 2) => volume_2d(points, reference),
-        (_, 3) => volume_3d(points, reference),
-        _ => volume_wfg(points, reference),
+        (1, _) => box_volume(rows, reference),
+        (_, 2) => volume_2d(rows, reference),
+        (_, 3) => volume_3d(rows, reference),
+        _ => volume_wfg(rows, reference),
     }
 }
 
@@ -92,8 +115,10 @@ fn box_volume(point: &[f64], reference: &[f64]) -> f64 {
 
 /// Two objectives: sorted by the first objective, a non-dominated set has the second
 /// objective decreasing, so the dominated region is a staircase of rectangles.
-fn volume_2d(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
-    points.sort_by(|a, b| a[0].total_cmp(&b[0]));
+fn volume_2d(rows: &[f64], reference: &[f64]) -> f64 {
+    let mut points: Vec<[f64; 2]> = rows.chunks_exact(2).map(|p| [p[0], p[1]]).collect();
+    // No two points of a non-dominated set share the first objective.
+    points.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]));
     let mut area = 0.0;
     let mut ceiling = reference[1];
     for p in &points {
@@ -108,8 +133,11 @@ fn volume_2d(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
 /// Three objectives: sweep upwards along the third objective. Between two consecutive
 /// third-objective values the dominated cross-section is the 2-D hypervolume of the points
 /// seen so far, kept as a staircase sorted by the first objective.
-fn volume_3d(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
-    points.sort_by(|a, b| a[2].total_cmp(&b[2]));
+fn volume_3d(rows: &[f64], reference: &[f64]) -> f64 {
+    let mut points: Vec<[f64; 3]> = rows.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
+    // Ties in the third objective in lexicographic order, as a stable sort of the
+    // (lexicographically ordered) set leaves them.
+    points.sort_unstable_by(|a, b| a[2].total_cmp(&b[2]).then_with(|| lexicographic(a, b)));
     let mut staircase: Vec<[f64; 2]> = Vec::with_capacity(points.len());
     let mut total = 0.0;
     for (k, p) in points.iter().enumerate() {
@@ -152,47 +180,102 @@ fn staircase_area(staircase: &[[f64; 2]], reference: &[f64]) -> f64 {
 /// every point after `k` no worse than point `k` in that objective, so the set limited
 /// by point `k` lies in the hyperplane of point `k`'s last objective: each exclusive
 /// contribution is a slab of height `reference - p_k` over an (m-1)-objective problem.
-fn volume_wfg(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
-    let last = reference.len() - 1;
-    points.sort_by(|a, b| b[last].total_cmp(&a[last]));
+fn volume_wfg(rows: &[f64], reference: &[f64]) -> f64 {
+    let m = reference.len();
+    let last = m - 1;
+    let mut order: Vec<&[f64]> = rows.chunks_exact(m).collect();
+    // Ties in the last objective in lexicographic order, as a stable sort of the
+    // (lexicographically ordered) set leaves them.
+    order.sort_unstable_by(|a, b| {
+        b[last]
+            .total_cmp(&a[last])
+            .then_with(|| lexicographic(a, b))
+    });
     let lower_reference = &reference[..last];
+    // Buffers reused for every point's limited set.
+    let mut limited: Vec<f64> = Vec::with_capacity(rows.len());
+    let mut kept: Vec<f64> = Vec::with_capacity(rows.len());
     let mut total = 0.0;
-    for (k, p) in points.iter().enumerate() {
-        let limited: Vec<Vec<f64>> = points[k + 1..]
-            .iter()
-            .map(|q| {
-                q[..last]
-                    .iter()
-                    .zip(&p[..last])
-                    .map(|(a, b)| a.max(*b))
-                    .collect()
-            })
-            .collect();
-        let exclusive = box_volume(&p[..last], lower_reference)
-            - volume(non_dominated(limited), lower_reference);
+    for (k, p) in order.iter().enumerate() {
+        limited.clear();
+        for q in &order[k + 1..] {
+            limited.extend(q[..last].iter().zip(&p[..last]).map(|(a, b)| a.max(*b)));
+        }
+        non_dominated_into(&limited, last, &mut kept);
+        let exclusive = box_volume(&p[..last], lower_reference) - volume(&kept, lower_reference);
         total += (reference[last] - p[last]) * exclusive;
     }
     total
 }
 
-/// The points that no other point weakly dominates, one copy of each duplicate.
-fn non_dominated(mut points: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
-    // Lexicographic order puts every dominating point before the points it dominates
-    // and duplicates next to each other, so one forward pass against the kept set works.
-    points.sort_by(|a, b| {
-        a.iter()
-            .zip(b)
-            .map(|(x, y)| x.total_cmp(y))
-            .find(|o| o.is_ne())
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
-    let mut kept: Vec<Vec<f64>> = Vec::with_capacity(points.len());
-    for p in points {
-        if !kept.iter().any(|k| weakly_dominates(k, &p)) {
-            kept.push(p);
+/// The points of an `m`-objective set that no other point weakly dominates, one copy
+/// of each duplicate, in lexicographic order.
+fn non_dominated(rows: &[f64], m: usize) -> Vec<f64> {
+    let mut kept = Vec::with_capacity(rows.len());
+    non_dominated_into(rows, m, &mut kept);
+    kept
+}
+
+/// [`non_dominated`] into `kept` (cleared first).
+fn non_dominated_into(rows: &[f64], m: usize, kept: &mut Vec<f64>) {
+    kept.clear();
+    // Fixed sizes for the usual objective counts, so that the comparisons are unrolled.
+    match m {
+        2 => non_dominated_of::<2>(rows, kept),
+        3 => non_dominated_of::<3>(rows, kept),
+        4 => non_dominated_of::<4>(rows, kept),
+        5 => non_dominated_of::<5>(rows, kept),
+        _ => {
+            let mut points: Vec<&[f64]> = rows.chunks_exact(m).collect();
+            // Rows equal in this order have the same bits, so an unstable sort leaves
+            // the same sequence as a stable one.
+            points.sort_unstable_by(|a, b| lexicographic(a, b));
+            for p in points {
+                if !kept.chunks_exact(m).any(|k| weakly_dominates(k, p)) {
+                    kept.extend_from_slice(p);
+                }
+            }
         }
     }
-    kept
+}
+
+/// [`non_dominated_into`] of `M`-objective points. Lexicographic order puts every
+/// dominating point before the points it dominates and duplicates next to each other,
+/// so one forward pass against the kept set works.
+fn non_dominated_of<const M: usize>(rows: &[f64], kept: &mut Vec<f64>) {
+    let (chunks, _) = rows.as_chunks::<M>();
+    let mut points: Vec<&[f64; M]> = chunks.iter().collect();
+    // Rows equal in this order have the same bits, so an unstable sort leaves the same
+    // sequence as a stable one.
+    points.sort_unstable_by(|a, b| lexicographic_of(a, b));
+    for p in points {
+        let (so_far, _) = kept.as_chunks::<M>();
+        if !so_far.iter().any(|k| (0..M).all(|j| k[j] <= p[j])) {
+            kept.extend_from_slice(p);
+        }
+    }
+}
+
+/// [`lexicographic`] of two `M`-objective points.
+fn lexicographic_of<const M: usize>(a: &[f64; M], b: &[f64; M]) -> std::cmp::Ordering {
+    for j in 0..M {
+        let o = a[j].total_cmp(&b[j]);
+        if o.is_ne() {
+            return o;
+        }
+    }
+    std::cmp::Ordering::Equal
+}
+
+/// Lexicographic order of two points by `f64::total_cmp`.
+fn lexicographic(a: &[f64], b: &[f64]) -> std::cmp::Ordering {
+    for (x, y) in a.iter().zip(b) {
+        let o = x.total_cmp(y);
+        if o.is_ne() {
+            return o;
+        }
+    }
+    std::cmp::Ordering::Equal
 }
 
 fn weakly_dominates(a: &[f64], b: &[f64]) -> bool {
@@ -344,5 +427,37 @@ mod tests {
         assert!(
             (brute_force(&points, &reference) - hypervolume(&points, &reference)).abs() < 1e-12
         );
+    }
+
+    #[test]
+    fn bit_identical_to_one_vector_per_point() {
+        // The flat sets must give the bits of the code they replaced, on coarse sets
+        // (ties, duplicates, dominated points), continuous ones and points outside the
+        // reference, for one to six objectives.
+        let mut rng = ChaCha8Rng::from_seed([13; 32]);
+        for m in 1..=6 {
+            for trial in 0..40 {
+                let n = 1 + trial % 25;
+                let mut points = if trial % 2 == 0 {
+                    random_set(&mut rng, n, m)
+                } else {
+                    (0..n)
+                        .map(|_| (0..m).map(|_| rng.random::<f64>()).collect())
+                        .collect()
+                };
+                if trial % 5 == 0 {
+                    points[0][0] = f64::NAN;
+                }
+                let reference = vec![0.95; m];
+                let now = hypervolume(&points, &reference);
+                let before = super::super::previous::hypervolume(&points, &reference);
+                assert_eq!(
+                    now.to_bits(),
+                    before.to_bits(),
+                    "m={m} n={n}: {now} vs {before}"
+                );
+            }
+        }
+        assert_eq!(hypervolume(&[vec![], vec![]], &[]), 0.0);
     }
 }

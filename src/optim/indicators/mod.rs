@@ -5,6 +5,8 @@
 mod contribution;
 mod distance;
 mod hypervolume;
+#[cfg(test)]
+mod previous;
 
 pub use contribution::{
     exclusive_contribution, exclusive_contributions, least_contributor_removals,
