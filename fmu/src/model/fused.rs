@@ -484,7 +484,7 @@ fn smaller(a: f64, b: f64) -> f64 {
 mod avx512 {
     use super::{
         FusedStep, Half, LANES, Lanes, OUTPUTS, Outputs, RoadInput, SimState, WEIGHTED,
-        lanes_in_use, last_vehicle_lane,
+        last_vehicle_lane,
     };
     use std::arch::x86_64::{
         __m256d, __m512d, _CMP_LT_OQ, _mm256_add_pd, _mm256_and_pd, _mm256_castsi256_pd,
@@ -620,7 +620,8 @@ mod avx512 {
                 b0,
                 _mm512_fmadd_pd(r, a0, _mm512_fmadd_pd(j[2], u0, _mm512_mul_pd(j[3], u1))),
             );
-            if W && lanes_in_use(W) > 8 {
+            if W {
+                // The vehicle's last block, in lane 8.
                 let (u0, u1) = (_mm256_set1_pd(pair[0][0]), _mm256_set1_pd(pair[0][1]));
                 let (a0, b0) = (a4, b4);
                 a4 = _mm256_fmadd_pd(
@@ -644,21 +645,22 @@ mod avx512 {
             } else {
                 (za[last], zb[last])
             };
-            let x = |v: f64| _mm512_set1_pd(v);
-            let group = |k: usize, [w, x_, y, z]: [__m512d; 4]| {
+            // Columns `k..k + 4` times four coordinates, in `dot4`'s order.
+            let group = |k: usize, [x0, x1, x2, x3]: [f64; 4]| {
+                let [x0, x1, x2, x3] = [x0, x1, x2, x3].map(|x| _mm512_set1_pd(x));
                 _mm512_fmadd_pd(
                     c[k],
-                    w,
+                    x0,
                     _mm512_fmadd_pd(
                         c[k + 1],
-                        x_,
-                        _mm512_fmadd_pd(c[k + 2], y, _mm512_mul_pd(c[k + 3], z)),
+                        x1,
+                        _mm512_fmadd_pd(c[k + 2], x2, _mm512_mul_pd(c[k + 3], x3)),
                     ),
                 )
             };
-            let g0 = group(0, [x(za[0]), x(zb[0]), x(za[1]), x(zb[1])]);
-            let g1 = group(4, [x(za[2]), x(zb[2]), x(za[3]), x(zb[3])]);
-            let g2 = group(8, [x(la), x(lb), x(pair[1][0]), x(pair[1][1])]);
+            let g0 = group(0, [za[0], zb[0], za[1], zb[1]]);
+            let g1 = group(4, [za[2], zb[2], za[3], zb[3]]);
+            let g2 = group(8, [la, lb, pair[1][0], pair[1][1]]);
             let out = _mm512_add_pd(_mm512_add_pd(g0, g1), g2);
             // `larger(peak, |out|)` is `|out| > peak ? |out| : peak`, which is `max(|out|, peak)`.
             peak = _mm512_max_pd(_mm512_abs_pd(out), peak);
