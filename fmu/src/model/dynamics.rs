@@ -182,9 +182,11 @@ impl Discretisation {
 }
 
 /// `c . x` over four terms as every grid loop computes it, `c0 x0 + (c1 x1 + (c2 x2 +
-/// c3 x3))`: one product and three fused multiply-adds, each rounded once. The fused
-/// loop of [`super::fused`] and the per-form loops of [`super::simulator`] compute their
-/// read-outs from this one definition, so they round alike and agree bit for bit;
+/// c3 x3))`: one product and three fused multiply-adds, each rounded once. A block
+/// coordinate's update (`p a + (q b + (j0 u0 + j1 u1))`) and each group of a read-out
+/// are this sum; the fused loop of [`super::fused`] and the per-form loops of
+/// [`super::simulator`] compute both from this one definition, so they round alike and
+/// agree bit for bit;
 /// `f64::mul_add` is the exactly rounded IEEE operation on every machine (in software
 /// where the CPU has no FMA), so results do not depend on the machine.
 #[inline(always)]

@@ -18,7 +18,7 @@
 //! other output keeps its bits (tested).
 
 use super::aggregates::SIGNALS;
-use super::dynamics::{INPUTS, RoadInput, STATES};
+use super::dynamics::{INPUTS, RoadInput, STATES, dot4};
 use super::modal::{ModalParts, ModalStep};
 use super::state::SimState;
 use super::weighting::{DecoupledFilter, FILTER_STATES};
@@ -167,8 +167,8 @@ impl FusedStep {
         let (p, q, r, s) = (&self.p, &self.q, &self.r, &self.s);
         for i in 0..lanes_in_use(W) {
             let (ai, bi) = (a[i], b[i]);
-            a[i] = p[i].mul_add(ai, q[i].mul_add(bi, ja0[i].mul_add(u[0], ja1[i] * u[1])));
-            b[i] = s[i].mul_add(bi, r[i].mul_add(ai, jb0[i].mul_add(u[0], jb1[i] * u[1])));
+            a[i] = dot4([p[i], q[i], ja0[i], ja1[i]], [ai, bi, u[0], u[1]]);
+            b[i] = dot4([s[i], r[i], jb0[i], jb1[i]], [bi, ai, u[0], u[1]]);
         }
     }
 
@@ -178,7 +178,6 @@ impl FusedStep {
     /// own part of `a_w` (0 unless `W`).
     ///
     /// [`read_out`]: super::dynamics::read_out
-    /// [`dot4`]: super::dynamics::dot4
     #[inline(always)]
     fn read<const W: bool>(&self, a: &Half, b: &Half, u: RoadInput) -> (Outputs, f64) {
         let c = &self.outputs;
@@ -433,13 +432,11 @@ impl Lanes {
 /// `c_0 x + (c_1 y + (c_2 z + c_3 w))` of four columns, element-wise: [`dot4`] of
 /// every output. A plain loop, not `array::from_fn`, which is not always inlined and
 /// would leave its fused multiply-adds compiled without FMA.
-///
-/// [`dot4`]: super::dynamics::dot4
 #[inline(always)]
 fn group(c: &[Outputs], [x, y, z, w]: [f64; 4]) -> Outputs {
     let mut out = [0.0; OUTPUTS];
     for (i, out) in out.iter_mut().enumerate() {
-        *out = c[0][i].mul_add(x, c[1][i].mul_add(y, c[2][i].mul_add(z, c[3][i] * w)));
+        *out = dot4([c[0][i], c[1][i], c[2][i], c[3][i]], [x, y, z, w]);
     }
     out
 }

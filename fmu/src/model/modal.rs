@@ -21,7 +21,7 @@ use super::aggregates::SIGNALS;
 #[cfg(doc)]
 use super::dynamics::Discretisation;
 use super::dynamics::{
-    DOF, InputMatrix, OutputMap, RoadInput, STATES, State, SystemMatrix, read_out,
+    DOF, InputMatrix, OutputMap, RoadInput, STATES, State, SystemMatrix, dot4, read_out,
 };
 use super::eigenvalues::eigenvalues;
 
@@ -355,11 +355,11 @@ impl ModalStep {
             let m = r / 2;
             let [p, q, s, t] = self.blocks[m];
             let (a, b) = (eta[2 * m], eta[2 * m + 1]);
-            let input = self.input[0][r].mul_add(u[0], self.input[1][r] * u[1]);
+            let input = [self.input[0][r], self.input[1][r]];
             if r % 2 == 0 {
-                p.mul_add(a, q.mul_add(b, input))
+                dot4([p, q, input[0], input[1]], [a, b, u[0], u[1]])
             } else {
-                t.mul_add(b, s.mul_add(a, input))
+                dot4([t, s, input[0], input[1]], [b, a, u[0], u[1]])
             }
         })
     }

@@ -29,7 +29,7 @@
 
 use nalgebra::{Complex, SMatrix, SVector};
 
-use super::dynamics::{INPUTS, InputMatrix, RoadInput, STATES, State, SystemMatrix};
+use super::dynamics::{INPUTS, InputMatrix, RoadInput, STATES, State, SystemMatrix, dot4};
 
 /// Number of filter states (four second-order sections).
 pub(crate) const FILTER_STATES: usize = 8;
@@ -564,8 +564,10 @@ impl DecoupledFilter {
         let (diagonal, across) = (&self.diagonal, &self.across);
         let swapped: FilterState = std::array::from_fn(|i| psi[i ^ 1]);
         std::array::from_fn(|i| {
-            let input = j0[i].mul_add(u[0], j1[i] * u[1]);
-            diagonal[i].mul_add(psi[i], across[i].mul_add(swapped[i], input))
+            dot4(
+                [diagonal[i], across[i], j0[i], j1[i]],
+                [psi[i], swapped[i], u[0], u[1]],
+            )
         })
     }
 
