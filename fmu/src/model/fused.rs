@@ -20,6 +20,7 @@
 use super::aggregates::SIGNALS;
 use super::dynamics::{INPUTS, RoadInput, STATES, dot4};
 use super::modal::{ModalParts, ModalStep};
+use super::simd::{InstructionSet, Kind};
 use super::state::SimState;
 use super::weighting::{DecoupledFilter, FILTER_STATES};
 
@@ -211,94 +212,59 @@ impl FusedStep {
     /// either way, and Rust never contracts `a * b + c` on its own), so they give the
     /// same numbers bit for bit on every machine (tested).
     pub fn run(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
-        #[cfg(target_arch = "x86_64")]
-        if super::simd::has_avx512() {
-            // SAFETY: as below, for the AVX-512 features checked just now.
-            #[allow(unsafe_code)]
-            unsafe {
-                if self.weighting.is_some() {
-                    avx512::run::<true>(self, run, inputs, loads)
-                } else {
-                    avx512::run::<false>(self, run, inputs, loads)
-                }
-            };
-            return;
-        }
-        #[cfg(target_arch = "x86_64")]
-        if super::simd::has_avx2_fma() {
-            // SAFETY: calling a `target_feature` function is sound when the CPU has the
-            // features, checked just above; `run_avx2` is otherwise the safe
-            // `run_portable`, compiled for AVX2 and FMA.
-            #[allow(unsafe_code)]
-            unsafe {
-                if self.weighting.is_some() {
-                    self.run_avx2::<true>(run, inputs, loads)
-                } else {
-                    self.run_avx2::<false>(run, inputs, loads)
-                }
-            };
-            return;
-        }
-        self.run_portable(run, inputs, loads);
+        self.run_on(InstructionSet::widest(), run, inputs, loads);
     }
 
+    /// [`FusedStep::run`] compiled for `set`.
+    pub(crate) fn run_on(
+        &self,
+        set: InstructionSet,
+        run: &mut SimState,
+        inputs: &[RoadInput],
+        loads: [f64; 2],
+    ) {
+        let on = self.weighting.is_some();
+        match set.kind() {
+            // SAFETY: calling a `target_feature` function is sound when the CPU has its
+            // features, which holding an `InstructionSet` of that kind guarantees;
+            // both copies are otherwise safe code.
+            #[cfg(target_arch = "x86_64")]
+            Kind::Avx512 => {
+                #[allow(unsafe_code)]
+                unsafe {
+                    if on {
+                        avx512::run::<true>(self, run, inputs, loads)
+                    } else {
+                        avx512::run::<false>(self, run, inputs, loads)
+                    }
+                }
+            }
+            #[cfg(target_arch = "x86_64")]
+            Kind::Avx2Fma => {
+                #[allow(unsafe_code)]
+                unsafe {
+                    if on {
+                        self.run_avx2::<true>(run, inputs, loads)
+                    } else {
+                        self.run_avx2::<false>(run, inputs, loads)
+                    }
+                }
+            }
+            Kind::Baseline => {
+                if on {
+                    self.run_lanes::<true>(run, inputs, loads)
+                } else {
+                    self.run_lanes::<false>(run, inputs, loads)
+                }
+            }
+        }
+    }
+
+    /// `run_lanes` compiled for AVX2 and FMA.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     fn run_avx2<const W: bool>(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
         self.run_lanes::<W>(run, inputs, loads);
-    }
-
-    /// [`FusedStep::run`] for the instruction set the crate is compiled for.
-    pub(crate) fn run_portable(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
-        if self.weighting.is_some() {
-            self.run_lanes::<true>(run, inputs, loads)
-        } else {
-            self.run_lanes::<false>(run, inputs, loads)
-        }
-    }
-
-    /// The loop compiled for each instruction set the CPU has, each from a copy of
-    /// `run`: `(name, state after the loop)`, the baseline first (tests compare them).
-    #[cfg(test)]
-    pub(crate) fn run_every_instruction_set(
-        &self,
-        run: &SimState,
-        inputs: &[RoadInput],
-        loads: [f64; 2],
-    ) -> Vec<(&'static str, SimState)> {
-        let mut results = vec![("baseline", run.clone())];
-        self.run_portable(&mut results[0].1, inputs, loads);
-        #[cfg(target_arch = "x86_64")]
-        {
-            let on = self.weighting.is_some();
-            if super::simd::has_avx2_fma() {
-                let mut state = run.clone();
-                // SAFETY: the CPU has AVX2 and FMA, checked just above.
-                #[allow(unsafe_code)]
-                unsafe {
-                    if on {
-                        self.run_avx2::<true>(&mut state, inputs, loads)
-                    } else {
-                        self.run_avx2::<false>(&mut state, inputs, loads)
-                    }
-                };
-                results.push(("avx2+fma", state));
-            }
-            if super::simd::has_avx512() {
-                let mut state = run.clone();
-                // SAFETY: the CPU has the AVX-512 features, checked just above.
-                #[allow(unsafe_code)]
-                unsafe {
-                    if on {
-                        avx512::run::<true>(self, &mut state, inputs, loads)
-                    } else {
-                        avx512::run::<false>(self, &mut state, inputs, loads)
-                    }
-                };
-                results.push(("avx512", state));
-            }
-        }
-        results
     }
 
     /// The loop with (`W`) or without the filter.
@@ -542,7 +508,7 @@ mod avx512 {
     ///
     /// # Safety
     /// The CPU must have AVX-512 F, DQ and VL, AVX2 and FMA
-    /// ([`super::super::simd::has_avx512`]).
+    /// (an [`InstructionSet`](super::super::simd::InstructionSet) of that kind).
     #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
     #[allow(unsafe_code)]
     pub(super) unsafe fn run<const W: bool>(

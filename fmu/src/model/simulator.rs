@@ -33,6 +33,7 @@ use super::fused::FusedStep;
 use super::measures::{Measures, static_wheel_loads};
 use super::modal::ModalStep;
 use super::road::{MAX_GRID_REQUEST, RoadCache, front_wheel_position, speed};
+use super::simd::{InstructionSet, Kind};
 use super::weighting::{
     DecoupledFilter, FILTER_STATES, FilterState, FilterStep, weighted_acceleration,
     weighting_output_row,
@@ -403,18 +404,20 @@ impl Dynamics {
         if let Some(fused) = &self.fused {
             return fused.run(run, inputs, self.static_loads);
         }
-        #[cfg(target_arch = "x86_64")]
-        if super::simd::has_avx2_fma() {
-            // SAFETY: calling a `target_feature` function is sound when the CPU has the
-            // features, checked just above; `advance_unfused_avx2` is otherwise the safe
-            // `advance_unfused`, compiled for AVX2 and FMA.
-            #[allow(unsafe_code)]
-            unsafe {
-                self.advance_unfused_avx2(run, inputs)
-            };
-            return;
+        match InstructionSet::widest().kind() {
+            Kind::Baseline => self.advance_unfused(run, inputs),
+            // SAFETY: calling a `target_feature` function is sound when the CPU has its
+            // features: every wider set includes AVX2 and FMA, and holding an
+            // `InstructionSet` guarantees the CPU has it; `advance_unfused_avx2` is
+            // otherwise the safe `advance_unfused`.
+            #[cfg(target_arch = "x86_64")]
+            Kind::Avx2Fma | Kind::Avx512 => {
+                #[allow(unsafe_code)]
+                unsafe {
+                    self.advance_unfused_avx2(run, inputs)
+                }
+            }
         }
-        self.advance_unfused(run, inputs);
     }
 
     /// [`Dynamics::advance_unfused`] compiled for AVX2 and FMA, so that its fused
@@ -1703,10 +1706,17 @@ mod tests {
         // The baseline loop (software fused multiply-adds), AVX2 + FMA and AVX-512, as
         // far as the CPU has them, with the filter on and off, on 4500 grid steps of
         // the default road; and `run` (the widest the CPU has) as the simulator uses it.
+        // What the CPU reports, checked here directly rather than through `simd`.
         #[cfg(target_arch = "x86_64")]
         let expected_sets = {
-            use crate::model::simd::{has_avx2_fma, has_avx512};
-            1 + usize::from(has_avx2_fma()) + usize::from(has_avx512())
+            use std::arch::is_x86_feature_detected as has;
+            let avx2_fma = has!("avx2") && has!("fma");
+            let avx512 = std::env::var_os("MFDE_FMU_NO_AVX512").is_none()
+                && has!("avx512f")
+                && has!("avx512dq")
+                && has!("avx512vl")
+                && avx2_fma;
+            1 + usize::from(avx2_fma) + usize::from(avx512)
         };
         #[cfg(not(target_arch = "x86_64"))]
         let expected_sets = 1;
@@ -1723,12 +1733,19 @@ mod tests {
                 .to_vec();
             let fused = sim.dynamics.fused.as_ref().expect("the fused loop");
             let loads = sim.dynamics.static_loads;
-            let results = fused.run_every_instruction_set(&sim.run, &inputs, loads);
+            let results: Vec<(String, SimState)> = InstructionSet::available()
+                .into_iter()
+                .map(|set| {
+                    let mut state = sim.run.clone();
+                    fused.run_on(set, &mut state, &inputs, loads);
+                    (format!("{:?}", set.kind()), state)
+                })
+                .collect();
             assert_eq!(results.len(), expected_sets, "every instruction set ran");
             let mut dispatched = sim.run.clone();
             fused.run(&mut dispatched, &inputs, loads);
             let baseline = results[0].1.to_bytes();
-            for (name, state) in results.iter().chain([&("run", dispatched)]) {
+            for (name, state) in results.iter().chain([&("run".to_owned(), dispatched)]) {
                 assert_eq!(
                     state.to_bytes(),
                     baseline,
