@@ -1,10 +1,11 @@
-//! The eigenvalues of the 10x10 system matrix, for the modal form's setup: balancing,
+//! The eigenvalues of the 10x10 system matrix, the modal form's fall-back estimates
+//! where the undamped modes' fail ([`super::modes`]): balancing,
 //! a reduction to upper Hessenberg form by stabilised elementary transformations, then
 //! Francis double-shift QR on the Hessenberg matrix (the classic `balanc`, `elmhes` and
 //! `hqr` of EISPACK and *Numerical Recipes*, §11.5-11.6), in fixed-size arrays.
 //!
 //! Only the eigenvalues are computed, no Schur vectors: the modal form refines each one
-//! and finds its eigenvector by inverse iteration ([`super::modal`]), so it needs
+//! and finds its eigenvector by inverse iteration ([`super::modes`]), so it needs
 //! estimates, not a basis. That is about a third of the work of a full real Schur
 //! decomposition with its orthogonal factor, which nalgebra's `Schur` computes.
 

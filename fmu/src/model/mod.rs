@@ -181,6 +181,7 @@ mod eigenvalues;
 mod fused;
 mod measures;
 mod modal;
+mod modes;
 mod params;
 mod road;
 mod simd;

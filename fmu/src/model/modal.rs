@@ -10,10 +10,9 @@
 //! signals are read from `eta` and `u` directly. Where `W` is ill-conditioned (nearly
 //! repeated eigenvalues) the dense form is used instead.
 //!
-//! The setup needs no matrix exponential: the eigenvalues come from
-//! [`super::eigenvalues`], each eigenvector from the 5x5 quadratic eigenproblem
-//! ([`eigenpair`]), and the blocks of `R`, `W^-1 G0` and `W^-1 G1` are functions of each
-//! block's eigenvalue applied to `W^-1 B` ([`hold`]).
+//! The setup needs no matrix exponential: the modes come from [`super::modes`], and the
+//! blocks of `R`, `W^-1 G0` and `W^-1 G1` are functions of each block's eigenvalue
+//! applied to `W^-1 B` ([`hold`]).
 
 use nalgebra::{Complex, SMatrix, SVector};
 
@@ -23,17 +22,8 @@ use super::dynamics::Discretisation;
 use super::dynamics::{
     DOF, InputMatrix, OutputMap, RoadInput, STATES, State, SystemMatrix, dot4, read_out,
 };
-use super::eigenvalues::eigenvalues;
+use super::modes::{BLOCKS, Decomposition, EigenBlock, decompose};
 
-/// Number of 2x2 blocks of `R`.
-const BLOCKS: usize = STATES / 2;
-/// Largest accepted condition number (Frobenius) of the mode matrix `W`: beyond it the
-/// change of basis could cost more than a few digits.
-const MAX_CONDITION: f64 = 1e8;
-
-type ComplexVector = SVector<Complex<f64>, STATES>;
-type DofMatrix = SMatrix<Complex<f64>, DOF, DOF>;
-type DofVector = SVector<Complex<f64>, DOF>;
 type Signals = [f64; SIGNALS];
 
 /// The modal recurrence and the maps to and from the physical state.
@@ -61,134 +51,6 @@ pub(crate) struct ModalParts<'a> {
     /// Columns of the signals in `eta` and in `u`.
     pub signal_of_mode: &'a [Signals; STATES],
     pub signal_of_input: &'a [Signals; 2],
-}
-
-/// One 2x2 block of the real modal form.
-#[derive(Clone, Copy, Debug)]
-enum EigenBlock {
-    /// A complex pair `sigma +- i omega`, basis (real part, imaginary part).
-    Oscillatory(Complex<f64>),
-    /// Two real eigenvalues, basis their two eigenvectors.
-    Decaying(f64, f64),
-}
-
-/// The eigenvalues of `A` grouped in 2x2 blocks: complex pairs (the one with positive
-/// imaginary part) and real eigenvalues two by two, in increasing order.
-fn eigen_blocks(a: &SystemMatrix) -> Option<[EigenBlock; BLOCKS]> {
-    // Estimates: the inverse iteration and the Rayleigh functional of `eigenpair`
-    // refine them to full accuracy.
-    let eigenvalues = eigenvalues(a)?;
-    let mut blocks = [EigenBlock::Decaying(0.0, 0.0); BLOCKS];
-    let mut count = 0;
-    for &lambda in eigenvalues.iter().filter(|l| l.im > 0.0) {
-        *blocks.get_mut(count)? = EigenBlock::Oscillatory(lambda);
-        count += 1;
-    }
-    let mut real = [0.0; STATES];
-    let mut reals = 0;
-    for lambda in eigenvalues.iter().filter(|l| l.im == 0.0) {
-        real[reals] = lambda.re;
-        reals += 1;
-    }
-    let real = &mut real[..reals];
-    real.sort_by(f64::total_cmp);
-    for pair in real.chunks_exact(2) {
-        *blocks.get_mut(count)? = EigenBlock::Decaying(pair[0], pair[1]);
-        count += 1;
-    }
-    // An odd count of real eigenvalues leaves one out of the chunks, hence too few blocks.
-    (count == BLOCKS).then_some(blocks)
-}
-
-/// The eigenvector of `A` for the eigenvalue near `estimate`, and the eigenvalue to
-/// full accuracy. `A = [[0, I], [A21, A22]]` with `A21 = -M^-1 K`, `A22 = -M^-1 C`, so
-/// `x = [q; lambda q]` with `q` in the null space of the 5x5
-/// `N(lambda) = lambda^2 I - lambda A22 - A21 = M^-1 P(lambda)`,
-/// `P(lambda) = lambda^2 M + lambda C + K`: an eighth of the work of the 10x10 problem.
-///
-/// Inverse iteration with `N(mu)` converges to the eigenvector of `N(mu)` for its
-/// smallest eigenvalue, which is the null vector of `N(lambda)` only up to
-/// `O(|mu - lambda|)`. So it runs twice: at the estimate (slightly off it, so the
-/// factorisation is not singular), then at the eigenvalue of that vector, which is
-/// exact to rounding: `P` is symmetric, so `M q` is `N`'s left null vector and the
-/// root of `(M q)^T N(mu) q = 0` ([`functional_root`]) is stationary in `q`, its error
-/// the square of the vector's. The residual is checked on `A` itself.
-fn eigenpair(
-    a: &SystemMatrix,
-    masses: &[f64; DOF],
-    estimate: Complex<f64>,
-) -> Option<(ComplexVector, Complex<f64>)> {
-    let mut lambda = estimate;
-    let mut q = DofVector::from_element(Complex::new(1.0, 0.0));
-    for offset in [1e-9, 1e-14] {
-        let shift = lambda * (1.0 + offset);
-        let pencil = DofMatrix::from_fn(|i, j| {
-            let identity = if i == j { shift * shift } else { Complex::ZERO };
-            identity - shift * a[(DOF + i, DOF + j)] - a[(DOF + i, j)]
-        });
-        let lu = pencil.lu();
-        for _ in 0..2 {
-            q = lu.solve(&q)?;
-            let norm = q.norm();
-            if !(norm.is_finite() && norm > 0.0) {
-                return None;
-            }
-            q.unscale_mut(norm);
-        }
-        lambda = functional_root(a, masses, &q, shift);
-    }
-    let mut v = ComplexVector::from_fn(|i, _| if i < DOF { q[i] } else { lambda * q[i - DOF] });
-    let norm = v.norm();
-    if !(norm.is_finite() && norm > 0.0) {
-        return None;
-    }
-    v.unscale_mut(norm);
-    let av = ComplexVector::from_fn(|i, _| {
-        (0..STATES)
-            .map(|j| v[j] * a[(i, j)])
-            .fold(Complex::ZERO, |sum, term| sum + term)
-    });
-    let residual = (av - v * lambda).norm();
-    (residual <= 1e-12 * a.norm()).then_some((v, lambda))
-}
-
-/// The root nearest `near` of `mu^2 y^T q - mu y^T A22 q - y^T A21 q = 0`, `y = M q`
-/// (`y^T N(mu) q = q^T P(mu) q`): the larger root from the formula and the smaller as
-/// the product over it, so that neither cancels.
-fn functional_root(
-    a: &SystemMatrix,
-    masses: &[f64; DOF],
-    q: &DofVector,
-    near: Complex<f64>,
-) -> Complex<f64> {
-    // y^T A21 q, y^T A22 q and y^T q with y = M q.
-    let zero = Complex::<f64>::ZERO;
-    let (mut stiffness, mut damping, mut mass) = (zero, zero, zero);
-    for i in 0..DOF {
-        let (mut a21q, mut a22q) = (zero, zero);
-        for j in 0..DOF {
-            a21q += q[j] * a[(DOF + i, j)];
-            a22q += q[j] * a[(DOF + i, DOF + j)];
-        }
-        let y = q[i] * masses[i];
-        stiffness += y * a21q;
-        damping += y * a22q;
-        mass += y * q[i];
-    }
-    let (linear, constant): (Complex<f64>, Complex<f64>) = (-damping / mass, -stiffness / mass);
-    let root = (linear * linear - constant * 4.0).sqrt();
-    let (plus, minus) = (-linear + root, -linear - root);
-    let larger = if plus.norm() >= minus.norm() {
-        plus
-    } else {
-        minus
-    } * 0.5;
-    let smaller = constant / larger;
-    if (larger - near).norm() <= (smaller - near).norm() {
-        larger
-    } else {
-        smaller
-    }
 }
 
 /// The two input weights of the exact first-order hold over a step `h` for one
@@ -274,10 +136,6 @@ fn apply(block: [f64; 4], (a, b): (f64, f64)) -> (f64, f64) {
     (p * a + q * b, r * a + s * b)
 }
 
-fn frobenius_condition(w: &SystemMatrix, inverse: &SystemMatrix) -> f64 {
-    w.norm() * inverse.norm()
-}
-
 impl ModalStep {
     /// The modal form of the exact first-order-hold discretisation of
     /// `x' = A x + B u` over `h`, or `None` when a mode is defective or `W` is
@@ -286,39 +144,19 @@ impl ModalStep {
     /// is a function of the block's eigenvalue ([`hold`]), so no matrix exponential is
     /// needed (it agrees with [`Discretisation`]'s to rounding, see the tests).
     /// `masses` is the diagonal of `M` in `A = [[0, I], [-M^-1 K, -M^-1 C]]`, with `K`
-    /// and `C` symmetric (see [`eigenpair`]).
+    /// and `C` symmetric (see [`super::modes`]).
     pub fn new(
         (a, b, masses): (&SystemMatrix, &InputMatrix, &[f64; DOF]),
         outputs: &OutputMap,
         h: f64,
     ) -> Option<Self> {
-        let mut modes = SystemMatrix::zeros();
+        let Decomposition {
+            blocks,
+            modes,
+            inverse_modes,
+        } = decompose(a, masses)?;
         // Per block: R, the weight of u[k] and the weight of u[k+1], as 2x2 blocks.
-        let mut holds = [[[0.0; 4]; 3]; BLOCKS];
-        for (m, block) in eigen_blocks(a)?.into_iter().enumerate() {
-            let (first, second, refined) = match block {
-                EigenBlock::Oscillatory(estimate) => {
-                    let (v, lambda) = eigenpair(a, masses, estimate)?;
-                    let refined = EigenBlock::Oscillatory(lambda);
-                    (v.map(|c| c.re), v.map(|c| c.im), refined)
-                }
-                EigenBlock::Decaying(estimate1, estimate2) => {
-                    // A real shift keeps the inverse iteration real.
-                    let (v1, l1) = eigenpair(a, masses, Complex::new(estimate1, 0.0))?;
-                    let (v2, l2) = eigenpair(a, masses, Complex::new(estimate2, 0.0))?;
-                    let refined = EigenBlock::Decaying(l1.re, l2.re);
-                    (v1.map(|c| c.re), v2.map(|c| c.re), refined)
-                }
-            };
-            holds[m] = block_holds(refined, h);
-            modes.set_column(2 * m, &first);
-            modes.set_column(2 * m + 1, &second);
-        }
-        let inverse_modes = modes.try_inverse()?;
-        let condition = frobenius_condition(&modes, &inverse_modes);
-        if condition.is_nan() || condition > MAX_CONDITION {
-            return None;
-        }
+        let holds = blocks.map(|block| block_holds(block, h));
         let beta = inverse_modes * b;
         // W^-1 G1 and W^-1 (Phi G1 + G0) = R W^-1 G1 + W^-1 G0, block by block.
         let mut modal_g1 = InputMatrix::zeros();

@@ -1762,6 +1762,36 @@ mod tests {
     }
 
     #[test]
+    fn the_undamped_modes_estimates_serve_the_design_box_and_the_qr_the_rest() {
+        // The QR iteration is the fall-back, not the rule: the refinement from the
+        // undamped modes finds every mode at nearly all corners of the box and random
+        // designs in it (it misses 4 of these 384, where the two wheel hops have
+        // nearly the same frequency and very different damping), and the QR's
+        // estimates serve those.
+        let designs: Vec<Parameters> = design_box_corners()
+            .into_iter()
+            .chain(random_designs(256))
+            .collect();
+        let mut missed = 0;
+        for params in &designs {
+            let mechanics = MechanicalMatrices::new(params);
+            let (a, b) = mechanics.state_space();
+            if !crate::model::modes::undamped_estimates_suffice(&a, &mechanics.masses()) {
+                missed += 1;
+                let outputs = OutputMap::new(params);
+                let modal =
+                    ModalStep::new((&a, &b, &mechanics.masses()), &outputs, params.h_internal);
+                assert!(modal.is_some(), "no modal form at {params:?}");
+            }
+        }
+        assert!(
+            missed * 100 <= 3 * designs.len(),
+            "{missed} of {} designs need the QR",
+            designs.len()
+        );
+    }
+
+    #[test]
     fn the_closed_form_modal_setup_matches_the_matrix_exponential_over_the_design_box() {
         // The modal form's coefficients come from the eigen-decomposition alone; the
         // dense form's from the 14x14 exponential. In the modal basis of the former,

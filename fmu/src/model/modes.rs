@@ -1,0 +1,553 @@
+//! The vehicle's modes: the eigenvalues and eigenvectors of the system matrix
+//! `A = [[0, I], [-M^-1 K, -M^-1 C]]`, in the real basis the modal form runs in
+//! ([`super::modal`], MODEL.md §1.5 "Modal form").
+//!
+//! Each eigenvector is `x = [q; lambda q]` with `q` in the null space of the 5x5
+//! `N(lambda) = M^-1 P(lambda)`, `P(lambda) = lambda^2 M + lambda C + K`, so the work is
+//! on 5x5 complex matrices, an eighth of the 10x10 problem's. Each eigenpair is refined
+//! from an estimate ([`eigenpair`]). The estimates come first from the undamped modes
+//! (`K phi = omega^2 M phi`, a symmetric 5x5 problem, [`undamped_estimates`]); where
+//! the damping couples two modes of nearly the same frequency so strongly that two
+//! estimates are drawn to one eigenvalue (16 of the 19,280 designs of a `paper-5obj`
+//! run, 4 of 384 corners and random designs of the design box), the result fails
+//! [`verified_basis`]'s checks and the estimates come from the QR iteration on `A`
+//! instead ([`super::eigenvalues`]). Where neither gives a
+//! well-conditioned basis (a mode near critical damping), there is none, and the dense
+//! form is used.
+
+use nalgebra::{Complex, SMatrix};
+
+use super::dynamics::{DOF, STATES, SystemMatrix};
+use super::eigenvalues::eigenvalues;
+
+/// Number of 2x2 blocks of the real modal form.
+pub(crate) const BLOCKS: usize = STATES / 2;
+/// Largest accepted condition number (Frobenius) of the mode matrix `W`: beyond it the
+/// change of basis could cost more than a few digits.
+const MAX_CONDITION: f64 = 1e8;
+/// The most steps of [`eigenpair`]'s iteration: three are the rule.
+const MAX_STEPS: usize = 12;
+
+type C = Complex<f64>;
+type Dof = [C; DOF];
+type Square = [[f64; DOF]; DOF];
+
+/// One 2x2 block of the real modal form.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum EigenBlock {
+    /// A complex pair `sigma +- i omega`, basis (real part, imaginary part).
+    Oscillatory(C),
+    /// Two real eigenvalues, basis their two eigenvectors.
+    Decaying(f64, f64),
+}
+
+/// The real modal basis: the blocks' eigenvalues, the mode matrix `W` (per block, the
+/// real and imaginary parts of the pair's eigenvector, or the two real eigenvectors)
+/// and its inverse.
+pub(crate) struct Decomposition {
+    pub blocks: [EigenBlock; BLOCKS],
+    pub modes: SystemMatrix,
+    pub inverse_modes: SystemMatrix,
+}
+
+/// The modal basis of `A`, or `None` where it is defective or ill-conditioned.
+/// `masses` is the diagonal of `M`, with `K` and `C` symmetric.
+pub(crate) fn decompose(a: &SystemMatrix, masses: &[f64; DOF]) -> Option<Decomposition> {
+    let pencil = Pencil::new(a, masses);
+    undamped_estimates(&pencil)
+        .and_then(|estimates| verified_basis(a, &pencil, &estimates))
+        .or_else(|| verified_basis(a, &pencil, &qr_estimates(a)?))
+}
+
+/// Whether the undamped modes' estimates give the modal basis, without the QR
+/// iteration's (for the tests of how far the cheap path reaches).
+#[cfg(test)]
+pub(crate) fn undamped_estimates_suffice(a: &SystemMatrix, masses: &[f64; DOF]) -> bool {
+    let pencil = Pencil::new(a, masses);
+    undamped_estimates(&pencil).is_some_and(|e| verified_basis(a, &pencil, &e).is_some())
+}
+
+/// `N(mu) = mu^2 I - mu A22 - A21` of `A = [[0, I], [A21, A22]]`, and `M`.
+struct Pencil {
+    /// `A21 = -M^-1 K`, row by row.
+    stiffness: Square,
+    /// `A22 = -M^-1 C`.
+    damping: Square,
+    masses: [f64; DOF],
+    stiffness_norm: f64,
+    damping_norm: f64,
+}
+
+impl Pencil {
+    fn new(a: &SystemMatrix, masses: &[f64; DOF]) -> Self {
+        let stiffness: Square = std::array::from_fn(|i| std::array::from_fn(|j| a[(DOF + i, j)]));
+        let damping: Square =
+            std::array::from_fn(|i| std::array::from_fn(|j| a[(DOF + i, DOF + j)]));
+        let norm = |m: &Square| m.iter().flatten().map(|v| v * v).sum::<f64>().sqrt();
+        Pencil {
+            stiffness_norm: norm(&stiffness),
+            damping_norm: norm(&damping),
+            stiffness,
+            damping,
+            masses: *masses,
+        }
+    }
+
+    /// A bound of `N(mu)`'s size, `|mu|^2 sqrt(5) + |mu| |A22| + |A21|` (Frobenius).
+    fn size(&self, mu: C) -> f64 {
+        let magnitude = modulus(mu);
+        magnitude * (magnitude * (DOF as f64).sqrt() + self.damping_norm) + self.stiffness_norm
+    }
+
+    /// `A21 q` and `A22 q`, of which `N(mu) q = mu^2 q - mu A22 q - A21 q`.
+    fn products(&self, q: &Dof) -> Products {
+        let row_times_q = |row: &[f64; DOF]| {
+            row.iter()
+                .zip(q)
+                .fold(C::ZERO, |sum, (entry, q)| sum + q * *entry)
+        };
+        Products {
+            stiffness: self.stiffness.each_ref().map(row_times_q),
+            damping: self.damping.each_ref().map(row_times_q),
+        }
+    }
+}
+
+/// `A21 q` and `A22 q` of one vector `q`.
+struct Products {
+    stiffness: Dof,
+    damping: Dof,
+}
+
+impl Products {
+    /// `N(mu) q`.
+    fn residual(&self, mu: C, q: &Dof) -> Dof {
+        std::array::from_fn(|i| mu * (mu * q[i] - self.damping[i]) - self.stiffness[i])
+    }
+}
+
+/// The eigenvalues of `A` grouped in 2x2 blocks, each with the vector its refinement
+/// starts from.
+type Estimates = [(EigenBlock, Dof); BLOCKS];
+
+/// Estimates from the undamped modes, `K phi = omega^2 M phi`. In the mass-normalised
+/// basis `u = M^(1/2) phi` of the symmetric 5x5 `M^(-1/2) K M^(-1/2)`, the problem is
+/// `Q(lambda) = lambda^2 I + lambda D + Omega^2` with `D = U^T M^(-1/2) C M^(-1/2) U`.
+/// Mode `j`'s own damping `d_jj` gives the roots `lambda_0` of
+/// `p_j(lambda) = lambda^2 + d_jj lambda + omega_j^2`: a pair if `d_jj < 2 omega_j`, two
+/// decays otherwise. The damping's coupling `e_jk = d_jk` (`k != j`) then moves the
+/// eigenvalue to second order, `p_j(lambda) = sum_k lambda^2 e_jk^2 / p_k(lambda)`, which
+/// one Newton step from `lambda_0` takes into account, and tilts the vector to first
+/// order, `z_k = -lambda e_kj / p_k(lambda)`. In increasing order of `omega`.
+///
+/// Where the correction is large (two modes of nearly the same frequency, which the
+/// damping mixes), it is dropped and the refinement starts from `lambda_0` and `u_j`.
+fn undamped_estimates(pencil: &Pencil) -> Option<Estimates> {
+    let root = pencil.masses.map(f64::sqrt);
+    // M^(-1/2) K M^(-1/2) = -M^(1/2) A21 M^(-1/2), and the same for C with A22, made
+    // exactly symmetric (the rounding of A's entries is not).
+    let scaled = |matrix: &Square| {
+        SMatrix::<f64, DOF, DOF>::from_fn(|i, j| {
+            let entry = |i: usize, j: usize| -matrix[i][j] * root[i] / root[j];
+            0.5 * (entry(i, j) + entry(j, i))
+        })
+    };
+    let (stiffness, damping) = (scaled(&pencil.stiffness), scaled(&pencil.damping));
+    let undamped = stiffness.symmetric_eigen();
+    let mut order: [usize; DOF] = std::array::from_fn(|j| j);
+    order.sort_by(|&i, &j| undamped.eigenvalues[i].total_cmp(&undamped.eigenvalues[j]));
+    let omega2: [f64; DOF] = order.map(|j| undamped.eigenvalues[j]);
+    let basis = SMatrix::<f64, DOF, DOF>::from_fn(|i, k| undamped.eigenvectors[(i, order[k])]);
+    let coupling = basis.transpose() * damping * basis;
+    if omega2.iter().any(|w| w.is_nan() || *w <= 0.0) || coupling.iter().any(|d| !d.is_finite()) {
+        return None;
+    }
+    // p_k(lambda) of each mode, and one mode's estimate with its start vector.
+    let own = |k: usize, lambda: C| lambda * (lambda + coupling[(k, k)]) + omega2[k];
+    let refine = |j: usize, lambda0: C| -> (C, Dof) {
+        let mut z = [C::ZERO; DOF];
+        z[j] = C::new(1.0, 0.0);
+        let (mut sum, slope) = (C::ZERO, lambda0 * 2.0 + coupling[(j, j)]);
+        for k in (0..DOF).filter(|&k| k != j) {
+            sum += lambda0 * lambda0 * (coupling[(j, k)] * coupling[(j, k)]) / own(k, lambda0);
+        }
+        let step = sum / slope;
+        let lambda = lambda0 + step;
+        let small = step.norm_sqr() <= 0.01 * lambda0.norm_sqr();
+        if !small {
+            // Mixed modes: no correction.
+            let q = std::array::from_fn(|i| C::new(basis[(i, j)] / root[i], 0.0));
+            return (lambda0, q);
+        }
+        for k in (0..DOF).filter(|&k| k != j) {
+            z[k] = -lambda * coupling[(k, j)] / own(k, lambda);
+        }
+        let q = std::array::from_fn(|i| {
+            let mut sum = C::ZERO;
+            for (k, zk) in z.iter().enumerate() {
+                sum += zk * basis[(i, k)];
+            }
+            sum / root[i]
+        });
+        (lambda, q)
+    };
+    let mut estimates = [(EigenBlock::Decaying(0.0, 0.0), [C::ZERO; DOF]); BLOCKS];
+    for (j, estimate) in estimates.iter_mut().enumerate() {
+        let half = 0.5 * coupling[(j, j)];
+        let discriminant = half * half - omega2[j];
+        *estimate = if discriminant < 0.0 {
+            let (lambda, q) = refine(j, C::new(-half, (-discriminant).sqrt()));
+            (EigenBlock::Oscillatory(lambda), q)
+        } else {
+            // The larger root from the formula, the smaller as the product over it;
+            // the vector of the first serves both.
+            let larger = -half - discriminant.sqrt();
+            let (first, q) = refine(j, C::new(larger, 0.0));
+            let (second, _) = refine(j, C::new(omega2[j] / larger, 0.0));
+            (EigenBlock::Decaying(first.re, second.re), q)
+        };
+    }
+    Some(estimates)
+}
+
+/// Estimates from the QR iteration on `A` ([`eigenvalues`]): complex pairs (the one
+/// with positive imaginary part) and real eigenvalues two by two, in increasing order,
+/// each refined from a vector of ones.
+fn qr_estimates(a: &SystemMatrix) -> Option<Estimates> {
+    let eigenvalues = eigenvalues(a)?;
+    let ones = [C::new(1.0, 0.0); DOF];
+    let mut blocks = [(EigenBlock::Decaying(0.0, 0.0), ones); BLOCKS];
+    let mut count = 0;
+    for &lambda in eigenvalues.iter().filter(|l| l.im > 0.0) {
+        blocks.get_mut(count)?.0 = EigenBlock::Oscillatory(lambda);
+        count += 1;
+    }
+    let mut real = [0.0; STATES];
+    let mut reals = 0;
+    for lambda in eigenvalues.iter().filter(|l| l.im == 0.0) {
+        real[reals] = lambda.re;
+        reals += 1;
+    }
+    let real = &mut real[..reals];
+    real.sort_by(f64::total_cmp);
+    for pair in real.chunks_exact(2) {
+        blocks.get_mut(count)?.0 = EigenBlock::Decaying(pair[0], pair[1]);
+        count += 1;
+    }
+    // An odd count of real eigenvalues leaves one out of the chunks, hence too few blocks.
+    (count == BLOCKS).then_some(blocks)
+}
+
+/// The refined eigenpairs of `estimates` as a modal basis, or `None` if a refinement
+/// fails, a block changes kind, the eigenvalues do not sum to `A`'s trace (an estimate
+/// drawn to another's eigenvalue leaves one out), or `W` is ill-conditioned.
+fn verified_basis(
+    a: &SystemMatrix,
+    pencil: &Pencil,
+    estimates: &Estimates,
+) -> Option<Decomposition> {
+    let norm = a.norm();
+    let mut modes = SystemMatrix::zeros();
+    let mut blocks = [EigenBlock::Decaying(0.0, 0.0); BLOCKS];
+    let (mut sum, mut magnitude) = (0.0, 0.0);
+    for (m, (block, start)) in estimates.iter().enumerate() {
+        let (first, second): ([f64; STATES], [f64; STATES]) = match *block {
+            EigenBlock::Oscillatory(estimate) => {
+                let (v, lambda) = eigenpair(pencil, norm, estimate, start)?;
+                if lambda.im <= 0.0 {
+                    return None;
+                }
+                blocks[m] = EigenBlock::Oscillatory(lambda);
+                (sum, magnitude) = (sum + 2.0 * lambda.re, magnitude + 2.0 * modulus(lambda));
+                (v.map(|c| c.re), v.map(|c| c.im))
+            }
+            EigenBlock::Decaying(estimate1, estimate2) => {
+                // A real shift and a real start keep the iteration real, unless the
+                // functional has no real root.
+                let (v1, l1) = eigenpair(pencil, norm, C::new(estimate1, 0.0), start)?;
+                let (v2, l2) = eigenpair(pencil, norm, C::new(estimate2, 0.0), start)?;
+                if l1.im != 0.0 || l2.im != 0.0 {
+                    return None;
+                }
+                blocks[m] = EigenBlock::Decaying(l1.re, l2.re);
+                (sum, magnitude) = (sum + l1.re + l2.re, magnitude + l1.re.abs() + l2.re.abs());
+                (v1.map(|c| c.re), v2.map(|c| c.re))
+            }
+        };
+        for i in 0..STATES {
+            modes[(i, 2 * m)] = first[i];
+            modes[(i, 2 * m + 1)] = second[i];
+        }
+    }
+    if (sum - a.trace()).abs() > 1e-10 * magnitude {
+        return None;
+    }
+    let inverse_modes = modes.try_inverse()?;
+    let condition = modes.norm() * inverse_modes.norm();
+    (condition <= MAX_CONDITION).then_some(Decomposition {
+        blocks,
+        modes,
+        inverse_modes,
+    })
+}
+
+/// The eigenvector of `A` (unit norm) for the eigenvalue near `estimate`, and the
+/// eigenvalue to full accuracy, by inverse iteration on the 5x5 `N(lambda)` from
+/// `start` with Rayleigh-functional eigenvalues.
+///
+/// Each step takes the eigenvalue of the current vector `q`: `P` is symmetric, so
+/// `M q` is `N`'s left null vector and the root of `(M q)^T N(mu) q = 0`
+/// ([`functional_root`]) is stationary in `q`, its error the square of the vector's.
+/// It then improves the vector with the factors of `N(sigma)` at the last shift
+/// `sigma`: by residual inverse iteration, `q - N(sigma)^-1 N(lambda) q` (Neumaier's,
+/// which converges to `N(lambda)`'s null vector at a rate of the shift's error), or,
+/// when that is too slow (the residual fell by less than a thousandfold), by inverse
+/// iteration with new factors at `lambda` (which converges to `N(lambda)`'s own smallest
+/// eigenvector, so its error is of the order of the shift's). From the undamped
+/// estimates this takes two factorisations and three steps. The iteration stops when
+/// the residual `N(lambda) q`, which is `A x - lambda x`'s last rows for
+/// `x = [q; lambda q]`, is below `1e-13` of `N`'s size, and the residual is checked on
+/// `A`'s scale.
+fn eigenpair(
+    pencil: &Pencil,
+    norm_of_a: f64,
+    estimate: C,
+    start: &Dof,
+) -> Option<([C; STATES], C)> {
+    // The shift a hair off the estimate, so that the factorisation is not singular.
+    let factor = |lambda: C| PencilLu::new(pencil, lambda * (1.0 + 1e-14));
+    let mut lu = factor(estimate)?;
+    let mut q = normalised(lu.solve(start))?;
+    let mut lambda = estimate;
+    let mut previous = 0.0;
+    for _ in 0..MAX_STEPS {
+        let products = pencil.products(&q);
+        lambda = functional_root(pencil, &q, &products, lambda);
+        let residual = products.residual(lambda, &q);
+        let size = residual.iter().map(C::norm_sqr).sum::<f64>().sqrt();
+        if size <= 1e-13 * pencil.size(lambda) {
+            // x = [q; lambda q] / |x|, and A x - lambda x = [0; -N(lambda) q] / |x|.
+            let norm = (1.0 + lambda.norm_sqr()).sqrt();
+            let v = std::array::from_fn(|i| {
+                if i < DOF {
+                    q[i] / norm
+                } else {
+                    lambda * q[i - DOF] / norm
+                }
+            });
+            return (size / norm <= 1e-12 * norm_of_a).then_some((v, lambda));
+        }
+        q = if size > 1e-3 * previous {
+            lu = factor(lambda)?;
+            normalised(lu.solve(&q))?
+        } else {
+            let correction = lu.solve(&residual);
+            normalised(std::array::from_fn(|i| q[i] - correction[i]))?
+        };
+        previous = size;
+    }
+    None
+}
+
+/// `q / |q|`, or `None` if `|q|` is zero or not finite.
+fn normalised(q: Dof) -> Option<Dof> {
+    let norm = q.iter().map(C::norm_sqr).sum::<f64>().sqrt();
+    (norm.is_finite() && norm > 0.0).then(|| q.map(|c| c / norm))
+}
+
+/// The LU factors of `N(mu)` with partial pivoting (by `|re| + |im|`), in real and
+/// imaginary parts; the pivots are stored as their inverses.
+struct PencilLu {
+    re: Square,
+    im: Square,
+    rows: [usize; DOF],
+}
+
+impl PencilLu {
+    /// `None` if a pivot is exactly zero.
+    #[inline(always)]
+    fn new(pencil: &Pencil, mu: C) -> Option<Self> {
+        let (square_re, square_im) = (mu.re * mu.re - mu.im * mu.im, 2.0 * mu.re * mu.im);
+        let mut re: Square = std::array::from_fn(|i| {
+            std::array::from_fn(|j| -mu.re * pencil.damping[i][j] - pencil.stiffness[i][j])
+        });
+        let mut im: Square =
+            std::array::from_fn(|i| std::array::from_fn(|j| -mu.im * pencil.damping[i][j]));
+        for i in 0..DOF {
+            re[i][i] += square_re;
+            im[i][i] += square_im;
+        }
+        let mut rows: [usize; DOF] = std::array::from_fn(|i| i);
+        for k in 0..DOF {
+            let mut pivot_row = k;
+            let mut largest = re[k][k].abs() + im[k][k].abs();
+            for i in k + 1..DOF {
+                let size = re[i][k].abs() + im[i][k].abs();
+                if size > largest {
+                    (pivot_row, largest) = (i, size);
+                }
+            }
+            if largest == 0.0 {
+                return None;
+            }
+            if pivot_row != k {
+                re.swap(k, pivot_row);
+                im.swap(k, pivot_row);
+                rows.swap(k, pivot_row);
+            }
+            let scale = 1.0 / (re[k][k] * re[k][k] + im[k][k] * im[k][k]);
+            let (inverse_re, inverse_im) = (re[k][k] * scale, -im[k][k] * scale);
+            (re[k][k], im[k][k]) = (inverse_re, inverse_im);
+            for i in k + 1..DOF {
+                let (a, b) = (re[i][k], im[i][k]);
+                let (m_re, m_im) = (
+                    a * inverse_re - b * inverse_im,
+                    a * inverse_im + b * inverse_re,
+                );
+                (re[i][k], im[i][k]) = (m_re, m_im);
+                for j in k + 1..DOF {
+                    let (p, q) = (re[k][j], im[k][j]);
+                    re[i][j] -= m_re * p - m_im * q;
+                    im[i][j] -= m_re * q + m_im * p;
+                }
+            }
+        }
+        Some(PencilLu { re, im, rows })
+    }
+
+    /// `N(mu)^-1 b`.
+    #[inline(always)]
+    fn solve(&self, b: &Dof) -> Dof {
+        let (f, g) = (&self.re, &self.im);
+        let mut re: [f64; DOF] = std::array::from_fn(|i| b[self.rows[i]].re);
+        let mut im: [f64; DOF] = std::array::from_fn(|i| b[self.rows[i]].im);
+        for i in 1..DOF {
+            for j in 0..i {
+                re[i] -= f[i][j] * re[j] - g[i][j] * im[j];
+                im[i] -= f[i][j] * im[j] + g[i][j] * re[j];
+            }
+        }
+        for i in (0..DOF).rev() {
+            for j in i + 1..DOF {
+                re[i] -= f[i][j] * re[j] - g[i][j] * im[j];
+                im[i] -= f[i][j] * im[j] + g[i][j] * re[j];
+            }
+            (re[i], im[i]) = (
+                re[i] * f[i][i] - im[i] * g[i][i],
+                re[i] * g[i][i] + im[i] * f[i][i],
+            );
+        }
+        std::array::from_fn(|i| C::new(re[i], im[i]))
+    }
+}
+
+/// The root nearest `near` of `mu^2 y^T q - mu y^T A22 q - y^T A21 q = 0`, `y = M q`
+/// (`y^T N(mu) q = q^T P(mu) q`): the larger root from the formula and the smaller as
+/// the product over it, so that neither cancels.
+fn functional_root(pencil: &Pencil, q: &Dof, products: &Products, near: C) -> C {
+    // y^T A21 q, y^T A22 q and y^T q with y = M q.
+    let (mut stiffness, mut damping, mut mass) = (C::ZERO, C::ZERO, C::ZERO);
+    for (i, (q, mass_i)) in q.iter().zip(pencil.masses).enumerate() {
+        let y = q * mass_i;
+        stiffness += y * products.stiffness[i];
+        damping += y * products.damping[i];
+        mass += y * q;
+    }
+    let (linear, constant) = (-damping / mass, -stiffness / mass);
+    let root = square_root(linear * linear - constant * 4.0);
+    let (plus, minus) = (-linear + root, -linear - root);
+    let larger = if plus.norm_sqr() >= minus.norm_sqr() {
+        plus
+    } else {
+        minus
+    } * 0.5;
+    let smaller = constant / larger;
+    if (larger - near).norm_sqr() <= (smaller - near).norm_sqr() {
+        larger
+    } else {
+        smaller
+    }
+}
+
+/// `|z|`, scaled by the larger part so that the squares neither overflow nor
+/// underflow (the C library's `hypot` also rounds exactly, at several times the cost).
+fn modulus(z: C) -> f64 {
+    let scale = z.re.abs().max(z.im.abs());
+    if scale == 0.0 || !scale.is_finite() {
+        return scale;
+    }
+    let (re, im) = (z.re / scale, z.im / scale);
+    scale * (re * re + im * im).sqrt()
+}
+
+/// The principal square root of `z` from `|z|` and two real square roots (no polar
+/// form): `sqrt((|z| + |re|)/2)` is the larger part, and the smaller is `im` over twice
+/// it, so that neither cancels.
+fn square_root(z: C) -> C {
+    let modulus = modulus(z);
+    if modulus == 0.0 {
+        return C::ZERO;
+    }
+    let larger = (0.5 * (modulus + z.re.abs())).sqrt();
+    let smaller = z.im / (2.0 * larger);
+    if z.re >= 0.0 {
+        C::new(larger, smaller)
+    } else {
+        C::new(smaller.abs(), larger.copysign(z.im))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_square_root_is_the_principal_one() {
+        for (re, im) in [
+            (4.0, 0.0),
+            (-4.0, 0.0),
+            (-4.0, -0.0),
+            (3.0, 4.0),
+            (-3.0, 4.0),
+            (-3.0, -4.0),
+            (1e-300, 1e300),
+            (-1e10, 1e-10),
+            (0.0, 2.0),
+        ] {
+            let z = C::new(re, im);
+            let (got, want) = (square_root(z), z.sqrt());
+            assert!(
+                (got - want).norm() <= 4.0 * f64::EPSILON * want.norm(),
+                "sqrt({z}) = {got}, want {want}"
+            );
+            assert!(got.re >= 0.0, "sqrt({z}) = {got} is not principal");
+        }
+        assert_eq!(square_root(C::ZERO), C::ZERO);
+    }
+
+    #[test]
+    fn the_pencil_factors_solve_the_pencil() {
+        let mut a = SystemMatrix::zeros();
+        for i in 0..DOF {
+            a[(i, DOF + i)] = 1.0;
+            for j in 0..DOF {
+                a[(DOF + i, j)] = -((1 + i * j) as f64) * if i == j { 40.0 } else { 3.0 };
+                a[(DOF + i, DOF + j)] = -((2 + i + j) as f64) * 0.5;
+            }
+        }
+        let pencil = Pencil::new(&a, &[1.0; DOF]);
+        let mu = C::new(-2.0, 7.0);
+        let lu = PencilLu::new(&pencil, mu).expect("regular");
+        let b: Dof = std::array::from_fn(|i| C::new(i as f64 - 1.5, 0.5 * i as f64));
+        let x = lu.solve(&b);
+        let rows = pencil.products(&x).residual(mu, &x);
+        for i in 0..DOF {
+            assert!(
+                (rows[i] - b[i]).norm() < 1e-12,
+                "row {i}: {} vs {}",
+                rows[i],
+                b[i]
+            );
+        }
+    }
+}
