@@ -12,6 +12,7 @@ use clap::Args;
 use mfde::experiment::output::ensure_directory;
 use mfde::experiment::presets::locate_fmu;
 use mfde::fmi::Fmu;
+use mfde::optim::parallel::join;
 use mfde::paper::measures::{field_measures, write_measures, write_winners};
 use mfde::paper::montecarlo::{
     MonteCarlo, MonteCarloJobs, parse_designs, run_monte_carlo, write_monte_carlo,
@@ -83,10 +84,17 @@ pub fn run(args: &MonteCarloArgs, cluster: Option<&Cluster>) -> anyhow::Result<(
         }
     };
     let seconds = started.elapsed().as_secs_f64();
-    write_monte_carlo(&result, &args.out)?;
-    let scored = field_measures(&result);
-    write_measures(&scored, &args.out.join("measures.csv"))?;
-    write_winners(&scored, &args.out.join("winners.csv"))?;
+    // The field's measures are independent of the other files: side by side.
+    let (written, measured) = join(
+        || write_monte_carlo(&result, &args.out),
+        || -> anyhow::Result<()> {
+            let scored = field_measures(&result);
+            write_measures(&scored, &args.out.join("measures.csv"))?;
+            write_winners(&scored, &args.out.join("winners.csv"))
+        },
+    );
+    written?;
+    measured?;
     warn_of_failures(&result, "montecarlo.csv");
     println!(
         "{} designs x {} roads = {} evaluations in {seconds:.2} s; results in {}",

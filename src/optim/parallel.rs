@@ -1,4 +1,4 @@
-//! The one primitive for parallel work: [`indexed_map`] runs jobs on a set of workers,
+//! The primitives for parallel work. [`indexed_map`] runs jobs on a set of workers,
 //! each worker owned by one thread at a time, an idle worker taking the next job from a
 //! shared index, and every result stored at its job's index. Results therefore do not
 //! depend on the number of workers or on which worker ran which job, as long as a job's
@@ -9,10 +9,28 @@
 //! thread is started and nothing is synchronised. Otherwise one scoped thread per
 //! worker is started for the batch; each keeps its results locally and they are put in
 //! order once, after the batch, so no thread wakes another per job.
+//!
+//! [`join`] runs two independent tasks side by side (a run's output files).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::problem::{EvalError, Evaluation, Problem};
+
+/// `(first(), second())`, `first` on a scoped thread and `second` on the calling one. A
+/// panic in `first` is resumed on the calling thread once both have finished.
+pub fn join<A, B>(first: impl FnOnce() -> A + Send, second: impl FnOnce() -> B) -> (A, B)
+where
+    A: Send,
+{
+    std::thread::scope(|scope| {
+        let handle = scope.spawn(first);
+        let second = second();
+        let first = handle
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (first, second)
+    })
+}
 
 /// `job(worker, index, item)` for every item, spread over `workers`; the result of item
 /// `k` is at index `k`. A panic in a job is resumed on the calling thread once every
@@ -217,6 +235,20 @@ mod indexed_map_tests {
             }
             assert_eq!(seen.iter().map(Vec::len).sum::<usize>(), items.len());
         }
+    }
+
+    #[test]
+    fn join_runs_the_first_task_on_another_thread_and_resumes_its_panic() {
+        let caller = std::thread::current().id();
+        let (first, second) = join(
+            || (std::thread::current().id(), (1..=10).sum::<u32>()),
+            || (std::thread::current().id(), "second"),
+        );
+        assert_ne!(first.0, caller);
+        assert_eq!((first.1, second), (55, (caller, "second")));
+        let panic = std::panic::catch_unwind(|| join(|| panic!("first failed"), || 2));
+        let message = panic.expect_err("the first task's panic is resumed");
+        assert_eq!(message.downcast_ref::<&str>(), Some(&"first failed"));
     }
 
     #[test]

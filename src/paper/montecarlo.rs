@@ -19,6 +19,7 @@ use crate::experiment::plots::{self, Marker, PALETTE, PlotError, ScatterPanel};
 use crate::experiment::pool::{Aggregate, Evaluator, FmuPool, Plan, PlanError, Probe, Settable};
 use crate::experiment::table::{Cell, write_table};
 use crate::fmi::{Fmu, ModelDescription};
+use crate::optim::parallel::join;
 use crate::optim::population::dominates;
 use crate::optim::problem::EvalError;
 
@@ -574,23 +575,37 @@ use crate::optim::statistics::{mean, sample_sd};
 /// Writes `montecarlo.csv`, `summary.csv`, `summary.md`, `dominance.csv` and
 /// `montecarlo.svg` (all designs) into `directory`.
 pub fn write_monte_carlo(result: &MonteCarlo, directory: &Path) -> anyhow::Result<()> {
-    write_values(result, &directory.join("montecarlo.csv"))?;
-    let summary = result.summary();
-    write_summary_csv(&summary, &directory.join("summary.csv"))?;
-    crate::experiment::output::write_atomically(&directory.join("summary.md"), |out| {
-        out.write_all(summary_markdown(result, &summary).as_bytes())
-    })?;
-    write_dominance(&result.dominance(), &directory.join("dominance.csv"))?;
-    let all: Vec<usize> = (0..result.designs.len()).collect();
-    let title = format!(
-        "Seat acceleration extremes on {} random roads",
-        result.roads
+    // The files are independent: the per-road values (18,000 rows for 1000 roads) and
+    // the plot, the largest, are written side by side with the statistics.
+    let ((values, plot), statistics) = join(
+        || {
+            join(
+                || write_values(result, &directory.join("montecarlo.csv")),
+                || {
+                    let all: Vec<usize> = (0..result.designs.len()).collect();
+                    let title = format!(
+                        "Seat acceleration extremes on {} random roads",
+                        result.roads
+                    );
+                    plots::write_svg(
+                        &directory.join("montecarlo.svg"),
+                        &monte_carlo_svg(result, &all, &title)?,
+                    )
+                },
+            )
+        },
+        || -> anyhow::Result<()> {
+            let summary = result.summary();
+            write_summary_csv(&summary, &directory.join("summary.csv"))?;
+            crate::experiment::output::write_atomically(&directory.join("summary.md"), |out| {
+                out.write_all(summary_markdown(result, &summary).as_bytes())
+            })?;
+            write_dominance(&result.dominance(), &directory.join("dominance.csv"))
+        },
     );
-    plots::write_svg(
-        &directory.join("montecarlo.svg"),
-        &monte_carlo_svg(result, &all, &title)?,
-    )?;
-    Ok(())
+    values?;
+    plot?;
+    statistics
 }
 
 /// A row of `montecarlo.csv`: one design on one road; a failed evaluation has empty

@@ -278,7 +278,15 @@ impl RandomRoad {
         let fraction = position - index;
         // The simulator bounds the distance travelled (see `MAX_ROAD_POINTS`).
         let index = index as u64;
-        let (z0, z1) = (self.point(index), self.point(index + 1));
+        let offset = index as usize & (BLOCK_LEN - 1);
+        let (z0, z1) = if offset + 1 < BLOCK_LEN {
+            // Both grid points in one block: one look-up.
+            let slot = self.slot_of(index >> BLOCK_BITS);
+            let heights = &self.blocks[slot].heights;
+            (heights[offset], heights[offset + 1])
+        } else {
+            (self.point(index), self.point(index + 1))
+        };
         z0 + fraction * (z1 - z0)
     }
 
