@@ -470,7 +470,8 @@ fn functional_root(pencil: &Pencil, q: &Dof, products: &Products, near: C) -> C 
 }
 
 /// `|z|`, scaled by the larger part so that the squares neither overflow nor
-/// underflow (the C library's `hypot` also rounds exactly, at several times the cost).
+/// underflow (the C library's `hypot` is a little more accurate, at several times the
+/// cost).
 fn modulus(z: C) -> f64 {
     let scale = z.re.abs().max(z.im.abs());
     if scale == 0.0 || !scale.is_finite() {
@@ -500,6 +501,73 @@ fn square_root(z: C) -> C {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Parameters;
+    use crate::model::dynamics::MechanicalMatrices;
+    use crate::model::dynamics::tests::overdamped_seat;
+
+    /// The ten eigenvalues of a basis, conjugates included, in a fixed order.
+    fn spectrum(decomposition: &Decomposition) -> Vec<C> {
+        let mut values: Vec<C> = decomposition
+            .blocks
+            .iter()
+            .flat_map(|block| match *block {
+                EigenBlock::Oscillatory(l) => [l, l.conj()],
+                EigenBlock::Decaying(l1, l2) => [C::new(l1, 0.0), C::new(l2, 0.0)],
+            })
+            .collect();
+        values.sort_by(|x, y| x.im.total_cmp(&y.im).then(x.re.total_cmp(&y.re)));
+        values
+    }
+
+    /// `W^-1 A W` is block diagonal with each block's eigenvalue, to `tolerance` of `A`.
+    fn assert_diagonalises(a: &SystemMatrix, decomposition: &Decomposition, tolerance: f64) {
+        let r = decomposition.inverse_modes * a * decomposition.modes;
+        for (m, block) in decomposition.blocks.iter().enumerate() {
+            let expected = match *block {
+                EigenBlock::Oscillatory(l) => [[l.re, l.im], [-l.im, l.re]],
+                EigenBlock::Decaying(l1, l2) => [[l1, 0.0], [0.0, l2]],
+            };
+            for i in 0..STATES {
+                for j in 0..STATES {
+                    let want = if i / 2 == m && j / 2 == m {
+                        expected[i % 2][j % 2]
+                    } else if i / 2 == m || j / 2 == m {
+                        0.0
+                    } else {
+                        continue;
+                    };
+                    assert!(
+                        (r[(i, j)] - want).abs() <= tolerance * a.norm(),
+                        "W^-1 A W at ({i}, {j}): {} against {want}",
+                        r[(i, j)]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_undamped_and_the_qr_estimates_give_the_same_modes() {
+        // The QR path is the rarely taken fall-back: on designs where both serve, both
+        // bases diagonalise A and give the same eigenvalues.
+        let mut stiff_wheels = Parameters::default();
+        (stiff_wheels.k_s1, stiff_wheels.c_s1, stiff_wheels.c_s2) = (20_000.0, 2_000.0, 500.0);
+        for params in [Parameters::default(), overdamped_seat(), stiff_wheels] {
+            let mechanics = MechanicalMatrices::new(&params);
+            let (a, _) = mechanics.state_space();
+            let pencil = Pencil::new(&a, &mechanics.masses());
+            let undamped = undamped_estimates(&pencil).expect("positive stiffness");
+            let fast = verified_basis(&a, &pencil, &undamped).expect("the undamped path serves");
+            let qr = verified_basis(&a, &pencil, &qr_estimates(&a).expect("QR converges"))
+                .expect("the QR path serves");
+            for decomposition in [&fast, &qr] {
+                assert_diagonalises(&a, decomposition, 1e-13);
+            }
+            for (x, y) in spectrum(&fast).iter().zip(spectrum(&qr)) {
+                assert!((x - y).norm() <= 1e-13 * x.norm(), "{x} against {y}");
+            }
+        }
+    }
 
     #[test]
     fn the_square_root_is_the_principal_one() {
