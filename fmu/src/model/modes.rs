@@ -282,13 +282,57 @@ fn verified_basis(
     if (sum - a.trace()).abs() > 1e-10 * magnitude {
         return None;
     }
-    let inverse_modes = modes.try_inverse()?;
+    let inverse_modes = inverse(&modes)?;
     let condition = modes.norm() * inverse_modes.norm();
     (condition <= MAX_CONDITION).then_some(Decomposition {
         blocks,
         modes,
         inverse_modes,
     })
+}
+
+/// `w^-1` by Gauss-Jordan elimination in place with partial pivoting (row
+/// interchanges, undone on the columns at the end), or `None` if `w` is singular.
+fn inverse(w: &SystemMatrix) -> Option<SystemMatrix> {
+    let mut rows: [[f64; STATES]; STATES] =
+        std::array::from_fn(|i| std::array::from_fn(|j| w[(i, j)]));
+    let mut pivots = [0; STATES];
+    for k in 0..STATES {
+        let mut pivot_row = k;
+        for i in k + 1..STATES {
+            if rows[i][k].abs() > rows[pivot_row][k].abs() {
+                pivot_row = i;
+            }
+        }
+        rows.swap(k, pivot_row);
+        pivots[k] = pivot_row;
+        let pivot = rows[k][k];
+        if pivot == 0.0 || !pivot.is_finite() {
+            return None;
+        }
+        let scale = 1.0 / pivot;
+        rows[k][k] = 1.0;
+        let pivot_line = rows[k].map(|v| v * scale);
+        rows[k] = pivot_line;
+        for (i, line) in rows.iter_mut().enumerate() {
+            if i != k {
+                let factor = line[k];
+                line[k] = 0.0;
+                for (value, pivot_value) in line.iter_mut().zip(&pivot_line) {
+                    *value -= factor * pivot_value;
+                }
+            }
+        }
+    }
+    // The row interchanges of `w` are column interchanges of its inverse, in reverse.
+    for k in (0..STATES).rev() {
+        if pivots[k] != k {
+            for line in &mut rows {
+                line.swap(k, pivots[k]);
+            }
+        }
+    }
+    Some(SystemMatrix::from_fn(|i, j| rows[i][j]))
 }
 
 /// The eigenvector of `A` (unit norm) for the eigenvalue near `estimate`, and the
@@ -591,6 +635,29 @@ mod tests {
             assert!(got.re >= 0.0, "sqrt({z}) = {got} is not principal");
         }
         assert_eq!(square_root(C::ZERO), C::ZERO);
+    }
+
+    #[test]
+    fn the_inverse_inverts_and_refuses_singular_matrices() {
+        let w = SystemMatrix::from_fn(|i, j| {
+            ((i * 7 + j * 3) % 11) as f64 - 5.0 + if i == j { 0.5 } else { 0.0 }
+        });
+        let inverted = inverse(&w).expect("regular");
+        let reference = w.try_inverse().expect("regular");
+        let product = w * inverted;
+        for i in 0..STATES {
+            for j in 0..STATES {
+                let identity = if i == j { 1.0 } else { 0.0 };
+                assert!((product[(i, j)] - identity).abs() < 1e-12, "{product}");
+                assert!((inverted[(i, j)] - reference[(i, j)]).abs() < 1e-12);
+            }
+        }
+        let mut singular = SystemMatrix::identity();
+        singular[(4, 4)] = 0.0;
+        assert!(inverse(&singular).is_none());
+        let mut infinite = w;
+        infinite[(0, 0)] = f64::INFINITY;
+        assert!(inverse(&infinite).is_none());
     }
 
     #[test]
