@@ -598,13 +598,18 @@ mod avx512 {
                     _mm256_fmadd_pd(r4, a0, _mm256_fmadd_pd(j4[2], u0, _mm256_mul_pd(j4[3], u1))),
                 );
             }
+            // Through memory on purpose: each read-out coordinate is then broadcast by a
+            // load (`vbroadcastsd` from memory, on the load ports) instead of a shuffle
+            // of the register (port 5, which the arithmetic needs).
             let (za, zb) = (store8(a), store8(b));
+            let (za, zb) = (std::hint::black_box(&za), std::hint::black_box(&zb));
             let (la, lb) = if W {
-                let mut high = [0.0; 4];
-                store4(a4, &mut high);
-                let la = high[last - 8];
-                store4(b4, &mut high);
-                (la, high[last - 8])
+                let (mut high_a, mut high_b) = ([0.0; 4], [0.0; 4]);
+                store4(a4, &mut high_a);
+                store4(b4, &mut high_b);
+                let (high_a, high_b) =
+                    (std::hint::black_box(&high_a), std::hint::black_box(&high_b));
+                (high_a[last - 8], high_b[last - 8])
             } else {
                 (za[last], zb[last])
             };
