@@ -450,13 +450,14 @@ mod avx512 {
         last_vehicle_lane,
     };
     use std::arch::x86_64::{
-        __m256d, __m512d, _CMP_LT_OQ, _mm256_add_pd, _mm256_and_pd, _mm256_castsi256_pd,
+        __m128d, __m256d, __m512d, _CMP_LT_OQ, _mm_fmadd_pd, _mm_mul_pd, _mm_permute_pd,
+        _mm_set_pd, _mm_set1_pd, _mm_storeu_pd, _mm256_add_pd, _mm256_and_pd, _mm256_castsi256_pd,
         _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_max_pd, _mm256_mul_pd, _mm256_permute_pd,
-        _mm256_permute2f128_pd, _mm256_set1_epi64x, _mm256_set1_pd, _mm256_storeu_pd,
-        _mm512_abs_pd, _mm512_add_pd, _mm512_cmp_pd_mask, _mm512_extractf64x4_pd, _mm512_fmadd_pd,
-        _mm512_loadu_pd, _mm512_mask_add_epi64, _mm512_max_pd, _mm512_min_pd, _mm512_mul_pd,
-        _mm512_set1_epi64, _mm512_set1_pd, _mm512_setzero_pd, _mm512_setzero_si512,
-        _mm512_storeu_epi64, _mm512_storeu_pd,
+        _mm256_permute2f128_pd, _mm256_set1_epi64x, _mm256_storeu_pd, _mm512_abs_pd, _mm512_add_pd,
+        _mm512_cmp_pd_mask, _mm512_extractf64x4_pd, _mm512_fmadd_pd, _mm512_loadu_pd,
+        _mm512_mask_add_epi64, _mm512_max_pd, _mm512_min_pd, _mm512_mul_pd, _mm512_set1_epi64,
+        _mm512_set1_pd, _mm512_setzero_pd, _mm512_setzero_si512, _mm512_storeu_epi64,
+        _mm512_storeu_pd,
     };
 
     /// 8 lanes from an array.
@@ -500,6 +501,17 @@ mod avx512 {
         };
     }
 
+    #[inline(always)]
+    fn store2(v: __m128d) -> [f64; 2] {
+        let mut x = [0.0; 2];
+        // SAFETY: `x` is 2 writable f64s; the store is unaligned.
+        #[allow(unsafe_code)]
+        unsafe {
+            _mm_storeu_pd(x.as_mut_ptr(), v)
+        };
+        x
+    }
+
     fn low8(h: &Half) -> [f64; 8] {
         std::array::from_fn(|i| h[i])
     }
@@ -526,20 +538,21 @@ mod avx512 {
             load8(&low8(&fused.s)),
         );
         let j = fused.input.each_ref().map(|h| load8(&low8(h)));
-        // Lanes 8..12 (the vehicle's last block, with the filter on) in a 4-lane register.
-        let high = |h: &Half| load4(&h[8..]);
-        let (p4, q4, r4, s4) = (
-            high(&fused.p),
-            high(&fused.q),
-            high(&fused.r),
-            high(&fused.s),
-        );
-        let j4 = fused.input.each_ref().map(high);
+        // Lane 8 (the vehicle's last block, with the filter on) as one 2-lane register
+        // `[a, b]`: `[a, b]' = [p, s] [a, b] + ([q, r] [b, a] + ([j0, j2] u0 + [j1, j3] u1))`,
+        // each lane in `dot4`'s order, as the 8-lane update.
+        let two = |x: f64, y: f64| _mm_set_pd(y, x);
+        let last_lane = last_vehicle_lane(true);
+        let own2 = two(fused.p[last_lane], fused.s[last_lane]);
+        let cross2 = two(fused.q[last_lane], fused.r[last_lane]);
+        let input2 = [
+            two(fused.input[0][last_lane], fused.input[2][last_lane]),
+            two(fused.input[1][last_lane], fused.input[3][last_lane]),
+        ];
         let c: [__m512d; 12] = std::array::from_fn(|k| load8(&fused.outputs[k]));
         let mut a = load8(&low8(&lanes.a));
         let mut b = load8(&low8(&lanes.b));
-        let mut a4 = load4(&lanes.a[8..]);
-        let mut b4 = load4(&lanes.b[8..]);
+        let mut ab2 = two(lanes.a[last_lane], lanes.b[last_lane]);
         let mut peak = load8(&lanes.peak);
         let mut squares = load8(&lanes.squares);
         let mut lowest = _mm512_set1_pd(lanes.lowest[0]);
@@ -585,18 +598,10 @@ mod avx512 {
             );
             if W {
                 // The vehicle's last block, in lane 8.
-                let (u0, u1) = (_mm256_set1_pd(pair[0][0]), _mm256_set1_pd(pair[0][1]));
-                let (a0, b0) = (a4, b4);
-                a4 = _mm256_fmadd_pd(
-                    p4,
-                    a0,
-                    _mm256_fmadd_pd(q4, b0, _mm256_fmadd_pd(j4[0], u0, _mm256_mul_pd(j4[1], u1))),
-                );
-                b4 = _mm256_fmadd_pd(
-                    s4,
-                    b0,
-                    _mm256_fmadd_pd(r4, a0, _mm256_fmadd_pd(j4[2], u0, _mm256_mul_pd(j4[3], u1))),
-                );
+                let (u0, u1) = (_mm_set1_pd(pair[0][0]), _mm_set1_pd(pair[0][1]));
+                let inputs = _mm_fmadd_pd(input2[0], u0, _mm_mul_pd(input2[1], u1));
+                let swapped = _mm_permute_pd::<0b01>(ab2);
+                ab2 = _mm_fmadd_pd(own2, ab2, _mm_fmadd_pd(cross2, swapped, inputs));
             }
             // Through memory on purpose: each read-out coordinate is then broadcast by a
             // load (`vbroadcastsd` from memory, on the load ports) instead of a shuffle
@@ -604,12 +609,8 @@ mod avx512 {
             let (za, zb) = (store8(a), store8(b));
             let (za, zb) = (std::hint::black_box(&za), std::hint::black_box(&zb));
             let (la, lb) = if W {
-                let (mut high_a, mut high_b) = ([0.0; 4], [0.0; 4]);
-                store4(a4, &mut high_a);
-                store4(b4, &mut high_b);
-                let (high_a, high_b) =
-                    (std::hint::black_box(&high_a), std::hint::black_box(&high_b));
-                (high_a[last - 8], high_b[last - 8])
+                let block = std::hint::black_box(store2(ab2));
+                (block[0], block[1])
             } else {
                 (za[last], zb[last])
             };
@@ -658,8 +659,7 @@ mod avx512 {
         let (za, zb) = (store8(a), store8(b));
         lanes.a[..8].copy_from_slice(&za);
         lanes.b[..8].copy_from_slice(&zb);
-        store4(a4, &mut lanes.a[8..]);
-        store4(b4, &mut lanes.b[8..]);
+        [lanes.a[last_lane], lanes.b[last_lane]] = store2(ab2);
         let outputs = |v: __m512d| -> Outputs { store8(v) };
         lanes.peak = outputs(peak);
         lanes.squares = outputs(squares);
