@@ -41,9 +41,13 @@ pub(super) fn hypervolume_of_rows(rows: Vec<f64>, reference: &[f64]) -> f64 {
         .chunks_exact(m)
         .filter(|p| p.iter().zip(reference).all(|(v, r)| v.is_finite() && v < r))
         .flatten()
-        .copied()
+        // `-0.0 + 0.0` is `0.0`, every other value is unchanged: with one zero,
+        // `f64::total_cmp`'s order of the sets agrees with `<=`, which the filter's
+        // equivalence to the sorted scan (see `non_dominated_of_dimension`) needs. The
+        // volume is the same, `r - 0.0 == r - (-0.0)`.
+        .map(|v| v + 0.0)
         .collect();
-    volume(&non_dominated(&inside, m), reference)
+    volume(&non_dominated(&inside, m), reference, &mut Vec::new())
 }
 
 /// Share of the ideal-to-nadir span by which [`derived_reference`] lies beyond the nadir.
@@ -88,12 +92,30 @@ pub fn derived_reference(points: &[Vec<f64>]) -> Option<Vec<f64>> {
 // same operations in the same order, the points sorted into the same order), so the
 // volumes are bit-identical to it; `tests::bit_identical_to_one_vector_per_point` checks that
 // against a copy of that code.
+//
+// The order in which a set arrives does not matter: each volume function first sorts its
+// points by a total order (ties by `lexicographic`), and the points of a non-dominated
+// set are distinct in that order. What matters is which points a set holds, and
+// [`non_dominated_into`] keeps the points the replaced sort-and-scan kept, bit for bit.
+
+/// Buffers for one level of the recursion (one objective count), reused by every set
+/// solved at that level: WFG solves thousands of small sets per call, and allocating
+/// their buffers each time cost as much as the filtering.
+#[derive(Default)]
+struct Level {
+    /// Indices of the set's points in the level's processing order.
+    order: Vec<usize>,
+    /// The set limited by one point (WFG), or the sorted 3-D points.
+    limited: Vec<f64>,
+    /// The limited set's non-dominated points, or the 3-D sweep's staircase.
+    kept: Vec<f64>,
+}
 
 /// Hypervolume of a set whose points all strictly dominate the reference and are
-/// mutually non-dominated and distinct, in lexicographic order (as [`non_dominated`]
-/// returns them: the sorts below rely on it to order ties as the stable sorts of the
-/// replaced code did).
-fn volume(rows: &[f64], reference: &[f64]) -> f64 {
+/// mutually non-dominated and distinct (in any order). `levels` holds one [`Level`] per
+/// objective count below `reference.len()` that the recursion may reach, or fewer:
+/// missing ones are created.
+fn volume(rows: &[f64], reference: &[f64], levels: &mut Vec<Level>) -> f64 {
     let m = reference.len();
     if m == 0 {
         return 0.0;
@@ -103,8 +125,8 @@ fn volume(rows: &[f64], reference: &[f64]) -> f64 {
         // One objective always leaves a single non-dominated point.
         (1, _) => box_volume(rows, reference),
         (_, 2) => volume_2d(rows, reference),
-        (_, 3) => volume_3d(rows, reference),
-        _ => volume_wfg(rows, reference),
+        (_, 3) => volume_3d(rows, reference, levels),
+        _ => volume_wfg(rows, reference, levels),
     }
 }
 
@@ -133,43 +155,58 @@ fn volume_2d(rows: &[f64], reference: &[f64]) -> f64 {
 /// Three objectives: sweep upwards along the third objective. Between two consecutive
 /// third-objective values the dominated cross-section is the 2-D hypervolume of the points
 /// seen so far, kept as a staircase sorted by the first objective.
-fn volume_3d(rows: &[f64], reference: &[f64]) -> f64 {
-    let mut points: Vec<[f64; 3]> = rows.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
+fn volume_3d(rows: &[f64], reference: &[f64], levels: &mut Vec<Level>) -> f64 {
+    let level = level_for(levels, 3);
+    let points = &mut level.limited;
+    points.clear();
+    points.extend_from_slice(rows);
+    let (points, _) = points.as_chunks_mut::<3>();
     // Ties in the third objective in lexicographic order, as a stable sort of the
     // (lexicographically ordered) set leaves them.
     points.sort_unstable_by(|a, b| a[2].total_cmp(&b[2]).then_with(|| lexicographic(a, b)));
-    let mut staircase: Vec<[f64; 2]> = Vec::with_capacity(points.len());
+    let staircase = &mut level.kept;
+    staircase.clear();
     let mut total = 0.0;
     for (k, p) in points.iter().enumerate() {
-        insert_into_staircase(&mut staircase, [p[0], p[1]]);
+        insert_into_staircase(staircase, [p[0], p[1]]);
         let next_level = points.get(k + 1).map_or(reference[2], |q| q[2]);
         if next_level > p[2] {
-            total += staircase_area(&staircase, reference) * (next_level - p[2]);
+            total += staircase_area(staircase, reference) * (next_level - p[2]);
         }
     }
     total
 }
 
+/// The buffers of the `m`-objective level (`m >= 3`), created on first use.
+fn level_for(levels: &mut Vec<Level>, m: usize) -> &mut Level {
+    if levels.len() <= m - 3 {
+        levels.resize_with(m - 2, Level::default);
+    }
+    &mut levels[m - 3]
+}
+
 /// Inserts a 2-D point into a staircase (first objective increasing, second strictly
-/// decreasing), dropping the steps it dominates; a dominated point changes nothing.
-fn insert_into_staircase(staircase: &mut Vec<[f64; 2]>, point: [f64; 2]) {
-    let at = staircase.partition_point(|s| s[0] < point[0]);
+/// decreasing; stored flat, two values a step), dropping the steps it dominates; a
+/// dominated point changes nothing.
+fn insert_into_staircase(staircase: &mut Vec<f64>, point: [f64; 2]) {
+    let (steps, _) = staircase.as_chunks::<2>();
+    let at = steps.partition_point(|s| s[0] < point[0]);
     // The step just left of `at` (or at `at`, if equal in the first objective) is the
     // only one that can dominate the new point.
-    let dominated_by_left = at > 0 && staircase[at - 1][1] <= point[1];
+    let dominated_by_left = at > 0 && steps[at - 1][1] <= point[1];
     let dominated_by_equal =
-        at < staircase.len() && staircase[at][0] == point[0] && staircase[at][1] <= point[1];
+        at < steps.len() && steps[at][0] == point[0] && steps[at][1] <= point[1];
     if dominated_by_left || dominated_by_equal {
         return;
     }
-    let end = at + staircase[at..].partition_point(|s| s[1] >= point[1]);
-    staircase.splice(at..end, [point]);
+    let end = at + steps[at..].partition_point(|s| s[1] >= point[1]);
+    staircase.splice(2 * at..2 * end, point);
 }
 
-fn staircase_area(staircase: &[[f64; 2]], reference: &[f64]) -> f64 {
+fn staircase_area(staircase: &[f64], reference: &[f64]) -> f64 {
     let mut area = 0.0;
     let mut ceiling = reference[1];
-    for s in staircase {
+    for s in staircase.as_chunks::<2>().0 {
         area += (reference[0] - s[0]) * (ceiling - s[1]);
         ceiling = s[1];
     }
@@ -180,36 +217,44 @@ fn staircase_area(staircase: &[[f64; 2]], reference: &[f64]) -> f64 {
 /// every point after `k` no worse than point `k` in that objective, so the set limited
 /// by point `k` lies in the hyperplane of point `k`'s last objective: each exclusive
 /// contribution is a slab of height `reference - p_k` over an (m-1)-objective problem.
-fn volume_wfg(rows: &[f64], reference: &[f64]) -> f64 {
+fn volume_wfg(rows: &[f64], reference: &[f64], levels: &mut Vec<Level>) -> f64 {
     let m = reference.len();
     let last = m - 1;
-    let mut order: Vec<&[f64]> = rows.chunks_exact(m).collect();
+    // This level's buffers leave `levels` while the levels below use it.
+    let mut level = std::mem::take(level_for(levels, m));
+    let point = |i: usize| &rows[i * m..(i + 1) * m];
+    level.order.clear();
+    level.order.extend(0..rows.len() / m);
     // Ties in the last objective in lexicographic order, as a stable sort of the
     // (lexicographically ordered) set leaves them.
-    order.sort_unstable_by(|a, b| {
+    level.order.sort_unstable_by(|&a, &b| {
+        let (a, b) = (point(a), point(b));
         b[last]
             .total_cmp(&a[last])
             .then_with(|| lexicographic(a, b))
     });
     let lower_reference = &reference[..last];
-    // Buffers reused for every point's limited set.
-    let mut limited: Vec<f64> = Vec::with_capacity(rows.len());
-    let mut kept: Vec<f64> = Vec::with_capacity(rows.len());
     let mut total = 0.0;
-    for (k, p) in order.iter().enumerate() {
-        limited.clear();
-        for q in &order[k + 1..] {
-            limited.extend(q[..last].iter().zip(&p[..last]).map(|(a, b)| a.max(*b)));
+    for (k, &i) in level.order.iter().enumerate() {
+        let p = point(i);
+        level.limited.clear();
+        for &j in &level.order[k + 1..] {
+            let q = point(j);
+            level
+                .limited
+                .extend(q[..last].iter().zip(&p[..last]).map(|(a, b)| a.max(*b)));
         }
-        non_dominated_into(&limited, last, &mut kept);
-        let exclusive = box_volume(&p[..last], lower_reference) - volume(&kept, lower_reference);
+        non_dominated_into(&level.limited, last, &mut level.kept);
+        let exclusive =
+            box_volume(&p[..last], lower_reference) - volume(&level.kept, lower_reference, levels);
         total += (reference[last] - p[last]) * exclusive;
     }
+    *level_for(levels, m) = level;
     total
 }
 
 /// The points of an `m`-objective set that no other point weakly dominates, one copy
-/// of each duplicate, in lexicographic order.
+/// of each duplicate.
 fn non_dominated(rows: &[f64], m: usize) -> Vec<f64> {
     let mut kept = Vec::with_capacity(rows.len());
     non_dominated_into(rows, m, &mut kept);
@@ -225,46 +270,52 @@ fn non_dominated_into(rows: &[f64], m: usize, kept: &mut Vec<f64>) {
         3 => non_dominated_of::<3>(rows, kept),
         4 => non_dominated_of::<4>(rows, kept),
         5 => non_dominated_of::<5>(rows, kept),
-        _ => {
-            let mut points: Vec<&[f64]> = rows.chunks_exact(m).collect();
-            // Rows equal in this order have the same bits, so an unstable sort leaves
-            // the same sequence as a stable one.
-            points.sort_unstable_by(|a, b| lexicographic(a, b));
-            for p in points {
-                if !kept.chunks_exact(m).any(|k| weakly_dominates(k, p)) {
-                    kept.extend_from_slice(p);
-                }
-            }
-        }
+        _ => non_dominated_of_dimension(rows, m, kept),
     }
 }
 
-/// [`non_dominated_into`] of `M`-objective points. Lexicographic order puts every
-/// dominating point before the points it dominates and duplicates next to each other,
-/// so one forward pass against the kept set works.
+/// [`non_dominated_into`] of `M`-objective points, through [`non_dominated_of_dimension`]
+/// with the dimension known at compile time.
 fn non_dominated_of<const M: usize>(rows: &[f64], kept: &mut Vec<f64>) {
-    let (chunks, _) = rows.as_chunks::<M>();
-    let mut points: Vec<&[f64; M]> = chunks.iter().collect();
-    // Rows equal in this order have the same bits, so an unstable sort leaves the same
-    // sequence as a stable one.
-    points.sort_unstable_by(|a, b| lexicographic_of(a, b));
-    for p in points {
-        let (so_far, _) = kept.as_chunks::<M>();
-        if !so_far.iter().any(|k| (0..M).all(|j| k[j] <= p[j])) {
+    non_dominated_of_dimension(rows, M, kept);
+}
+
+/// One pass, no sort: each point is compared with the points kept so far, which are
+/// mutually non-dominated. If one of them weakly dominates it, it is dropped (no kept
+/// point can then be dominated by it: that one would dominate it too); otherwise it
+/// removes the kept points it dominates and is kept.
+///
+/// The kept set is the one the replaced code kept by sorting the set lexicographically
+/// (`f64::total_cmp`) and keeping each point that no earlier kept point weakly
+/// dominated: the non-dominated points, one copy of each duplicate. (That holds for sets
+/// without a negative zero, which [`hypervolume_of_rows`] ensures: with both zeros the
+/// sorted scan could keep a point after one that dominates it.) Without the sort the work
+/// is the comparisons alone, some of them in both directions, where sorting the limited
+/// sets was half of WFG's time.
+#[inline(always)]
+fn non_dominated_of_dimension(rows: &[f64], m: usize, kept: &mut Vec<f64>) {
+    for p in rows.chunks_exact(m) {
+        let mut at = 0;
+        let mut dropped = false;
+        while at < kept.len() {
+            let k = &kept[at..at + m];
+            if weakly_dominates(k, p) {
+                dropped = true;
+                break;
+            }
+            if weakly_dominates(p, k) {
+                // Swap-remove: the last kept point takes this place and is compared next.
+                let end = kept.len() - m;
+                kept.copy_within(end.., at);
+                kept.truncate(end);
+            } else {
+                at += m;
+            }
+        }
+        if !dropped {
             kept.extend_from_slice(p);
         }
     }
-}
-
-/// [`lexicographic`] of two `M`-objective points.
-fn lexicographic_of<const M: usize>(a: &[f64; M], b: &[f64; M]) -> std::cmp::Ordering {
-    for j in 0..M {
-        let o = a[j].total_cmp(&b[j]);
-        if o.is_ne() {
-            return o;
-        }
-    }
-    std::cmp::Ordering::Equal
 }
 
 /// Lexicographic order of two points by `f64::total_cmp`.
@@ -427,6 +478,64 @@ mod tests {
         assert!(
             (brute_force(&points, &reference) - hypervolume(&points, &reference)).abs() < 1e-12
         );
+    }
+
+    #[test]
+    fn the_one_pass_filter_keeps_the_points_of_the_sorted_scan() {
+        let mut rng = ChaCha8Rng::from_seed([17; 32]);
+        for m in 1..=6 {
+            for trial in 0..200 {
+                let n = 1 + trial % 40;
+                let points = if trial % 2 == 0 {
+                    random_set(&mut rng, n, m)
+                } else {
+                    (0..n)
+                        .map(|_| (0..m).map(|_| rng.random::<f64>()).collect())
+                        .collect()
+                };
+                let flat: Vec<f64> = points.iter().flatten().copied().collect();
+                let bits = |rows: Vec<Vec<f64>>| {
+                    let mut rows: Vec<Vec<u64>> = rows
+                        .into_iter()
+                        .map(|p| p.into_iter().map(f64::to_bits).collect())
+                        .collect();
+                    rows.sort_unstable();
+                    rows
+                };
+                let now = bits(
+                    non_dominated(&flat, m)
+                        .chunks(m)
+                        .map(<[f64]>::to_vec)
+                        .collect(),
+                );
+                let before = bits(super::super::previous::non_dominated(points.clone()));
+                assert_eq!(now, before, "m={m} n={n}: {points:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_negative_zero_counts_as_zero() {
+        // Coarse sets hold many zeros; some of them made negative must change nothing.
+        let mut rng = ChaCha8Rng::from_seed([19; 32]);
+        for m in 2..=5 {
+            for trial in 0..60 {
+                let points = random_set(&mut rng, 1 + trial % 30, m);
+                let mut signed = points.clone();
+                for v in signed.iter_mut().flatten() {
+                    if *v == 0.0 && rng.random::<bool>() {
+                        *v = -0.0;
+                    }
+                }
+                let reference = vec![0.95; m];
+                let expected = super::super::previous::hypervolume(&points, &reference);
+                assert_eq!(
+                    hypervolume(&signed, &reference).to_bits(),
+                    expected.to_bits(),
+                    "m={m}: {signed:?}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -134,7 +134,7 @@ fn volume_wfg(mut points: Vec<Vec<f64>>, reference: &[f64]) -> f64 {
 }
 
 /// The points that no other point weakly dominates, one copy of each duplicate.
-fn non_dominated(mut points: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
+pub(super) fn non_dominated(mut points: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
     // Lexicographic order puts every dominating point before the points it dominates
     // and duplicates next to each other, so one forward pass against the kept set works.
     points.sort_by(|a, b| {
