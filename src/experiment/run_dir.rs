@@ -46,6 +46,7 @@
 //! long both tables were. A resume cuts them back to those lengths, so a resumed run's
 //! files equal an uninterrupted run's (elapsed times aside), whenever it was killed.
 
+use std::collections::HashMap;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
@@ -58,7 +59,7 @@ use super::output::{ensure_directory, write_json_atomically};
 use super::plots::{
     FrontPlot, HistoryPoint, NamedPoint, axis_label, front_plot_svg, history_plot_svg, write_svg,
 };
-use super::table::{AppendTable, Cell, Num, write_table};
+use super::table::{AppendTable, Cell, Num, float_cell, write_table};
 use super::tradeoff::{Tradeoff, tradeoff_point};
 use crate::optim::fuzzy::{FuzzyState, INPUT_SETS};
 use crate::optim::observer::{Finish, GenerationSnapshot, Observer, ObserverError, RunView};
@@ -257,6 +258,8 @@ pub struct RunDirectory<'a> {
     extras: RecordExtras<'a>,
     history: AppendTable,
     population: AppendTable,
+    /// The cell texts of the members last written to `population.csv`.
+    member_texts: MemberTexts,
     /// The plotted quantities of every generation so far, for `history.svg`.
     history_points: Vec<HistoryPoint>,
     /// Elapsed seconds before this session (from the kept history).
@@ -286,6 +289,7 @@ impl<'a> RunDirectory<'a> {
                 &dir.join(files::POPULATION),
                 &population_header(problem),
             )?,
+            member_texts: MemberTexts::default(),
             dir: dir.to_owned(),
             info,
             extras,
@@ -357,6 +361,7 @@ impl<'a> RunDirectory<'a> {
             extras,
             history,
             population,
+            member_texts: MemberTexts::default(),
             elapsed_before: kept.last().map_or(0.0, |row| row.elapsed_s),
             history_points: kept.iter().map(HistoryReadBack::point).collect(),
             resumed_from: Some(generation),
@@ -410,11 +415,17 @@ impl<'a> RunDirectory<'a> {
         self.history_points.push(row.point());
         self.history.push(row)?;
         let maximized = view.problem.maximized();
+        self.member_texts.next_generation();
         for (index, individual) in view.population.iter().enumerate() {
+            let cells = self.member_texts.cells(individual, || {
+                MemberCells::of(individual, view.problem, &maximized)
+            });
             self.population.push(PopulationRow {
                 generation: snapshot.generation,
                 individual: index,
-                member: MemberCells::of(individual, view.problem, &maximized),
+                cells,
+                rank: individual.rank,
+                crowding: Num(individual.crowding),
             })?;
         }
         Ok(())
@@ -738,12 +749,73 @@ impl MemberCells {
     }
 }
 
+impl MemberCells {
+    /// The texts of the variable, objective and violation cells, as the row writes them.
+    fn value_texts(&self) -> Vec<String> {
+        let x = self.x.iter().map(|v| float_cell(Some(v.0)));
+        let objectives = self.objectives.iter().map(|v| float_cell(v.0));
+        let violation = self.violation.iter().map(|v| float_cell(v.0));
+        x.chain(objectives).chain(violation).collect()
+    }
+}
+
+/// The variable, objective and violation cells of the members of the generation last
+/// written to `population.csv`, by the bits of those values (objectives and violation
+/// as the optimizer holds them).
+///
+/// Most members survive into the next generation (about 77 % of `paper-5obj`'s rows
+/// repeat a row of the generation before), and formatting their floats again was most
+/// of the table's cost; a survivor's cells are the same text, found by its values'
+/// bits. Rank and crowding change with the generation and are written each time.
+#[derive(Default)]
+struct MemberTexts {
+    /// The generation before: entries move to `current` as their members reappear.
+    previous: HashMap<Vec<u64>, Vec<String>>,
+    current: HashMap<Vec<u64>, Vec<String>>,
+    /// The key being looked up (kept to save its allocation).
+    key: Vec<u64>,
+}
+
+impl MemberTexts {
+    /// Starts a generation: what the last one wrote becomes what this one may reuse.
+    fn next_generation(&mut self) {
+        std::mem::swap(&mut self.previous, &mut self.current);
+        self.current.clear();
+    }
+
+    /// The value cells of `individual`, from the last generation or from `cells`.
+    fn cells(&mut self, individual: &Individual, cells: impl FnOnce() -> MemberCells) -> &[String] {
+        self.key.clear();
+        self.key.extend(individual.x.iter().map(|v| v.to_bits()));
+        // A failed evaluation has no objectives: its length tells it from a success.
+        match individual.objectives() {
+            Some(f) => {
+                self.key.extend(f.iter().map(|v| v.to_bits()));
+                self.key.push(individual.violation.to_bits());
+            }
+            None => self.key.push(u64::MAX),
+        }
+        let texts = match self.previous.remove_entry(self.key.as_slice()) {
+            Some(entry) => entry,
+            None => match self.current.remove_entry(self.key.as_slice()) {
+                Some(entry) => entry,
+                None => (self.key.clone(), cells().value_texts()),
+            },
+        };
+        let (key, texts) = texts;
+        self.current.entry(key).or_insert(texts)
+    }
+}
+
 /// A row of `population.csv`.
 #[derive(Serialize)]
-struct PopulationRow {
+struct PopulationRow<'t> {
     generation: usize,
     individual: usize,
-    member: MemberCells,
+    /// Variables, objectives and the violation, from [`MemberTexts`].
+    cells: &'t [String],
+    rank: usize,
+    crowding: Num,
 }
 
 /// The final population, first front first: variables, objectives, rank, crowding.

@@ -85,16 +85,33 @@ pub fn deb_fronts_by(n: usize, relation: impl Fn(usize, usize) -> Ordering) -> V
 /// order of its duplicates (each front is put in index order afterwards), so the sort
 /// need not be stable.
 fn lexicographic_order(points: &[&[f64]]) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..points.len()).collect();
-    order.sort_unstable_by(|&a, &b| {
-        points[a]
-            .iter()
-            .zip(points[b])
-            .map(|(x, y)| x.total_cmp(y))
-            .find(|o| o.is_ne())
-            .unwrap_or(Ordering::Equal)
+    // The first objective as an integer key: most pairs differ there, and comparing two
+    // integers of one buffer is cheaper than following two points' pointers.
+    let mut keyed: Vec<(u64, usize)> = points
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (p.first().map_or(0, |&v| total_order_key(v)), i))
+        .collect();
+    keyed.sort_unstable_by(|a, b| {
+        a.0.cmp(&b.0).then_with(|| {
+            points[a.1]
+                .iter()
+                .zip(points[b.1])
+                .map(|(x, y)| x.total_cmp(y))
+                .find(|o| o.is_ne())
+                .unwrap_or(Ordering::Equal)
+        })
     });
-    order
+    keyed.into_iter().map(|(_, i)| i).collect()
+}
+
+/// An unsigned integer in the order of [`f64::total_cmp`] (the same bit flip).
+fn total_order_key(value: f64) -> u64 {
+    let bits = value.to_bits();
+    // Negative values: flip every bit but the sign, so that larger magnitudes come first;
+    // then flip the sign bit, so that negatives come before positives as unsigned.
+    let flipped = bits ^ (((bits as i64 >> 63) as u64) >> 1);
+    flipped ^ (1 << 63)
 }
 
 /// ENS-SS: in lexicographic order only earlier points can dominate a point, so it joins
@@ -325,7 +342,17 @@ fn normalise_to_front(points: &[&[f64]]) -> Vec<Vec<f64>> {
 /// position, so the order is unique and the sort need not be stable.
 fn add_normalised_gaps(values: &[f64], order: &mut [usize], distance: &mut [f64]) {
     let n = values.len();
-    order.sort_unstable_by(|&a, &b| values[a].total_cmp(&values[b]).then(a.cmp(&b)));
+    // Sorting (key, position) pairs gives the order of `total_cmp`, ties by position,
+    // without an indirect comparison per step.
+    let mut keyed: Vec<(u64, usize)> = values
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| (total_order_key(v), i))
+        .collect();
+    keyed.sort_unstable();
+    for (slot, (_, i)) in order.iter_mut().zip(keyed) {
+        *slot = i;
+    }
     distance[order[0]] = f64::INFINITY;
     distance[order[n - 1]] = f64::INFINITY;
     let range = values[order[n - 1]] - values[order[0]];
@@ -405,6 +432,37 @@ mod tests {
                     .collect()
             })
             .collect()
+    }
+
+    #[test]
+    fn the_integer_key_orders_as_total_cmp() {
+        let mut rng = seeded(3);
+        let mut values: Vec<f64> = vec![
+            0.0,
+            -0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            f64::MAX,
+            f64::MIN,
+        ];
+        values.extend(
+            (0..200).map(|_| (rng.random::<f64>() - 0.5) * 10f64.powi(rng.random_range(-30..30))),
+        );
+        for a in &values {
+            for b in &values {
+                assert_eq!(
+                    total_order_key(*a).cmp(&total_order_key(*b)),
+                    a.total_cmp(b),
+                    "{a} vs {b}"
+                );
+            }
+        }
     }
 
     #[test]
