@@ -105,9 +105,10 @@ pub fn derived_reference(points: &[Vec<f64>]) -> Option<Vec<f64>> {
 struct Level {
     /// Indices of the set's points in the level's processing order.
     order: Vec<usize>,
-    /// The set limited by one point (WFG), or the sorted 3-D points.
+    /// One limited point (WFG), or the sorted 3-D points.
     limited: Vec<f64>,
-    /// The limited set's non-dominated points, or the 3-D sweep's staircase.
+    /// The non-dominated points of the set limited by one point (WFG), or the 3-D
+    /// sweep's staircase.
     kept: Vec<f64>,
 }
 
@@ -218,7 +219,23 @@ fn staircase_area(staircase: &[f64], reference: &[f64]) -> f64 {
 /// by point `k` lies in the hyperplane of point `k`'s last objective: each exclusive
 /// contribution is a slab of height `reference - p_k` over an (m-1)-objective problem.
 fn volume_wfg(rows: &[f64], reference: &[f64], levels: &mut Vec<Level>) -> f64 {
-    let m = reference.len();
+    // Fixed sizes for the usual objective counts, so that the loops are unrolled.
+    match reference.len() {
+        4 => volume_wfg_of_dimension(rows, reference, levels, 4),
+        5 => volume_wfg_of_dimension(rows, reference, levels, 5),
+        m => volume_wfg_of_dimension(rows, reference, levels, m),
+    }
+}
+
+/// [`volume_wfg`] of `m`-objective points. Each limited point goes into the filter as
+/// it is made, which keeps the points a filter of the whole limited set would.
+#[inline(always)]
+fn volume_wfg_of_dimension(
+    rows: &[f64],
+    reference: &[f64],
+    levels: &mut Vec<Level>,
+    m: usize,
+) -> f64 {
     let last = m - 1;
     // This level's buffers leave `levels` while the levels below use it.
     let mut level = std::mem::take(level_for(levels, m));
@@ -236,18 +253,19 @@ fn volume_wfg(rows: &[f64], reference: &[f64], levels: &mut Vec<Level>) -> f64 {
     let lower_reference = &reference[..last];
     let mut total = 0.0;
     for (k, &i) in level.order.iter().enumerate() {
-        let p = point(i);
-        level.limited.clear();
+        let p = &point(i)[..last];
+        level.kept.clear();
         for &j in &level.order[k + 1..] {
-            let q = point(j);
+            let q = &point(j)[..last];
+            level.limited.clear();
             level
                 .limited
-                .extend(q[..last].iter().zip(&p[..last]).map(|(a, b)| a.max(*b)));
+                .extend(q.iter().zip(p).map(|(a, b)| a.max(*b)));
+            keep_if_non_dominated(&mut level.kept, &level.limited, last);
         }
-        non_dominated_into(&level.limited, last, &mut level.kept);
         let exclusive =
-            box_volume(&p[..last], lower_reference) - volume(&level.kept, lower_reference, levels);
-        total += (reference[last] - p[last]) * exclusive;
+            box_volume(p, lower_reference) - volume(&level.kept, lower_reference, levels);
+        total += (reference[last] - point(i)[last]) * exclusive;
     }
     *level_for(levels, m) = level;
     total
@@ -295,27 +313,30 @@ fn non_dominated_of<const M: usize>(rows: &[f64], kept: &mut Vec<f64>) {
 #[inline(always)]
 fn non_dominated_of_dimension(rows: &[f64], m: usize, kept: &mut Vec<f64>) {
     for p in rows.chunks_exact(m) {
-        let mut at = 0;
-        let mut dropped = false;
-        while at < kept.len() {
-            let k = &kept[at..at + m];
-            if weakly_dominates(k, p) {
-                dropped = true;
-                break;
-            }
-            if weakly_dominates(p, k) {
-                // Swap-remove: the last kept point takes this place and is compared next.
-                let end = kept.len() - m;
-                kept.copy_within(end.., at);
-                kept.truncate(end);
-            } else {
-                at += m;
-            }
+        keep_if_non_dominated(kept, p, m);
+    }
+}
+
+/// One step of [`non_dominated_of_dimension`]: `p` against the mutually non-dominated
+/// `m`-objective points of `kept`.
+#[inline(always)]
+fn keep_if_non_dominated(kept: &mut Vec<f64>, p: &[f64], m: usize) {
+    let mut at = 0;
+    while at < kept.len() {
+        let k = &kept[at..at + m];
+        if weakly_dominates(k, p) {
+            return;
         }
-        if !dropped {
-            kept.extend_from_slice(p);
+        if weakly_dominates(p, k) {
+            // Swap-remove: the last kept point takes this place and is compared next.
+            let end = kept.len() - m;
+            kept.copy_within(end.., at);
+            kept.truncate(end);
+        } else {
+            at += m;
         }
     }
+    kept.extend_from_slice(p);
 }
 
 /// Lexicographic order of two points by `f64::total_cmp`.
