@@ -47,6 +47,7 @@
 //! files equal an uninterrupted run's (elapsed times aside), whenever it was killed.
 
 use std::collections::HashMap;
+use std::fmt::Write as _;
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
@@ -61,6 +62,7 @@ use super::plots::{
 };
 use super::table::{AppendTable, Cell, Num, float_cell, write_table};
 use super::tradeoff::{Tradeoff, tradeoff_point};
+use crate::fmi::python_float::push_python_float;
 use crate::optim::fuzzy::{FuzzyState, INPUT_SETS};
 use crate::optim::observer::{Finish, GenerationSnapshot, Observer, ObserverError, RunView};
 use crate::optim::population::{Feasibility, Individual, feasibility, first_front};
@@ -416,17 +418,22 @@ impl<'a> RunDirectory<'a> {
         self.history.push(row)?;
         let maximized = view.problem.maximized();
         self.member_texts.next_generation();
+        let mut row = String::new();
         for (index, individual) in view.population.iter().enumerate() {
             let cells = self.member_texts.cells(individual, || {
                 MemberCells::of(individual, view.problem, &maximized)
             });
-            self.population.push(PopulationRow {
-                generation: snapshot.generation,
-                individual: index,
-                cells,
-                rank: individual.rank,
-                crowding: Num(individual.crowding),
-            })?;
+            row.clear();
+            // The header's order: generation, individual, variables, objectives,
+            // violation, rank, crowding.
+            write!(
+                row,
+                "{},{index},{cells},{},",
+                snapshot.generation, individual.rank
+            )
+            .expect("writing to a String cannot fail");
+            push_python_float(&mut row, individual.crowding);
+            self.population.push_number_row(&row)?;
         }
         Ok(())
     }
@@ -750,12 +757,20 @@ impl MemberCells {
 }
 
 impl MemberCells {
-    /// The texts of the variable, objective and violation cells, as the row writes them.
-    fn value_texts(&self) -> Vec<String> {
-        let x = self.x.iter().map(|v| float_cell(Some(v.0)));
-        let objectives = self.objectives.iter().map(|v| float_cell(v.0));
-        let violation = self.violation.iter().map(|v| float_cell(v.0));
-        x.chain(objectives).chain(violation).collect()
+    /// The variable, objective and violation cells as one piece of a row: their texts
+    /// by the float rule, comma-separated.
+    fn value_cells(&self) -> String {
+        let x = self.x.iter().map(|v| v.0);
+        let objectives = self.objectives.iter().map(|v| v.0);
+        let violation = self.violation.iter().map(|v| v.0);
+        let mut text = String::new();
+        for (k, value) in x.map(Some).chain(objectives).chain(violation).enumerate() {
+            if k > 0 {
+                text.push(',');
+            }
+            text.push_str(&float_cell(value));
+        }
+        text
     }
 }
 
@@ -770,8 +785,8 @@ impl MemberCells {
 #[derive(Default)]
 struct MemberTexts {
     /// The generation before: entries move to `current` as their members reappear.
-    previous: HashMap<Vec<u64>, Vec<String>>,
-    current: HashMap<Vec<u64>, Vec<String>>,
+    previous: HashMap<Vec<u64>, String>,
+    current: HashMap<Vec<u64>, String>,
     /// The key being looked up (kept to save its allocation).
     key: Vec<u64>,
 }
@@ -783,8 +798,9 @@ impl MemberTexts {
         self.current.clear();
     }
 
-    /// The value cells of `individual`, from the last generation or from `cells`.
-    fn cells(&mut self, individual: &Individual, cells: impl FnOnce() -> MemberCells) -> &[String] {
+    /// The value cells of `individual` ([`MemberCells::value_cells`]), from the last
+    /// generation or from `cells`.
+    fn cells(&mut self, individual: &Individual, cells: impl FnOnce() -> MemberCells) -> &str {
         self.key.clear();
         self.key.extend(individual.x.iter().map(|v| v.to_bits()));
         // A failed evaluation has no objectives: its length tells it from a success.
@@ -795,27 +811,15 @@ impl MemberTexts {
             }
             None => self.key.push(u64::MAX),
         }
-        let texts = match self.previous.remove_entry(self.key.as_slice()) {
+        let (key, text) = match self.previous.remove_entry(self.key.as_slice()) {
             Some(entry) => entry,
             None => match self.current.remove_entry(self.key.as_slice()) {
                 Some(entry) => entry,
-                None => (self.key.clone(), cells().value_texts()),
+                None => (self.key.clone(), cells().value_cells()),
             },
         };
-        let (key, texts) = texts;
-        self.current.entry(key).or_insert(texts)
+        self.current.entry(key).or_insert(text)
     }
-}
-
-/// A row of `population.csv`.
-#[derive(Serialize)]
-struct PopulationRow<'t> {
-    generation: usize,
-    individual: usize,
-    /// Variables, objectives and the violation, from [`MemberTexts`].
-    cells: &'t [String],
-    rank: usize,
-    crowding: Num,
 }
 
 /// The final population, first front first: variables, objectives, rank, crowding.

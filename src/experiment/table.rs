@@ -87,7 +87,7 @@ pub fn write_table<R: Serialize>(
 pub struct AppendTable {
     path: PathBuf,
     /// The rows queued since the last flush, as CSV text.
-    pending: csv::Writer<Vec<u8>>,
+    pending: csv::Writer<Queue>,
     length: u64,
 }
 
@@ -100,10 +100,27 @@ impl std::fmt::Debug for AppendTable {
     }
 }
 
-fn row_writer() -> csv::Writer<Vec<u8>> {
+fn row_writer() -> csv::Writer<Queue> {
     csv::WriterBuilder::new()
         .has_headers(false)
-        .from_writer(Vec::new())
+        .from_writer(Queue::default())
+}
+
+/// The rows queued since the last flush, as CSV text: the CSV writer's destination,
+/// readable through the writer (`get_ref`) so that [`AppendTable::push_number_row`] can
+/// append to it, in order, between the writer's rows.
+#[derive(Default)]
+struct Queue(std::cell::RefCell<Vec<u8>>);
+
+impl Write for Queue {
+    fn write(&mut self, bytes: &[u8]) -> io::Result<usize> {
+        self.0.get_mut().extend_from_slice(bytes);
+        Ok(bytes.len())
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
 }
 
 /// Why an appended table cannot be continued.
@@ -199,6 +216,27 @@ impl AppendTable {
             })
     }
 
+    /// Queues one row given as its text: cells of numbers (integers, or floats by the
+    /// float rule, or empty), comma-separated, without the line's end. Such cells never
+    /// need quoting, so the text is the row [`push`](Self::push) would write, without
+    /// the serialiser's work per cell (`population.csv` writes tens of thousands of
+    /// rows a run).
+    pub fn push_number_row(&mut self, row: &str) -> Result<(), AppendError> {
+        debug_assert!(
+            !row.is_empty() && !row.contains(['"', '\n', '\r']),
+            "not a row of number cells: {row:?}"
+        );
+        // Rows queued by `push` are in the writer's buffer until flushed.
+        self.pending.flush().map_err(|source| AppendError::Io {
+            path: self.path.display().to_string(),
+            source,
+        })?;
+        let mut text = self.pending.get_ref().0.borrow_mut();
+        text.extend_from_slice(row.as_bytes());
+        text.push(b'\n');
+        Ok(())
+    }
+
     /// Appends the queued rows with one `write` and returns the table's new length.
     pub fn flush(&mut self) -> Result<u64, AppendError> {
         let io = |source| AppendError::Io {
@@ -206,7 +244,11 @@ impl AppendTable {
             source,
         };
         let pending = std::mem::replace(&mut self.pending, row_writer());
-        let text = pending.into_inner().map_err(|e| io(e.into_error()))?;
+        let text = pending
+            .into_inner()
+            .map_err(|e| io(e.into_error()))?
+            .0
+            .into_inner();
         if !text.is_empty() {
             OpenOptions::new()
                 .append(true)
@@ -271,6 +313,35 @@ mod tests {
             std::fs::read_to_string(&path).unwrap(),
             "generation,a,b,missing\n2,0.5,inf,\n"
         );
+    }
+
+    #[test]
+    fn number_rows_are_the_text_of_serialised_rows_in_queue_order() {
+        let dir = tempfile::tempdir().unwrap();
+        let header: Vec<String> = ["generation", "x", "y"].map(String::from).to_vec();
+        let serialised = dir.path().join("serialised.csv");
+        let mut table = AppendTable::create(&serialised, &header).unwrap();
+        for (g, x, y) in [
+            (0, 0.1, Some(2.5e-7)),
+            (1, f64::INFINITY, None),
+            (2, -3.0, Some(1e16)),
+        ] {
+            table.push((g, Num(x), Cell(y))).unwrap();
+        }
+        table.flush().unwrap();
+        let mixed = dir.path().join("mixed.csv");
+        let mut table = AppendTable::create(&mixed, &header).unwrap();
+        table.push((0, Num(0.1), Cell(Some(2.5e-7)))).unwrap();
+        table.push_number_row("1,inf,").unwrap();
+        table.push((2, Num(-3.0), Cell(Some(1e16)))).unwrap();
+        let length = table.flush().unwrap();
+        let text = std::fs::read_to_string(&mixed).unwrap();
+        assert_eq!(text, std::fs::read_to_string(&serialised).unwrap());
+        assert_eq!(
+            text,
+            "generation,x,y\n0,0.1,2.5e-07\n1,inf,\n2,-3.0,1e+16\n"
+        );
+        assert_eq!(length, text.len() as u64);
     }
 
     #[test]
