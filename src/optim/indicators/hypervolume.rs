@@ -398,6 +398,13 @@ mod tests {
             .collect()
     }
 
+    /// `n` points of `m` objectives uniform in the unit cube: ties have probability 0.
+    fn continuous_set(rng: &mut ChaCha8Rng, n: usize, m: usize) -> Vec<Vec<f64>> {
+        (0..n)
+            .map(|_| (0..m).map(|_| rng.random::<f64>()).collect())
+            .collect()
+    }
+
     #[test]
     fn matches_inclusion_exclusion_on_random_sets_for_two_to_five_objectives() {
         let mut rng = ChaCha8Rng::from_seed([7; 32]);
@@ -421,9 +428,7 @@ mod tests {
         let mut rng = ChaCha8Rng::from_seed([11; 32]);
         for m in 2..=5 {
             for _ in 0..30 {
-                let points: Vec<Vec<f64>> = (0..10)
-                    .map(|_| (0..m).map(|_| rng.random::<f64>()).collect())
-                    .collect();
+                let points = continuous_set(&mut rng, 10, m);
                 let reference = vec![0.9; m];
                 let exact = brute_force(&points, &reference);
                 assert!((exact - hypervolume(&points, &reference)).abs() < 1e-12);
@@ -510,9 +515,7 @@ mod tests {
                 let points = if trial % 2 == 0 {
                     random_set(&mut rng, n, m)
                 } else {
-                    (0..n)
-                        .map(|_| (0..m).map(|_| rng.random::<f64>()).collect())
-                        .collect()
+                    continuous_set(&mut rng, n, m)
                 };
                 let flat: Vec<f64> = points.iter().flatten().copied().collect();
                 let bits = |rows: Vec<Vec<f64>>| {
@@ -571,9 +574,7 @@ mod tests {
                 let mut points = if trial % 2 == 0 {
                     random_set(&mut rng, n, m)
                 } else {
-                    (0..n)
-                        .map(|_| (0..m).map(|_| rng.random::<f64>()).collect())
-                        .collect()
+                    continuous_set(&mut rng, n, m)
                 };
                 if trial % 5 == 0 {
                     points[0][0] = f64::NAN;
