@@ -14,15 +14,21 @@ unpacking and loading, the importer, the pool, the optimizer, the result files.
 
 Prints the shares, then the master's samples by leaf symbol and by the mfde functions
 on their call chains (inclusive), as a percentage of all samples. The master's cost per
-evaluation is its share times the run's CPU time over the evaluations.
+evaluation is its share times the run's CPU time over the evaluations; given the number
+of evaluations as a second argument (`master_share.py 15 19280`), the script sums the
+master's sample periods (the CPU time each cpu-clock sample stands for) and prints it.
 """
 
 import collections
 import sys
 
 
+PERIODS = []
+
+
 def samples(lines):
-    """Each sample's call chain, leaf first, as (symbol, library) pairs."""
+    """Each sample's call chain, leaf first, as (symbol, library) pairs; each sample's
+    period (nanoseconds of CPU for the default cpu-clock event) is appended to PERIODS."""
     chain = None
     for line in lines:
         if not line.strip():
@@ -30,6 +36,8 @@ def samples(lines):
                 yield chain
             chain = None
         elif not line.startswith("\t"):
+            fields = line.split()
+            PERIODS.append(int(fields[0]) if fields and fields[0].isdigit() else 0)
             chain = []
         elif chain is not None:
             frame = line.strip().split(" ", 1)[1] if " " in line.strip() else ""
@@ -41,15 +49,24 @@ def samples(lines):
 
 def main():
     shown = int(sys.argv[1]) if len(sys.argv) > 1 else 15
+    evaluations = int(sys.argv[2]) if len(sys.argv) > 2 else 0
     every = list(samples(sys.stdin))
     if not every:
         sys.exit("no samples on stdin: pipe in `perf script -F period,ip,sym,dso`")
-    master = [s for s in every if not any("Vehicle5Dof" in lib for _, lib in s)]
+    is_master = [not any("Vehicle5Dof" in lib for _, lib in s) for s in every]
+    master = [s for s, mine in zip(every, is_master) if mine]
     total = len(every)
     print(
         f"{total} samples: FMU {100 * (total - len(master)) / total:.2f} %, "
         f"master {100 * len(master) / total:.2f} %"
     )
+    if len(PERIODS) == total and evaluations:
+        # The cpu-clock event's period is the CPU time a sample stands for.
+        master_ns = sum(p for p, mine in zip(PERIODS, is_master) if mine)
+        print(
+            f"master CPU {master_ns / 1e9:.4f} s of {sum(PERIODS) / 1e9:.3f} s: "
+            f"{master_ns / 1e3 / evaluations:.2f} us per evaluation of {evaluations}"
+        )
     leaves = collections.Counter()
     inclusive = collections.Counter()
     for chain in master:
