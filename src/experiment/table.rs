@@ -11,7 +11,9 @@
 //! Whole tables are written atomically ([`write_table`]). Tables that grow during a run
 //! (`history.csv`, `population.csv`) are [`AppendTable`]s: each checkpoint appends its
 //! rows with one `write`, and a resume first cuts the file back to the length the
-//! checkpoint recorded, so the rows always match `checkpoint.json`.
+//! checkpoint recorded, so the rows always match `checkpoint.json`. A row of numbers
+//! only may also be queued as its text ([`AppendTable::push_number_row`]): the text the
+//! serialiser would write, without its work per cell (`population.csv`'s rows).
 
 use std::fs::OpenOptions;
 use std::io::{self, Write};
