@@ -80,24 +80,26 @@ pub fn deb_fronts_by(n: usize, relation: impl Fn(usize, usize) -> Ordering) -> V
     fronts
 }
 
-/// Lexicographic order of the points: a dominating point always comes first. Points
-/// equal in this order have the same bits, and a point's front does not depend on the
-/// order of its duplicates (each front is put in index order afterwards), so the sort
-/// need not be stable.
+/// Lexicographic order of the points: a dominating point always comes first. `-0.0` is
+/// taken as `0.0` (`v + 0.0`), as dominance compares values: in `f64::total_cmp`'s order
+/// `(-0.0, 1)` would come before `(0.0, 0.5)`, which dominates it. Points equal in this
+/// order have equal values, neither dominates the other and others dominate both
+/// alike, so a point's front does not depend on the order of its duplicates (each front
+/// is put in index order afterwards) and the sort need not be stable.
 fn lexicographic_order(points: &[&[f64]]) -> Vec<usize> {
     // The first objective as an integer key: most pairs differ there, and comparing two
     // integers of one buffer is cheaper than following two points' pointers.
     let mut keyed: Vec<(u64, usize)> = points
         .iter()
         .enumerate()
-        .map(|(i, p)| (p.first().map_or(0, |&v| total_order_key(v)), i))
+        .map(|(i, p)| (p.first().map_or(0, |&v| total_order_key(v + 0.0)), i))
         .collect();
     keyed.sort_unstable_by(|a, b| {
         a.0.cmp(&b.0).then_with(|| {
             points[a.1]
                 .iter()
                 .zip(points[b.1])
-                .map(|(x, y)| x.total_cmp(y))
+                .map(|(x, y)| (x + 0.0).total_cmp(&(y + 0.0)))
                 .find(|o| o.is_ne())
                 .unwrap_or(Ordering::Equal)
         })
@@ -462,6 +464,23 @@ mod tests {
                     "{a} vs {b}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn a_negative_zero_does_not_put_a_dominated_point_first() {
+        // (0.0, 0.5) dominates (-0.0, 1.0): the values are compared, not the bits.
+        for points in [
+            vec![vec![-0.0, 1.0], vec![0.0, 0.5], vec![1.0, 0.0]],
+            vec![
+                vec![-0.0, 1.0, 1.0],
+                vec![0.0, 0.5, 1.0],
+                vec![1.0, 0.0, 0.0],
+            ],
+        ] {
+            let refs: Vec<&[f64]> = points.iter().map(Vec::as_slice).collect();
+            assert_eq!(non_dominated_fronts(&refs), deb_fronts(&refs));
+            assert_eq!(non_dominated_fronts(&refs), vec![vec![1, 2], vec![0]]);
         }
     }
 
