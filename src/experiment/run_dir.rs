@@ -60,9 +60,8 @@ use super::output::{ensure_directory, write_json_atomically};
 use super::plots::{
     FrontPlot, HistoryPoint, NamedPoint, axis_label, front_plot_svg, history_plot_svg, write_svg,
 };
-use super::table::{AppendTable, Cell, Num, float_cell, write_table};
+use super::table::{AppendTable, Cell, Num, push_float_cell, write_table};
 use super::tradeoff::{Tradeoff, tradeoff_point};
-use crate::fmi::python_float::push_python_float;
 use crate::optim::fuzzy::{FuzzyState, INPUT_SETS};
 use crate::optim::observer::{Finish, GenerationSnapshot, Observer, ObserverError, RunView};
 use crate::optim::population::{Feasibility, Individual, feasibility, first_front};
@@ -432,7 +431,7 @@ impl<'a> RunDirectory<'a> {
                 snapshot.generation, individual.rank
             )
             .expect("writing to a String cannot fail");
-            push_python_float(&mut row, individual.crowding);
+            push_float_cell(&mut row, Some(individual.crowding));
             self.population.push_number_row(&row)?;
         }
         Ok(())
@@ -768,7 +767,7 @@ impl MemberCells {
             if k > 0 {
                 text.push(',');
             }
-            text.push_str(&float_cell(value));
+            push_float_cell(&mut text, value);
         }
         text
     }

@@ -47,11 +47,16 @@ impl Serialize for Cell {
 /// The text of one number cell by the float rule.
 pub fn float_cell(value: Option<f64>) -> String {
     let mut text = String::new();
+    push_float_cell(&mut text, value);
+    text
+}
+
+/// [`float_cell`], appended to `out`.
+pub fn push_float_cell(out: &mut String, value: Option<f64>) {
     match value {
-        Some(v) if !v.is_nan() => push_python_float(&mut text, v),
+        Some(v) if !v.is_nan() => push_python_float(out, v),
         _ => {}
     }
-    text
 }
 
 /// Serialises rows into CSV text without a header.
@@ -277,6 +282,12 @@ mod tests {
         assert_eq!(float_cell(Some(f64::NEG_INFINITY)), "-inf");
         assert_eq!(float_cell(Some(f64::NAN)), "");
         assert_eq!(float_cell(None), "");
+        // Appended to a row: NaN adds nothing (an empty cell), a number its text.
+        let mut row = String::from("3,");
+        push_float_cell(&mut row, Some(f64::NAN));
+        assert_eq!(row, "3,");
+        push_float_cell(&mut row, Some(0.5));
+        assert_eq!(row, "3,0.5");
         for v in [
             0.1 + 0.2,
             1.0 / 3.0,
