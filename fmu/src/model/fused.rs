@@ -446,8 +446,7 @@ fn smaller(a: f64, b: f64) -> f64 {
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
     use super::{
-        FusedStep, Half, LANES, Lanes, OUTPUTS, Outputs, RoadInput, SimState, WEIGHTED,
-        last_vehicle_lane,
+        FusedStep, Half, LANES, Lanes, OUTPUTS, RoadInput, SimState, WEIGHTED, last_vehicle_lane,
     };
     use std::arch::x86_64::{
         __m128d, __m256d, __m512d, _CMP_LT_OQ, _mm_fmadd_pd, _mm_mul_pd, _mm_permute_pd,
@@ -660,11 +659,10 @@ mod avx512 {
         lanes.a[..8].copy_from_slice(&za);
         lanes.b[..8].copy_from_slice(&zb);
         [lanes.a[last_lane], lanes.b[last_lane]] = store2(ab2);
-        let outputs = |v: __m512d| -> Outputs { store8(v) };
-        lanes.peak = outputs(peak);
-        lanes.squares = outputs(squares);
-        lanes.lowest[0] = outputs(lowest)[0];
-        lanes.highest[0] = outputs(highest)[0];
+        lanes.peak = store8(peak);
+        lanes.squares = store8(squares);
+        lanes.lowest[0] = store8(lowest)[0];
+        lanes.highest[0] = store8(highest)[0];
         let mut counts = [0_u64; 8];
         // SAFETY: `counts` is 8 writable u64s; the store is unaligned.
         #[allow(unsafe_code)]
