@@ -187,6 +187,7 @@ mod road;
 mod simd;
 mod simulator;
 mod state;
+mod undamped;
 mod weighting;
 
 pub use simulator::Simulator;

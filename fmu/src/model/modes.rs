@@ -4,21 +4,24 @@
 //!
 //! Each eigenvector is `x = [q; lambda q]` with `q` in the null space of the 5x5
 //! `N(lambda) = M^-1 P(lambda)`, `P(lambda) = lambda^2 M + lambda C + K`, so the work is
-//! on 5x5 complex matrices, an eighth of the 10x10 problem's. Each eigenpair is refined
-//! from an estimate ([`eigenpair`]). The estimates come first from the undamped modes
-//! (`K phi = omega^2 M phi`, a symmetric 5x5 problem, [`undamped_estimates`]); where
-//! the damping couples two modes of nearly the same frequency so strongly that two
-//! estimates are drawn to one eigenvalue (16 of the 19,280 designs of a `paper-5obj`
-//! run, 4 of 384 corners and random designs of the design box), the result fails
-//! [`verified_basis`]'s checks and the estimates come from the QR iteration on `A`
-//! instead ([`super::eigenvalues`]). Where neither gives a
-//! well-conditioned basis (a mode near critical damping), there is none, and the dense
-//! form is used.
+//! on 5x5 complex matrices, an eighth of the 10x10 problem's. The estimates come first
+//! from the undamped modes ([`super::undamped`]), and so does the rule for refining
+//! them: Newton's method in the undamped modes' basis, every eigenpair at once across
+//! vector lanes. Where a pair's result fails its residual check (1.4 % of the pairs of
+//! the design box's corners and random designs), inverse iteration on `N` from the same
+//! estimate refines it instead ([`eigenpair`]). Where the damping couples two modes of
+//! nearly the same frequency so strongly that two estimates are drawn to one eigenvalue
+//! (4 of the 384 corners and random designs of the design box), the result fails [`verified_basis`]'s checks and the estimates
+//! come from the QR iteration on `A` instead ([`super::eigenvalues`]), refined by
+//! inverse iteration. Where neither gives a well-conditioned basis (a mode near critical
+//! damping), there is none, and the dense form is used.
 
-use nalgebra::{Complex, SMatrix};
+use nalgebra::Complex;
 
 use super::dynamics::{DOF, STATES, SystemMatrix};
 use super::eigenvalues::eigenvalues;
+use super::simd::InstructionSet;
+use super::undamped::{Request, Undamped};
 
 /// Number of 2x2 blocks of the real modal form.
 pub(crate) const BLOCKS: usize = STATES / 2;
@@ -28,9 +31,11 @@ const MAX_CONDITION: f64 = 1e8;
 /// The most steps of [`eigenpair`]'s iteration: three are the rule.
 const MAX_STEPS: usize = 12;
 
-type C = Complex<f64>;
-type Dof = [C; DOF];
-type Square = [[f64; DOF]; DOF];
+pub(super) type C = Complex<f64>;
+/// A complex vector of the five degrees of freedom.
+pub(super) type Dof = [C; DOF];
+/// A real 5x5 matrix, row by row.
+pub(super) type Square = [[f64; DOF]; DOF];
 
 /// One 2x2 block of the real modal form.
 #[derive(Clone, Copy, Debug)]
@@ -55,8 +60,18 @@ pub(crate) struct Decomposition {
 pub(crate) fn decompose(a: &SystemMatrix, masses: &[f64; DOF]) -> Option<Decomposition> {
     let pencil = Pencil::new(a, masses);
     undamped_estimates(&pencil)
-        .and_then(|estimates| verified_basis(a, &pencil, &estimates))
-        .or_else(|| verified_basis(a, &pencil, &qr_estimates(a)?))
+        .and_then(|(undamped, estimates)| {
+            let refined = (&undamped, InstructionSet::widest());
+            verified_basis(a, &pencil, &estimates, Some(refined))
+        })
+        .or_else(|| verified_basis(a, &pencil, &qr_estimates(a)?, None))
+}
+
+/// The undamped modes ([`Undamped`]) and their estimates.
+fn undamped_estimates(pencil: &Pencil) -> Option<(Undamped, Estimates)> {
+    let undamped = Undamped::new(&pencil.stiffness, &pencil.damping, &pencil.masses)?;
+    let estimates = undamped.estimates();
+    Some((undamped, estimates))
 }
 
 /// Whether the undamped modes' estimates give the modal basis, without the QR
@@ -64,7 +79,9 @@ pub(crate) fn decompose(a: &SystemMatrix, masses: &[f64; DOF]) -> Option<Decompo
 #[cfg(test)]
 pub(crate) fn undamped_estimates_suffice(a: &SystemMatrix, masses: &[f64; DOF]) -> bool {
     let pencil = Pencil::new(a, masses);
-    undamped_estimates(&pencil).is_some_and(|e| verified_basis(a, &pencil, &e).is_some())
+    undamped_estimates(&pencil).is_some_and(|(undamped, e)| {
+        verified_basis(a, &pencil, &e, Some((&undamped, InstructionSet::widest()))).is_some()
+    })
 }
 
 /// `N(mu) = mu^2 I - mu A22 - A21` of `A = [[0, I], [A21, A22]]`, and `M`.
@@ -128,86 +145,58 @@ impl Products {
 
 /// The eigenvalues of `A` grouped in 2x2 blocks, each with the vector its refinement
 /// starts from.
-type Estimates = [(EigenBlock, Dof); BLOCKS];
+pub(super) type Estimates = [(EigenBlock, Dof); BLOCKS];
 
-/// Estimates from the undamped modes, `K phi = omega^2 M phi`. In the mass-normalised
-/// basis `u = M^(1/2) phi` of the symmetric 5x5 `M^(-1/2) K M^(-1/2)`, the problem is
-/// `Q(lambda) = lambda^2 I + lambda D + Omega^2` with `D = U^T M^(-1/2) C M^(-1/2) U`.
-/// Mode `j`'s own damping `d_jj` gives the roots `lambda_0` of
-/// `p_j(lambda) = lambda^2 + d_jj lambda + omega_j^2`: a pair if `d_jj < 2 omega_j`, two
-/// decays otherwise. The damping's coupling `e_jk = d_jk` (`k != j`) then moves the
-/// eigenvalue to second order, `p_j(lambda) = sum_k lambda^2 e_jk^2 / p_k(lambda)`, which
-/// one Newton step from `lambda_0` takes into account, and tilts the vector to first
-/// order, `z_k = -lambda e_kj / p_k(lambda)`. In increasing order of `omega`.
-///
-/// Where the correction is large (two modes of nearly the same frequency, which the
-/// damping mixes), it is dropped and the refinement starts from `lambda_0` and `u_j`.
-fn undamped_estimates(pencil: &Pencil) -> Option<Estimates> {
-    let root = pencil.masses.map(f64::sqrt);
-    // M^(-1/2) K M^(-1/2) = -M^(1/2) A21 M^(-1/2), and the same for C with A22, made
-    // exactly symmetric (the rounding of A's entries is not).
-    let scaled = |matrix: &Square| {
-        SMatrix::<f64, DOF, DOF>::from_fn(|i, j| {
-            let entry = |i: usize, j: usize| -matrix[i][j] * root[i] / root[j];
-            0.5 * (entry(i, j) + entry(j, i))
-        })
-    };
-    let (stiffness, damping) = (scaled(&pencil.stiffness), scaled(&pencil.damping));
-    let undamped = stiffness.symmetric_eigen();
-    let mut order: [usize; DOF] = std::array::from_fn(|j| j);
-    order.sort_by(|&i, &j| undamped.eigenvalues[i].total_cmp(&undamped.eigenvalues[j]));
-    let omega2: [f64; DOF] = order.map(|j| undamped.eigenvalues[j]);
-    let basis = SMatrix::<f64, DOF, DOF>::from_fn(|i, k| undamped.eigenvectors[(i, order[k])]);
-    let coupling = basis.transpose() * damping * basis;
-    if omega2.iter().any(|w| w.is_nan() || *w <= 0.0) || coupling.iter().any(|d| !d.is_finite()) {
-        return None;
-    }
-    // p_k(lambda) of each mode, and one mode's estimate with its start vector.
-    let own = |k: usize, lambda: C| lambda * (lambda + coupling[(k, k)]) + omega2[k];
-    let refine = |j: usize, lambda0: C| -> (C, Dof) {
-        let mut z = [C::ZERO; DOF];
-        z[j] = C::new(1.0, 0.0);
-        let (mut sum, slope) = (C::ZERO, lambda0 * 2.0 + coupling[(j, j)]);
-        for k in (0..DOF).filter(|&k| k != j) {
-            sum += lambda0 * lambda0 * (coupling[(j, k)] * coupling[(j, k)]) / own(k, lambda0);
-        }
-        let step = sum / slope;
-        let lambda = lambda0 + step;
-        let small = step.norm_sqr() <= 0.01 * lambda0.norm_sqr();
-        if !small {
-            // Mixed modes: no correction.
-            let q = std::array::from_fn(|i| C::new(basis[(i, j)] / root[i], 0.0));
-            return (lambda0, q);
-        }
-        for k in (0..DOF).filter(|&k| k != j) {
-            z[k] = -lambda * coupling[(k, j)] / own(k, lambda);
-        }
-        let q = std::array::from_fn(|i| {
-            let mut sum = C::ZERO;
-            for (k, zk) in z.iter().enumerate() {
-                sum += zk * basis[(i, k)];
-            }
-            sum / root[i]
-        });
-        (lambda, q)
-    };
-    let mut estimates = [(EigenBlock::Decaying(0.0, 0.0), [C::ZERO; DOF]); BLOCKS];
-    for (j, estimate) in estimates.iter_mut().enumerate() {
-        let half = 0.5 * coupling[(j, j)];
-        let discriminant = half * half - omega2[j];
-        *estimate = if discriminant < 0.0 {
-            let (lambda, q) = refine(j, C::new(-half, (-discriminant).sqrt()));
-            (EigenBlock::Oscillatory(lambda), q)
-        } else {
-            // The larger root from the formula, the smaller as the product over it;
-            // the vector of the first serves both.
-            let larger = -half - discriminant.sqrt();
-            let (first, q) = refine(j, C::new(larger, 0.0));
-            let (second, _) = refine(j, C::new(omega2[j] / larger, 0.0));
-            (EigenBlock::Decaying(first.re, second.re), q)
+/// The eigenvalues to find, in the blocks' order (a pair's with positive imaginary part,
+/// or a block's two real ones), and how many there are.
+fn requests(estimates: &Estimates) -> ([Request; 2 * BLOCKS], usize) {
+    let mut requests = [Request {
+        mode: 0,
+        estimate: C::ZERO,
+    }; 2 * BLOCKS];
+    let mut count = 0;
+    for (mode, (block, _)) in estimates.iter().enumerate() {
+        let values = match *block {
+            EigenBlock::Oscillatory(lambda) => [Some(lambda), None],
+            EigenBlock::Decaying(l1, l2) => [Some(C::new(l1, 0.0)), Some(C::new(l2, 0.0))],
         };
+        for estimate in values.into_iter().flatten() {
+            requests[count] = Request { mode, estimate };
+            count += 1;
+        }
     }
-    Some(estimates)
+    (requests, count)
+}
+
+/// How many of the eigenpairs Newton's refinement serves (its result passes its
+/// residual check), of how many, with each instruction set the CPU has, whose results
+/// must agree bit for bit (for the tests).
+#[cfg(test)]
+pub(crate) fn newton_serves(a: &SystemMatrix, masses: &[f64; DOF]) -> (usize, usize) {
+    let pencil = Pencil::new(a, masses);
+    let Some((undamped, estimates)) = undamped_estimates(&pencil) else {
+        return (0, 0);
+    };
+    let (requests, count) = requests(&estimates);
+    let results: Vec<_> = InstructionSet::available()
+        .into_iter()
+        .map(|set| undamped.refine(&requests[..count], set))
+        .collect();
+    for other in &results[1..] {
+        let bits = |r: &[Option<(C, Dof)>]| -> Vec<u64> {
+            r.iter()
+                .flatten()
+                .flat_map(|(l, q)| std::iter::once(*l).chain(q.iter().copied()))
+                .flat_map(|c| [c.re.to_bits(), c.im.to_bits()])
+                .collect()
+        };
+        assert_eq!(
+            bits(&results[0]),
+            bits(other),
+            "the instruction sets disagree"
+        );
+    }
+    (results[0].iter().flatten().count(), count)
 }
 
 /// Estimates from the QR iteration on `A` ([`eigenvalues`]): complex pairs (the one
@@ -240,20 +229,35 @@ fn qr_estimates(a: &SystemMatrix) -> Option<Estimates> {
 
 /// The refined eigenpairs of `estimates` as a modal basis, or `None` if a refinement
 /// fails, a block changes kind, the eigenvalues do not sum to `A`'s trace (an estimate
-/// drawn to another's eigenvalue leaves one out), or `W` is ill-conditioned.
+/// drawn to another's eigenvalue leaves one out), or `W` is ill-conditioned. With the
+/// `undamped` modes the estimates came from (block `j` is mode `j`'s), every pair is
+/// first refined by Newton's method ([`Undamped::refine`], with the instruction set's
+/// vector lanes); [`eigenpair`] checks each and takes over where it falls short.
 fn verified_basis(
     a: &SystemMatrix,
     pencil: &Pencil,
     estimates: &Estimates,
+    undamped: Option<(&Undamped, InstructionSet)>,
 ) -> Option<Decomposition> {
     let norm = a.norm();
+    let (requests, count) = requests(estimates);
+    let refined = undamped.map(|(undamped, set)| undamped.refine(&requests[..count], set));
+    let mut next = 0;
+    let mut pair = |estimate: C, start: &Dof| {
+        let newton = refined.as_ref().and_then(|r| r[next]);
+        next += 1;
+        match newton {
+            Some((lambda, q)) => Some((state_vector(&normalised(q)?, lambda), lambda)),
+            None => eigenpair(pencil, norm, estimate, start),
+        }
+    };
     let mut modes = SystemMatrix::zeros();
     let mut blocks = [EigenBlock::Decaying(0.0, 0.0); BLOCKS];
     let (mut sum, mut magnitude) = (0.0, 0.0);
     for (m, (block, start)) in estimates.iter().enumerate() {
         let (first, second): ([f64; STATES], [f64; STATES]) = match *block {
             EigenBlock::Oscillatory(estimate) => {
-                let (v, lambda) = eigenpair(pencil, norm, estimate, start)?;
+                let (v, lambda) = pair(estimate, start)?;
                 if lambda.im <= 0.0 {
                     return None;
                 }
@@ -264,8 +268,8 @@ fn verified_basis(
             EigenBlock::Decaying(estimate1, estimate2) => {
                 // A real shift and a real start keep the iteration real, unless the
                 // functional has no real root.
-                let (v1, l1) = eigenpair(pencil, norm, C::new(estimate1, 0.0), start)?;
-                let (v2, l2) = eigenpair(pencil, norm, C::new(estimate2, 0.0), start)?;
+                let (v1, l1) = pair(C::new(estimate1, 0.0), start)?;
+                let (v2, l2) = pair(C::new(estimate2, 0.0), start)?;
                 if l1.im != 0.0 || l2.im != 0.0 {
                     return None;
                 }
@@ -370,16 +374,9 @@ fn eigenpair(
         let residual = products.residual(lambda, &q);
         let size = residual.iter().map(C::norm_sqr).sum::<f64>().sqrt();
         if size <= 1e-13 * pencil.size(lambda) {
-            // x = [q; lambda q] / |x|, and A x - lambda x = [0; -N(lambda) q] / |x|.
+            // A x - lambda x = [0; -N(lambda) q] / |x|.
             let norm = (1.0 + lambda.norm_sqr()).sqrt();
-            let v = std::array::from_fn(|i| {
-                if i < DOF {
-                    q[i] / norm
-                } else {
-                    lambda * q[i - DOF] / norm
-                }
-            });
-            return (size / norm <= 1e-12 * norm_of_a).then_some((v, lambda));
+            return (size / norm <= 1e-12 * norm_of_a).then(|| (state_vector(&q, lambda), lambda));
         }
         q = if size > 1e-3 * previous {
             lu = factor(lambda)?;
@@ -393,10 +390,23 @@ fn eigenpair(
     None
 }
 
+/// `A`'s eigenvector `x = [q; lambda q] / |x|` of a unit `q`.
+fn state_vector(q: &Dof, lambda: C) -> [C; STATES] {
+    let scale = 1.0 / (1.0 + lambda.norm_sqr()).sqrt();
+    std::array::from_fn(|i| {
+        if i < DOF {
+            q[i] * scale
+        } else {
+            lambda * q[i - DOF] * scale
+        }
+    })
+}
+
 /// `q / |q|`, or `None` if `|q|` is zero or not finite.
 fn normalised(q: Dof) -> Option<Dof> {
     let norm = q.iter().map(C::norm_sqr).sum::<f64>().sqrt();
-    (norm.is_finite() && norm > 0.0).then(|| q.map(|c| c / norm))
+    let scale = 1.0 / norm;
+    (norm.is_finite() && norm > 0.0).then(|| q.map(|c| c * scale))
 }
 
 /// The LU factors of `N(mu)` with partial pivoting (by `|re| + |im|`), in real and
@@ -591,24 +601,32 @@ mod tests {
     }
 
     #[test]
-    fn the_undamped_and_the_qr_estimates_give_the_same_modes() {
-        // The QR path is the rarely taken fall-back: on designs where both serve, both
-        // bases diagonalise A and give the same eigenvalues.
+    fn newton_inverse_iteration_and_the_qr_estimates_give_the_same_modes() {
+        // Newton's method from the undamped estimates is the rule, inverse iteration
+        // from them its fall-back, and the QR estimates the rarely taken last resort:
+        // on designs where all three serve, all bases diagonalise A and give the same
+        // eigenvalues.
         let mut stiff_wheels = Parameters::default();
         (stiff_wheels.k_s1, stiff_wheels.c_s1, stiff_wheels.c_s2) = (20_000.0, 2_000.0, 500.0);
         for params in [Parameters::default(), overdamped_seat(), stiff_wheels] {
             let mechanics = MechanicalMatrices::new(&params);
             let (a, _) = mechanics.state_space();
             let pencil = Pencil::new(&a, &mechanics.masses());
-            let undamped = undamped_estimates(&pencil).expect("positive stiffness");
-            let fast = verified_basis(&a, &pencil, &undamped).expect("the undamped path serves");
-            let qr = verified_basis(&a, &pencil, &qr_estimates(&a).expect("QR converges"))
+            let (undamped, estimates) = undamped_estimates(&pencil).expect("positive stiffness");
+            let set = InstructionSet::widest();
+            let newton = verified_basis(&a, &pencil, &estimates, Some((&undamped, set)))
+                .expect("Newton's path serves");
+            let inverse_iteration =
+                verified_basis(&a, &pencil, &estimates, None).expect("inverse iteration serves");
+            let qr = verified_basis(&a, &pencil, &qr_estimates(&a).expect("QR converges"), None)
                 .expect("the QR path serves");
-            for decomposition in [&fast, &qr] {
+            for decomposition in [&newton, &inverse_iteration, &qr] {
                 assert_diagonalises(&a, decomposition, 1e-13);
             }
-            for (x, y) in spectrum(&fast).iter().zip(spectrum(&qr)) {
-                assert!((x - y).norm() <= 1e-13 * x.norm(), "{x} against {y}");
+            for other in [&inverse_iteration, &qr] {
+                for (x, y) in spectrum(&newton).iter().zip(spectrum(other)) {
+                    assert!((x - y).norm() <= 1e-13 * x.norm(), "{x} against {y}");
+                }
             }
         }
     }

@@ -344,14 +344,17 @@ impl GridFilter for DecoupledFilter {
 }
 
 impl Dynamics {
-    fn new(p: &Parameters) -> Self {
+    /// The discretisation of `p`, or an error where its rates are too fast for its
+    /// `h_internal` ([`check_rates`]).
+    fn new(p: &Parameters) -> Result<Box<Self>, ModelError> {
         let mechanics = MechanicalMatrices::new(p);
         let (a, b) = mechanics.state_space();
+        check_rates(&a, p.h_internal)?;
         let outputs = OutputMap::new(p);
         let modal = ModalStep::new((&a, &b, &mechanics.masses()), &outputs, p.h_internal);
         let seat = outputs.signal_rows().row(0).transpose().into();
         let measures = MeasureMaps::new((&a, &b, &seat), p, modal.as_ref());
-        Dynamics {
+        Ok(Box::new(Dynamics {
             key: p.dynamics_key(),
             fused: fused_step(modal.as_ref(), &measures),
             measures,
@@ -366,7 +369,7 @@ impl Dynamics {
             b,
             outputs,
             fractional: Vec::with_capacity(FRACTION_CACHE),
-        }
+        }))
     }
 
     /// The modal recurrence, when it is the one in use.
@@ -579,7 +582,7 @@ impl Simulator {
         let params = Parameters::default();
         Simulator {
             road: RoadCache::default(),
-            dynamics: Box::new(Dynamics::new(&params)),
+            dynamics: Dynamics::new(&params).expect("the default parameters are valid"),
             kept: VecDeque::new(),
             run: state_at_rest(&params, 0.0),
             external_inputs: Vec::new(),
@@ -597,10 +600,7 @@ impl Simulator {
         let kept = self.kept.iter().position(|d| d.key == key);
         let next = match kept.and_then(|index| self.kept.remove(index)) {
             Some(dynamics) => dynamics,
-            None => {
-                check_rates(p)?;
-                Box::new(Dynamics::new(p))
-            }
+            None => Dynamics::new(p)?,
         };
         if self.kept.len() >= DYNAMICS_KEPT {
             self.kept.pop_front();
@@ -832,9 +832,16 @@ fn external_at(external: &ExternalRoad, dt: f64) -> RoadInput {
 
 /// Refuses parameter sets whose fastest rate, relative to the internal step, is beyond
 /// any vehicle (the matrix exponential would overflow long before it is inaccurate).
-fn check_rates(p: &Parameters) -> Result<(), ModelError> {
-    let (a, _) = MechanicalMatrices::new(p).state_space();
-    let rate_per_step = a.amax() * p.h_internal;
+fn check_rates(a: &SystemMatrix, h_internal: f64) -> Result<(), ModelError> {
+    // The largest |a_ij|, NaN if there is one.
+    let largest = a.iter().fold(0.0, |largest: f64, v| {
+        if v.abs() > largest || v.is_nan() {
+            v.abs()
+        } else {
+            largest
+        }
+    });
+    let rate_per_step = largest * h_internal;
     if rate_per_step.is_finite() && rate_per_step <= MAX_RATE_PER_STEP {
         return Ok(());
     }
@@ -1788,6 +1795,30 @@ mod tests {
             missed * 100 <= 3 * designs.len(),
             "{missed} of {} designs need the QR",
             designs.len()
+        );
+    }
+
+    #[test]
+    fn newtons_refinement_serves_the_design_box_alike_with_every_instruction_set() {
+        // Newton's method in the undamped modes' basis is the rule, inverse iteration
+        // its fall-back: it serves nearly every eigenpair of the box's corners and
+        // random designs, with the same bits whatever the vector width.
+        let designs: Vec<Parameters> = design_box_corners()
+            .into_iter()
+            .chain(random_designs(256))
+            .collect();
+        let (mut served, mut total) = (0, 0);
+        for params in &designs {
+            let mechanics = MechanicalMatrices::new(params);
+            let (a, _) = mechanics.state_space();
+            let (s, t) = crate::model::modes::newton_serves(&a, &mechanics.masses());
+            (served, total) = (served + s, total + t);
+        }
+        eprintln!("Newton served {served} of {total} eigenpairs");
+        assert!(total >= 5 * designs.len() - 5, "{total} eigenpairs");
+        assert!(
+            served * 100 >= 97 * total,
+            "Newton served {served} of {total} eigenpairs"
         );
     }
 
