@@ -70,11 +70,19 @@ fn hold(lambda: Complex<f64>, h: f64) -> [Complex<f64>; 2] {
 }
 
 /// `[phi1(z) - phi2(z), phi2(z)]` as Taylor series, for `|z| <= 1`: `phi2 = sum
-/// z^k/(k+2)!`, `phi1 - phi2 = sum z^k (k+1)/(k+2)!`; the terms from `k = 19` on are
-/// below `1/21! ~ 2e-20` of the first.
+/// z^k/(k+2)!`, `phi1 - phi2 = sum z^k (k+1)/(k+2)!`, summed up to the first `k` whose
+/// term bound `|z|^k (k+1)/(k+2)!` is below `1e-20` (the first terms are 1/2, and the
+/// rest of the tail shrinks by `|z|/(k+3)` a term): 19 terms for `|z| = 1`, 11 for the
+/// `|z| ~ 0.07` of a wheel hop over a millisecond.
 fn series_weights(z: Complex<f64>) -> [Complex<f64>; 2] {
+    let size = z.norm();
+    let (mut terms, mut power) = (1, size);
+    while terms < 19 && power * (terms + 1) as f64 * INVERSE_FACTORIALS[terms + 2] > 1e-20 {
+        power *= size;
+        terms += 1;
+    }
     let (mut phi2, mut difference) = (Complex::ZERO, Complex::ZERO);
-    for k in (0..19).rev() {
+    for k in (0..terms).rev() {
         phi2 = phi2 * z + INVERSE_FACTORIALS[k + 2];
         difference = difference * z + (k + 1) as f64 * INVERSE_FACTORIALS[k + 2];
     }

@@ -594,10 +594,13 @@ impl Simulator {
     /// new one. The one it replaces is kept.
     fn prepare_dynamics(&mut self, p: &Parameters) -> Result<(), ModelError> {
         let key = p.dynamics_key();
-        if self.dynamics.key == key {
+        // Word by word with an early exit (`==` on the arrays is a call to `bcmp`, and
+        // a new design is compared with all the kept ones).
+        let same = |other: &[u64; 18]| other.iter().zip(&key).all(|(a, b)| a == b);
+        if same(&self.dynamics.key) {
             return Ok(());
         }
-        let kept = self.kept.iter().position(|d| d.key == key);
+        let kept = self.kept.iter().position(|d| same(&d.key));
         let next = match kept.and_then(|index| self.kept.remove(index)) {
             Some(dynamics) => dynamics,
             None => Dynamics::new(p)?,
@@ -833,14 +836,13 @@ fn external_at(external: &ExternalRoad, dt: f64) -> RoadInput {
 /// Refuses parameter sets whose fastest rate, relative to the internal step, is beyond
 /// any vehicle (the matrix exponential would overflow long before it is inaccurate).
 fn check_rates(a: &SystemMatrix, h_internal: f64) -> Result<(), ModelError> {
-    // The largest |a_ij|, NaN if there is one.
-    let largest = a.iter().fold(0.0, |largest: f64, v| {
-        if v.abs() > largest || v.is_nan() {
-            v.abs()
-        } else {
-            largest
-        }
-    });
+    // The largest |a_ij|, NaN if an entry is not finite (a NaN entry would escape max).
+    let entries = a.as_slice();
+    let largest = entries
+        .iter()
+        .fold(0.0, |largest: f64, v| largest.max(v.abs()));
+    let finite = entries.iter().all(|v| v.is_finite());
+    let largest = if finite { largest } else { f64::NAN };
     let rate_per_step = largest * h_internal;
     if rate_per_step.is_finite() && rate_per_step <= MAX_RATE_PER_STEP {
         return Ok(());

@@ -31,8 +31,8 @@ const LANES: usize = 8;
 
 /// The undamped modes in the mass-normalised basis, in increasing order of `omega`.
 pub(super) struct Undamped {
-    /// `sqrt(m_i)`.
-    root: [f64; DOF],
+    /// `1 / sqrt(m_i)`.
+    inverse_root: [f64; DOF],
     /// `U`: column `k` is mode `k`'s `u`.
     basis: SMatrix<f64, DOF, DOF>,
     /// `omega_k^2`.
@@ -56,11 +56,12 @@ impl Undamped {
     /// `None` where a stiffness is not positive or the damping not finite.
     pub(super) fn new(stiffness: &Square, damping: &Square, masses: &[f64; DOF]) -> Option<Self> {
         let root = masses.map(f64::sqrt);
+        let inverse_root = root.map(|r| 1.0 / r);
         // M^(-1/2) K M^(-1/2) = -M^(1/2) A21 M^(-1/2), and the same for C with A22, made
         // exactly symmetric (the rounding of A's entries is not).
         let scaled = |matrix: &Square| {
             SMatrix::<f64, DOF, DOF>::from_fn(|i, j| {
-                let entry = |i: usize, j: usize| -matrix[i][j] * root[i] / root[j];
+                let entry = |i: usize, j: usize| -matrix[i][j] * root[i] * inverse_root[j];
                 0.5 * (entry(i, j) + entry(j, i))
             })
         };
@@ -73,7 +74,7 @@ impl Undamped {
         let coupling = basis.transpose() * damping * basis;
         let valid = omega2.iter().all(|w| *w > 0.0) && coupling.iter().all(|d| d.is_finite());
         valid.then_some(Undamped {
-            root,
+            inverse_root,
             basis,
             omega2,
             coupling_norm: coupling.norm(),
@@ -89,7 +90,7 @@ impl Undamped {
             for (k, zk) in z.iter().enumerate() {
                 sum += zk * self.basis[(i, k)];
             }
-            sum / self.root[i]
+            sum * self.inverse_root[i]
         })
     }
 
@@ -265,10 +266,10 @@ impl Cv {
     }
 }
 
-/// `Q_RR^-1 b` from [`Lanes::newton`]'s factors (`L` below the diagonal, `D^-1` on
+/// `b = Q_RR^-1 b` from [`Lanes::newton`]'s factors (`L` below the diagonal, `D^-1` on
 /// it).
 #[inline(always)]
-fn solve(factors: &[[Cv; OTHERS]; OTHERS], mut b: [Cv; OTHERS]) -> [Cv; OTHERS] {
+fn solve(factors: &[[Cv; OTHERS]; OTHERS], b: &mut [Cv; OTHERS]) {
     for c in 0..OTHERS {
         for r in c + 1..OTHERS {
             b[r] = b[r].sub(factors[r][c].mul(b[c]));
@@ -281,7 +282,6 @@ fn solve(factors: &[[Cv; OTHERS]; OTHERS], mut b: [Cv; OTHERS]) -> [Cv; OTHERS] 
         }
         b[c] = value;
     }
-    b
 }
 
 /// Up to [`LANES`] eigenpairs' Newton iterations, each lane with its mode's view of
@@ -371,17 +371,16 @@ impl Lanes {
             // Q_RR's lower triangle (in place: arrays this size made by `from_fn` are
             // copied), and the right-hand side -Q_Rj.
             let mut q = [[Cv::ZERO; OTHERS]; OTHERS];
+            let mut z = [Cv::ZERO; OTHERS];
             for r in 0..OTHERS {
                 for c in 0..r {
                     q[r][c] = lambda.scale(&self.d_others[r][c]);
                 }
                 let own = square.add(lambda.scale(&self.d_others[r][r]));
                 q[r][r] = own.plus(&self.omega2_others[r]);
-            }
-            let right = std::array::from_fn(|r| {
                 let e = &self.d_coupling[r];
-                lambda.scale(&each(|l| -e[l]))
-            });
+                z[r] = lambda.scale(&each(|l| -e[l]));
+            }
             // L D L^T in place: below the diagonal L, on it D^-1.
             for c in 0..OTHERS {
                 let inverse = q[c][c].inverse();
@@ -396,7 +395,7 @@ impl Lanes {
                     q[r][c] = q[r][c].mul(inverse);
                 }
             }
-            let z = solve(&q, right);
+            solve(&q, &mut z);
             // With z_j = 1: f = lambda^2 + omega_j^2 + lambda (d_jj + d_Rj^T z_R), and,
             // as Q_RR z_R = -lambda d_Rj gives D_RR z_R = -d_Rj - (lambda + Omega_R^2 /
             // lambda) z_R, f' = 2 lambda + d_jj + d_Rj^T z_R + sum_R (lambda -
@@ -418,8 +417,10 @@ impl Lanes {
             // z at the new eigenvalue to first order in the step, from
             // z_R' = -Q_RR^-1 (Q_RR' z_R + d_Rj) = -Q_RR^-1 ((lambda - Omega_R^2 / lambda)
             // z_R): the same factors, one more solve.
-            let derivative = solve(&q, slope_terms);
-            let z: [Cv; OTHERS] = std::array::from_fn(|r| z[r].add(step.mul(derivative[r])));
+            solve(&q, &mut slope_terms);
+            for (z, derivative) in z.iter_mut().zip(&slope_terms) {
+                *z = z.add(step.mul(*derivative));
+            }
             for l in 0..LANES {
                 if !pending[l] {
                     continue;
