@@ -145,7 +145,18 @@ impl Products {
 
 /// The eigenvalues of `A` grouped in 2x2 blocks, each with the vector its refinement
 /// starts from.
-pub(super) type Estimates = [(EigenBlock, Dof); BLOCKS];
+pub(super) type Estimates = [(EigenBlock, Start); BLOCKS];
+
+/// The vector a block's inverse iteration ([`eigenpair`]) starts from, made only when
+/// it is needed (Newton's method from the undamped estimates needs none).
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Start {
+    /// A vector of ones (the QR estimates).
+    Ones,
+    /// The block's undamped mode, tilted at this eigenvalue or not
+    /// ([`Undamped::start_vector`]).
+    Mode(Option<C>),
+}
 
 /// The eigenvalues to find, in the blocks' order (a pair's with positive imaginary part,
 /// or a block's two real ones), and how many there are.
@@ -204,8 +215,7 @@ pub(crate) fn newton_serves(a: &SystemMatrix, masses: &[f64; DOF]) -> (usize, us
 /// each refined from a vector of ones.
 fn qr_estimates(a: &SystemMatrix) -> Option<Estimates> {
     let eigenvalues = eigenvalues(a)?;
-    let ones = [C::new(1.0, 0.0); DOF];
-    let mut blocks = [(EigenBlock::Decaying(0.0, 0.0), ones); BLOCKS];
+    let mut blocks = [(EigenBlock::Decaying(0.0, 0.0), Start::Ones); BLOCKS];
     let mut count = 0;
     for &lambda in eigenvalues.iter().filter(|l| l.im > 0.0) {
         blocks.get_mut(count)?.0 = EigenBlock::Oscillatory(lambda);
@@ -243,21 +253,25 @@ fn verified_basis(
     let (requests, count) = requests(estimates);
     let refined = undamped.map(|(undamped, set)| undamped.refine(&requests[..count], set));
     let mut next = 0;
-    let mut pair = |estimate: C, start: &Dof| {
+    let mut pair = |estimate: C, m: usize, start: Start| {
         let newton = refined.as_ref().and_then(|r| r[next]);
         next += 1;
-        match newton {
-            Some((lambda, q)) => Some((state_vector(&normalised(q)?, lambda), lambda)),
-            None => eigenpair(pencil, norm, estimate, start),
+        if let Some((lambda, q)) = newton {
+            return Some((state_vector(&normalised(q)?, lambda), lambda));
         }
+        let start = match (start, undamped) {
+            (Start::Mode(tilt), Some((undamped, _))) => undamped.start_vector(m, tilt),
+            _ => [C::new(1.0, 0.0); DOF],
+        };
+        eigenpair(pencil, norm, estimate, &start)
     };
     let mut modes = SystemMatrix::zeros();
     let mut blocks = [EigenBlock::Decaying(0.0, 0.0); BLOCKS];
     let (mut sum, mut magnitude) = (0.0, 0.0);
-    for (m, (block, start)) in estimates.iter().enumerate() {
-        let (first, second): ([f64; STATES], [f64; STATES]) = match *block {
+    for (m, &(block, start)) in estimates.iter().enumerate() {
+        let (first, second): ([f64; STATES], [f64; STATES]) = match block {
             EigenBlock::Oscillatory(estimate) => {
-                let (v, lambda) = pair(estimate, start)?;
+                let (v, lambda) = pair(estimate, m, start)?;
                 if lambda.im <= 0.0 {
                     return None;
                 }
@@ -268,8 +282,8 @@ fn verified_basis(
             EigenBlock::Decaying(estimate1, estimate2) => {
                 // A real shift and a real start keep the iteration real, unless the
                 // functional has no real root.
-                let (v1, l1) = pair(C::new(estimate1, 0.0), start)?;
-                let (v2, l2) = pair(C::new(estimate2, 0.0), start)?;
+                let (v1, l1) = pair(C::new(estimate1, 0.0), m, start)?;
+                let (v2, l2) = pair(C::new(estimate2, 0.0), m, start)?;
                 if l1.im != 0.0 || l2.im != 0.0 {
                     return None;
                 }

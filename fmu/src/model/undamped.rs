@@ -13,7 +13,7 @@
 use nalgebra::SMatrix;
 
 use super::dynamics::DOF;
-use super::modes::{BLOCKS, C, Dof, EigenBlock, Estimates, Square};
+use super::modes::{BLOCKS, C, Dof, EigenBlock, Estimates, Square, Start};
 use super::simd::{InstructionSet, Kind};
 
 /// The most steps of [`Undamped::refine`]: three are the rule.
@@ -106,41 +106,55 @@ impl Undamped {
     /// damping mixes), it is dropped and the refinement starts from `lambda_0` and `u_j`.
     pub(super) fn estimates(&self) -> Estimates {
         let (omega2, coupling) = (&self.omega2, &self.coupling);
-        // p_k(lambda) of each mode, and one mode's estimate with its start vector.
-        let own = |k: usize, lambda: C| lambda * (lambda + coupling[(k, k)]) + omega2[k];
-        let refine = |j: usize, lambda0: C| -> (C, Dof) {
-            let mut z = [C::ZERO; DOF];
-            z[j] = C::new(1.0, 0.0);
+        // Mode j's estimate from lambda_0, and where its start vector is tilted.
+        let refine = |j: usize, lambda0: C| -> (C, Start) {
             let (mut sum, slope) = (C::ZERO, lambda0 * 2.0 + coupling[(j, j)]);
             for k in (0..DOF).filter(|&k| k != j) {
-                sum += lambda0 * lambda0 * (coupling[(j, k)] * coupling[(j, k)]) / own(k, lambda0);
+                sum += lambda0 * lambda0 * (coupling[(j, k)] * coupling[(j, k)])
+                    / self.own(k, lambda0);
             }
             let step = sum / slope;
             let lambda = lambda0 + step;
             if step.norm_sqr() > 0.01 * lambda0.norm_sqr() {
                 // Mixed modes: no correction.
-                return (lambda0, self.physical(&z));
+                return (lambda0, Start::Mode(None));
             }
-            for k in (0..DOF).filter(|&k| k != j) {
-                z[k] = -lambda * coupling[(k, j)] / own(k, lambda);
-            }
-            (lambda, self.physical(&z))
+            (lambda, Start::Mode(Some(lambda)))
         };
         std::array::from_fn(|j| {
             let half = 0.5 * coupling[(j, j)];
             let discriminant = half * half - omega2[j];
             if discriminant < 0.0 {
-                let (lambda, q) = refine(j, C::new(-half, (-discriminant).sqrt()));
-                (EigenBlock::Oscillatory(lambda), q)
+                let (lambda, start) = refine(j, C::new(-half, (-discriminant).sqrt()));
+                (EigenBlock::Oscillatory(lambda), start)
             } else {
                 // The larger root from the formula, the smaller as the product over it;
                 // the vector of the first serves both.
                 let larger = -half - discriminant.sqrt();
-                let (first, q) = refine(j, C::new(larger, 0.0));
+                let (first, start) = refine(j, C::new(larger, 0.0));
                 let (second, _) = refine(j, C::new(omega2[j] / larger, 0.0));
-                (EigenBlock::Decaying(first.re, second.re), q)
+                (EigenBlock::Decaying(first.re, second.re), start)
             }
         })
+    }
+
+    /// `p_k(lambda) = lambda^2 + d_kk lambda + omega_k^2`.
+    fn own(&self, k: usize, lambda: C) -> C {
+        lambda * (lambda + self.coupling[(k, k)]) + self.omega2[k]
+    }
+
+    /// Mode `j`'s vector `q = M^(-1/2) U z`, tilted to first order at `tilt`,
+    /// `z_k = -lambda e_kj / p_k(lambda)` (`z_j = 1`), or untilted, for inverse
+    /// iteration to start from ([`Start::Mode`]; only its fall-back uses it).
+    pub(super) fn start_vector(&self, j: usize, tilt: Option<C>) -> Dof {
+        let mut z = [C::ZERO; DOF];
+        z[j] = C::new(1.0, 0.0);
+        if let Some(lambda) = tilt {
+            for k in (0..DOF).filter(|&k| k != j) {
+                z[k] = -lambda * self.coupling[(k, j)] / self.own(k, lambda);
+            }
+        }
+        self.physical(&z)
     }
 
     /// The eigenpairs `(lambda, q)` near `requests`' estimates, in their order, refined
