@@ -1804,7 +1804,8 @@ mod tests {
     fn newtons_refinement_serves_the_design_box_alike_with_every_instruction_set() {
         // Newton's method in the undamped modes' basis is the rule, inverse iteration
         // its fall-back: it serves nearly every eigenpair of the box's corners and
-        // random designs, with the same bits whatever the vector width.
+        // random designs, with the same bits whatever the vector width, and what its
+        // check in the modal basis accepts is an eigenpair of A to rounding.
         let designs: Vec<Parameters> = design_box_corners()
             .into_iter()
             .chain(random_designs(256))
@@ -1816,8 +1817,10 @@ mod tests {
             let (s, t) = crate::model::modes::newton_serves(&a, &mechanics.masses());
             (served, total) = (served + s, total + t);
         }
-        eprintln!("Newton served {served} of {total} eigenpairs");
-        assert!(total >= 5 * designs.len() - 5, "{total} eigenpairs");
+        assert!(
+            total >= 5 * designs.len(),
+            "{total} eigenpairs: a block each at least"
+        );
         assert!(
             served * 100 >= 97 * total,
             "Newton served {served} of {total} eigenpairs"
