@@ -316,32 +316,36 @@ struct Lanes {
 impl Lanes {
     fn new(undamped: &Undamped, requests: &[Request]) -> Self {
         let (d, omega2) = (&undamped.coupling, &undamped.omega2);
-        let mut lanes = Lanes {
+        let request: [Request; LANES] =
+            std::array::from_fn(|l| requests[if l < requests.len() { l } else { 0 }]);
+        let mode = request.map(|r| r.mode);
+        let other = mode.map(others);
+        // Each field lane by lane as one array, so that it is stored whole (the
+        // iteration loads it whole at once; stores of single lanes would stall it).
+        Lanes {
             count: requests.len(),
-            d_others: [[[0.0; LANES]; OTHERS]; OTHERS],
-            d_coupling: [[0.0; LANES]; OTHERS],
-            omega2_others: [[0.0; LANES]; OTHERS],
-            d_own: [0.0; LANES],
-            omega2_own: [0.0; LANES],
-            estimate: Cv::ZERO,
+            d_others: std::array::from_fn(|r| {
+                std::array::from_fn(|c| {
+                    each(|l| {
+                        if c <= r {
+                            d[(other[l][r], other[l][c])]
+                        } else {
+                            0.0
+                        }
+                    })
+                })
+            }),
+            d_coupling: std::array::from_fn(|r| each(|l| d[(other[l][r], mode[l])])),
+            omega2_others: std::array::from_fn(|r| each(|l| omega2[other[l][r]])),
+            d_own: each(|l| d[(mode[l], mode[l])]),
+            omega2_own: each(|l| omega2[mode[l]]),
+            estimate: Cv {
+                re: each(|l| request[l].estimate.re),
+                im: each(|l| request[l].estimate.im),
+            },
             coupling_norm: undamped.coupling_norm,
             stiffness_norm: undamped.stiffness_norm,
-        };
-        for l in 0..LANES {
-            let request = requests[if l < requests.len() { l } else { 0 }];
-            let (j, others) = (request.mode, others(request.mode));
-            for (r, &k) in others.iter().enumerate() {
-                for (c, &m) in others.iter().enumerate().take(r + 1) {
-                    lanes.d_others[r][c][l] = d[(k, m)];
-                }
-                lanes.d_coupling[r][l] = d[(k, j)];
-                lanes.omega2_others[r][l] = omega2[k];
-            }
-            (lanes.d_own[l], lanes.omega2_own[l]) = (d[(j, j)], omega2[j]);
-            (lanes.estimate.re[l], lanes.estimate.im[l]) =
-                (request.estimate.re, request.estimate.im);
         }
-        lanes
     }
 
     /// [`Lanes::newton`] with AVX2 (the same operations, four lanes an instruction).
