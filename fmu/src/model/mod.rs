@@ -187,6 +187,7 @@ mod road;
 mod simd;
 mod simulator;
 mod state;
+mod symmetric;
 mod undamped;
 mod weighting;
 

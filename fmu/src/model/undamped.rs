@@ -15,6 +15,7 @@ use nalgebra::SMatrix;
 use super::dynamics::DOF;
 use super::modes::{BLOCKS, C, Dof, EigenBlock, Estimates, Square, Start};
 use super::simd::{InstructionSet, Kind};
+use super::symmetric::symmetric_eigen;
 
 /// The most steps of [`Undamped::refine`]: three are the rule.
 const NEWTON_STEPS: usize = 6;
@@ -66,11 +67,12 @@ impl Undamped {
             })
         };
         let (stiffness, damping) = (scaled(stiffness), scaled(damping));
-        let undamped = stiffness.symmetric_eigen();
+        let rows: Square = std::array::from_fn(|i| std::array::from_fn(|j| stiffness[(i, j)]));
+        let (values, vectors) = symmetric_eigen(&rows)?;
         let mut order: [usize; DOF] = std::array::from_fn(|j| j);
-        order.sort_by(|&i, &j| undamped.eigenvalues[i].total_cmp(&undamped.eigenvalues[j]));
-        let omega2: [f64; DOF] = order.map(|j| undamped.eigenvalues[j]);
-        let basis = SMatrix::<f64, DOF, DOF>::from_fn(|i, k| undamped.eigenvectors[(i, order[k])]);
+        order.sort_by(|&i, &j| values[i].total_cmp(&values[j]));
+        let omega2: [f64; DOF] = order.map(|j| values[j]);
+        let basis = SMatrix::<f64, DOF, DOF>::from_fn(|i, k| vectors[i][order[k]]);
         let coupling = basis.transpose() * damping * basis;
         let valid = omega2.iter().all(|w| *w > 0.0) && coupling.iter().all(|d| d.is_finite());
         valid.then_some(Undamped {
