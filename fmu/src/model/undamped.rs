@@ -170,18 +170,17 @@ impl Undamped {
     ) -> [Option<(C, Dof)>; 2 * BLOCKS] {
         let mut results = [None; 2 * BLOCKS];
         for (chunk, out) in requests.chunks(LANES).zip(results.chunks_mut(LANES)) {
-            let lanes = Lanes::new(self, chunk);
             let refined = match set.kind() {
-                Kind::Baseline => lanes.newton(),
+                Kind::Baseline => Lanes::new(self, chunk).newton(),
                 // SAFETY: calling a `target_feature` function is sound when the CPU has
                 // its features, which holding an `InstructionSet` of its kind guarantees;
                 // both copies are otherwise safe code.
                 #[cfg(target_arch = "x86_64")]
                 #[allow(unsafe_code)]
-                Kind::Avx2Fma => unsafe { lanes.newton_avx2() },
+                Kind::Avx2Fma => unsafe { Lanes::newton_avx2(self, chunk) },
                 #[cfg(target_arch = "x86_64")]
                 #[allow(unsafe_code)]
-                Kind::Avx512 => unsafe { lanes.newton_avx512() },
+                Kind::Avx512 => unsafe { Lanes::newton_avx512(self, chunk) },
             };
             for ((slot, request), lane) in out.iter_mut().zip(chunk).zip(refined) {
                 *slot = lane.map(|(lambda, z_others)| {
@@ -316,6 +315,7 @@ struct Lanes {
 }
 
 impl Lanes {
+    #[inline(always)]
     fn new(undamped: &Undamped, requests: &[Request]) -> Self {
         let (d, omega2) = (&undamped.coupling, &undamped.omega2);
         let request: [Request; LANES] =
@@ -350,18 +350,23 @@ impl Lanes {
         }
     }
 
-    /// [`Lanes::newton`] with AVX2 (the same operations, four lanes an instruction).
+    /// [`Lanes::new`] and [`Lanes::newton`] with AVX2 (the same operations, four lanes
+    /// an instruction). The lanes are gathered in here, so that the iteration reads them
+    /// as they were stored (a copy between would stall its first loads).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn newton_avx2(&self) -> [Option<(C, [C; OTHERS])>; LANES] {
-        self.newton()
+    fn newton_avx2(undamped: &Undamped, requests: &[Request]) -> [Option<(C, [C; OTHERS])>; LANES] {
+        Lanes::new(undamped, requests).newton()
     }
 
-    /// [`Lanes::newton`] with AVX-512 (eight lanes an instruction).
+    /// [`Lanes::new`] and [`Lanes::newton`] with AVX-512 (eight lanes an instruction).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx512dq,avx512vl,avx2,fma")]
-    fn newton_avx512(&self) -> [Option<(C, [C; OTHERS])>; LANES] {
-        self.newton()
+    fn newton_avx512(
+        undamped: &Undamped,
+        requests: &[Request],
+    ) -> [Option<(C, [C; OTHERS])>; LANES] {
+        Lanes::new(undamped, requests).newton()
     }
 
     /// Each lane's eigenvalue and its vector's other four components (its own is 1),
