@@ -73,6 +73,19 @@ pub fn write_json_atomically(path: &Path, value: &impl serde::Serialize) -> anyh
     })
 }
 
+/// Writes a value as compact JSON (no indentation), atomically: for state that mfde
+/// reads back, such as a run's `checkpoint.json`, where the pretty form's indentation
+/// would be 40 % of the bytes written at every checkpoint.
+pub fn write_compact_json_atomically(
+    path: &Path,
+    value: &impl serde::Serialize,
+) -> anyhow::Result<()> {
+    write_atomically(path, |out| {
+        serde_json::to_writer(&mut *out, value)?;
+        writeln!(out)
+    })
+}
+
 /// Creates the output directory (and its parents) if needed.
 pub fn ensure_directory(directory: &Path) -> anyhow::Result<()> {
     fs::create_dir_all(directory).with_context(|| {

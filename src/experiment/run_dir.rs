@@ -37,8 +37,9 @@
 //!   and the non-dominated designs of the final population that dominate it, with their
 //!   gain in % per objective and their epsilon ([`super::baseline`]); `run.json`'s
 //!   `improve_on` sums them up;
-//! - `checkpoint.json`: the runner's state and the length of the two growing tables,
-//!   every `checkpoint_every` generations, when a run stops early and at the end;
+//! - `checkpoint.json`: the runner's state and the length of the two growing tables
+//!   (compact JSON, one line: it is state for `--resume`, not a report), every
+//!   `checkpoint_every` generations, when a run stops early and at the end;
 //!   `--resume <dir>` continues from it.
 //!
 //! `history.csv` and `population.csv` grow: each checkpoint appends the rows of the
@@ -56,7 +57,7 @@ use serde::{Deserialize, Serialize};
 
 use super::baseline::{BaselineRecord, ImprovementSummary, write_improvements};
 use super::fmu_problem::{FailureLog, FmuProblem, ProblemSpec};
-use super::output::{ensure_directory, write_json_atomically};
+use super::output::{ensure_directory, write_compact_json_atomically, write_json_atomically};
 use super::plots::{
     FrontPlot, HistoryPoint, NamedPoint, axis_label, front_plot_svg, history_plot_svg, write_svg,
 };
@@ -213,12 +214,22 @@ pub struct RunInfo {
 /// Adds problem-specific figures to `run.json` (failure messages, IGD, ...).
 pub type RecordExtras<'a> = Box<dyn Fn(&RunView<'_>, &mut RunRecord) + Send + 'a>;
 
-/// `checkpoint.json`: the runner's state and the lengths of the growing tables.
-#[derive(Debug, Serialize, Deserialize)]
+/// `checkpoint.json`, read back: the runner's state and the lengths of the growing
+/// tables.
+#[derive(Debug, Deserialize)]
 struct RunCheckpoint {
     #[serde(flatten)]
     run: Checkpoint,
     /// Bytes of `history.csv` and `population.csv` at the checkpoint.
+    tables: TableLengths,
+}
+
+/// [`RunCheckpoint`] as written, with the runner's checkpoint borrowed rather than
+/// copied.
+#[derive(Serialize)]
+struct RunCheckpointOut<'c> {
+    #[serde(flatten)]
+    run: &'c Checkpoint,
     tables: TableLengths,
 }
 
@@ -535,11 +546,11 @@ impl Observer for RunDirectory<'_> {
                 None => None,
             },
         };
-        let file = RunCheckpoint {
-            run: checkpoint.clone(),
+        let file = RunCheckpointOut {
+            run: checkpoint,
             tables,
         };
-        write_json_atomically(&self.file(files::CHECKPOINT), &file)?;
+        write_compact_json_atomically(&self.file(files::CHECKPOINT), &file)?;
         Ok(())
     }
 
