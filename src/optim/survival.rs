@@ -120,11 +120,46 @@ fn total_order_key(value: f64) -> u64 {
 /// the first front none of whose members dominates it. Members are checked newest first,
 /// as they are the likeliest dominators.
 fn ens_fronts(points: &[&[f64]]) -> Vec<Vec<usize>> {
+    // Fixed sizes for the usual objective counts: the points copied into one buffer of
+    // arrays, so that a dominance check is unrolled and follows no pointers (most of
+    // the sort's time is these checks: a first-front member is checked against every
+    // member of the front).
+    match points.first().map_or(0, |p| p.len()) {
+        3 => ens_fronts_of::<3>(points),
+        4 => ens_fronts_of::<4>(points),
+        5 => ens_fronts_of::<5>(points),
+        _ => ens_fronts_by(points, |q, p| dominates(points[q], points[p])),
+    }
+}
+
+/// [`ens_fronts`] of `M`-objective points.
+fn ens_fronts_of<const M: usize>(points: &[&[f64]]) -> Vec<Vec<usize>> {
+    let fixed: Vec<[f64; M]> = points
+        .iter()
+        .map(|p| <[f64; M]>::try_from(*p).expect("every point has as many objectives"))
+        .collect();
+    ens_fronts_by(points, |q, p| dominates_fixed(&fixed[q], &fixed[p]))
+}
+
+/// [`dominates`] of two `M`-objective points, without early exit: `a` is nowhere worse
+/// (`!(x > y)`, as `dominates` reads it) and somewhere better.
+#[inline(always)]
+fn dominates_fixed<const M: usize>(a: &[f64; M], b: &[f64; M]) -> bool {
+    let (mut worse, mut better) = (false, false);
+    for (x, y) in a.iter().zip(b) {
+        worse |= x > y;
+        better |= x < y;
+    }
+    better && !worse
+}
+
+/// [`ens_fronts`] with `dominates(q, p)` telling whether point `q` dominates point `p`.
+fn ens_fronts_by(points: &[&[f64]], dominates: impl Fn(usize, usize) -> bool) -> Vec<Vec<usize>> {
     let mut fronts: Vec<Vec<usize>> = Vec::new();
     for p in lexicographic_order(points) {
         let k = fronts
             .iter()
-            .position(|front| !front.iter().rev().any(|&q| dominates(points[q], points[p])));
+            .position(|front| !front.iter().rev().any(|&q| dominates(q, p)));
         match k {
             Some(k) => fronts[k].push(p),
             None => fronts.push(vec![p]),
@@ -468,6 +503,26 @@ mod tests {
     }
 
     #[test]
+    fn the_fixed_size_check_reads_dominance_as_dominates_does() {
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        let mut rng = seeded(5);
+        for _ in 0..5000 {
+            let mut pick =
+                || std::array::from_fn::<f64, 3, _>(|_| values[rng.random_range(0..values.len())]);
+            let (a, b) = (pick(), pick());
+            assert_eq!(dominates_fixed(&a, &b), dominates(&a, &b), "{a:?} vs {b:?}");
+        }
+    }
+
+    #[test]
     fn a_negative_zero_does_not_put_a_dominated_point_first() {
         // (0.0, 0.5) dominates (-0.0, 1.0): the values are compared, not the bits.
         for points in [
@@ -487,7 +542,8 @@ mod tests {
     #[test]
     fn fast_sort_matches_deb_on_random_sets_with_duplicates() {
         let mut rng = seeded(3);
-        for &m in &[2usize, 3, 5] {
+        // 3, 4 and 5 objectives take the fixed-size checks, 6 the general one.
+        for &m in &[2usize, 3, 4, 5, 6] {
             for trial in 0..60 {
                 let levels = if trial % 2 == 0 { 4 } else { 1000 };
                 let pts = random_points(&mut rng, 1 + trial * 3, m, levels);
