@@ -323,11 +323,11 @@ fn non_dominated_of_dimension(rows: &[f64], m: usize, kept: &mut Vec<f64>) {
 fn keep_if_non_dominated(kept: &mut Vec<f64>, p: &[f64], m: usize) {
     let mut at = 0;
     while at < kept.len() {
-        let k = &kept[at..at + m];
-        if weakly_dominates(k, p) {
+        let (k_over_p, p_over_k) = weak_dominance(&kept[at..at + m], p);
+        if k_over_p {
             return;
         }
-        if weakly_dominates(p, k) {
+        if p_over_k {
             // Swap-remove: the last kept point takes this place and is compared next.
             let end = kept.len() - m;
             kept.copy_within(end.., at);
@@ -339,6 +339,20 @@ fn keep_if_non_dominated(kept: &mut Vec<f64>, p: &[f64], m: usize) {
     kept.extend_from_slice(p);
 }
 
+/// Whether `a` weakly dominates `b`, and whether `b` weakly dominates `a`: both in one
+/// pass without early exits. Two early-exit scans branched unpredictably on almost
+/// every pair WFG filters (most pairs are mutually non-dominated); this runs a few more
+/// instructions but about 10 % faster (`examples/history_hypervolume`).
+#[inline(always)]
+fn weak_dominance(a: &[f64], b: &[f64]) -> (bool, bool) {
+    let (mut a_over_b, mut b_over_a) = (true, true);
+    for (x, y) in a.iter().zip(b) {
+        a_over_b &= x <= y;
+        b_over_a &= y <= x;
+    }
+    (a_over_b, b_over_a)
+}
+
 /// Lexicographic order of two points by `f64::total_cmp`.
 fn lexicographic(a: &[f64], b: &[f64]) -> std::cmp::Ordering {
     for (x, y) in a.iter().zip(b) {
@@ -348,10 +362,6 @@ fn lexicographic(a: &[f64], b: &[f64]) -> std::cmp::Ordering {
         }
     }
     std::cmp::Ordering::Equal
-}
-
-fn weakly_dominates(a: &[f64], b: &[f64]) -> bool {
-    a.iter().zip(b).all(|(x, y)| x <= y)
 }
 
 #[cfg(test)]
