@@ -96,6 +96,8 @@ pub struct AppendTable {
     /// The rows queued since the last flush, as CSV text.
     pending: csv::Writer<Queue>,
     length: u64,
+    /// The file, opened for appending at the first flush and kept open.
+    file: Option<std::fs::File>,
 }
 
 impl std::fmt::Debug for AppendTable {
@@ -170,6 +172,7 @@ impl AppendTable {
             path: path.to_owned(),
             pending: row_writer(),
             length: text.len() as u64,
+            file: None,
         })
     }
 
@@ -210,6 +213,7 @@ impl AppendTable {
             path: path.to_owned(),
             pending: row_writer(),
             length,
+            file: None,
         })
     }
 
@@ -250,19 +254,25 @@ impl AppendTable {
             path: self.path.display().to_string(),
             source,
         };
-        let pending = std::mem::replace(&mut self.pending, row_writer());
-        let text = pending
-            .into_inner()
-            .map_err(|e| io(e.into_error()))?
-            .0
-            .into_inner();
+        self.pending.flush().map_err(io)?;
+        let mut text = self.pending.get_ref().0.borrow_mut();
         if !text.is_empty() {
-            OpenOptions::new()
-                .append(true)
-                .open(&self.path)
-                .and_then(|mut file| file.write_all(&text))
-                .map_err(io)?;
-            self.length += text.len() as u64;
+            let file = match &mut self.file {
+                Some(file) => file,
+                None => self.file.insert(
+                    OpenOptions::new()
+                        .append(true)
+                        .open(&self.path)
+                        .map_err(io)?,
+                ),
+            };
+            let written = file.write_all(&text).map(|()| text.len() as u64);
+            // Cleared, not replaced: the next rows reuse the buffer, where growing a new
+            // one to a checkpoint's rows (200 kB of `population.csv`) cost reallocations
+            // and page faults every time. Cleared on a failure too: the run stops there,
+            // and a resume cuts the file back to the checkpoint's length.
+            text.clear();
+            self.length += written.map_err(io)?;
         }
         Ok(self.length)
     }
