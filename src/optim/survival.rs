@@ -220,16 +220,11 @@ pub fn nsga2_survival(population: Vec<Individual>, n: usize) -> Vec<Individual> 
         }
         let distances = front_crowding(&slots, front);
         let room = n - survivors.len();
-        let mut order: Vec<usize> = (0..front.len()).collect();
-        if front.len() > room {
-            order.sort_by(|&a, &b| {
-                distances[b]
-                    .partial_cmp(&distances[a])
-                    .unwrap_or(Ordering::Equal)
-                    .then(a.cmp(&b))
-            });
-            order.truncate(room);
-        }
+        let order = if front.len() > room {
+            most_crowded_apart(&distances, room)
+        } else {
+            (0..front.len()).collect()
+        };
         for k in order {
             let mut member = slots[front[k]].take().expect("each index is in one front");
             member.rank = rank;
@@ -238,6 +233,33 @@ pub fn nsga2_survival(population: Vec<Individual>, n: usize) -> Vec<Individual> 
         }
     }
     survivors
+}
+
+/// The positions of the `room` largest `distances`, largest first, ties by position.
+fn most_crowded_apart(distances: &[f64], room: usize) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..distances.len()).collect();
+    if distances.iter().any(|d| d.is_nan()) {
+        // NaN compares equal to everything here, as it always did; the order then
+        // depends on the sort, so it stays this one.
+        order.sort_by(|&a, &b| {
+            distances[b]
+                .partial_cmp(&distances[a])
+                .unwrap_or(Ordering::Equal)
+                .then(a.cmp(&b))
+        });
+    } else {
+        // The same order from integer keys, unique with the position: the bit flip of
+        // `total_order_key` reversed, with `-0.0` taken as `0.0` as `partial_cmp` does.
+        let mut keyed: Vec<(u64, usize)> = distances
+            .iter()
+            .enumerate()
+            .map(|(k, &d)| (!total_order_key(d + 0.0), k))
+            .collect();
+        keyed.sort_unstable();
+        order = keyed.into_iter().map(|(_, k)| k).collect();
+    }
+    order.truncate(room);
+    order
 }
 
 /// Hypervolume-contribution survival (SMS-EMOA's selection, applied `(mu + lambda)`):
@@ -499,6 +521,35 @@ mod tests {
                     "{a} vs {b}"
                 );
             }
+        }
+    }
+
+    #[test]
+    fn the_most_crowded_apart_come_first_ties_by_position() {
+        let mut rng = seeded(9);
+        let levels = [0.0, -0.0, 0.25, 1.0, 3.0, f64::INFINITY];
+        for trial in 0..300 {
+            let n = 1 + trial % 40;
+            let mut distances: Vec<f64> = (0..n)
+                .map(|_| levels[rng.random_range(0..levels.len())])
+                .collect();
+            if trial % 7 == 0 {
+                distances[0] = f64::NAN;
+            }
+            let mut expected: Vec<usize> = (0..n).collect();
+            expected.sort_by(|&a, &b| {
+                distances[b]
+                    .partial_cmp(&distances[a])
+                    .unwrap_or(Ordering::Equal)
+                    .then(a.cmp(&b))
+            });
+            let room = rng.random_range(0..=n);
+            expected.truncate(room);
+            assert_eq!(
+                most_crowded_apart(&distances, room),
+                expected,
+                "{distances:?}"
+            );
         }
     }
 
