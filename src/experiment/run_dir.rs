@@ -795,8 +795,8 @@ impl MemberCells {
 #[derive(Default)]
 struct MemberTexts {
     /// The generation before: entries move to `current` as their members reappear.
-    previous: HashMap<Vec<u64>, String>,
-    current: HashMap<Vec<u64>, String>,
+    previous: HashMap<Vec<u64>, String, BuildBitsHasher>,
+    current: HashMap<Vec<u64>, String, BuildBitsHasher>,
     /// The key being looked up (kept to save its allocation).
     key: Vec<u64>,
 }
@@ -829,6 +829,45 @@ impl MemberTexts {
             },
         };
         self.current.entry(key).or_insert(text)
+    }
+}
+
+/// [`MemberTexts`]' hasher: a multiply-rotate hash of the keys' words (FxHash's). The
+/// keys are the bits of a run's own values, not input chosen to collide, so the
+/// standard hasher's protection (SipHash, keyed at random) bought nothing and cost a
+/// fifth of the table's time.
+type BuildBitsHasher = std::hash::BuildHasherDefault<BitsHasher>;
+
+#[derive(Default)]
+struct BitsHasher(u64);
+
+impl BitsHasher {
+    fn add(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+impl std::hash::Hasher for BitsHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.add(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u64(&mut self, word: u64) {
+        self.add(word);
+    }
+
+    fn write_usize(&mut self, word: usize) {
+        self.add(word as u64);
+    }
+
+    fn finish(&self) -> u64 {
+        // The multiplication leaves the high bits best mixed; the table indexes by the
+        // low ones.
+        self.0.rotate_left(26)
     }
 }
 
