@@ -328,6 +328,12 @@ fn keep_if_non_dominated(kept: &mut Vec<f64>, p: &[f64], m: usize) {
     while at < kept.len() {
         let (k_over_p, p_over_k) = weak_dominance(&kept[at..at + m], p);
         if k_over_p {
+            // The dominating point moves to the front: the points limited by one point
+            // are mostly dominated by the same few, so the next one is likely dropped at
+            // its first comparison. The order of a set does not change its volume.
+            for d in 0..m {
+                kept.swap(d, at + d);
+            }
             return;
         }
         if p_over_k {
