@@ -37,8 +37,9 @@
 //!   and the non-dominated designs of the final population that dominate it, with their
 //!   gain in % per objective and their epsilon ([`super::baseline`]); `run.json`'s
 //!   `improve_on` sums them up;
-//! - `checkpoint.json`: the runner's state and the length of the two growing tables,
-//!   every `checkpoint_every` generations, when a run stops early and at the end;
+//! - `checkpoint.json`: the runner's state and the length of the two growing tables
+//!   (compact JSON, one line: it is state for `--resume`, not a report), every
+//!   `checkpoint_every` generations, when a run stops early and at the end;
 //!   `--resume <dir>` continues from it.
 //!
 //! `history.csv` and `population.csv` grow: each checkpoint appends the rows of the
@@ -56,7 +57,7 @@ use serde::{Deserialize, Serialize};
 
 use super::baseline::{BaselineRecord, ImprovementSummary, write_improvements};
 use super::fmu_problem::{FailureLog, FmuProblem, ProblemSpec};
-use super::output::{ensure_directory, write_json_atomically};
+use super::output::{ensure_directory, write_compact_json_atomically, write_json_atomically};
 use super::plots::{
     FrontPlot, HistoryPoint, NamedPoint, axis_label, front_plot_svg, history_plot_svg, write_svg,
 };
@@ -213,12 +214,22 @@ pub struct RunInfo {
 /// Adds problem-specific figures to `run.json` (failure messages, IGD, ...).
 pub type RecordExtras<'a> = Box<dyn Fn(&RunView<'_>, &mut RunRecord) + Send + 'a>;
 
-/// `checkpoint.json`: the runner's state and the lengths of the growing tables.
-#[derive(Debug, Serialize, Deserialize)]
+/// `checkpoint.json`, read back: the runner's state and the lengths of the growing
+/// tables.
+#[derive(Debug, Deserialize)]
 struct RunCheckpoint {
     #[serde(flatten)]
     run: Checkpoint,
     /// Bytes of `history.csv` and `population.csv` at the checkpoint.
+    tables: TableLengths,
+}
+
+/// [`RunCheckpoint`] as written, with the runner's checkpoint borrowed rather than
+/// copied.
+#[derive(Serialize)]
+struct RunCheckpointOut<'c> {
+    #[serde(flatten)]
+    run: &'c Checkpoint,
     tables: TableLengths,
 }
 
@@ -535,11 +546,11 @@ impl Observer for RunDirectory<'_> {
                 None => None,
             },
         };
-        let file = RunCheckpoint {
-            run: checkpoint.clone(),
+        let file = RunCheckpointOut {
+            run: checkpoint,
             tables,
         };
-        write_json_atomically(&self.file(files::CHECKPOINT), &file)?;
+        write_compact_json_atomically(&self.file(files::CHECKPOINT), &file)?;
         Ok(())
     }
 
@@ -784,8 +795,8 @@ impl MemberCells {
 #[derive(Default)]
 struct MemberTexts {
     /// The generation before: entries move to `current` as their members reappear.
-    previous: HashMap<Vec<u64>, String>,
-    current: HashMap<Vec<u64>, String>,
+    previous: HashMap<Vec<u64>, String, BuildBitsHasher>,
+    current: HashMap<Vec<u64>, String, BuildBitsHasher>,
     /// The key being looked up (kept to save its allocation).
     key: Vec<u64>,
 }
@@ -818,6 +829,45 @@ impl MemberTexts {
             },
         };
         self.current.entry(key).or_insert(text)
+    }
+}
+
+/// [`MemberTexts`]' hasher: a multiply-rotate hash of the keys' words (FxHash's). The
+/// keys are the bits of a run's own values, not input chosen to collide, so the
+/// standard hasher's protection (SipHash, keyed at random) bought nothing and cost a
+/// fifth of the table's time.
+type BuildBitsHasher = std::hash::BuildHasherDefault<BitsHasher>;
+
+#[derive(Default)]
+struct BitsHasher(u64);
+
+impl BitsHasher {
+    fn add(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+impl std::hash::Hasher for BitsHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.add(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u64(&mut self, word: u64) {
+        self.add(word);
+    }
+
+    fn write_usize(&mut self, word: usize) {
+        self.add(word as u64);
+    }
+
+    fn finish(&self) -> u64 {
+        // The multiplication leaves the high bits best mixed; the table indexes by the
+        // low ones.
+        self.0.rotate_left(26)
     }
 }
 

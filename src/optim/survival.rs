@@ -120,11 +120,46 @@ fn total_order_key(value: f64) -> u64 {
 /// the first front none of whose members dominates it. Members are checked newest first,
 /// as they are the likeliest dominators.
 fn ens_fronts(points: &[&[f64]]) -> Vec<Vec<usize>> {
+    // Fixed sizes for the usual objective counts: the points copied into one buffer of
+    // arrays, so that a dominance check is unrolled and follows no pointers (most of
+    // the sort's time is these checks: a first-front member is checked against every
+    // member of the front).
+    match points.first().map_or(0, |p| p.len()) {
+        3 => ens_fronts_of::<3>(points),
+        4 => ens_fronts_of::<4>(points),
+        5 => ens_fronts_of::<5>(points),
+        _ => ens_fronts_by(points, |q, p| dominates(points[q], points[p])),
+    }
+}
+
+/// [`ens_fronts`] of `M`-objective points.
+fn ens_fronts_of<const M: usize>(points: &[&[f64]]) -> Vec<Vec<usize>> {
+    let fixed: Vec<[f64; M]> = points
+        .iter()
+        .map(|p| <[f64; M]>::try_from(*p).expect("every point has as many objectives"))
+        .collect();
+    ens_fronts_by(points, |q, p| dominates_fixed(&fixed[q], &fixed[p]))
+}
+
+/// [`dominates`] of two `M`-objective points, without early exit: `a` is nowhere worse
+/// (`!(x > y)`, as `dominates` reads it) and somewhere better.
+#[inline(always)]
+fn dominates_fixed<const M: usize>(a: &[f64; M], b: &[f64; M]) -> bool {
+    let (mut worse, mut better) = (false, false);
+    for (x, y) in a.iter().zip(b) {
+        worse |= x > y;
+        better |= x < y;
+    }
+    better && !worse
+}
+
+/// [`ens_fronts`] with `dominates(q, p)` telling whether point `q` dominates point `p`.
+fn ens_fronts_by(points: &[&[f64]], dominates: impl Fn(usize, usize) -> bool) -> Vec<Vec<usize>> {
     let mut fronts: Vec<Vec<usize>> = Vec::new();
     for p in lexicographic_order(points) {
         let k = fronts
             .iter()
-            .position(|front| !front.iter().rev().any(|&q| dominates(points[q], points[p])));
+            .position(|front| !front.iter().rev().any(|&q| dominates(q, p)));
         match k {
             Some(k) => fronts[k].push(p),
             None => fronts.push(vec![p]),
@@ -185,16 +220,11 @@ pub fn nsga2_survival(population: Vec<Individual>, n: usize) -> Vec<Individual> 
         }
         let distances = front_crowding(&slots, front);
         let room = n - survivors.len();
-        let mut order: Vec<usize> = (0..front.len()).collect();
-        if front.len() > room {
-            order.sort_by(|&a, &b| {
-                distances[b]
-                    .partial_cmp(&distances[a])
-                    .unwrap_or(Ordering::Equal)
-                    .then(a.cmp(&b))
-            });
-            order.truncate(room);
-        }
+        let order = if front.len() > room {
+            most_crowded_apart(&distances, room)
+        } else {
+            (0..front.len()).collect()
+        };
         for k in order {
             let mut member = slots[front[k]].take().expect("each index is in one front");
             member.rank = rank;
@@ -203,6 +233,33 @@ pub fn nsga2_survival(population: Vec<Individual>, n: usize) -> Vec<Individual> 
         }
     }
     survivors
+}
+
+/// The positions of the `room` largest `distances`, largest first, ties by position.
+fn most_crowded_apart(distances: &[f64], room: usize) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..distances.len()).collect();
+    if distances.iter().any(|d| d.is_nan()) {
+        // NaN compares equal to everything here, as it always did; the order then
+        // depends on the sort, so it stays this one.
+        order.sort_by(|&a, &b| {
+            distances[b]
+                .partial_cmp(&distances[a])
+                .unwrap_or(Ordering::Equal)
+                .then(a.cmp(&b))
+        });
+    } else {
+        // The same order from integer keys, unique with the position: the bit flip of
+        // `total_order_key` reversed, with `-0.0` taken as `0.0` as `partial_cmp` does.
+        let mut keyed: Vec<(u64, usize)> = distances
+            .iter()
+            .enumerate()
+            .map(|(k, &d)| (!total_order_key(d + 0.0), k))
+            .collect();
+        keyed.sort_unstable();
+        order = keyed.into_iter().map(|(_, k)| k).collect();
+    }
+    order.truncate(room);
+    order
 }
 
 /// Hypervolume-contribution survival (SMS-EMOA's selection, applied `(mu + lambda)`):
@@ -468,6 +525,55 @@ mod tests {
     }
 
     #[test]
+    fn the_most_crowded_apart_come_first_ties_by_position() {
+        let mut rng = seeded(9);
+        let levels = [0.0, -0.0, 0.25, 1.0, 3.0, f64::INFINITY];
+        for trial in 0..300 {
+            let n = 1 + trial % 40;
+            let mut distances: Vec<f64> = (0..n)
+                .map(|_| levels[rng.random_range(0..levels.len())])
+                .collect();
+            if trial % 7 == 0 {
+                distances[0] = f64::NAN;
+            }
+            let mut expected: Vec<usize> = (0..n).collect();
+            expected.sort_by(|&a, &b| {
+                distances[b]
+                    .partial_cmp(&distances[a])
+                    .unwrap_or(Ordering::Equal)
+                    .then(a.cmp(&b))
+            });
+            let room = rng.random_range(0..=n);
+            expected.truncate(room);
+            assert_eq!(
+                most_crowded_apart(&distances, room),
+                expected,
+                "{distances:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_fixed_size_check_reads_dominance_as_dominates_does() {
+        let values = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        let mut rng = seeded(5);
+        for _ in 0..5000 {
+            let mut pick =
+                || std::array::from_fn::<f64, 3, _>(|_| values[rng.random_range(0..values.len())]);
+            let (a, b) = (pick(), pick());
+            assert_eq!(dominates_fixed(&a, &b), dominates(&a, &b), "{a:?} vs {b:?}");
+        }
+    }
+
+    #[test]
     fn a_negative_zero_does_not_put_a_dominated_point_first() {
         // (0.0, 0.5) dominates (-0.0, 1.0): the values are compared, not the bits.
         for points in [
@@ -487,7 +593,8 @@ mod tests {
     #[test]
     fn fast_sort_matches_deb_on_random_sets_with_duplicates() {
         let mut rng = seeded(3);
-        for &m in &[2usize, 3, 5] {
+        // 3, 4 and 5 objectives take the fixed-size checks, 6 the general one.
+        for &m in &[2usize, 3, 4, 5, 6] {
             for trial in 0..60 {
                 let levels = if trial % 2 == 0 { 4 } else { 1000 };
                 let pts = random_points(&mut rng, 1 + trial * 3, m, levels);
