@@ -12,8 +12,8 @@
 //! checking that both give the same objectives bit for bit.
 //!
 //! `cargo xtask fmu && cargo run --release -p vehicle5dof --example eval_bench [evaluations] [repetitions]`;
-//! `eval_bench setup <designs> <on|off>` runs only the setups, for callgrind (see
-//! [`setups_only`]).
+//! `eval_bench setup <designs> <on|off>` runs only the setups, for callgrind, and times
+//! them against as many initialisations of one design (see [`setups_only`]).
 //!
 //! Baseline: `MFDE_BASELINE_SO=path/libvehicle5dof.so MFDE_BASELINE_XML=path/modelDescription.xml`
 //! (the baseline's source model description, for its GUID). Both libraries must give the
@@ -151,7 +151,9 @@ fn initialise(api: &Api, c: C, index: usize, weighting: Weighting) {
 /// the C ABI of the library of `MFDE_VEHICLE_FMU_SO` (default: this one), for counting
 /// instructions per design under callgrind, e.g.
 /// `valgrind --tool=callgrind --toggle-collect='*Dynamics*new*' eval_bench setup 200 off`
-/// (the inclusive cost of `Dynamics::new` over its 200 calls).
+/// (the inclusive cost of `Dynamics::new` over its 200 calls). Then the same number of
+/// initialisations of one design (no setup), and both loops' time per initialisation:
+/// their difference is the setup's cost without the step's.
 fn setups_only(mut arguments: impl Iterator<Item = String>) {
     let designs: usize = arguments
         .next()
@@ -164,11 +166,24 @@ fn setups_only(mut arguments: impl Iterator<Item = String>) {
     };
     println!("library: {}", library_path().display());
     let c = instantiate(api(), GUID);
+    let start = Instant::now();
     for index in 0..designs {
         initialise(api(), c, index, weighting);
     }
+    let new = start.elapsed().as_secs_f64() / designs as f64;
+    let start = Instant::now();
+    for _ in 0..designs {
+        initialise(api(), c, 0, weighting);
+    }
+    let same = start.elapsed().as_secs_f64() / designs as f64;
     unsafe { (api().fmi2FreeInstance)(c) };
-    println!("{designs} setups");
+    println!(
+        "{designs} setups: {:.2} us an initialisation of a new design, {:.2} us of the same \
+         design, setup {:.2} us",
+        new * 1e6,
+        same * 1e6,
+        (new - same) * 1e6
+    );
 }
 
 fn directly(simulator: &mut Simulator, index: usize) -> [f64; 5] {
