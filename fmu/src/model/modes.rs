@@ -11,9 +11,9 @@
 //! the design box's corners and random designs), inverse iteration on `N` from the same
 //! estimate refines it instead ([`eigenpair`]). Where the damping couples two modes of
 //! nearly the same frequency so strongly that two estimates are drawn to one eigenvalue
-//! (4 of the 384 corners and random designs of the design box), the result fails [`verified_basis`]'s checks and the estimates
-//! come from the QR iteration on `A` instead ([`super::eigenvalues`]), refined by
-//! inverse iteration. Where neither gives a well-conditioned basis (a mode near critical
+//! (4 of the 384 corners and random designs of the design box), the result fails
+//! [`verified_basis`]'s checks and the estimates come from the QR iteration on `A`
+//! instead ([`super::eigenvalues`]), refined by inverse iteration. Where neither gives a well-conditioned basis (a mode near critical
 //! damping), there is none, and the dense form is used.
 
 use nalgebra::Complex;
@@ -180,8 +180,9 @@ fn requests(estimates: &Estimates) -> ([Request; 2 * BLOCKS], usize) {
 }
 
 /// How many of the eigenpairs Newton's refinement serves (its result passes its
-/// residual check), of how many, with each instruction set the CPU has, whose results
-/// must agree bit for bit (for the tests).
+/// residual check in the modal basis), of how many, with each instruction set the CPU
+/// has, whose results must agree bit for bit, and each served pair's residual on `A`'s
+/// rows (`N(lambda) q` for a unit `q`) within `1e-12` of `N`'s size (for the tests).
 #[cfg(test)]
 pub(crate) fn newton_serves(a: &SystemMatrix, masses: &[f64; DOF]) -> (usize, usize) {
     let pencil = Pencil::new(a, masses);
@@ -205,6 +206,15 @@ pub(crate) fn newton_serves(a: &SystemMatrix, masses: &[f64; DOF]) -> (usize, us
             bits(&results[0]),
             bits(other),
             "the instruction sets disagree"
+        );
+    }
+    for (lambda, q) in results[0].iter().flatten() {
+        let q = normalised(*q).expect("a finite vector");
+        let residual = pencil.products(&q).residual(*lambda, &q);
+        let size = residual.iter().map(C::norm_sqr).sum::<f64>().sqrt();
+        assert!(
+            size <= 1e-12 * pencil.size(*lambda),
+            "N(lambda) q = {size:e} at lambda = {lambda}"
         );
     }
     (results[0].iter().flatten().count(), count)
