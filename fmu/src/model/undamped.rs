@@ -8,7 +8,8 @@
 //! the modes are apart, `D`'s off-diagonal part (the damping's coupling) moves each
 //! eigenvalue only a little from its mode's own `lambda^2 + d_jj lambda + omega_j^2 = 0`,
 //! which gives the estimates; Newton's method on mode `j`'s Schur complement of `Q`
-//! then refines them to the rounding in three steps, with a 4x4 factorisation each.
+//! then refines them to the rounding in two or three steps, with a 4x4 factorisation
+//! each.
 
 use nalgebra::SMatrix;
 
@@ -186,8 +187,8 @@ impl Undamped {
                 *slot = lane.map(|(lambda, z_others)| {
                     let mut z = [C::ZERO; DOF];
                     z[request.mode] = C::new(1.0, 0.0);
-                    for (r, zr) in z_others.into_iter().enumerate() {
-                        z[others(request.mode)[r]] = zr;
+                    for (k, zr) in others(request.mode).into_iter().zip(z_others) {
+                        z[k] = zr;
                     }
                     (lambda, self.physical(&z))
                 });
@@ -266,10 +267,17 @@ impl Cv {
         }
     }
 
+    /// `|self|^2`.
+    #[inline(always)]
+    fn norm_sqr(&self) -> V {
+        each(|l| self.re[l] * self.re[l] + self.im[l] * self.im[l])
+    }
+
     /// `1 / self`, as `conj / |self|^2` (one division).
     #[inline(always)]
     fn inverse(self) -> Cv {
-        let scale = each(|l| 1.0 / (self.re[l] * self.re[l] + self.im[l] * self.im[l]));
+        let size = self.norm_sqr();
+        let scale = each(|l| 1.0 / size[l]);
         Cv {
             re: each(|l| self.re[l] * scale[l]),
             im: each(|l| -self.im[l] * scale[l]),
@@ -426,17 +434,14 @@ impl Lanes {
             // lambda) z_R, f' = 2 lambda + d_jj + d_Rj^T z_R + sum_R (lambda -
             // Omega_R^2 / lambda) z_r^2.
             let inverse_lambda = lambda.inverse();
-            let (mut coupled, mut tilt) = (Cv::ZERO, Cv::ZERO);
+            let (coupled, value) = self.own_row(lambda, square, &z);
+            let mut tilt = Cv::ZERO;
             let mut slope_terms = [Cv::ZERO; OTHERS];
             for r in 0..OTHERS {
-                coupled = coupled.add(z[r].scale(&self.d_coupling[r]));
                 let factor = lambda.sub(inverse_lambda.scale(&self.omega2_others[r]));
                 slope_terms[r] = factor.mul(z[r]);
                 tilt = tilt.add(slope_terms[r].mul(z[r]));
             }
-            let value = square
-                .plus(&self.omega2_own)
-                .add(lambda.mul(coupled.plus(&self.d_own)));
             let slope = lambda.add(lambda).plus(&self.d_own).add(coupled).add(tilt);
             let step = value.mul(slope.inverse());
             // z at the new eigenvalue to first order in the step, from
@@ -480,6 +485,20 @@ impl Lanes {
         })
     }
 
+    /// `d_Rj^T z_R` and row `j` of `Q(lambda) z` with `z_j = 1`,
+    /// `lambda^2 + omega_j^2 + lambda (d_jj + d_Rj^T z_R)` (`square` is `lambda^2`).
+    #[inline(always)]
+    fn own_row(&self, lambda: Cv, square: Cv, z: &[Cv; OTHERS]) -> (Cv, Cv) {
+        let mut coupled = Cv::ZERO;
+        for (zr, d) in z.iter().zip(&self.d_coupling) {
+            coupled = coupled.add(zr.scale(d));
+        }
+        let value = square
+            .plus(&self.omega2_own)
+            .add(lambda.mul(coupled.plus(&self.d_own)));
+        (coupled, value)
+    }
+
     /// Whether `Q(lambda) z` (with `z_j = 1`) is below `1e-13` of `Q`'s size
     /// `|lambda|^2 sqrt(5) + |lambda| |D| + |Omega^2|` times `|z|`, lane by lane. As
     /// `N(lambda) q = M^(-1/2) U Q(lambda) z` for `q = M^(-1/2) U z`, with `U`
@@ -489,15 +508,8 @@ impl Lanes {
     fn small_residual(&self, lambda: Cv, z: &[Cv; OTHERS]) -> [bool; LANES] {
         let square = lambda.mul(lambda);
         // Row j, then the other rows; D_RR's upper triangle is its lower one's mirror.
-        let mut coupled = Cv::ZERO;
-        for (r, zr) in z.iter().enumerate() {
-            coupled = coupled.add(zr.scale(&self.d_coupling[r]));
-        }
-        let own = square
-            .plus(&self.omega2_own)
-            .add(lambda.mul(coupled.plus(&self.d_own)));
-        let norm = |c: &Cv| each(|l| c.re[l] * c.re[l] + c.im[l] * c.im[l]);
-        let mut residual = norm(&own);
+        let (_, own) = self.own_row(lambda, square, z);
+        let mut residual = own.norm_sqr();
         let mut length = each(|_| 1.0);
         for r in 0..OTHERS {
             let mut row = Cv {
@@ -516,12 +528,12 @@ impl Lanes {
                 .plus(&self.omega2_others[r])
                 .mul(z[r])
                 .add(lambda.mul(row));
-            let (value, zr) = (norm(&value), norm(&z[r]));
+            let (value, zr) = (value.norm_sqr(), z[r].norm_sqr());
             residual = each(|l| residual[l] + value[l]);
             length = each(|l| length[l] + zr[l]);
         }
-        let magnitude =
-            each(|l| (lambda.re[l] * lambda.re[l] + lambda.im[l] * lambda.im[l]).sqrt());
+        let size = lambda.norm_sqr();
+        let magnitude = each(|l| size[l].sqrt());
         std::array::from_fn(|l| {
             let size = magnitude[l] * (magnitude[l] * (DOF as f64).sqrt() + self.coupling_norm)
                 + self.stiffness_norm;
