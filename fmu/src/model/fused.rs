@@ -204,10 +204,12 @@ impl FusedStep {
     /// sample at its end. `inputs[i]` is the road input at the `i`-th grid point from the
     /// current one.
     ///
-    /// The loop is compiled three times: for the baseline x86-64 (SSE2, two lanes, the
-    /// fused multiply-adds in software), with AVX2 and FMA (four lanes), and with
-    /// AVX-512 ([`avx512`]: the 8 outputs and the vehicle's 8 lanes in one register
-    /// each), the widest the CPU has chosen at run time. All do the same IEEE operations
+    /// The loop exists three times: this portable one for the baseline x86-64 (SSE2,
+    /// two lanes, the fused multiply-adds in software), written out for AVX2 and FMA
+    /// ([`avx2`]: the 8 outputs and the first 8 coordinate lanes in two registers each),
+    /// and for AVX-512 ([`avx512`]: in one register each), the widest the CPU has
+    /// chosen at run time. (The portable loop compiled for AVX2, as it was before
+    /// [`avx2`], took 16-17 ns a step on a Zen 3 host, with spills and 128-bit halves.) All do the same IEEE operations
     /// in the same order on each lane (`f64::mul_add` is one exactly rounded operation
     /// either way, and Rust never contracts `a * b + c` on its own), so they give the
     /// same numbers bit for bit on every machine (tested).
@@ -244,9 +246,9 @@ impl FusedStep {
                 #[allow(unsafe_code)]
                 unsafe {
                     if on {
-                        self.run_avx2::<true>(run, inputs, loads)
+                        avx2::run::<true>(self, run, inputs, loads)
                     } else {
-                        self.run_avx2::<false>(run, inputs, loads)
+                        avx2::run::<false>(self, run, inputs, loads)
                     }
                 }
             }
@@ -258,13 +260,6 @@ impl FusedStep {
                 }
             }
         }
-    }
-
-    /// `run_lanes` compiled for AVX2 and FMA.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    fn run_avx2<const W: bool>(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
-        self.run_lanes::<W>(run, inputs, loads);
     }
 
     /// The loop with (`W`) or without the filter.
@@ -445,18 +440,15 @@ fn smaller(a: f64, b: f64) -> f64 {
 /// the same numbers bit for bit (tested against the portable loop).
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
+    use super::avx2::{Block, accumulate_weighted, load_weighted, store_weighted, store2};
     use super::{
         FusedStep, Half, LANES, Lanes, OUTPUTS, RoadInput, SimState, WEIGHTED, last_vehicle_lane,
     };
     use std::arch::x86_64::{
-        __m128d, __m256d, __m512d, _CMP_LT_OQ, _mm_fmadd_pd, _mm_mul_pd, _mm_permute_pd,
-        _mm_set_pd, _mm_set1_pd, _mm_storeu_pd, _mm256_add_pd, _mm256_and_pd, _mm256_castsi256_pd,
-        _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_max_pd, _mm256_mul_pd, _mm256_permute_pd,
-        _mm256_permute2f128_pd, _mm256_set1_epi64x, _mm256_storeu_pd, _mm512_abs_pd, _mm512_add_pd,
-        _mm512_cmp_pd_mask, _mm512_extractf64x4_pd, _mm512_fmadd_pd, _mm512_loadu_pd,
-        _mm512_mask_add_epi64, _mm512_max_pd, _mm512_min_pd, _mm512_mul_pd, _mm512_set1_epi64,
-        _mm512_set1_pd, _mm512_setzero_pd, _mm512_setzero_si512, _mm512_storeu_epi64,
-        _mm512_storeu_pd,
+        __m512d, _CMP_LT_OQ, _mm_set_pd, _mm512_abs_pd, _mm512_add_pd, _mm512_cmp_pd_mask,
+        _mm512_extractf64x4_pd, _mm512_fmadd_pd, _mm512_loadu_pd, _mm512_mask_add_epi64,
+        _mm512_max_pd, _mm512_min_pd, _mm512_mul_pd, _mm512_set1_epi64, _mm512_set1_pd,
+        _mm512_setzero_pd, _mm512_setzero_si512, _mm512_storeu_epi64, _mm512_storeu_pd,
     };
 
     /// 8 lanes from an array.
@@ -476,37 +468,6 @@ mod avx512 {
         #[allow(unsafe_code)]
         unsafe {
             _mm512_storeu_pd(x.as_mut_ptr(), v)
-        };
-        x
-    }
-
-    #[inline(always)]
-    fn load4(x: &[f64]) -> __m256d {
-        assert!(x.len() >= 4);
-        // SAFETY: `x` has at least 4 readable f64s (checked); the load is unaligned.
-        #[allow(unsafe_code)]
-        unsafe {
-            _mm256_loadu_pd(x.as_ptr())
-        }
-    }
-
-    #[inline(always)]
-    fn store4(v: __m256d, x: &mut [f64]) {
-        assert!(x.len() >= 4);
-        // SAFETY: `x` has at least 4 writable f64s (checked); the store is unaligned.
-        #[allow(unsafe_code)]
-        unsafe {
-            _mm256_storeu_pd(x.as_mut_ptr(), v)
-        };
-    }
-
-    #[inline(always)]
-    fn store2(v: __m128d) -> [f64; 2] {
-        let mut x = [0.0; 2];
-        // SAFETY: `x` is 2 writable f64s; the store is unaligned.
-        #[allow(unsafe_code)]
-        unsafe {
-            _mm_storeu_pd(x.as_mut_ptr(), v)
         };
         x
     }
@@ -537,21 +498,13 @@ mod avx512 {
             load8(&low8(&fused.s)),
         );
         let j = fused.input.each_ref().map(|h| load8(&low8(h)));
-        // Lane 8 (the vehicle's last block, with the filter on) as one 2-lane register
-        // `[a, b]`: `[a, b]' = [p, s] [a, b] + ([q, r] [b, a] + ([j0, j2] u0 + [j1, j3] u1))`,
-        // each lane in `dot4`'s order, as the 8-lane update.
-        let two = |x: f64, y: f64| _mm_set_pd(y, x);
+        // Lane 8 (the vehicle's last block, with the filter on) as one 2-lane register.
         let last_lane = last_vehicle_lane(true);
-        let own2 = two(fused.p[last_lane], fused.s[last_lane]);
-        let cross2 = two(fused.q[last_lane], fused.r[last_lane]);
-        let input2 = [
-            two(fused.input[0][last_lane], fused.input[2][last_lane]),
-            two(fused.input[1][last_lane], fused.input[3][last_lane]),
-        ];
+        let block = Block::new(fused, last_lane);
         let c: [__m512d; 12] = std::array::from_fn(|k| load8(&fused.outputs[k]));
         let mut a = load8(&low8(&lanes.a));
         let mut b = load8(&low8(&lanes.b));
-        let mut ab2 = two(lanes.a[last_lane], lanes.b[last_lane]);
+        let mut ab2 = _mm_set_pd(lanes.b[last_lane], lanes.a[last_lane]);
         let mut peak = load8(&lanes.peak);
         let mut squares = load8(&lanes.squares);
         let mut lowest = _mm512_set1_pd(lanes.lowest[0]);
@@ -563,12 +516,7 @@ mod avx512 {
         let (mut lift_off, one) = (_mm512_setzero_si512(), _mm512_set1_epi64(1));
         // `a_w`'s accumulators on the 4 upper output lanes, as in `run_lanes` (lane
         // `UPPER` is read back); its weights on the filter's lanes 4..8 of `a` and `b`.
-        let [mut weighted_peak, mut weighted_squares, mut fourth_powers] = [
-            lanes.weighted_peak,
-            lanes.weighted_squares,
-            lanes.fourth_powers,
-        ]
-        .map(|x| load4(&x));
+        let mut weighted = load_weighted(&lanes);
         let (wa, wb) = match &fused.weighting {
             Some([wa, wb]) => (*wa, *wb),
             None => ([0.0; 4], [0.0; 4]),
@@ -579,8 +527,6 @@ mod avx512 {
             ))
         };
         let (wa, wb) = (on_filter_lanes(wa), on_filter_lanes(wb));
-        // `|x|`: the sign bit cleared.
-        let magnitude = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
         let last = last_vehicle_lane(W);
         for pair in inputs.windows(2) {
             let (u0, u1) = (_mm512_set1_pd(pair[0][0]), _mm512_set1_pd(pair[0][1]));
@@ -597,10 +543,7 @@ mod avx512 {
             );
             if W {
                 // The vehicle's last block, in lane 8.
-                let (u0, u1) = (_mm_set1_pd(pair[0][0]), _mm_set1_pd(pair[0][1]));
-                let inputs = _mm_fmadd_pd(input2[0], u0, _mm_mul_pd(input2[1], u1));
-                let swapped = _mm_permute_pd::<0b01>(ab2);
-                ab2 = _mm_fmadd_pd(own2, ab2, _mm_fmadd_pd(cross2, swapped, inputs));
+                ab2 = block.step(ab2, pair[0]);
             }
             // Through memory on purpose: each read-out coordinate is then broadcast by a
             // load (`vbroadcastsd` from memory, on the load ports) instead of a shuffle
@@ -641,18 +584,9 @@ mod avx512 {
             );
             lift_off = _mm512_mask_add_epi64(lift_off, lifted, lift_off, one);
             if W {
-                // The filter's own part `(t4 + t5) + (t6 + t7)` of `t = wa a + wb b`, in
-                // every lane of `own` (addition commutes exactly, so each lane's sum is
-                // that one), then `a_w = own + out` on the upper 4 outputs.
                 let t = _mm512_fmadd_pd(wa, a, _mm512_mul_pd(wb, b));
-                let filter = _mm512_extractf64x4_pd::<1>(t);
-                let pairs = _mm256_add_pd(filter, _mm256_permute_pd::<0b0101>(filter));
-                let own = _mm256_add_pd(pairs, _mm256_permute2f128_pd::<0x01>(pairs, pairs));
-                let weighted = _mm256_add_pd(own, _mm512_extractf64x4_pd::<1>(out));
-                let square = _mm256_mul_pd(weighted, weighted);
-                weighted_squares = _mm256_add_pd(weighted_squares, square);
-                fourth_powers = _mm256_fmadd_pd(square, square, fourth_powers);
-                weighted_peak = _mm256_max_pd(_mm256_and_pd(weighted, magnitude), weighted_peak);
+                let upper = _mm512_extractf64x4_pd::<1>(out);
+                accumulate_weighted(_mm512_extractf64x4_pd::<1>(t), upper, &mut weighted);
             }
         }
         let (za, zb) = (store8(a), store8(b));
@@ -670,9 +604,304 @@ mod avx512 {
             _mm512_storeu_epi64(counts.as_mut_ptr().cast(), lift_off)
         };
         lanes.lift_off.copy_from_slice(&counts[4..]);
-        store4(weighted_peak, &mut lanes.weighted_peak);
-        store4(weighted_squares, &mut lanes.weighted_squares);
-        store4(fourth_powers, &mut lanes.fourth_powers);
+        store_weighted(&weighted, &mut lanes);
+        lanes.store::<W>(run, inputs.len().saturating_sub(1) as u64);
+    }
+}
+
+/// The loop on 8 lanes of AVX2 as two 4-lane registers each: the coordinates' first 8
+/// lanes (as in [`avx512`]) and the 8 outputs, so that a read-out column is two fused
+/// multiply-adds. Every lane does the operations of [`FusedStep::run_lanes`] in the same
+/// order, hence the same numbers bit for bit (tested against the portable loop). The
+/// vehicle's last block is one 2-lane register with or without the filter, so without
+/// it the upper half of the coordinates is not stepped; the accumulators read back from
+/// one half only (the seat acceleration's minimum and maximum, the lift-off counts) are
+/// updated on that half alone. The read-out's coordinates are broadcast from their
+/// registers: on a Zen 3 host that took 10.6 ns a step against 12.2 ns with broadcasts
+/// from memory (as [`avx512`] does for Intel's port 5), minimum of 5 alternated runs of
+/// `eval_bench 200 3` with the filter off.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{
+        FusedStep, Half, LANES, Lanes, OUTPUTS, RoadInput, SimState, WEIGHTED, last_vehicle_lane,
+    };
+    use std::arch::x86_64::{
+        __m128d, __m256d, _CMP_LT_OQ, _mm_fmadd_pd, _mm_mul_pd, _mm_permute_pd, _mm_set_pd,
+        _mm_set1_pd, _mm_storeu_pd, _mm256_add_pd, _mm256_and_pd, _mm256_castpd_si256,
+        _mm256_castpd128_pd256, _mm256_castsi256_pd, _mm256_cmp_pd, _mm256_fmadd_pd,
+        _mm256_loadu_pd, _mm256_max_pd, _mm256_min_pd, _mm256_mul_pd, _mm256_permute_pd,
+        _mm256_permute2f128_pd, _mm256_permute4x64_pd, _mm256_set1_epi64x, _mm256_set1_pd,
+        _mm256_setzero_pd, _mm256_setzero_si256, _mm256_storeu_pd, _mm256_storeu_si256,
+        _mm256_sub_epi64,
+    };
+
+    /// 8 lanes as two registers, lanes 0..4 then 4..8.
+    type V8 = [__m256d; 2];
+
+    /// One block's coordinates as one 2-lane register `[a, b]`:
+    /// `[a, b]' = [p, s] [a, b] + ([q, r] [b, a] + ([j0, j2] u0 + [j1, j3] u1))`, each
+    /// lane in `dot4`'s order, as the 4- and 8-lane updates.
+    pub(super) struct Block {
+        own: __m128d,
+        cross: __m128d,
+        input: [__m128d; 2],
+    }
+
+    impl Block {
+        /// The block in `lane` of `fused`.
+        #[target_feature(enable = "avx2,fma")]
+        #[inline]
+        pub(super) fn new(fused: &FusedStep, lane: usize) -> Self {
+            let two = |x: f64, y: f64| _mm_set_pd(y, x);
+            Block {
+                own: two(fused.p[lane], fused.s[lane]),
+                cross: two(fused.q[lane], fused.r[lane]),
+                input: [
+                    two(fused.input[0][lane], fused.input[2][lane]),
+                    two(fused.input[1][lane], fused.input[3][lane]),
+                ],
+            }
+        }
+
+        /// `[a, b]` one step on, with the road input `u` at its start.
+        #[target_feature(enable = "avx2,fma")]
+        #[inline]
+        pub(super) fn step(&self, ab: __m128d, u: RoadInput) -> __m128d {
+            let (u0, u1) = (_mm_set1_pd(u[0]), _mm_set1_pd(u[1]));
+            let inputs = _mm_fmadd_pd(self.input[0], u0, _mm_mul_pd(self.input[1], u1));
+            let swapped = _mm_permute_pd::<0b01>(ab);
+            _mm_fmadd_pd(self.own, ab, _mm_fmadd_pd(self.cross, swapped, inputs))
+        }
+    }
+
+    /// `a_w`'s accumulators on 4 lanes (lane `UPPER` is read back): its peak, its sum
+    /// of squares and its sum of fourth powers.
+    pub(super) type Weighted = [__m256d; 3];
+
+    #[inline(always)]
+    pub(super) fn load_weighted(lanes: &Lanes) -> Weighted {
+        [
+            load4(&lanes.weighted_peak),
+            load4(&lanes.weighted_squares),
+            load4(&lanes.fourth_powers),
+        ]
+    }
+
+    #[inline(always)]
+    pub(super) fn store_weighted([peak, squares, fourth_powers]: &Weighted, lanes: &mut Lanes) {
+        store4(*peak, &mut lanes.weighted_peak);
+        store4(*squares, &mut lanes.weighted_squares);
+        store4(*fourth_powers, &mut lanes.fourth_powers);
+    }
+
+    /// The filter's own part `(t4 + t5) + (t6 + t7)` of `t = wa a + wb b` (its 4 lanes
+    /// in `t`) in every lane (addition commutes exactly, so each lane's sum is that
+    /// one), then `a_w = own + out` on the upper 4 outputs `upper`, into `weighted`.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    pub(super) fn accumulate_weighted(t: __m256d, upper: __m256d, weighted: &mut Weighted) {
+        let [peak, squares, fourth_powers] = weighted;
+        let magnitude = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+        let pairs = _mm256_add_pd(t, _mm256_permute_pd::<0b0101>(t));
+        let own = _mm256_add_pd(pairs, _mm256_permute2f128_pd::<0x01>(pairs, pairs));
+        let value = _mm256_add_pd(own, upper);
+        let square = _mm256_mul_pd(value, value);
+        *squares = _mm256_add_pd(*squares, square);
+        *fourth_powers = _mm256_fmadd_pd(square, square, *fourth_powers);
+        *peak = _mm256_max_pd(_mm256_and_pd(value, magnitude), *peak);
+    }
+
+    #[inline(always)]
+    pub(super) fn load4(x: &[f64]) -> __m256d {
+        assert!(x.len() >= 4);
+        // SAFETY: `x` has at least 4 readable f64s (checked); the load is unaligned.
+        #[allow(unsafe_code)]
+        unsafe {
+            _mm256_loadu_pd(x.as_ptr())
+        }
+    }
+
+    #[inline(always)]
+    pub(super) fn store4(v: __m256d, x: &mut [f64]) {
+        assert!(x.len() >= 4);
+        // SAFETY: `x` has at least 4 writable f64s (checked); the store is unaligned.
+        #[allow(unsafe_code)]
+        unsafe {
+            _mm256_storeu_pd(x.as_mut_ptr(), v)
+        };
+    }
+
+    #[inline(always)]
+    fn load8(x: &[f64]) -> V8 {
+        [load4(&x[..4]), load4(&x[4..8])]
+    }
+
+    #[inline(always)]
+    fn store8(v: V8) -> [f64; 8] {
+        let mut x = [0.0; 8];
+        store4(v[0], &mut x[..4]);
+        store4(v[1], &mut x[4..]);
+        x
+    }
+
+    #[inline(always)]
+    pub(super) fn store2(v: __m128d) -> [f64; 2] {
+        let mut x = [0.0; 2];
+        // SAFETY: `x` is 2 writable f64s; the store is unaligned.
+        #[allow(unsafe_code)]
+        unsafe {
+            _mm_storeu_pd(x.as_mut_ptr(), v)
+        };
+        x
+    }
+
+    /// [`FusedStep::run`] on AVX2 and FMA.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA (an
+    /// [`InstructionSet`](super::super::simd::InstructionSet) of that kind or wider).
+    #[target_feature(enable = "avx2,fma")]
+    #[allow(unsafe_code)]
+    pub(super) unsafe fn run<const W: bool>(
+        fused: &FusedStep,
+        run: &mut SimState,
+        inputs: &[RoadInput],
+        loads: [f64; 2],
+    ) {
+        const { assert!(LANES == 12 && OUTPUTS == 8) };
+        let fmadd = |x: V8, y: V8, z: V8| {
+            [
+                _mm256_fmadd_pd(x[0], y[0], z[0]),
+                _mm256_fmadd_pd(x[1], y[1], z[1]),
+            ]
+        };
+        let mul = |x: V8, y: V8| [_mm256_mul_pd(x[0], y[0]), _mm256_mul_pd(x[1], y[1])];
+        let add = |x: V8, y: V8| [_mm256_add_pd(x[0], y[0]), _mm256_add_pd(x[1], y[1])];
+        let splat = |x: f64| [_mm256_set1_pd(x); 2];
+        let mut lanes = Lanes::load::<W>(run);
+        let half = |h: &Half| load8(&h[..8]);
+        let (p, q, r, s) = (
+            half(&fused.p),
+            half(&fused.q),
+            half(&fused.r),
+            half(&fused.s),
+        );
+        let j = fused.input.each_ref().map(half);
+        // The vehicle's last block (lane 8 with the filter on, lane 4 without it) as one
+        // 2-lane register `[a, b]`, as lane 8 in [`super::avx512`]: without the filter
+        // the upper half of the lanes is then not stepped at all.
+        let last_lane = last_vehicle_lane(W);
+        let block = Block::new(fused, last_lane);
+        let c: [V8; 12] = std::array::from_fn(|k| load8(&fused.outputs[k]));
+        let mut a = half(&lanes.a);
+        let mut b = half(&lanes.b);
+        let mut ab2 = _mm_set_pd(lanes.b[last_lane], lanes.a[last_lane]);
+        let mut peak = load8(&lanes.peak);
+        let mut squares = load8(&lanes.squares);
+        // The seat acceleration's extremes on the lower half (lane 0 is read back).
+        let mut lowest = _mm256_set1_pd(lanes.lowest[0]);
+        let mut highest = _mm256_set1_pd(lanes.highest[0]);
+        // The tyre forces' lift-off counts on the upper half (lanes 6 and 7), the other
+        // lanes with no load: `inf + x < 0` is false for every `x`.
+        let mut upper_loads = [f64::INFINITY; 4];
+        upper_loads[WEIGHTED + 1 - 4..].copy_from_slice(&loads);
+        let upper_loads = load4(&upper_loads);
+        // A lane of the comparison's mask is all ones, -1: subtracting it counts.
+        let mut lift_off = _mm256_setzero_si256();
+        let mut weighted = load_weighted(&lanes);
+        let (wa, wb) = match &fused.weighting {
+            Some([wa, wb]) => (load4(wa), load4(wb)),
+            None => (_mm256_setzero_pd(), _mm256_setzero_pd()),
+        };
+        // `|x|`: the sign bit cleared.
+        let magnitude = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+        for pair in inputs.windows(2) {
+            let (u0, u1) = (splat(pair[0][0]), splat(pair[0][1]));
+            let (a0, b0) = (a, b);
+            let halves = if W { 2 } else { 1 };
+            for k in 0..halves {
+                let (u0, u1) = (u0[k], u1[k]);
+                let (a0, b0) = (a0[k], b0[k]);
+                let step = |own: V8, cross: V8, [j0, j1]: [&V8; 2], x: __m256d, y: __m256d| {
+                    let inputs = _mm256_fmadd_pd(j0[k], u0, _mm256_mul_pd(j1[k], u1));
+                    _mm256_fmadd_pd(own[k], x, _mm256_fmadd_pd(cross[k], y, inputs))
+                };
+                a[k] = step(p, q, [&j[0], &j[1]], a0, b0);
+                b[k] = step(s, r, [&j[2], &j[3]], b0, a0);
+            }
+            // The vehicle's last block.
+            ab2 = block.step(ab2, pair[0]);
+            // Each read-out coordinate broadcast from its register.
+            let lane = |v: __m256d, k: i32| -> V8 {
+                let x = match k {
+                    0 => _mm256_permute4x64_pd::<0x00>(v),
+                    1 => _mm256_permute4x64_pd::<0x55>(v),
+                    2 => _mm256_permute4x64_pd::<0xaa>(v),
+                    _ => _mm256_permute4x64_pd::<0xff>(v),
+                };
+                [x; 2]
+            };
+            let wide = _mm256_castpd128_pd256(ab2);
+            // Columns `k..k + 4` times four coordinates, in `dot4`'s order.
+            let group = |k: usize, [x0, x1, x2, x3]: [V8; 4]| {
+                fmadd(
+                    c[k],
+                    x0,
+                    fmadd(c[k + 1], x1, fmadd(c[k + 2], x2, mul(c[k + 3], x3))),
+                )
+            };
+            let g0 = group(
+                0,
+                [lane(a[0], 0), lane(b[0], 0), lane(a[0], 1), lane(b[0], 1)],
+            );
+            let g1 = group(
+                4,
+                [lane(a[0], 2), lane(b[0], 2), lane(a[0], 3), lane(b[0], 3)],
+            );
+            let g2 = group(
+                8,
+                [
+                    lane(wide, 0),
+                    lane(wide, 1),
+                    splat(pair[1][0]),
+                    splat(pair[1][1]),
+                ],
+            );
+            let out = add(add(g0, g1), g2);
+            // `larger(peak, |out|)` is `|out| > peak ? |out| : peak`, `max(|out|, peak)`.
+            for k in 0..2 {
+                peak[k] = _mm256_max_pd(_mm256_and_pd(out[k], magnitude), peak[k]);
+            }
+            squares = fmadd(out, out, squares);
+            lowest = _mm256_min_pd(out[0], lowest);
+            highest = _mm256_max_pd(out[0], highest);
+            let lifted = _mm256_cmp_pd::<_CMP_LT_OQ>(
+                _mm256_add_pd(upper_loads, out[1]),
+                _mm256_setzero_pd(),
+            );
+            lift_off = _mm256_sub_epi64(lift_off, _mm256_castpd_si256(lifted));
+            if W {
+                let t = _mm256_fmadd_pd(wa, a[1], _mm256_mul_pd(wb, b[1]));
+                accumulate_weighted(t, out[1], &mut weighted);
+            }
+        }
+        let (za, zb) = (store8(a), store8(b));
+        lanes.a[..8].copy_from_slice(&za);
+        lanes.b[..8].copy_from_slice(&zb);
+        [lanes.a[last_lane], lanes.b[last_lane]] = store2(ab2);
+        lanes.peak = store8(peak);
+        lanes.squares = store8(squares);
+        let mut extreme = [0.0; 4];
+        store4(lowest, &mut extreme);
+        lanes.lowest[0] = extreme[0];
+        store4(highest, &mut extreme);
+        lanes.highest[0] = extreme[0];
+        // SAFETY: `lanes.lift_off` is 4 writable u64s; the store is unaligned.
+        #[allow(unsafe_code)]
+        unsafe {
+            _mm256_storeu_si256(lanes.lift_off.as_mut_ptr().cast(), lift_off)
+        };
+        store_weighted(&weighted, &mut lanes);
         lanes.store::<W>(run, inputs.len().saturating_sub(1) as u64);
     }
 }

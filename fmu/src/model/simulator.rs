@@ -1741,31 +1741,48 @@ mod tests {
                 .grid_inputs(&sim.run.params, 0.0, 500, 4500)
                 .to_vec();
             let fused = sim.dynamics.fused.as_ref().expect("the fused loop");
-            let loads = sim.dynamics.static_loads;
-            let results: Vec<(String, SimState)> = InstructionSet::available()
-                .into_iter()
-                .map(|set| {
-                    let mut state = sim.run.clone();
-                    fused.run_on(set, &mut state, &inputs, loads);
-                    (format!("{:?}", set.kind()), state)
-                })
-                .collect();
-            assert_eq!(results.len(), expected_sets, "every instruction set ran");
-            let mut dispatched = sim.run.clone();
-            fused.run(&mut dispatched, &inputs, loads);
-            let baseline = results[0].1.to_bytes();
-            for (name, state) in results.iter().chain([&("run".to_owned(), dispatched)]) {
-                assert_eq!(
-                    state.to_bytes(),
-                    baseline,
-                    "{name} against the baseline, iso_weighting = {iso_weighting}"
-                );
-            }
-            let state = &results[0].1;
-            assert!(state.aggregates.peak[0] > 0.1, "the road moved the seat");
-            assert!(state.measures.tyre_peak[0] > 100.0, "the tyre forces moved");
-            if iso_weighting {
-                assert!(state.measures.weighted_peak > 0.01, "a_w moved");
+            // The static loads, and loads light enough that the wheels lift off (to
+            // count lift-off samples on every instruction set).
+            let static_loads = sim.dynamics.static_loads;
+            for loads in [static_loads, static_loads.map(|load| load * 1e-3)] {
+                let results: Vec<(String, SimState)> = InstructionSet::available()
+                    .into_iter()
+                    .map(|set| {
+                        let mut state = sim.run.clone();
+                        fused.run_on(set, &mut state, &inputs, loads);
+                        (format!("{:?}", set.kind()), state)
+                    })
+                    .collect();
+                assert_eq!(results.len(), expected_sets, "every instruction set ran");
+                let mut dispatched = sim.run.clone();
+                fused.run(&mut dispatched, &inputs, loads);
+                let baseline = results[0].1.to_bytes();
+                for (name, state) in results.iter().chain([&("run".to_owned(), dispatched)]) {
+                    assert_eq!(
+                        state.to_bytes(),
+                        baseline,
+                        "{name} against the baseline, iso_weighting = {iso_weighting}, \
+                         loads {loads:?}"
+                    );
+                }
+                let state = &results[0].1;
+                assert!(state.aggregates.peak[0] > 0.1, "the road moved the seat");
+                assert!(state.measures.tyre_peak[0] > 100.0, "the tyre forces moved");
+                if iso_weighting {
+                    assert!(state.measures.weighted_peak > 0.01, "a_w moved");
+                }
+                let lifted = state.measures.lift_off_samples;
+                if loads == static_loads {
+                    assert_eq!(lifted, sim.run.measures.lift_off_samples, "no lift-off");
+                } else {
+                    assert!(
+                        lifted
+                            .iter()
+                            .zip(sim.run.measures.lift_off_samples)
+                            .all(|(l, s)| *l > s + 10),
+                        "light wheels lift off: {lifted:?}"
+                    );
+                }
             }
         }
     }
