@@ -274,10 +274,11 @@ impl RandomRoad {
             return 0.0;
         }
         let position = x / self.dx;
-        let index = position.floor();
-        let fraction = position - index;
-        // The simulator bounds the distance travelled (see `MAX_ROAD_POINTS`).
-        let index = index as u64;
+        // `position > 0` and bounded by the simulator (see `MAX_ROAD_POINTS`), so the
+        // conversion's truncation is `floor` (which the x86-64 baseline has no
+        // instruction for: it would be a call to the C library's).
+        let index = position as u64;
+        let fraction = position - index as f64;
         let offset = index as usize & (BLOCK_LEN - 1);
         let (z0, z1) = if offset + 1 < BLOCK_LEN {
             // Both grid points in one block: one look-up.
