@@ -769,6 +769,7 @@ mod avx2 {
         loads: [f64; 2],
     ) {
         const { assert!(LANES == 12 && OUTPUTS == 8) };
+        super::super::simd::align_frame();
         let fmadd = |x: V8, y: V8, z: V8| {
             [
                 _mm256_fmadd_pd(x[0], y[0], z[0]),

@@ -85,3 +85,19 @@ fn has_avx512() -> bool {
             && has_avx2_fma()
     })
 }
+
+/// A local that needs 32-byte alignment, see [`align_frame`].
+#[repr(C, align(32))]
+struct Aligned32([u8; 32]);
+
+/// Makes the frame of the function it is inlined into 32-byte aligned, so that the
+/// 256-bit registers the compiler keeps on the stack never straddle a 32-byte boundary.
+/// The x86-64 ABI aligns a frame to 16 bytes only, and the loader's randomised stack
+/// then decides: the AVX2 grid loop with the filter took 13.0-13.4 ns a step in one
+/// half of the frame alignments and 17.4-17.8 ns in the other, and 12.9-13.2 ns in all
+/// with this (a Zen 3 host, ASLR off and the stack shifted by 0, 16, 32 and 48 bytes).
+#[inline(always)]
+pub(crate) fn align_frame() {
+    let mut local = Aligned32([0; 32]);
+    std::hint::black_box(&mut local);
+}
