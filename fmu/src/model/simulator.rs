@@ -1582,6 +1582,13 @@ mod tests {
             .collect()
     }
 
+    /// The box's 128 corners, then `random` designs drawn in it ([`random_designs`]).
+    fn corners_and_random(random: usize) -> Vec<Parameters> {
+        let mut designs = design_box_corners();
+        designs.extend(random_designs(random));
+        designs
+    }
+
     /// `count` designs drawn uniformly from the design box of MODEL.md §1.4 (seeded).
     fn random_designs(count: usize) -> Vec<Parameters> {
         use rand::{Rng, SeedableRng};
@@ -1612,7 +1619,7 @@ mod tests {
 
     #[test]
     fn the_fused_loop_gives_the_generic_loops_numbers_bit_for_bit() {
-        for params in design_box_corners().into_iter().chain(random_designs(32)) {
+        for params in corners_and_random(32) {
             let fused = run_in_steps(&params, &[2.5003, 2.4997]);
             assert!(fused.dynamics.fused.is_some(), "fused loop at {params:?}");
             let mut generic = started(&params);
@@ -1640,7 +1647,7 @@ mod tests {
     fn the_weighting_switch_changes_only_the_weighted_outputs() {
         // The fused loop (every corner and random designs), the dense recurrence, and
         // steps that end between grid points (fractional steps without the filter).
-        for params in design_box_corners().into_iter().chain(random_designs(16)) {
+        for params in corners_and_random(16) {
             let off = Parameters {
                 iso_weighting: false,
                 ..params.clone()
@@ -1794,10 +1801,7 @@ mod tests {
         // designs in it (it misses 4 of these 384, where the two wheel hops have
         // nearly the same frequency and very different damping), and the QR's
         // estimates serve those.
-        let designs: Vec<Parameters> = design_box_corners()
-            .into_iter()
-            .chain(random_designs(256))
-            .collect();
+        let designs = corners_and_random(256);
         let mut missed = 0;
         for params in &designs {
             let mechanics = MechanicalMatrices::new(params);
@@ -1823,10 +1827,7 @@ mod tests {
         // its fall-back: it serves nearly every eigenpair of the box's corners and
         // random designs, with the same bits whatever the vector width, and what its
         // check in the modal basis accepts is an eigenpair of A to rounding.
-        let designs: Vec<Parameters> = design_box_corners()
-            .into_iter()
-            .chain(random_designs(256))
-            .collect();
+        let designs = corners_and_random(256);
         let (mut served, mut total) = (0, 0);
         for params in &designs {
             let mechanics = MechanicalMatrices::new(params);
@@ -1851,7 +1852,7 @@ mod tests {
         // `W^-1 Phi W` must be the block rotation, `W^-1 (Phi G1 + G0)` its input
         // columns and `G1` its G1, to a few rounding errors of each column's size (at
         // most 5e-14 of the column's largest entry, measured).
-        for params in design_box_corners().into_iter().chain(random_designs(32)) {
+        for params in corners_and_random(32) {
             let mechanics = MechanicalMatrices::new(&params);
             let (a, b) = mechanics.state_space();
             let outputs = OutputMap::new(&params);
@@ -1898,7 +1899,7 @@ mod tests {
 
     #[test]
     fn modal_and_dense_forms_agree_over_the_design_box() {
-        for params in design_box_corners().into_iter().chain(random_designs(32)) {
+        for params in corners_and_random(32) {
             let modal = run_in_steps(&params, &[5.0]);
             assert!(
                 modal.dynamics.modal().is_some(),
