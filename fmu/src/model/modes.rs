@@ -13,8 +13,9 @@
 //! nearly the same frequency so strongly that two estimates are drawn to one eigenvalue
 //! (4 of the 384 corners and random designs of the design box), the result fails
 //! [`verified_basis`]'s checks and the estimates come from the QR iteration on `A`
-//! instead ([`super::eigenvalues`]), refined by inverse iteration. Where neither gives a well-conditioned basis (a mode near critical
-//! damping), there is none, and the dense form is used.
+//! instead ([`super::eigenvalues`]), refined by inverse iteration. Where neither gives a
+//! well-conditioned basis (a mode near critical damping), there is none, and the dense
+//! form is used.
 
 use nalgebra::Complex;
 
@@ -211,7 +212,7 @@ pub(crate) fn newton_serves(a: &SystemMatrix, masses: &[f64; DOF]) -> (usize, us
     for (lambda, q) in results[0].iter().flatten() {
         let q = normalised(*q).expect("a finite vector");
         let residual = pencil.products(&q).residual(*lambda, &q);
-        let size = residual.iter().map(C::norm_sqr).sum::<f64>().sqrt();
+        let size = length(&residual);
         assert!(
             size <= 1e-12 * pencil.size(*lambda),
             "N(lambda) q = {size:e} at lambda = {lambda}"
@@ -396,7 +397,7 @@ fn eigenpair(
         let products = pencil.products(&q);
         lambda = functional_root(pencil, &q, &products, lambda);
         let residual = products.residual(lambda, &q);
-        let size = residual.iter().map(C::norm_sqr).sum::<f64>().sqrt();
+        let size = length(&residual);
         if size <= 1e-13 * pencil.size(lambda) {
             // A x - lambda x = [0; -N(lambda) q] / |x|.
             let norm = (1.0 + lambda.norm_sqr()).sqrt();
@@ -426,9 +427,14 @@ fn state_vector(q: &Dof, lambda: C) -> [C; STATES] {
     })
 }
 
+/// `|v|`, the Euclidean length of a complex vector.
+fn length(v: &Dof) -> f64 {
+    v.iter().map(C::norm_sqr).sum::<f64>().sqrt()
+}
+
 /// `q / |q|`, or `None` if `|q|` is zero or not finite.
 fn normalised(q: Dof) -> Option<Dof> {
-    let norm = q.iter().map(C::norm_sqr).sum::<f64>().sqrt();
+    let norm = length(&q);
     let scale = 1.0 / norm;
     (norm.is_finite() && norm > 0.0).then(|| q.map(|c| c * scale))
 }
