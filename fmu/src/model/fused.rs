@@ -440,16 +440,52 @@ fn smaller(a: f64, b: f64) -> f64 {
 /// the same numbers bit for bit (tested against the portable loop).
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
-    use super::avx2::{Block, accumulate_weighted, load_weighted, store_weighted, store2};
+    use super::avx2::{Block, filter_part, load4, store2, store4};
     use super::{
         FusedStep, Half, LANES, Lanes, OUTPUTS, RoadInput, SimState, WEIGHTED, last_vehicle_lane,
     };
     use std::arch::x86_64::{
-        __m512d, _CMP_LT_OQ, _mm_set_pd, _mm512_abs_pd, _mm512_add_pd, _mm512_cmp_pd_mask,
-        _mm512_extractf64x4_pd, _mm512_fmadd_pd, _mm512_loadu_pd, _mm512_mask_add_epi64,
-        _mm512_max_pd, _mm512_min_pd, _mm512_mul_pd, _mm512_set1_epi64, _mm512_set1_pd,
-        _mm512_setzero_pd, _mm512_setzero_si512, _mm512_storeu_epi64, _mm512_storeu_pd,
+        __m256d, __m512d, _CMP_LT_OQ, _mm_set_pd, _mm256_add_pd, _mm256_and_pd,
+        _mm256_castsi256_pd, _mm256_fmadd_pd, _mm256_max_pd, _mm256_mul_pd, _mm256_set1_epi64x,
+        _mm512_abs_pd, _mm512_add_pd, _mm512_cmp_pd_mask, _mm512_extractf64x4_pd, _mm512_fmadd_pd,
+        _mm512_loadu_pd, _mm512_mask_add_epi64, _mm512_max_pd, _mm512_min_pd, _mm512_mul_pd,
+        _mm512_set1_epi64, _mm512_set1_pd, _mm512_setzero_pd, _mm512_setzero_si512,
+        _mm512_storeu_epi64, _mm512_storeu_pd,
     };
+
+    /// `a_w`'s accumulators on 4 lanes (lane `UPPER` is read back): its peak, its sum
+    /// of squares and its sum of fourth powers.
+    type Weighted = [__m256d; 3];
+
+    #[inline(always)]
+    fn load_weighted(lanes: &Lanes) -> Weighted {
+        [
+            load4(&lanes.weighted_peak),
+            load4(&lanes.weighted_squares),
+            load4(&lanes.fourth_powers),
+        ]
+    }
+
+    #[inline(always)]
+    fn store_weighted([peak, squares, fourth_powers]: &Weighted, lanes: &mut Lanes) {
+        store4(*peak, &mut lanes.weighted_peak);
+        store4(*squares, &mut lanes.weighted_squares);
+        store4(*fourth_powers, &mut lanes.fourth_powers);
+    }
+
+    /// `a_w = own + out` on the upper 4 outputs `upper`, with the filter's own part
+    /// from `t = wa a + wb b` on the filter's lanes ([`filter_part`]), into `weighted`.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    fn accumulate_weighted(t: __m256d, upper: __m256d, weighted: &mut Weighted) {
+        let [peak, squares, fourth_powers] = weighted;
+        let magnitude = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+        let value = _mm256_add_pd(filter_part(t), upper);
+        let square = _mm256_mul_pd(value, value);
+        *squares = _mm256_add_pd(*squares, square);
+        *fourth_powers = _mm256_fmadd_pd(square, square, *fourth_powers);
+        *peak = _mm256_max_pd(_mm256_and_pd(value, magnitude), *peak);
+    }
 
     /// 8 lanes from an array.
     #[inline(always)]
@@ -620,19 +656,28 @@ mod avx512 {
 /// registers: on a Zen 3 host that took 10.6 ns a step against 12.2 ns with broadcasts
 /// from memory (as [`avx512`] does for Intel's port 5), minimum of 5 alternated runs of
 /// `eval_bench 200 3` with the filter off.
+///
+/// With the filter, `a_w` takes the place of its vehicle part in output lane 5 (which
+/// is never read back), so that its peak is kept in the outputs' peak register and its
+/// sum of squares in lane 5 of theirs (blended in: `a_w`'s is a sum of rounded squares,
+/// the others' fused multiply-adds): two fewer registers than accumulators of their own,
+/// hence fewer spills. On a Zen 3 host that took the filter-on step from 14.0 to
+/// 13.4 ns (ASLR off, the stack shifted by 0, 16, 32 and 48 bytes, the mean of the
+/// shifts' minima over 4 runs of `eval_bench 300 3` each).
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{
-        FusedStep, Half, LANES, Lanes, OUTPUTS, RoadInput, SimState, WEIGHTED, last_vehicle_lane,
+        FusedStep, Half, LANES, Lanes, OUTPUTS, RoadInput, SimState, UPPER, WEIGHTED,
+        last_vehicle_lane,
     };
     use std::arch::x86_64::{
         __m128d, __m256d, _CMP_LT_OQ, _mm_fmadd_pd, _mm_mul_pd, _mm_permute_pd, _mm_set_pd,
-        _mm_set1_pd, _mm_storeu_pd, _mm256_add_pd, _mm256_and_pd, _mm256_castpd_si256,
-        _mm256_castpd128_pd256, _mm256_castsi256_pd, _mm256_cmp_pd, _mm256_fmadd_pd,
-        _mm256_loadu_pd, _mm256_max_pd, _mm256_min_pd, _mm256_mul_pd, _mm256_permute_pd,
-        _mm256_permute2f128_pd, _mm256_permute4x64_pd, _mm256_set1_epi64x, _mm256_set1_pd,
-        _mm256_setzero_pd, _mm256_setzero_si256, _mm256_storeu_pd, _mm256_storeu_si256,
-        _mm256_sub_epi64,
+        _mm_set1_pd, _mm_storeu_pd, _mm256_add_pd, _mm256_and_pd, _mm256_blend_pd,
+        _mm256_castpd_si256, _mm256_castpd128_pd256, _mm256_castsi256_pd, _mm256_cmp_pd,
+        _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_max_pd, _mm256_min_pd, _mm256_mul_pd,
+        _mm256_permute_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd, _mm256_set1_epi64x,
+        _mm256_set1_pd, _mm256_setzero_pd, _mm256_setzero_si256, _mm256_storeu_pd,
+        _mm256_storeu_si256, _mm256_sub_epi64,
     };
 
     /// 8 lanes as two registers, lanes 0..4 then 4..8.
@@ -674,41 +719,14 @@ mod avx2 {
         }
     }
 
-    /// `a_w`'s accumulators on 4 lanes (lane `UPPER` is read back): its peak, its sum
-    /// of squares and its sum of fourth powers.
-    pub(super) type Weighted = [__m256d; 3];
-
-    #[inline(always)]
-    pub(super) fn load_weighted(lanes: &Lanes) -> Weighted {
-        [
-            load4(&lanes.weighted_peak),
-            load4(&lanes.weighted_squares),
-            load4(&lanes.fourth_powers),
-        ]
-    }
-
-    #[inline(always)]
-    pub(super) fn store_weighted([peak, squares, fourth_powers]: &Weighted, lanes: &mut Lanes) {
-        store4(*peak, &mut lanes.weighted_peak);
-        store4(*squares, &mut lanes.weighted_squares);
-        store4(*fourth_powers, &mut lanes.fourth_powers);
-    }
-
-    /// The filter's own part `(t4 + t5) + (t6 + t7)` of `t = wa a + wb b` (its 4 lanes
-    /// in `t`) in every lane (addition commutes exactly, so each lane's sum is that
-    /// one), then `a_w = own + out` on the upper 4 outputs `upper`, into `weighted`.
+    /// The filter's own part `(t4 + t5) + (t6 + t7)` of `a_w`, from `t = wa a + wb b`
+    /// on the filter's 4 lanes, in every lane (addition commutes exactly, so each lane's
+    /// sum is that one): the tree of `weighted` in [`super::super::weighting`].
     #[target_feature(enable = "avx2,fma")]
     #[inline]
-    pub(super) fn accumulate_weighted(t: __m256d, upper: __m256d, weighted: &mut Weighted) {
-        let [peak, squares, fourth_powers] = weighted;
-        let magnitude = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+    pub(super) fn filter_part(t: __m256d) -> __m256d {
         let pairs = _mm256_add_pd(t, _mm256_permute_pd::<0b0101>(t));
-        let own = _mm256_add_pd(pairs, _mm256_permute2f128_pd::<0x01>(pairs, pairs));
-        let value = _mm256_add_pd(own, upper);
-        let square = _mm256_mul_pd(value, value);
-        *squares = _mm256_add_pd(*squares, square);
-        *fourth_powers = _mm256_fmadd_pd(square, square, *fourth_powers);
-        *peak = _mm256_max_pd(_mm256_and_pd(value, magnitude), *peak);
+        _mm256_add_pd(pairs, _mm256_permute2f128_pd::<0x01>(pairs, pairs))
     }
 
     #[inline(always)]
@@ -797,8 +815,15 @@ mod avx2 {
         let mut a = half(&lanes.a);
         let mut b = half(&lanes.b);
         let mut ab2 = _mm_set_pd(lanes.b[last_lane], lanes.a[last_lane]);
-        let mut peak = load8(&lanes.peak);
-        let mut squares = load8(&lanes.squares);
+        // With the filter, `a_w`'s peak and sum of squares in its own output lane (5),
+        // whose vehicle part is never read back.
+        let (mut peak, mut squares) = (lanes.peak, lanes.squares);
+        if W {
+            peak[WEIGHTED] = lanes.weighted_peak[UPPER];
+            squares[WEIGHTED] = lanes.weighted_squares[UPPER];
+        }
+        let (mut peak, mut squares) = (load8(&peak), load8(&squares));
+        let mut fourth_powers = _mm256_set1_pd(lanes.fourth_powers[UPPER]);
         // The seat acceleration's extremes on the lower half (lane 0 is read back).
         let mut lowest = _mm256_set1_pd(lanes.lowest[0]);
         let mut highest = _mm256_set1_pd(lanes.highest[0]);
@@ -809,7 +834,6 @@ mod avx2 {
         let upper_loads = load4(&upper_loads);
         // A lane of the comparison's mask is all ones, -1: subtracting it counts.
         let mut lift_off = _mm256_setzero_si256();
-        let mut weighted = load_weighted(&lanes);
         let (wa, wb) = match &fused.weighting {
             Some([wa, wb]) => (load4(wa), load4(wb)),
             None => (_mm256_setzero_pd(), _mm256_setzero_pd()),
@@ -868,12 +892,32 @@ mod avx2 {
                     splat(pair[1][1]),
                 ],
             );
-            let out = add(add(g0, g1), g2);
+            let mut out = add(add(g0, g1), g2);
+            // `a_w = own + out_5` in lane 5 and `out + 0` in the others, which changes no
+            // bit that is read: `x + 0` is `x` but for `-0`, which becomes `+0`, with the
+            // same magnitude, square and sign test.
+            let aw_square = if W {
+                let t = _mm256_fmadd_pd(wa, a[1], _mm256_mul_pd(wb, b[1]));
+                let own = _mm256_blend_pd::<0b0010>(_mm256_setzero_pd(), filter_part(t));
+                out[1] = _mm256_add_pd(own, out[1]);
+                let square = _mm256_mul_pd(out[1], out[1]);
+                fourth_powers = _mm256_fmadd_pd(square, square, fourth_powers);
+                square
+            } else {
+                _mm256_setzero_pd()
+            };
             // `larger(peak, |out|)` is `|out| > peak ? |out| : peak`, `max(|out|, peak)`.
             for k in 0..2 {
                 peak[k] = _mm256_max_pd(_mm256_and_pd(out[k], magnitude), peak[k]);
             }
-            squares = fmadd(out, out, squares);
+            squares[0] = _mm256_fmadd_pd(out[0], out[0], squares[0]);
+            let upper = _mm256_fmadd_pd(out[1], out[1], squares[1]);
+            // `a_w`'s sum of squares adds its rounded square, as `run_lanes` does.
+            squares[1] = if W {
+                _mm256_blend_pd::<0b0010>(upper, _mm256_add_pd(squares[1], aw_square))
+            } else {
+                upper
+            };
             lowest = _mm256_min_pd(out[0], lowest);
             highest = _mm256_max_pd(out[0], highest);
             let lifted = _mm256_cmp_pd::<_CMP_LT_OQ>(
@@ -881,10 +925,6 @@ mod avx2 {
                 _mm256_setzero_pd(),
             );
             lift_off = _mm256_sub_epi64(lift_off, _mm256_castpd_si256(lifted));
-            if W {
-                let t = _mm256_fmadd_pd(wa, a[1], _mm256_mul_pd(wb, b[1]));
-                accumulate_weighted(t, out[1], &mut weighted);
-            }
         }
         let (za, zb) = (store8(a), store8(b));
         lanes.a[..8].copy_from_slice(&za);
@@ -892,6 +932,11 @@ mod avx2 {
         [lanes.a[last_lane], lanes.b[last_lane]] = store2(ab2);
         lanes.peak = store8(peak);
         lanes.squares = store8(squares);
+        if W {
+            lanes.weighted_peak[UPPER] = lanes.peak[WEIGHTED];
+            lanes.weighted_squares[UPPER] = lanes.squares[WEIGHTED];
+            store4(fourth_powers, &mut lanes.fourth_powers);
+        }
         let mut extreme = [0.0; 4];
         store4(lowest, &mut extreme);
         lanes.lowest[0] = extreme[0];
@@ -902,7 +947,6 @@ mod avx2 {
         unsafe {
             _mm256_storeu_si256(lanes.lift_off.as_mut_ptr().cast(), lift_off)
         };
-        store_weighted(&weighted, &mut lanes);
         lanes.store::<W>(run, inputs.len().saturating_sub(1) as u64);
     }
 }
