@@ -19,9 +19,10 @@
 //! - the random profile is kept as blocks of [`BLOCK_LEN`] heights, at most
 //!   [`CACHED_BLOCKS`] of them (the wheels need two each). The recursion is sequential
 //!   (no random access into an OU process), so the generator's position in its stream
-//!   and the last height are checkpointed at the start of every block (48 bytes per
-//!   32 KiB of road): a block dropped from the cache is regenerated from its checkpoint,
-//!   the same draws in the same order, instead of from `x = 0`.
+//!   and the last height are checkpointed at the start of every
+//!   [`CHECKPOINT_BLOCKS`]-th block (48 bytes per 32 KiB of road): a block dropped
+//!   from the cache is regenerated from the checkpoint at or before it, the same draws
+//!   in the same order, instead of from `x = 0`.
 //!
 //! Every grid input is a function of its grid index alone, so neither the window nor the
 //! blocks change a single bit of the trajectory.
@@ -106,14 +107,23 @@ impl StandardNormals {
     }
 }
 
-/// log2 of the heights per block of the random profile (4,096 heights, 32 KiB).
-const BLOCK_BITS: u32 = 12;
+/// log2 of the heights per block of the random profile (1,024 heights, 8 KiB). A 5 s
+/// run from rest at the default acceleration reaches 4,500 heights: 5 blocks, 5,120
+/// heights drawn; blocks of 4,096 drew 8,192 of them, and the 18 x 1000 Monte Carlo
+/// took 5 % more CPU time.
+const BLOCK_BITS: u32 = 10;
 pub(crate) const BLOCK_LEN: usize = 1 << BLOCK_BITS;
+/// Blocks between two checkpoints of the generator (one per 4,096 heights, 32 KiB of
+/// road: a checkpoint per block would hold 4.7 MB for the longest road of 1e8 points).
+/// A dropped block is regenerated from the checkpoint at or before it, so through at
+/// most this many blocks of draws.
+const CHECKPOINT_BLOCKS: u64 = 4;
 /// Blocks kept: two per wheel (an interpolation may straddle a block boundary), with
 /// room for the wheels to move on without evicting what the other wheel needs.
 pub(crate) const CACHED_BLOCKS: usize = 8;
 
-/// Where block `k` starts: the generator's position and the height before the block.
+/// Where block `k CHECKPOINT_BLOCKS` starts: the generator's position and the height
+/// before the block.
 #[derive(Clone, Debug)]
 struct Checkpoint {
     word_position: u128,
@@ -136,10 +146,12 @@ pub(crate) struct RandomRoad {
     dx: f64,
     decay: f64,
     innovation: f64,
-    /// The generator after the last block generated so far, and that block's last height.
+    /// The generator after the last block generated so far, that block's last height,
+    /// and the number of blocks generated so far.
     frontier: StandardNormals,
     frontier_height: f64,
-    /// One per block generated so far.
+    frontier_block: u64,
+    /// One per [`CHECKPOINT_BLOCKS`] blocks generated so far.
     checkpoints: Vec<Checkpoint>,
     blocks: Vec<CachedBlock>,
     /// Counts block look-ups, to evict the least recently used block.
@@ -163,6 +175,7 @@ impl RandomRoad {
             innovation,
             frontier: StandardNormals::new(p.road_seed),
             frontier_height: 0.0,
+            frontier_block: 0,
             checkpoints: Vec::new(),
             blocks: Vec::with_capacity(CACHED_BLOCKS),
             clock: 0,
@@ -194,30 +207,39 @@ impl RandomRoad {
         z
     }
 
-    /// The heights of `block` into `out`: from its checkpoint if it was generated
-    /// before, else by advancing the frontier block by block up to it.
+    /// The heights of `block` into `out`: from the checkpoint at or before it if it was
+    /// generated before, else by advancing the frontier block by block up to it.
     fn generate(&mut self, block: u64, out: &mut [f64]) {
-        if let Some(checkpoint) = self.checkpoints.get(block as usize) {
+        if block < self.frontier_block {
+            let first = block - block % CHECKPOINT_BLOCKS;
+            let checkpoint = &self.checkpoints[(first / CHECKPOINT_BLOCKS) as usize];
             let mut normals =
                 StandardNormals::resumed(self.seed, checkpoint.word_position, checkpoint.spare);
-            self.fill_block(block, checkpoint.previous_height, &mut normals, out);
+            let mut height = checkpoint.previous_height;
+            for earlier in first..=block {
+                height = self.fill_block(earlier, height, &mut normals, out);
+            }
             return;
         }
         let mut frontier = self.frontier.clone();
-        while self.checkpoints.len() as u64 <= block {
-            let next = self.checkpoints.len() as u64;
-            self.checkpoints.push(Checkpoint {
-                word_position: frontier.rng.get_word_pos(),
-                spare: frontier.spare,
-                previous_height: self.frontier_height,
-            });
+        while self.frontier_block <= block {
+            let next = self.frontier_block;
+            if next.is_multiple_of(CHECKPOINT_BLOCKS) {
+                self.checkpoints.push(Checkpoint {
+                    word_position: frontier.rng.get_word_pos(),
+                    spare: frontier.spare,
+                    previous_height: self.frontier_height,
+                });
+            }
             self.frontier_height = self.fill_block(next, self.frontier_height, &mut frontier, out);
+            self.frontier_block += 1;
         }
         self.frontier = frontier;
     }
 
     /// The cache slot holding `block`, generating it into the least recently used slot
-    /// if it is not cached.
+    /// if it is not cached. Inlined for the common case, the block of the last look-up.
+    #[inline]
     fn slot_of(&mut self, block: u64) -> usize {
         self.clock += 1;
         let slot = if self
@@ -226,14 +248,22 @@ impl RandomRoad {
             .is_some_and(|b| b.index == block)
         {
             self.recent
-        } else if let Some(slot) = self.blocks.iter().position(|b| b.index == block) {
-            slot
         } else {
-            self.load(block)
+            self.find_or_load(block)
         };
         self.blocks[slot].last_use = self.clock;
         self.recent = slot;
         slot
+    }
+
+    /// The slot of `block` other than the last one looked up, generating it if needed.
+    #[cold]
+    #[inline(never)]
+    fn find_or_load(&mut self, block: u64) -> usize {
+        match self.blocks.iter().position(|b| b.index == block) {
+            Some(slot) => slot,
+            None => self.load(block),
+        }
     }
 
     fn load(&mut self, block: u64) -> usize {
@@ -276,9 +306,11 @@ impl RandomRoad {
         let position = x / self.dx;
         // `position > 0` and bounded by the simulator (see `MAX_ROAD_POINTS`), so the
         // conversion's truncation is `floor` (which the x86-64 baseline has no
-        // instruction for: it would be a call to the C library's).
-        let index = position as u64;
-        let fraction = position - index as f64;
+        // instruction for: it would be a call to the C library's). Through `i64`, whose
+        // conversions are one instruction each way (`u64`'s are emulated, with a branch).
+        let whole = position as i64;
+        let fraction = position - whole as f64;
+        let index = whole as u64;
         let offset = index as usize & (BLOCK_LEN - 1);
         let (z0, z1) = if offset + 1 < BLOCK_LEN {
             // Both grid points in one block: one look-up.
@@ -477,7 +509,9 @@ impl RoadSlot {
             grid.inputs
                 .reserve_exact(capacity.saturating_sub(grid.inputs.len()));
             for j in grid.first + grid.inputs.len() as u64..=to {
-                let t = start_time + j as f64 * p.h_internal;
+                // `j < 2^63`: `i64`'s conversion (one instruction; `u64`'s is emulated)
+                // rounds the same integer to the same value.
+                let t = start_time + j as i64 as f64 * p.h_internal;
                 grid.inputs.push(Self::wheel_heights(random, p, t));
             }
         }
@@ -670,18 +704,19 @@ mod tests {
         };
         let first = read(&mut road, &mut (0..len));
         assert!(first.iter().all(|&(i, z)| z == reference[i]));
-        assert_eq!(road.checkpoints.len(), len.div_ceil(BLOCK_LEN));
+        let blocks = len.div_ceil(BLOCK_LEN) as u64;
+        assert_eq!(road.frontier_block, blocks);
+        assert_eq!(
+            road.checkpoints.len() as u64,
+            blocks.div_ceil(CHECKPOINT_BLOCKS)
+        );
         // Every block but the last CACHED_BLOCKS was evicted: read backwards, then
         // in a scattered order, from the checkpoints.
         let again = read(&mut road, &mut (0..len).rev());
         assert!(again.iter().all(|&(i, z)| z == reference[i]));
         let scattered = read(&mut road, &mut (0..len).step_by(BLOCK_LEN * 5 / 3 + 1));
         assert!(scattered.iter().all(|&(i, z)| z == reference[i]));
-        assert_eq!(
-            road.checkpoints.len(),
-            len.div_ceil(BLOCK_LEN),
-            "no new blocks"
-        );
+        assert_eq!(road.frontier_block, blocks, "no new blocks");
         assert!(road.blocks.len() <= CACHED_BLOCKS);
     }
 
