@@ -209,10 +209,12 @@ impl FusedStep {
     /// ([`avx2`]: the 8 outputs and the first 8 coordinate lanes in two registers each),
     /// and for AVX-512 ([`avx512`]: in one register each), the widest the CPU has
     /// chosen at run time. (The portable loop compiled for AVX2, as it was before
-    /// [`avx2`], took 16-17 ns a step on a Zen 3 host, with spills and 128-bit halves.) All do the same IEEE operations
-    /// in the same order on each lane (`f64::mul_add` is one exactly rounded operation
-    /// either way, and Rust never contracts `a * b + c` on its own), so they give the
-    /// same numbers bit for bit on every machine (tested).
+    /// [`avx2`], took 16-17 ns a step on a Zen 3 host, with spills and 128-bit halves.)
+    /// All do the same IEEE operations in the same order on each lane (`f64::mul_add`
+    /// is one exactly rounded operation either way, and Rust never contracts `a * b + c`
+    /// on its own), so they give the same numbers bit for bit on every machine (tested:
+    /// the test runs every instruction set the CPU has, so the AVX-512 loop only on a
+    /// CPU with AVX-512).
     pub fn run(&self, run: &mut SimState, inputs: &[RoadInput], loads: [f64; 2]) {
         self.run_on(InstructionSet::widest(), run, inputs, loads);
     }

@@ -109,8 +109,9 @@ impl StandardNormals {
 
 /// log2 of the heights per block of the random profile (1,024 heights, 8 KiB). A 5 s
 /// run from rest at the default acceleration reaches 4,500 heights: 5 blocks, 5,120
-/// heights drawn; blocks of 4,096 drew 8,192 of them, and the 18 x 1000 Monte Carlo
-/// took 5 % more CPU time.
+/// heights drawn; blocks of 4,096 drew 8,192 of them (the 18 x 1000 Monte Carlo took
+/// 5-8 % more CPU time in 6 alternated runs on a Zen 3 host in its slow phase, within
+/// that host's noise in its quick one).
 const BLOCK_BITS: u32 = 10;
 pub(crate) const BLOCK_LEN: usize = 1 << BLOCK_BITS;
 /// Blocks between two checkpoints of the generator (one per 4,096 heights, 32 KiB of
