@@ -96,10 +96,28 @@ fn main() -> ExitCode {
             ExitCode::from(interrupt::INTERRUPTED_EXIT_CODE as u8)
         }
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", user_message(&e));
             ExitCode::FAILURE
         }
     }
+}
+
+/// An error and its causes on one line, as `{:#}` prints them, but with each cause
+/// once: an error whose message already quotes its source (`"cannot open {path}:
+/// {source}"`, with `source` also its `Error::source`) would otherwise print it twice.
+fn user_message(error: &anyhow::Error) -> String {
+    let mut message = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if message.contains(&text) {
+            continue;
+        }
+        if !message.is_empty() {
+            message.push_str(": ");
+        }
+        message.push_str(&text);
+    }
+    message
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
@@ -129,5 +147,40 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Paper(args) => paper::run(&args, cluster),
         Command::Tui(args) => tui::run(args),
         Command::Worker => Ok(mfde::experiment::isolate::run_worker()?),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::user_message;
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("cannot open the FMU {path}: {source}; pass --fmu")]
+    struct Quoting {
+        path: &'static str,
+        source: std::io::Error,
+    }
+
+    #[test]
+    fn a_cause_the_message_already_quotes_is_printed_once() {
+        let source = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
+        let error = anyhow::Error::new(Quoting {
+            path: "a.fmu",
+            source,
+        });
+        assert_eq!(
+            user_message(&error),
+            "cannot open the FMU a.fmu: no such file; pass --fmu"
+        );
+        // A context that does not quote its cause still gets it appended.
+        let error = error.context("benchmarking");
+        assert_eq!(
+            user_message(&error),
+            "benchmarking: cannot open the FMU a.fmu: no such file; pass --fmu"
+        );
+        assert_eq!(
+            user_message(&anyhow::anyhow!("plain")),
+            format!("{:#}", anyhow::anyhow!("plain"))
+        );
     }
 }

@@ -148,3 +148,27 @@ fn bench_with_peers_runs_the_whole_pymoo_pipeline() {
         .unwrap_or_else(|| panic!("no peer / mfde ratio in {row}"));
     assert!(ratio > 0.0, "{row}");
 }
+
+#[test]
+fn a_missing_fmu_is_named_once_with_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("missing.fmu");
+    let mut command = Command::new(crate::MFDE);
+    command
+        .args(["bench", "--quick", "--fmu"])
+        .arg(&missing)
+        .arg("--out")
+        .arg(dir.path().join("out"));
+    let output = command.output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success(), "{stderr}");
+    assert!(stderr.contains("cargo xtask fmu"), "{stderr}");
+    for once in ["No such file", "missing.fmu"] {
+        assert_eq!(
+            stderr.matches(once).count(),
+            1,
+            "`{once}` once, not repeated: {stderr}"
+        );
+    }
+    crate::assert_refused(command, &["missing.fmu"]);
+}

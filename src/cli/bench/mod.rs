@@ -21,6 +21,7 @@ pub mod report;
 pub mod throughput;
 pub mod timing;
 
+use crate::session::naming_the_file;
 use evaluation::{AbiEvaluator, DirectEvaluator, check_agreement, design};
 use mfde::fmi::Fmu;
 use report::{
@@ -34,11 +35,9 @@ use timing::Measured;
 /// What went wrong while benchmarking, and what to do about it.
 #[derive(Debug, thiserror::Error)]
 pub enum BenchError {
-    #[error("cannot open the FMU {path}: {source}; build it with `cargo xtask fmu` or pass --fmu")]
-    OpenFmu {
-        path: PathBuf,
-        source: mfde::fmi::OpenError,
-    },
+    /// `message` is the importer's error, naming the path (see [`naming_the_file`]).
+    #[error("{message}; build it with `cargo xtask fmu` or pass --fmu")]
+    OpenFmu { message: String },
     #[error("the FMU does not have the variable the benchmark needs: {0}")]
     Variable(#[from] mfde::fmi::model_description::ModelDescriptionError),
     #[error("an evaluation through the C ABI failed: {0}")]
@@ -119,9 +118,8 @@ pub struct BenchConfig {
 /// Runs every measurement; progress goes to stderr, one line per part.
 pub fn run(config: &BenchConfig) -> Result<BenchReport, BenchError> {
     let machine = machine::Machine::describe();
-    let fmu = Fmu::open(&config.fmu).map_err(|source| BenchError::OpenFmu {
-        path: config.fmu.clone(),
-        source,
+    let fmu = Fmu::open(&config.fmu).map_err(|error| BenchError::OpenFmu {
+        message: naming_the_file(&error, &config.fmu, "cannot open the FMU").to_string(),
     })?;
     let (repetitions, n) = (config.repetitions, config.evaluations_per_repetition);
     eprintln!("(a) one evaluation, through the C ABI and directly ...");
