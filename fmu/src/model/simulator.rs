@@ -53,7 +53,8 @@ const FRACTION_BITS: i32 = 40;
 /// How many fractional discretisations are kept.
 const FRACTION_CACHE: usize = 4;
 /// How many discretisations of other parameter sets are kept besides the current one,
-/// the least recently used dropped first (about 20 KiB each, under 1 MiB in all): a Monte Carlo runs
+/// the least recently used dropped first (about 6 KiB each, 17 KiB once fractional steps
+/// fill their cache; under 1 MiB in all): a Monte Carlo runs
 /// every design on one road before the next, so each instance cycles through the designs.
 pub(crate) const DYNAMICS_KEPT: usize = 31;
 /// Upper limit of the grid index. The index of a time is computed as
@@ -368,7 +369,10 @@ impl Dynamics {
             a,
             b,
             outputs,
-            fractional: Vec::with_capacity(FRACTION_CACHE),
+            // Allocated at the first fractional step: most runs never take one, and
+            // reserving the cache for each new design cost an allocation of 4
+            // discretisations (10 KiB) and its release.
+            fractional: Vec::new(),
         }))
     }
 
@@ -495,6 +499,8 @@ impl Dynamics {
                 if self.fractional.len() == FRACTION_CACHE {
                     self.fractional.remove(0);
                 }
+                self.fractional
+                    .reserve_exact(FRACTION_CACHE - self.fractional.len());
                 let delta = quantum as f64 * (-FRACTION_BITS as f64).exp2() * h_internal;
                 self.fractional.push((
                     quantum,
@@ -1428,6 +1434,21 @@ mod tests {
         }
         assert_eq!(restored.outputs(), original.outputs());
         assert_eq!(restored.time(), original.time());
+    }
+
+    #[test]
+    fn the_fractional_cache_is_allocated_at_its_first_step_and_stays_bounded() {
+        let params = Parameters::default();
+        // Whole grid steps only: a new design allocates no cache of fractional steps.
+        let mut sim = run_in_steps(&params, &[0.01, 0.02]);
+        assert_eq!(sim.dynamics.fractional.capacity(), 0);
+        // Steps of many different fractions of h_internal.
+        for k in 1..=2 * FRACTION_CACHE {
+            sim.do_step(0.01 + k as f64 * 1.1e-4, &NO_INPUT)
+                .expect("valid step");
+        }
+        assert_eq!(sim.dynamics.fractional.len(), FRACTION_CACHE);
+        assert_eq!(sim.dynamics.fractional.capacity(), FRACTION_CACHE);
     }
 
     #[test]
