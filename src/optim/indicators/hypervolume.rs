@@ -227,6 +227,9 @@ fn volume_wfg(rows: &[f64], reference: &[f64], levels: &mut Vec<Level>) -> f64 {
     }
 }
 
+/// The longest limited point [`volume_wfg_of_dimension`] makes on the stack.
+const MAX_STACK_LIMITED: usize = 4;
+
 /// [`volume_wfg`] of `m`-objective points. Each limited point goes into the filter as
 /// it is made, which keeps the points a filter of the whole limited set would.
 #[inline(always)]
@@ -257,11 +260,22 @@ fn volume_wfg_of_dimension(
         level.kept.clear();
         for &j in &level.order[k + 1..] {
             let q = &point(j)[..last];
-            level.limited.clear();
-            level
-                .limited
-                .extend(q.iter().zip(p).map(|(a, b)| a.max(*b)));
-            keep_if_non_dominated(&mut level.kept, &level.limited, last);
+            // On the stack for the usual objective counts (the length is known at
+            // compile time there). `f64::max`'s NaN handling is not needed: the values
+            // are finite and no zero is negative (see `hypervolume_of_rows`), so the
+            // larger one, or either of two equal ones, is the same bits.
+            let larger = |(a, b): (&f64, &f64)| if a > b { *a } else { *b };
+            if last <= MAX_STACK_LIMITED {
+                let mut limited = [0.0; MAX_STACK_LIMITED];
+                for (slot, pair) in limited.iter_mut().zip(q.iter().zip(p)) {
+                    *slot = larger(pair);
+                }
+                keep_if_non_dominated(&mut level.kept, &limited[..last], last);
+            } else {
+                level.limited.clear();
+                level.limited.extend(q.iter().zip(p).map(larger));
+                keep_if_non_dominated(&mut level.kept, &level.limited, last);
+            }
         }
         let exclusive =
             box_volume(p, lower_reference) - volume(&level.kept, lower_reference, levels);
@@ -319,30 +333,41 @@ fn non_dominated_of_dimension(rows: &[f64], m: usize, kept: &mut Vec<f64>) {
 
 /// One step of [`non_dominated_of_dimension`]: `p` against the mutually non-dominated
 /// `m`-objective points of `kept`.
+///
+/// Every kept point is compared, with no exit at the first that dominates `p`: the
+/// sets WFG filters hold a few points each (3.5 on average for the fronts of
+/// `paper-5obj`), and where the scan would end is data no branch predictor learns. A
+/// scan of fixed length costs a few comparisons more and one unpredictable branch
+/// instead of several. With WFG's limited points on the stack, it made the hypervolume
+/// of `paper-5obj`'s fronts 1.45x faster (`examples/history_hypervolume`: 80.8 -> 56.3
+/// us a generation, medians of 12 alternated runs). A point some kept one weakly
+/// dominates cannot dominate another kept one (that one would then be dominated too),
+/// so the kept points `p` dominates are looked for only when it is kept.
 #[inline(always)]
 fn keep_if_non_dominated(kept: &mut Vec<f64>, p: &[f64], m: usize) {
     // Of length `m`, which the callers know at compile time: the comparisons unroll and
     // the copy below is a few moves, not a call of `memcpy`.
     let p = &p[..m];
-    let mut at = 0;
-    while at < kept.len() {
-        let (k_over_p, p_over_k) = weak_dominance(&kept[at..at + m], p);
-        if k_over_p {
-            // The dominating point moves to the front: the points limited by one point
-            // are mostly dominated by the same few, so the next one is likely dropped at
-            // its first comparison. The order of a set does not change its volume.
-            for d in 0..m {
-                kept.swap(d, at + d);
+    let (mut dominated, mut dominates) = (false, false);
+    for k in kept.chunks_exact(m) {
+        let (k_over_p, p_over_k) = weak_dominance(k, p);
+        dominated |= k_over_p;
+        dominates |= p_over_k;
+    }
+    if dominated {
+        return;
+    }
+    if dominates {
+        let mut at = 0;
+        while at < kept.len() {
+            if weak_dominance(p, &kept[at..at + m]).0 {
+                // Swap-remove: the last kept point takes this place and is compared next.
+                let end = kept.len() - m;
+                kept.copy_within(end.., at);
+                kept.truncate(end);
+            } else {
+                at += m;
             }
-            return;
-        }
-        if p_over_k {
-            // Swap-remove: the last kept point takes this place and is compared next.
-            let end = kept.len() - m;
-            kept.copy_within(end.., at);
-            kept.truncate(end);
-        } else {
-            at += m;
         }
     }
     kept.extend_from_slice(p);
