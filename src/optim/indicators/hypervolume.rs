@@ -265,17 +265,18 @@ fn volume_wfg_of_dimension(
             // are finite and no zero is negative (see `hypervolume_of_rows`), so the
             // larger one, or either of two equal ones, is the same bits.
             let larger = |(a, b): (&f64, &f64)| if a > b { *a } else { *b };
-            if last <= MAX_STACK_LIMITED {
-                let mut limited = [0.0; MAX_STACK_LIMITED];
-                for (slot, pair) in limited.iter_mut().zip(q.iter().zip(p)) {
+            let mut on_stack = [0.0; MAX_STACK_LIMITED];
+            let limited: &[f64] = if last <= MAX_STACK_LIMITED {
+                for (slot, pair) in on_stack.iter_mut().zip(q.iter().zip(p)) {
                     *slot = larger(pair);
                 }
-                keep_if_non_dominated(&mut level.kept, &limited[..last], last);
+                &on_stack[..last]
             } else {
                 level.limited.clear();
                 level.limited.extend(q.iter().zip(p).map(larger));
-                keep_if_non_dominated(&mut level.kept, &level.limited, last);
-            }
+                &level.limited
+            };
+            keep_if_non_dominated(&mut level.kept, limited, last);
         }
         let exclusive =
             box_volume(p, lower_reference) - volume(&level.kept, lower_reference, levels);
