@@ -159,10 +159,7 @@ fn a_missing_fmu_is_named_once_with_the_fix() {
         .arg(&missing)
         .arg("--out")
         .arg(dir.path().join("out"));
-    let output = command.output().unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(!output.status.success(), "{stderr}");
-    assert!(stderr.contains("cargo xtask fmu"), "{stderr}");
+    let stderr = crate::assert_refused(command, &["missing.fmu", "cargo xtask fmu"]);
     for once in ["No such file", "missing.fmu"] {
         assert_eq!(
             stderr.matches(once).count(),
@@ -170,5 +167,4 @@ fn a_missing_fmu_is_named_once_with_the_fix() {
             "`{once}` once, not repeated: {stderr}"
         );
     }
-    crate::assert_refused(command, &["missing.fmu"]);
 }

@@ -35,8 +35,8 @@ pub fn mfde(args: &[&str]) -> Output {
 }
 
 /// Runs `command` with a backtrace asked for; it must fail with a message naming every
-/// one of `needles`, and print no backtrace.
-pub fn assert_refused(mut command: Command, needles: &[&str]) {
+/// one of `needles`, and print no backtrace. Returns its standard error.
+pub fn assert_refused(mut command: Command, needles: &[&str]) -> String {
     let output = command
         .env("RUST_BACKTRACE", "1")
         .output()
@@ -49,4 +49,5 @@ pub fn assert_refused(mut command: Command, needles: &[&str]) {
     for symptom in ["panicked", "stack backtrace", "RUST_BACKTRACE"] {
         assert!(!stderr.contains(symptom), "{symptom} in:\n{stderr}");
     }
+    stderr.into_owned()
 }

@@ -21,7 +21,7 @@ pub mod report;
 pub mod throughput;
 pub mod timing;
 
-use crate::session::naming_the_file;
+use crate::session::open_fmu;
 use evaluation::{AbiEvaluator, DirectEvaluator, check_agreement, design};
 use mfde::fmi::Fmu;
 use report::{
@@ -35,7 +35,7 @@ use timing::Measured;
 /// What went wrong while benchmarking, and what to do about it.
 #[derive(Debug, thiserror::Error)]
 pub enum BenchError {
-    /// `message` is the importer's error, naming the path (see [`naming_the_file`]).
+    /// `message` is [`open_fmu`]'s, which names the path once.
     #[error("{message}; build it with `cargo xtask fmu` or pass --fmu")]
     OpenFmu { message: String },
     #[error("the FMU does not have the variable the benchmark needs: {0}")]
@@ -118,8 +118,8 @@ pub struct BenchConfig {
 /// Runs every measurement; progress goes to stderr, one line per part.
 pub fn run(config: &BenchConfig) -> Result<BenchReport, BenchError> {
     let machine = machine::Machine::describe();
-    let fmu = Fmu::open(&config.fmu).map_err(|error| BenchError::OpenFmu {
-        message: naming_the_file(&error, &config.fmu, "cannot open the FMU").to_string(),
+    let fmu = open_fmu(&config.fmu).map_err(|error| BenchError::OpenFmu {
+        message: error.to_string(),
     })?;
     let (repetitions, n) = (config.repetitions, config.evaluations_per_repetition);
     eprintln!("(a) one evaluation, through the C ABI and directly ...");
