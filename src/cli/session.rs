@@ -465,8 +465,7 @@ impl Plan {
                     (None, None) => FmuProblem::new(&fmu, spec, threads)?,
                     (Some(timeout), None) => {
                         let command = WorkerCommand::current_exe()?;
-                        let pool =
-                            IsolatedPool::new(&fmu_path, &spec.plan, threads, timeout, command)?;
+                        let pool = IsolatedPool::new(&fmu, &spec.plan, threads, timeout, command)?;
                         FmuProblem::with_evaluator(spec, Box::new(pool))
                     }
                 };

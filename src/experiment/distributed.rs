@@ -169,7 +169,7 @@ impl Work {
                 let plan = plan.resolve(&opened)?;
                 let timeout = Duration::from_secs_f64(f64::from_bits(*bits));
                 let command = WorkerCommand::current_exe().map_err(|e| e.to_string())?;
-                let pool = IsolatedPool::new(fmu, &plan, *threads, timeout, command)
+                let pool = IsolatedPool::new(&opened, &plan, *threads, timeout, command)
                     .map_err(|e| e.to_string())?;
                 Ok(Box::new(pool))
             }

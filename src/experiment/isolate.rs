@@ -2,9 +2,12 @@
 //! segfaults or hangs costs one evaluation, not the run.
 //!
 //! Each worker is a child process (`mfde worker`, hidden) holding one FMU instance in a
-//! one-thread [`FmuPool`]. Parent and child speak one JSON object per line over the
-//! child's stdin and stdout: first `Request::Setup` (the FMU path and the plan by
-//! names; the child answers `Reply::Ready`), then one `Request::Job` per evaluation,
+//! one-thread [`FmuPool`]. The children open the directory the parent unpacked the FMU
+//! into, so none unpacks it again, and a child that is killed or dies leaves no
+//! directory behind; the parent removes it when the pool is dropped. Parent and child
+//! speak one JSON object per line over the child's stdin and stdout: first
+//! `Request::Setup` (the unpacked FMU's directory and the plan by names; the child
+//! answers `Reply::Ready`), then one `Request::Job` per evaluation,
 //! answered by `Reply::Values` or `Reply::Failed`. Numbers travel as their IEEE-754
 //! bits, so results are bit-identical to in-process evaluation. When a child dies during
 //! an evaluation, or does not answer within the evaluation timeout (it is then killed),
@@ -123,6 +126,7 @@ impl PlanByName {
 #[serde(rename_all = "snake_case")]
 enum Request {
     Setup {
+        /// The directory the parent unpacked the FMU in.
         fmu: PathBuf,
         plan: PlanByName,
     },
@@ -332,6 +336,9 @@ pub struct IsolatedPool {
     workers: Mutex<Vec<Option<Worker>>>,
     count: usize,
     lost: AtomicUsize,
+    /// The opened FMU, whose unpacked directory the children use. Declared after
+    /// `workers`, so the children are stopped before the directory is removed.
+    _fmu: Fmu,
 }
 
 impl std::fmt::Debug for IsolatedPool {
@@ -346,16 +353,17 @@ impl std::fmt::Debug for IsolatedPool {
 impl IsolatedPool {
     /// Starts `workers` children (0 = all cores) for `fmu` and `plan`; fails if the first
     /// cannot get ready (a broken FMU or plan is reported here, not per evaluation).
+    /// The pool keeps `fmu` (a cheap clone) open, so its unpacked directory lives as
+    /// long as the children that use it.
     pub fn new(
-        fmu: &Path,
+        fmu: &Fmu,
         plan: &Plan,
         workers: usize,
         timeout: Duration,
         command: WorkerCommand,
     ) -> Result<IsolatedPool, IsolateError> {
-        let fmu = std::path::absolute(fmu)?;
         let setup = to_line(&Request::Setup {
-            fmu,
+            fmu: std::path::absolute(fmu.root())?,
             plan: PlanByName::of(plan),
         });
         let count = crate::experiment::pool::resolve_threads(workers);
@@ -367,6 +375,7 @@ impl IsolatedPool {
             workers: Mutex::new((0..count).map(|_| None).collect()),
             count,
             lost: AtomicUsize::new(0),
+            _fmu: fmu.clone(),
         };
         let first = Worker::spawn(&pool.command, &pool.setup, timeout)?;
         pool.workers.lock().expect("no worker panicked yet")[0] = Some(first);

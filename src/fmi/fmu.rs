@@ -53,6 +53,12 @@ impl Fmu {
         &self.library
     }
 
+    /// The directory the FMU is unpacked in (or the extracted directory it was opened
+    /// from): `Fmu::open` on it opens the same FMU without unpacking it again.
+    pub fn root(&self) -> &Path {
+        self.archive.root()
+    }
+
     /// A new Co-Simulation instance logging with [`FmuLogging::Status`]: warnings and
     /// errors reach its log, debug traces do not.
     pub fn instantiate(&self, instance_name: &str) -> Result<Instance, InstanceError> {

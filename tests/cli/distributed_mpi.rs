@@ -340,27 +340,10 @@ mod with_mpi {
         assert_same_run(&one, &three);
     }
 
-    /// An experiment on the CrashOscillator: designs whose `fail_at_time` falls before
-    /// the stop time abort the evaluating process.
-    fn crash_config(dir: &Path) -> PathBuf {
-        let fmu = common::crashfmu::crash_fmu(dir, common::crashfmu::Crash::Abort);
-        let config = dir.join("crash.toml");
-        let text = format!(
-            "[fmu]\npath = {fmu:?}\n\n[simulation]\nstop_time = 1.0\nstep = 0.01\n\n\
-             [[design]]\nname = \"k\"\nlower = 0.5\nupper = 2.0\n\n\
-             [[design]]\nname = \"fail_at_time\"\nlower = 0.5\nupper = 5.0\n\n\
-             [[objective]]\noutput = \"x\"\naggregate = \"fmu\"\n\n\
-             [[objective]]\noutput = \"v\"\naggregate = \"fmu\"\n\n\
-             [optimizer]\npopulation = 8\ngenerations = 2\n"
-        );
-        std::fs::write(&config, text).unwrap();
-        config
-    }
-
     #[test]
     fn an_fmu_crashing_a_rank_ends_the_job_and_with_isolate_costs_one_evaluation() {
         let dir = tempfile::tempdir().unwrap();
-        let config = crash_config(dir.path());
+        let config = common::crashfmu::crash_config(dir.path());
         let run = |out: &Path, extra: &[&str]| {
             let mut all = vec![
                 "optimize".to_owned(),

@@ -86,8 +86,9 @@ fn check(
 fn an_aborting_fmu_costs_only_its_evaluations() {
     let dir = tempfile::tempdir().unwrap();
     let expected = in_process(dir.path());
-    let fmu = crash_fmu(dir.path(), Crash::Abort);
-    let pool = IsolatedPool::new(&fmu, &plan(&fmu), 2, Duration::from_secs(60), worker())
+    let path = crash_fmu(dir.path(), Crash::Abort);
+    let fmu = Fmu::open(&path).expect("open");
+    let pool = IsolatedPool::new(&fmu, &plan(&path), 2, Duration::from_secs(60), worker())
         .expect("workers start");
     assert_eq!(pool.threads(), 2);
     for round in 1..=2 {
@@ -114,8 +115,9 @@ fn an_aborting_fmu_costs_only_its_evaluations() {
 fn a_hanging_fmu_is_killed_after_the_timeout() {
     let dir = tempfile::tempdir().unwrap();
     let expected = in_process(dir.path());
-    let fmu = crash_fmu(dir.path(), Crash::Hang);
-    let pool = IsolatedPool::new(&fmu, &plan(&fmu), 2, Duration::from_secs(2), worker())
+    let path = crash_fmu(dir.path(), Crash::Hang);
+    let fmu = Fmu::open(&path).expect("open");
+    let pool = IsolatedPool::new(&fmu, &plan(&path), 2, Duration::from_secs(2), worker())
         .expect("workers start");
     let results = pool.evaluate(&jobs());
     check(&results, &expected, "did not finish within 2 s");
@@ -133,7 +135,7 @@ fn isolated_results_equal_in_process_results_whatever_the_worker_count() {
         .evaluate(&healthy);
     for workers in [1, 3] {
         let pool = IsolatedPool::new(
-            &path,
+            &fmu,
             &plan(&path),
             workers,
             Duration::from_secs(60),
@@ -151,7 +153,8 @@ fn a_broken_plan_is_reported_when_the_pool_starts() {
     let path = oscillator(dir.path());
     let mut plan = plan(&path);
     plan.inputs[0].name = "no_such_parameter".to_owned();
-    let error = IsolatedPool::new(&path, &plan, 1, Duration::from_secs(60), worker()).unwrap_err();
+    let fmu = Fmu::open(&path).expect("open");
+    let error = IsolatedPool::new(&fmu, &plan, 1, Duration::from_secs(60), worker()).unwrap_err();
     assert!(error.to_string().contains("no_such_parameter"), "{error}");
 }
 
@@ -178,4 +181,46 @@ fn optimize_with_isolate_gives_the_in_process_front() {
     let in_process = run("in-process", &[]);
     let isolated = run("isolated", &["--isolate", "--eval-timeout", "30"]);
     assert_eq!(isolated, in_process);
+}
+
+/// The children open the directory the parent unpacked the FMU in: a child that aborts
+/// leaves nothing in the temporary directory, and the parent removes its own directory
+/// when the run ends.
+#[test]
+fn aborting_children_leave_no_unpacked_fmu_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = crashfmu::crash_config(dir.path());
+    let temp = dir.path().join("tmp");
+    std::fs::create_dir(&temp).unwrap();
+    let out = dir.path().join("run");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_mfde"))
+        .args([
+            "optimize",
+            "--isolate",
+            "--threads",
+            "2",
+            "--quiet",
+            "--config",
+        ])
+        .arg(&config)
+        .arg("--out")
+        .arg(&out)
+        .env("TMPDIR", &temp)
+        .output()
+        .expect("mfde runs");
+    assert!(
+        output.status.success(),
+        "{}",
+        common::testfmu::stderr(&output)
+    );
+    let run = std::fs::read_to_string(out.join("run.json")).unwrap();
+    assert!(
+        run.contains("worker process died"),
+        "some children aborted: {run}"
+    );
+    let left: Vec<_> = std::fs::read_dir(&temp)
+        .unwrap()
+        .map(|entry| entry.unwrap().file_name())
+        .collect();
+    assert!(left.is_empty(), "left in the temporary directory: {left:?}");
 }

@@ -24,3 +24,20 @@ pub fn crash_fmu(dir: &Path, crash: Crash) -> PathBuf {
     let source = crate::workspace_root().join("tests/fixtures/crashfmu/crash.c");
     testfmu::package_variant(dir, name, &source, &[flag], testfmu::XML)
 }
+
+/// `<dir>/crash.toml`: an experiment on the aborting CrashOscillator, in which designs
+/// whose `fail_at_time` falls before the stop time abort the evaluating process.
+pub fn crash_config(dir: &Path) -> PathBuf {
+    let fmu = crash_fmu(dir, Crash::Abort);
+    let config = dir.join("crash.toml");
+    let text = format!(
+        "[fmu]\npath = {fmu:?}\n\n[simulation]\nstop_time = 1.0\nstep = 0.01\n\n\
+         [[design]]\nname = \"k\"\nlower = 0.5\nupper = 2.0\n\n\
+         [[design]]\nname = \"fail_at_time\"\nlower = 0.5\nupper = 5.0\n\n\
+         [[objective]]\noutput = \"x\"\naggregate = \"fmu\"\n\n\
+         [[objective]]\noutput = \"v\"\naggregate = \"fmu\"\n\n\
+         [optimizer]\npopulation = 8\ngenerations = 2\n"
+    );
+    std::fs::write(&config, text).expect("write the crash experiment");
+    config
+}
