@@ -4,6 +4,13 @@
 //! An FMU is untrusted input, so extraction refuses entries that would land outside the
 //! directory (`../`, absolute paths, symlinks) and stops at a total unpacked size and an
 //! entry count, so that a zip bomb is an error and not a full disk.
+//!
+//! A process that is killed (SIGKILL, `MPI_Abort`, an FMU that crashes it) cannot remove
+//! its directory. So each directory holds a lock file, `.mfde-lock`, that its process
+//! keeps locked while the directory is in use: the kernel releases the lock however the
+//! process ends. Before unpacking, mfde removes the `mfde-fmu-*` directories in the same
+//! temporary directory whose lock is free. A directory without the lock file (being
+//! unpacked, or from an mfde before the lock) is never removed.
 
 use std::fs::File;
 use std::io::{BufWriter, Read, Write};
@@ -15,6 +22,10 @@ pub const DEFAULT_MAX_UNPACKED_BYTES: u64 = 1 << 30;
 pub const DEFAULT_MAX_ENTRIES: usize = 10_000;
 /// Buffer of the copy from an archive entry to its file.
 const EXTRACT_BUFFER: usize = 1 << 18;
+/// How the name of each directory an FMU is unpacked in starts.
+const UNPACKED_PREFIX: &str = "mfde-fmu-";
+/// The lock file in each such directory, locked while the directory is in use.
+const LOCK_FILE: &str = ".mfde-lock";
 
 #[derive(Debug, thiserror::Error)]
 pub enum ArchiveError {
@@ -72,7 +83,16 @@ impl Default for ExtractLimits {
 #[derive(Debug)]
 pub struct FmuArchive {
     root: PathBuf,
-    _temp: Option<tempfile::TempDir>,
+    _unpacked: Option<Unpacked>,
+}
+
+/// A directory an FMU was unpacked in, removed on drop.
+#[derive(Debug)]
+struct Unpacked {
+    /// The locked `.mfde-lock` (`None` where the file system has no locks); declared
+    /// first, so it is closed before the directory is removed.
+    _lock: Option<File>,
+    _dir: tempfile::TempDir,
 }
 
 impl FmuArchive {
@@ -85,7 +105,7 @@ impl FmuArchive {
         let archive = if path.is_dir() {
             FmuArchive {
                 root: path.to_path_buf(),
-                _temp: None,
+                _unpacked: None,
             }
         } else {
             extract(path, limits)?
@@ -162,13 +182,12 @@ fn extract(path: &Path, limits: ExtractLimits) -> Result<FmuArchive, ArchiveErro
             limit: limits.max_entries,
         });
     }
+    let parent = std::env::temp_dir();
+    remove_abandoned(&parent);
     let temp = tempfile::Builder::new()
-        .prefix("mfde-fmu-")
-        .tempdir()
-        .map_err(|cause| ArchiveError::Extract {
-            dir: std::env::temp_dir(),
-            cause,
-        })?;
+        .prefix(UNPACKED_PREFIX)
+        .tempdir_in(&parent)
+        .map_err(|cause| ArchiveError::Extract { dir: parent, cause })?;
     let mut budget = limits.max_unpacked_bytes;
     for index in 0..zip.len() {
         let mut entry = zip.by_index(index).map_err(|e| ArchiveError::NotZip {
@@ -177,10 +196,63 @@ fn extract(path: &Path, limits: ExtractLimits) -> Result<FmuArchive, ArchiveErro
         })?;
         extract_entry(&mut entry, temp.path(), &mut budget, limits)?;
     }
+    // Locked only once unpacked: a directory without its lock file is never removed by
+    // another process, and no entry of the FMU can replace the lock.
+    let lock = lock_in_use(temp.path()).map_err(|cause| ArchiveError::Extract {
+        dir: temp.path().to_path_buf(),
+        cause,
+    })?;
     Ok(FmuArchive {
         root: temp.path().to_path_buf(),
-        _temp: Some(temp),
+        _unpacked: Some(Unpacked {
+            _lock: lock,
+            _dir: temp,
+        }),
     })
+}
+
+/// Creates `dir`'s lock file already locked: it is locked under another name, then
+/// renamed, so no other process sees it unlocked. `None` where the file system does not
+/// support locks: the directory is then never taken for abandoned.
+fn lock_in_use(dir: &Path) -> std::io::Result<Option<File>> {
+    let pending = dir.join(".mfde-lock.new");
+    let file = File::create(&pending)?;
+    if file.try_lock().is_err() {
+        drop(file);
+        std::fs::remove_file(&pending)?;
+        return Ok(None);
+    }
+    std::fs::rename(&pending, dir.join(LOCK_FILE))?;
+    Ok(Some(file))
+}
+
+/// Removes the directories in `parent` that an mfde process unpacked an FMU in and no
+/// longer uses: those whose lock file exists and is not locked (its process ended
+/// without removing it). Best effort: whatever cannot be read, locked or removed (another
+/// user's directory, a file system without locks) is left as it is.
+fn remove_abandoned(parent: &Path) {
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let is_dir = entry.file_type().is_ok_and(|kind| kind.is_dir());
+        if !is_dir
+            || !entry
+                .file_name()
+                .to_string_lossy()
+                .starts_with(UNPACKED_PREFIX)
+        {
+            continue;
+        }
+        let dir = entry.path();
+        let Ok(lock) = File::open(dir.join(LOCK_FILE)) else {
+            continue;
+        };
+        // Held while removing, so that no other process removes it at the same time.
+        if lock.try_lock().is_ok() {
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+    }
 }
 
 fn extract_entry(
@@ -220,4 +292,48 @@ fn extract_entry(
     }
     *budget -= written;
     out.flush().map_err(io_error)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unpacked(parent: &Path, name: &str) -> PathBuf {
+        let dir = parent.join(name);
+        std::fs::create_dir(&dir).unwrap();
+        std::fs::write(dir.join("modelDescription.xml"), "<fmiModelDescription/>").unwrap();
+        dir
+    }
+
+    /// Only directories named like mfde's, holding a lock file that no process locks,
+    /// are removed: not one in use, not one being unpacked (no lock file yet), not
+    /// another program's.
+    #[test]
+    fn only_unpacked_directories_whose_lock_is_free_are_removed() {
+        let parent = tempfile::tempdir().unwrap();
+        let abandoned = unpacked(parent.path(), "mfde-fmu-abandoned");
+        drop(
+            lock_in_use(&abandoned)
+                .unwrap()
+                .expect("this file system has locks"),
+        );
+        let in_use = unpacked(parent.path(), "mfde-fmu-in-use");
+        let held = lock_in_use(&in_use).unwrap().expect("locked");
+        let unpacking = unpacked(parent.path(), "mfde-fmu-unpacking");
+        let foreign = unpacked(parent.path(), "other-program");
+        drop(lock_in_use(&foreign).unwrap());
+        std::fs::write(parent.path().join("mfde-fmu-file"), "not a directory").unwrap();
+
+        remove_abandoned(parent.path());
+        assert!(!abandoned.exists(), "the abandoned directory is removed");
+        assert!(in_use.join(LOCK_FILE).is_file(), "the one in use is kept");
+        assert!(!in_use.join(".mfde-lock.new").exists());
+        assert!(unpacking.exists() && foreign.exists());
+        assert!(parent.path().join("mfde-fmu-file").is_file());
+
+        drop(held);
+        remove_abandoned(parent.path());
+        assert!(!in_use.exists(), "removed once its lock is free");
+        assert!(unpacking.exists() && foreign.exists());
+    }
 }

@@ -143,3 +143,80 @@ fn a_run_killed_at_a_random_generation_resumes_to_the_uninterrupted_result() {
         );
     }
 }
+
+/// The directories named like an unpacked FMU's in `temp`, with their lock file.
+fn unpacked_fmus(temp: &Path) -> Vec<std::path::PathBuf> {
+    let mut found: Vec<_> = std::fs::read_dir(temp)
+        .unwrap()
+        .map(|entry| entry.unwrap().path())
+        .filter(|path| {
+            path.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("mfde-fmu-")
+                && path.join(".mfde-lock").is_file()
+        })
+        .collect();
+    found.sort();
+    found
+}
+
+/// Starts a long run with `temp` as its temporary directory, once it has unpacked its
+/// FMU: returns the child and the directory it unpacked it in.
+fn start_unpacked(temp: &Path, out: &Path) -> (Child, std::path::PathBuf) {
+    let before = unpacked_fmus(temp);
+    let mut command = optimize(&[
+        "--preset",
+        "paper-acc-v1",
+        "--generations",
+        "100000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let mut child = command.env("TMPDIR", temp).spawn().expect("mfde starts");
+    for _ in 0..6000 {
+        if let Some(new) = unpacked_fmus(temp)
+            .into_iter()
+            .find(|d| !before.contains(d))
+        {
+            return (child, new);
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the run ended ({status}) before it unpacked its FMU");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    panic!("the run did not unpack its FMU within 60 s");
+}
+
+/// A SIGKILLed process cannot remove the directory it unpacked its FMU in; the next
+/// mfde to unpack one removes it, and leaves alone the directory of a run still going.
+#[test]
+fn the_unpacked_fmu_of_a_killed_run_is_removed_by_the_next_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let temp = dir.path().join("tmp");
+    std::fs::create_dir(&temp).unwrap();
+    let (mut alive, alive_dir) = start_unpacked(&temp, &dir.path().join("alive"));
+    let (mut killed, killed_dir) = start_unpacked(&temp, &dir.path().join("killed"));
+    killed.kill().expect("SIGKILL");
+    killed.wait().unwrap();
+    assert!(killed_dir.exists(), "SIGKILL leaves the directory");
+
+    let next = dir.path().join("next");
+    let mut command = optimize(&["--preset", "paper-acc-v1", "--generations", "1"]);
+    command
+        .args(["--population", "8", "--out", next.to_str().unwrap()])
+        .env("TMPDIR", &temp);
+    finish(command);
+    let running = alive.try_wait().unwrap().is_none();
+    alive.kill().expect("SIGKILL");
+    alive.wait().unwrap();
+    assert!(running, "the long run was still going");
+    assert_eq!(
+        unpacked_fmus(&temp),
+        vec![alive_dir],
+        "the killed run's directory {} is removed, the live run's is kept, and the next run removed its own",
+        killed_dir.display()
+    );
+    assert!(!killed_dir.exists());
+}

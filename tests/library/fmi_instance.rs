@@ -179,6 +179,24 @@ fn zip_with(dir: &std::path::Path, entries: &[(&str, Vec<u8>)]) -> std::path::Pa
     path
 }
 
+/// An unpacked FMU's directory holds a lock file, locked while the archive is open, so
+/// that another mfde never takes it for abandoned; an entry of the FMU cannot replace it.
+#[test]
+fn an_unpacked_fmu_stays_locked_while_it_is_open() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = zip_with(dir.path(), &[(".mfde-lock", b"from the FMU".to_vec())]);
+    let archive = FmuArchive::open(&path).unwrap();
+    let lock = std::fs::File::open(archive.root().join(".mfde-lock")).unwrap();
+    assert!(
+        matches!(lock.try_lock(), Err(std::fs::TryLockError::WouldBlock)),
+        "locked while open"
+    );
+    let root = archive.root().to_path_buf();
+    drop(archive);
+    assert!(!root.exists(), "removed on drop");
+    assert!(lock.try_lock().is_ok(), "the lock ends with the archive");
+}
+
 #[test]
 fn extraction_limits_stop_zip_bombs() {
     let dir = tempfile::tempdir().unwrap();
