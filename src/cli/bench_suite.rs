@@ -20,7 +20,7 @@ use clap::Args;
 use serde::Deserialize;
 
 use crate::session::{algorithm_by_name, benchmark_run_config as run_config, final_quality};
-use mfde::experiment::output::{ensure_directory, write_atomically};
+use mfde::experiment::output::{claim_output_directory, write_atomically};
 use mfde::experiment::table::{Num, write_table};
 use mfde::optim::algorithms::AlgorithmConfig;
 use mfde::optim::driver::{Driver, DriverSettings};
@@ -109,7 +109,7 @@ pub fn run(args: BenchSuiteArgs) -> anyhow::Result<()> {
     }
     let baseline = load_baseline(args.baseline.as_ref())?;
     check_reference_points(&baseline, &benchmarks)?;
-    ensure_directory(&args.out)?;
+    let _claim = claim_output_directory(&args.out)?;
 
     let jobs: Vec<(usize, &str, u64)> = (0..benchmarks.len())
         .flat_map(|p| algorithms.iter().map(move |a| (p, a.as_str())))

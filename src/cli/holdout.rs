@@ -10,7 +10,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use clap::Args;
 
-use mfde::experiment::output::ensure_directory;
+use mfde::experiment::output::claim_output_directory;
 use mfde::paper::holdout::{
     DEFAULT_FIRST_ROAD, DEFAULT_LITERATURE, DEFAULT_ROADS, HoldoutReport, TunedObjectives,
     console_summary, files, literature_designs, repeated_label, run_design, write_designs,
@@ -77,7 +77,7 @@ pub fn run(args: &HoldoutArgs) -> anyhow::Result<()> {
     }
     let fmu = open_fmu(args.evaluation.fmu.as_deref())?;
     let (designs, tuned) = designs_of(args, &fmu)?;
-    ensure_directory(&args.out)?;
+    let _claim = claim_output_directory(&args.out)?;
     let started = Instant::now();
     let result = run_monte_carlo(
         &fmu,

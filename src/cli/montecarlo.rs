@@ -9,7 +9,7 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::Args;
 
-use mfde::experiment::output::ensure_directory;
+use mfde::experiment::output::claim_output_directory;
 use mfde::experiment::presets::locate_fmu;
 use mfde::fmi::Fmu;
 use mfde::optim::parallel::join;
@@ -65,7 +65,7 @@ pub fn run(args: &MonteCarloArgs, cluster: Option<&Cluster>) -> anyhow::Result<(
         .with_context(|| format!("cannot read the designs file {}", args.designs.display()))?;
     let origin = args.designs.display().to_string();
     let designs = parse_designs(&text, &origin, fmu.model_description())?;
-    ensure_directory(&args.out)?;
+    let _claim = claim_output_directory(&args.out)?;
     let started = Instant::now();
     let threads = args.evaluation.threads;
     let result = match cluster {

@@ -59,6 +59,7 @@ pub fn run(args: &PaperArgs, cluster: Option<&crate::distributed::Cluster>) -> a
     };
     let roads = args.roads.unwrap_or(default_roads);
     let fmu = open_fmu(args.fmu.as_deref())?;
+    let _claim = mfde::experiment::output::claim_output_directory(&args.out)?;
     let presets: Vec<&str> = PLANE_PRESETS
         .iter()
         .copied()

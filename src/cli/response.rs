@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use super::montecarlo::open_fmu;
-use mfde::experiment::output::ensure_directory;
+use mfde::experiment::output::claim_output_directory;
 use mfde::paper::literature::{Design, literature_point};
 use mfde::paper::response::{Road, parse_design, run_response, write_response};
 
@@ -51,7 +51,7 @@ pub fn run(args: &ResponseArgs) -> anyhow::Result<()> {
         designs.push(parse_design(spec, &label, fmu.model_description())?);
     }
     let response = run_response(&fmu, &designs, road)?;
-    ensure_directory(&args.out)?;
+    let _claim = claim_output_directory(&args.out)?;
     write_response(&response, &args.out)?;
     println!(
         "{} design(s) on the {}: {} samples each; results in {}",

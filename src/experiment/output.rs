@@ -1,6 +1,11 @@
 //! Writing result files atomically: the content goes to a temporary file in the target's
 //! directory, which is then renamed over the target. A reader (or a crash) never sees a
 //! half-written `front.csv`. Every command that writes results uses this module.
+//!
+//! A command's output directory is also claimed for as long as the command writes it
+//! ([`claim_output_directory`]): a second mfde process given the same directory (the
+//! same `--out`, or the default of the same preset and seed) is refused with the first
+//! one's pid instead of interleaving its files with the first one's.
 
 use std::fs;
 use std::io::{self, BufWriter, Write};
@@ -96,6 +101,80 @@ pub fn ensure_directory(directory: &Path) -> anyhow::Result<()> {
     })
 }
 
+/// The lock file of an output directory in use, which holds the pid of its process.
+pub const OUTPUT_LOCK: &str = ".mfde-out.lock";
+
+/// An output directory claimed by this process: see [`claim_output_directory`]. The
+/// claim ends when this value is dropped, or however the process ends.
+#[derive(Debug)]
+#[must_use = "the directory is claimed only while this value lives"]
+pub struct OutputClaim {
+    _lock: Option<fs::File>,
+}
+
+/// Creates `directory` if needed and claims it for this process: its [`OUTPUT_LOCK`]
+/// file is locked (`flock`; the kernel releases it however the process ends) and holds
+/// this process's pid. Fails, naming the directory and the other process, when another
+/// process holds the claim. Temporary files that an atomic write of a killed process
+/// left (`.tmp` and six letters or digits) are removed, since no other mfde writes here
+/// now. On a file system without locks the directory is used unclaimed.
+pub fn claim_output_directory(directory: &Path) -> anyhow::Result<OutputClaim> {
+    ensure_directory(directory)?;
+    let path = directory.join(OUTPUT_LOCK);
+    let mut lock = fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .with_context(|| {
+            format!(
+                "cannot create {}; check that the output directory is writable, or choose another --out",
+                path.display()
+            )
+        })?;
+    match lock.try_lock() {
+        Ok(()) => {}
+        Err(fs::TryLockError::WouldBlock) => {
+            let holder = fs::read_to_string(&path).unwrap_or_default();
+            let holder = holder.trim();
+            let holder = if holder.is_empty() {
+                "another mfde process".to_owned()
+            } else {
+                format!("another mfde process ({holder})")
+            };
+            anyhow::bail!(
+                "the output directory {} is in use by {holder}; wait for it to end, or choose another --out",
+                directory.display()
+            );
+        }
+        Err(fs::TryLockError::Error(_)) => return Ok(OutputClaim { _lock: None }),
+    }
+    lock.set_len(0)
+        .and_then(|()| writeln!(lock, "pid {}", std::process::id()))
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    remove_abandoned_temporaries(directory);
+    Ok(OutputClaim { _lock: Some(lock) })
+}
+
+/// Removes the temporary files of atomic writes that never finished (a process killed
+/// mid-write) from `directory`. Best effort: what cannot be removed stays.
+fn remove_abandoned_temporaries(directory: &Path) {
+    let Ok(entries) = fs::read_dir(directory) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        let temporary = name.len() == 10
+            && name.starts_with(".tmp")
+            && name[4..].bytes().all(|b| b.is_ascii_alphanumeric());
+        if temporary && entry.file_type().is_ok_and(|kind| kind.is_file()) {
+            let _ = fs::remove_file(entry.path());
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -124,5 +203,59 @@ mod tests {
         assert!(result.is_err());
         assert_eq!(fs::read_to_string(&path).unwrap(), "old");
         assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn an_output_directory_is_claimed_by_one_process_at_a_time() {
+        let parent = tempfile::tempdir().unwrap();
+        let dir = parent.path().join("run");
+        let claim = claim_output_directory(&dir).expect("the first claim");
+        assert_eq!(
+            fs::read_to_string(dir.join(OUTPUT_LOCK)).unwrap(),
+            format!("pid {}\n", std::process::id())
+        );
+        // flock locks belong to open files, so a second claim conflicts even in the
+        // same process.
+        let refused = claim_output_directory(&dir).unwrap_err().to_string();
+        assert!(
+            refused.contains(&dir.display().to_string())
+                && refused.contains(&format!("pid {}", std::process::id()))
+                && refused.contains("choose another --out"),
+            "{refused}"
+        );
+        drop(claim);
+        let _again = claim_output_directory(&dir).expect("free once dropped");
+    }
+
+    #[test]
+    fn a_claim_removes_the_temporary_files_of_unfinished_writes_only() {
+        let dir = tempfile::tempdir().unwrap();
+        for name in [
+            ".tmpAb12Cd",
+            "front.csv",
+            ".tmpshort",
+            ".tmp-with-dash",
+            ".tmpAb12Cd7",
+        ] {
+            fs::write(dir.path().join(name), "x").unwrap();
+        }
+        fs::create_dir(dir.path().join(".tmpDirect")).unwrap();
+        let _claim = claim_output_directory(dir.path()).unwrap();
+        let mut left: Vec<String> = fs::read_dir(dir.path())
+            .unwrap()
+            .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(
+            left,
+            [
+                OUTPUT_LOCK,
+                ".tmp-with-dash",
+                ".tmpAb12Cd7",
+                ".tmpDirect",
+                ".tmpshort",
+                "front.csv"
+            ]
+        );
     }
 }

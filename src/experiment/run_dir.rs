@@ -40,7 +40,9 @@
 //! - `checkpoint.json`: the runner's state and the length of the two growing tables
 //!   (compact JSON, one line: it is state for `--resume`, not a report), every
 //!   `checkpoint_every` generations, when a run stops early and at the end;
-//!   `--resume <dir>` continues from it.
+//!   `--resume <dir>` continues from it;
+//! - `.mfde-out.lock`: the claim of the directory by the process writing it
+//!   ([`claim_output_directory`]): a second run in the same directory is refused.
 //!
 //! `history.csv` and `population.csv` grow: each checkpoint appends the rows of the
 //! generations since the last one, then replaces `checkpoint.json`, which records how
@@ -57,7 +59,9 @@ use serde::{Deserialize, Serialize};
 
 use super::baseline::{BaselineRecord, ImprovementSummary, write_improvements};
 use super::fmu_problem::{FailureLog, FmuProblem, ProblemSpec};
-use super::output::{ensure_directory, write_compact_json_atomically, write_json_atomically};
+use super::output::{
+    OutputClaim, claim_output_directory, write_compact_json_atomically, write_json_atomically,
+};
 use super::plots::{
     FrontPlot, HistoryPoint, NamedPoint, axis_label, front_plot_svg, history_plot_svg, write_svg,
 };
@@ -281,6 +285,8 @@ pub struct RunDirectory<'a> {
     evaluations: Option<(AppendTable, &'a FmuProblem)>,
     /// With `--improve-on`: the baseline, and the problem without its bounds.
     baseline: Option<(BaselineRecord, &'a dyn Problem)>,
+    /// The directory is this run's while the value lives.
+    _claim: OutputClaim,
 }
 
 impl<'a> RunDirectory<'a> {
@@ -291,7 +297,7 @@ impl<'a> RunDirectory<'a> {
         info: RunInfo,
         extras: RecordExtras<'a>,
     ) -> anyhow::Result<RunDirectory<'a>> {
-        ensure_directory(dir)?;
+        let claim = claim_output_directory(dir)?;
         Ok(RunDirectory {
             history: AppendTable::create(
                 &dir.join(files::HISTORY),
@@ -310,6 +316,7 @@ impl<'a> RunDirectory<'a> {
             resumed_from: None,
             evaluations: None,
             baseline: None,
+            _claim: claim,
         })
     }
 
@@ -353,6 +360,7 @@ impl<'a> RunDirectory<'a> {
         info: RunInfo,
         extras: RecordExtras<'a>,
     ) -> anyhow::Result<RunDirectory<'a>> {
+        let claim = claim_output_directory(dir)?;
         let checkpoint = read_checkpoint(dir)?;
         let generation = checkpoint.run.generation;
         let history_path = dir.join(files::HISTORY);
@@ -379,6 +387,7 @@ impl<'a> RunDirectory<'a> {
             resumed_from: Some(generation),
             evaluations: None,
             baseline: None,
+            _claim: claim,
         })
     }
 

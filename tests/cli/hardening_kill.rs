@@ -2,7 +2,10 @@
 //! then resumed (`--resume DIR`) ends with the same final population and front as an
 //! uninterrupted run, and no file in the run directory is ever truncated or half-written:
 //! every file parses completely at every poll while the run is alive (the atomic
-//! writer's `.tmp*` files, which are renamed when complete, are the only exception).
+//! writer's `.tmp*` files, which are renamed when complete, and the directory's lock file
+//! are the only exceptions). Also: what a killed run leaves outside its run directory
+//! (its unpacked FMU) is removed by the next run, and a run directory in use by a live
+//! run is refused to a second one.
 
 use mfde_test_support as common;
 
@@ -57,7 +60,7 @@ pub fn check_every_file(dir: &Path) -> Option<usize> {
     for entry in std::fs::read_dir(dir).expect("the run directory exists") {
         let path = entry.unwrap().path();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        if name.starts_with(".tmp") {
+        if name.starts_with(".tmp") || name == mfde::experiment::output::OUTPUT_LOCK {
             continue;
         }
         let text = match std::fs::read_to_string(&path) {
@@ -219,4 +222,48 @@ fn the_unpacked_fmu_of_a_killed_run_is_removed_by_the_next_run() {
         killed_dir.display()
     );
     assert!(!killed_dir.exists());
+}
+
+/// A run directory belongs to one process at a time: while a run writes it, a new run
+/// and a resume into it are refused with the run's pid; once the run is killed, the
+/// directory is free again and the run resumes.
+#[test]
+fn a_run_directory_in_use_is_refused_to_a_second_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let temp = dir.path().join("tmp");
+    std::fs::create_dir(&temp).unwrap();
+    let out = dir.path().join("run");
+    let (mut first, _) = start_unpacked(&temp, &out);
+    let lock = out.join(mfde::experiment::output::OUTPUT_LOCK);
+    let pid = format!("pid {}", first.id());
+    for _ in 0..6000 {
+        let claimed = std::fs::read_to_string(&lock).is_ok_and(|text| text.contains(&pid));
+        if claimed && check_every_file(&out).is_some() {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let out_text = out.to_str().unwrap();
+    let mut second = optimize(&["--preset", "paper-acc-v1", "--generations", "1"]);
+    second.args(["--out", out_text]).env("TMPDIR", &temp);
+    let refused = second.output().expect("mfde runs");
+    let expected = [
+        out_text,
+        "is in use by another mfde process",
+        pid.as_str(),
+        "choose another --out",
+    ];
+    common::testfmu::assert_clean_failure(&refused, &expected);
+    let mut resume = optimize(&["--resume", out_text]);
+    resume.env("TMPDIR", &temp);
+    common::testfmu::assert_clean_failure(&resume.output().expect("mfde runs"), &expected);
+    assert!(first.try_wait().unwrap().is_none(), "the first run goes on");
+
+    first.kill().expect("SIGKILL");
+    first.wait().unwrap();
+    let stop = (check_every_file(&out).expect("a checkpoint") + 1).to_string();
+    let mut resume = optimize(&["--resume", out_text, "--stop-at", &stop]);
+    resume.env("TMPDIR", &temp);
+    finish(resume);
+    check_every_file(&out);
 }

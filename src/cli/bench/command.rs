@@ -7,7 +7,7 @@ use anyhow::Context;
 use clap::Args;
 
 use crate::bench::{self, BenchConfig, peers};
-use mfde::experiment::output::{ensure_directory, write_atomically, write_json_atomically};
+use mfde::experiment::output::{claim_output_directory, write_atomically, write_json_atomically};
 
 /// Arguments of `mfde bench`.
 #[derive(Debug, Args)]
@@ -43,7 +43,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         evaluations_per_repetition: if args.quick { 20 } else { 1000 },
         peers_dir: args.peers.then(|| args.peers_dir.clone()),
     };
-    ensure_directory(&args.out)?;
+    let _claim = claim_output_directory(&args.out)?;
     let report = bench::run(&config)?;
     let table = report.markdown();
     println!("{table}");
