@@ -34,7 +34,10 @@ pub fn write_atomically_with<T>(
         Some(parent) if !parent.as_os_str().is_empty() => parent,
         _ => Path::new("."),
     };
-    let temp = tempfile::NamedTempFile::new_in(directory).with_context(|| {
+    let temp = tempfile::Builder::new()
+        .prefix(TEMPORARY_PREFIX)
+        .tempfile_in(directory)
+        .with_context(|| {
         format!(
             "cannot create a temporary file in {}; check that the directory exists and is writable",
             directory.display()
@@ -104,6 +107,10 @@ pub fn ensure_directory(directory: &Path) -> anyhow::Result<()> {
 /// The lock file of an output directory in use, which holds the pid of its process.
 pub const OUTPUT_LOCK: &str = ".mfde-out.lock";
 
+/// How the names of the temporary files of atomic writes start (six random letters or
+/// digits follow), so that those a killed process left are known as mfde's.
+pub const TEMPORARY_PREFIX: &str = ".mfde-tmp";
+
 /// An output directory claimed by this process: see [`claim_output_directory`]. The
 /// claim ends when this value is dropped, or however the process ends.
 #[derive(Debug)]
@@ -116,8 +123,8 @@ pub struct OutputClaim {
 /// file is locked (`flock`; the kernel releases it however the process ends) and holds
 /// this process's pid. Fails, naming the directory and the other process, when another
 /// process holds the claim. Temporary files that an atomic write of a killed process
-/// left (`.tmp` and six letters or digits) are removed, since no other mfde writes here
-/// now. On a file system without locks the directory is used unclaimed.
+/// left (named [`TEMPORARY_PREFIX`]...) are removed, since no other mfde writes here now.
+/// On a file system without locks the directory is used unclaimed.
 pub fn claim_output_directory(directory: &Path) -> anyhow::Result<OutputClaim> {
     ensure_directory(directory)?;
     let path = directory.join(OUTPUT_LOCK);
@@ -164,11 +171,10 @@ fn remove_abandoned_temporaries(directory: &Path) {
         return;
     };
     for entry in entries.flatten() {
-        let name = entry.file_name();
-        let name = name.to_string_lossy();
-        let temporary = name.len() == 10
-            && name.starts_with(".tmp")
-            && name[4..].bytes().all(|b| b.is_ascii_alphanumeric());
+        let temporary = entry
+            .file_name()
+            .to_string_lossy()
+            .starts_with(TEMPORARY_PREFIX);
         if temporary && entry.file_type().is_ok_and(|kind| kind.is_file()) {
             let _ = fs::remove_file(entry.path());
         }
@@ -228,18 +234,13 @@ mod tests {
     }
 
     #[test]
-    fn a_claim_removes_the_temporary_files_of_unfinished_writes_only() {
+    fn a_claim_removes_only_the_temporary_files_of_unfinished_atomic_writes() {
         let dir = tempfile::tempdir().unwrap();
-        for name in [
-            ".tmpAb12Cd",
-            "front.csv",
-            ".tmpshort",
-            ".tmp-with-dash",
-            ".tmpAb12Cd7",
-        ] {
+        // Another program's temporary file (`tempfile`'s default name) is not ours.
+        for name in [".mfde-tmpAb12Cd", "front.csv", ".tmpAb12Cd", "mfde-tmp"] {
             fs::write(dir.path().join(name), "x").unwrap();
         }
-        fs::create_dir(dir.path().join(".tmpDirect")).unwrap();
+        fs::create_dir(dir.path().join(".mfde-tmpDirect")).unwrap();
         let _claim = claim_output_directory(dir.path()).unwrap();
         let mut left: Vec<String> = fs::read_dir(dir.path())
             .unwrap()
@@ -250,11 +251,10 @@ mod tests {
             left,
             [
                 OUTPUT_LOCK,
-                ".tmp-with-dash",
-                ".tmpAb12Cd7",
-                ".tmpDirect",
-                ".tmpshort",
-                "front.csv"
+                ".mfde-tmpDirect",
+                ".tmpAb12Cd",
+                "front.csv",
+                "mfde-tmp"
             ]
         );
     }

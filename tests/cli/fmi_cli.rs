@@ -202,7 +202,10 @@ fn fmu_error_mid_run_carries_its_logged_message() {
     let left: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()
         .map(|entry| entry.unwrap().file_name())
-        .filter(|name| name.to_string_lossy().starts_with(".tmp"))
+        .filter(|name| {
+            name.to_string_lossy()
+                .starts_with(mfde::experiment::output::TEMPORARY_PREFIX)
+        })
         .collect();
     assert!(left.is_empty(), "temporary files left: {left:?}");
 }

@@ -2,7 +2,7 @@
 //! then resumed (`--resume DIR`) ends with the same final population and front as an
 //! uninterrupted run, and no file in the run directory is ever truncated or half-written:
 //! every file parses completely at every poll while the run is alive (the atomic
-//! writer's `.tmp*` files, which are renamed when complete, and the directory's lock file
+//! writer's `.mfde-tmp*` files, which are renamed when complete, and the directory's lock file
 //! are the only exceptions). Also: what a killed run leaves outside its run directory
 //! (its unpacked FMU) is removed by the next run, and a run directory in use by a live
 //! run is refused to a second one.
@@ -60,7 +60,9 @@ pub fn check_every_file(dir: &Path) -> Option<usize> {
     for entry in std::fs::read_dir(dir).expect("the run directory exists") {
         let path = entry.unwrap().path();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        if name.starts_with(".tmp") || name == mfde::experiment::output::OUTPUT_LOCK {
+        if name.starts_with(mfde::experiment::output::TEMPORARY_PREFIX)
+            || name == mfde::experiment::output::OUTPUT_LOCK
+        {
             continue;
         }
         let text = match std::fs::read_to_string(&path) {
