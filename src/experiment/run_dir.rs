@@ -44,6 +44,10 @@
 //! - `.mfde-out.lock`: the claim of the directory by the process writing it
 //!   ([`claim_output_directory`]): a second run in the same directory is refused.
 //!
+//! A new run in a directory that holds an earlier run removes every file above of the
+//! earlier run first (the checkpoint before the others), so that the directory never
+//! mixes two runs' files. A resume keeps them.
+//!
 //! `history.csv` and `population.csv` grow: each checkpoint appends the rows of the
 //! generations since the last one, then replaces `checkpoint.json`, which records how
 //! long both tables were. A resume cuts them back to those lengths, so a resumed run's
@@ -99,6 +103,23 @@ pub mod files {
     pub const BASELINE: &str = "baseline.json";
     /// The designs that dominate the baseline (`--improve-on`).
     pub const IMPROVEMENTS: &str = "improvements.csv";
+
+    /// Every file a run may write, the checkpoint first: a new run removes these from
+    /// its directory before writing any ([`super::RunDirectory::create`]).
+    pub const ALL: [&str; 12] = [
+        CHECKPOINT,
+        RUN,
+        CONFIG,
+        FRONT,
+        POPULATION,
+        HISTORY,
+        TRADEOFF,
+        EVALUATIONS,
+        FRONT_SVG,
+        HISTORY_SVG,
+        BASELINE,
+        IMPROVEMENTS,
+    ];
 }
 
 /// The FMU a run used.
@@ -290,7 +311,10 @@ pub struct RunDirectory<'a> {
 }
 
 impl<'a> RunDirectory<'a> {
-    /// A new run of `problem` in `dir` (created if missing).
+    /// A new run of `problem` in `dir` (created if missing). It replaces a run that was
+    /// there: that run's files are removed first, its checkpoint before the others, so
+    /// that neither a file nor the checkpoint of the old run is taken for the new one's
+    /// (a new run stopped before its first checkpoint cannot be "resumed" as the old).
     pub fn create(
         dir: &Path,
         problem: &dyn Problem,
@@ -298,6 +322,21 @@ impl<'a> RunDirectory<'a> {
         extras: RecordExtras<'a>,
     ) -> anyhow::Result<RunDirectory<'a>> {
         let claim = claim_output_directory(dir)?;
+        for name in files::ALL {
+            let path = dir.join(name);
+            match std::fs::remove_file(&path) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(e).with_context(|| {
+                        format!(
+                            "cannot remove {} of the run that was in {}; check its permissions, or choose another --out",
+                            path.display(),
+                            dir.display()
+                        )
+                    });
+                }
+                _ => {}
+            }
+        }
         Ok(RunDirectory {
             history: AppendTable::create(
                 &dir.join(files::HISTORY),

@@ -618,3 +618,58 @@ fn a_missing_fmu_is_named_once() {
     assert_eq!(stderr.matches("No such file").count(), 1, "{stderr}");
     assert!(stderr.contains("check the path"), "{stderr}");
 }
+
+/// A new run in the directory of an earlier one replaces it: no file of the earlier run
+/// stays (here the FMU run's `config.toml` and `evaluations.csv`, which a benchmark run
+/// does not write), and a new run killed before its first checkpoint leaves no
+/// checkpoint, rather than the earlier run's, for `--resume` to take.
+#[test]
+fn a_new_run_replaces_every_file_of_the_run_that_was_in_its_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    small_run("paper-acc-v1", &out, &["--per-scenario"]);
+    for name in ["config.toml", "evaluations.csv", "checkpoint.json"] {
+        assert!(out.join(name).is_file(), "the FMU run wrote {name}");
+    }
+    let out_text = out.to_str().unwrap();
+    let mut benchmark = vec!["optimize", "--problem", "zdt1", "--generations", "2"];
+    benchmark.extend(["--population", "8", "--quiet", "--out", out_text]);
+    run_ok(&benchmark);
+    assert!(!out.join("config.toml").exists() && !out.join("evaluations.csv").exists());
+    assert_eq!(json(out.join("run.json"))["problem"], "zdt1");
+
+    // A population large enough that evaluating it takes a while: the first checkpoint
+    // comes after it.
+    let mut long = mfde()
+        .args([
+            "optimize",
+            "--preset",
+            "paper-acc-v1",
+            "--population",
+            "20000",
+        ])
+        .args(["--threads", "1", "--quiet", "--out", out_text])
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("mfde starts");
+    let history = out.join("history.csv");
+    for _ in 0..60_000 {
+        // Only the new run's header: the benchmark run's table had 3 rows.
+        if std::fs::read_to_string(&history).is_ok_and(|text| text.lines().count() == 1) {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    assert!(long.try_wait().unwrap().is_none(), "still evaluating");
+    long.kill().expect("SIGKILL");
+    long.wait().unwrap();
+    assert!(
+        !out.join("checkpoint.json").exists(),
+        "the earlier run's checkpoint is gone"
+    );
+    let resumed = mfde()
+        .args(["optimize", "--resume", out_text])
+        .output()
+        .unwrap();
+    common::testfmu::assert_clean_failure(&resumed, &["needs the checkpoint.json"]);
+}
