@@ -8,9 +8,12 @@
 //! A process that is killed (SIGKILL, `MPI_Abort`, an FMU that crashes it) cannot remove
 //! its directory. So each directory holds a lock file, `.mfde-lock`, that its process
 //! keeps locked while the directory is in use: the kernel releases the lock however the
-//! process ends. Before unpacking, mfde removes the `mfde-fmu-*` directories in the same
-//! temporary directory whose lock is free. A directory without the lock file (being
-//! unpacked, or from an mfde before the lock) is never removed.
+//! process ends. Before unpacking, mfde removes the directories of the same host in the
+//! same temporary directory whose lock is free. The host is in each directory's name
+//! (`mfde-fmu-<host>-XXXXXX`), because a temporary directory shared by several machines
+//! may have locks that each machine sees only for itself (Lustre's `localflock`). A
+//! directory without the lock file (being unpacked, or from an mfde before the lock), or
+//! of another host, is never removed; without a host name, nothing is.
 
 use std::fs::File;
 use std::io::{BufWriter, Read, Write};
@@ -22,7 +25,7 @@ pub const DEFAULT_MAX_UNPACKED_BYTES: u64 = 1 << 30;
 pub const DEFAULT_MAX_ENTRIES: usize = 10_000;
 /// Buffer of the copy from an archive entry to its file.
 const EXTRACT_BUFFER: usize = 1 << 18;
-/// How the name of each directory an FMU is unpacked in starts.
+/// How the name of each directory an FMU is unpacked in starts; the host follows.
 const UNPACKED_PREFIX: &str = "mfde-fmu-";
 /// The lock file in each such directory, locked while the directory is in use.
 const LOCK_FILE: &str = ".mfde-lock";
@@ -183,9 +186,13 @@ fn extract(path: &Path, limits: ExtractLimits) -> Result<FmuArchive, ArchiveErro
         });
     }
     let parent = std::env::temp_dir();
-    remove_abandoned(&parent);
+    let host = host_prefix();
+    if let Some(host) = &host {
+        remove_abandoned(&parent, host);
+    }
+    let prefix = host.unwrap_or_else(|| UNPACKED_PREFIX.to_owned());
     let temp = tempfile::Builder::new()
-        .prefix(UNPACKED_PREFIX)
+        .prefix(&prefix)
         .tempdir_in(&parent)
         .map_err(|cause| ArchiveError::Extract { dir: parent, cause })?;
     let mut budget = limits.max_unpacked_bytes;
@@ -226,22 +233,40 @@ fn lock_in_use(dir: &Path) -> std::io::Result<Option<File>> {
     Ok(Some(file))
 }
 
-/// Removes the directories in `parent` that an mfde process unpacked an FMU in and no
-/// longer uses: those whose lock file exists and is not locked (its process ended
-/// without removing it). Best effort: whatever cannot be read, locked or removed (another
-/// user's directory, a file system without locks) is left as it is.
-fn remove_abandoned(parent: &Path) {
+/// `mfde-fmu-<host>-`, with the host name's characters other than ASCII letters,
+/// digits and dots as `_` (so that the `-` after it ends it): `None` where the host
+/// has no name mfde can read.
+fn host_prefix() -> Option<String> {
+    let name = std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .ok()
+        .or_else(|| std::env::var("HOSTNAME").ok())?;
+    let name: String = name
+        .trim()
+        .chars()
+        .take(64)
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    (!name.is_empty()).then(|| format!("{UNPACKED_PREFIX}{name}-"))
+}
+
+/// Removes the directories in `parent` named `prefix` and more (this host's) that an
+/// mfde process unpacked an FMU in and no longer uses: those whose lock file exists and
+/// is not locked (its process ended without removing it). Best effort: whatever cannot
+/// be read, locked or removed (another user's directory, a file system without locks)
+/// is left as it is.
+fn remove_abandoned(parent: &Path, prefix: &str) {
     let Ok(entries) = std::fs::read_dir(parent) else {
         return;
     };
     for entry in entries.flatten() {
         let is_dir = entry.file_type().is_ok_and(|kind| kind.is_dir());
-        if !is_dir
-            || !entry
-                .file_name()
-                .to_string_lossy()
-                .starts_with(UNPACKED_PREFIX)
-        {
+        if !is_dir || !entry.file_name().to_string_lossy().starts_with(prefix) {
             continue;
         }
         let dir = entry.path();
@@ -305,35 +330,58 @@ mod tests {
         dir
     }
 
-    /// Only directories named like mfde's, holding a lock file that no process locks,
-    /// are removed: not one in use, not one being unpacked (no lock file yet), not
-    /// another program's.
+    /// Only directories named like mfde's of this host, holding a lock file that no
+    /// process locks, are removed: not one in use, not one being unpacked (no lock file
+    /// yet), not another host's (whose lock this host may not see), not another
+    /// program's.
     #[test]
     fn only_unpacked_directories_whose_lock_is_free_are_removed() {
         let parent = tempfile::tempdir().unwrap();
-        let abandoned = unpacked(parent.path(), "mfde-fmu-abandoned");
+        let host = "mfde-fmu-node1-";
+        let abandoned = unpacked(parent.path(), "mfde-fmu-node1-abandoned");
         drop(
             lock_in_use(&abandoned)
                 .unwrap()
                 .expect("this file system has locks"),
         );
-        let in_use = unpacked(parent.path(), "mfde-fmu-in-use");
+        let in_use = unpacked(parent.path(), "mfde-fmu-node1-in-use");
         let held = lock_in_use(&in_use).unwrap().expect("locked");
-        let unpacking = unpacked(parent.path(), "mfde-fmu-unpacking");
-        let foreign = unpacked(parent.path(), "other-program");
-        drop(lock_in_use(&foreign).unwrap());
-        std::fs::write(parent.path().join("mfde-fmu-file"), "not a directory").unwrap();
+        let unpacking = unpacked(parent.path(), "mfde-fmu-node1-unpacking");
+        let kept: Vec<PathBuf> = ["mfde-fmu-node1_b-other-host", "other-program"]
+            .iter()
+            .map(|name| {
+                let dir = unpacked(parent.path(), name);
+                drop(lock_in_use(&dir).unwrap());
+                dir
+            })
+            .chain([unpacking])
+            .collect();
+        std::fs::write(parent.path().join("mfde-fmu-node1-file"), "not a directory").unwrap();
 
-        remove_abandoned(parent.path());
+        remove_abandoned(parent.path(), host);
         assert!(!abandoned.exists(), "the abandoned directory is removed");
         assert!(in_use.join(LOCK_FILE).is_file(), "the one in use is kept");
         assert!(!in_use.join(".mfde-lock.new").exists());
-        assert!(unpacking.exists() && foreign.exists());
-        assert!(parent.path().join("mfde-fmu-file").is_file());
+        assert!(kept.iter().all(|dir| dir.exists()));
+        assert!(parent.path().join("mfde-fmu-node1-file").is_file());
 
         drop(held);
-        remove_abandoned(parent.path());
+        remove_abandoned(parent.path(), host);
         assert!(!in_use.exists(), "removed once its lock is free");
-        assert!(unpacking.exists() && foreign.exists());
+        assert!(kept.iter().all(|dir| dir.exists()));
+    }
+
+    /// The host part of the name is a single field: no character of the host name can
+    /// make one host's prefix the start of another's.
+    #[test]
+    fn the_host_prefix_ends_at_the_hosts_name() {
+        let prefix = host_prefix().expect("Linux names its host");
+        let host = &prefix[UNPACKED_PREFIX.len()..prefix.len() - 1];
+        assert!(!host.is_empty() && prefix.ends_with('-'));
+        assert!(
+            host.chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '.' || c == '_'),
+            "{prefix}"
+        );
     }
 }
