@@ -34,15 +34,16 @@ pub fn write_atomically_with<T>(
         Some(parent) if !parent.as_os_str().is_empty() => parent,
         _ => Path::new("."),
     };
-    let temp = tempfile::Builder::new()
-        .prefix(TEMPORARY_PREFIX)
-        .tempfile_in(directory)
-        .with_context(|| {
+    let cannot_create = || {
         format!(
             "cannot create a temporary file in {}; check that the directory exists and is writable",
             directory.display()
         )
-    })?;
+    };
+    let temp = tempfile::Builder::new()
+        .prefix(TEMPORARY_PREFIX)
+        .tempfile_in(directory)
+        .with_context(cannot_create)?;
     let mut writer = BufWriter::new(temp);
     let value = fill(&mut writer)?;
     writer
