@@ -679,6 +679,10 @@ struct Accumulator {
     sum_of_squared_errors: f64,
     sum_of_absolute_errors: f64,
     samples: usize,
+    /// The first sample that was NaN or infinite, and its time: `f64::max` and
+    /// `f64::min` pass over a NaN, so without it a run that diverged part way would
+    /// keep the peak of its samples before.
+    first_non_finite: Option<(f64, f64)>,
 }
 
 impl Accumulator {
@@ -691,11 +695,16 @@ impl Accumulator {
         sum_of_squared_errors: 0.0,
         sum_of_absolute_errors: 0.0,
         samples: 0,
+        first_non_finite: None,
     };
 
-    /// Adds the next sample `y`; `reference` holds one value per communication point
-    /// (checked by `Plan::check`), so the sample's index is the count so far.
-    fn add(&mut self, y: f64, reference: Option<&[f64]>) {
+    /// Adds the next sample `y`, at time `t`; `reference` holds one value per
+    /// communication point (checked by `Plan::check`), so the sample's index is the
+    /// count so far.
+    fn add(&mut self, t: f64, y: f64, reference: Option<&[f64]>) {
+        if !y.is_finite() && self.first_non_finite.is_none() {
+            self.first_non_finite = Some((t, y));
+        }
         self.peak = self.peak.max(y.abs());
         self.sum_of_squares += y * y;
         self.min = self.min.min(y);
@@ -769,6 +778,19 @@ impl Worker {
             return Ok(self.probe_values.clone());
         }
         let probes = &self.plan.probes;
+        let diverged = self
+            .accumulators
+            .iter()
+            .zip(probes)
+            .find_map(|(a, p)| a.first_non_finite.map(|(t, y)| (p, t, y)));
+        if let Some((probe, t, y)) = diverged {
+            return Err(EvalError {
+                message: format!(
+                    "output `{}` was {y} at t = {t} s; the simulation probably diverged for this design (`mfde simulate` with `--set` for its values shows the whole trajectory)",
+                    probe.name
+                ),
+            });
+        }
         Ok(self
             .accumulators
             .iter()
@@ -822,7 +844,7 @@ impl Worker {
             |t, values| {
                 let accumulators = self.accumulators.iter_mut().zip(&plan.probes);
                 for ((a, probe), &v) in accumulators.zip(values) {
-                    a.add(v, probe.reference_samples.as_deref());
+                    a.add(t, v, probe.reference_samples.as_deref());
                 }
                 sample(t, values);
             },

@@ -371,6 +371,75 @@ fn failing_evaluations_are_counted_and_the_run_finishes() {
     }
 }
 
+/// An experiment on the oscillator built with `-DNAN_AT_FAIL_TIME`: the step passing
+/// `fail_at_time` succeeds with a NaN state, so the designs whose `fail_at_time` is
+/// before the stop time break down part way without an error status.
+fn breaking_oscillator_config(dir: &Path) -> PathBuf {
+    let recipe = common::testfmu::Recipe {
+        cflags: &["-DNAN_AT_FAIL_TIME"],
+        ..Default::default()
+    };
+    let fmu = common::testfmu::build_fmu(dir, "Breaking", recipe);
+    let config = dir.join("breaking.toml");
+    let text = format!(
+        "[fmu]\npath = {fmu:?}\n\n[simulation]\nstop_time = 1.0\nstep = 0.01\n\n\
+         [[design]]\nname = \"k\"\nlower = 0.5\nupper = 2.0\n\n\
+         [[design]]\nname = \"fail_at_time\"\nlower = 0.5\nupper = 1.5\n\n\
+         [[objective]]\noutput = \"x\"\naggregate = \"peak\"\n\n\
+         [[objective]]\noutput = \"v\"\naggregate = \"max\"\n\n\
+         [optimizer]\npopulation = 16\ngenerations = 1\n"
+    );
+    std::fs::write(&config, text).expect("write the experiment");
+    config
+}
+
+#[test]
+fn a_design_whose_outputs_turn_nan_part_way_fails_with_the_time() {
+    // `f64::max` passes over NaN: the peak of a run that broke down at 0.7 s would be
+    // that of its first 0.7 s, a good-looking design.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let config = breaking_oscillator_config(dir.path());
+    let out = dir.path().join("run");
+    run_ok(&[
+        "optimize",
+        "--config",
+        config.to_str().expect("utf-8"),
+        "--threads",
+        "1",
+        "--quiet",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    let (header, rows) = csv_table(out.join("population.csv"));
+    let column = |name: &str| header.iter().position(|h| h == name).expect(name);
+    let (fail_at, peak, max) = (column("fail_at_time"), column("peak_x"), column("max_v"));
+    let mut broken = 0;
+    for row in &rows {
+        let t: f64 = row[fail_at].parse().expect("number");
+        let breaks = t < 1.0;
+        broken += usize::from(breaks);
+        assert_eq!(row[peak].is_empty(), breaks, "fail_at_time {t}: {row:?}");
+        assert_eq!(row[max].is_empty(), breaks, "fail_at_time {t}: {row:?}");
+    }
+    assert!(
+        broken > 0 && broken < rows.len(),
+        "{broken} of {}",
+        rows.len()
+    );
+    let run = json(out.join("run.json"));
+    // population.csv holds the final population; the count is over every evaluation.
+    let failed = run["failed_evaluations"].as_u64().expect("count");
+    assert!(
+        failed >= broken as u64 && failed < 32,
+        "{failed} of 32 failed"
+    );
+    let first = run["failures"]["first_messages"][0]
+        .as_str()
+        .expect("a message");
+    assert!(first.contains("output `x` was NaN at t = "), "{first}");
+    assert!(first.contains("mfde simulate"), "{first}");
+}
+
 #[test]
 fn an_objective_the_fmu_switched_off_fails_every_evaluation_by_name() {
     // `comfort-holding` optimises awk_seat; with the W_k filter switched off the FMU
