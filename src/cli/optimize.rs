@@ -17,12 +17,12 @@ use clap::{ArgGroup, Args};
 use mfde::experiment::baseline::{BaselineRecord, summarize};
 use mfde::experiment::presets::preset;
 use mfde::experiment::run_dir::files;
-use mfde::optim::observer::{Ending, Finish, Observer, StopReason};
+use mfde::optim::observer::{Ending, FailedStart, Finish, Observer, StopReason};
 
 use crate::distributed::Cluster;
 use crate::interrupt::{Interrupted, stop_flag};
 use crate::progress::Progress;
-use crate::session::{Plan, RunArgs, Target};
+use crate::session::{Plan, RunArgs, Target, failed_start_error};
 
 /// Arguments of `mfde optimize`.
 #[derive(Debug, Args)]
@@ -77,11 +77,15 @@ fn run_session(args: &OptimizeArgs, cluster: Option<&Cluster>) -> anyhow::Result
     let (mut driver, mut dir, mut events) = plan.start(&target)?;
     let runner = driver.runner();
     let mut progress = Progress::new(runner.config().generations, runner.generation(), args.quiet);
-    let mut observers: Vec<&mut dyn Observer> = vec![&mut dir, &mut progress];
+    let mut failed_start = FailedStart::default();
+    let mut observers: Vec<&mut dyn Observer> = vec![&mut dir, &mut progress, &mut failed_start];
     if let Some(events) = events.as_mut() {
         observers.push(events);
     }
     let finish = driver.run(&mut observers)?;
+    if let Some(evaluations) = failed_start.tripped() {
+        return Err(failed_start_error(&open, evaluations, &plan.out));
+    }
     report(&driver, &plan, &finish);
     match &baseline {
         // Its bounds are constraints too: the report on them replaces the warning.

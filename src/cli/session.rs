@@ -702,6 +702,14 @@ impl OpenProblem {
         }
     }
 
+    /// The first failure message of an FMU problem's evaluations, if one failed.
+    pub fn first_failure(&self) -> Option<String> {
+        match self {
+            OpenProblem::Benchmark { .. } => None,
+            OpenProblem::Fmu { problem, .. } => problem.failures().first_messages.first().cloned(),
+        }
+    }
+
     /// The figures `run.json` adds for this kind of problem: HV and IGD of a
     /// benchmark's final front, an FMU problem's failure messages.
     pub fn extras(&self) -> RecordExtras<'_> {
@@ -719,6 +727,17 @@ impl OpenProblem {
             }),
         }
     }
+}
+
+/// The error of a run that [`FailedStart`] stopped: its `evaluations` all failed.
+pub fn failed_start_error(open: &OpenProblem, evaluations: usize, out: &Path) -> anyhow::Error {
+    let first = open
+        .first_failure()
+        .map_or_else(String::new, |message| format!("; the first: {message}"));
+    anyhow::anyhow!(
+        "every one of the {evaluations} evaluations of the initial population failed, so the run stopped{first}. The configuration or the FMU needs fixing before a run can find anything: `mfde simulate FMU --set NAME=VALUE ...` runs one design and shows its log ({} holds the failures in run.json)",
+        out.display()
+    )
 }
 
 /// Opens an FMU for a command; the message names the file once, whatever failed.

@@ -14,13 +14,13 @@ use clap::Args;
 use mfde::experiment::plots::{NamedPoint, write_front_plot};
 use mfde::experiment::run_dir::{front_plot, write_front};
 use mfde::experiment::tradeoff::tradeoff_point;
-use mfde::optim::observer::Observer;
+use mfde::optim::observer::{FailedStart, Observer};
 use mfde::optim::population::{Individual, first_front};
 use mfde::optim::problem::Problem;
 use mfde::paper::literature::literature_points as published_points;
 
 use crate::interrupt::stop_flag;
-use crate::session::{OpenProblem, Plan, RunArgs, Target};
+use crate::session::{OpenProblem, Plan, RunArgs, Target, failed_start_error};
 use crate::tui_bridge::convert;
 use crate::tui_bridge::response::{self, ResponseSetup};
 use crate::tui_bridge::worker::{self, Channels, Exporter, SNAPSHOT_CHANNEL_CAPACITY};
@@ -78,11 +78,12 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
         events: events_tx,
         responses: responses_tx,
     };
+    let mut failed_start = FailedStart::default();
     let (ui, finish) = thread::scope(|scope| {
         let optimiser = thread::Builder::new()
             .name("mfde-optimiser".into())
             .spawn_scoped(scope, || {
-                let mut observers: Vec<&mut dyn Observer> = vec![&mut dir];
+                let mut observers: Vec<&mut dyn Observer> = vec![&mut dir, &mut failed_start];
                 if let Some(events) = events.as_mut() {
                     observers.push(events);
                 }
@@ -108,6 +109,9 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
     let _ = responder.join();
     ui.context("the terminal UI failed")?;
     let finish = finish?;
+    if let Some(evaluations) = failed_start.tripped() {
+        return Err(failed_start_error(&open, evaluations, &plan.out));
+    }
     let out = plan.out.display();
     match finish.ending.name() {
         "finished" => println!("results in {out}"),

@@ -75,7 +75,9 @@ use serde::{Deserialize, Serialize};
 
 use super::constraint::OutputConstraint;
 use super::fmu_problem::{DesignVariable, Objective, ProblemSpec, Sense};
-use super::pool::{Aggregate, Plan, PlanError, Probe, Settable, SettableKind, check_times};
+use super::pool::{
+    Aggregate, Plan, PlanError, Probe, Settable, SettableKind, check_fixed_step, check_times,
+};
 use super::presets::{PresetError, preset};
 use super::reference::{Reference, ReferenceError};
 use super::scenarios::{ScenarioError, ScenarioSet, ScenariosSection};
@@ -769,6 +771,8 @@ impl ExperimentConfig {
             .unwrap_or(stop_time / 1000.0);
         // The grid the references are interpolated onto must be finite.
         check_times(stop_time, step)?;
+        let stepped = probes.iter().any(|p| p.aggregate.needs_steps());
+        check_fixed_step(model, stop_time, step, stepped)?;
         // `objectives` follow `self.objective`, one for one.
         for ((probe, entry), objective) in probes.iter_mut().zip(&self.objective).zip(objectives) {
             if let Some(path) = &entry.reference {

@@ -187,6 +187,21 @@ pub enum PlanError {
         /// Communication step, s.
         step: f64,
     },
+    /// A fixed-step FMU and a stop time that is not a whole number of steps.
+    #[error(
+        "the FMU cannot handle a variable communication step size (canHandleVariableCommunicationStepSize=\"false\"), and stop_time {stop_time} is not a whole number of steps of {step} s: the last step would be {last_step} s; choose a stop_time that is a multiple of the step (such as {shorter} or {longer}), or a step that divides it"
+    )]
+    NotWholeSteps {
+        /// Stop time, s.
+        stop_time: f64,
+        /// Communication step, s.
+        step: f64,
+        /// The step that would end the run, s.
+        last_step: f64,
+        /// The whole numbers of steps around the stop time, s.
+        shorter: f64,
+        longer: f64,
+    },
     /// `rmse` or `mae` without reference samples, or samples for another aggregate.
     #[error(
         "output `{name}`: {problem}; give reference samples exactly when the aggregate is rmse or mae"
@@ -242,7 +257,7 @@ fn names_with(model: &ModelDescription, causality: Causality) -> String {
         .filter(|v| v.causality == causality)
         .map(|v| v.name.as_str())
         .collect();
-    names.join(", ")
+    crate::fmi::model_description::name_list(&names)
 }
 
 impl Settable {
@@ -895,12 +910,60 @@ fn run_instance(
     }
     instance.get_real(probe_refs, probe_values)?;
     sample(0.0, probe_values);
-    let mut t = 0.0;
+    // A fixed-step FMU gets the step itself every time, from the end of the last step
+    // (FMI 2.0 §4.2.2: each communication point is the last plus its step), not the
+    // grid's `next - t`, which differs from the step in the last bits. The plan ends on
+    // a whole number of steps for it (`check_fixed_step`).
+    let fixed_step = !instance
+        .model_description()
+        .co_simulation()
+        .can_handle_variable_communication_step_size;
+    let (mut t, mut fmu_time) = (0.0, 0.0);
     for next in communication_points(plan.stop_time, plan.step).skip(1) {
-        instance.do_step(t, next - t, true)?;
+        if fixed_step {
+            instance.do_step(fmu_time, plan.step, true)?;
+            fmu_time += plan.step;
+        } else {
+            instance.do_step(t, next - t, true)?;
+        }
         t = next;
         instance.get_real(probe_refs, probe_values)?;
         sample(t, probe_values);
     }
     Ok(())
+}
+
+/// Refuses a stepped plan whose last step would be shorter (or longer) than the others
+/// for an FMU that cannot handle a variable communication step size.
+pub fn check_fixed_step(
+    model: &ModelDescription,
+    stop_time: f64,
+    step: f64,
+    stepped: bool,
+) -> Result<(), PlanError> {
+    if !stepped
+        || model
+            .co_simulation()
+            .can_handle_variable_communication_step_size
+    {
+        return Ok(());
+    }
+    let (mut last, mut before) = (0.0, 0.0);
+    for t in communication_points(stop_time, step) {
+        (before, last) = (last, t);
+    }
+    let last_step = last - before;
+    if (last_step - step).abs() <= step * 1e-6 {
+        return Ok(());
+    }
+    let steps = (stop_time / step).floor();
+    // `3.0 * 0.3` is 0.8999999999999999: suggest the number a user would type.
+    let typed = |t: f64| format!("{t:.12e}").parse::<f64>().unwrap_or(t);
+    Err(PlanError::NotWholeSteps {
+        stop_time,
+        step,
+        last_step,
+        shorter: typed(steps * step),
+        longer: typed((steps + 1.0) * step),
+    })
 }

@@ -694,7 +694,7 @@ impl ModelDescription {
             .collect();
         close.sort();
         if close.is_empty() {
-            format!("the variables are: {}", names.join(", "))
+            format!("the variables are: {}", name_list(&names))
         } else {
             let suggestions: Vec<&str> = close.iter().take(3).map(|(_, n)| *n).collect();
             format!("did you mean {}?", suggestions.join(" or "))
@@ -868,6 +868,23 @@ fn edit_distance(a: &str, b: &str) -> usize {
     previous[b.len()]
 }
 
+/// Most names an error message lists: a large model has tens of thousands of
+/// variables, and a message of megabytes helps no one.
+const LISTED_NAMES: usize = 20;
+
+/// `names` joined by commas, the first [`LISTED_NAMES`] of them and a count of the rest,
+/// with where to see them all.
+pub fn name_list(names: &[&str]) -> String {
+    if names.len() <= LISTED_NAMES {
+        return names.join(", ");
+    }
+    format!(
+        "{}, and {} more (`mfde inspect FMU` lists them all)",
+        names[..LISTED_NAMES].join(", "),
+        names.len() - LISTED_NAMES
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -913,6 +930,30 @@ mod tests {
         assert!(message.contains("did you mean road"), "{message}");
         let message = md.variable("completely_else").unwrap_err().to_string();
         assert!(message.contains("k, y, road, z"), "{message}");
+    }
+
+    #[test]
+    fn a_large_models_names_are_listed_in_part_with_a_count() {
+        let many: String = (0..5000)
+            .map(|i| {
+                format!(
+                    r#"<ScalarVariable name="block{i}.gain" valueReference="{}" causality="parameter" variability="fixed"><Real start="1"/></ScalarVariable>"#,
+                    10 + i
+                )
+            })
+            .collect();
+        let large = MINIMAL.replace("</ModelVariables>", &format!("{many}</ModelVariables>"));
+        let md = ModelDescription::from_xml(&large).unwrap();
+        let message = md.variable("completely_else").unwrap_err().to_string();
+        assert!(message.len() < 1000, "{} bytes", message.len());
+        assert!(message.contains("k, y, road, z, block0.gain"), "{message}");
+        assert!(message.contains("and 4984 more"), "{message}");
+        assert!(
+            message.contains("`mfde inspect FMU` lists them all"),
+            "{message}"
+        );
+        let names = ["a", "b"];
+        assert_eq!(name_list(&names), "a, b");
     }
 
     #[test]

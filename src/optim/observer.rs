@@ -171,3 +171,34 @@ impl<F: FnMut(&RunView<'_>) -> ControlFlow<()>> Observer for F {
         Ok(self(view))
     }
 }
+
+/// Stops a run whose initial population failed to the last design: then the problem
+/// itself is broken (a wrong configuration, an FMU that cannot run), and every later
+/// generation would fail alike, at the same cost. [`tripped`](Self::tripped) tells the
+/// front end, which reports it as an error.
+#[derive(Debug, Default)]
+pub struct FailedStart {
+    failed: Option<usize>,
+}
+
+impl FailedStart {
+    /// How many evaluations the initial population had, all failed, if it stopped the
+    /// run.
+    pub fn tripped(&self) -> Option<usize> {
+        self.failed
+    }
+}
+
+impl Observer for FailedStart {
+    fn observe(&mut self, view: &RunView<'_>) -> Result<ControlFlow<()>, ObserverError> {
+        let snapshot = view.snapshot;
+        // Generation 0 with its evaluations: the initial population of a new run (a
+        // resumed run shows its start generation without any).
+        let start = snapshot.generation == 0 && !view.evaluated.is_empty();
+        if start && snapshot.failed_evaluations == snapshot.evaluations {
+            self.failed = Some(snapshot.evaluations);
+            return Ok(ControlFlow::Break(()));
+        }
+        Ok(ControlFlow::Continue(()))
+    }
+}

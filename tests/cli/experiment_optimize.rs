@@ -440,10 +440,77 @@ fn a_design_whose_outputs_turn_nan_part_way_fails_with_the_time() {
     assert!(first.contains("mfde simulate"), "{first}");
 }
 
+/// An experiment over `stop_time` with step 0.3 on the oscillator built as a fixed-step
+/// FMU (`-DFIXED_STEP`: it refuses any step size but its first, bit for bit, and any
+/// communication point but the end of the last step).
+fn fixed_step_config(dir: &Path, stop_time: f64) -> PathBuf {
+    let xml = common::testfmu::XML.replace(
+        r#"canHandleVariableCommunicationStepSize="true""#,
+        r#"canHandleVariableCommunicationStepSize="false""#,
+    );
+    assert_ne!(xml, common::testfmu::XML, "the capability was switched off");
+    let recipe = common::testfmu::Recipe {
+        xml: Some(xml),
+        cflags: &["-DFIXED_STEP"],
+        ..Default::default()
+    };
+    let fmu = common::testfmu::build_fmu(dir, "FixedStep", recipe);
+    let config = dir.join(format!("fixed-{stop_time}.toml"));
+    let text = format!(
+        "[fmu]\npath = {fmu:?}\n\n[simulation]\nstop_time = {stop_time:?}\nstep = 0.3\n\n\
+         [[design]]\nname = \"k\"\nlower = 0.5\nupper = 2.0\n\n\
+         [[objective]]\noutput = \"x\"\naggregate = \"peak\"\n\n\
+         [[objective]]\noutput = \"v\"\naggregate = \"final\"\n\n\
+         [optimizer]\npopulation = 8\ngenerations = 1\n"
+    );
+    std::fs::write(&config, text).expect("write the experiment");
+    config
+}
+
 #[test]
-fn an_objective_the_fmu_switched_off_fails_every_evaluation_by_name() {
+fn a_fixed_step_fmu_gets_one_step_size_and_a_stop_time_off_its_steps_is_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    // 0.9 is three steps of 0.3, but 0.9 - 0.6 is 0.30000000000000004 in floating
+    // point: a master stepping from one grid point to the next changes the step size.
+    let config = fixed_step_config(dir.path(), 0.9);
+    let out = dir.path().join("run");
+    run_ok(&[
+        "optimize",
+        "--config",
+        config.to_str().expect("utf-8"),
+        "--quiet",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    let run = json(out.join("run.json"));
+    assert_eq!(run["failed_evaluations"], 0, "{run}");
+
+    let config = fixed_step_config(dir.path(), 1.0);
+    let refused = mfde()
+        .args(["optimize", "--config", config.to_str().expect("utf-8")])
+        .args([
+            "--quiet",
+            "--out",
+            dir.path().join("off").to_str().expect("utf-8"),
+        ])
+        .output()
+        .expect("mfde runs");
+    common::testfmu::assert_clean_failure(
+        &refused,
+        &[
+            "cannot handle a variable communication step size",
+            "stop_time 1 is not a whole number of steps of 0.3 s",
+            "such as 0.9 or 1.2",
+        ],
+    );
+    assert!(!dir.path().join("off").join("history.csv").exists());
+}
+
+#[test]
+fn a_run_whose_initial_population_fails_entirely_stops_with_an_error() {
     // `comfort-holding` optimises awk_seat; with the W_k filter switched off the FMU
-    // reports it as NaN, and every design fails with a message naming the objective.
+    // reports it as NaN, so every design fails, and the run stops after its initial
+    // population instead of spending its budget on designs that fail alike.
     let dir = tempfile::tempdir().expect("temp dir");
     let preset = run_ok(&["optimize", "--print-config", "comfort-holding"]);
     let text = String::from_utf8(preset.stdout).expect("utf-8");
@@ -454,24 +521,22 @@ fn an_objective_the_fmu_switched_off_fails_every_evaluation_by_name() {
     let out = dir.path().join("run");
     let config = config.to_str().expect("utf-8");
     let out_arg = out.to_str().expect("utf-8");
-    run_ok(&[
-        "optimize",
-        "--config",
-        config,
-        "--population",
-        "8",
-        "--generations",
-        "1",
-        "--quiet",
-        "--out",
-        out_arg,
-    ]);
-    let run = json(out.join("run.json"));
-    assert_eq!(
-        run["evaluations"], 16,
-        "population 8, the first generation and one more"
+    let output = mfde()
+        .args(["optimize", "--config", config, "--population", "8"])
+        .args(["--generations", "3", "--quiet", "--out", out_arg])
+        .output()
+        .expect("mfde runs");
+    common::testfmu::assert_clean_failure(
+        &output,
+        &[
+            "every one of the 8 evaluations of the initial population failed",
+            "`awk_seat` is NaN",
+            "mfde simulate",
+        ],
     );
-    assert_eq!(run["failed_evaluations"], 16, "{run}");
+    let run = json(out.join("run.json"));
+    assert_eq!(run["evaluations"], 8, "the initial population only: {run}");
+    assert_eq!(run["failed_evaluations"], 8, "{run}");
     let first = run["failures"]["first_messages"][0]
         .as_str()
         .expect("a message");
