@@ -46,7 +46,7 @@ use crate::fmi::library::ValueReference;
 use crate::fmi::model_description::{
     Causality, ModelDescription, ModelDescriptionError, VariableType,
 };
-use crate::fmi::{Fmu, Instance, InstanceError};
+use crate::fmi::{FmiStatus, Fmu, Instance, InstanceError};
 use crate::optim::parallel::indexed_map_in_groups;
 use crate::optim::problem::EvalError;
 
@@ -905,7 +905,8 @@ fn run_instance(
     instance.enter_initialization_mode()?;
     instance.exit_initialization_mode()?;
     if !stepped {
-        instance.do_step(0.0, plan.stop_time, true)?;
+        let stepped = instance.do_step(0.0, plan.stop_time, true);
+        ended_by_the_model(instance, stepped)?;
         return instance.get_real(probe_refs, probe_values);
     }
     instance.get_real(probe_refs, probe_values)?;
@@ -920,17 +921,42 @@ fn run_instance(
         .can_handle_variable_communication_step_size;
     let (mut t, mut fmu_time) = (0.0, 0.0);
     for next in communication_points(plan.stop_time, plan.step).skip(1) {
-        if fixed_step {
-            instance.do_step(fmu_time, plan.step, true)?;
+        let stepped = if fixed_step {
+            let stepped = instance.do_step(fmu_time, plan.step, true);
             fmu_time += plan.step;
+            stepped
         } else {
-            instance.do_step(t, next - t, true)?;
+            instance.do_step(t, next - t, true)
+        };
+        if ended_by_the_model(instance, stepped)? {
+            // Its last sample is where it ended, as `mfde simulate` records it.
+            let last = instance.last_successful_time()?;
+            instance.get_real(probe_refs, probe_values)?;
+            sample(last, probe_values);
+            return Ok(());
         }
         t = next;
         instance.get_real(probe_refs, probe_values)?;
         sample(t, probe_values);
     }
     Ok(())
+}
+
+/// Whether a step's `fmi2Discard` came with `fmi2Terminated`: the model ended the
+/// simulation itself (a stop condition of its own), which ends the evaluation there
+/// rather than failing it. Any other error is returned.
+fn ended_by_the_model(
+    instance: &mut Instance,
+    stepped: Result<(), InstanceError>,
+) -> Result<bool, InstanceError> {
+    match stepped {
+        Ok(()) => Ok(false),
+        Err(InstanceError::Call {
+            status: FmiStatus::Discard,
+            ..
+        }) if instance.is_terminated().unwrap_or(false) => Ok(true),
+        Err(error) => Err(error),
+    }
 }
 
 /// Refuses a stepped plan whose last step would be shorter (or longer) than the others

@@ -507,6 +507,49 @@ fn a_fixed_step_fmu_gets_one_step_size_and_a_stop_time_off_its_steps_is_refused(
 }
 
 #[test]
+fn a_model_that_ends_the_simulation_itself_ends_its_evaluation_there() {
+    // `-DTERMINATE_AT_FAIL_TIME`: the step passing `fail_at_time` ends there with
+    // fmi2Discard and fmi2Terminated, a stop condition of the model's own, which
+    // `mfde simulate` (and fmpy) take as the end of the run, not as a failure.
+    let dir = tempfile::tempdir().expect("temp dir");
+    let recipe = common::testfmu::Recipe {
+        cflags: &["-DTERMINATE_AT_FAIL_TIME"],
+        ..Default::default()
+    };
+    let fmu = common::testfmu::build_fmu(dir.path(), "Terminating", recipe);
+    let config = dir.path().join("terminating.toml");
+    let text = format!(
+        "[fmu]\npath = {fmu:?}\n\n[simulation]\nstop_time = 1.0\nstep = 0.01\n\n\
+         [[design]]\nname = \"k\"\nlower = 0.5\nupper = 2.0\n\n\
+         [[design]]\nname = \"fail_at_time\"\nlower = 0.5\nupper = 1.5\n\n\
+         [[objective]]\noutput = \"x\"\naggregate = \"final\"\n\n\
+         [[objective]]\noutput = \"v\"\naggregate = \"peak\"\n\n\
+         [optimizer]\npopulation = 16\ngenerations = 1\n"
+    );
+    std::fs::write(&config, text).expect("write the experiment");
+    let out = dir.path().join("run");
+    run_ok(&[
+        "optimize",
+        "--config",
+        config.to_str().expect("utf-8"),
+        "--quiet",
+        "--out",
+        out.to_str().expect("utf-8"),
+    ]);
+    let run = json(out.join("run.json"));
+    assert_eq!(run["failed_evaluations"], 0, "{run}");
+    let (header, rows) = csv_table(out.join("population.csv"));
+    let column = |name: &str| header.iter().position(|h| h == name).expect(name);
+    let (fail_at, last) = (column("fail_at_time"), column("final_x"));
+    let ended_early = rows
+        .iter()
+        .filter(|row| row[fail_at].parse::<f64>().expect("number") < 1.0)
+        .inspect(|row| assert!(row[last].parse::<f64>().is_ok(), "{row:?}"))
+        .count();
+    assert!(ended_early > 0, "some designs end before the stop time");
+}
+
+#[test]
 fn a_run_whose_initial_population_fails_entirely_stops_with_an_error() {
     // `comfort-holding` optimises awk_seat; with the W_k filter switched off the FMU
     // reports it as NaN, so every design fails, and the run stops after its initial
