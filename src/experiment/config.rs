@@ -142,9 +142,13 @@ pub struct SimulationSection {
     pub step: Option<f64>,
 }
 
-/// A parameter value as written in TOML.
+/// A parameter value as written in TOML: a number or a Boolean (anything else is
+/// refused with what to write instead, not serde's "did not match any variant").
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "a number or true/false (an Enumeration takes its item's number, which `mfde inspect FMU` lists; String parameters cannot be set)"
+)]
 pub enum ParameterValue {
     /// `true` / `false`.
     Boolean(bool),
@@ -382,7 +386,7 @@ pub enum ConfigError {
     },
     /// No bound given and none declared by the FMU.
     #[error(
-        "design variable `{name}` has no {which} bound and the FMU declares none; set `{which}` in its [[design]] entry"
+        "design variable `{name}` has no {which} bound and the FMU declares no finite one; set `{which}` in its [[design]] entry"
     )]
     MissingBound {
         /// Variable.
@@ -1029,8 +1033,11 @@ fn design_variable(
         name: name.clone(),
         which,
     };
-    let lower = entry.lower.or(min).ok_or_else(|| missing("lower"))?;
-    let upper = entry.upper.or(max).ok_or_else(|| missing("upper"))?;
+    // A declared `min="-INF"` or `max="INF"` is no bound to search within.
+    let lower = entry.lower.or(min.filter(|m| m.is_finite()));
+    let upper = entry.upper.or(max.filter(|m| m.is_finite()));
+    let lower = lower.ok_or_else(|| missing("lower"))?;
+    let upper = upper.ok_or_else(|| missing("upper"))?;
     if lower > upper {
         return Err(ConfigError::InvertedBounds {
             name: name.clone(),

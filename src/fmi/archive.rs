@@ -50,11 +50,11 @@ pub enum ArchiveError {
     )]
     Symlink(String),
     #[error(
-        "the FMU unpacks to more than {limit} bytes; refusing it as a possible zip bomb (raise the limit with ExtractLimits if it is genuine)"
+        "the FMU unpacks to more than {limit} bytes; refusing it as a possible zip bomb (if it is genuine, unzip it yourself and give mfde the directory instead of the .fmu)"
     )]
     TooLarge { limit: u64 },
     #[error(
-        "the FMU has more than {limit} entries; refusing it as a possible zip bomb (raise the limit with ExtractLimits if it is genuine)"
+        "the FMU has more than {limit} entries; refusing it as a possible zip bomb (if it is genuine, unzip it yourself and give mfde the directory instead of the .fmu)"
     )]
     TooManyEntries { limit: usize },
     #[error(

@@ -125,6 +125,14 @@ pub enum LibraryError {
         present: String,
     },
     #[error(
+        "the FMU has no {expected}: FMI 2.0 names the binary after the modelIdentifier `{model_identifier}` of modelDescription.xml, but binaries/linux64 holds {present}; re-export the FMU, or make the two names agree"
+    )]
+    NotTheModelIdentifier {
+        expected: PathBuf,
+        model_identifier: String,
+        present: String,
+    },
+    #[error(
         "cannot load {path}: {reason}; if the FMU needs a runtime (e.g. libpython for pythonfmu FMUs), make it available, see docs/IMPORTER.md"
     )]
     Load { path: PathBuf, reason: String },
@@ -166,6 +174,14 @@ impl FmuLibrary {
             .join(PLATFORM)
             .join(format!("{model_identifier}.so"));
         if !path.is_file() {
+            let others = libraries_in(&fmu_root.join("binaries").join(PLATFORM));
+            if !others.is_empty() {
+                return Err(LibraryError::NotTheModelIdentifier {
+                    expected: path,
+                    model_identifier: model_identifier.to_owned(),
+                    present: others.join(", "),
+                });
+            }
             return Err(LibraryError::NoBinary {
                 platform: PLATFORM,
                 expected: path,
@@ -239,6 +255,20 @@ pub(crate) unsafe fn c_text(text: *const c_char) -> String {
             .to_string_lossy()
             .into_owned()
     }
+}
+
+/// The shared libraries in a platform directory, by name, sorted.
+fn libraries_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter(|entry| entry.path().is_file())
+        .map(|entry| entry.file_name().to_string_lossy().into_owned())
+        .filter(|name| name.ends_with(".so"))
+        .collect();
+    names.sort();
+    names
 }
 
 fn platforms_present(fmu_root: &Path) -> String {

@@ -292,6 +292,32 @@ fn missing_platform_lists_the_platforms_present() {
 }
 
 #[test]
+fn a_binary_not_named_after_the_model_identifier_is_named_with_the_fix() {
+    let dir = temp();
+    let xml = XML.replace(
+        r#"modelIdentifier="TestOscillator""#,
+        r#"modelIdentifier="Oscillator""#,
+    );
+    assert_ne!(xml, XML, "the identifier was replaced");
+    let fmu = build_fmu(
+        dir.path(),
+        "Renamed",
+        Recipe {
+            xml: Some(xml),
+            ..Recipe::default()
+        },
+    );
+    assert_clean_failure(
+        &mfde(&["simulate", path_str(&fmu)]),
+        &[
+            "binaries/linux64/Oscillator.so",
+            "after the modelIdentifier `Oscillator`",
+            "binaries/linux64 holds TestOscillator.so",
+        ],
+    );
+}
+
+#[test]
 fn model_exchange_only_is_refused() {
     let dir = temp();
     let xml = with_co_simulation_replaced(r#"<ModelExchange modelIdentifier="TestOscillator"/>"#);

@@ -434,3 +434,41 @@ fn a_bad_step_is_refused_before_a_reference_is_interpolated() {
     let err = spec.expect_err("zero step");
     assert!(err.contains("step 0: both must be finite and > 0"), "{err}");
 }
+
+#[test]
+fn a_parameter_value_that_is_neither_a_number_nor_a_boolean_says_what_to_write() {
+    // An Enumeration's item name, or a String parameter's text.
+    let text = preset_with(|t| replace_once(&t, "road_seed = 1 ", "road_type = \"random\" "));
+    let err = ExperimentConfig::parse(&text, "test.toml")
+        .expect_err("refused")
+        .to_string();
+    assert!(err.contains("a number or true/false"), "{err}");
+    assert!(err.contains("`mfde inspect FMU` lists"), "{err}");
+    assert!(!err.contains("untagged enum"), "{err}");
+}
+
+#[test]
+fn an_infinite_fmu_range_is_no_bound_to_search_within() {
+    let xml = r#"<?xml version="1.0"?>
+<fmiModelDescription fmiVersion="2.0" modelName="M" guid="{1}">
+  <CoSimulation modelIdentifier="M" canHandleVariableCommunicationStepSize="true"/>
+  <ModelVariables>
+    <ScalarVariable name="k" valueReference="0" causality="parameter" variability="fixed"><Real start="2" min="0" max="INF"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" causality="output"><Real/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure><Outputs><Unknown index="2"/></Outputs></ModelStructure>
+</fmiModelDescription>"#;
+    let model = ModelDescription::from_xml(xml).expect("valid model description");
+    let config = "[simulation]\nstop_time = 1.0\n\n[[design]]\nname = \"k\"\nlower = 1.0\n\n\
+                  [[objective]]\noutput = \"y\"\naggregate = \"final\"\n";
+    let config = ExperimentConfig::parse(config, "test.toml").expect("parses");
+    let err = config
+        .problem_spec(&model)
+        .expect_err("refused")
+        .to_string();
+    assert!(
+        err.contains("`k` has no upper bound and the FMU declares no finite one"),
+        "{err}"
+    );
+    assert!(err.contains("set `upper`"), "{err}");
+}
