@@ -105,11 +105,10 @@ impl Front {
         if members.is_empty() {
             bail!(
                 "{} holds no feasible non-dominated design: no design of the run meets every \
-                 constraint (see `problem_spec` in {}); relax the constraints or run more \
-                 generations (`mfde optimize --resume {}` with a larger --generations)",
+                 constraint (see {}); {}",
                 file.display(),
                 dir.join(files::RUN).display(),
-                dir.display()
+                infeasible_advice(dir)
             );
         }
         Ok(Front {
@@ -213,6 +212,79 @@ impl Front {
         let maximized: Vec<bool> = self.objectives.iter().map(|o| o.maximized).collect();
         negate_maximized(&maximized, objectives)
     }
+}
+
+/// What to do about the run in `dir` none of whose designs meets its constraints: a new,
+/// longer run (a resumed run cannot change its --generations or --population), from the
+/// run's own configuration, or with relaxed limits in it.
+fn infeasible_advice(dir: &Path) -> String {
+    let record: Option<serde_json::Value> = std::fs::read_to_string(dir.join(files::RUN))
+        .ok()
+        .and_then(|text| serde_json::from_str(&text).ok());
+    let generations = record
+        .as_ref()
+        .and_then(|r| r.pointer("/config/generations"))
+        .and_then(serde_json::Value::as_u64);
+    let problem = record
+        .as_ref()
+        .and_then(|r| r["problem"].as_str())
+        .map(str::to_owned);
+    let config = dir.join(files::CONFIG);
+    let improved = dir.join(files::BASELINE).is_file();
+    let source = if config.is_file() {
+        format!("--config {}", config.display())
+    } else {
+        match problem.as_deref() {
+            Some(name) if !name.starts_with("fmu:") => format!("--problem {name}"),
+            _ => "--config FILE.toml".to_owned(),
+        }
+    };
+    let longer = match generations {
+        Some(g) => format!("--generations {}", g.saturating_mul(2).max(1)),
+        None => "--generations N".to_owned(),
+    };
+    let baseline = if improved { " --improve-on DESIGN" } else { "" };
+    let mut advice = format!(
+        "a resumed run cannot change its --generations or --population, so start a new, \
+         longer run: `mfde optimize {source}{baseline} {longer} --out NEW_DIR`"
+    );
+    let mut notes = Vec::new();
+    if improved {
+        notes.push(format!(
+            "DESIGN: the design the run improved on, recorded in {}",
+            dir.join(files::BASELINE).display()
+        ));
+    }
+    if let Some(g) = generations {
+        notes.push(format!("this run had {g} generations"));
+    }
+    if !notes.is_empty() {
+        advice += &format!(" ({})", notes.join("; "));
+    }
+    advice += "; a larger --population helps too";
+    if improved {
+        advice += &format!(
+            "; the constraints include the baseline's bounds (--improve-on): no design was \
+             found that dominates the baseline, {} is empty and run.json's `improve_on` holds \
+             the closest one; run without --improve-on to choose from the whole front",
+            files::IMPROVEMENTS
+        );
+    }
+    // A benchmark's constraints are its own; an FMU run's are in its configuration.
+    let configured = if config.is_file() {
+        Some(config.display().to_string())
+    } else {
+        source
+            .ends_with("FILE.toml")
+            .then(|| "FILE.toml".to_owned())
+    };
+    if let Some(configured) = configured {
+        advice += &format!(
+            "; or relax the `[[constraint]]` limits (or widen the design bounds) in \
+             {configured} and start the new run from it"
+        );
+    }
+    advice
 }
 
 /// The objectives named `names`, with the sense and unit `run.json` gives them.
@@ -395,6 +467,56 @@ mod tests {
             message.contains("no feasible non-dominated design") && message.contains("relax"),
             "{message}"
         );
+    }
+
+    /// The refusal of a run without a feasible design, on the run `run_dir` writes with
+    /// `run.json` replaced by `record` and the extra files `extra`.
+    fn infeasible_refusal(record: &str, extra: &[&str]) -> (tempfile::TempDir, String) {
+        let dir = tempfile::tempdir().expect("temp dir");
+        run_dir(dir.path());
+        std::fs::write(
+            dir.path().join(files::FRONT),
+            "a,b,comfort,grip,violation,rank,crowding\n1,10,0.5,9,0.5,0,inf\n",
+        )
+        .expect("front.csv");
+        std::fs::write(dir.path().join(files::RUN), record).expect("run.json");
+        for file in extra {
+            std::fs::write(dir.path().join(file), "").expect("an extra file");
+        }
+        let message = format!("{:#}", Front::of_run(dir.path()).expect_err("infeasible"));
+        (dir, message)
+    }
+
+    #[test]
+    fn an_infeasible_run_is_advised_a_new_longer_run_not_a_refused_resume() {
+        // An FMU run: a new run from its config.toml, or relaxed limits in it.
+        let fmu = r#"{"problem": "fmu:Vehicle5Dof", "config": {"generations": 3}}"#;
+        let (dir, message) = infeasible_refusal(fmu, &[files::CONFIG]);
+        let config = dir.path().join(files::CONFIG);
+        let command = format!(
+            "`mfde optimize --config {} --generations 6 --out NEW_DIR`",
+            config.display()
+        );
+        assert!(message.contains(&command), "{message}");
+        assert!(message.contains("[[constraint]]"), "{message}");
+        // `--resume` refuses a changed --generations: it must not be the advice.
+        assert!(!message.contains("optimize --resume"), "{message}");
+        assert!(message.contains("cannot change"), "{message}");
+        // A benchmark's constraints are its own: only a longer run.
+        let benchmark = r#"{"problem": "bnh", "config": {"generations": 10}}"#;
+        let (_dir, message) = infeasible_refusal(benchmark, &[]);
+        assert!(
+            message.contains("`mfde optimize --problem bnh --generations 20 --out NEW_DIR`"),
+            "{message}"
+        );
+        assert!(!message.contains("[[constraint]]"), "{message}");
+        // A run of --improve-on: its constraints are the baseline's bounds too.
+        let (_dir, message) = infeasible_refusal(benchmark, &[files::BASELINE]);
+        assert!(
+            message.contains("--improve-on DESIGN") && message.contains(files::BASELINE),
+            "{message}"
+        );
+        assert!(message.contains("improvements.csv"), "{message}");
     }
 
     #[test]

@@ -251,3 +251,115 @@ fn a_closed_pipe_is_not_an_error() {
     assert!(output.status.success(), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+/// The command of the advice in `message` (the text between "`mfde " and the next "`"),
+/// as arguments, with `NEW_DIR` replaced by `out`.
+fn advised_command(message: &str, out: &Path) -> Vec<String> {
+    let start = message
+        .find("`mfde optimize ")
+        .expect("a command in the advice")
+        + 6;
+    let end = start + message[start..].find('`').expect("the command's end");
+    let out = out.to_str().expect("utf-8 path");
+    message[start..end]
+        .split_whitespace()
+        .map(|word| word.replace("NEW_DIR", out))
+        .collect()
+}
+
+#[test]
+fn an_infeasible_benchmark_run_is_advised_a_command_that_runs() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("zdt1");
+    let out_text = out.to_str().expect("utf-8 path");
+    // x1 = 0.3 and the rest 0 is on ZDT1's Pareto front: no design dominates it, so no
+    // design meets the run's constraints (the baseline's bounds).
+    let mut baseline = vec!["x1=0.3".to_owned()];
+    baseline.extend((2..=30).map(|i| format!("x{i}=0")));
+    let baseline = baseline.join(",");
+    run_ok(&[
+        "optimize",
+        "--problem",
+        "zdt1",
+        "--generations",
+        "4",
+        "--population",
+        "12",
+        "--improve-on",
+        &baseline,
+        "--quiet",
+        "--out",
+        out_text,
+    ]);
+    let message = {
+        let mut command = Command::new(super::MFDE);
+        command.args(["decide", out_text]);
+        super::assert_refused(
+            command,
+            &[
+                "no feasible non-dominated design",
+                "`mfde optimize --problem zdt1 --improve-on DESIGN --generations 8 --out NEW_DIR`",
+                "baseline.json",
+            ],
+        )
+    };
+    assert!(!message.contains("optimize --resume"), "{message}");
+    // The advice runs: a new, longer run (with the run's --improve-on again).
+    let new = dir.path().join("longer");
+    let mut advised = advised_command(&message, &new);
+    let design = advised
+        .iter()
+        .position(|a| a == "DESIGN")
+        .expect("--improve-on DESIGN in the command");
+    advised[design] = baseline;
+    advised.extend(["--population", "12", "--quiet"].map(str::to_owned));
+    let advised: Vec<&str> = advised.iter().map(String::as_str).collect();
+    run_ok(&advised);
+    assert_eq!(json(new.join("run.json"))["generations_completed"], 8);
+}
+
+#[test]
+fn an_infeasible_vehicle_run_is_advised_a_command_that_runs() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let config = dir.path().join("capped.toml");
+    let preset = run_ok(&["optimize", "--print-config", "paper-acc-v1"]);
+    let mut text = String::from_utf8(preset.stdout).expect("utf-8");
+    // No suspension keeps the front wheel's travel under 0.1 mm on the paper's road.
+    text += "\n[[constraint]]\noutput = \"peak_d_1\"\nupper = 0.0001\n";
+    std::fs::write(&config, text).expect("config");
+    let out = dir.path().join("capped");
+    let out_text = out.to_str().expect("utf-8 path");
+    run_ok(&[
+        "optimize",
+        "--config",
+        config.to_str().expect("utf-8 path"),
+        "--generations",
+        "2",
+        "--population",
+        "8",
+        "--quiet",
+        "--out",
+        out_text,
+    ]);
+    let message = {
+        let mut command = Command::new(super::MFDE);
+        command.args(["decide", out_text]);
+        super::assert_refused(
+            command,
+            &[
+                "no feasible non-dominated design",
+                "[[constraint]]",
+                "--generations 4 --out NEW_DIR",
+            ],
+        )
+    };
+    assert!(!message.contains("optimize --resume"), "{message}");
+    // The advice runs: a new, longer run from the run's own configuration.
+    let new = dir.path().join("longer");
+    let mut advised = advised_command(&message, &new);
+    assert!(advised.contains(&"--config".to_owned()), "{advised:?}");
+    advised.push("--quiet".to_owned());
+    let advised: Vec<&str> = advised.iter().map(String::as_str).collect();
+    run_ok(&advised);
+    assert_eq!(json(new.join("run.json"))["generations_completed"], 4);
+}
