@@ -129,17 +129,33 @@ impl Front {
         maximized: &[String],
     ) -> anyhow::Result<Front> {
         let table = Table::read(path)?;
+        if table.rows.is_empty() {
+            bail!(
+                "{} has a header but no rows: there is nothing to choose from",
+                path.display()
+            );
+        }
+        let is_number = |cell: &String| cell.trim().parse::<f64>().is_ok();
+        let is_empty = |cell: &String| cell.trim().is_empty();
+        // A column of numbers: every cell parses, `nan` and `inf` included (they are
+        // refused below as objectives, naming the row, rather than silently turning the
+        // column into a non-objective).
         let numeric: Vec<usize> = (0..table.header.len())
-            .filter(|&c| {
-                table
-                    .rows
-                    .iter()
-                    .all(|r| r[c].trim().parse::<f64>().is_ok_and(f64::is_finite))
-            })
+            .filter(|&c| table.rows.iter().all(|r| is_number(&r[c])))
             .collect();
         let objective_columns = match objectives {
             Some(names) => table.columns(names)?,
-            None => numeric.clone(),
+            // Every column of numbers, and every column of numbers with gaps (an empty
+            // cell, as pandas writes NaN), whose gaps are refused below.
+            None => (0..table.header.len())
+                .filter(|&c| {
+                    table.rows.iter().any(|r| is_number(&r[c]))
+                        && table
+                            .rows
+                            .iter()
+                            .all(|r| is_number(&r[c]) || is_empty(&r[c]))
+                })
+                .collect(),
         };
         if objective_columns.is_empty() {
             bail!(
@@ -147,6 +163,14 @@ impl Front {
                 path.display()
             );
         }
+        let fix = match objectives {
+            Some(_) => "fix the value or remove the row",
+            None => {
+                "fix the value or remove the row; if the column is not an objective, name the \
+                 objective columns with --objectives a,b (every column of numbers is one \
+                 without it)"
+            }
+        };
         let variable_columns: Vec<usize> = numeric
             .into_iter()
             .filter(|c| !objective_columns.contains(c))
@@ -171,26 +195,31 @@ impl Front {
         let senses: Vec<bool> = objectives.iter().map(|o| o.maximized).collect();
         let mut members = Vec::new();
         for (row, cells) in table.rows.iter().enumerate() {
-            let values = numbers(cells, &objective_columns)
-                .filter(|v| v.iter().all(|x| x.is_finite()))
-                .with_context(|| {
-                    format!(
-                        "row {row} of {} (0 = the first after the header) has an objective that \
-                         is not a finite number; remove the row or fix the value",
-                        path.display()
-                    )
-                })?;
+            let values =
+                numbers(cells, &objective_columns).filter(|v| v.iter().all(|x| x.is_finite()));
+            let Some(values) = values else {
+                let (column, cell) = objective_columns
+                    .iter()
+                    .map(|&c| (c, cells[c].trim()))
+                    .find(|(_, cell)| !cell.parse::<f64>().is_ok_and(f64::is_finite))
+                    .unwrap_or((objective_columns[0], ""));
+                let cell = if cell.is_empty() {
+                    "empty".to_owned()
+                } else {
+                    format!("`{cell}`")
+                };
+                bail!(
+                    "row {row} of {} (0 = the first after the header), objective column `{}`: \
+                     {cell} is not a finite number; {fix}",
+                    path.display(),
+                    table.header[column]
+                );
+            };
             members.push(FrontMember {
                 row,
                 design: numbers(cells, &variable_columns).unwrap_or_default(),
                 objectives: negate_maximized(&senses, &values),
             });
-        }
-        if members.is_empty() {
-            bail!(
-                "{} has a header but no rows: there is nothing to choose from",
-                path.display()
-            );
         }
         Ok(Front {
             file: path.to_path_buf(),
@@ -548,5 +577,55 @@ mod tests {
             Front::of_csv(&path, Some(&named), &[]).expect_err("a gap")
         );
         assert!(message.contains("row 1"), "{message}");
+    }
+
+    #[test]
+    fn a_csv_column_of_numbers_with_a_nan_an_inf_or_a_gap_is_refused_not_dropped() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("front.csv");
+        for (b, shown) in [
+            ("nan", "`nan`"),
+            ("inf", "`inf`"),
+            ("-inf", "`-inf`"),
+            ("NaN", "`NaN`"),
+            ("", "empty"),
+        ] {
+            std::fs::write(&path, format!("label,a,b\nA,1,{b}\nB,2,1\n")).expect("csv");
+            // Without --objectives, `b` is a column of numbers: an objective, refused
+            // naming the row and the column, not left out of the objectives.
+            let message = format!(
+                "{:#}",
+                Front::of_csv(&path, None, &[]).expect_err("a non-finite objective")
+            );
+            for needle in [
+                "row 0",
+                "objective column `b`",
+                &format!("{shown} is not a finite number"),
+                "--objectives",
+            ] {
+                assert!(message.contains(needle), "{needle} in {message}");
+            }
+            // Named, the same refusal.
+            let named = ["a".to_owned(), "b".to_owned()];
+            let message = format!(
+                "{:#}",
+                Front::of_csv(&path, Some(&named), &[]).expect_err("a non-finite objective")
+            );
+            assert!(
+                message.contains("row 0") && message.contains("objective column `b`"),
+                "{message}"
+            );
+        }
+        // A text column stays a label; an empty file has nothing to choose from.
+        std::fs::write(&path, "label,a,b\nA,1,2\nB,2,1\n").expect("csv");
+        let front = Front::of_csv(&path, None, &[]).expect("a front");
+        let names: Vec<&str> = front.objectives.iter().map(|o| o.name.as_str()).collect();
+        assert_eq!(names, ["a", "b"]);
+        std::fs::write(&path, "a,b\n").expect("csv");
+        let message = format!(
+            "{:#}",
+            Front::of_csv(&path, None, &[]).expect_err("no rows")
+        );
+        assert!(message.contains("no rows"), "{message}");
     }
 }

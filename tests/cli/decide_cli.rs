@@ -363,3 +363,24 @@ fn an_infeasible_vehicle_run_is_advised_a_command_that_runs() {
     run_ok(&advised);
     assert_eq!(json(new.join("run.json"))["generations_completed"], 4);
 }
+
+#[test]
+fn a_csv_column_of_numbers_with_nan_or_inf_is_refused_not_dropped() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("f.csv");
+    let path_text = path.to_str().expect("utf-8 path");
+    for value in ["nan", "inf"] {
+        std::fs::write(&path, format!("a,b\n1,{value}\n2,1\n")).expect("csv");
+        let needles = [
+            "row 0",
+            "objective column `b`",
+            &format!("`{value}` is not a finite number"),
+            "fix the value or remove the row",
+        ];
+        // Without --objectives, `b` is an objective all the same: not decided on `a` alone.
+        let mut needles_auto = needles.to_vec();
+        needles_auto.push("--objectives");
+        refuse(&["--front", path_text], &needles_auto);
+        refuse(&["--front", path_text, "--objectives", "a,b"], &needles);
+    }
+}
