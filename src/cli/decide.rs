@@ -10,6 +10,7 @@ use mfde::experiment::decide::{
     ASF_AUGMENTATION, Decision, KNEE_RADIUS, Method, decide, normalise, pseudo_weights,
 };
 use mfde::experiment::front::Front;
+use mfde::experiment::run_dir::files;
 use serde::Serialize;
 use serde_json::Value;
 
@@ -24,12 +25,14 @@ pub struct DecideArgs {
     /// design, a header row; the objectives are --objectives, or every column of numbers.
     #[arg(long, value_name = "FILE.csv")]
     pub front: Option<PathBuf>,
-    /// With --front: the objective columns, in order (default: every column of numbers);
-    /// the other columns of numbers are shown as the design.
-    #[arg(long, value_delimiter = ',', requires = "front", value_name = "NAMES")]
+    /// With --front only: the objective columns, in order (default: every column of
+    /// numbers); the other columns of numbers are shown as the design. A run directory's
+    /// objectives are the run's own.
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
     pub objectives: Option<Vec<String>>,
-    /// With --front: the objectives to maximise (the others are minimised).
-    #[arg(long, value_delimiter = ',', requires = "front", value_name = "NAMES")]
+    /// With --front only: the objectives to maximise (the others are minimised). A run
+    /// directory's senses are the run's own (run.json).
+    #[arg(long, value_delimiter = ',', value_name = "NAMES")]
     pub maximize: Vec<String>,
     /// The decision method: normalised-sum (the paper's rule, tradeoff.json's), asf,
     /// pseudo-weights, knee, compromise.
@@ -113,6 +116,23 @@ struct ObjectiveRow {
 }
 
 pub fn run(args: &DecideArgs) -> anyhow::Result<()> {
+    if args.front.is_none() {
+        let given = [
+            ("--objectives", args.objectives.is_some()),
+            ("--maximize", !args.maximize.is_empty()),
+        ];
+        if let Some((option, _)) = given.iter().find(|(_, given)| *given) {
+            bail!(
+                "{option} is for a CSV front (--front FILE.csv) only: a run directory's \
+                 objectives, their order and their senses are the run's own (tradeoff.json, \
+                 run.json's problem_spec), and a decision is made on all of them; leave \
+                 {option} out (to choose by other columns or senses, give a CSV with --front: \
+                 the run's {} holds its final population, infeasible and dominated designs \
+                 included)",
+                files::FRONT
+            );
+        }
+    }
     let front = match (&args.run_dir, &args.front) {
         (_, Some(file)) => Front::of_csv(file, args.objectives.as_deref(), &args.maximize)?,
         (Some(dir), None) => Front::of_run(dir)?,

@@ -231,6 +231,17 @@ fn bad_decide_input_fails_naming_the_problem_and_the_fix() {
         ],
     );
     refuse(&[], &["--front"]);
+    // --objectives and --maximize are for a CSV front: a run's objectives are its own.
+    for (option, value) in [("--maximize", "f2"), ("--objectives", "f1")] {
+        refuse(
+            &[run, option, value],
+            &[
+                &format!("{option} is for a CSV front (--front FILE.csv) only"),
+                "the run's own",
+                &format!("leave {option} out"),
+            ],
+        );
+    }
 }
 
 #[test]
