@@ -105,11 +105,10 @@ impl Front {
         if members.is_empty() {
             bail!(
                 "{} holds no feasible non-dominated design: no design of the run meets every \
-                 constraint (see `problem_spec` in {}); relax the constraints or run more \
-                 generations (`mfde optimize --resume {}` with a larger --generations)",
+                 constraint (see {}); {}",
                 file.display(),
                 dir.join(files::RUN).display(),
-                dir.display()
+                infeasible_advice(dir)
             );
         }
         Ok(Front {
@@ -130,17 +129,33 @@ impl Front {
         maximized: &[String],
     ) -> anyhow::Result<Front> {
         let table = Table::read(path)?;
+        if table.rows.is_empty() {
+            bail!(
+                "{} has a header but no rows: there is nothing to choose from",
+                path.display()
+            );
+        }
+        let is_number = |cell: &String| cell.trim().parse::<f64>().is_ok();
+        let is_empty = |cell: &String| cell.trim().is_empty();
+        // A column of numbers: every cell parses, `nan` and `inf` included (they are
+        // refused below as objectives, naming the row, rather than silently turning the
+        // column into a non-objective).
         let numeric: Vec<usize> = (0..table.header.len())
-            .filter(|&c| {
-                table
-                    .rows
-                    .iter()
-                    .all(|r| r[c].trim().parse::<f64>().is_ok_and(f64::is_finite))
-            })
+            .filter(|&c| table.rows.iter().all(|r| is_number(&r[c])))
             .collect();
         let objective_columns = match objectives {
             Some(names) => table.columns(names)?,
-            None => numeric.clone(),
+            // Every column of numbers, and every column of numbers with gaps (an empty
+            // cell, as pandas writes NaN), whose gaps are refused below.
+            None => (0..table.header.len())
+                .filter(|&c| {
+                    table.rows.iter().any(|r| is_number(&r[c]))
+                        && table
+                            .rows
+                            .iter()
+                            .all(|r| is_number(&r[c]) || is_empty(&r[c]))
+                })
+                .collect(),
         };
         if objective_columns.is_empty() {
             bail!(
@@ -148,6 +163,14 @@ impl Front {
                 path.display()
             );
         }
+        let fix = match objectives {
+            Some(_) => "fix the value or remove the row",
+            None => {
+                "fix the value or remove the row; if the column is not an objective, name the \
+                 objective columns with --objectives a,b (every column of numbers is one \
+                 without it)"
+            }
+        };
         let variable_columns: Vec<usize> = numeric
             .into_iter()
             .filter(|c| !objective_columns.contains(c))
@@ -172,26 +195,31 @@ impl Front {
         let senses: Vec<bool> = objectives.iter().map(|o| o.maximized).collect();
         let mut members = Vec::new();
         for (row, cells) in table.rows.iter().enumerate() {
-            let values = numbers(cells, &objective_columns)
-                .filter(|v| v.iter().all(|x| x.is_finite()))
-                .with_context(|| {
-                    format!(
-                        "row {row} of {} (0 = the first after the header) has an objective that \
-                         is not a finite number; remove the row or fix the value",
-                        path.display()
-                    )
-                })?;
+            let values =
+                numbers(cells, &objective_columns).filter(|v| v.iter().all(|x| x.is_finite()));
+            let Some(values) = values else {
+                let (column, cell) = objective_columns
+                    .iter()
+                    .map(|&c| (c, cells[c].trim()))
+                    .find(|(_, cell)| !cell.parse::<f64>().is_ok_and(f64::is_finite))
+                    .unwrap_or((objective_columns[0], ""));
+                let cell = if cell.is_empty() {
+                    "empty".to_owned()
+                } else {
+                    format!("`{cell}`")
+                };
+                bail!(
+                    "row {row} of {} (0 = the first after the header), objective column `{}`: \
+                     {cell} is not a finite number; {fix}",
+                    path.display(),
+                    table.header[column]
+                );
+            };
             members.push(FrontMember {
                 row,
                 design: numbers(cells, &variable_columns).unwrap_or_default(),
                 objectives: negate_maximized(&senses, &values),
             });
-        }
-        if members.is_empty() {
-            bail!(
-                "{} has a header but no rows: there is nothing to choose from",
-                path.display()
-            );
         }
         Ok(Front {
             file: path.to_path_buf(),
@@ -213,6 +241,79 @@ impl Front {
         let maximized: Vec<bool> = self.objectives.iter().map(|o| o.maximized).collect();
         negate_maximized(&maximized, objectives)
     }
+}
+
+/// What to do about the run in `dir` none of whose designs meets its constraints: a new,
+/// longer run (a resumed run cannot change its --generations or --population), from the
+/// run's own configuration, or with relaxed limits in it.
+fn infeasible_advice(dir: &Path) -> String {
+    let record: Option<serde_json::Value> = std::fs::read_to_string(dir.join(files::RUN))
+        .ok()
+        .and_then(|text| serde_json::from_str(&text).ok());
+    let generations = record
+        .as_ref()
+        .and_then(|r| r.pointer("/config/generations"))
+        .and_then(serde_json::Value::as_u64);
+    let problem = record
+        .as_ref()
+        .and_then(|r| r["problem"].as_str())
+        .map(str::to_owned);
+    let config = dir.join(files::CONFIG);
+    let improved = dir.join(files::BASELINE).is_file();
+    let source = if config.is_file() {
+        format!("--config {}", config.display())
+    } else {
+        match problem.as_deref() {
+            Some(name) if !name.starts_with("fmu:") => format!("--problem {name}"),
+            _ => "--config FILE.toml".to_owned(),
+        }
+    };
+    let longer = match generations {
+        Some(g) => format!("--generations {}", g.saturating_mul(2).max(1)),
+        None => "--generations N".to_owned(),
+    };
+    let baseline = if improved { " --improve-on DESIGN" } else { "" };
+    let mut advice = format!(
+        "a resumed run cannot change its --generations or --population, so start a new, \
+         longer run: `mfde optimize {source}{baseline} {longer} --out NEW_DIR`"
+    );
+    let mut notes = Vec::new();
+    if improved {
+        notes.push(format!(
+            "DESIGN: the design the run improved on, recorded in {}",
+            dir.join(files::BASELINE).display()
+        ));
+    }
+    if let Some(g) = generations {
+        notes.push(format!("this run had {g} generations"));
+    }
+    if !notes.is_empty() {
+        advice += &format!(" ({})", notes.join("; "));
+    }
+    advice += "; a larger --population helps too";
+    if improved {
+        advice += &format!(
+            "; the constraints include the baseline's bounds (--improve-on): no design was \
+             found that dominates the baseline, {} is empty and run.json's `improve_on` holds \
+             the closest one; run without --improve-on to choose from the whole front",
+            files::IMPROVEMENTS
+        );
+    }
+    // A benchmark's constraints are its own; an FMU run's are in its configuration.
+    let configured = if config.is_file() {
+        Some(config.display().to_string())
+    } else {
+        source
+            .ends_with("FILE.toml")
+            .then(|| "FILE.toml".to_owned())
+    };
+    if let Some(configured) = configured {
+        advice += &format!(
+            "; or relax the `[[constraint]]` limits (or widen the design bounds) in \
+             {configured} and start the new run from it"
+        );
+    }
+    advice
 }
 
 /// The objectives named `names`, with the sense and unit `run.json` gives them.
@@ -397,6 +498,56 @@ mod tests {
         );
     }
 
+    /// The refusal of a run without a feasible design, on the run `run_dir` writes with
+    /// `run.json` replaced by `record` and the extra files `extra`.
+    fn infeasible_refusal(record: &str, extra: &[&str]) -> (tempfile::TempDir, String) {
+        let dir = tempfile::tempdir().expect("temp dir");
+        run_dir(dir.path());
+        std::fs::write(
+            dir.path().join(files::FRONT),
+            "a,b,comfort,grip,violation,rank,crowding\n1,10,0.5,9,0.5,0,inf\n",
+        )
+        .expect("front.csv");
+        std::fs::write(dir.path().join(files::RUN), record).expect("run.json");
+        for file in extra {
+            std::fs::write(dir.path().join(file), "").expect("an extra file");
+        }
+        let message = format!("{:#}", Front::of_run(dir.path()).expect_err("infeasible"));
+        (dir, message)
+    }
+
+    #[test]
+    fn an_infeasible_run_is_advised_a_new_longer_run_not_a_refused_resume() {
+        // An FMU run: a new run from its config.toml, or relaxed limits in it.
+        let fmu = r#"{"problem": "fmu:Vehicle5Dof", "config": {"generations": 3}}"#;
+        let (dir, message) = infeasible_refusal(fmu, &[files::CONFIG]);
+        let config = dir.path().join(files::CONFIG);
+        let command = format!(
+            "`mfde optimize --config {} --generations 6 --out NEW_DIR`",
+            config.display()
+        );
+        assert!(message.contains(&command), "{message}");
+        assert!(message.contains("[[constraint]]"), "{message}");
+        // `--resume` refuses a changed --generations: it must not be the advice.
+        assert!(!message.contains("optimize --resume"), "{message}");
+        assert!(message.contains("cannot change"), "{message}");
+        // A benchmark's constraints are its own: only a longer run.
+        let benchmark = r#"{"problem": "bnh", "config": {"generations": 10}}"#;
+        let (_dir, message) = infeasible_refusal(benchmark, &[]);
+        assert!(
+            message.contains("`mfde optimize --problem bnh --generations 20 --out NEW_DIR`"),
+            "{message}"
+        );
+        assert!(!message.contains("[[constraint]]"), "{message}");
+        // A run of --improve-on: its constraints are the baseline's bounds too.
+        let (_dir, message) = infeasible_refusal(benchmark, &[files::BASELINE]);
+        assert!(
+            message.contains("--improve-on DESIGN") && message.contains(files::BASELINE),
+            "{message}"
+        );
+        assert!(message.contains("improvements.csv"), "{message}");
+    }
+
     #[test]
     fn a_csv_front_takes_its_numeric_or_named_columns() {
         let dir = tempfile::tempdir().expect("temp dir");
@@ -426,5 +577,55 @@ mod tests {
             Front::of_csv(&path, Some(&named), &[]).expect_err("a gap")
         );
         assert!(message.contains("row 1"), "{message}");
+    }
+
+    #[test]
+    fn a_csv_column_of_numbers_with_a_nan_an_inf_or_a_gap_is_refused_not_dropped() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let path = dir.path().join("front.csv");
+        for (b, shown) in [
+            ("nan", "`nan`"),
+            ("inf", "`inf`"),
+            ("-inf", "`-inf`"),
+            ("NaN", "`NaN`"),
+            ("", "empty"),
+        ] {
+            std::fs::write(&path, format!("label,a,b\nA,1,{b}\nB,2,1\n")).expect("csv");
+            // Without --objectives, `b` is a column of numbers: an objective, refused
+            // naming the row and the column, not left out of the objectives.
+            let message = format!(
+                "{:#}",
+                Front::of_csv(&path, None, &[]).expect_err("a non-finite objective")
+            );
+            for needle in [
+                "row 0",
+                "objective column `b`",
+                &format!("{shown} is not a finite number"),
+                "--objectives",
+            ] {
+                assert!(message.contains(needle), "{needle} in {message}");
+            }
+            // Named, the same refusal.
+            let named = ["a".to_owned(), "b".to_owned()];
+            let message = format!(
+                "{:#}",
+                Front::of_csv(&path, Some(&named), &[]).expect_err("a non-finite objective")
+            );
+            assert!(
+                message.contains("row 0") && message.contains("objective column `b`"),
+                "{message}"
+            );
+        }
+        // A text column stays a label; an empty file has nothing to choose from.
+        std::fs::write(&path, "label,a,b\nA,1,2\nB,2,1\n").expect("csv");
+        let front = Front::of_csv(&path, None, &[]).expect("a front");
+        let names: Vec<&str> = front.objectives.iter().map(|o| o.name.as_str()).collect();
+        assert_eq!(names, ["a", "b"]);
+        std::fs::write(&path, "a,b\n").expect("csv");
+        let message = format!(
+            "{:#}",
+            Front::of_csv(&path, None, &[]).expect_err("no rows")
+        );
+        assert!(message.contains("no rows"), "{message}");
     }
 }
