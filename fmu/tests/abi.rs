@@ -106,6 +106,11 @@ impl Fmu {
         unsafe { (api().fmi2SetupExperiment)(self.c, 0, 0.0, start, 0, 0.0) }
     }
 
+    /// Set up with a defined stop time.
+    fn setup_until(&self, start: f64, stop: f64) -> i32 {
+        unsafe { (api().fmi2SetupExperiment)(self.c, 0, 0.0, start, 1, stop) }
+    }
+
     fn enter(&self) -> i32 {
         unsafe { (api().fmi2EnterInitializationMode)(self.c) }
     }
@@ -923,4 +928,99 @@ fn external_road_inputs_follow_their_derivatives_within_a_step() {
         },
         ERROR
     );
+}
+
+/// Steps of `h` from `t` until `stop`, accumulating the time as a master does.
+fn step_until(fmu: &Fmu, mut t: f64, h: f64, stop: f64) -> f64 {
+    while t < stop - h / 2.0 {
+        assert_eq!(fmu.step(t, h), OK, "{}", fmu.recorder.last_error());
+        t += h;
+    }
+    t
+}
+
+#[test]
+fn a_step_past_the_defined_stop_time_fails_and_steps_ending_on_it_do_not() {
+    let fmu = Fmu::new();
+    assert_eq!(fmu.setup_until(0.0, 1.0), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    // Ten steps of 0.1 s end within rounding of 1 s, not on it.
+    let t = step_until(&fmu, 0.0, 0.1, 1.0);
+    assert_ne!(t, 1.0);
+    assert_eq!(fmu.step(t, 0.5), ERROR);
+    let message = fmu.recorder.last_error();
+    assert!(
+        message.contains("fmi2DoStep") && message.contains("passes stopTime = 1 s"),
+        "{message}"
+    );
+
+    // fmi2Reset forgets the stop time: without one, any step is fine.
+    assert_eq!(fmu.reset(), OK);
+    assert_eq!(fmu.setup(0.0), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    assert_eq!(fmu.step(0.0, 1.5), OK, "{}", fmu.recorder.last_error());
+}
+
+#[test]
+fn a_stop_time_not_finite_or_before_the_start_time_is_refused() {
+    for stop in [1.0, f64::NAN, f64::INFINITY] {
+        let fmu = Fmu::new();
+        assert_eq!(fmu.setup_until(2.0, stop), ERROR, "stop {stop}");
+        let message = fmu.recorder.last_error();
+        assert!(
+            message.contains(&format!("stopTime = {stop} s")) && message.contains("startTime = 2"),
+            "{message}"
+        );
+    }
+    let fmu = Fmu::new();
+    assert_eq!(
+        fmu.setup_until(2.0, 2.0),
+        OK,
+        "a stop time at the start time"
+    );
+    assert_eq!(
+        unsafe { (api().fmi2SetupExperiment)(fmu.c, 0, 0.0, 2.0, 0, f64::NAN) },
+        OK,
+        "an undefined stop time is not looked at"
+    );
+}
+
+#[test]
+fn an_fmu_state_carries_the_stop_time() {
+    let fmu = Fmu::new();
+    assert_eq!(fmu.setup_until(0.0, 1.0), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    let mut state = null_mut();
+    assert_eq!(unsafe { (api().fmi2GetFMUstate)(fmu.c, &mut state) }, OK);
+    let mut size = 0;
+    assert_eq!(
+        unsafe { (api().fmi2SerializedFMUstateSize)(fmu.c, state, &mut size) },
+        OK
+    );
+    let mut buffer = vec![0 as c_char; size];
+    assert_eq!(
+        unsafe { (api().fmi2SerializeFMUstate)(fmu.c, state, buffer.as_mut_ptr(), size) },
+        OK
+    );
+    assert_eq!(unsafe { (api().fmi2FreeFMUstate)(fmu.c, &mut state) }, OK);
+
+    // A fresh instance, set up without a stop time, takes the state's.
+    let other = Fmu::new();
+    assert_eq!(other.setup(0.0), OK);
+    let mut restored = null_mut();
+    assert_eq!(
+        unsafe { (api().fmi2DeSerializeFMUstate)(other.c, buffer.as_ptr(), size, &mut restored) },
+        OK
+    );
+    assert_eq!(unsafe { (api().fmi2SetFMUstate)(other.c, restored) }, OK);
+    assert_eq!(
+        unsafe { (api().fmi2FreeFMUstate)(other.c, &mut restored) },
+        OK
+    );
+    assert_eq!(other.step(0.0, 1.0), OK);
+    assert_eq!(other.step(1.0, 0.1), ERROR);
+    assert!(other.recorder.last_error().contains("stopTime"));
 }

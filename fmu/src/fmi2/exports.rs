@@ -222,11 +222,12 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     _tolerance_defined: fmi2Boolean,
     _tolerance: fmi2Real,
     start_time: fmi2Real,
-    _stop_time_defined: fmi2Boolean,
-    _stop_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
 ) -> fmi2Status {
     with_instance(c, machine::SETUP_EXPERIMENT, |instance| {
-        instance.setup_experiment(start_time)
+        let stop_time = (stop_time_defined != FMI2_FALSE).then_some(stop_time);
+        instance.setup_experiment(start_time, stop_time)
     })
 }
 

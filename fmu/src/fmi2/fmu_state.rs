@@ -9,13 +9,16 @@ use crate::model_description::{Causality, VARIABLES, VariableType};
 use crate::variables::{SetPhase, VariableValues};
 
 const MAGIC: &[u8; 8] = b"V5DOFMI2";
-const VERSION: u32 = 1;
+/// Version 2 added the stop time; version 1 buffers (no stop time) are still read.
+const VERSION: u32 = 2;
 
 /// Everything needed to resume an instance bit for bit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FmuState {
     pub machine: MachineState,
     pub start_time: f64,
+    /// The stop time of fmi2SetupExperiment, when defined.
+    pub stop_time: Option<f64>,
     /// Whether the parameters changed since the simulator was last initialized.
     pub needs_initialize: bool,
     pub values: VariableValues,
@@ -23,7 +26,8 @@ pub struct FmuState {
 }
 
 impl FmuState {
-    /// Little-endian: magic, version, machine state, flag, start time, then every
+    /// Little-endian: magic, version, machine state, flag, start time, stop time (a
+    /// defined flag, then the time, 0 when undefined), then every
     /// parameter and input in value-reference order as (value reference, f64; a Boolean
     /// as 0 or 1), the two
     /// input derivatives, and the length-prefixed model state.
@@ -33,6 +37,8 @@ impl FmuState {
         bytes.push(self.machine.to_byte());
         bytes.push(u8::from(self.needs_initialize));
         bytes.extend(self.start_time.to_le_bytes());
+        bytes.push(u8::from(self.stop_time.is_some()));
+        bytes.extend(self.stop_time.unwrap_or(0.0).to_le_bytes());
         let settable: Vec<_> = VARIABLES
             .iter()
             .filter(|v| v.causality != Causality::Output)
@@ -73,20 +79,21 @@ impl FmuState {
             );
         }
         let version = reader.u32()?;
-        if version != VERSION {
+        if version != 1 && version != VERSION {
             return Err(format!(
-                "format version {version}, this FMU reads version {VERSION}"
+                "format version {version}, this FMU reads versions 1 to {VERSION}"
             ));
         }
         let machine_byte = reader.u8()?;
         let machine = MachineState::from_byte(machine_byte)
             .ok_or(format!("{machine_byte} is not a machine state"))?;
-        let needs_initialize = match reader.u8()? {
-            0 => false,
-            1 => true,
-            other => return Err(format!("{other} is not a boolean flag")),
-        };
+        let needs_initialize = reader.flag()?;
         let start_time = reader.finite_f64("start time")?;
+        let stop_time = if version >= 2 {
+            read_stop_time(&mut reader, start_time)?
+        } else {
+            None
+        };
         let values = read_values(&mut reader)?;
         let length = reader.u64()?;
         let length = usize::try_from(length)
@@ -101,11 +108,27 @@ impl FmuState {
         Ok(FmuState {
             machine,
             start_time,
+            stop_time,
             needs_initialize,
             values,
             simulation,
         })
     }
+}
+
+/// The stop time as fmi2SetupExperiment accepts it: finite and not before the start.
+fn read_stop_time(reader: &mut Reader, start_time: f64) -> Result<Option<f64>, String> {
+    let defined = reader.flag()?;
+    let stop_time = reader.finite_f64("stop time")?;
+    if !defined {
+        return Ok(None);
+    }
+    if stop_time < start_time {
+        return Err(format!(
+            "stop time {stop_time} s lies before the start time {start_time} s"
+        ));
+    }
+    Ok(Some(stop_time))
 }
 
 /// Reads the parameters and inputs through the same checked setters as `fmi2SetXXX`.
@@ -201,6 +224,14 @@ impl<'a> Reader<'a> {
         Ok(self.array::<1>()?[0])
     }
 
+    fn flag(&mut self) -> Result<bool, String> {
+        match self.u8()? {
+            0 => Ok(false),
+            1 => Ok(true),
+            other => Err(format!("{other} is not a boolean flag")),
+        }
+    }
+
     fn u32(&mut self) -> Result<u32, String> {
         Ok(u32::from_le_bytes(self.array()?))
     }
@@ -240,6 +271,7 @@ mod tests {
         FmuState {
             machine: MachineState::StepComplete,
             start_time: 0.0,
+            stop_time: Some(5.0),
             needs_initialize: false,
             values,
             simulation: simulator.state(),
@@ -261,8 +293,9 @@ mod tests {
                 "truncated to {length}"
             );
         }
-        // Skip the start time (bytes 14..22): flipping it yields another valid time.
-        for index in (0..14).chain(22..30) {
+        // Skip the start and stop times (bytes 14..22, 23..31): flipping one yields
+        // another valid time.
+        for index in (0..14).chain([22]).chain(31..39) {
             let mut corrupt = bytes.clone();
             corrupt[index] ^= 0x5a;
             assert!(
@@ -282,14 +315,55 @@ mod tests {
     #[test]
     fn an_out_of_bounds_parameter_in_the_buffer_is_refused() {
         let mut bytes = sample_state().to_bytes();
-        // The first variable is k_ss: after the 22-byte header, the 4-byte count and its
+        // The first variable is k_ss: after the 31-byte header, the 4-byte count and its
         // 4-byte value reference.
-        let value_offset = 8 + 4 + 1 + 1 + 8 + 4 + 4;
+        let value_offset = 8 + 4 + 1 + 1 + 8 + 1 + 8 + 4 + 4;
         bytes[value_offset..value_offset + 8].copy_from_slice(&1.0f64.to_le_bytes());
         let error = FmuState::from_bytes(&bytes).unwrap_err();
         assert!(
             error.contains("k_ss") && error.contains("[50000, 150000]"),
             "{error}"
         );
+    }
+
+    /// The buffer of format version 1 (before the stop time) with the same content.
+    fn version_1_bytes(state: &FmuState) -> Vec<u8> {
+        let mut bytes = state.to_bytes();
+        bytes[8..12].copy_from_slice(&1u32.to_le_bytes());
+        bytes.drain(22..31);
+        bytes
+    }
+
+    #[test]
+    fn the_stop_time_round_trips_and_version_1_buffers_load_without_one() {
+        let state = sample_state();
+        assert_eq!(state.stop_time, Some(5.0));
+        let undefined = FmuState {
+            stop_time: None,
+            ..state.clone()
+        };
+        assert_eq!(
+            FmuState::from_bytes(&undefined.to_bytes()),
+            Ok(undefined.clone())
+        );
+        assert_eq!(
+            FmuState::from_bytes(&version_1_bytes(&state)),
+            Ok(undefined)
+        );
+        let mut bytes = state.to_bytes();
+        bytes[8..12].copy_from_slice(&3u32.to_le_bytes());
+        let error = FmuState::from_bytes(&bytes).unwrap_err();
+        assert!(error.contains("versions 1 to 2"), "{error}");
+    }
+
+    #[test]
+    fn a_stop_time_before_the_start_time_is_refused() {
+        let state = FmuState {
+            start_time: 2.0,
+            stop_time: Some(1.0),
+            ..sample_state()
+        };
+        let error = FmuState::from_bytes(&state.to_bytes()).unwrap_err();
+        assert!(error.contains("before the start time"), "{error}");
     }
 }

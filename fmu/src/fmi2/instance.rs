@@ -33,6 +33,16 @@ pub enum FmiError {
     Model(#[from] ModelError),
     #[error("startTime = {0} s must be a finite number")]
     NonFiniteStartTime(f64),
+    #[error(
+        "stopTime = {stop_time} s must be a finite time at or after startTime = {start_time} s; \
+         give such a stopTime or pass stopTimeDefined = fmi2False"
+    )]
+    InvalidStopTime { start_time: f64, stop_time: f64 },
+    #[error(
+        "the step to t = {end} s passes stopTime = {stop_time} s set in fmi2SetupExperiment; \
+         end the last step at stopTime, or set a later stopTime after fmi2Reset"
+    )]
+    PastStopTime { end: f64, stop_time: f64 },
     #[error("communicationStepSize = {0} s must be positive and finite")]
     NonPositiveStep(f64),
     #[error(
@@ -77,6 +87,8 @@ pub struct Instance {
     logger: Logger,
     machine: MachineState,
     start_time: f64,
+    /// The stop time of fmi2SetupExperiment, when defined: no step may end after it.
+    stop_time: Option<f64>,
     needs_initialize: bool,
     values: VariableValues,
     simulator: Simulator,
@@ -86,12 +98,19 @@ pub struct Instance {
 /// are sums of the same steps in possibly different orders.
 const TIME_TOLERANCE: f64 = 1e-9;
 
+/// Whether `given` is `expected` up to [`TIME_TOLERANCE`]; written so that a NaN is never
+/// within it.
+fn within_tolerance(given: f64, expected: f64) -> bool {
+    (given - expected).abs() <= TIME_TOLERANCE * expected.abs().max(1.0)
+}
+
 impl Instance {
     pub fn new(logger: Logger) -> Instance {
         Instance {
             logger,
             machine: MachineState::Instantiated,
             start_time: 0.0,
+            stop_time: None,
             needs_initialize: true,
             values: VariableValues::default(),
             simulator: Simulator::new(),
@@ -155,13 +174,28 @@ impl Instance {
             .map_err(FmiError::LogCategory)
     }
 
-    pub fn setup_experiment(&mut self, start_time: f64) -> Result<(), FmiError> {
+    /// `stop_time` is `None` when stopTimeDefined is false.
+    pub fn setup_experiment(
+        &mut self,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<(), FmiError> {
         if !start_time.is_finite() {
             return Err(FmiError::Model(ModelError(format!(
                 "startTime = {start_time} must be finite"
             ))));
         }
+        if let Some(stop_time) = stop_time {
+            // Written so that a NaN stop time is refused too.
+            if !(stop_time.is_finite() && stop_time >= start_time) {
+                return Err(FmiError::InvalidStopTime {
+                    start_time,
+                    stop_time,
+                });
+            }
+        }
         self.start_time = start_time;
+        self.stop_time = stop_time;
         self.needs_initialize = true;
         Ok(())
     }
@@ -187,6 +221,7 @@ impl Instance {
     pub fn reset(&mut self) -> Result<(), FmiError> {
         self.machine = MachineState::Instantiated;
         self.start_time = 0.0;
+        self.stop_time = None;
         self.needs_initialize = true;
         self.values = VariableValues::default();
         Ok(())
@@ -310,16 +345,19 @@ impl Instance {
             return Err(FmiError::NonPositiveStep(step_size));
         }
         let time = self.simulator.time();
-        // Written so that a NaN communication point is never "within the tolerance".
-        let within =
-            (current_communication_point - time).abs() <= TIME_TOLERANCE * time.abs().max(1.0);
-        if !within {
+        if !within_tolerance(current_communication_point, time) {
             return Err(FmiError::CommunicationPoint {
                 given: current_communication_point,
                 expected: time,
             });
         }
         let end = time + step_size;
+        if let Some(stop_time) = self.stop_time
+            && end > stop_time
+            && !within_tolerance(end, stop_time)
+        {
+            return Err(FmiError::PastStopTime { end, stop_time });
+        }
         let fault_time = self.values.fault_time;
         if fault_time >= 0.0 && end > fault_time {
             return Err(FmiError::InjectedFault { fault_time, end });
@@ -336,6 +374,7 @@ impl Instance {
         FmuState {
             machine: self.machine,
             start_time: self.start_time,
+            stop_time: self.stop_time,
             needs_initialize: self.needs_initialize,
             values: self.values.clone(),
             simulation: self.simulator.state(),
@@ -346,6 +385,7 @@ impl Instance {
         self.simulator.set_state(&state.simulation)?;
         self.machine = state.machine;
         self.start_time = state.start_time;
+        self.stop_time = state.stop_time;
         self.needs_initialize = state.needs_initialize;
         self.values = state.values.clone();
         Ok(())
