@@ -1024,3 +1024,44 @@ fn an_fmu_state_carries_the_stop_time() {
     assert_eq!(other.step(1.0, 0.1), ERROR);
     assert!(other.recorder.last_error().contains("stopTime"));
 }
+
+/// The outputs that are the state at the current time (not aggregates, not `x`).
+const CURRENT_STATE: [u32; 13] = [
+    vr::ACC_SEAT,
+    vr::Z_C,
+    vr::Z_S,
+    vr::THETA,
+    vr::Z_1,
+    vr::Z_2,
+    vr::V_C,
+    vr::V_S,
+    vr::OMEGA,
+    vr::V_1,
+    vr::V_2,
+    vr::D_1,
+    vr::D_2,
+];
+
+#[test]
+fn a_master_stepping_exact_communication_points_stays_on_the_grid_in_a_long_run() {
+    // 2e5 steps of 1 ms at t = k h: summed by the FMU, the time would drift more than
+    // 1e-7 internal steps off the grid (after about 1e5 steps), and the last point would
+    // be a fractional one whose state differs from the grid state.
+    let constant_speed = [(vr::V_0, 10.0), (vr::A, 0.0)];
+    let (h, steps) = (1e-3, 200_000);
+    let stepped = Fmu::new();
+    stepped.initialize(&constant_speed);
+    for k in 0..steps {
+        let t = k as f64 * h;
+        assert_eq!(stepped.step(t, h), OK, "{}", stepped.recorder.last_error());
+    }
+    let at_once = Fmu::new();
+    at_once.initialize(&constant_speed);
+    assert_eq!(at_once.step(0.0, steps as f64 * h), OK);
+    let bits = |fmu: &Fmu| -> Vec<u64> {
+        let values = fmu.get_real(&CURRENT_STATE).unwrap();
+        values.into_iter().map(f64::to_bits).collect()
+    };
+    assert_eq!(bits(&stepped), bits(&at_once));
+    assert!(stepped.get_real(&[vr::Z_C]).unwrap()[0] != 0.0);
+}

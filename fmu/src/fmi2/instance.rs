@@ -351,7 +351,9 @@ impl Instance {
                 expected: time,
             });
         }
-        let end = time + step_size;
+        // The step starts at the master's time, not the FMU's: a master passing exact
+        // communication points (k h) then stays on the internal grid in any run length.
+        let end = current_communication_point + step_size;
         if let Some(stop_time) = self.stop_time
             && end > stop_time
             && !within_tolerance(end, stop_time)
@@ -362,7 +364,11 @@ impl Instance {
         if fault_time >= 0.0 && end > fault_time {
             return Err(FmiError::InjectedFault { fault_time, end });
         }
-        self.simulator.do_step(step_size, &self.values.external)?;
+        self.simulator.step_from(
+            current_communication_point,
+            step_size,
+            &self.values.external,
+        )?;
         Ok(())
     }
 

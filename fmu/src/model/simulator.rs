@@ -651,6 +651,21 @@ impl Simulator {
     /// `external` when road_type is External (ignored otherwise). A long step runs in
     /// chunks of grid points, so its memory does not grow with its length.
     pub fn do_step(&mut self, h: f64, external: &ExternalRoad) -> Result<(), ModelError> {
+        self.step_from(self.run.time, h, external)
+    }
+
+    /// [`Simulator::do_step`] for a step the master starts at `start`, its communication
+    /// point (the simulator's time up to the master's rounding): the step ends at
+    /// `start + h`, and the external input is the master's from `start` on. Taking the
+    /// master's time rather than summing the step lengths keeps a master's grid points on
+    /// the grid however long it runs; the sum of 1e5 steps of 1 ms is more than
+    /// `GRID_SNAP` off the grid.
+    pub fn step_from(
+        &mut self,
+        start: f64,
+        h: f64,
+        external: &ExternalRoad,
+    ) -> Result<(), ModelError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(ModelError(format!(
                 "communication step {h} s must be finite and > 0"
@@ -663,7 +678,14 @@ impl Simulator {
             external_inputs,
             ..
         } = self;
-        let end_time = run.time + h;
+        let end_time = start + h;
+        if end_time.is_nan() || end_time < run.time {
+            return Err(ModelError(format!(
+                "the step from t = {start} s ends at {end_time} s, before the time already \
+                 reached, {} s; start each step where the last one ended",
+                run.time
+            )));
+        }
         check_grid_length(&run.params, run.start_time, end_time)?;
         let (last, quantum) = grid_position(&run.params, run.start_time, end_time);
         let needed = last + u64::from(quantum > 0);
@@ -675,7 +697,7 @@ impl Simulator {
         loop {
             let to = last.min(run.grid_index + MAX_GRID_REQUEST as u64 - 1);
             let inputs: &[RoadInput] = if external_road {
-                fill_external_inputs(external_inputs, run, external, to);
+                fill_external_inputs(external_inputs, run, external, start, to);
                 external_inputs
             } else {
                 road.grid_inputs(&run.params, run.start_time, run.grid_index, to)
@@ -815,19 +837,20 @@ fn adopt_external_input(run: &mut SimState, dynamics: &Dynamics, external: &Exte
 }
 
 /// The inputs at the grid points from the current one to `to` on an external road: the
-/// current grid input, then the master's input (given at the step's start, `run.time`)
+/// current grid input, then the master's input (given at the step's start `start`)
 /// extrapolated with its derivative.
 fn fill_external_inputs(
     buffer: &mut Vec<RoadInput>,
     run: &SimState,
     external: &ExternalRoad,
+    start: f64,
     to: u64,
 ) {
     buffer.clear();
     buffer.push(run.grid_input);
     for j in run.grid_index + 1..=to {
         let t = run.start_time + j as f64 * run.params.h_internal;
-        buffer.push(external_at(external, t - run.time));
+        buffer.push(external_at(external, t - start));
     }
 }
 
@@ -1948,6 +1971,32 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn steps_from_the_masters_communication_points_stay_on_the_grid_and_summed_ones_drift() {
+        let params = Parameters {
+            road_type: RoadType::External,
+            ..Parameters::default()
+        };
+        let (h, steps) = (1e-3, 120_000);
+        let mut summed = started(&params);
+        let mut from_master = started(&params);
+        for k in 0..steps {
+            summed.do_step(h, &NO_INPUT).unwrap();
+            from_master.step_from(k as f64 * h, h, &NO_INPUT).unwrap();
+        }
+        assert!(
+            !summed.dynamics.fractional.is_empty(),
+            "the sum of the steps drifts off the grid"
+        );
+        assert!(
+            from_master.dynamics.fractional.is_empty(),
+            "no fractional discretisation is made"
+        );
+        assert_eq!(from_master.state().grid_index, steps);
+        let error = from_master.step_from(0.0, h, &NO_INPUT).unwrap_err();
+        assert!(error.0.contains("start each step where the last one ended"));
     }
 
     #[test]
