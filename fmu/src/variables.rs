@@ -38,6 +38,11 @@ pub enum VariableError {
     FixedAfterInitialization { name: &'static str },
 }
 
+/// Whether `value_reference` names a Real output (read from the model's [`Outputs`]).
+pub fn is_real_output(value_reference: u32) -> bool {
+    find(value_reference, VariableType::Real).is_some_and(|v| v.causality == Causality::Output)
+}
+
 /// When a set happens: fixed parameters may be set only until initialization ends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SetPhase {

@@ -358,6 +358,11 @@ fn a_full_lifecycle_twice_through_reset_matches_the_model() {
 fn every_output(fmu: &Fmu, design: &[(u32, f64)], seed: i32) -> Vec<u64> {
     assert_eq!(fmu.set_integer(&[(vr::ROAD_SEED, seed)]), OK);
     fmu.evaluate(design);
+    output_bits(fmu).expect("outputs are readable")
+}
+
+/// The value references of every Real output.
+fn real_outputs() -> Vec<u32> {
     let outputs: Vec<u32> = vehicle5dof::model_description::VARIABLES
         .iter()
         .filter(|v| {
@@ -367,8 +372,13 @@ fn every_output(fmu: &Fmu, design: &[(u32, f64)], seed: i32) -> Vec<u64> {
         .map(|v| v.value_reference)
         .collect();
     assert!(outputs.len() > 30, "{} outputs", outputs.len());
-    let values = fmu.get_real(&outputs).expect("outputs are readable");
-    values.into_iter().map(f64::to_bits).collect()
+    outputs
+}
+
+/// The bits of every Real output.
+fn output_bits(fmu: &Fmu) -> Result<Vec<u64>, i32> {
+    let values = fmu.get_real(&real_outputs())?;
+    Ok(values.into_iter().map(f64::to_bits).collect())
 }
 
 #[test]
@@ -1064,4 +1074,46 @@ fn a_master_stepping_exact_communication_points_stays_on_the_grid_in_a_long_run(
     };
     assert_eq!(bits(&stepped), bits(&at_once));
     assert!(stepped.get_real(&[vr::Z_C]).unwrap()[0] != 0.0);
+}
+
+#[test]
+fn parameters_and_inputs_read_in_initialization_mode_without_initializing_the_model() {
+    let fmu = Fmu::new();
+    assert_eq!(fmu.setup(0.0), OK);
+    assert_eq!(fmu.set_real(&[(vr::M_1, 0.0), (vr::Z_P1_IN, 0.02)]), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.get_real(&[vr::M_1, vr::Z_P1_IN]), Ok(vec![0.0, 0.02]));
+    // An output needs the model, which refuses m_1 = 0.
+    assert_eq!(fmu.get_real(&[vr::X]), Err(ERROR));
+    assert!(fmu.recorder.last_error().contains("m_1 = 0"));
+}
+
+/// Set up at 0 with `m_1 = 0`, which the model refuses when it initialises.
+fn fail_initialization(fmu: &Fmu) {
+    assert_eq!(fmu.setup(0.0), OK);
+    assert_eq!(fmu.set_real(&[(vr::M_1, 0.0)]), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), ERROR);
+}
+
+#[test]
+fn after_reset_a_failed_initialization_reads_a_fresh_instances_outputs() {
+    let fmu = Fmu::new();
+    fmu.initialize(&DESIGN);
+    assert_eq!(fmu.step(0.0, 3.0), OK);
+    assert_eq!(unsafe { (api().fmi2Terminate)(fmu.c) }, OK);
+    assert_eq!(fmu.reset(), OK);
+    fail_initialization(&fmu);
+    let fresh = Fmu::new();
+    fail_initialization(&fresh);
+    let expected = output_bits(&fresh).unwrap();
+    assert_eq!(
+        output_bits(&fmu).unwrap(),
+        expected,
+        "no output of the old run"
+    );
+    assert_eq!(
+        fmu.get_real(&[vr::X, vr::PEAK_ACC_SEAT]),
+        Ok(vec![0.0, 0.0])
+    );
 }

@@ -6,8 +6,8 @@ use super::fmu_state::FmuState;
 use super::logging::{LOG_CALLS, LOG_STATUS_DISCARD, LOG_STATUS_ERROR, LOG_STATUS_FATAL, Logger};
 use super::machine::{FmiFunction, MachineState};
 use super::types::{FMI2_FALSE, fmi2Boolean, fmi2Status};
-use crate::model::{ModelError, Simulator};
-use crate::variables::{SetPhase, VariableError, VariableValues};
+use crate::model::{ModelError, Outputs, Simulator};
+use crate::variables::{SetPhase, VariableError, VariableValues, is_real_output};
 
 /// Why an FMI call failed. [`FmiError::StatusNotAvailable`] is a discard; the rest are
 /// errors that move the instance to the `error` state, as the standard requires.
@@ -216,9 +216,11 @@ impl Instance {
         Ok(())
     }
 
-    /// Back to `instantiated` with the start values. The simulator is kept so that its
-    /// cached road and discretisation are reused when the parameters allow.
+    /// Back to `instantiated` with the start values and the outputs of a fresh instance.
+    /// The simulator keeps its cached road and discretisations, reused when the
+    /// parameters allow.
     pub fn reset(&mut self) -> Result<(), FmiError> {
+        self.simulator.reset()?;
         self.machine = MachineState::Instantiated;
         self.start_time = 0.0;
         self.stop_time = None;
@@ -250,10 +252,17 @@ impl Instance {
         value_references: &[u32],
         values: &mut [f64],
     ) -> Result<(), FmiError> {
-        if self.machine == MachineState::InitializationMode {
+        // Parameters and inputs are read as set; only outputs need the model, which in
+        // initialization mode is initialised with the values set so far.
+        let reads_an_output = value_references.iter().any(|&r| is_real_output(r));
+        if reads_an_output && self.machine == MachineState::InitializationMode {
             self.ensure_initialized()?;
         }
-        let outputs = self.simulator.outputs();
+        let outputs = if reads_an_output {
+            self.simulator.outputs()
+        } else {
+            Outputs::default()
+        };
         for (value, &value_reference) in values.iter_mut().zip(value_references) {
             *value = self.values.get_real(&outputs, value_reference)?;
         }

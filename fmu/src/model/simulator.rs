@@ -56,7 +56,9 @@ const FRACTION_CACHE: usize = 4;
 /// the least recently used dropped first (about 6 KiB each, 17 KiB once fractional steps
 /// fill their cache; under 1 MiB in all): a Monte Carlo runs
 /// every design on one road before the next, so each instance cycles through the designs.
-pub(crate) const DYNAMICS_KEPT: usize = 31;
+/// One more than the 31 designs kept besides the current one, for the defaults' that
+/// [`Simulator::reset`] (`fmi2Reset`) returns to.
+pub(crate) const DYNAMICS_KEPT: usize = 32;
 /// Upper limit of the grid index. The index of a time is computed as
 /// `(time - start_time) / h_internal`, with a relative rounding error of about 1e-16:
 /// at 1e8 steps that is 1e-8 steps, still ten times below [`GRID_SNAP`], so a
@@ -593,6 +595,15 @@ impl Simulator {
             run: state_at_rest(&params, 0.0),
             external_inputs: Vec::new(),
         }
+    }
+
+    /// Back to the state of [`Simulator::new`] (at rest at t = 0 with the default
+    /// parameters), keeping the road and the discretisations cached.
+    pub fn reset(&mut self) -> Result<(), ModelError> {
+        let params = Parameters::default();
+        self.prepare_dynamics(&params)?;
+        self.run = state_at_rest(&params, 0.0);
+        Ok(())
     }
 
     /// Makes `p`'s discretisation the current one: the current one if its key matches,
@@ -1997,6 +2008,22 @@ mod tests {
         assert_eq!(from_master.state().grid_index, steps);
         let error = from_master.step_from(0.0, h, &NO_INPUT).unwrap_err();
         assert!(error.0.contains("start each step where the last one ended"));
+    }
+
+    #[test]
+    fn a_reset_simulator_reads_as_a_new_one_and_keeps_its_discretisations() {
+        let design = Parameters {
+            k_ss: 60_000.0,
+            ..bump_run()
+        };
+        let mut sim = run_in_steps(&design, &[1.5]);
+        sim.reset().unwrap();
+        assert_eq!(sim.outputs(), Simulator::new().outputs());
+        assert_eq!(sim.state(), Simulator::new().state());
+        assert!(
+            sim.kept.iter().any(|d| d.key == design.dynamics_key()),
+            "the design's discretisation is kept"
+        );
     }
 
     #[test]
