@@ -93,4 +93,31 @@ mod tests {
         );
         assert!(find(999_999, VariableType::Real).is_none());
     }
+
+    #[test]
+    fn only_the_road_heights_depend_on_an_input_at_the_current_time() {
+        let outputs = MODEL_DESCRIPTION_SOURCE
+            .split("<Outputs>")
+            .nth(1)
+            .and_then(|rest| rest.split("</Outputs>").next())
+            .expect("the ModelStructure lists the outputs");
+        // The index of a ModelStructure entry counts the variables from 1, in the order
+        // of the XML, which is the value-reference order of the table.
+        let index_of = |name: &str| 1 + VARIABLES.iter().position(|v| v.name == name).unwrap();
+        for variable in VARIABLES
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+        {
+            let dependencies = match variable.name {
+                "z_p1" => index_of("z_p1_in").to_string(),
+                "z_p2" => index_of("z_p2_in").to_string(),
+                _ => String::new(),
+            };
+            let entry = format!(
+                "<Unknown index=\"{}\" dependencies=\"{dependencies}\"",
+                index_of(variable.name)
+            );
+            assert!(outputs.contains(&entry), "{}: {entry}", variable.name);
+        }
+    }
 }

@@ -43,6 +43,11 @@ pub fn is_real_output(value_reference: u32) -> bool {
     find(value_reference, VariableType::Real).is_some_and(|v| v.causality == Causality::Output)
 }
 
+/// Whether `value_reference` names a Real input.
+pub fn is_real_input(value_reference: u32) -> bool {
+    find(value_reference, VariableType::Real).is_some_and(|v| v.causality == Causality::Input)
+}
+
 /// When a set happens: fixed parameters may be set only until initialization ends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SetPhase {

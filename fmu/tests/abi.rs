@@ -1117,3 +1117,61 @@ fn after_reset_a_failed_initialization_reads_a_fresh_instances_outputs() {
         Ok(vec![0.0, 0.0])
     );
 }
+
+#[test]
+fn external_road_heights_read_the_inputs_set_at_the_current_grid_point() {
+    let inputs = [(vr::Z_P1_IN, 0.05), (vr::Z_P2_IN, 0.02)];
+    let heights = |fmu: &Fmu| fmu.get_real(&[vr::Z_P1, vr::Z_P2]).unwrap();
+    let fmu = Fmu::new();
+    assert_eq!(fmu.set_integer(&[(vr::ROAD_TYPE, 2)]), OK);
+    assert_eq!(fmu.setup(0.0), OK);
+    assert_eq!(fmu.set_real(&inputs), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(heights(&fmu), [0.05, 0.02], "in initialization mode");
+    assert_eq!(fmu.exit(), OK);
+    assert_eq!(heights(&fmu), [0.05, 0.02], "after initialization");
+    assert_eq!(fmu.step(0.0, 1e-3), OK);
+    assert_eq!(heights(&fmu), [0.05, 0.02], "held over the step");
+
+    // The trajectory is the model's with the inputs from t = 0, as before.
+    let mut simulator = Simulator::new();
+    let road = Parameters {
+        road_type: vehicle5dof::model::RoadType::External,
+        ..Parameters::default()
+    };
+    simulator.initialize(&road, 0.0).unwrap();
+    let external = ExternalRoad {
+        z_p1: 0.05,
+        z_p2: 0.02,
+        ..ExternalRoad::default()
+    };
+    simulator.do_step(1e-3, &external).unwrap();
+    let o = simulator.outputs();
+    assert_eq!(
+        fmu.get_real(&[vr::ACC_SEAT, vr::D_1, vr::Z_1]).unwrap(),
+        [o.acc_seat, o.d_1, o.z_1]
+    );
+
+    // On a grid point a new value replaces the input there; off the grid it takes effect
+    // at the next grid point, and the heights stay those the outputs were computed with.
+    assert_eq!(fmu.set_real(&[(vr::Z_P1_IN, 0.01)]), OK);
+    assert_eq!(
+        heights(&fmu),
+        [0.01, 0.02],
+        "set in stepComplete on the grid"
+    );
+    assert_eq!(fmu.step(1e-3, 0.5e-3), OK);
+    assert_eq!(fmu.set_real(&[(vr::Z_P1_IN, 0.03)]), OK);
+    assert_eq!(heights(&fmu), [0.01, 0.02], "set off the grid");
+}
+
+#[test]
+fn inputs_do_not_move_the_heights_of_a_built_in_road() {
+    let fmu = Fmu::new();
+    fmu.initialize(&DESIGN);
+    assert_eq!(fmu.step(0.0, 1.0), OK);
+    let before = fmu.get_real(&[vr::Z_P1, vr::Z_P2]).unwrap();
+    assert_eq!(fmu.set_real(&[(vr::Z_P1_IN, 0.5), (vr::Z_P2_IN, 0.5)]), OK);
+    assert_eq!(fmu.get_real(&[vr::Z_P1, vr::Z_P2]).unwrap(), before);
+    assert!(before[0] != 0.0);
+}

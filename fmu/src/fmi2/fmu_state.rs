@@ -9,7 +9,8 @@ use crate::model_description::{Causality, VARIABLES, VariableType};
 use crate::variables::{SetPhase, VariableValues};
 
 const MAGIC: &[u8; 8] = b"V5DOFMI2";
-/// Version 2 added the stop time; version 1 buffers (no stop time) are still read.
+/// Version 2 added the stop time and the inputs-set flag; version 1 buffers (neither)
+/// are still read.
 const VERSION: u32 = 2;
 
 /// Everything needed to resume an instance bit for bit.
@@ -21,13 +22,15 @@ pub struct FmuState {
     pub stop_time: Option<f64>,
     /// Whether the parameters changed since the simulator was last initialized.
     pub needs_initialize: bool,
+    /// Whether the master set an input since the last step.
+    pub inputs_set: bool,
     pub values: VariableValues,
     pub simulation: SimState,
 }
 
 impl FmuState {
     /// Little-endian: magic, version, machine state, flag, start time, stop time (a
-    /// defined flag, then the time, 0 when undefined), then every
+    /// defined flag, then the time, 0 when undefined), the inputs-set flag, then every
     /// parameter and input in value-reference order as (value reference, f64; a Boolean
     /// as 0 or 1), the two
     /// input derivatives, and the length-prefixed model state.
@@ -39,6 +42,7 @@ impl FmuState {
         bytes.extend(self.start_time.to_le_bytes());
         bytes.push(u8::from(self.stop_time.is_some()));
         bytes.extend(self.stop_time.unwrap_or(0.0).to_le_bytes());
+        bytes.push(u8::from(self.inputs_set));
         let settable: Vec<_> = VARIABLES
             .iter()
             .filter(|v| v.causality != Causality::Output)
@@ -89,10 +93,10 @@ impl FmuState {
             .ok_or(format!("{machine_byte} is not a machine state"))?;
         let needs_initialize = reader.flag()?;
         let start_time = reader.finite_f64("start time")?;
-        let stop_time = if version >= 2 {
-            read_stop_time(&mut reader, start_time)?
+        let (stop_time, inputs_set) = if version >= 2 {
+            (read_stop_time(&mut reader, start_time)?, reader.flag()?)
         } else {
-            None
+            (None, false)
         };
         let values = read_values(&mut reader)?;
         let length = reader.u64()?;
@@ -110,6 +114,7 @@ impl FmuState {
             start_time,
             stop_time,
             needs_initialize,
+            inputs_set,
             values,
             simulation,
         })
@@ -273,6 +278,7 @@ mod tests {
             start_time: 0.0,
             stop_time: Some(5.0),
             needs_initialize: false,
+            inputs_set: true,
             values,
             simulation: simulator.state(),
         }
@@ -295,7 +301,7 @@ mod tests {
         }
         // Skip the start and stop times (bytes 14..22, 23..31): flipping one yields
         // another valid time.
-        for index in (0..14).chain([22]).chain(31..39) {
+        for index in (0..14).chain([22]).chain(31..40) {
             let mut corrupt = bytes.clone();
             corrupt[index] ^= 0x5a;
             assert!(
@@ -315,9 +321,9 @@ mod tests {
     #[test]
     fn an_out_of_bounds_parameter_in_the_buffer_is_refused() {
         let mut bytes = sample_state().to_bytes();
-        // The first variable is k_ss: after the 31-byte header, the 4-byte count and its
+        // The first variable is k_ss: after the 32-byte header, the 4-byte count and its
         // 4-byte value reference.
-        let value_offset = 8 + 4 + 1 + 1 + 8 + 1 + 8 + 4 + 4;
+        let value_offset = 8 + 4 + 1 + 1 + 8 + 1 + 8 + 1 + 4 + 4;
         bytes[value_offset..value_offset + 8].copy_from_slice(&1.0f64.to_le_bytes());
         let error = FmuState::from_bytes(&bytes).unwrap_err();
         assert!(
@@ -330,16 +336,17 @@ mod tests {
     fn version_1_bytes(state: &FmuState) -> Vec<u8> {
         let mut bytes = state.to_bytes();
         bytes[8..12].copy_from_slice(&1u32.to_le_bytes());
-        bytes.drain(22..31);
+        bytes.drain(22..32);
         bytes
     }
 
     #[test]
-    fn the_stop_time_round_trips_and_version_1_buffers_load_without_one() {
+    fn the_stop_time_round_trips_and_version_1_buffers_load_without_it_and_the_input_flag() {
         let state = sample_state();
         assert_eq!(state.stop_time, Some(5.0));
         let undefined = FmuState {
             stop_time: None,
+            inputs_set: false,
             ..state.clone()
         };
         assert_eq!(

@@ -7,7 +7,7 @@ use super::logging::{LOG_CALLS, LOG_STATUS_DISCARD, LOG_STATUS_ERROR, LOG_STATUS
 use super::machine::{FmiFunction, MachineState};
 use super::types::{FMI2_FALSE, fmi2Boolean, fmi2Status};
 use crate::model::{ModelError, Outputs, Simulator};
-use crate::variables::{SetPhase, VariableError, VariableValues, is_real_output};
+use crate::variables::{SetPhase, VariableError, VariableValues, is_real_input, is_real_output};
 
 /// Why an FMI call failed. [`FmiError::StatusNotAvailable`] is a discard; the rest are
 /// errors that move the instance to the `error` state, as the standard requires.
@@ -90,6 +90,9 @@ pub struct Instance {
     /// The stop time of fmi2SetupExperiment, when defined: no step may end after it.
     stop_time: Option<f64>,
     needs_initialize: bool,
+    /// Whether the master set an input since the last step (or before it): the outputs
+    /// that follow from the inputs at the current time then show the new values.
+    inputs_set: bool,
     values: VariableValues,
     simulator: Simulator,
 }
@@ -112,6 +115,7 @@ impl Instance {
             start_time: 0.0,
             stop_time: None,
             needs_initialize: true,
+            inputs_set: false,
             values: VariableValues::default(),
             simulator: Simulator::new(),
         }
@@ -225,6 +229,7 @@ impl Instance {
         self.start_time = 0.0;
         self.stop_time = None;
         self.needs_initialize = true;
+        self.inputs_set = false;
         self.values = VariableValues::default();
         Ok(())
     }
@@ -258,10 +263,12 @@ impl Instance {
         if reads_an_output && self.machine == MachineState::InitializationMode {
             self.ensure_initialized()?;
         }
-        let outputs = if reads_an_output {
-            self.simulator.outputs()
-        } else {
+        let outputs = if !reads_an_output {
             Outputs::default()
+        } else if self.inputs_set {
+            self.simulator.outputs_with_input(&self.values.external)
+        } else {
+            self.simulator.outputs()
         };
         for (value, &value_reference) in values.iter_mut().zip(value_references) {
             *value = self.values.get_real(&outputs, value_reference)?;
@@ -286,6 +293,7 @@ impl Instance {
         for (&value, &value_reference) in values.iter().zip(value_references) {
             self.values.set_real(value_reference, value, phase)?;
             self.needs_initialize |= phase == SetPhase::BeforeInitializationEnd;
+            self.inputs_set |= is_real_input(value_reference);
         }
         Ok(())
     }
@@ -378,6 +386,7 @@ impl Instance {
             step_size,
             &self.values.external,
         )?;
+        self.inputs_set = false;
         Ok(())
     }
 
@@ -391,6 +400,7 @@ impl Instance {
             start_time: self.start_time,
             stop_time: self.stop_time,
             needs_initialize: self.needs_initialize,
+            inputs_set: self.inputs_set,
             values: self.values.clone(),
             simulation: self.simulator.state(),
         }
@@ -402,6 +412,7 @@ impl Instance {
         self.start_time = state.start_time;
         self.stop_time = state.stop_time;
         self.needs_initialize = state.needs_initialize;
+        self.inputs_set = state.inputs_set;
         self.values = state.values.clone();
         Ok(())
     }

@@ -811,6 +811,18 @@ impl Simulator {
         }
     }
 
+    /// [`Simulator::outputs`] when the master has set the external input `external` at
+    /// the current time: on an external road at a grid point the new input replaces the
+    /// stored one (MODEL.md §2.3), so the road heights are the master's. The state is
+    /// continuous, and no other output is a function of the input at the current time.
+    pub fn outputs_with_input(&self, external: &ExternalRoad) -> Outputs {
+        let mut outputs = self.outputs();
+        if let Some([z_p1, z_p2]) = replacing_input(&self.run, external) {
+            (outputs.z_p1, outputs.z_p2) = (z_p1, z_p2);
+        }
+        outputs
+    }
+
     /// The resumable state.
     pub fn state(&self) -> SimState {
         self.run.clone()
@@ -836,15 +848,24 @@ impl Simulator {
 /// On a grid point the master's new external input replaces the stored one (the
 /// physical state is kept), since from there on the master's input holds.
 fn adopt_external_input(run: &mut SimState, dynamics: &Dynamics, external: &ExternalRoad) {
-    let on_grid = grid_position(&run.params, run.start_time, run.time).1 == 0;
-    let new_input = [external.z_p1, external.z_p2];
-    if on_grid && new_input != run.grid_input {
+    let Some(new_input) = replacing_input(run, external) else {
+        return;
+    };
+    if new_input != run.grid_input {
         let x = dynamics.physical_state(&run.grid_state, run.grid_input);
         let w = dynamics.physical_filter(&run.grid_filter, &run.grid_state, run.grid_input);
         run.grid_state = dynamics.coordinates(&x, new_input);
         run.grid_filter = dynamics.filter_coordinates(&w, &run.grid_state, new_input);
         run.grid_input = new_input;
     }
+}
+
+/// The master's input where it replaces the stored one: on an external road, at a grid
+/// point.
+fn replacing_input(run: &SimState, external: &ExternalRoad) -> Option<RoadInput> {
+    let on_grid = grid_position(&run.params, run.start_time, run.time).1 == 0;
+    (run.params.road_type == RoadType::External && on_grid)
+        .then_some([external.z_p1, external.z_p2])
 }
 
 /// The inputs at the grid points from the current one to `to` on an external road: the
