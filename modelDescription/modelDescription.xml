@@ -128,11 +128,11 @@
       <Real unit="m3" min="0" start="0.000256"/>
     </ScalarVariable>
     <!-- 22 -->
-    <ScalarVariable name="v_0" valueReference="22" description="Vehicle speed at the start time" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="v_0" valueReference="22" description="Vehicle speed at the absolute time t = 0: speed(t) = v_0 + a t, with t the absolute simulation time (not the time since the start time)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0" start="0"/>
     </ScalarVariable>
     <!-- 23 -->
-    <ScalarVariable name="a" valueReference="23" description="Vehicle acceleration (constant)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="a" valueReference="23" description="Vehicle acceleration (constant): speed(t) = v_0 + a t, t the absolute simulation time" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" start="3.6"/>
     </ScalarVariable>
     <!-- 24 -->
@@ -148,7 +148,7 @@
       <Real unit="m" min="0" start="1"/>
     </ScalarVariable>
     <!-- 27 -->
-    <ScalarVariable name="bump_start" valueReference="27" description="Position of the first bump, measured along the road from the front wheel start" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="bump_start" valueReference="27" description="Position x of the start of the first bump along the road; the front wheel is at x = 0 at the absolute time t = 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="5"/>
     </ScalarVariable>
     <!-- 28 -->
@@ -236,11 +236,11 @@
       <Real unit="m"/>
     </ScalarVariable>
     <!-- 49 -->
-    <ScalarVariable name="x" valueReference="216" description="Distance travelled by the front wheel" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x" valueReference="216" description="Position of the front wheel along the road at the absolute time t, x(t) = v_0 t + a t^2/2; the distance travelled since t = 0, which is the start time only when that is 0" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- 50 -->
-    <ScalarVariable name="speed" valueReference="217" description="Vehicle speed" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="speed" valueReference="217" description="Vehicle speed at the absolute time t, v_0 + a t" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- 51 -->

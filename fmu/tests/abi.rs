@@ -1175,3 +1175,23 @@ fn inputs_do_not_move_the_heights_of_a_built_in_road() {
     assert_eq!(fmu.get_real(&[vr::Z_P1, vr::Z_P2]).unwrap(), before);
     assert!(before[0] != 0.0);
 }
+
+#[test]
+fn the_kinematics_use_the_absolute_time_as_the_descriptions_say() {
+    let description = |value_reference| {
+        vehicle5dof::model_description::VARIABLES
+            .iter()
+            .find(|v| v.value_reference == value_reference)
+            .unwrap()
+            .description
+    };
+    assert!(description(vr::V_0).contains("absolute time t = 0"));
+    assert!(description(vr::X).contains("absolute time t, x(t) = v_0 t + a t^2/2"));
+    assert!(description(vr::SPEED).contains("absolute time t, v_0 + a t"));
+    // A run from t = 10 s starts 180 m down the road at 36 m/s (v_0 = 0, a = 3.6).
+    let fmu = Fmu::new();
+    assert_eq!(fmu.setup(10.0), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    assert_eq!(fmu.get_real(&[vr::X, vr::SPEED]), Ok(vec![180.0, 36.0]));
+}
