@@ -128,11 +128,11 @@
       <Real unit="m3" min="0" start="0.000256"/>
     </ScalarVariable>
     <!-- 22 -->
-    <ScalarVariable name="v_0" valueReference="22" description="Vehicle speed at the start time" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="v_0" valueReference="22" description="Vehicle speed at the absolute time t = 0: speed(t) = v_0 + a t, with t the absolute simulation time (not the time since the start time)" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s" min="0" start="0"/>
     </ScalarVariable>
     <!-- 23 -->
-    <ScalarVariable name="a" valueReference="23" description="Vehicle acceleration (constant)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="a" valueReference="23" description="Vehicle acceleration (constant): speed(t) = v_0 + a t, t the absolute simulation time" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m/s2" start="3.6"/>
     </ScalarVariable>
     <!-- 24 -->
@@ -148,7 +148,7 @@
       <Real unit="m" min="0" start="1"/>
     </ScalarVariable>
     <!-- 27 -->
-    <ScalarVariable name="bump_start" valueReference="27" description="Position of the first bump, measured along the road from the front wheel start" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="bump_start" valueReference="27" description="Position x of the start of the first bump along the road; the front wheel is at x = 0 at the absolute time t = 0" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="5"/>
     </ScalarVariable>
     <!-- 28 -->
@@ -236,11 +236,11 @@
       <Real unit="m"/>
     </ScalarVariable>
     <!-- 49 -->
-    <ScalarVariable name="x" valueReference="216" description="Distance travelled by the front wheel" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="x" valueReference="216" description="Position of the front wheel along the road at the absolute time t, x(t) = v_0 t + a t^2/2; the distance travelled since t = 0, which is the start time only when that is 0" causality="output" variability="continuous" initial="calculated">
       <Real unit="m"/>
     </ScalarVariable>
     <!-- 50 -->
-    <ScalarVariable name="speed" valueReference="217" description="Vehicle speed" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="speed" valueReference="217" description="Vehicle speed at the absolute time t, v_0 + a t" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
     <!-- 51 -->
@@ -334,45 +334,48 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
-      <Unknown index="53"/>
-      <Unknown index="54"/>
-      <Unknown index="55"/>
-      <Unknown index="56"/>
-      <Unknown index="57"/>
-      <Unknown index="58"/>
-      <Unknown index="59"/>
-      <Unknown index="60"/>
-      <Unknown index="61"/>
-      <Unknown index="62"/>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
-      <Unknown index="65"/>
-      <Unknown index="66"/>
-      <Unknown index="67"/>
-      <Unknown index="68"/>
-      <Unknown index="69"/>
-      <Unknown index="70"/>
-      <Unknown index="71"/>
-      <Unknown index="72"/>
+      <!-- Direct feedthrough: only the road heights z_p1, z_p2 depend on an input at the
+           current time (z_p1_in, z_p2_in, with road_type = 2); every other output is a
+           function of the state and the time. -->
+      <Unknown index="34" dependencies=""/>
+      <Unknown index="35" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies="32" dependenciesKind="dependent"/>
+      <Unknown index="48" dependencies="33" dependenciesKind="dependent"/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
+      <Unknown index="52" dependencies=""/>
+      <Unknown index="53" dependencies=""/>
+      <Unknown index="54" dependencies=""/>
+      <Unknown index="55" dependencies=""/>
+      <Unknown index="56" dependencies=""/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
+      <Unknown index="60" dependencies=""/>
+      <Unknown index="61" dependencies=""/>
+      <Unknown index="62" dependencies=""/>
+      <Unknown index="63" dependencies=""/>
+      <Unknown index="64" dependencies=""/>
+      <Unknown index="65" dependencies=""/>
+      <Unknown index="66" dependencies=""/>
+      <Unknown index="67" dependencies=""/>
+      <Unknown index="68" dependencies=""/>
+      <Unknown index="69" dependencies=""/>
+      <Unknown index="70" dependencies=""/>
+      <Unknown index="71" dependencies=""/>
+      <Unknown index="72" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="34"/>

@@ -106,6 +106,11 @@ impl Fmu {
         unsafe { (api().fmi2SetupExperiment)(self.c, 0, 0.0, start, 0, 0.0) }
     }
 
+    /// Set up with a defined stop time.
+    fn setup_until(&self, start: f64, stop: f64) -> i32 {
+        unsafe { (api().fmi2SetupExperiment)(self.c, 0, 0.0, start, 1, stop) }
+    }
+
     fn enter(&self) -> i32 {
         unsafe { (api().fmi2EnterInitializationMode)(self.c) }
     }
@@ -353,6 +358,11 @@ fn a_full_lifecycle_twice_through_reset_matches_the_model() {
 fn every_output(fmu: &Fmu, design: &[(u32, f64)], seed: i32) -> Vec<u64> {
     assert_eq!(fmu.set_integer(&[(vr::ROAD_SEED, seed)]), OK);
     fmu.evaluate(design);
+    output_bits(fmu).expect("outputs are readable")
+}
+
+/// The value references of every Real output.
+fn real_outputs() -> Vec<u32> {
     let outputs: Vec<u32> = vehicle5dof::model_description::VARIABLES
         .iter()
         .filter(|v| {
@@ -362,8 +372,13 @@ fn every_output(fmu: &Fmu, design: &[(u32, f64)], seed: i32) -> Vec<u64> {
         .map(|v| v.value_reference)
         .collect();
     assert!(outputs.len() > 30, "{} outputs", outputs.len());
-    let values = fmu.get_real(&outputs).expect("outputs are readable");
-    values.into_iter().map(f64::to_bits).collect()
+    outputs
+}
+
+/// The bits of every Real output.
+fn output_bits(fmu: &Fmu) -> Result<Vec<u64>, i32> {
+    let values = fmu.get_real(&real_outputs())?;
+    Ok(values.into_iter().map(f64::to_bits).collect())
 }
 
 #[test]
@@ -923,4 +938,260 @@ fn external_road_inputs_follow_their_derivatives_within_a_step() {
         },
         ERROR
     );
+}
+
+/// Steps of `h` from `t` until `stop`, accumulating the time as a master does.
+fn step_until(fmu: &Fmu, mut t: f64, h: f64, stop: f64) -> f64 {
+    while t < stop - h / 2.0 {
+        assert_eq!(fmu.step(t, h), OK, "{}", fmu.recorder.last_error());
+        t += h;
+    }
+    t
+}
+
+#[test]
+fn a_step_past_the_defined_stop_time_fails_and_steps_ending_on_it_do_not() {
+    let fmu = Fmu::new();
+    assert_eq!(fmu.setup_until(0.0, 1.0), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    // Ten steps of 0.1 s end within rounding of 1 s, not on it.
+    let t = step_until(&fmu, 0.0, 0.1, 1.0);
+    assert_ne!(t, 1.0);
+    assert_eq!(fmu.step(t, 0.5), ERROR);
+    let message = fmu.recorder.last_error();
+    assert!(
+        message.contains("fmi2DoStep") && message.contains("passes stopTime = 1 s"),
+        "{message}"
+    );
+
+    // fmi2Reset forgets the stop time: without one, any step is fine.
+    assert_eq!(fmu.reset(), OK);
+    assert_eq!(fmu.setup(0.0), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    assert_eq!(fmu.step(0.0, 1.5), OK, "{}", fmu.recorder.last_error());
+}
+
+#[test]
+fn a_stop_time_not_finite_or_before_the_start_time_is_refused() {
+    for stop in [1.0, f64::NAN, f64::INFINITY] {
+        let fmu = Fmu::new();
+        assert_eq!(fmu.setup_until(2.0, stop), ERROR, "stop {stop}");
+        let message = fmu.recorder.last_error();
+        assert!(
+            message.contains(&format!("stopTime = {stop} s")) && message.contains("startTime = 2"),
+            "{message}"
+        );
+    }
+    let fmu = Fmu::new();
+    assert_eq!(
+        fmu.setup_until(2.0, 2.0),
+        OK,
+        "a stop time at the start time"
+    );
+    assert_eq!(
+        unsafe { (api().fmi2SetupExperiment)(fmu.c, 0, 0.0, 2.0, 0, f64::NAN) },
+        OK,
+        "an undefined stop time is not looked at"
+    );
+}
+
+#[test]
+fn an_fmu_state_carries_the_stop_time() {
+    let fmu = Fmu::new();
+    assert_eq!(fmu.setup_until(0.0, 1.0), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    let mut state = null_mut();
+    assert_eq!(unsafe { (api().fmi2GetFMUstate)(fmu.c, &mut state) }, OK);
+    let mut size = 0;
+    assert_eq!(
+        unsafe { (api().fmi2SerializedFMUstateSize)(fmu.c, state, &mut size) },
+        OK
+    );
+    let mut buffer = vec![0 as c_char; size];
+    assert_eq!(
+        unsafe { (api().fmi2SerializeFMUstate)(fmu.c, state, buffer.as_mut_ptr(), size) },
+        OK
+    );
+    assert_eq!(unsafe { (api().fmi2FreeFMUstate)(fmu.c, &mut state) }, OK);
+
+    // A fresh instance, set up without a stop time, takes the state's.
+    let other = Fmu::new();
+    assert_eq!(other.setup(0.0), OK);
+    let mut restored = null_mut();
+    assert_eq!(
+        unsafe { (api().fmi2DeSerializeFMUstate)(other.c, buffer.as_ptr(), size, &mut restored) },
+        OK
+    );
+    assert_eq!(unsafe { (api().fmi2SetFMUstate)(other.c, restored) }, OK);
+    assert_eq!(
+        unsafe { (api().fmi2FreeFMUstate)(other.c, &mut restored) },
+        OK
+    );
+    assert_eq!(other.step(0.0, 1.0), OK);
+    assert_eq!(other.step(1.0, 0.1), ERROR);
+    assert!(other.recorder.last_error().contains("stopTime"));
+}
+
+/// The outputs that are the state at the current time (not aggregates, not `x`).
+const CURRENT_STATE: [u32; 13] = [
+    vr::ACC_SEAT,
+    vr::Z_C,
+    vr::Z_S,
+    vr::THETA,
+    vr::Z_1,
+    vr::Z_2,
+    vr::V_C,
+    vr::V_S,
+    vr::OMEGA,
+    vr::V_1,
+    vr::V_2,
+    vr::D_1,
+    vr::D_2,
+];
+
+#[test]
+fn a_master_stepping_exact_communication_points_stays_on_the_grid_in_a_long_run() {
+    // 2e5 steps of 1 ms at t = k h: summed by the FMU, the time would drift more than
+    // 1e-7 internal steps off the grid (after about 1e5 steps), and the last point would
+    // be a fractional one whose state differs from the grid state.
+    let constant_speed = [(vr::V_0, 10.0), (vr::A, 0.0)];
+    let (h, steps) = (1e-3, 200_000);
+    let stepped = Fmu::new();
+    stepped.initialize(&constant_speed);
+    for k in 0..steps {
+        let t = k as f64 * h;
+        assert_eq!(stepped.step(t, h), OK, "{}", stepped.recorder.last_error());
+    }
+    let at_once = Fmu::new();
+    at_once.initialize(&constant_speed);
+    assert_eq!(at_once.step(0.0, steps as f64 * h), OK);
+    let bits = |fmu: &Fmu| -> Vec<u64> {
+        let values = fmu.get_real(&CURRENT_STATE).unwrap();
+        values.into_iter().map(f64::to_bits).collect()
+    };
+    assert_eq!(bits(&stepped), bits(&at_once));
+    assert!(stepped.get_real(&[vr::Z_C]).unwrap()[0] != 0.0);
+}
+
+#[test]
+fn parameters_and_inputs_read_in_initialization_mode_without_initializing_the_model() {
+    let fmu = Fmu::new();
+    assert_eq!(fmu.setup(0.0), OK);
+    assert_eq!(fmu.set_real(&[(vr::M_1, 0.0), (vr::Z_P1_IN, 0.02)]), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.get_real(&[vr::M_1, vr::Z_P1_IN]), Ok(vec![0.0, 0.02]));
+    // An output needs the model, which refuses m_1 = 0.
+    assert_eq!(fmu.get_real(&[vr::X]), Err(ERROR));
+    assert!(fmu.recorder.last_error().contains("m_1 = 0"));
+}
+
+/// Set up at 0 with `m_1 = 0`, which the model refuses when it initialises.
+fn fail_initialization(fmu: &Fmu) {
+    assert_eq!(fmu.setup(0.0), OK);
+    assert_eq!(fmu.set_real(&[(vr::M_1, 0.0)]), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), ERROR);
+}
+
+#[test]
+fn after_reset_a_failed_initialization_reads_a_fresh_instances_outputs() {
+    let fmu = Fmu::new();
+    fmu.initialize(&DESIGN);
+    assert_eq!(fmu.step(0.0, 3.0), OK);
+    assert_eq!(unsafe { (api().fmi2Terminate)(fmu.c) }, OK);
+    assert_eq!(fmu.reset(), OK);
+    fail_initialization(&fmu);
+    let fresh = Fmu::new();
+    fail_initialization(&fresh);
+    let expected = output_bits(&fresh).unwrap();
+    assert_eq!(
+        output_bits(&fmu).unwrap(),
+        expected,
+        "no output of the old run"
+    );
+    assert_eq!(
+        fmu.get_real(&[vr::X, vr::PEAK_ACC_SEAT]),
+        Ok(vec![0.0, 0.0])
+    );
+}
+
+#[test]
+fn external_road_heights_read_the_inputs_set_at_the_current_grid_point() {
+    let inputs = [(vr::Z_P1_IN, 0.05), (vr::Z_P2_IN, 0.02)];
+    let heights = |fmu: &Fmu| fmu.get_real(&[vr::Z_P1, vr::Z_P2]).unwrap();
+    let fmu = Fmu::new();
+    assert_eq!(fmu.set_integer(&[(vr::ROAD_TYPE, 2)]), OK);
+    assert_eq!(fmu.setup(0.0), OK);
+    assert_eq!(fmu.set_real(&inputs), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(heights(&fmu), [0.05, 0.02], "in initialization mode");
+    assert_eq!(fmu.exit(), OK);
+    assert_eq!(heights(&fmu), [0.05, 0.02], "after initialization");
+    assert_eq!(fmu.step(0.0, 1e-3), OK);
+    assert_eq!(heights(&fmu), [0.05, 0.02], "held over the step");
+
+    // The trajectory is the model's with the inputs from t = 0, as before.
+    let mut simulator = Simulator::new();
+    let road = Parameters {
+        road_type: vehicle5dof::model::RoadType::External,
+        ..Parameters::default()
+    };
+    simulator.initialize(&road, 0.0).unwrap();
+    let external = ExternalRoad {
+        z_p1: 0.05,
+        z_p2: 0.02,
+        ..ExternalRoad::default()
+    };
+    simulator.do_step(1e-3, &external).unwrap();
+    let o = simulator.outputs();
+    assert_eq!(
+        fmu.get_real(&[vr::ACC_SEAT, vr::D_1, vr::Z_1]).unwrap(),
+        [o.acc_seat, o.d_1, o.z_1]
+    );
+
+    // On a grid point a new value replaces the input there; off the grid it takes effect
+    // at the next grid point, and the heights stay those the outputs were computed with.
+    assert_eq!(fmu.set_real(&[(vr::Z_P1_IN, 0.01)]), OK);
+    assert_eq!(
+        heights(&fmu),
+        [0.01, 0.02],
+        "set in stepComplete on the grid"
+    );
+    assert_eq!(fmu.step(1e-3, 0.5e-3), OK);
+    assert_eq!(fmu.set_real(&[(vr::Z_P1_IN, 0.03)]), OK);
+    assert_eq!(heights(&fmu), [0.01, 0.02], "set off the grid");
+}
+
+#[test]
+fn inputs_do_not_move_the_heights_of_a_built_in_road() {
+    let fmu = Fmu::new();
+    fmu.initialize(&DESIGN);
+    assert_eq!(fmu.step(0.0, 1.0), OK);
+    let before = fmu.get_real(&[vr::Z_P1, vr::Z_P2]).unwrap();
+    assert_eq!(fmu.set_real(&[(vr::Z_P1_IN, 0.5), (vr::Z_P2_IN, 0.5)]), OK);
+    assert_eq!(fmu.get_real(&[vr::Z_P1, vr::Z_P2]).unwrap(), before);
+    assert!(before[0] != 0.0);
+}
+
+#[test]
+fn the_kinematics_use_the_absolute_time_as_the_descriptions_say() {
+    let description = |value_reference| {
+        vehicle5dof::model_description::VARIABLES
+            .iter()
+            .find(|v| v.value_reference == value_reference)
+            .unwrap()
+            .description
+    };
+    assert!(description(vr::V_0).contains("absolute time t = 0"));
+    assert!(description(vr::X).contains("absolute time t, x(t) = v_0 t + a t^2/2"));
+    assert!(description(vr::SPEED).contains("absolute time t, v_0 + a t"));
+    // A run from t = 10 s starts 180 m down the road at 36 m/s (v_0 = 0, a = 3.6).
+    let fmu = Fmu::new();
+    assert_eq!(fmu.setup(10.0), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    assert_eq!(fmu.get_real(&[vr::X, vr::SPEED]), Ok(vec![180.0, 36.0]));
 }

@@ -6,8 +6,8 @@ use super::fmu_state::FmuState;
 use super::logging::{LOG_CALLS, LOG_STATUS_DISCARD, LOG_STATUS_ERROR, LOG_STATUS_FATAL, Logger};
 use super::machine::{FmiFunction, MachineState};
 use super::types::{FMI2_FALSE, fmi2Boolean, fmi2Status};
-use crate::model::{ModelError, Simulator};
-use crate::variables::{SetPhase, VariableError, VariableValues};
+use crate::model::{ModelError, Outputs, Simulator};
+use crate::variables::{SetPhase, VariableError, VariableValues, is_real_input, is_real_output};
 
 /// Why an FMI call failed. [`FmiError::StatusNotAvailable`] is a discard; the rest are
 /// errors that move the instance to the `error` state, as the standard requires.
@@ -33,6 +33,16 @@ pub enum FmiError {
     Model(#[from] ModelError),
     #[error("startTime = {0} s must be a finite number")]
     NonFiniteStartTime(f64),
+    #[error(
+        "stopTime = {stop_time} s must be a finite time at or after startTime = {start_time} s; \
+         give such a stopTime or pass stopTimeDefined = fmi2False"
+    )]
+    InvalidStopTime { start_time: f64, stop_time: f64 },
+    #[error(
+        "the step to t = {end} s passes stopTime = {stop_time} s set in fmi2SetupExperiment; \
+         end the last step at stopTime, or set a later stopTime after fmi2Reset"
+    )]
+    PastStopTime { end: f64, stop_time: f64 },
     #[error("communicationStepSize = {0} s must be positive and finite")]
     NonPositiveStep(f64),
     #[error(
@@ -77,7 +87,12 @@ pub struct Instance {
     logger: Logger,
     machine: MachineState,
     start_time: f64,
+    /// The stop time of fmi2SetupExperiment, when defined: no step may end after it.
+    stop_time: Option<f64>,
     needs_initialize: bool,
+    /// Whether the master set an input since the last step (or before it): the outputs
+    /// that follow from the inputs at the current time then show the new values.
+    inputs_set: bool,
     values: VariableValues,
     simulator: Simulator,
 }
@@ -86,13 +101,21 @@ pub struct Instance {
 /// are sums of the same steps in possibly different orders.
 const TIME_TOLERANCE: f64 = 1e-9;
 
+/// Whether `given` is `expected` up to [`TIME_TOLERANCE`]; written so that a NaN is never
+/// within it.
+fn within_tolerance(given: f64, expected: f64) -> bool {
+    (given - expected).abs() <= TIME_TOLERANCE * expected.abs().max(1.0)
+}
+
 impl Instance {
     pub fn new(logger: Logger) -> Instance {
         Instance {
             logger,
             machine: MachineState::Instantiated,
             start_time: 0.0,
+            stop_time: None,
             needs_initialize: true,
+            inputs_set: false,
             values: VariableValues::default(),
             simulator: Simulator::new(),
         }
@@ -155,13 +178,28 @@ impl Instance {
             .map_err(FmiError::LogCategory)
     }
 
-    pub fn setup_experiment(&mut self, start_time: f64) -> Result<(), FmiError> {
+    /// `stop_time` is `None` when stopTimeDefined is false.
+    pub fn setup_experiment(
+        &mut self,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<(), FmiError> {
         if !start_time.is_finite() {
             return Err(FmiError::Model(ModelError(format!(
                 "startTime = {start_time} must be finite"
             ))));
         }
+        if let Some(stop_time) = stop_time {
+            // Written so that a NaN stop time is refused too.
+            if !(stop_time.is_finite() && stop_time >= start_time) {
+                return Err(FmiError::InvalidStopTime {
+                    start_time,
+                    stop_time,
+                });
+            }
+        }
         self.start_time = start_time;
+        self.stop_time = stop_time;
         self.needs_initialize = true;
         Ok(())
     }
@@ -182,12 +220,16 @@ impl Instance {
         Ok(())
     }
 
-    /// Back to `instantiated` with the start values. The simulator is kept so that its
-    /// cached road and discretisation are reused when the parameters allow.
+    /// Back to `instantiated` with the start values and the outputs of a fresh instance.
+    /// The simulator keeps its cached road and discretisations, reused when the
+    /// parameters allow.
     pub fn reset(&mut self) -> Result<(), FmiError> {
+        self.simulator.reset()?;
         self.machine = MachineState::Instantiated;
         self.start_time = 0.0;
+        self.stop_time = None;
         self.needs_initialize = true;
+        self.inputs_set = false;
         self.values = VariableValues::default();
         Ok(())
     }
@@ -215,10 +257,19 @@ impl Instance {
         value_references: &[u32],
         values: &mut [f64],
     ) -> Result<(), FmiError> {
-        if self.machine == MachineState::InitializationMode {
+        // Parameters and inputs are read as set; only outputs need the model, which in
+        // initialization mode is initialised with the values set so far.
+        let reads_an_output = value_references.iter().any(|&r| is_real_output(r));
+        if reads_an_output && self.machine == MachineState::InitializationMode {
             self.ensure_initialized()?;
         }
-        let outputs = self.simulator.outputs();
+        let outputs = if !reads_an_output {
+            Outputs::default()
+        } else if self.inputs_set {
+            self.simulator.outputs_with_input(&self.values.external)
+        } else {
+            self.simulator.outputs()
+        };
         for (value, &value_reference) in values.iter_mut().zip(value_references) {
             *value = self.values.get_real(&outputs, value_reference)?;
         }
@@ -242,6 +293,7 @@ impl Instance {
         for (&value, &value_reference) in values.iter().zip(value_references) {
             self.values.set_real(value_reference, value, phase)?;
             self.needs_initialize |= phase == SetPhase::BeforeInitializationEnd;
+            self.inputs_set |= is_real_input(value_reference);
         }
         Ok(())
     }
@@ -310,21 +362,31 @@ impl Instance {
             return Err(FmiError::NonPositiveStep(step_size));
         }
         let time = self.simulator.time();
-        // Written so that a NaN communication point is never "within the tolerance".
-        let within =
-            (current_communication_point - time).abs() <= TIME_TOLERANCE * time.abs().max(1.0);
-        if !within {
+        if !within_tolerance(current_communication_point, time) {
             return Err(FmiError::CommunicationPoint {
                 given: current_communication_point,
                 expected: time,
             });
         }
-        let end = time + step_size;
+        // The step starts at the master's time, not the FMU's: a master passing exact
+        // communication points (k h) then stays on the internal grid in any run length.
+        let end = current_communication_point + step_size;
+        if let Some(stop_time) = self.stop_time
+            && end > stop_time
+            && !within_tolerance(end, stop_time)
+        {
+            return Err(FmiError::PastStopTime { end, stop_time });
+        }
         let fault_time = self.values.fault_time;
         if fault_time >= 0.0 && end > fault_time {
             return Err(FmiError::InjectedFault { fault_time, end });
         }
-        self.simulator.do_step(step_size, &self.values.external)?;
+        self.simulator.step_from(
+            current_communication_point,
+            step_size,
+            &self.values.external,
+        )?;
+        self.inputs_set = false;
         Ok(())
     }
 
@@ -336,7 +398,9 @@ impl Instance {
         FmuState {
             machine: self.machine,
             start_time: self.start_time,
+            stop_time: self.stop_time,
             needs_initialize: self.needs_initialize,
+            inputs_set: self.inputs_set,
             values: self.values.clone(),
             simulation: self.simulator.state(),
         }
@@ -346,7 +410,9 @@ impl Instance {
         self.simulator.set_state(&state.simulation)?;
         self.machine = state.machine;
         self.start_time = state.start_time;
+        self.stop_time = state.stop_time;
         self.needs_initialize = state.needs_initialize;
+        self.inputs_set = state.inputs_set;
         self.values = state.values.clone();
         Ok(())
     }

@@ -56,7 +56,9 @@ const FRACTION_CACHE: usize = 4;
 /// the least recently used dropped first (about 6 KiB each, 17 KiB once fractional steps
 /// fill their cache; under 1 MiB in all): a Monte Carlo runs
 /// every design on one road before the next, so each instance cycles through the designs.
-pub(crate) const DYNAMICS_KEPT: usize = 31;
+/// One more than the 31 designs kept besides the current one, for the defaults' that
+/// [`Simulator::reset`] (`fmi2Reset`) returns to.
+pub(crate) const DYNAMICS_KEPT: usize = 32;
 /// Upper limit of the grid index. The index of a time is computed as
 /// `(time - start_time) / h_internal`, with a relative rounding error of about 1e-16:
 /// at 1e8 steps that is 1e-8 steps, still ten times below [`GRID_SNAP`], so a
@@ -595,6 +597,15 @@ impl Simulator {
         }
     }
 
+    /// Back to the state of [`Simulator::new`] (at rest at t = 0 with the default
+    /// parameters), keeping the road and the discretisations cached.
+    pub fn reset(&mut self) -> Result<(), ModelError> {
+        let params = Parameters::default();
+        self.prepare_dynamics(&params)?;
+        self.run = state_at_rest(&params, 0.0);
+        Ok(())
+    }
+
     /// Makes `p`'s discretisation the current one: the current one if its key matches,
     /// else a kept one (the same bits: a discretisation is a function of its key), else a
     /// new one. The one it replaces is kept.
@@ -651,6 +662,21 @@ impl Simulator {
     /// `external` when road_type is External (ignored otherwise). A long step runs in
     /// chunks of grid points, so its memory does not grow with its length.
     pub fn do_step(&mut self, h: f64, external: &ExternalRoad) -> Result<(), ModelError> {
+        self.step_from(self.run.time, h, external)
+    }
+
+    /// [`Simulator::do_step`] for a step the master starts at `start`, its communication
+    /// point (the simulator's time up to the master's rounding): the step ends at
+    /// `start + h`, and the external input is the master's from `start` on. Taking the
+    /// master's time rather than summing the step lengths keeps a master's grid points on
+    /// the grid however long it runs; the sum of 1e5 steps of 1 ms is more than
+    /// `GRID_SNAP` off the grid.
+    pub fn step_from(
+        &mut self,
+        start: f64,
+        h: f64,
+        external: &ExternalRoad,
+    ) -> Result<(), ModelError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(ModelError(format!(
                 "communication step {h} s must be finite and > 0"
@@ -663,7 +689,14 @@ impl Simulator {
             external_inputs,
             ..
         } = self;
-        let end_time = run.time + h;
+        let end_time = start + h;
+        if end_time.is_nan() || end_time < run.time {
+            return Err(ModelError(format!(
+                "the step from t = {start} s ends at {end_time} s, before the time already \
+                 reached, {} s; start each step where the last one ended",
+                run.time
+            )));
+        }
         check_grid_length(&run.params, run.start_time, end_time)?;
         let (last, quantum) = grid_position(&run.params, run.start_time, end_time);
         let needed = last + u64::from(quantum > 0);
@@ -675,7 +708,7 @@ impl Simulator {
         loop {
             let to = last.min(run.grid_index + MAX_GRID_REQUEST as u64 - 1);
             let inputs: &[RoadInput] = if external_road {
-                fill_external_inputs(external_inputs, run, external, to);
+                fill_external_inputs(external_inputs, run, external, start, to);
                 external_inputs
             } else {
                 road.grid_inputs(&run.params, run.start_time, run.grid_index, to)
@@ -778,6 +811,18 @@ impl Simulator {
         }
     }
 
+    /// [`Simulator::outputs`] when the master has set the external input `external` at
+    /// the current time: on an external road at a grid point the new input replaces the
+    /// stored one (MODEL.md §2.3), so the road heights are the master's. The state is
+    /// continuous, and no other output is a function of the input at the current time.
+    pub fn outputs_with_input(&self, external: &ExternalRoad) -> Outputs {
+        let mut outputs = self.outputs();
+        if let Some([z_p1, z_p2]) = replacing_input(&self.run, external) {
+            (outputs.z_p1, outputs.z_p2) = (z_p1, z_p2);
+        }
+        outputs
+    }
+
     /// The resumable state.
     pub fn state(&self) -> SimState {
         self.run.clone()
@@ -803,9 +848,10 @@ impl Simulator {
 /// On a grid point the master's new external input replaces the stored one (the
 /// physical state is kept), since from there on the master's input holds.
 fn adopt_external_input(run: &mut SimState, dynamics: &Dynamics, external: &ExternalRoad) {
-    let on_grid = grid_position(&run.params, run.start_time, run.time).1 == 0;
-    let new_input = [external.z_p1, external.z_p2];
-    if on_grid && new_input != run.grid_input {
+    let Some(new_input) = replacing_input(run, external) else {
+        return;
+    };
+    if new_input != run.grid_input {
         let x = dynamics.physical_state(&run.grid_state, run.grid_input);
         let w = dynamics.physical_filter(&run.grid_filter, &run.grid_state, run.grid_input);
         run.grid_state = dynamics.coordinates(&x, new_input);
@@ -814,20 +860,29 @@ fn adopt_external_input(run: &mut SimState, dynamics: &Dynamics, external: &Exte
     }
 }
 
+/// The master's input where it replaces the stored one: on an external road, at a grid
+/// point.
+fn replacing_input(run: &SimState, external: &ExternalRoad) -> Option<RoadInput> {
+    let on_grid = grid_position(&run.params, run.start_time, run.time).1 == 0;
+    (run.params.road_type == RoadType::External && on_grid)
+        .then_some([external.z_p1, external.z_p2])
+}
+
 /// The inputs at the grid points from the current one to `to` on an external road: the
-/// current grid input, then the master's input (given at the step's start, `run.time`)
+/// current grid input, then the master's input (given at the step's start `start`)
 /// extrapolated with its derivative.
 fn fill_external_inputs(
     buffer: &mut Vec<RoadInput>,
     run: &SimState,
     external: &ExternalRoad,
+    start: f64,
     to: u64,
 ) {
     buffer.clear();
     buffer.push(run.grid_input);
     for j in run.grid_index + 1..=to {
         let t = run.start_time + j as f64 * run.params.h_internal;
-        buffer.push(external_at(external, t - run.time));
+        buffer.push(external_at(external, t - start));
     }
 }
 
@@ -1948,6 +2003,48 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn steps_from_the_masters_communication_points_stay_on_the_grid_and_summed_ones_drift() {
+        let params = Parameters {
+            road_type: RoadType::External,
+            ..Parameters::default()
+        };
+        let (h, steps) = (1e-3, 120_000);
+        let mut summed = started(&params);
+        let mut from_master = started(&params);
+        for k in 0..steps {
+            summed.do_step(h, &NO_INPUT).unwrap();
+            from_master.step_from(k as f64 * h, h, &NO_INPUT).unwrap();
+        }
+        assert!(
+            !summed.dynamics.fractional.is_empty(),
+            "the sum of the steps drifts off the grid"
+        );
+        assert!(
+            from_master.dynamics.fractional.is_empty(),
+            "no fractional discretisation is made"
+        );
+        assert_eq!(from_master.state().grid_index, steps);
+        let error = from_master.step_from(0.0, h, &NO_INPUT).unwrap_err();
+        assert!(error.0.contains("start each step where the last one ended"));
+    }
+
+    #[test]
+    fn a_reset_simulator_reads_as_a_new_one_and_keeps_its_discretisations() {
+        let design = Parameters {
+            k_ss: 60_000.0,
+            ..bump_run()
+        };
+        let mut sim = run_in_steps(&design, &[1.5]);
+        sim.reset().unwrap();
+        assert_eq!(sim.outputs(), Simulator::new().outputs());
+        assert_eq!(sim.state(), Simulator::new().state());
+        assert!(
+            sim.kept.iter().any(|d| d.key == design.dynamics_key()),
+            "the design's discretisation is kept"
+        );
     }
 
     #[test]
