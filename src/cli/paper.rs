@@ -26,8 +26,9 @@ pub struct PaperArgs {
     /// Reduced budget for a smoke test: population 16, 10 generations, 20 roads.
     #[arg(long)]
     pub quick: bool,
-    /// Seed of every optimisation run.
-    #[arg(long, default_value_t = 1)]
+    /// Seed of every optimisation run, 0 to 9223372036854775807 (2^63 - 1), as for
+    /// `mfde optimize`.
+    #[arg(long, default_value_t = 1, value_parser = crate::session::parse_seed)]
     pub seed: u64,
     /// Evaluation threads (0 = all cores; with --distributed, per rank, and 0 is 1);
     /// results do not depend on it.

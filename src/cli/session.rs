@@ -14,7 +14,7 @@ use anyhow::{Context, anyhow, bail};
 use clap::{ArgGroup, Args};
 
 use mfde::experiment::baseline::{BaselineRecord, resolve_design};
-use mfde::experiment::config::{ConfigSource, DEFAULT_ALGORITHM, ExperimentConfig};
+use mfde::experiment::config::{ConfigSource, DEFAULT_ALGORITHM, ExperimentConfig, MAX_SEED};
 use mfde::experiment::events::EventStream;
 use mfde::experiment::fmu_problem::FmuProblem;
 use mfde::experiment::isolate::{DEFAULT_EVAL_TIMEOUT_SECONDS, IsolatedPool, WorkerCommand};
@@ -74,8 +74,10 @@ pub struct RunArgs {
     /// Generations after the initial population [default: 240, or the configuration's].
     #[arg(long)]
     pub generations: Option<usize>,
-    /// Seed of the run's random number generator [default: 1, or the configuration's].
-    #[arg(long)]
+    /// Seed of the run's random number generator, 0 to 9223372036854775807 (2^63 - 1,
+    /// the largest integer of the run's saved TOML configuration) [default: 1, or the
+    /// configuration's].
+    #[arg(long, value_parser = parse_seed)]
     pub seed: Option<u64>,
     /// Evaluation threads; results do not depend on it [default: all cores for FMU runs,
     /// 1 for benchmarks].
@@ -123,6 +125,17 @@ pub struct RunArgs {
     /// labels and one column per design variable) instead of the literature table.
     #[arg(long, value_name = "FILE", requires = "improve_on")]
     pub designs: Option<PathBuf>,
+}
+
+/// A `--seed`: a whole number from 0 to [`MAX_SEED`], the same range for every command
+/// and every kind of run (an FMU run saves its seed in `config.toml`, whose integers are
+/// 64-bit signed).
+pub fn parse_seed(text: &str) -> Result<u64, String> {
+    let range = format!("a whole number from 0 to {MAX_SEED} (2^63 - 1)");
+    match text.parse::<u64>() {
+        Ok(seed) if seed <= MAX_SEED => Ok(seed),
+        _ => Err(format!("the seed must be {range}")),
+    }
 }
 
 /// The default configuration of a named algorithm, or an error listing the valid names.
@@ -579,16 +592,23 @@ impl Plan {
                     config.threads = *threads;
                 }
                 let runner = Runner::new(problem, config)?;
+                // What can fail on the user's input is checked before the directory's
+                // earlier run is removed.
+                let saved = match open {
+                    OpenProblem::Fmu {
+                        config, fmu_path, ..
+                    } => {
+                        let mut saved = (**config).clone();
+                        saved.fmu.path =
+                            Some(std::path::absolute(fmu_path).unwrap_or(fmu_path.clone()));
+                        Some(saved.to_toml()?)
+                    }
+                    OpenProblem::Benchmark { .. } => None,
+                };
                 let dir = RunDirectory::create(&self.out, problem, info, extras)?;
-                if let OpenProblem::Fmu {
-                    config, fmu_path, ..
-                } = open
-                {
-                    let mut saved = (**config).clone();
-                    saved.fmu.path =
-                        Some(std::path::absolute(fmu_path).unwrap_or(fmu_path.clone()));
+                if let Some(saved) = saved {
                     write_atomically(&self.out.join(files::CONFIG), |out| {
-                        out.write_all(saved.to_toml().as_bytes())
+                        out.write_all(saved.as_bytes())
                     })?;
                 }
                 let events = self

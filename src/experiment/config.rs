@@ -48,7 +48,7 @@
 //! mutation = "fuzzy"                # or { fixed = 0.5 } or { linear = [0.9, 0.1] }
 //! diversity = "init"                # init | diag
 //! repair = "midpoint"               # midpoint | clip | reflect | random | bounce-back
-//! seed = 1
+//! seed = 1                          # 0 to 2^63 - 1
 //! hv_reference = [30.0, 2.0]        # optional, up to 5 objectives; else derived
 //!
 //! [output]
@@ -336,9 +336,38 @@ impl Default for OutputSection {
     }
 }
 
+/// The largest seed a run takes: TOML integers are 64-bit signed, and a run's seed is
+/// saved in its `config.toml`, so every command accepts seeds `0..=MAX_SEED` alike.
+pub const MAX_SEED: u64 = i64::MAX as u64;
+
+/// `seed` if it is at most [`MAX_SEED`].
+pub fn check_seed(seed: u64) -> Result<u64, ConfigError> {
+    if seed > MAX_SEED {
+        return Err(ConfigError::OutOfRange {
+            key: "[optimizer] seed",
+            value: seed.to_string(),
+            range: format!("a whole number from 0 to {MAX_SEED} (2^63 - 1)"),
+        });
+    }
+    Ok(seed)
+}
+
 /// Why a configuration cannot be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
+    /// A numeric setting outside its valid range (or not a finite number).
+    #[error("{key} = {value} is out of range: it must be {range}")]
+    OutOfRange {
+        /// The key, with its table: `[optimizer] cr`.
+        key: &'static str,
+        /// The value as given.
+        value: String,
+        /// The valid values.
+        range: String,
+    },
+    /// A value TOML cannot write.
+    #[error("the configuration cannot be written as TOML: {0}")]
+    NotRepresentable(String),
     /// Not valid TOML, or a key or value the schema does not have.
     #[error("{origin}: {error}")]
     Parse {
@@ -566,10 +595,13 @@ impl ExperimentConfig {
         None
     }
 
-    /// The configuration as TOML (what `run_dir` saves as `config.toml`).
-    pub fn to_toml(&self) -> String {
+    /// The configuration as TOML (what `run_dir` saves as `config.toml`). Fails, naming
+    /// the field, on what TOML cannot hold: a seed above [`MAX_SEED`] (TOML integers are
+    /// 64-bit signed).
+    pub fn to_toml(&self) -> Result<String, ConfigError> {
+        check_seed(self.optimizer.seed)?;
         toml::to_string_pretty(self)
-            .expect("every field of the configuration is TOML-representable")
+            .map_err(|error| ConfigError::NotRepresentable(error.to_string()))
     }
 
     /// Checks every name and bound against `model` and builds the problem.
@@ -793,6 +825,7 @@ impl ExperimentConfig {
     /// The optimizer's settings. `threads` is 1: the FMU pool parallelises instead.
     pub fn run_config(&self) -> Result<RunConfig, ConfigError> {
         let o = &self.optimizer;
+        check_seed(o.seed)?;
         let mut algorithm = AlgorithmConfig::from_name(&o.algorithm)
             .ok_or_else(|| ConfigError::UnknownAlgorithm(o.algorithm.clone()))?;
         match &mut algorithm {

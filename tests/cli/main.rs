@@ -13,6 +13,7 @@ mod fmi_cli;
 mod fmi_pythonfmu;
 mod fmi_vehicle;
 mod golden;
+mod hardening_inputs;
 mod hardening_isolate;
 mod hardening_kill;
 mod holdout_cli;

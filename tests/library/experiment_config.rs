@@ -237,7 +237,7 @@ fn mutation_settings_parse_and_reach_the_algorithm() {
 #[test]
 fn the_saved_configuration_reads_back_identically() {
     let config = ExperimentConfig::parse(preset("paper-5obj").expect("preset"), "p").expect("ok");
-    let text = config.to_toml();
+    let text = config.to_toml().expect("representable");
     assert_eq!(
         ExperimentConfig::parse(&text, "saved").expect("parses"),
         config
@@ -433,4 +433,29 @@ fn a_bad_step_is_refused_before_a_reference_is_interpolated() {
     let (spec, _) = calibration_spec(&config, "time,d_1\n0,0\n1,0\n");
     let err = spec.expect_err("zero step");
     assert!(err.contains("step 0: both must be finite and > 0"), "{err}");
+}
+
+/// TOML integers are 64-bit signed: a seed above 2^63 - 1, which only a program (or a
+/// command line) can set, is an error naming the seed and its range, never a panic.
+#[test]
+fn a_seed_toml_cannot_hold_is_an_error_not_a_panic() {
+    use mfde::experiment::config::MAX_SEED;
+    let mut config =
+        ExperimentConfig::parse(preset("paper-acc-v1").expect("preset"), "p").expect("ok");
+    config.optimizer.seed = MAX_SEED;
+    let text = config.to_toml().expect("the largest seed is representable");
+    assert_eq!(
+        ExperimentConfig::parse(&text, "saved").expect("parses"),
+        config
+    );
+    config.optimizer.seed = MAX_SEED + 1;
+    for err in [
+        config.to_toml().expect_err("above 2^63 - 1").to_string(),
+        config.run_config().expect_err("above 2^63 - 1").to_string(),
+    ] {
+        assert!(
+            err.contains("seed = 9223372036854775808") && err.contains("9223372036854775807"),
+            "{err}"
+        );
+    }
 }

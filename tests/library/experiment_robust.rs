@@ -285,7 +285,7 @@ fn the_saved_robust_configuration_reads_back_identically() {
         "[scenarios]\nroad_seed = {{ from = 1, count = 4 }}\n\n[[scenarios.set]]\nname = \"heavy\"\nparameters = {{ m_s = 930.0, v_0 = 20.0 }}\n{OBJECTIVES}"
     ));
     let config = ExperimentConfig::parse(&text, "t").expect("parses");
-    let saved = config.to_toml();
+    let saved = config.to_toml().expect("representable");
     assert_eq!(
         ExperimentConfig::parse(&saved, "saved").expect("parses"),
         config
