@@ -18,7 +18,7 @@ use mfde::experiment::config::{ConfigSource, DEFAULT_ALGORITHM, ExperimentConfig
 use mfde::experiment::events::EventStream;
 use mfde::experiment::fmu_problem::FmuProblem;
 use mfde::experiment::isolate::{DEFAULT_EVAL_TIMEOUT_SECONDS, IsolatedPool, WorkerCommand};
-use mfde::experiment::output::write_atomically;
+use mfde::experiment::output::{claim_output_directory, write_atomically};
 use mfde::experiment::presets::locate_fmu;
 use mfde::experiment::run_dir::{
     FmuRecord, RecordExtras, RunDirectory, RunInfo, SpecRecord, files,
@@ -578,12 +578,12 @@ impl Plan {
                     checkpoint.config.threads = *threads;
                 }
                 let runner = Runner::resume(problem, checkpoint)?;
-                let dir = RunDirectory::resume(&self.out, problem, info, extras)?;
                 let events = self
                     .events
                     .as_deref()
                     .map(EventStream::append)
                     .transpose()?;
+                let dir = RunDirectory::resume(&self.out, problem, info, extras)?;
                 (runner, dir, events)
             }
             None => {
@@ -605,17 +605,20 @@ impl Plan {
                     }
                     OpenProblem::Benchmark { .. } => None,
                 };
-                let dir = RunDirectory::create(&self.out, problem, info, extras)?;
-                if let Some(saved) = saved {
-                    write_atomically(&self.out.join(files::CONFIG), |out| {
-                        out.write_all(saved.as_bytes())
-                    })?;
-                }
+                // Claimed first, so that an event file inside the directory is not
+                // created while another process writes there.
+                let claim = claim_output_directory(&self.out)?;
                 let events = self
                     .events
                     .as_deref()
                     .map(EventStream::create)
                     .transpose()?;
+                let dir = RunDirectory::create_claimed(claim, &self.out, problem, info, extras)?;
+                if let Some(saved) = saved {
+                    write_atomically(&self.out.join(files::CONFIG), |out| {
+                        out.write_all(saved.as_bytes())
+                    })?;
+                }
                 (runner, dir, events)
             }
         };

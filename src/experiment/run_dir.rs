@@ -322,6 +322,21 @@ impl<'a> RunDirectory<'a> {
         extras: RecordExtras<'a>,
     ) -> anyhow::Result<RunDirectory<'a>> {
         let claim = claim_output_directory(dir)?;
+        Self::create_claimed(claim, dir, problem, info, extras)
+    }
+
+    /// [`create`](Self::create) in `dir`, claimed already by `claim`
+    /// ([`claim_output_directory`]): a caller claims the directory, then checks what
+    /// can still fail on the user's input (an event file that cannot be created), and
+    /// only then removes the earlier run's files, so that a mistake leaves that run
+    /// as it was.
+    pub fn create_claimed(
+        claim: OutputClaim,
+        dir: &Path,
+        problem: &dyn Problem,
+        info: RunInfo,
+        extras: RecordExtras<'a>,
+    ) -> anyhow::Result<RunDirectory<'a>> {
         for name in files::ALL {
             let path = dir.join(name);
             match std::fs::remove_file(&path) {

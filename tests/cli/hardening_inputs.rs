@@ -85,3 +85,27 @@ fn a_seed_toml_cannot_hold_is_refused_by_every_command_before_anything_is_writte
     args.extend(["--out", largest_text]);
     run_ok(&args);
 }
+
+#[test]
+fn an_event_file_that_cannot_be_created_leaves_the_previous_run_as_it_was() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("run");
+    finished_run(&out);
+    let before = contents(&out);
+    let out_text = out.to_str().expect("utf-8");
+    let bad = "/proc/nope/ev.jsonl";
+    for args in [
+        &["optimize", "--preset", "paper-acc-v1", "--generations", "2"][..],
+        &["optimize", "--problem", "zdt1", "--generations", "2"],
+    ] {
+        let mut args = args.to_vec();
+        args.extend(["--events", bad, "--quiet", "--out", out_text]);
+        assert_refused(command(&args), &["event file", bad]);
+        assert_eq!(contents(&out), before, "{args:?}");
+    }
+    assert_refused(
+        command(&["optimize", "--resume", out_text, "--events", bad]),
+        &["event file", bad],
+    );
+    assert_eq!(contents(&out), before, "--resume");
+}
