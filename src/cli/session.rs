@@ -89,7 +89,8 @@ pub struct RunArgs {
     pub checkpoint_every: Option<usize>,
     /// Stop after generation G as Ctrl-C does (results and a checkpoint are written,
     /// exit code 0), e.g. to split a long run into time-limited batch jobs; continue
-    /// with --resume.
+    /// with --resume. With --resume, G must be after the checkpoint's generation (else
+    /// the resume is refused, naming it).
     #[arg(long, value_name = "G")]
     pub stop_at: Option<usize>,
     /// Also write every evaluation and generation as JSON lines to FILE (schema in
@@ -399,6 +400,16 @@ impl Plan {
             );
         }
         let checkpoint = RunDirectory::load_checkpoint(dir)?;
+        if let Some(stop_at) = args.stop_at
+            && stop_at <= checkpoint.generation
+        {
+            bail!(
+                "--stop-at {stop_at} is not after the checkpoint of {}, at generation {}: a resumed run goes on from there, so give a later generation (up to {}, the run's last), or leave --stop-at out",
+                dir.display(),
+                checkpoint.generation,
+                checkpoint.config.generations
+            );
+        }
         let baseline = match BaselineRecord::read(&dir.join(files::BASELINE))? {
             Some(record) => BaselineSource::Recorded(record),
             None => BaselineSource::None,

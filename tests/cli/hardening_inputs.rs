@@ -109,3 +109,50 @@ fn an_event_file_that_cannot_be_created_leaves_the_previous_run_as_it_was() {
     );
     assert_eq!(contents(&out), before, "--resume");
 }
+
+#[test]
+fn a_resume_with_a_stop_at_not_after_the_checkpoint_is_refused() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("run");
+    let out_text = out.to_str().expect("utf-8");
+    run_ok(&[
+        "optimize",
+        "--problem",
+        "zdt1",
+        "--population",
+        "8",
+        "--generations",
+        "20",
+        "--stop-at",
+        "10",
+        "--quiet",
+        "--out",
+        out_text,
+    ]);
+    assert_eq!(json(out.join("checkpoint.json"))["generation"], 10);
+    let before = contents(&out);
+    for stop in ["5", "10", "0"] {
+        let stderr = assert_refused(
+            command(&[
+                "optimize",
+                "--resume",
+                out_text,
+                "--stop-at",
+                stop,
+                "--quiet",
+            ]),
+            &[&format!("--stop-at {stop}"), "generation 10"],
+        );
+        assert_eq!(contents(&out), before, "--stop-at {stop}: {stderr}");
+    }
+    run_ok(&[
+        "optimize",
+        "--resume",
+        out_text,
+        "--stop-at",
+        "15",
+        "--quiet",
+    ]);
+    assert_eq!(json(out.join("checkpoint.json"))["generation"], 15);
+    assert_eq!(json(out.join("run.json"))["outcome"], "stopped");
+}
