@@ -64,3 +64,42 @@ pub fn defer_to_root() {
         eprintln!("warning: a signal will end this rank at once: {e}");
     }
 }
+
+/// How often a worker looks whether its parent is still there.
+const PARENT_POLL: std::time::Duration = std::time::Duration::from_millis(100);
+
+/// In an `mfde worker` (`--isolate`): its parent decides when it ends. SIGINT, SIGTERM
+/// and SIGHUP are ignored (the parent finishes the generation with its children, then
+/// stops them), and the worker ends itself as soon as its parent is gone, even in the
+/// middle of an evaluation that hangs: a parent killed by SIGKILL, or ended at once by a
+/// second Ctrl-C, cannot stop its children, and a child that waits for a request its
+/// dead parent will never send would live on. The parent's pid comes from
+/// [`PARENT_PID_ENV`]; a worker whose parent is not that process (its parent died
+/// before it started) ends at once.
+#[allow(
+    clippy::exit,
+    reason = "a worker whose parent is gone has nobody to answer; a hung FMU call cannot be returned from"
+)]
+pub fn serve_parent() {
+    use mfde::experiment::isolate::PARENT_PID_ENV;
+    if let Err(e) = ctrlc::set_handler(|| {}) {
+        eprintln!("warning: a signal will end this worker at once: {e}");
+    }
+    let expected = std::env::var(PARENT_PID_ENV)
+        .ok()
+        .and_then(|pid| pid.parse::<u32>().ok())
+        .unwrap_or_else(std::os::unix::process::parent_id);
+    let watch = std::thread::Builder::new()
+        .name("parent-watch".to_owned())
+        .spawn(move || {
+            loop {
+                if std::os::unix::process::parent_id() != expected {
+                    std::process::exit(1);
+                }
+                std::thread::sleep(PARENT_POLL);
+            }
+        });
+    if let Err(e) = watch {
+        eprintln!("warning: this worker will not notice its parent's end: {e}");
+    }
+}

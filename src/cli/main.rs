@@ -146,7 +146,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Response(args) => response::run(&args),
         Command::Paper(args) => paper::run(&args, cluster),
         Command::Tui(args) => tui::run(args),
-        Command::Worker => Ok(mfde::experiment::isolate::run_worker()?),
+        Command::Worker => {
+            interrupt::serve_parent();
+            Ok(mfde::experiment::isolate::run_worker()?)
+        }
     }
 }
 

@@ -14,6 +14,14 @@
 //! that evaluation fails with the reason and a new child is started for the next one.
 //! Jobs are handed out dynamically and results stored at their job's index, so the
 //! results do not depend on the number of workers.
+//!
+//! The children run in a process group of their own, so that a terminal's Ctrl-C (a
+//! SIGINT to the foreground process group) stops the run as it does without
+//! `--isolate`: the parent finishes the generation, then stops its children. The parent
+//! kills its children whenever the pool is dropped; `mfde worker` also ignores SIGINT,
+//! SIGTERM and SIGHUP (its parent decides when it ends) and ends itself when its parent
+//! is gone (killed, or ended at once by a second Ctrl-C), even in the middle of an
+//! evaluation that hangs.
 
 use std::ffi::OsString;
 use std::io::{BufRead, BufReader, Write};
@@ -32,6 +40,10 @@ use crate::optim::problem::EvalError;
 
 /// The default of `--eval-timeout`, s.
 pub const DEFAULT_EVAL_TIMEOUT_SECONDS: f64 = 60.0;
+
+/// The environment variable that gives a worker its parent's pid, so that it can tell
+/// when the parent is gone (it is then reparented) and end itself.
+pub const PARENT_PID_ENV: &str = "MFDE_WORKER_PARENT";
 
 /// Why a worker process could not be started or could not serve.
 #[derive(Debug, thiserror::Error)]
@@ -229,16 +241,24 @@ impl Worker {
         setup: &str,
         timeout: Duration,
     ) -> Result<Worker, IsolateError> {
-        let mut child = Command::new(&command.program)
+        let mut child = Command::new(&command.program);
+        child
             .args(&command.arguments)
+            .env(PARENT_PID_ENV, std::process::id().to_string())
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .map_err(|source| IsolateError::Spawn {
-                program: command.program.display().to_string(),
-                source,
-            })?;
+            .stderr(Stdio::inherit());
+        // In a process group of its own: a terminal's Ctrl-C (SIGINT to the foreground
+        // group) reaches the parent only, which finishes the generation with its
+        // children, then stops them; children killed by it would count as failed
+        // evaluations. The parent stops its children when it ends (`Drop`), and a child
+        // whose parent dies ends itself (`mfde worker` watches its parent).
+        #[cfg(unix)]
+        std::os::unix::process::CommandExt::process_group(&mut child, 0);
+        let mut child = child.spawn().map_err(|source| IsolateError::Spawn {
+            program: command.program.display().to_string(),
+            source,
+        })?;
         let stdin = child.stdin.take().expect("stdin is piped");
         let stdout = child.stdout.take().expect("stdout is piped");
         let (sender, replies) = mpsc::channel();

@@ -224,3 +224,204 @@ fn aborting_children_leave_no_unpacked_fmu_behind() {
         .collect();
     assert!(left.is_empty(), "left in the temporary directory: {left:?}");
 }
+
+/// Everything of a table but its last column (the elapsed time in history.csv).
+fn without_last_column(path: &Path) -> Vec<Vec<String>> {
+    let (header, rows) = common::read_csv_table(path);
+    std::iter::once(header)
+        .chain(rows)
+        .map(|mut row| {
+            row.pop();
+            row
+        })
+        .collect()
+}
+
+/// A terminal's Ctrl-C sends SIGINT to the whole foreground process group. The worker
+/// children are in a group of their own, so it reaches only the parent, which finishes
+/// the generation with its children: no evaluation fails, and the resumed run ends
+/// with the uninterrupted run's history and population. Before, the children shared
+/// the parent's group and died of the signal, and their deaths were counted as failed
+/// evaluations that the resumed run kept.
+#[test]
+fn a_ctrl_c_to_the_process_group_stops_an_isolated_run_as_without_isolate() {
+    use std::io::BufRead;
+    use std::os::unix::process::CommandExt;
+    let dir = tempfile::tempdir().unwrap();
+    let run = |out: &Path| {
+        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_mfde"));
+        command
+            .args(["optimize", "--preset", "paper-5obj-robust", "--seed", "3"])
+            .args([
+                "--generations",
+                "100",
+                "--population",
+                "40",
+                "--threads",
+                "2",
+            ])
+            .args(["--isolate", "--checkpoint-every", "0", "--out"])
+            .arg(out)
+            .env("MFDE_FMU", common::vehicle_fmu());
+        command
+    };
+    let full = dir.path().join("full");
+    let output = run(&full).arg("--quiet").output().expect("mfde runs");
+    assert!(
+        output.status.success(),
+        "{}",
+        common::testfmu::stderr(&output)
+    );
+
+    let interrupted = dir.path().join("interrupted");
+    let mut child = run(&interrupted)
+        .process_group(0)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let group = child.id();
+    let mut stderr = std::io::BufReader::new(child.stderr.take().expect("piped"));
+    let mut line = String::new();
+    // The first progress line (10 %): the next generation's evaluations start now, and
+    // take tens of milliseconds; the signal comes in the middle of them.
+    while !line.starts_with("generation") {
+        line.clear();
+        assert!(
+            stderr.read_line(&mut line).expect("read") > 0,
+            "mfde ended early"
+        );
+    }
+    std::thread::sleep(Duration::from_millis(10));
+    let signalled = std::process::Command::new("kill")
+        .args(["-INT", "--", &format!("-{group}")])
+        .status()
+        .expect("kill");
+    assert!(signalled.success());
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stderr, &mut rest).expect("read");
+    let status = child.wait().expect("wait");
+    assert_eq!(status.code(), Some(130), "{rest}");
+    let stopped = std::fs::read_to_string(interrupted.join("run.json")).unwrap();
+    let record: serde_json::Value = serde_json::from_str(&stopped).unwrap();
+    assert_eq!(record["outcome"], "interrupted", "{stopped}");
+    assert_eq!(record["failed_evaluations"], 0, "{stopped}");
+    assert!(
+        record["generations_completed"].as_u64().unwrap() < 100,
+        "{stopped}"
+    );
+
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_mfde"))
+        .args(["optimize", "--resume"])
+        .arg(&interrupted)
+        .arg("--quiet")
+        .env("MFDE_FMU", common::vehicle_fmu())
+        .output()
+        .expect("mfde runs");
+    assert!(
+        output.status.success(),
+        "{}",
+        common::testfmu::stderr(&output)
+    );
+    let resumed: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(interrupted.join("run.json")).unwrap())
+            .unwrap();
+    assert_eq!(resumed["outcome"], "finished");
+    assert_eq!(resumed["failed_evaluations"], 0);
+    for table in ["history.csv", "population.csv"] {
+        assert_eq!(
+            without_last_column(&interrupted.join(table)),
+            without_last_column(&full.join(table)),
+            "{table}"
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(interrupted.join("front.csv")).unwrap(),
+        std::fs::read_to_string(full.join("front.csv")).unwrap()
+    );
+}
+
+/// The pids of `pid`'s children, from every thread of it (a child belongs to the thread
+/// that started it).
+fn children(pid: u32) -> Vec<u32> {
+    let Ok(tasks) = std::fs::read_dir(format!("/proc/{pid}/task")) else {
+        return Vec::new();
+    };
+    tasks
+        .filter_map(|task| std::fs::read_to_string(task.ok()?.path().join("children")).ok())
+        .flat_map(|text| {
+            text.split_whitespace()
+                .filter_map(|p| p.parse().ok())
+                .collect::<Vec<u32>>()
+        })
+        .collect()
+}
+
+/// Alive: not gone and not a zombie.
+fn alive(pid: u32) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|stat| {
+        stat.rsplit_once(')')
+            .is_some_and(|(_, rest)| !rest.trim_start().starts_with('Z'))
+    })
+}
+
+/// A parent killed outright (SIGKILL: it cannot stop its children) leaves no worker
+/// behind, not even one inside an evaluation that hangs: a worker ends itself once its
+/// parent is gone.
+#[test]
+fn workers_end_when_their_parent_is_killed_even_inside_a_hanging_evaluation() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = crash_fmu(dir.path(), Crash::Hang);
+    let config = dir.path().join("hang.toml");
+    // Every design's fail_at_time is before the stop time: every evaluation hangs.
+    let text = format!(
+        "[fmu]\npath = {fmu:?}\n\n[simulation]\nstop_time = 1.0\nstep = 0.01\n\n\
+         [[design]]\nname = \"k\"\nlower = 0.5\nupper = 2.0\n\n\
+         [[design]]\nname = \"fail_at_time\"\nlower = 0.2\nupper = 0.3\n\n\
+         [[objective]]\noutput = \"x\"\naggregate = \"fmu\"\n\n\
+         [[objective]]\noutput = \"v\"\naggregate = \"fmu\"\n\n\
+         [optimizer]\npopulation = 8\ngenerations = 2\n"
+    );
+    std::fs::write(&config, text).unwrap();
+    let mut parent = std::process::Command::new(env!("CARGO_BIN_EXE_mfde"))
+        .args([
+            "optimize",
+            "--isolate",
+            "--eval-timeout",
+            "600",
+            "--threads",
+            "2",
+        ])
+        .arg("--config")
+        .arg(&config)
+        .arg("--out")
+        .arg(dir.path().join("run"))
+        .arg("--quiet")
+        .spawn()
+        .expect("spawn");
+    let started = std::time::Instant::now();
+    let mut workers = Vec::new();
+    while workers.len() < 2 {
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "the workers did not start: {workers:?}"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+        workers = children(parent.id());
+    }
+    // Both are in their first evaluation, which hangs.
+    std::thread::sleep(Duration::from_millis(500));
+    parent.kill().expect("SIGKILL");
+    parent.wait().expect("wait");
+    let killed = std::time::Instant::now();
+    while workers.iter().any(|&pid| alive(pid)) && killed.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let left: Vec<u32> = workers.iter().copied().filter(|&pid| alive(pid)).collect();
+    for pid in &left {
+        let _ = std::process::Command::new("kill")
+            .args(["-KILL", &pid.to_string()])
+            .status();
+    }
+    assert!(left.is_empty(), "workers left running: {left:?}");
+}
