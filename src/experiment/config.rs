@@ -44,12 +44,12 @@
 //! algorithm = "mfde-hv"             # mfde | mfde-plus | mfde-hv (the default) | nsga2 | gde3
 //! population = 80
 //! generations = 240
-//! cr = 0.9
-//! mutation = "fuzzy"                # or { fixed = 0.5 } or { linear = [0.9, 0.1] }
+//! cr = 0.9                          # crossover rate, 0 to 1
+//! mutation = "fuzzy"                # or { fixed = 0.5 } or { linear = [0.9, 0.1] }; F in (0, 2]
 //! diversity = "init"                # init | diag
 //! repair = "midpoint"               # midpoint | clip | reflect | random | bounce-back
 //! seed = 1                          # 0 to 2^63 - 1
-//! hv_reference = [30.0, 2.0]        # optional, up to 5 objectives; else derived
+//! hv_reference = [30.0, 2.0]        # optional, up to 5 objectives, finite; else derived
 //!
 //! [output]
 //! checkpoint_every = 10             # generations; 0 = only at the end
@@ -60,7 +60,10 @@
 //!
 //! Every table rejects unknown keys, so a typo is an error that shows its line; an
 //! entry whose keys contradict each other (`q` outside (0, 1), `lower > upper`, ...)
-//! is an error naming its line too. Names
+//! is an error naming its line too. An `[optimizer]` number outside its range (`cr`,
+//! `F`, a non-finite `hv_reference`; NaN and infinities are outside every range) is
+//! refused by [`run_config`](ExperimentConfig::run_config), naming the key, the value
+//! and the range. Names
 //! are then checked against the model description: an unknown name lists the close
 //! names or all of them, a design variable must be a Real parameter whose bounds are
 //! ordered and inside the FMU's min/max, an objective must be a Real output. A
@@ -826,6 +829,7 @@ impl ExperimentConfig {
     pub fn run_config(&self) -> Result<RunConfig, ConfigError> {
         let o = &self.optimizer;
         check_seed(o.seed)?;
+        o.check_ranges()?;
         let mut algorithm = AlgorithmConfig::from_name(&o.algorithm)
             .ok_or_else(|| ConfigError::UnknownAlgorithm(o.algorithm.clone()))?;
         match &mut algorithm {
@@ -892,6 +896,49 @@ impl ExperimentConfig {
 }
 
 impl OptimizerSection {
+    /// Every numeric setting inside its range: `cr` in [0, 1], `F` (fixed or both ends
+    /// of linear) in (0, 2], the hypervolume reference finite. NaN and the infinities
+    /// are out of every range. (The population's minimum of 4 is the runner's check.)
+    pub fn check_ranges(&self) -> Result<(), ConfigError> {
+        let out_of_range = |key, value: f64, range: &str| ConfigError::OutOfRange {
+            key,
+            value: value.to_string(),
+            range: range.to_owned(),
+        };
+        if let Some(cr) = self.cr
+            && !(0.0..=1.0).contains(&cr)
+        {
+            return Err(out_of_range(
+                "[optimizer] cr",
+                cr,
+                "a number from 0 to 1 (the crossover rate)",
+            ));
+        }
+        let f_range = "a number above 0 and at most 2 (the mutation factor F)";
+        let in_f_range = |f: f64| f > 0.0 && f <= 2.0;
+        match self.mutation {
+            Some(MutationSetting::Fixed(f)) if !in_f_range(f) => {
+                return Err(out_of_range("[optimizer] mutation.fixed", f, f_range));
+            }
+            Some(MutationSetting::Linear(ends)) => {
+                if let Some(&f) = ends.iter().find(|&&f| !in_f_range(f)) {
+                    return Err(out_of_range("[optimizer] mutation.linear", f, f_range));
+                }
+            }
+            _ => {}
+        }
+        if let Some(reference) = &self.hv_reference
+            && let Some(&r) = reference.iter().find(|r| !r.is_finite())
+        {
+            return Err(out_of_range(
+                "[optimizer] hv_reference",
+                r,
+                "a list of finite numbers, one per objective",
+            ));
+        }
+        Ok(())
+    }
+
     /// The MFDE-only options (`cr`, `diversity`, `repair`, `mutation`) this section
     /// sets, in that order.
     pub fn mfde_options_given(&self) -> Vec<&'static str> {

@@ -156,3 +156,38 @@ fn a_resume_with_a_stop_at_not_after_the_checkpoint_is_refused() {
     assert_eq!(json(out.join("checkpoint.json"))["generation"], 15);
     assert_eq!(json(out.join("run.json"))["outcome"], "stopped");
 }
+
+/// `[optimizer]` settings outside their range stop the run before it starts, naming
+/// the key, the value and the range; before, `cr = nan` ran and recorded `"cr": null`,
+/// which a resume could not read.
+#[test]
+fn optimizer_settings_out_of_range_are_refused_before_the_run() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let printed = run_ok(&["optimize", "--print-config", "paper-acc-v1"]);
+    let text = String::from_utf8(printed.stdout).expect("utf-8");
+    let out = dir.path().join("run");
+    for (from, to, needles) in [
+        ("cr = 0.9", "cr = nan", &["cr", "NaN", "0 to 1"][..]),
+        ("cr = 0.9", "cr = 1.5", &["cr", "1.5", "0 to 1"]),
+        ("cr = 0.9", "cr = -0.1", &["cr", "-0.1", "0 to 1"]),
+        (
+            "mutation = \"fuzzy\"",
+            "mutation = { fixed = 0.0 }",
+            &["mutation.fixed", "= 0", "at most 2"],
+        ),
+        (
+            "mutation = \"fuzzy\"",
+            "mutation = { linear = [0.9, inf] }",
+            &["mutation.linear", "inf", "at most 2"],
+        ),
+    ] {
+        assert_eq!(text.matches(from).count(), 1, "{from}");
+        let config = dir.path().join("config.toml");
+        std::fs::write(&config, text.replacen(from, to, 1)).expect("write");
+        let mut refused = mfde();
+        refused.args(["optimize", "--config"]).arg(&config);
+        refused.arg("--out").arg(&out);
+        assert_refused(refused, needles);
+        assert!(!out.exists(), "{to}: nothing is written");
+    }
+}

@@ -459,3 +459,66 @@ fn a_seed_toml_cannot_hold_is_an_error_not_a_panic() {
         );
     }
 }
+
+/// `[optimizer]` numbers outside their range are refused, naming the key, the value and
+/// the range (before, `cr = nan` ran and recorded `"cr": null`, which a resume could not
+/// read back).
+#[test]
+fn optimizer_numbers_out_of_range_are_refused_with_the_key_value_and_range() {
+    for (from, to, needles) in [
+        (
+            "cr = 0.9",
+            "cr = 1.5",
+            &["[optimizer] cr = 1.5", "0 to 1"][..],
+        ),
+        (
+            "cr = 0.9",
+            "cr = -0.1",
+            &["[optimizer] cr = -0.1", "0 to 1"],
+        ),
+        ("cr = 0.9", "cr = nan", &["[optimizer] cr = NaN", "0 to 1"]),
+        ("cr = 0.9", "cr = inf", &["[optimizer] cr = inf", "0 to 1"]),
+        (
+            "mutation = \"fuzzy\"",
+            "mutation = { fixed = 2.5 }",
+            &["[optimizer] mutation.fixed = 2.5", "above 0 and at most 2"],
+        ),
+        (
+            "mutation = \"fuzzy\"",
+            "mutation = { fixed = nan }",
+            &["[optimizer] mutation.fixed = NaN", "at most 2"],
+        ),
+        (
+            "mutation = \"fuzzy\"",
+            "mutation = { linear = [0.9, -0.1] }",
+            &["[optimizer] mutation.linear = -0.1", "at most 2"],
+        ),
+        (
+            "hv_reference = [3.0, 1.5]",
+            "hv_reference = [3.0, nan]",
+            &["[optimizer] hv_reference = NaN", "finite"],
+        ),
+    ] {
+        let text = preset_with(|t| replace_once(&t, from, to));
+        let err = ExperimentConfig::parse(&text, "p.toml")
+            .expect("parses")
+            .run_config()
+            .expect_err(to)
+            .to_string();
+        for needle in needles {
+            assert!(err.contains(needle), "{to}: {needle} in {err}");
+        }
+    }
+    // The ends of the ranges are valid.
+    for (from, to) in [
+        ("cr = 0.9", "cr = 0.0"),
+        ("cr = 0.9", "cr = 1.0"),
+        ("mutation = \"fuzzy\"", "mutation = { fixed = 2.0 }"),
+    ] {
+        let text = preset_with(|t| replace_once(&t, from, to));
+        ExperimentConfig::parse(&text, "p.toml")
+            .expect("parses")
+            .run_config()
+            .expect(to);
+    }
+}
