@@ -436,6 +436,22 @@ pub enum ConfigError {
         /// The name.
         name: String,
     },
+    /// A constraint's column name that an objective or another constraint has; result
+    /// files need one column per name.
+    #[error(
+        "{entry}: its label `{label}` is {with}; every objective and constraint needs its own column name, so give this constraint another with `label = \"...\"` in its entry{}",
+        if *given { "" } else { " (without `label`, a constraint's column is named after its output, aggregate and statistic, as an objective's is)" }
+    )]
+    LabelClash {
+        /// The constraint, by its index and output.
+        entry: String,
+        /// The label.
+        label: String,
+        /// What has it too.
+        with: &'static str,
+        /// Whether the entry gave the label itself (else it is the default).
+        given: bool,
+    },
     /// A fixed parameter that is also varied.
     #[error(
         "`{name}` is both a design variable and a fixed [parameters] entry; remove one of them"
@@ -662,10 +678,20 @@ impl ExperimentConfig {
                 .label
                 .clone()
                 .unwrap_or_else(|| column_name(&entry.output, aggregate, statistic, scenarios));
-            if constraints.iter().any(|c| c.label == label)
-                || objectives.iter().any(|o| o.label == label)
-            {
-                return Err(duplicate("constraint label", &label));
+            let clash = if objectives.iter().any(|o| o.label == label) {
+                Some("the label of an objective")
+            } else if constraints.iter().any(|c| c.label == label) {
+                Some("the label of another [[constraint]]")
+            } else {
+                None
+            };
+            if let Some(with) = clash {
+                return Err(ConfigError::LabelClash {
+                    entry: format!("[[constraint]] {} (output `{}`)", index + 1, entry.output),
+                    label,
+                    with,
+                    given: entry.label.is_some(),
+                });
             }
             constraints.push(OutputConstraint {
                 output: entry.output.clone(),

@@ -522,3 +522,32 @@ fn optimizer_numbers_out_of_range_are_refused_with_the_key_value_and_range() {
             .expect(to);
     }
 }
+
+/// A constraint on an output an objective reads gets the objective's default label;
+/// the error says what it clashes with and how to fix it, not "appears twice".
+#[test]
+fn a_constraint_label_that_an_objective_has_says_so_and_how_to_fix_it() {
+    let base = preset("paper-5obj").expect("preset");
+    let constraint = "\n[[constraint]]\noutput = \"peak_d_1\"\nupper = 0.001\n";
+    let err = spec_error(&format!("{base}{constraint}"));
+    assert!(!err.contains("appears twice"), "{err}");
+    for needle in [
+        "[[constraint]] 1 (output `peak_d_1`)",
+        "`peak_d_1`",
+        "the label of an objective",
+        "label = \"...\"",
+    ] {
+        assert!(err.contains(needle), "{needle} in {err}");
+    }
+    // With a label of its own, it is fine.
+    let labelled = format!("{base}{constraint}label = \"peak_d_1_limit\"\n");
+    let config = ExperimentConfig::parse(&labelled, "p.toml").expect("parses");
+    config.problem_spec(&model()).expect("a label of its own");
+    // Two constraints with the same label: named as such.
+    let twice = format!("{base}{constraint}label = \"x\"\n{constraint}label = \"x\"\n");
+    let err = spec_error(&twice);
+    assert!(
+        err.contains("[[constraint]] 2") && err.contains("another [[constraint]]"),
+        "{err}"
+    );
+}
