@@ -14,11 +14,11 @@ use anyhow::{Context, anyhow, bail};
 use clap::{ArgGroup, Args};
 
 use mfde::experiment::baseline::{BaselineRecord, resolve_design};
-use mfde::experiment::config::{ConfigSource, DEFAULT_ALGORITHM, ExperimentConfig};
+use mfde::experiment::config::{ConfigSource, DEFAULT_ALGORITHM, ExperimentConfig, MAX_SEED};
 use mfde::experiment::events::EventStream;
 use mfde::experiment::fmu_problem::FmuProblem;
 use mfde::experiment::isolate::{DEFAULT_EVAL_TIMEOUT_SECONDS, IsolatedPool, WorkerCommand};
-use mfde::experiment::output::write_atomically;
+use mfde::experiment::output::{claim_output_directory, write_atomically};
 use mfde::experiment::presets::locate_fmu;
 use mfde::experiment::run_dir::{
     FmuRecord, RecordExtras, RunDirectory, RunInfo, SpecRecord, files,
@@ -74,8 +74,10 @@ pub struct RunArgs {
     /// Generations after the initial population [default: 240, or the configuration's].
     #[arg(long)]
     pub generations: Option<usize>,
-    /// Seed of the run's random number generator [default: 1, or the configuration's].
-    #[arg(long)]
+    /// Seed of the run's random number generator, 0 to 9223372036854775807 (2^63 - 1,
+    /// the largest integer of the run's saved TOML configuration) [default: 1, or the
+    /// configuration's].
+    #[arg(long, value_parser = parse_seed)]
     pub seed: Option<u64>,
     /// Evaluation threads; results do not depend on it [default: all cores for FMU runs,
     /// 1 for benchmarks].
@@ -87,7 +89,8 @@ pub struct RunArgs {
     pub checkpoint_every: Option<usize>,
     /// Stop after generation G as Ctrl-C does (results and a checkpoint are written,
     /// exit code 0), e.g. to split a long run into time-limited batch jobs; continue
-    /// with --resume.
+    /// with --resume. With --resume, G must be after the checkpoint's generation (else
+    /// the resume is refused, naming it).
     #[arg(long, value_name = "G")]
     pub stop_at: Option<usize>,
     /// Also write every evaluation and generation as JSON lines to FILE (schema in
@@ -123,6 +126,17 @@ pub struct RunArgs {
     /// labels and one column per design variable) instead of the literature table.
     #[arg(long, value_name = "FILE", requires = "improve_on")]
     pub designs: Option<PathBuf>,
+}
+
+/// A `--seed`: a whole number from 0 to [`MAX_SEED`], the same range for every command
+/// and every kind of run (an FMU run saves its seed in `config.toml`, whose integers are
+/// 64-bit signed).
+pub fn parse_seed(text: &str) -> Result<u64, String> {
+    let range = format!("a whole number from 0 to {MAX_SEED} (2^63 - 1)");
+    match text.parse::<u64>() {
+        Ok(seed) if seed <= MAX_SEED => Ok(seed),
+        _ => Err(format!("the seed must be {range}")),
+    }
 }
 
 /// The default configuration of a named algorithm, or an error listing the valid names.
@@ -386,6 +400,16 @@ impl Plan {
             );
         }
         let checkpoint = RunDirectory::load_checkpoint(dir)?;
+        if let Some(stop_at) = args.stop_at
+            && stop_at <= checkpoint.generation
+        {
+            bail!(
+                "--stop-at {stop_at} is not after the checkpoint of {}, at generation {}: a resumed run goes on from there, so give a later generation (up to {}, the run's last), or leave --stop-at out",
+                dir.display(),
+                checkpoint.generation,
+                checkpoint.config.generations
+            );
+        }
         let baseline = match BaselineRecord::read(&dir.join(files::BASELINE))? {
             Some(record) => BaselineSource::Recorded(record),
             None => BaselineSource::None,
@@ -565,12 +589,12 @@ impl Plan {
                     checkpoint.config.threads = *threads;
                 }
                 let runner = Runner::resume(problem, checkpoint)?;
-                let dir = RunDirectory::resume(&self.out, problem, info, extras)?;
                 let events = self
                     .events
                     .as_deref()
                     .map(EventStream::append)
                     .transpose()?;
+                let dir = RunDirectory::resume(&self.out, problem, info, extras)?;
                 (runner, dir, events)
             }
             None => {
@@ -579,23 +603,33 @@ impl Plan {
                     config.threads = *threads;
                 }
                 let runner = Runner::new(problem, config)?;
-                let dir = RunDirectory::create(&self.out, problem, info, extras)?;
-                if let OpenProblem::Fmu {
-                    config, fmu_path, ..
-                } = open
-                {
-                    let mut saved = (**config).clone();
-                    saved.fmu.path =
-                        Some(std::path::absolute(fmu_path).unwrap_or(fmu_path.clone()));
-                    write_atomically(&self.out.join(files::CONFIG), |out| {
-                        out.write_all(saved.to_toml().as_bytes())
-                    })?;
-                }
+                // What can fail on the user's input is checked before the directory's
+                // earlier run is removed.
+                let saved = match open {
+                    OpenProblem::Fmu {
+                        config, fmu_path, ..
+                    } => {
+                        let mut saved = (**config).clone();
+                        saved.fmu.path =
+                            Some(std::path::absolute(fmu_path).unwrap_or(fmu_path.clone()));
+                        Some(saved.to_toml()?)
+                    }
+                    OpenProblem::Benchmark { .. } => None,
+                };
+                // Claimed first, so that an event file inside the directory is not
+                // created while another process writes there.
+                let claim = claim_output_directory(&self.out)?;
                 let events = self
                     .events
                     .as_deref()
                     .map(EventStream::create)
                     .transpose()?;
+                let dir = RunDirectory::create_claimed(claim, &self.out, problem, info, extras)?;
+                if let Some(saved) = saved {
+                    write_atomically(&self.out.join(files::CONFIG), |out| {
+                        out.write_all(saved.as_bytes())
+                    })?;
+                }
                 (runner, dir, events)
             }
         };

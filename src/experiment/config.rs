@@ -44,12 +44,12 @@
 //! algorithm = "mfde-hv"             # mfde | mfde-plus | mfde-hv (the default) | nsga2 | gde3
 //! population = 80
 //! generations = 240
-//! cr = 0.9
-//! mutation = "fuzzy"                # or { fixed = 0.5 } or { linear = [0.9, 0.1] }
+//! cr = 0.9                          # crossover rate, 0 to 1
+//! mutation = "fuzzy"                # or { fixed = 0.5 } or { linear = [0.9, 0.1] }; F in (0, 2]
 //! diversity = "init"                # init | diag
 //! repair = "midpoint"               # midpoint | clip | reflect | random | bounce-back
-//! seed = 1
-//! hv_reference = [30.0, 2.0]        # optional, up to 5 objectives; else derived
+//! seed = 1                          # 0 to 2^63 - 1
+//! hv_reference = [30.0, 2.0]        # optional, up to 5 objectives, finite; else derived
 //!
 //! [output]
 //! checkpoint_every = 10             # generations; 0 = only at the end
@@ -60,7 +60,10 @@
 //!
 //! Every table rejects unknown keys, so a typo is an error that shows its line; an
 //! entry whose keys contradict each other (`q` outside (0, 1), `lower > upper`, ...)
-//! is an error naming its line too. Names
+//! is an error naming its line too. An `[optimizer]` number outside its range (`cr`,
+//! `F`, a non-finite `hv_reference`; NaN and infinities are outside every range) is
+//! refused by [`run_config`](ExperimentConfig::run_config), naming the key, the value
+//! and the range. Names
 //! are then checked against the model description: an unknown name lists the close
 //! names or all of them, a design variable must be a Real parameter whose bounds are
 //! ordered and inside the FMU's min/max, an objective must be a Real output. A
@@ -342,9 +345,38 @@ impl Default for OutputSection {
     }
 }
 
+/// The largest seed a run takes: TOML integers are 64-bit signed, and a run's seed is
+/// saved in its `config.toml`, so every command accepts seeds `0..=MAX_SEED` alike.
+pub const MAX_SEED: u64 = i64::MAX as u64;
+
+/// `seed` if it is at most [`MAX_SEED`].
+pub fn check_seed(seed: u64) -> Result<u64, ConfigError> {
+    if seed > MAX_SEED {
+        return Err(ConfigError::OutOfRange {
+            key: "[optimizer] seed",
+            value: seed.to_string(),
+            range: format!("a whole number from 0 to {MAX_SEED} (2^63 - 1)"),
+        });
+    }
+    Ok(seed)
+}
+
 /// Why a configuration cannot be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
+    /// A numeric setting outside its valid range (or not a finite number).
+    #[error("{key} = {value} is out of range: it must be {range}")]
+    OutOfRange {
+        /// The key, with its table: `[optimizer] cr`.
+        key: &'static str,
+        /// The value as given.
+        value: String,
+        /// The valid values.
+        range: String,
+    },
+    /// A value TOML cannot write.
+    #[error("the configuration cannot be written as TOML: {0}")]
+    NotRepresentable(String),
     /// Not valid TOML, or a key or value the schema does not have.
     #[error("{origin}: {error}")]
     Parse {
@@ -409,6 +441,22 @@ pub enum ConfigError {
         what: &'static str,
         /// The name.
         name: String,
+    },
+    /// A constraint's column name that an objective or another constraint has; result
+    /// files need one column per name.
+    #[error(
+        "{entry}: its label `{label}` is {with}; every objective and constraint needs its own column name, so give this constraint another with `label = \"...\"` in its entry{}",
+        if *given { "" } else { " (without `label`, a constraint's column is named after its output, aggregate and statistic, as an objective's is)" }
+    )]
+    LabelClash {
+        /// The constraint, by its index and output.
+        entry: String,
+        /// The label.
+        label: String,
+        /// What has it too.
+        with: &'static str,
+        /// Whether the entry gave the label itself (else it is the default).
+        given: bool,
     },
     /// A fixed parameter that is also varied.
     #[error(
@@ -572,10 +620,13 @@ impl ExperimentConfig {
         None
     }
 
-    /// The configuration as TOML (what `run_dir` saves as `config.toml`).
-    pub fn to_toml(&self) -> String {
+    /// The configuration as TOML (what `run_dir` saves as `config.toml`). Fails, naming
+    /// the field, on what TOML cannot hold: a seed above [`MAX_SEED`] (TOML integers are
+    /// 64-bit signed).
+    pub fn to_toml(&self) -> Result<String, ConfigError> {
+        check_seed(self.optimizer.seed)?;
         toml::to_string_pretty(self)
-            .expect("every field of the configuration is TOML-representable")
+            .map_err(|error| ConfigError::NotRepresentable(error.to_string()))
     }
 
     /// Checks every name and bound against `model` and builds the problem.
@@ -633,10 +684,20 @@ impl ExperimentConfig {
                 .label
                 .clone()
                 .unwrap_or_else(|| column_name(&entry.output, aggregate, statistic, scenarios));
-            if constraints.iter().any(|c| c.label == label)
-                || objectives.iter().any(|o| o.label == label)
-            {
-                return Err(duplicate("constraint label", &label));
+            let clash = if objectives.iter().any(|o| o.label == label) {
+                Some("the label of an objective")
+            } else if constraints.iter().any(|c| c.label == label) {
+                Some("the label of another [[constraint]]")
+            } else {
+                None
+            };
+            if let Some(with) = clash {
+                return Err(ConfigError::LabelClash {
+                    entry: format!("[[constraint]] {} (output `{}`)", index + 1, entry.output),
+                    label,
+                    with,
+                    given: entry.label.is_some(),
+                });
             }
             constraints.push(OutputConstraint {
                 output: entry.output.clone(),
@@ -801,6 +862,8 @@ impl ExperimentConfig {
     /// The optimizer's settings. `threads` is 1: the FMU pool parallelises instead.
     pub fn run_config(&self) -> Result<RunConfig, ConfigError> {
         let o = &self.optimizer;
+        check_seed(o.seed)?;
+        o.check_ranges()?;
         let mut algorithm = AlgorithmConfig::from_name(&o.algorithm)
             .ok_or_else(|| ConfigError::UnknownAlgorithm(o.algorithm.clone()))?;
         match &mut algorithm {
@@ -867,6 +930,49 @@ impl ExperimentConfig {
 }
 
 impl OptimizerSection {
+    /// Every numeric setting inside its range: `cr` in [0, 1], `F` (fixed or both ends
+    /// of linear) in (0, 2], the hypervolume reference finite. NaN and the infinities
+    /// are out of every range. (The population's minimum of 4 is the runner's check.)
+    pub fn check_ranges(&self) -> Result<(), ConfigError> {
+        let out_of_range = |key, value: f64, range: &str| ConfigError::OutOfRange {
+            key,
+            value: value.to_string(),
+            range: range.to_owned(),
+        };
+        if let Some(cr) = self.cr
+            && !(0.0..=1.0).contains(&cr)
+        {
+            return Err(out_of_range(
+                "[optimizer] cr",
+                cr,
+                "a number from 0 to 1 (the crossover rate)",
+            ));
+        }
+        let f_range = "a number above 0 and at most 2 (the mutation factor F)";
+        let in_f_range = |f: f64| f > 0.0 && f <= 2.0;
+        match self.mutation {
+            Some(MutationSetting::Fixed(f)) if !in_f_range(f) => {
+                return Err(out_of_range("[optimizer] mutation.fixed", f, f_range));
+            }
+            Some(MutationSetting::Linear(ends)) => {
+                if let Some(&f) = ends.iter().find(|&&f| !in_f_range(f)) {
+                    return Err(out_of_range("[optimizer] mutation.linear", f, f_range));
+                }
+            }
+            _ => {}
+        }
+        if let Some(reference) = &self.hv_reference
+            && let Some(&r) = reference.iter().find(|r| !r.is_finite())
+        {
+            return Err(out_of_range(
+                "[optimizer] hv_reference",
+                r,
+                "a list of finite numbers, one per objective",
+            ));
+        }
+        Ok(())
+    }
+
     /// The MFDE-only options (`cr`, `diversity`, `repair`, `mutation`) this section
     /// sets, in that order.
     pub fn mfde_options_given(&self) -> Vec<&'static str> {

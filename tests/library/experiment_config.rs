@@ -237,7 +237,7 @@ fn mutation_settings_parse_and_reach_the_algorithm() {
 #[test]
 fn the_saved_configuration_reads_back_identically() {
     let config = ExperimentConfig::parse(preset("paper-5obj").expect("preset"), "p").expect("ok");
-    let text = config.to_toml();
+    let text = config.to_toml().expect("representable");
     assert_eq!(
         ExperimentConfig::parse(&text, "saved").expect("parses"),
         config
@@ -471,4 +471,121 @@ fn an_infinite_fmu_range_is_no_bound_to_search_within() {
         "{err}"
     );
     assert!(err.contains("set `upper`"), "{err}");
+}
+
+/// TOML integers are 64-bit signed: a seed above 2^63 - 1, which only a program (or a
+/// command line) can set, is an error naming the seed and its range, never a panic.
+#[test]
+fn a_seed_toml_cannot_hold_is_an_error_not_a_panic() {
+    use mfde::experiment::config::MAX_SEED;
+    let mut config =
+        ExperimentConfig::parse(preset("paper-acc-v1").expect("preset"), "p").expect("ok");
+    config.optimizer.seed = MAX_SEED;
+    let text = config.to_toml().expect("the largest seed is representable");
+    assert_eq!(
+        ExperimentConfig::parse(&text, "saved").expect("parses"),
+        config
+    );
+    config.optimizer.seed = MAX_SEED + 1;
+    for err in [
+        config.to_toml().expect_err("above 2^63 - 1").to_string(),
+        config.run_config().expect_err("above 2^63 - 1").to_string(),
+    ] {
+        assert!(
+            err.contains("seed = 9223372036854775808") && err.contains("9223372036854775807"),
+            "{err}"
+        );
+    }
+}
+
+/// `[optimizer]` numbers outside their range are refused, naming the key, the value and
+/// the range (before, `cr = nan` ran and recorded `"cr": null`, which a resume could not
+/// read back).
+#[test]
+fn optimizer_numbers_out_of_range_are_refused_with_the_key_value_and_range() {
+    for (from, to, needles) in [
+        (
+            "cr = 0.9",
+            "cr = 1.5",
+            &["[optimizer] cr = 1.5", "0 to 1"][..],
+        ),
+        (
+            "cr = 0.9",
+            "cr = -0.1",
+            &["[optimizer] cr = -0.1", "0 to 1"],
+        ),
+        ("cr = 0.9", "cr = nan", &["[optimizer] cr = NaN", "0 to 1"]),
+        ("cr = 0.9", "cr = inf", &["[optimizer] cr = inf", "0 to 1"]),
+        (
+            "mutation = \"fuzzy\"",
+            "mutation = { fixed = 2.5 }",
+            &["[optimizer] mutation.fixed = 2.5", "above 0 and at most 2"],
+        ),
+        (
+            "mutation = \"fuzzy\"",
+            "mutation = { fixed = nan }",
+            &["[optimizer] mutation.fixed = NaN", "at most 2"],
+        ),
+        (
+            "mutation = \"fuzzy\"",
+            "mutation = { linear = [0.9, -0.1] }",
+            &["[optimizer] mutation.linear = -0.1", "at most 2"],
+        ),
+        (
+            "hv_reference = [3.0, 1.5]",
+            "hv_reference = [3.0, nan]",
+            &["[optimizer] hv_reference = NaN", "finite"],
+        ),
+    ] {
+        let text = preset_with(|t| replace_once(&t, from, to));
+        let err = ExperimentConfig::parse(&text, "p.toml")
+            .expect("parses")
+            .run_config()
+            .expect_err(to)
+            .to_string();
+        for needle in needles {
+            assert!(err.contains(needle), "{to}: {needle} in {err}");
+        }
+    }
+    // The ends of the ranges are valid.
+    for (from, to) in [
+        ("cr = 0.9", "cr = 0.0"),
+        ("cr = 0.9", "cr = 1.0"),
+        ("mutation = \"fuzzy\"", "mutation = { fixed = 2.0 }"),
+    ] {
+        let text = preset_with(|t| replace_once(&t, from, to));
+        ExperimentConfig::parse(&text, "p.toml")
+            .expect("parses")
+            .run_config()
+            .expect(to);
+    }
+}
+
+/// A constraint on an output an objective reads gets the objective's default label;
+/// the error says what it clashes with and how to fix it, not "appears twice".
+#[test]
+fn a_constraint_label_that_an_objective_has_says_so_and_how_to_fix_it() {
+    let base = preset("paper-5obj").expect("preset");
+    let constraint = "\n[[constraint]]\noutput = \"peak_d_1\"\nupper = 0.001\n";
+    let err = spec_error(&format!("{base}{constraint}"));
+    assert!(!err.contains("appears twice"), "{err}");
+    for needle in [
+        "[[constraint]] 1 (output `peak_d_1`)",
+        "`peak_d_1`",
+        "the label of an objective",
+        "label = \"...\"",
+    ] {
+        assert!(err.contains(needle), "{needle} in {err}");
+    }
+    // With a label of its own, it is fine.
+    let labelled = format!("{base}{constraint}label = \"peak_d_1_limit\"\n");
+    let config = ExperimentConfig::parse(&labelled, "p.toml").expect("parses");
+    config.problem_spec(&model()).expect("a label of its own");
+    // Two constraints with the same label: named as such.
+    let twice = format!("{base}{constraint}label = \"x\"\n{constraint}label = \"x\"\n");
+    let err = spec_error(&twice);
+    assert!(
+        err.contains("[[constraint]] 2") && err.contains("another [[constraint]]"),
+        "{err}"
+    );
 }
