@@ -380,17 +380,16 @@ fn breaking_oscillator_config(dir: &Path) -> PathBuf {
         ..Default::default()
     };
     let fmu = common::testfmu::build_fmu(dir, "Breaking", recipe);
-    let config = dir.join("breaking.toml");
-    let text = format!(
-        "[fmu]\npath = {fmu:?}\n\n[simulation]\nstop_time = 1.0\nstep = 0.01\n\n\
-         [[design]]\nname = \"k\"\nlower = 0.5\nupper = 2.0\n\n\
-         [[design]]\nname = \"fail_at_time\"\nlower = 0.5\nupper = 1.5\n\n\
-         [[objective]]\noutput = \"x\"\naggregate = \"peak\"\n\n\
-         [[objective]]\noutput = \"v\"\naggregate = \"max\"\n\n\
-         [optimizer]\npopulation = 16\ngenerations = 1\n"
-    );
-    std::fs::write(&config, text).expect("write the experiment");
-    config
+    common::testfmu::Experiment {
+        fmu: &fmu,
+        stop_time: 1.0,
+        step: 0.01,
+        design: &[("k", 0.5, 2.0), ("fail_at_time", 0.5, 1.5)],
+        objectives: &[("x", "peak"), ("v", "max")],
+        population: 16,
+        generations: 1,
+    }
+    .write(&dir.join("breaking.toml"))
 }
 
 #[test]
@@ -455,16 +454,16 @@ fn fixed_step_config(dir: &Path, stop_time: f64) -> PathBuf {
         ..Default::default()
     };
     let fmu = common::testfmu::build_fmu(dir, "FixedStep", recipe);
-    let config = dir.join(format!("fixed-{stop_time}.toml"));
-    let text = format!(
-        "[fmu]\npath = {fmu:?}\n\n[simulation]\nstop_time = {stop_time:?}\nstep = 0.3\n\n\
-         [[design]]\nname = \"k\"\nlower = 0.5\nupper = 2.0\n\n\
-         [[objective]]\noutput = \"x\"\naggregate = \"peak\"\n\n\
-         [[objective]]\noutput = \"v\"\naggregate = \"final\"\n\n\
-         [optimizer]\npopulation = 8\ngenerations = 1\n"
-    );
-    std::fs::write(&config, text).expect("write the experiment");
-    config
+    common::testfmu::Experiment {
+        fmu: &fmu,
+        stop_time,
+        step: 0.3,
+        design: &[("k", 0.5, 2.0)],
+        objectives: &[("x", "peak"), ("v", "final")],
+        population: 8,
+        generations: 1,
+    }
+    .write(&dir.join(format!("fixed-{stop_time}.toml")))
 }
 
 #[test]
@@ -517,16 +516,16 @@ fn a_model_that_ends_the_simulation_itself_ends_its_evaluation_there() {
         ..Default::default()
     };
     let fmu = common::testfmu::build_fmu(dir.path(), "Terminating", recipe);
-    let config = dir.path().join("terminating.toml");
-    let text = format!(
-        "[fmu]\npath = {fmu:?}\n\n[simulation]\nstop_time = 1.0\nstep = 0.01\n\n\
-         [[design]]\nname = \"k\"\nlower = 0.5\nupper = 2.0\n\n\
-         [[design]]\nname = \"fail_at_time\"\nlower = 0.5\nupper = 1.5\n\n\
-         [[objective]]\noutput = \"x\"\naggregate = \"final\"\n\n\
-         [[objective]]\noutput = \"v\"\naggregate = \"peak\"\n\n\
-         [optimizer]\npopulation = 16\ngenerations = 1\n"
-    );
-    std::fs::write(&config, text).expect("write the experiment");
+    let config = common::testfmu::Experiment {
+        fmu: &fmu,
+        stop_time: 1.0,
+        step: 0.01,
+        design: &[("k", 0.5, 2.0), ("fail_at_time", 0.5, 1.5)],
+        objectives: &[("x", "final"), ("v", "peak")],
+        population: 16,
+        generations: 1,
+    }
+    .write(&dir.path().join("terminating.toml"));
     let out = dir.path().join("run");
     run_ok(&[
         "optimize",

@@ -372,17 +372,17 @@ fn alive(pid: u32) -> bool {
 fn workers_end_when_their_parent_is_killed_even_inside_a_hanging_evaluation() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = crash_fmu(dir.path(), Crash::Hang);
-    let config = dir.path().join("hang.toml");
     // Every design's fail_at_time is before the stop time: every evaluation hangs.
-    let text = format!(
-        "[fmu]\npath = {fmu:?}\n\n[simulation]\nstop_time = 1.0\nstep = 0.01\n\n\
-         [[design]]\nname = \"k\"\nlower = 0.5\nupper = 2.0\n\n\
-         [[design]]\nname = \"fail_at_time\"\nlower = 0.2\nupper = 0.3\n\n\
-         [[objective]]\noutput = \"x\"\naggregate = \"fmu\"\n\n\
-         [[objective]]\noutput = \"v\"\naggregate = \"fmu\"\n\n\
-         [optimizer]\npopulation = 8\ngenerations = 2\n"
-    );
-    std::fs::write(&config, text).unwrap();
+    let config = common::testfmu::Experiment {
+        fmu: &fmu,
+        stop_time: 1.0,
+        step: 0.01,
+        design: &[("k", 0.5, 2.0), ("fail_at_time", 0.2, 0.3)],
+        objectives: &[("x", "fmu"), ("v", "fmu")],
+        population: 8,
+        generations: 2,
+    }
+    .write(&dir.path().join("hang.toml"));
     let mut parent = std::process::Command::new(env!("CARGO_BIN_EXE_mfde"))
         .args([
             "optimize",

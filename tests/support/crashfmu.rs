@@ -29,15 +29,14 @@ pub fn crash_fmu(dir: &Path, crash: Crash) -> PathBuf {
 /// whose `fail_at_time` falls before the stop time abort the evaluating process.
 pub fn crash_config(dir: &Path) -> PathBuf {
     let fmu = crash_fmu(dir, Crash::Abort);
-    let config = dir.join("crash.toml");
-    let text = format!(
-        "[fmu]\npath = {fmu:?}\n\n[simulation]\nstop_time = 1.0\nstep = 0.01\n\n\
-         [[design]]\nname = \"k\"\nlower = 0.5\nupper = 2.0\n\n\
-         [[design]]\nname = \"fail_at_time\"\nlower = 0.5\nupper = 5.0\n\n\
-         [[objective]]\noutput = \"x\"\naggregate = \"fmu\"\n\n\
-         [[objective]]\noutput = \"v\"\naggregate = \"fmu\"\n\n\
-         [optimizer]\npopulation = 8\ngenerations = 2\n"
-    );
-    std::fs::write(&config, text).expect("write the crash experiment");
-    config
+    testfmu::Experiment {
+        fmu: &fmu,
+        stop_time: 1.0,
+        step: 0.01,
+        design: &[("k", 0.5, 2.0), ("fail_at_time", 0.5, 5.0)],
+        objectives: &[("x", "fmu"), ("v", "fmu")],
+        population: 8,
+        generations: 2,
+    }
+    .write(&dir.join("crash.toml"))
 }

@@ -161,3 +161,39 @@ pub fn read_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
         .collect();
     (header, rows)
 }
+
+/// An experiment on an oscillator FMU, written to `path`: a simulation to `stop_time`
+/// in steps of `step`, design variables `(name, lower, upper)`, objectives
+/// `(output, aggregate)` and the optimizer's population and generations.
+pub struct Experiment<'a> {
+    pub fmu: &'a Path,
+    pub stop_time: f64,
+    pub step: f64,
+    pub design: &'a [(&'a str, f64, f64)],
+    pub objectives: &'a [(&'a str, &'a str)],
+    pub population: usize,
+    pub generations: usize,
+}
+
+impl Experiment<'_> {
+    /// Writes the TOML configuration to `path` and returns it.
+    pub fn write(&self, path: &Path) -> PathBuf {
+        let mut text = format!(
+            "[fmu]\npath = {:?}\n\n[simulation]\nstop_time = {:?}\nstep = {:?}\n\n",
+            self.fmu, self.stop_time, self.step
+        );
+        for (name, lower, upper) in self.design {
+            text +=
+                &format!("[[design]]\nname = {name:?}\nlower = {lower:?}\nupper = {upper:?}\n\n");
+        }
+        for (output, aggregate) in self.objectives {
+            text += &format!("[[objective]]\noutput = {output:?}\naggregate = {aggregate:?}\n\n");
+        }
+        text += &format!(
+            "[optimizer]\npopulation = {}\ngenerations = {}\n",
+            self.population, self.generations
+        );
+        std::fs::write(path, text).expect("write the experiment");
+        path.to_path_buf()
+    }
+}
