@@ -872,7 +872,7 @@ fn edit_distance(a: &str, b: &str) -> usize {
 /// variables, and a message of megabytes helps no one.
 const LISTED_NAMES: usize = 20;
 
-/// `names` joined by commas, the first [`LISTED_NAMES`] of them and a count of the rest,
+/// `names` joined by commas: the first 20 of them and a count of the rest,
 /// with where to see them all.
 pub fn name_list(names: &[&str]) -> String {
     if names.len() <= LISTED_NAMES {
