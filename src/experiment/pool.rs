@@ -46,7 +46,7 @@ use crate::fmi::library::ValueReference;
 use crate::fmi::model_description::{
     Causality, ModelDescription, ModelDescriptionError, VariableType,
 };
-use crate::fmi::{FmiStatus, Fmu, Instance, InstanceError};
+use crate::fmi::{Fmu, Instance, InstanceError};
 use crate::optim::parallel::indexed_map_in_groups;
 use crate::optim::problem::EvalError;
 
@@ -906,7 +906,7 @@ fn run_instance(
     instance.exit_initialization_mode()?;
     if !stepped {
         let stepped = instance.do_step(0.0, plan.stop_time, true);
-        ended_by_the_model(instance, stepped)?;
+        instance.ended_by_the_model(stepped)?;
         return instance.get_real(probe_refs, probe_values);
     }
     instance.get_real(probe_refs, probe_values)?;
@@ -928,7 +928,7 @@ fn run_instance(
         } else {
             instance.do_step(t, next - t, true)
         };
-        if ended_by_the_model(instance, stepped)? {
+        if instance.ended_by_the_model(stepped)? {
             // Its last sample is where it ended, as `mfde simulate` records it.
             let last = instance.last_successful_time()?;
             instance.get_real(probe_refs, probe_values)?;
@@ -940,23 +940,6 @@ fn run_instance(
         sample(t, probe_values);
     }
     Ok(())
-}
-
-/// Whether a step's `fmi2Discard` came with `fmi2Terminated`: the model ended the
-/// simulation itself (a stop condition of its own), which ends the evaluation there
-/// rather than failing it. Any other error is returned.
-fn ended_by_the_model(
-    instance: &mut Instance,
-    stepped: Result<(), InstanceError>,
-) -> Result<bool, InstanceError> {
-    match stepped {
-        Ok(()) => Ok(false),
-        Err(InstanceError::Call {
-            status: FmiStatus::Discard,
-            ..
-        }) if instance.is_terminated().unwrap_or(false) => Ok(true),
-        Err(error) => Err(error),
-    }
 }
 
 /// Refuses a stepped plan whose last step would be shorter (or longer) than the others

@@ -434,6 +434,21 @@ impl Instance {
         self.call("fmi2Reset", |f, c| unsafe { (f.reset)(c) })
     }
 
+    /// Whether `stepped`, the result of a [`do_step`](Self::do_step), is the FMU ending
+    /// the simulation itself: `fmi2Discard` with `fmi2Terminated`, a stop condition of
+    /// the model's own, after which the run ends at `fmi2LastSuccessfulTime` rather than
+    /// failing. Any other error is returned as it is.
+    pub fn ended_by_the_model(&mut self, stepped: Result<()>) -> Result<bool> {
+        match stepped {
+            Ok(()) => Ok(false),
+            Err(InstanceError::Call {
+                status: FmiStatus::Discard,
+                ..
+            }) if self.is_terminated().unwrap_or(false) => Ok(true),
+            Err(error) => Err(error),
+        }
+    }
+
     /// `fmi2GetBooleanStatus(fmi2Terminated)`: whether the FMU wants the run to end.
     pub fn is_terminated(&mut self) -> Result<bool> {
         let mut value = FMI2_FALSE;

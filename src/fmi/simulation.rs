@@ -834,20 +834,18 @@ fn step_until_stop(
                 .apply(instance, time, with_derivatives)
                 .map_err(at_stage(format!("applying inputs at t = {time}")))?;
         }
-        match instance.do_step(time, next - time, true) {
-            Ok(()) => time = next,
-            Err(InstanceError::Call {
-                status: FmiStatus::Discard,
-                ..
-            }) if instance.is_terminated().unwrap_or(false) => {
-                let last = instance
-                    .last_successful_time()
-                    .map_err(at_stage("reading the last successful time"))?;
-                recorder.sample(instance, last, result)?;
-                return Ok(());
-            }
-            Err(error) => return Err(at_stage(format!("fmi2DoStep at t = {time}"))(error)),
+        let stepped = instance.do_step(time, next - time, true);
+        let ended = instance
+            .ended_by_the_model(stepped)
+            .map_err(at_stage(format!("fmi2DoStep at t = {time}")))?;
+        if ended {
+            let last = instance
+                .last_successful_time()
+                .map_err(at_stage("reading the last successful time"))?;
+            recorder.sample(instance, last, result)?;
+            return Ok(());
         }
+        time = next;
         k += 1;
         recorder.sample(instance, time, result)?;
     }

@@ -34,6 +34,17 @@ fn small_run(preset: &str, out: &Path, extra: &[&str]) -> Output {
     run_ok(&args)
 }
 
+/// `mfde optimize --config config --quiet --out out` and `extra`, which must succeed.
+fn config_run(config: &Path, out: &Path, extra: &[&str]) -> Output {
+    let (config, out) = (
+        config.to_str().expect("utf-8"),
+        out.to_str().expect("utf-8"),
+    );
+    let mut args = vec!["optimize", "--config", config, "--quiet", "--out", out];
+    args.extend(extra);
+    run_ok(&args)
+}
+
 pub(super) fn read(path: impl AsRef<Path>) -> String {
     let path = path.as_ref();
     std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
@@ -399,16 +410,7 @@ fn a_design_whose_outputs_turn_nan_part_way_fails_with_the_time() {
     let dir = tempfile::tempdir().expect("temp dir");
     let config = breaking_oscillator_config(dir.path());
     let out = dir.path().join("run");
-    run_ok(&[
-        "optimize",
-        "--config",
-        config.to_str().expect("utf-8"),
-        "--threads",
-        "1",
-        "--quiet",
-        "--out",
-        out.to_str().expect("utf-8"),
-    ]);
+    config_run(&config, &out, &["--threads", "1"]);
     let (header, rows) = csv_table(out.join("population.csv"));
     let column = |name: &str| header.iter().position(|h| h == name).expect(name);
     let (fail_at, peak, max) = (column("fail_at_time"), column("peak_x"), column("max_v"));
@@ -473,14 +475,7 @@ fn a_fixed_step_fmu_gets_one_step_size_and_a_stop_time_off_its_steps_is_refused(
     // point: a master stepping from one grid point to the next changes the step size.
     let config = fixed_step_config(dir.path(), 0.9);
     let out = dir.path().join("run");
-    run_ok(&[
-        "optimize",
-        "--config",
-        config.to_str().expect("utf-8"),
-        "--quiet",
-        "--out",
-        out.to_str().expect("utf-8"),
-    ]);
+    config_run(&config, &out, &[]);
     let run = json(out.join("run.json"));
     assert_eq!(run["failed_evaluations"], 0, "{run}");
 
@@ -527,14 +522,7 @@ fn a_model_that_ends_the_simulation_itself_ends_its_evaluation_there() {
     }
     .write(&dir.path().join("terminating.toml"));
     let out = dir.path().join("run");
-    run_ok(&[
-        "optimize",
-        "--config",
-        config.to_str().expect("utf-8"),
-        "--quiet",
-        "--out",
-        out.to_str().expect("utf-8"),
-    ]);
+    config_run(&config, &out, &[]);
     let run = json(out.join("run.json"));
     assert_eq!(run["failed_evaluations"], 0, "{run}");
     let (header, rows) = csv_table(out.join("population.csv"));

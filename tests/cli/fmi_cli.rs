@@ -125,6 +125,33 @@ fn simulate_follows_the_oscillator_solution() {
 }
 
 #[test]
+fn simulate_ends_where_the_model_terminates_itself() {
+    // `-DTERMINATE_AT_FAIL_TIME`: the step passing fail_at_time ends there with
+    // fmi2Discard and fmi2Terminated; the run ends at fmi2LastSuccessfulTime, cleanly.
+    let dir = temp();
+    let recipe = Recipe {
+        cflags: &["-DTERMINATE_AT_FAIL_TIME"],
+        ..Recipe::default()
+    };
+    let fmu = build_fmu(dir.path(), "Terminating", recipe);
+    let output = mfde(&[
+        "simulate",
+        path_str(&fmu),
+        "--stop-time",
+        "1",
+        "--output-interval",
+        "0.1",
+        "--set",
+        "fail_at_time=0.55",
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let (_, rows) = read_csv(&stdout(&output));
+    let times: Vec<f64> = rows.iter().map(|row| row[0]).collect();
+    assert_eq!(times.last(), Some(&0.55), "{times:?}");
+    assert_eq!(times.len(), 7, "0, 0.1, ..., 0.5, then 0.55: {times:?}");
+}
+
+#[test]
 fn simulate_reads_inputs_and_writes_selected_outputs() {
     let dir = temp();
     let fmu = oscillator(dir.path());
