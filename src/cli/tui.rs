@@ -135,7 +135,7 @@ fn response_setup(open: &OpenProblem) -> Option<ResponseSetup> {
         fmu: fmu.clone(),
         base: spec.plan.fixed.clone(),
         variable_names: spec.design.iter().map(|d| d.name.clone()).collect(),
-        stop_time: spec.plan.stop_time,
+        interval: (spec.plan.start_time, spec.plan.stop_time),
     })
 }
 

@@ -6,6 +6,7 @@
 //! path = "Vehicle5Dof.fmu"          # optional; relative to the config file
 //!
 //! [simulation]
+//! start_time = 0.0                  # s; default: the FMU's default experiment, else 0
 //! stop_time = 5.0                   # s; default: the FMU's default experiment
 //! step = 0.001                      # communication step for stepped aggregates
 //!
@@ -137,6 +138,9 @@ pub struct FmuSection {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimulationSection {
+    /// Start of the simulated interval, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_time: Option<f64>,
     /// End of the simulated interval, s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stop_time: Option<f64>,
@@ -823,6 +827,11 @@ impl ExperimentConfig {
             }
         }
         let experiment = model.default_experiment.as_ref();
+        let start_time = self
+            .simulation
+            .start_time
+            .or(experiment.and_then(|e| e.start_time))
+            .unwrap_or(0.0);
         let stop_time = self
             .simulation
             .stop_time
@@ -833,16 +842,16 @@ impl ExperimentConfig {
             .simulation
             .step
             .or(experiment.and_then(|e| e.step_size))
-            .unwrap_or(stop_time / 1000.0);
+            .unwrap_or((stop_time - start_time) / 1000.0);
         // The grid the references are interpolated onto must be finite.
-        check_times(stop_time, step)?;
+        check_times(start_time, stop_time, step)?;
         let stepped = probes.iter().any(|p| p.aggregate.needs_steps());
-        check_fixed_step(model, stop_time, step, stepped)?;
+        check_fixed_step(model, (start_time, stop_time), step, stepped)?;
         // `objectives` follow `self.objective`, one for one.
         for ((probe, entry), objective) in probes.iter_mut().zip(&self.objective).zip(objectives) {
             if let Some(path) = &entry.reference {
                 let samples = Reference::read(path, &entry.output)
-                    .and_then(|reference| reference.samples(stop_time, step))
+                    .and_then(|reference| reference.samples((start_time, stop_time), step))
                     .map_err(|error| ConfigError::Reference {
                         label: objective.label.clone(),
                         error,
@@ -854,6 +863,7 @@ impl ExperimentConfig {
             fixed,
             inputs,
             probes,
+            start_time,
             stop_time,
             step,
         })

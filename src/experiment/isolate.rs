@@ -74,6 +74,7 @@ pub(crate) struct PlanByName {
     pub(crate) inputs: Vec<String>,
     /// Name, aggregate and reference samples (as bits) of each probe.
     probes: Vec<(String, Aggregate, Option<Vec<u64>>)>,
+    start_time: u64,
     stop_time: u64,
     step: u64,
 }
@@ -96,6 +97,7 @@ impl PlanByName {
                     (p.name.clone(), p.aggregate, bits)
                 })
                 .collect(),
+            start_time: plan.start_time.to_bits(),
             stop_time: plan.stop_time.to_bits(),
             step: plan.step.to_bits(),
         }
@@ -127,6 +129,7 @@ impl PlanByName {
                     Ok::<_, String>(probe)
                 })
                 .collect::<Result<_, _>>()?,
+            start_time: f64::from_bits(self.start_time),
             stop_time: f64::from_bits(self.stop_time),
             step: f64::from_bits(self.step),
         })

@@ -27,6 +27,7 @@
 //!         Probe::output(model, "min_acc_seat", Aggregate::Fmu)?,
 //!         Probe::output(model, "max_acc_seat", Aggregate::Fmu)?,
 //!     ],
+//!     start_time: 0.0,
 //!     stop_time: 5.0,
 //!     step: 1e-3,
 //! };
@@ -177,11 +178,14 @@ pub enum PlanError {
         /// What is supported instead.
         what: &'static str,
     },
-    /// Stop time or step not positive and finite, or the step longer than the run.
+    /// A start time that is not finite, a stop time not after it, a step that is not
+    /// finite and positive, or a step longer than the run.
     #[error(
-        "simulation stop_time {stop_time} and step {step}: both must be finite and > 0 with step <= stop_time"
+        "simulation start_time {start_time}, stop_time {stop_time} and step {step}: all must be finite, with stop_time > start_time and 0 < step <= stop_time - start_time"
     )]
     BadTimes {
+        /// Start time, s.
+        start_time: f64,
         /// Stop time, s.
         stop_time: f64,
         /// Communication step, s.
@@ -189,9 +193,11 @@ pub enum PlanError {
     },
     /// A fixed-step FMU and a stop time that is not a whole number of steps.
     #[error(
-        "the FMU cannot handle a variable communication step size (canHandleVariableCommunicationStepSize=\"false\"), and stop_time {stop_time} is not a whole number of steps of {step} s: the last step would be {last_step} s; choose a stop_time that is a multiple of the step (such as {shorter} or {longer}), or a step that divides it"
+        "the FMU cannot handle a variable communication step size (canHandleVariableCommunicationStepSize=\"false\"), and stop_time {stop_time} is not a whole number of steps of {step} s after the start time {start_time}: the last step would be {last_step} s; choose a stop_time a whole number of steps after the start (such as {shorter} or {longer}), or a step that divides the run"
     )]
     NotWholeSteps {
+        /// Start time, s.
+        start_time: f64,
         /// Stop time, s.
         stop_time: f64,
         /// Communication step, s.
@@ -356,7 +362,10 @@ pub struct Plan {
     pub inputs: Vec<Settable>,
     /// Read per evaluation: a result is one value per entry, in this order.
     pub probes: Vec<Probe>,
-    /// End of the simulated interval (from 0), s.
+    /// Start of the simulated interval, s: the `startTime` of `fmi2SetupExperiment` and
+    /// the first communication point.
+    pub start_time: f64,
+    /// End of the simulated interval, s (absolute, as FMI's `stopTime`).
     pub stop_time: f64,
     /// Communication step for stepped aggregates and time series, s; the last step is
     /// shortened to end at `stop_time`.
@@ -365,7 +374,7 @@ pub struct Plan {
 
 impl Plan {
     fn check(&self) -> Result<(), PlanError> {
-        check_times(self.stop_time, self.step)?;
+        check_times(self.start_time, self.stop_time, self.step)?;
         for (settable, value) in &self.fixed {
             if settable.kind == SettableKind::Integer && whole(&settable.name, *value).is_err() {
                 return Err(PlanError::NotWhole {
@@ -374,7 +383,7 @@ impl Plan {
                 });
             }
         }
-        let points = communication_points(self.stop_time, self.step).count();
+        let points = communication_points(self.start_time, self.stop_time, self.step).count();
         for probe in &self.probes {
             let problem = match (&probe.reference_samples, probe.aggregate.needs_reference()) {
                 (None, true) => format!("aggregate {:?} has no reference samples", probe.aggregate),
@@ -400,33 +409,43 @@ impl Plan {
     }
 }
 
-/// Refuses a stop time or step that is not finite and positive, or a step longer than
-/// the run: the conditions under which [`communication_points`] is a finite grid.
-pub fn check_times(stop_time: f64, step: f64) -> Result<(), PlanError> {
-    let ok = |v: f64| v.is_finite() && v > 0.0;
-    if ok(stop_time) && ok(step) && step <= stop_time {
+/// Refuses a start time that is not finite, a stop time that is not finite and after
+/// it, a step that is not finite and positive, or a step longer than the run: the
+/// conditions under which [`communication_points`] is a finite grid.
+pub fn check_times(start_time: f64, stop_time: f64, step: f64) -> Result<(), PlanError> {
+    let finite = start_time.is_finite() && stop_time.is_finite() && step.is_finite();
+    if finite && stop_time > start_time && step > 0.0 && step <= stop_time - start_time {
         Ok(())
     } else {
-        Err(PlanError::BadTimes { stop_time, step })
+        Err(PlanError::BadTimes {
+            start_time,
+            stop_time,
+            step,
+        })
     }
 }
 
-/// The communication points of a stepped evaluation, s: 0 (after initialisation), then
-/// every `step` up to `stop_time`, the last step shortened to end at `stop_time`. This is
-/// the grid of [`FmuPool::time_series`] and of the stepped aggregates, and the grid a
-/// reference series is interpolated onto. Endless unless [`check_times`] accepts the
-/// times.
-pub fn communication_points(stop_time: f64, step: f64) -> impl Iterator<Item = f64> {
-    let mut t = 0.0;
+/// The communication points of a stepped evaluation, s: `start_time` (after
+/// initialisation), then every `step` up to `stop_time`, the last step shortened to end
+/// at `stop_time`. This is the grid of [`FmuPool::time_series`] and of the stepped
+/// aggregates, and the grid a reference series is interpolated onto. Endless unless
+/// [`check_times`] accepts the times.
+pub fn communication_points(
+    start_time: f64,
+    stop_time: f64,
+    step: f64,
+) -> impl Iterator<Item = f64> {
+    let mut t = start_time;
     let mut k = 0u64;
-    std::iter::once(0.0).chain(std::iter::from_fn(move || {
+    std::iter::once(start_time).chain(std::iter::from_fn(move || {
         if t >= stop_time {
             return None;
         }
         k += 1;
         // From the step index, not by summing, so no round-off drift over long runs;
-        // a remainder below a millionth of a step is merged into the last step.
-        let mut next = (k as f64 * step).min(stop_time);
+        // a remainder below a millionth of a step is merged into the last step. (From a
+        // start at 0 this is `k step` exactly: `0 + x` is `x` for every `x > 0`.)
+        let mut next = (start_time + k as f64 * step).min(stop_time);
         if stop_time - next <= step * 1e-6 {
             next = stop_time;
         }
@@ -435,7 +454,7 @@ pub fn communication_points(stop_time: f64, step: f64) -> impl Iterator<Item = f
     }))
 }
 
-/// Sampled outputs of one evaluation at `t = 0` (after initialisation) and every
+/// Sampled outputs of one evaluation at its start time (after initialisation) and every
 /// communication point.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TimeSeries {
@@ -901,16 +920,17 @@ fn run_instance(
 ) -> Result<(), InstanceError> {
     fixed.apply(instance)?;
     job.apply(instance)?;
-    instance.setup_experiment(None, 0.0, Some(plan.stop_time))?;
+    let start = plan.start_time;
+    instance.setup_experiment(None, start, Some(plan.stop_time))?;
     instance.enter_initialization_mode()?;
     instance.exit_initialization_mode()?;
     if !stepped {
-        let stepped = instance.do_step(0.0, plan.stop_time, true);
+        let stepped = instance.do_step(start, plan.stop_time - start, true);
         instance.ended_by_the_model(stepped)?;
         return instance.get_real(probe_refs, probe_values);
     }
     instance.get_real(probe_refs, probe_values)?;
-    sample(0.0, probe_values);
+    sample(start, probe_values);
     // A fixed-step FMU gets the step itself every time, from the end of the last step
     // (FMI 2.0 §4.2.2: each communication point is the last plus its step), not the
     // grid's `next - t`, which differs from the step in the last bits. The plan ends on
@@ -919,8 +939,8 @@ fn run_instance(
         .model_description()
         .co_simulation()
         .can_handle_variable_communication_step_size;
-    let (mut t, mut fmu_time) = (0.0, 0.0);
-    for next in communication_points(plan.stop_time, plan.step).skip(1) {
+    let (mut t, mut fmu_time) = (start, start);
+    for next in communication_points(start, plan.stop_time, plan.step).skip(1) {
         let stepped = if fixed_step {
             let stepped = instance.do_step(fmu_time, plan.step, true);
             fmu_time += plan.step;
@@ -946,7 +966,7 @@ fn run_instance(
 /// for an FMU that cannot handle a variable communication step size.
 pub fn check_fixed_step(
     model: &ModelDescription,
-    stop_time: f64,
+    (start_time, stop_time): (f64, f64),
     step: f64,
     stepped: bool,
 ) -> Result<(), PlanError> {
@@ -957,22 +977,23 @@ pub fn check_fixed_step(
     {
         return Ok(());
     }
-    let (mut last, mut before) = (0.0, 0.0);
-    for t in communication_points(stop_time, step) {
+    let (mut last, mut before) = (start_time, start_time);
+    for t in communication_points(start_time, stop_time, step) {
         (before, last) = (last, t);
     }
     let last_step = last - before;
     if (last_step - step).abs() <= step * 1e-6 {
         return Ok(());
     }
-    let steps = (stop_time / step).floor();
+    let steps = ((stop_time - start_time) / step).floor();
     // `3.0 * 0.3` is 0.8999999999999999: suggest the number a user would type.
     let typed = |t: f64| format!("{t:.12e}").parse::<f64>().unwrap_or(t);
     Err(PlanError::NotWholeSteps {
+        start_time,
         stop_time,
         step,
         last_step,
-        shorter: typed(steps * step),
-        longer: typed((steps + 1.0) * step),
+        shorter: typed(start_time + steps * step),
+        longer: typed(start_time + (steps + 1.0) * step),
     })
 }

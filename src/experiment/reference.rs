@@ -116,9 +116,9 @@ pub enum ReferenceError {
         /// The file.
         path: PathBuf,
     },
-    /// The samples start after 0 or end before the stop time.
+    /// The samples start after the start time or end before the stop time.
     #[error(
-        "reference {} covers [{first}, {last}] s but the simulation runs over [0, {stop_time}] s; give samples from 0 to at least {stop_time} s, or set [simulation] stop_time to at most {last}",
+        "reference {} covers [{first}, {last}] s but the simulation runs over [{start_time}, {stop_time}] s; give samples from {start_time} to at least {stop_time} s, or set [simulation] start_time and stop_time inside [{first}, {last}]",
         path.display()
     )]
     DoesNotCover {
@@ -128,6 +128,8 @@ pub enum ReferenceError {
         first: f64,
         /// The last sample time, s.
         last: f64,
+        /// The simulation's start time, s.
+        start_time: f64,
         /// The simulation's stop time, s.
         stop_time: f64,
     },
@@ -225,21 +227,27 @@ impl Reference {
         Ok(reference)
     }
 
-    /// The reference at every communication point of a run to `stop_time` at `step`
-    /// (what [`Probe::reference_samples`](super::pool::Probe::reference_samples) holds),
-    /// or why the samples do not cover the run.
-    pub fn samples(&self, stop_time: f64, step: f64) -> Result<Arc<[f64]>, ReferenceError> {
+    /// The reference at every communication point of a run from `start_time` to
+    /// `stop_time` at `step` (what
+    /// [`Probe::reference_samples`](super::pool::Probe::reference_samples) holds), or why
+    /// the samples do not cover the run.
+    pub fn samples(
+        &self,
+        (start_time, stop_time): (f64, f64),
+        step: f64,
+    ) -> Result<Arc<[f64]>, ReferenceError> {
         let (first, last) = (self.time[0], self.time[self.time.len() - 1]);
-        if first > 0.0 || last < stop_time {
+        if first > start_time || last < stop_time {
             return Err(ReferenceError::DoesNotCover {
                 path: self.path.clone(),
                 first,
                 last,
+                start_time,
                 stop_time,
             });
         }
         Ok(self
-            .interpolate(communication_points(stop_time, step))
+            .interpolate(communication_points(start_time, stop_time, step))
             .into())
     }
 
@@ -298,6 +306,7 @@ pub fn synthetic_measurement(
             .iter()
             .map(|name| Probe::output(model, name, Aggregate::Final))
             .collect::<Result<_, _>>()?,
+        start_time: 0.0,
         stop_time,
         step,
     };
@@ -343,8 +352,8 @@ mod tests {
             text.push_str(&format!("{t},{}\n", line(t)));
         }
         let reference = parse(&text, "d_1").expect("valid");
-        let samples = reference.samples(2.0, 0.01).expect("covers");
-        let grid: Vec<f64> = communication_points(2.0, 0.01).collect();
+        let samples = reference.samples((0.0, 2.0), 0.01).expect("covers");
+        let grid: Vec<f64> = communication_points(0.0, 2.0, 0.01).collect();
         assert_eq!(samples.len(), grid.len());
         assert_eq!(samples.len(), 201);
         for (&t, &r) in grid.iter().zip(samples.iter()) {
@@ -358,14 +367,32 @@ mod tests {
     }
 
     #[test]
+    fn a_run_from_a_later_start_reads_the_reference_from_there() {
+        let line = |t: f64| 3.0 + 2.0 * t;
+        let text: String = std::iter::once("time,y\n".to_owned())
+            .chain(
+                (0..=40).map(|i| format!("{},{}\n", 0.1 * f64::from(i), line(0.1 * f64::from(i)))),
+            )
+            .collect();
+        let reference = parse(&text, "y").expect("valid");
+        let grid: Vec<f64> = communication_points(1.5, 3.0, 0.5).collect();
+        assert_eq!(grid, [1.5, 2.0, 2.5, 3.0]);
+        let samples = reference.samples((1.5, 3.0), 0.5).expect("covers");
+        assert_eq!(samples.len(), 4);
+        for (&t, &r) in grid.iter().zip(samples.iter()) {
+            assert!((r - line(t)).abs() <= 1e-12, "at {t}: {r} vs {}", line(t));
+        }
+    }
+
+    #[test]
     fn a_reference_on_the_grid_is_taken_as_it_is() {
-        let grid: Vec<f64> = communication_points(1.0, 0.3).collect();
+        let grid: Vec<f64> = communication_points(0.0, 1.0, 0.3).collect();
         assert_eq!(grid, [0.0, 0.3, 0.6, 0.8999999999999999, 1.0]);
         let mut text = String::from("t,a_column,y\n");
         for (i, t) in grid.iter().enumerate() {
             text.push_str(&format!("{t},x,{}\n", (i * i) as f64));
         }
-        let samples = parse(&text, "y").expect("valid").samples(1.0, 0.3);
+        let samples = parse(&text, "y").expect("valid").samples((0.0, 1.0), 0.3);
         assert_eq!(&*samples.expect("covers"), [0.0, 1.0, 4.0, 9.0, 16.0]);
     }
 
@@ -423,20 +450,23 @@ mod tests {
     fn samples_that_do_not_cover_the_run_are_refused() {
         let reference = parse("time,y\n0.1,1\n1,2\n", "y").expect("valid");
         let err = reference
-            .samples(1.0, 0.1)
+            .samples((0.0, 1.0), 0.1)
             .expect_err("starts late")
             .to_string();
         assert!(
             err.contains("covers [0.1, 1] s") && err.contains("from 0"),
             "{err}"
         );
+        // From a later start time the same samples cover the run.
+        let from_there = reference.samples((0.1, 1.0), 0.1).expect("covers");
+        assert_eq!(from_there.len(), 10);
         let reference = parse("time,y\n0,1\n0.9,2\n", "y").expect("valid");
         let err = reference
-            .samples(1.0, 0.1)
+            .samples((0.0, 1.0), 0.1)
             .expect_err("ends early")
             .to_string();
         assert!(
-            err.contains("[0, 1] s") && err.contains("stop_time to at most 0.9"),
+            err.contains("[0, 1] s") && err.contains("stop_time inside [0, 0.9]"),
             "{err}"
         );
     }

@@ -412,6 +412,7 @@ fn road_plan(model: &ModelDescription, names: &[String]) -> Result<Plan, PlanErr
         fixed: vec![(Settable::parameter(model, "road_type")?, 0.0)],
         inputs,
         probes,
+        start_time: 0.0,
         stop_time: HORIZON,
         step: HORIZON,
     })

@@ -174,7 +174,7 @@ pub fn run_response(fmu: &Fmu, designs: &[Design], road: Road) -> Result<Respons
         &names,
         Some(road),
         &SIGNALS,
-        HORIZON,
+        (0.0, HORIZON),
     )?;
     let pool = FmuPool::new(fmu, plan, designs.len().min(2))?;
     let mut time = Vec::new();
@@ -204,7 +204,7 @@ pub fn run_response(fmu: &Fmu, designs: &[Design], road: Road) -> Result<Respons
     })
 }
 
-/// One design's `signals` every [`STEP`] from 0 to `stop_time`, on `road` set on top of
+/// One design's `signals` every [`STEP`] from `start_time` to `stop_time`, on `road` set on top of
 /// `base` (an evaluation plan's fixed values, its road seed for one; `road = None`
 /// keeps that road). The TUI's design panel simulates through here, as
 /// [`run_response`] does.
@@ -215,7 +215,7 @@ pub fn simulate_design(
     design: &[f64],
     road: Option<Road>,
     signals: &[&str],
-    stop_time: f64,
+    interval: (f64, f64),
 ) -> Result<TimeSeries, ResponseError> {
     let plan = response_plan(
         fmu.model_description(),
@@ -223,7 +223,7 @@ pub fn simulate_design(
         names,
         road,
         signals,
-        stop_time,
+        interval,
     )?;
     let pool = FmuPool::new(fmu, plan, 1)?;
     let series = pool.time_series(&[design.to_vec()]).pop();
@@ -243,7 +243,7 @@ fn response_plan(
     names: &[String],
     road: Option<Road>,
     signals: &[&str],
-    stop_time: f64,
+    (start_time, stop_time): (f64, f64),
 ) -> Result<Plan, PlanError> {
     let mut fixed = base.to_vec();
     for (name, value) in road.map(|r| r.parameters()).unwrap_or_default() {
@@ -262,6 +262,7 @@ fn response_plan(
         fixed,
         inputs,
         probes,
+        start_time,
         stop_time,
         step: STEP,
     })

@@ -479,6 +479,17 @@ fn a_fixed_step_fmu_gets_one_step_size_and_a_stop_time_off_its_steps_is_refused(
     let run = json(out.join("run.json"));
     assert_eq!(run["failed_evaluations"], 0, "{run}");
 
+    // From a later start time: the FMU is set up at it, and each step starts where the
+    // last ended (the fixture refuses any other time or step size).
+    let later = dir.path().join("fixed-later.toml");
+    let text = std::fs::read_to_string(fixed_step_config(dir.path(), 1.35)).expect("config");
+    let text = text.replacen("[simulation]\n", "[simulation]\nstart_time = 0.45\n", 1);
+    std::fs::write(&later, text).expect("write the config");
+    let out = dir.path().join("run-later");
+    config_run(&later, &out, &[]);
+    let run = json(out.join("run.json"));
+    assert_eq!(run["failed_evaluations"], 0, "{run}");
+
     let config = fixed_step_config(dir.path(), 1.0);
     let refused = mfde()
         .args(["optimize", "--config", config.to_str().expect("utf-8")])

@@ -26,6 +26,7 @@ fn plan(fmu: &Path) -> Plan {
             Probe::output(model, "x", Aggregate::Peak).unwrap(),
             Probe::output(model, "v", Aggregate::Final).unwrap(),
         ],
+        start_time: 0.0,
         stop_time: 2.0,
         step: 0.1,
     }
@@ -130,20 +131,28 @@ fn isolated_results_equal_in_process_results_whatever_the_worker_count() {
     let path = oscillator(dir.path());
     let fmu = Fmu::open(&path).expect("open");
     let healthy: Vec<Vec<f64>> = jobs().into_iter().filter(|j| j[1] < 0.0).collect();
-    let expected = FmuPool::new(&fmu, plan(&path), 1)
-        .unwrap()
-        .evaluate(&healthy);
-    for workers in [1, 3] {
-        let pool = IsolatedPool::new(
-            &fmu,
-            &plan(&path),
-            workers,
-            Duration::from_secs(60),
-            worker(),
-        )
-        .unwrap();
-        assert_eq!(pool.evaluate(&healthy), expected, "{workers} workers");
-        assert_eq!(pool.lost_workers(), 0);
+    // From 0 and from a later start time, which the workers must get with the plan:
+    // the run from 1 s is half as long, so its peaks and final values are others.
+    let mut from_zero = None;
+    for start_time in [0.0, 1.0] {
+        let plan = Plan {
+            start_time,
+            ..plan(&path)
+        };
+        let expected = FmuPool::new(&fmu, plan.clone(), 1)
+            .unwrap()
+            .evaluate(&healthy);
+        for workers in [1, 3] {
+            let pool =
+                IsolatedPool::new(&fmu, &plan, workers, Duration::from_secs(60), worker()).unwrap();
+            let results = pool.evaluate(&healthy);
+            assert_eq!(results, expected, "{workers} workers from {start_time} s");
+            assert_eq!(pool.lost_workers(), 0);
+        }
+        if let Some(from_zero) = &from_zero {
+            assert_ne!(&expected, from_zero, "the start time changes the results");
+        }
+        from_zero.get_or_insert(expected);
     }
 }
 

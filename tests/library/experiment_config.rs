@@ -432,7 +432,8 @@ fn a_bad_step_is_refused_before_a_reference_is_interpolated() {
     let config = replace_once(CALIBRATION, "step = 0.01", "step = 0.0");
     let (spec, _) = calibration_spec(&config, "time,d_1\n0,0\n1,0\n");
     let err = spec.expect_err("zero step");
-    assert!(err.contains("step 0: both must be finite and > 0"), "{err}");
+    assert!(err.contains("step 0: all must be finite"), "{err}");
+    assert!(err.contains("0 < step <= stop_time - start_time"), "{err}");
 }
 
 #[test]
@@ -447,18 +448,27 @@ fn a_parameter_value_that_is_neither_a_number_nor_a_boolean_says_what_to_write()
     assert!(!err.contains("untagged enum"), "{err}");
 }
 
-#[test]
-fn an_infinite_fmu_range_is_no_bound_to_search_within() {
-    let xml = r#"<?xml version="1.0"?>
-<fmiModelDescription fmiVersion="2.0" modelName="M" guid="{1}">
+/// A model of one parameter `k` (declared with `range`, e.g. `min="0" max="5"`) and
+/// one output `y`, with `experiment` (a DefaultExperiment element, or nothing).
+fn one_parameter_model(range: &str, experiment: &str) -> ModelDescription {
+    let xml = format!(
+        r#"<?xml version="1.0"?>
+<fmiModelDescription fmiVersion="2.0" modelName="M" guid="{{1}}">
   <CoSimulation modelIdentifier="M" canHandleVariableCommunicationStepSize="true"/>
+  {experiment}
   <ModelVariables>
-    <ScalarVariable name="k" valueReference="0" causality="parameter" variability="fixed"><Real start="2" min="0" max="INF"/></ScalarVariable>
+    <ScalarVariable name="k" valueReference="0" causality="parameter" variability="fixed"><Real start="2" {range}/></ScalarVariable>
     <ScalarVariable name="y" valueReference="1" causality="output"><Real/></ScalarVariable>
   </ModelVariables>
   <ModelStructure><Outputs><Unknown index="2"/></Outputs></ModelStructure>
-</fmiModelDescription>"#;
-    let model = ModelDescription::from_xml(xml).expect("valid model description");
+</fmiModelDescription>"#
+    );
+    ModelDescription::from_xml(&xml).expect("valid model description")
+}
+
+#[test]
+fn an_infinite_fmu_range_is_no_bound_to_search_within() {
+    let model = one_parameter_model(r#"min="0" max="INF""#, "");
     let config = "[simulation]\nstop_time = 1.0\n\n[[design]]\nname = \"k\"\nlower = 1.0\n\n\
                   [[objective]]\noutput = \"y\"\naggregate = \"final\"\n";
     let config = ExperimentConfig::parse(config, "test.toml").expect("parses");
@@ -588,4 +598,40 @@ fn a_constraint_label_that_an_objective_has_says_so_and_how_to_fix_it() {
         err.contains("[[constraint]] 2") && err.contains("another [[constraint]]"),
         "{err}"
     );
+}
+
+/// The simulated interval: the DefaultExperiment's startTime unless `[simulation]
+/// start_time` says otherwise, the step's default a thousandth of the interval, and a
+/// start time not before the stop time refused with what to change.
+#[test]
+fn the_start_time_comes_from_the_default_experiment_or_the_configuration() {
+    let model = one_parameter_model(
+        r#"min="0" max="5""#,
+        r#"<DefaultExperiment startTime="10" stopTime="12"/>"#,
+    );
+    let plan = |simulation: &str| {
+        let config = format!(
+            "[simulation]\n{simulation}\n[[design]]\nname = \"k\"\n\n\
+             [[objective]]\noutput = \"y\"\naggregate = \"peak\"\n"
+        );
+        let config = ExperimentConfig::parse(&config, "test.toml").expect("parses");
+        config
+            .problem_spec(&model)
+            .map(|spec| spec.plan)
+            .map_err(|e| e.to_string())
+    };
+    let default = plan("").expect("the default experiment");
+    assert_eq!(
+        (default.start_time, default.stop_time, default.step),
+        (10.0, 12.0, 0.002)
+    );
+    let given = plan("start_time = 11.5\nstep = 0.1").expect("given");
+    assert_eq!((given.start_time, given.stop_time), (11.5, 12.0));
+    let err = plan("start_time = 12.0").expect_err("an empty interval");
+    assert!(
+        err.contains("start_time 12, stop_time 12") && err.contains("stop_time > start_time"),
+        "{err}"
+    );
+    let err = plan("start_time = nan").expect_err("not a time");
+    assert!(err.contains("start_time NaN"), "{err}");
 }

@@ -24,6 +24,7 @@ fn plan(fmu: &Fmu, probes: &[(&str, Aggregate)], extra: &[(&str, f64)]) -> Plan 
             .iter()
             .map(|(n, a)| Probe::output(model, n, *a).expect("output"))
             .collect(),
+        start_time: 0.0,
         stop_time: 2.0,
         step: 1e-3,
     }
@@ -186,7 +187,7 @@ fn a_plan_refuses_reference_samples_that_do_not_fit_its_probes() {
         p.probes[0].reference_samples = samples.map(|n| vec![0.0; n].into());
         FmuPool::new(&fmu, p, 1).expect_err("refused").to_string()
     };
-    let points = mfde::experiment::pool::communication_points(2.0, 1e-3).count();
+    let points = mfde::experiment::pool::communication_points(0.0, 2.0, 1e-3).count();
     assert_eq!(points, 2001);
     assert!(message(Aggregate::Rmse, None).contains("has no reference samples"));
     assert!(message(Aggregate::Peak, Some(points)).contains("takes no reference samples"));
@@ -196,4 +197,55 @@ fn a_plan_refuses_reference_samples_that_do_not_fit_its_probes() {
         "{err}"
     );
     assert!(err.contains("output `d_1`"), "{err}");
+}
+
+#[test]
+fn a_plan_from_a_later_start_time_runs_the_interval_mfde_simulate_runs() {
+    use mfde::fmi::simulation::{SimulationSettings, simulate};
+    let fmu = Fmu::open(&common::vehicle_fmu()).expect("open");
+    let model = fmu.model_description();
+    let series_from = |start_time: f64| {
+        let plan = Plan {
+            fixed: vec![],
+            inputs: vec![],
+            probes: vec![Probe::output(model, "d_1", Aggregate::Final).expect("output")],
+            start_time,
+            stop_time: 1.5,
+            step: 0.01,
+        };
+        let pool = FmuPool::new(&fmu, plan, 1).expect("pool");
+        pool.time_series(&[Vec::new()]).remove(0).expect("records")
+    };
+    let later = series_from(1.0);
+    assert_eq!(later.time.len(), 51);
+    assert_eq!((later.time[0], later.time[50]), (1.0, 1.5));
+    let settings = SimulationSettings {
+        start_time: Some(1.0),
+        stop_time: Some(1.5),
+        output_interval: Some(0.01),
+        output_variables: Some(vec!["d_1".to_owned()]),
+        ..Default::default()
+    };
+    let simulated = simulate(&fmu, &settings).expect("simulates");
+    assert_eq!(simulated.time, later.time);
+    // Bit for bit: the same FMU over the same interval on the same grid.
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&simulated.real), bits(&later.values[0]));
+    // The interval matters: the road under the wheels is a function of the absolute
+    // time, so the same half second from 0 is another response.
+    let from_zero = series_from(0.0);
+    assert_eq!(from_zero.time[0], 0.0);
+    assert_ne!(bits(&from_zero.values[0][..51]), bits(&later.values[0]));
+}
+
+#[test]
+fn a_plan_refuses_a_stop_time_not_after_its_start_time() {
+    let fmu = Fmu::open(&common::vehicle_fmu()).expect("open");
+    let mut p = plan(&fmu, &[("d_1", Aggregate::Peak)], &[]);
+    p.start_time = 2.0;
+    let err = FmuPool::new(&fmu, p, 1).expect_err("refused").to_string();
+    assert!(
+        err.contains("start_time 2, stop_time 2") && err.contains("stop_time > start_time"),
+        "{err}"
+    );
 }

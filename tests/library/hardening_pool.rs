@@ -27,6 +27,7 @@ fn plan(fmu: &Fmu) -> Plan {
             Probe::output(model, "peak_acc_seat", Aggregate::Fmu).expect("output"),
             Probe::output(model, "d_1", Aggregate::Rms).expect("output"),
         ],
+        start_time: 0.0,
         stop_time: STOP_TIME,
         step: 1e-3,
     }

@@ -25,8 +25,8 @@ pub struct ResponseSetup {
     pub base: Vec<(Settable, f64)>,
     /// FMU parameter names of the design variables, in the problem's order.
     pub variable_names: Vec<String>,
-    /// End of the simulated interval (from 0), s: the optimisation's horizon.
-    pub stop_time: f64,
+    /// The simulated interval `(start_time, stop_time)`, s: the optimisation's.
+    pub interval: (f64, f64),
 }
 
 /// The road of the library's one response path for the UI's choice: the optimisation
@@ -39,7 +39,7 @@ fn road_of(road: Road) -> Option<paper_response::Road> {
 }
 
 impl ResponseSetup {
-    /// Simulates one design up to `stop_time`, the seat acceleration every 1 ms.
+    /// Simulates one design over `interval`, the seat acceleration every 1 ms.
     pub fn simulate(&self, variables: &[f64], road: Road) -> Result<TimeResponse, ResponseError> {
         let mut series = paper_response::simulate_design(
             &self.fmu,
@@ -48,7 +48,7 @@ impl ResponseSetup {
             variables,
             road_of(road),
             &[SEAT_ACCELERATION],
-            self.stop_time,
+            self.interval,
         )?;
         Ok(TimeResponse {
             variables: variables.to_vec(),
