@@ -998,6 +998,55 @@ fn a_stop_time_not_finite_or_before_the_start_time_is_refused() {
 }
 
 #[test]
+fn a_defined_tolerance_that_is_negative_or_not_finite_is_refused_and_logged() {
+    for tolerance in [-1e-6, -1.0, f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let fmu = Fmu::new();
+        let status = unsafe { (api().fmi2SetupExperiment)(fmu.c, 1, tolerance, 0.0, 0, 0.0) };
+        assert_eq!(status, ERROR, "tolerance {tolerance}");
+        let message = fmu.recorder.last_error();
+        assert!(
+            message.contains("fmi2SetupExperiment")
+                && message.contains(&format!("tolerance = {tolerance} "))
+                && message.contains("finite number >= 0"),
+            "{message}"
+        );
+        assert_eq!(fmu.enter(), ERROR, "the instance is in the error state");
+        assert_eq!(fmu.reset(), OK);
+        assert_eq!(fmu.setup(0.0), OK, "usable again after fmi2Reset");
+    }
+}
+
+#[test]
+fn a_tolerance_not_defined_is_ignored_and_a_valid_one_changes_no_result() {
+    let reference = Fmu::new().evaluate(&DESIGN);
+    for (defined, tolerance) in [
+        (0, -1.0),
+        (0, f64::NAN),
+        (0, f64::NEG_INFINITY),
+        (1, 0.0),
+        (1, 1e-12),
+        (1, 0.5),
+        (1, 1e300),
+    ] {
+        let fmu = Fmu::new();
+        let status = unsafe { (api().fmi2SetupExperiment)(fmu.c, defined, tolerance, 0.0, 0, 0.0) };
+        assert_eq!(
+            status,
+            OK,
+            "defined {defined}, tolerance {tolerance}: {}",
+            fmu.recorder.last_error()
+        );
+        assert_eq!(fmu.set_real(&DESIGN), OK);
+        assert_eq!(fmu.enter(), OK);
+        assert_eq!(fmu.exit(), OK);
+        assert_eq!(fmu.step(0.0, 5.0), OK);
+        let objectives = fmu.get_real(&OBJECTIVES).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&objectives), bits(&reference), "tolerance {tolerance}");
+    }
+}
+
+#[test]
 fn an_fmu_state_carries_the_stop_time() {
     let fmu = Fmu::new();
     assert_eq!(fmu.setup_until(0.0, 1.0), OK);

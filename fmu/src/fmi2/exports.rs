@@ -219,15 +219,16 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: fmi2Component,
-    _tolerance_defined: fmi2Boolean,
-    _tolerance: fmi2Real,
+    tolerance_defined: fmi2Boolean,
+    tolerance: fmi2Real,
     start_time: fmi2Real,
     stop_time_defined: fmi2Boolean,
     stop_time: fmi2Real,
 ) -> fmi2Status {
     with_instance(c, machine::SETUP_EXPERIMENT, |instance| {
+        let tolerance = (tolerance_defined != FMI2_FALSE).then_some(tolerance);
         let stop_time = (stop_time_defined != FMI2_FALSE).then_some(stop_time);
-        instance.setup_experiment(start_time, stop_time)
+        instance.setup_experiment(tolerance, start_time, stop_time)
     })
 }
 

@@ -31,6 +31,12 @@ pub enum FmiError {
     Variable(#[from] VariableError),
     #[error("the model refused: {0}")]
     Model(#[from] ModelError),
+    #[error(
+        "tolerance = {0} must be a finite number >= 0 when toleranceDefined = fmi2True \
+         (it does not change the results: the model's discretisation is exact); give such a \
+         tolerance or pass toleranceDefined = fmi2False"
+    )]
+    InvalidTolerance(f64),
     #[error("startTime = {0} s must be a finite number")]
     NonFiniteStartTime(f64),
     #[error(
@@ -178,12 +184,21 @@ impl Instance {
             .map_err(FmiError::LogCategory)
     }
 
-    /// `stop_time` is `None` when stopTimeDefined is false.
+    /// `tolerance` is `None` when toleranceDefined is false, `stop_time` when
+    /// stopTimeDefined is. A defined tolerance must be finite and >= 0 but changes
+    /// nothing: the exact discretisation has no error to control (MODEL.md §4).
     pub fn setup_experiment(
         &mut self,
+        tolerance: Option<f64>,
         start_time: f64,
         stop_time: Option<f64>,
     ) -> Result<(), FmiError> {
+        if let Some(tolerance) = tolerance {
+            // Written so that a NaN tolerance is refused too.
+            if !(tolerance.is_finite() && tolerance >= 0.0) {
+                return Err(FmiError::InvalidTolerance(tolerance));
+            }
+        }
         if !start_time.is_finite() {
             return Err(FmiError::Model(ModelError(format!(
                 "startTime = {start_time} must be finite"

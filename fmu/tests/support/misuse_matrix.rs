@@ -301,6 +301,33 @@ pub fn probes() -> Vec<Probe> {
             IS_OK,
             |c| unsafe { (api().fmi2SetupExperiment)(c, 1, 1e-6, 0.5, 1, 5.0) },
         ),
+        probe("fmi2SetupExperiment", "zero tolerance", IS_OK, |c| unsafe {
+            (api().fmi2SetupExperiment)(c, 1, 0.0, 0.0, 0, 0.0)
+        }),
+        probe(
+            "fmi2SetupExperiment",
+            "negative tolerance",
+            IS_ERROR,
+            |c| unsafe { (api().fmi2SetupExperiment)(c, 1, -1e-6, 0.0, 0, 0.0) },
+        ),
+        probe(
+            "fmi2SetupExperiment",
+            "NaN tolerance",
+            IS_ERROR,
+            |c| unsafe { (api().fmi2SetupExperiment)(c, 1, f64::NAN, 0.0, 0, 0.0) },
+        ),
+        probe(
+            "fmi2SetupExperiment",
+            "infinite tolerance",
+            IS_ERROR,
+            |c| unsafe { (api().fmi2SetupExperiment)(c, 1, f64::INFINITY, 0.0, 0, 0.0) },
+        ),
+        probe(
+            "fmi2SetupExperiment",
+            "negative tolerance, not defined",
+            IS_OK,
+            |c| unsafe { (api().fmi2SetupExperiment)(c, 0, -1.0, 0.0, 0, 0.0) },
+        ),
         probe("fmi2SetupExperiment", "NaN start", IS_ERROR, |c| unsafe {
             (api().fmi2SetupExperiment)(c, 0, 0.0, f64::NAN, 0, 0.0)
         }),
