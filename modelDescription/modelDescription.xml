@@ -72,32 +72,32 @@
       <Real unit="m" min="0" max="0.5" start="0.25"/>
     </ScalarVariable>
     <!-- 8 -->
-    <ScalarVariable name="m_1" valueReference="8" description="Front unsprung mass (must be > 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="0" start="40"/>
+    <ScalarVariable name="m_1" valueReference="8" description="Front unsprung mass (positive: min is the smallest value accepted)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0.001" start="40"/>
     </ScalarVariable>
     <!-- 9 -->
-    <ScalarVariable name="m_2" valueReference="9" description="Rear unsprung mass (must be > 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="0" start="40"/>
+    <ScalarVariable name="m_2" valueReference="9" description="Rear unsprung mass (positive: min is the smallest value accepted)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0.001" start="40"/>
     </ScalarVariable>
     <!-- 10 -->
-    <ScalarVariable name="m_c" valueReference="10" description="Seat plus driver mass (must be > 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="0" start="75"/>
+    <ScalarVariable name="m_c" valueReference="10" description="Seat plus driver mass (positive: min is the smallest value accepted)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0.001" start="75"/>
     </ScalarVariable>
     <!-- 11 -->
-    <ScalarVariable name="m_s" valueReference="11" description="Sprung mass (must be > 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="0" start="730"/>
+    <ScalarVariable name="m_s" valueReference="11" description="Sprung mass (positive: min is the smallest value accepted)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0.001" start="730"/>
     </ScalarVariable>
     <!-- 12 -->
-    <ScalarVariable name="I_s" valueReference="12" description="Sprung-mass pitch moment of inertia (must be > 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg.m2" min="0" start="1230"/>
+    <ScalarVariable name="I_s" valueReference="12" description="Sprung-mass pitch moment of inertia (positive: min is the smallest value accepted)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg.m2" min="0.001" start="1230"/>
     </ScalarVariable>
     <!-- 13 -->
-    <ScalarVariable name="k_p1" valueReference="13" description="Front tyre stiffness (must be > 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N/m" min="0" start="175500"/>
+    <ScalarVariable name="k_p1" valueReference="13" description="Front tyre stiffness (positive: min is the smallest value accepted)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="1" start="175500"/>
     </ScalarVariable>
     <!-- 14 -->
-    <ScalarVariable name="k_p2" valueReference="14" description="Rear tyre stiffness (must be > 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N/m" min="0" start="175500"/>
+    <ScalarVariable name="k_p2" valueReference="14" description="Rear tyre stiffness (positive: min is the smallest value accepted)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N/m" min="1" start="175500"/>
     </ScalarVariable>
     <!-- 15 -->
     <ScalarVariable name="l_1" valueReference="15" description="Distance from the centre of mass to the front axle" causality="parameter" variability="fixed" initial="exact">
@@ -116,8 +116,8 @@
       <Integer start="1"/>
     </ScalarVariable>
     <!-- 19 -->
-    <ScalarVariable name="n_c" valueReference="19" description="Cut-off spatial frequency of the random road (must be > 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="1/m" min="0" start="0.01"/>
+    <ScalarVariable name="n_c" valueReference="19" description="Cut-off spatial frequency of the random road (positive: min is the smallest value accepted)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/m" min="1e-6" start="0.01"/>
     </ScalarVariable>
     <!-- 20 -->
     <ScalarVariable name="n_0" valueReference="20" description="Reference spatial frequency of the random road" causality="parameter" variability="fixed" initial="exact">
@@ -136,16 +136,16 @@
       <Real unit="m/s2" start="3.6"/>
     </ScalarVariable>
     <!-- 24 -->
-    <ScalarVariable name="road_dx" valueReference="24" description="Spatial grid spacing of the random road (must be > 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" start="0.01"/>
+    <ScalarVariable name="road_dx" valueReference="24" description="Spatial grid spacing of the random road (positive: min is the smallest value accepted)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="1e-6" start="0.01"/>
     </ScalarVariable>
     <!-- 25 -->
     <ScalarVariable name="bump_height" valueReference="25" description="Height of each bump of the double-bump road" causality="parameter" variability="fixed" initial="exact">
       <Real unit="m" min="0" start="0.05"/>
     </ScalarVariable>
     <!-- 26 -->
-    <ScalarVariable name="bump_length" valueReference="26" description="Length of each bump of the double-bump road (must be > 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" start="1"/>
+    <ScalarVariable name="bump_length" valueReference="26" description="Length of each bump of the double-bump road (positive: min is the smallest value accepted)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="1e-6" start="1"/>
     </ScalarVariable>
     <!-- 27 -->
     <ScalarVariable name="bump_start" valueReference="27" description="Position x of the start of the first bump along the road; the front wheel is at x = 0 at the absolute time t = 0" causality="parameter" variability="fixed" initial="exact">
@@ -156,8 +156,8 @@
       <Real unit="m" min="0" start="5"/>
     </ScalarVariable>
     <!-- 29 -->
-    <ScalarVariable name="h_internal" valueReference="29" description="Internal integration step of the exact discretisation (must be > 0); any communication step works" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="s" min="0" max="0.1" start="0.001"/>
+    <ScalarVariable name="h_internal" valueReference="29" description="Internal integration step of the exact discretisation, from min to max; any communication step works" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="s" min="1e-6" max="0.1" start="0.001"/>
     </ScalarVariable>
     <!-- 30 -->
     <ScalarVariable name="fault_time" valueReference="30" description="Fault injection for testing masters: a communication step that ends after this time fails with fmi2Error; a negative value disables it" causality="parameter" variability="fixed" initial="exact">

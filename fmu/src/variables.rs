@@ -474,6 +474,112 @@ mod tests {
         assert_eq!(values, VariableValues::default());
     }
 
+    /// The Real parameters with their declared bounds (infinite where none is declared).
+    fn bounded_real_parameters() -> impl Iterator<Item = (&'static Variable, f64, f64)> {
+        VARIABLES
+            .iter()
+            .filter(|v| v.variable_type == VariableType::Real)
+            .filter(|v| v.causality == Causality::Parameter)
+            .filter(|v| v.min.is_some() || v.max.is_some())
+            .map(|v| {
+                let min = v.min.unwrap_or(f64::NEG_INFINITY);
+                let max = v.max.unwrap_or(f64::INFINITY);
+                (v, min, max)
+            })
+    }
+
+    #[test]
+    fn every_declared_bound_and_value_between_is_accepted_by_the_model() {
+        for (variable, min, max) in bounded_real_parameters() {
+            let start = variable.start.unwrap();
+            let mut inside = vec![start];
+            for bound in [min, max].into_iter().filter(|b| b.is_finite()) {
+                inside.push(bound);
+                inside.push(0.5 * (bound + start));
+                inside.push(if bound == min {
+                    bound.next_up()
+                } else {
+                    bound.next_down()
+                });
+            }
+            if max.is_infinite() {
+                inside.push(1e3 * start);
+            }
+            for value in inside {
+                let mut values = VariableValues::default();
+                values
+                    .set_real(
+                        variable.value_reference,
+                        value,
+                        SetPhase::BeforeInitializationEnd,
+                    )
+                    .unwrap_or_else(|e| panic!("{} = {value}: {e}", variable.name));
+                assert_eq!(
+                    values.parameters.validate(),
+                    Ok(()),
+                    "{} = {value} is within its declared bounds [{min}, {max}]",
+                    variable.name
+                );
+            }
+            for outside in [min.next_down(), max.next_up()]
+                .into_iter()
+                .filter(|v| v.is_finite())
+            {
+                let mut values = VariableValues::default();
+                assert!(
+                    matches!(
+                        values.set_real(
+                            variable.value_reference,
+                            outside,
+                            SetPhase::BeforeInitializationEnd
+                        ),
+                        Err(VariableError::OutOfBounds { .. })
+                    ),
+                    "{} = {outside} is outside [{min}, {max}]",
+                    variable.name
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_smallest_positive_values_the_model_accepts_are_the_declared_minimums() {
+        let p = Parameters::default();
+        let mut checked: Vec<&str> = Vec::new();
+        let floors = p
+            .strictly_positive()
+            .map(|(name, _, minimum, _)| (name, minimum))
+            .into_iter()
+            .chain([("h_internal", crate::model::params::MIN_H_INTERNAL)]);
+        for (name, minimum) in floors {
+            let variable = VARIABLES.iter().find(|v| v.name == name).unwrap();
+            assert_eq!(variable.min, Some(minimum), "declared min of {name}");
+            let mut values = VariableValues::default();
+            let slot = values.real_slot_mut(variable.value_reference).unwrap();
+            *slot = minimum.next_down();
+            let error = values.parameters.validate().expect_err(name);
+            assert!(error.0.contains(name), "{error}");
+            *values.real_slot_mut(variable.value_reference).unwrap() = minimum;
+            assert_eq!(values.parameters.validate(), Ok(()), "{name} = {minimum}");
+            checked.push(name);
+        }
+        // Every parameter declared with min 0 is one the model accepts at 0 (and the
+        // ones it needs positive are all above).
+        for (variable, min, _) in bounded_real_parameters() {
+            if min == 0.0 {
+                assert!(!checked.contains(&variable.name), "{}", variable.name);
+                let mut values = VariableValues::default();
+                *values.real_slot_mut(variable.value_reference).unwrap() = 0.0;
+                assert_eq!(
+                    values.parameters.validate(),
+                    Ok(()),
+                    "{} = 0",
+                    variable.name
+                );
+            }
+        }
+    }
+
     #[test]
     fn fixed_parameters_are_refused_after_initialization_but_inputs_are_not() {
         let mut values = VariableValues::default();

@@ -534,16 +534,18 @@ fn out_of_range_and_non_finite_parameters_are_refused_with_their_bounds() {
 fn a_parameter_set_the_model_refuses_fails_initialization_with_its_message() {
     let fmu = Fmu::new();
     assert_eq!(fmu.setup(0.0), OK);
+    // Each value is within its declared bounds; together they are beyond any vehicle
+    // (a 1 g wheel on a 10^9 N/m tyre), which only the model can tell.
     assert_eq!(
-        fmu.set_real(&[(vr::M_S, 0.0)]),
+        fmu.set_real(&BEYOND_ANY_VEHICLE),
         OK,
-        "0 is within the declared bounds"
+        "each value is within its declared bounds"
     );
     assert_eq!(fmu.enter(), OK);
     assert_eq!(fmu.exit(), ERROR);
     let message = fmu.recorder.last_error();
     assert!(
-        message.contains("fmi2ExitInitializationMode") && message.contains("m_s"),
+        message.contains("fmi2ExitInitializationMode") && message.contains("fastest rate"),
         "{message}"
     );
     assert_eq!(
@@ -551,6 +553,79 @@ fn a_parameter_set_the_model_refuses_fails_initialization_with_its_message() {
         ERROR,
         "the instance is in the error state"
     );
+}
+
+/// Instantiates, sets `road_type` and the parameter `value_reference` to `value`,
+/// initialises at 0 and steps 0.1 s; the status of the first call that failed, with the
+/// last error logged.
+fn run_with(road_type: i32, value_reference: u32, value: f64) -> Result<Vec<f64>, String> {
+    let fmu = Fmu::new();
+    let fail = |what: &str| Err(format!("{what}: {}", fmu.recorder.last_error()));
+    if fmu.setup(0.0) != OK || fmu.set_integer(&[(vr::ROAD_TYPE, road_type)]) != OK {
+        return fail("set-up");
+    }
+    if fmu.set_real(&[(value_reference, value)]) != OK {
+        return fail("fmi2SetReal");
+    }
+    if fmu.enter() != OK || fmu.exit() != OK {
+        return fail("initialization");
+    }
+    if fmu.step(0.0, 0.1) != OK {
+        return fail("fmi2DoStep");
+    }
+    fmu.get_real(&real_outputs())
+        .map_err(|status| format!("fmi2GetReal: {status}"))
+}
+
+#[test]
+fn every_declared_bound_is_accepted_and_a_value_just_outside_is_refused() {
+    use vehicle5dof::model_description::{Causality, VARIABLES, VariableType};
+    let mut bounds_checked = 0;
+    for variable in VARIABLES
+        .iter()
+        .filter(|v| v.variable_type == VariableType::Real && v.causality == Causality::Parameter)
+    {
+        let name = variable.name;
+        for (bound, outside) in [
+            (variable.min, variable.min.map(f64::next_down)),
+            (variable.max, variable.max.map(f64::next_up)),
+        ] {
+            let (Some(bound), Some(outside)) = (bound, outside) else {
+                continue;
+            };
+            // FMI 2.0 bounds are inclusive: the bound itself initialises and steps, on
+            // every road, with finite outputs.
+            for road_type in [0, 1, 2] {
+                let outputs = run_with(road_type, variable.value_reference, bound)
+                    .unwrap_or_else(|e| panic!("{name} = {bound} (road {road_type}): {e}"));
+                assert!(
+                    outputs.iter().all(|v| v.is_finite()),
+                    "{name} = {bound} (road {road_type}): {outputs:?}"
+                );
+            }
+            let refused = run_with(0, variable.value_reference, outside)
+                .expect_err(&format!("{name} = {outside} is outside its bounds"));
+            assert!(
+                refused.starts_with("fmi2SetReal")
+                    && refused.contains(&format!("{name} = {outside} is outside its bounds")),
+                "{refused}"
+            );
+            bounds_checked += 1;
+        }
+    }
+    // 7 design variables with both bounds, h_internal with both, and 19 more minimums.
+    assert_eq!(
+        bounds_checked,
+        7 * 2 + 2 + 18,
+        "every declared bound was walked"
+    );
+    // The enumeration's bounds are its smallest and largest items.
+    let road_type = VARIABLES.iter().find(|v| v.name == "road_type").unwrap();
+    assert_eq!((road_type.min, road_type.max), (Some(0.0), Some(2.0)));
+    for outside in [-1, 3] {
+        let fmu = Fmu::new();
+        assert_eq!(fmu.set_integer(&[(vr::ROAD_TYPE, outside)]), ERROR);
+    }
 }
 
 #[test]
@@ -1129,18 +1204,29 @@ fn a_master_stepping_exact_communication_points_stays_on_the_grid_in_a_long_run(
 fn parameters_and_inputs_read_in_initialization_mode_without_initializing_the_model() {
     let fmu = Fmu::new();
     assert_eq!(fmu.setup(0.0), OK);
-    assert_eq!(fmu.set_real(&[(vr::M_1, 0.0), (vr::Z_P1_IN, 0.02)]), OK);
+    assert_eq!(
+        fmu.set_real(&[BEYOND_ANY_VEHICLE[0], (vr::Z_P1_IN, 0.02)]),
+        OK
+    );
+    assert_eq!(fmu.set_real(&BEYOND_ANY_VEHICLE[1..]), OK);
     assert_eq!(fmu.enter(), OK);
-    assert_eq!(fmu.get_real(&[vr::M_1, vr::Z_P1_IN]), Ok(vec![0.0, 0.02]));
-    // An output needs the model, which refuses m_1 = 0.
+    assert_eq!(
+        fmu.get_real(&[vr::M_1, vr::Z_P1_IN, vr::K_P1]),
+        Ok(vec![1e-3, 0.02, 1e9])
+    );
+    // An output needs the model, which refuses a 1 g wheel on a 10^9 N/m tyre.
     assert_eq!(fmu.get_real(&[vr::X]), Err(ERROR));
-    assert!(fmu.recorder.last_error().contains("m_1 = 0"));
+    assert!(fmu.recorder.last_error().contains("fastest rate"));
 }
 
-/// Set up at 0 with `m_1 = 0`, which the model refuses when it initialises.
+/// Values each within its declared bounds that the model refuses together when it
+/// initialises: a 1 g wheel on a 10^9 N/m tyre.
+const BEYOND_ANY_VEHICLE: [(u32, f64); 2] = [(vr::M_1, 1e-3), (vr::K_P1, 1e9)];
+
+/// Set up at 0 with [`BEYOND_ANY_VEHICLE`], which the model refuses when it initialises.
 fn fail_initialization(fmu: &Fmu) {
     assert_eq!(fmu.setup(0.0), OK);
-    assert_eq!(fmu.set_real(&[(vr::M_1, 0.0)]), OK);
+    assert_eq!(fmu.set_real(&BEYOND_ANY_VEHICLE), OK);
     assert_eq!(fmu.enter(), OK);
     assert_eq!(fmu.exit(), ERROR);
 }

@@ -182,7 +182,7 @@ mod fused;
 mod measures;
 mod modal;
 mod modes;
-mod params;
+pub(crate) mod params;
 mod road;
 mod simd;
 mod simulator;

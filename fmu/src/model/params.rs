@@ -46,6 +46,26 @@ impl Default for Parameters {
 /// default set-up is lost and nothing checks the road's bandwidth any more.
 pub(crate) const MAX_H_INTERNAL: f64 = 0.1;
 
+/// The smallest internal step accepted, s (the `min` of `h_internal` in the model
+/// description).
+pub(crate) const MIN_H_INTERNAL: f64 = 1e-6;
+
+/// The smallest mass accepted, kg, for each of `m_1`, `m_2`, `m_c`, `m_s`, and the
+/// smallest pitch inertia, kg m^2 (for `I_s`): a gram, far below any vehicle part and
+/// still computable with the other parameters at their defaults (the fastest rate of
+/// the default stiffnesses over it stays within the discretisation's limit).
+pub(crate) const MIN_MASS: f64 = 1e-3;
+
+/// The smallest tyre stiffness accepted, N/m (`k_p1`, `k_p2`).
+pub(crate) const MIN_TYRE_STIFFNESS: f64 = 1.0;
+
+/// The smallest lengths accepted, m: the random road's grid step `road_dx` and the bump
+/// length `bump_length` (a micrometre).
+pub(crate) const MIN_ROAD_LENGTH: f64 = 1e-6;
+
+/// The smallest cut-off spatial frequency of the random road accepted, 1/m (`n_c`).
+pub(crate) const MIN_CUT_OFF: f64 = 1e-6;
+
 /// How many Real parameters there are (all but `road_type`, `road_seed` and
 /// `iso_weighting`).
 pub(crate) const REAL_FIELD_COUNT: usize = 27;
@@ -154,6 +174,26 @@ impl Parameters {
         }
     }
 
+    /// The parameters that must be positive, with the smallest value accepted for each
+    /// (the `min` the model description declares: FMI bounds are inclusive, so a
+    /// declared minimum of 0 would admit a value the model cannot use). The stiffnesses
+    /// of the seat and the suspensions are bounded well above 0 by their design bounds
+    /// (and refused at 0 and below), `h_internal` by [`MIN_H_INTERNAL`].
+    pub(crate) fn strictly_positive(&self) -> [(&'static str, f64, f64, &'static str); 10] {
+        [
+            ("m_1", self.m_1, MIN_MASS, "kg"),
+            ("m_2", self.m_2, MIN_MASS, "kg"),
+            ("m_c", self.m_c, MIN_MASS, "kg"),
+            ("m_s", self.m_s, MIN_MASS, "kg"),
+            ("I_s", self.i_s, MIN_MASS, "kg m^2"),
+            ("k_p1", self.k_p1, MIN_TYRE_STIFFNESS, "N/m"),
+            ("k_p2", self.k_p2, MIN_TYRE_STIFFNESS, "N/m"),
+            ("road_dx", self.road_dx, MIN_ROAD_LENGTH, "m"),
+            ("n_c", self.n_c, MIN_CUT_OFF, "1/m"),
+            ("bump_length", self.bump_length, MIN_ROAD_LENGTH, "m"),
+        ]
+    }
+
     /// Checks that the parameters describe a physical, computable model.
     pub fn validate(&self) -> Result<(), ModelError> {
         for (name, value) in self.real_fields() {
@@ -163,25 +203,23 @@ impl Parameters {
                 )));
             }
         }
-        let positive = [
-            ("m_1", self.m_1, "kg"),
-            ("m_2", self.m_2, "kg"),
-            ("m_c", self.m_c, "kg"),
-            ("m_s", self.m_s, "kg"),
-            ("I_s", self.i_s, "kg m^2"),
-            ("k_ss", self.k_ss, "N/m"),
-            ("k_s1", self.k_s1, "N/m"),
-            ("k_s2", self.k_s2, "N/m"),
-            ("k_p1", self.k_p1, "N/m"),
-            ("k_p2", self.k_p2, "N/m"),
-            ("road_dx", self.road_dx, "m"),
-            ("n_c", self.n_c, "1/m"),
-            ("bump_length", self.bump_length, "m"),
-        ];
-        for (name, value, unit) in positive {
+        for (name, value, minimum, unit) in self.strictly_positive() {
+            if value < minimum {
+                return Err(ModelError(format!(
+                    "parameter {name} = {value} must be >= {minimum} ({unit}): it must be \
+                     positive, and {minimum} is the smallest value accepted; set a value at or \
+                     above it"
+                )));
+            }
+        }
+        for (name, value) in [
+            ("k_ss", self.k_ss),
+            ("k_s1", self.k_s1),
+            ("k_s2", self.k_s2),
+        ] {
             if value <= 0.0 {
                 return Err(ModelError(format!(
-                    "parameter {name} = {value} must be > 0 ({unit}); set a positive value"
+                    "parameter {name} = {value} must be > 0 (N/m); set a positive value"
                 )));
             }
         }
@@ -202,9 +240,9 @@ impl Parameters {
                 )));
             }
         }
-        if !(self.h_internal > 0.0 && self.h_internal <= MAX_H_INTERNAL) {
+        if !(self.h_internal >= MIN_H_INTERNAL && self.h_internal <= MAX_H_INTERNAL) {
             return Err(ModelError(format!(
-                "parameter h_internal = {} s must be in (0, {MAX_H_INTERNAL}]; \
+                "parameter h_internal = {} s must be in [{MIN_H_INTERNAL}, {MAX_H_INTERNAL}]; \
                  the default 0.001 s suits the roads of docs/MODEL.md §2",
                 self.h_internal
             )));

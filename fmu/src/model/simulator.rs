@@ -2063,8 +2063,10 @@ mod tests {
             )
             .unwrap_err();
         assert!(err.0.contains("I_s"));
+        // Each value at or above its smallest accepted one; together beyond any vehicle.
         let absurd = Parameters {
-            m_1: 1e-300,
+            m_1: crate::model::params::MIN_MASS,
+            k_p1: 1e12,
             ..Parameters::default()
         };
         assert!(
