@@ -629,6 +629,60 @@ fn every_declared_bound_is_accepted_and_a_value_just_outside_is_refused() {
 }
 
 #[test]
+fn an_external_input_at_the_start_time_counts_in_the_tyre_loads_through_the_abi() {
+    let input = [(vr::Z_P1_IN, 0.01), (vr::Z_P2_IN, -0.05)];
+    let measures = [
+        vr::DTL_PEAK_1,
+        vr::DTL_RMS_1,
+        vr::LIFT_OFF_1,
+        vr::LIFT_OFF_2,
+    ];
+    // The model with the same input from the start time: the reference bits.
+    let parameters = Parameters {
+        road_type: vehicle5dof::model::RoadType::External,
+        ..Parameters::default()
+    };
+    let mut simulator = Simulator::new();
+    simulator.initialize(&parameters, 0.0).unwrap();
+    let external = ExternalRoad {
+        z_p1: 0.01,
+        z_p2: -0.05,
+        dz_p1: 0.0,
+        dz_p2: 0.0,
+    };
+    simulator.do_step(1e-3, &external).unwrap();
+    let o = simulator.outputs();
+    let reference = [o.dtl_peak_1, o.dtl_rms_1, o.lift_off_1, o.lift_off_2];
+    assert_eq!(
+        (o.lift_off_1, o.lift_off_2),
+        (0.0, 1.0),
+        "the rear tyre is off the road at the start time and after it"
+    );
+    // The input set before initialization, and set after it at the start time.
+    for before_initialization in [true, false] {
+        let fmu = Fmu::new();
+        assert_eq!(fmu.setup(0.0), OK);
+        assert_eq!(fmu.set_integer(&[(vr::ROAD_TYPE, 2)]), OK);
+        if before_initialization {
+            assert_eq!(fmu.set_real(&input), OK);
+        }
+        assert_eq!(fmu.enter(), OK);
+        assert_eq!(fmu.exit(), OK);
+        if !before_initialization {
+            assert_eq!(fmu.set_real(&input), OK);
+        }
+        assert_eq!(fmu.step(0.0, 1e-3), OK, "{}", fmu.recorder.last_error());
+        let read = fmu.get_real(&measures).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(
+            bits(&read),
+            bits(&reference),
+            "before init: {before_initialization}"
+        );
+    }
+}
+
+#[test]
 fn bad_steps_and_unknown_references_are_errors() {
     let fmu = Fmu::new();
     for (t, h, expected) in [

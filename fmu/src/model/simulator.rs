@@ -562,11 +562,24 @@ impl Default for Simulator {
     }
 }
 
-/// The state at the start time: at rest, one aggregate sample.
+/// The measures of the sample at the start time: the state `x` there (at rest), the W_k
+/// filter at rest (`a_w = 0`) and the dynamic tyre forces `k_p (u - z_wheel)` on the road
+/// input `input` there, which is not 0 on a road that is not flat at the start.
+fn measures_at_start(params: &Parameters, x: &State, input: RoadInput) -> Measures {
+    let mut measures = Measures::default();
+    let tyre_forces = [
+        params.k_p1 * (input[0] - x[3]),
+        params.k_p2 * (input[1] - x[4]),
+    ];
+    measures.record(0.0, tyre_forces, static_wheel_loads(params));
+    measures
+}
+
+/// The state at the start time: at rest, one aggregate sample (on a flat road; the
+/// road input there is recorded once it is known, see [`measures_at_start`]).
 fn state_at_rest(params: &Parameters, start_time: f64) -> SimState {
     let zero = [0.0; 10];
-    let mut measures = Measures::default();
-    measures.record(0.0, [0.0; 2], static_wheel_loads(params));
+    let measures = measures_at_start(params, &zero, [0.0; 2]);
     SimState {
         params: params.clone(),
         start_time,
@@ -646,6 +659,10 @@ impl Simulator {
         if params.road_type != RoadType::External {
             let input = self.road.grid_inputs(params, start_time, 0, 0)[0];
             (self.run.grid_input, self.run.current_input) = (input, input);
+            // The start sample of the tyre forces is on the road there (flat at x <= 0,
+            // so this changes nothing for a start at t = 0). An external road's input
+            // is the master's, known at the first step (`adopt_external_input`).
+            self.run.measures = measures_at_start(params, &self.run.current_state, input);
         }
         self.run.grid_state = self
             .dynamics
@@ -857,6 +874,11 @@ fn adopt_external_input(run: &mut SimState, dynamics: &Dynamics, external: &Exte
         run.grid_state = dynamics.coordinates(&x, new_input);
         run.grid_filter = dynamics.filter_coordinates(&w, &run.grid_state, new_input);
         run.grid_input = new_input;
+        if run.grid_index == 0 {
+            // At the start time (grid point 0): its sample, the only one so far, is the
+            // one with the master's input, as the built-in roads' is with theirs.
+            run.measures = measures_at_start(&run.params, &run.current_state, new_input);
+        }
     }
 }
 
@@ -1634,6 +1656,146 @@ mod tests {
             assert!(
                 (built - external).abs() <= 1e-9 * built.abs(),
                 "{built} vs {external}"
+            );
+        }
+    }
+
+    /// The tyre-load measures: RMS, peak and lift-off per axle.
+    fn tyre_loads(o: &Outputs) -> [f64; 6] {
+        [
+            o.dtl_rms_1,
+            o.dtl_rms_2,
+            o.dtl_peak_1,
+            o.dtl_peak_2,
+            o.lift_off_1,
+            o.lift_off_2,
+        ]
+    }
+
+    /// The tyre-load measures of samples with these dynamic tyre forces, N, per axle.
+    fn tyre_loads_of(forces: &[[f64; 2]], loads: [f64; 2]) -> [f64; 6] {
+        let n = forces.len() as f64;
+        let axle = |i: usize| forces.iter().map(move |f| f[i]);
+        let rms = |i: usize| (axle(i).map(|f| f * f).sum::<f64>() / n).sqrt() / loads[i];
+        let peak = |i: usize| axle(i).fold(0.0, |m: f64, f| m.max(f.abs())) / loads[i];
+        let lift = |i: usize| axle(i).filter(|f| loads[i] + f < 0.0).count() as f64 / n;
+        [rms(0), rms(1), peak(0), peak(1), lift(0), lift(1)]
+    }
+
+    fn assert_close(actual: [f64; 6], expected: [f64; 6], what: &str) {
+        for (a, e) in actual.into_iter().zip(expected) {
+            assert!(
+                (a - e).abs() <= 1e-12 * e.abs(),
+                "{what}: {actual:?} vs {expected:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_non_zero_external_input_at_the_start_time_is_in_the_tyre_load_measures() {
+        let p = Parameters {
+            road_type: RoadType::External,
+            ..Parameters::default()
+        };
+        let loads = static_wheel_loads(&p);
+        // The front tyre compressed, the rear one pulled off the road (its dynamic
+        // force below minus its static load) from the start time on.
+        let input = ExternalRoad {
+            z_p1: 0.01,
+            z_p2: -0.05,
+            dz_p1: 0.0,
+            dz_p2: 0.0,
+        };
+        let mut sim = started(&p);
+        sim.do_step(p.h_internal, &input).expect("valid step");
+        let o = sim.outputs();
+        assert_eq!(
+            sim.run.aggregates.samples, 2,
+            "the start time and one grid point"
+        );
+        let at_start = [p.k_p1 * input.z_p1, p.k_p2 * input.z_p2];
+        let at_first = [p.k_p1 * (o.z_p1 - o.z_1), p.k_p2 * (o.z_p2 - o.z_2)];
+        assert!(
+            at_start[1] < -loads[1],
+            "the rear tyre lifts off at the start"
+        );
+        assert!(
+            at_start[0].abs() > at_first[0].abs() && at_start[1].abs() > at_first[1].abs(),
+            "the wheels follow the road, so the start sets the peaks"
+        );
+        let measured = tyre_loads(&o);
+        assert_close(
+            measured,
+            tyre_loads_of(&[at_start, at_first], loads),
+            "external",
+        );
+        assert_eq!(
+            (o.lift_off_1, o.lift_off_2),
+            (0.0, 1.0),
+            "both samples of the rear tyre lifted off"
+        );
+        // The same from a state saved at the start time with another input: the start
+        // sample is the input the run starts with.
+        let mut again = started(&p);
+        let saved = again.state();
+        again.do_step(p.h_internal, &NO_INPUT).expect("valid step");
+        again.set_state(&saved).expect("a state of this simulator");
+        again.do_step(p.h_internal, &input).expect("valid step");
+        assert_eq!(tyre_loads(&again.outputs()), measured);
+    }
+
+    #[test]
+    fn a_road_not_flat_at_the_start_time_is_in_the_tyre_load_measures_built_in_or_external() {
+        // At 0.55 s the front wheel is on top of the first bump.
+        let bump = bump_run();
+        let start_time = 0.55;
+        let loads = static_wheel_loads(&bump);
+        let mut built_in = Simulator::new();
+        built_in
+            .initialize(&bump, start_time)
+            .expect("valid parameters");
+        let at_start = built_in.outputs();
+        assert!(
+            at_start.z_p1 > 0.04 && at_start.z_p2 == 0.0,
+            "{}",
+            at_start.z_p1
+        );
+        let start_forces = [bump.k_p1 * at_start.z_p1, bump.k_p2 * at_start.z_p2];
+        assert_close(
+            tyre_loads(&at_start),
+            tyre_loads_of(&[start_forces], loads),
+            "built-in, at the start",
+        );
+        // An external road fed with the same heights gives the same measures.
+        let external = Parameters {
+            road_type: RoadType::External,
+            ..bump.clone()
+        };
+        let mut fed = Simulator::new();
+        fed.initialize(&external, start_time)
+            .expect("valid parameters");
+        let h = bump.h_internal;
+        for k in 0..500 {
+            let t = start_time + k as f64 * h;
+            let (now, next) = (bump_under_wheels(&bump, t), bump_under_wheels(&bump, t + h));
+            let input = ExternalRoad {
+                z_p1: now[0],
+                z_p2: now[1],
+                dz_p1: (next[0] - now[0]) / h,
+                dz_p2: (next[1] - now[1]) / h,
+            };
+            built_in.step_from(t, h, &NO_INPUT).expect("valid step");
+            fed.step_from(t, h, &input).expect("valid step");
+        }
+        let (b, f) = (tyre_loads(&built_in.outputs()), tyre_loads(&fed.outputs()));
+        assert!(
+            b[2] >= start_forces[0] / loads[0],
+            "the start counts in the peak"
+        );
+        for (built, external) in b.into_iter().zip(f) {
+            assert!(
+                (built - external).abs() <= 1e-9 * built.abs(),
+                "{b:?} vs {f:?}"
             );
         }
     }
