@@ -48,8 +48,8 @@ pub struct BenchSuiteArgs {
     /// Population size.
     #[arg(long, default_value_t = 80)]
     pub population: usize,
-    /// Runs in parallel (default: the number of CPUs).
-    #[arg(long)]
+    /// Runs in parallel, 0 (one per core) to 1024 [default: one per core].
+    #[arg(long, value_parser = crate::session::parse_threads)]
     pub threads: Option<usize>,
     /// Problems, comma-separated (default: the seven of the pymoo baseline; the
     /// constrained bnh, srn, tnk and osy on request).
@@ -115,10 +115,7 @@ pub fn run(args: BenchSuiteArgs) -> anyhow::Result<()> {
         .flat_map(|p| algorithms.iter().map(move |a| (p, a.as_str())))
         .flat_map(|(p, a)| (1..=args.seeds).map(move |seed| (p, a, seed)))
         .collect();
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
+    let threads = mfde::experiment::pool::resolve_threads(args.threads.unwrap_or(0));
     let started = Instant::now();
     let runs = run_jobs(&jobs, &benchmarks, &args, threads)?;
     eprintln!(

@@ -52,8 +52,8 @@ pub struct EvaluationArgs {
     /// ./target/fmu/Vehicle5Dof.fmu).
     #[arg(long, value_name = "FILE")]
     pub fmu: Option<PathBuf>,
-    /// Evaluation threads (0 = all cores); results do not depend on it.
-    #[arg(long, default_value_t = 0)]
+    /// Evaluation threads, 0 (all cores) to 1024; results do not depend on it.
+    #[arg(long, default_value_t = 0, value_parser = crate::session::parse_threads)]
     pub threads: usize,
 }
 

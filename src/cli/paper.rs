@@ -30,9 +30,9 @@ pub struct PaperArgs {
     /// `mfde optimize`.
     #[arg(long, default_value_t = 1, value_parser = crate::session::parse_seed)]
     pub seed: u64,
-    /// Evaluation threads (0 = all cores; with --distributed, per rank, and 0 is 1);
-    /// results do not depend on it.
-    #[arg(long, default_value_t = 0)]
+    /// Evaluation threads, 0 (all cores; with --distributed, per rank, and 0 is 1) to
+    /// 1024; results do not depend on it.
+    #[arg(long, default_value_t = 0, value_parser = crate::session::parse_threads)]
     pub threads: usize,
     /// Random roads of the Monte Carlo [default: 1000, or 20 with --quick].
     #[arg(long)]

@@ -21,7 +21,7 @@ use mfde::experiment::isolate::{DEFAULT_EVAL_TIMEOUT_SECONDS, IsolatedPool, Work
 use mfde::experiment::output::{claim_output_directory, write_atomically};
 use mfde::experiment::presets::locate_fmu;
 use mfde::experiment::run_dir::{
-    FmuRecord, RecordExtras, RunDirectory, RunInfo, SpecRecord, files,
+    FmuRecord, RecordExtras, RecordedGuid, RunDirectory, RunInfo, SpecRecord, files,
 };
 use mfde::fmi::Fmu;
 use mfde::optim::algorithms::AlgorithmConfig;
@@ -79,9 +79,9 @@ pub struct RunArgs {
     /// configuration's].
     #[arg(long, value_parser = parse_seed)]
     pub seed: Option<u64>,
-    /// Evaluation threads; results do not depend on it [default: all cores for FMU runs,
-    /// 1 for benchmarks].
-    #[arg(long)]
+    /// Evaluation threads, 0 (all cores) to 1024; results do not depend on it [default:
+    /// all cores for FMU runs, 1 for benchmarks].
+    #[arg(long, value_parser = parse_threads)]
     pub threads: Option<usize>,
     /// Write checkpoint.json every K generations (0: only at the end) [default: 10, or
     /// the configuration's].
@@ -106,7 +106,8 @@ pub struct RunArgs {
     pub per_scenario: bool,
     /// With --isolate: kill an evaluation's child after this many seconds [default: 60].
     /// With --distributed alone: abort the MPI job when an evaluation takes longer.
-    #[arg(long, value_name = "SECONDS", requires = "evaluation_mode")]
+    /// From 0.001 to 1000000 s (about 11.6 days).
+    #[arg(long, value_name = "SECONDS", requires = "evaluation_mode", value_parser = parse_eval_timeout)]
     pub eval_timeout: Option<f64>,
     /// Evaluate on the other ranks of an MPI job, `mpirun -np N mfde optimize ...
     /// --distributed mpi` (a build with the `mpi` feature; docs/CLUSTER.md): rank 0 runs
@@ -136,6 +137,62 @@ pub fn parse_seed(text: &str) -> Result<u64, String> {
     match text.parse::<u64>() {
         Ok(seed) if seed <= MAX_SEED => Ok(seed),
         _ => Err(format!("the seed must be {range}")),
+    }
+}
+
+/// The most threads a `--threads` may ask for: more than the hardware threads of the
+/// largest machines (two 192-core sockets with SMT give 768), and few enough that the
+/// instances made up front (one FMU instance, or with `--isolate` one child process,
+/// per thread) stay within a machine's memory and process limits. A fixed number
+/// rather than a multiple of the cores: an MPI job's ranks parse the same command line
+/// on nodes that may differ, and a script must not run on one machine and be refused
+/// on the next.
+pub const MAX_THREADS: usize = 1024;
+
+/// A `--threads`: 0 (all cores) or a count up to [`MAX_THREADS`], for every command
+/// that takes one.
+pub fn parse_threads(text: &str) -> Result<usize, String> {
+    let range = format!("0 (all cores) or a whole number from 1 to {MAX_THREADS}");
+    match text.trim().parse::<u64>() {
+        Ok(threads) if threads <= MAX_THREADS as u64 => Ok(threads as usize),
+        Ok(threads) => Err(format!(
+            "{threads} threads are more than the {MAX_THREADS} mfde allows (each thread gets its own FMU instance, made up front); give {range}, e.g. 0 for one per core"
+        )),
+        Err(_) => Err(format!("the thread count must be {range}")),
+    }
+}
+
+/// The shortest `--eval-timeout`, s.
+pub const MIN_EVAL_TIMEOUT_SECONDS: f64 = 1e-3;
+/// The longest `--eval-timeout`, s (about 11.6 days): longer than any batch job's
+/// wall-time limit, so in effect no limit, while the timeout arithmetic (a rank's
+/// deadline is the timeout times its jobs) stays far from overflowing.
+pub const MAX_EVAL_TIMEOUT_SECONDS: f64 = 1e6;
+
+/// An `--eval-timeout` in seconds, from [`MIN_EVAL_TIMEOUT_SECONDS`] to
+/// [`MAX_EVAL_TIMEOUT_SECONDS`].
+pub fn parse_eval_timeout(text: &str) -> Result<f64, String> {
+    let range = format!(
+        "the evaluation timeout must be from {MIN_EVAL_TIMEOUT_SECONDS} to {MAX_EVAL_TIMEOUT_SECONDS:.0} seconds (about 11.6 days)"
+    );
+    let Ok(seconds) = text.trim().parse::<f64>() else {
+        return Err(format!("`{text}` is not a number of seconds; {range}"));
+    };
+    check_eval_timeout(seconds).map_err(|why| format!("{why}; {range}"))
+}
+
+/// `seconds` if it is an evaluation timeout, else why not.
+fn check_eval_timeout(seconds: f64) -> Result<f64, &'static str> {
+    if seconds.is_nan() {
+        Err("NaN is not a number of seconds")
+    } else if seconds <= 0.0 {
+        Err("a timeout must be more than 0 s")
+    } else if seconds < MIN_EVAL_TIMEOUT_SECONDS {
+        Err("too short for any evaluation to finish")
+    } else if seconds > MAX_EVAL_TIMEOUT_SECONDS {
+        Err("too long")
+    } else {
+        Ok(seconds)
     }
 }
 
@@ -218,6 +275,8 @@ pub struct Plan {
     pub distributed: Option<(Distributed, Timeouts)>,
     /// The baseline of `--improve-on`, to be evaluated or as recorded.
     pub baseline: BaselineSource,
+    /// A resumed run's record of its FMU's GUID, which the FMU opened must match.
+    pub recorded_guid: Option<RecordedGuid>,
 }
 
 /// Where a run's baseline comes from.
@@ -378,6 +437,7 @@ impl Plan {
             per_scenario: args.per_scenario,
             distributed: distribution(args)?,
             baseline: BaselineSource::of_args(args)?,
+            recorded_guid: None,
         })
     }
 
@@ -446,6 +506,7 @@ impl Plan {
             per_scenario: args.per_scenario || RunDirectory::has_scenario_values(dir)?,
             distributed: distribution(args)?,
             baseline,
+            recorded_guid: Some(RunDirectory::recorded_fmu_guid(dir)?),
         })
     }
 
@@ -476,6 +537,9 @@ impl Plan {
                 let fmu_path = locate_fmu(config.fmu.path.as_deref())?;
                 let fmu = open_fmu(&fmu_path)?;
                 let model = fmu.model_description();
+                if let Some(recorded) = &self.recorded_guid {
+                    self.check_guid(recorded, &model.guid, &fmu_path)?;
+                }
                 let spec = config.problem_spec(model)?;
                 let threads = self
                     .threads
@@ -513,6 +577,35 @@ impl Plan {
                 })
             }
         }
+    }
+
+    /// A resumed run continues only with the FMU it was made with: the one whose model
+    /// description has the GUID its checkpoint (or, for an older checkpoint, its
+    /// `run.json`) records. A rebuilt FMU whose model description changed has another
+    /// GUID, and its results would not continue the run's. Without a record, the check
+    /// is skipped with a note.
+    fn check_guid(&self, recorded: &RecordedGuid, guid: &str, fmu: &Path) -> anyhow::Result<()> {
+        let (expected, file) = match recorded {
+            RecordedGuid::Checkpoint(expected) => (expected, files::CHECKPOINT),
+            RecordedGuid::RunRecord(expected) => (expected, files::RUN),
+            RecordedGuid::None => {
+                eprintln!(
+                    "note: {} records no FMU GUID (it was written by an older mfde), so the check that {} is the FMU the run was made with was skipped",
+                    self.out.join(files::CHECKPOINT).display(),
+                    fmu.display()
+                );
+                return Ok(());
+            }
+        };
+        if expected != guid {
+            bail!(
+                "cannot resume {out}: the run was made with the FMU of GUID {expected} ({file}), but {fmu} has GUID {guid}: another FMU, or one rebuilt from a changed model description, whose results would not continue the run's. Resume with the original FMU (--fmu FILE), or start a new run with --out",
+                out = self.out.display(),
+                file = self.out.join(file).display(),
+                fmu = fmu.display(),
+            );
+        }
+        Ok(())
     }
 
     /// With `--improve-on`: the baseline, evaluated by the opened problem (a new run;
@@ -823,9 +916,63 @@ fn distribution(args: &RunArgs) -> anyhow::Result<Option<(Distributed, Timeouts)
     Ok(Some((kind, timeouts)))
 }
 
+/// `--eval-timeout` as a duration; clap checked its range ([`parse_eval_timeout`]).
 fn eval_timeout(seconds: f64) -> anyhow::Result<Duration> {
-    match Duration::try_from_secs_f64(seconds) {
-        Ok(timeout) if !timeout.is_zero() => Ok(timeout),
-        _ => bail!("--eval-timeout {seconds} must be a positive number of seconds"),
+    check_eval_timeout(seconds)
+        .map(Duration::from_secs_f64)
+        .map_err(|why| anyhow!("--eval-timeout {seconds}: {why}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{MAX_THREADS, eval_timeout, parse_eval_timeout, parse_threads};
+
+    #[test]
+    fn thread_counts_are_zero_for_all_cores_up_to_the_cap() {
+        assert_eq!(parse_threads("0"), Ok(0));
+        assert_eq!(parse_threads("1"), Ok(1));
+        assert_eq!(parse_threads("1024"), Ok(MAX_THREADS));
+        for absurd in ["1025", "1000000", "18446744073709551615"] {
+            let message = parse_threads(absurd).unwrap_err();
+            assert!(message.contains(absurd), "{message}");
+            assert!(
+                message.contains("1024") && message.contains("0 (all cores)"),
+                "{message}"
+            );
+        }
+        for bad in ["-1", "two", "", "1.5", "99999999999999999999999"] {
+            let message = parse_threads(bad).unwrap_err();
+            assert!(message.contains("from 1 to 1024"), "{bad}: {message}");
+        }
+    }
+
+    /// Before, `1e300` (a Duration overflow) was refused as "must be a positive number
+    /// of seconds".
+    #[test]
+    fn an_eval_timeout_outside_its_range_says_why_and_gives_the_range() {
+        for (text, why) in [
+            ("1e300", "too long"),
+            ("1000001", "too long"),
+            ("inf", "too long"),
+            ("nan", "NaN"),
+            ("0", "more than 0"),
+            ("-5", "more than 0"),
+            ("1e-9", "too short"),
+            ("soon", "not a number"),
+        ] {
+            let message = parse_eval_timeout(text).unwrap_err();
+            assert!(message.contains(why), "{text}: {message}");
+            assert!(
+                message.contains("from 0.001 to 1000000 seconds"),
+                "{text}: {message}"
+            );
+        }
+        for (text, seconds) in [("0.001", 1e-3), ("60", 60.0), ("1e6", 1e6)] {
+            assert_eq!(parse_eval_timeout(text), Ok(seconds));
+            assert_eq!(
+                eval_timeout(seconds).unwrap(),
+                std::time::Duration::from_secs_f64(seconds)
+            );
+        }
     }
 }

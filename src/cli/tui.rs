@@ -4,6 +4,7 @@
 //! observer; the UI owns the main thread and the terminal, time responses are
 //! simulated on a third thread.
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, sync_channel};
 use std::thread;
@@ -48,6 +49,9 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
         &|name, seed| Path::new("runs").join(format!("tui-{name}-seed{seed}")),
         stop_flag(),
     )?;
+    // Before the FMU is opened and the run directory claimed: a new run removes the
+    // earlier run's files, which must survive a start that cannot show anything.
+    require_a_terminal()?;
     let open = plan.open(None)?;
     let baseline = plan.baseline(&open)?;
     let target = Target::new(&open, baseline.as_ref());
@@ -121,6 +125,27 @@ pub fn run(args: TuiArgs) -> anyhow::Result<()> {
         ),
     }
     Ok(())
+}
+
+/// The terminal UI reads keys from standard input and draws on standard output, so
+/// both must be a terminal; else the error says which is not and what runs headless.
+fn require_a_terminal() -> anyhow::Result<()> {
+    let redirected: Vec<&str> = [
+        ("standard input", std::io::stdin().is_terminal()),
+        ("standard output", std::io::stdout().is_terminal()),
+    ]
+    .into_iter()
+    .filter(|(_, terminal)| !terminal)
+    .map(|(name, _)| name)
+    .collect();
+    if redirected.is_empty() {
+        return Ok(());
+    }
+    anyhow::bail!(
+        "mfde tui needs a terminal, but its {} {} not one (redirected or piped); nothing was started and the run directory was not touched. Run it in a terminal, or run the same options headless with `mfde optimize` (with --out; --resume works the same)",
+        redirected.join(" and "),
+        if redirected.len() == 1 { "is" } else { "are" }
+    )
 }
 
 /// How the Design panel simulates a design: the FMU, the evaluation plan's fixed

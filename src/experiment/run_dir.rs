@@ -37,8 +37,9 @@
 //!   and the non-dominated designs of the final population that dominate it, with their
 //!   gain in % per objective and their epsilon ([`super::baseline`]); `run.json`'s
 //!   `improve_on` sums them up;
-//! - `checkpoint.json`: the runner's state and the length of the two growing tables
-//!   (compact JSON, one line: it is state for `--resume`, not a report), every
+//! - `checkpoint.json`: the runner's state, the length of the two growing tables and,
+//!   for FMU runs, the GUID of the FMU (`fmu_guid`, which `--resume` compares with the
+//!   FMU it opens) (compact JSON, one line: it is state for `--resume`, not a report), every
 //!   `checkpoint_every` generations, when a run stops early and at the end;
 //!   `--resume <dir>` continues from it;
 //! - `.mfde-out.lock`: the claim of the directory by the process writing it
@@ -131,6 +132,19 @@ pub struct FmuRecord {
     pub guid: String,
     /// `modelName` of its model description.
     pub model_name: String,
+}
+
+/// Where a run directory records the GUID of its FMU
+/// ([`RunDirectory::recorded_fmu_guid`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum RecordedGuid {
+    /// `checkpoint.json`'s `fmu_guid`, the GUID at the last checkpoint.
+    Checkpoint(String),
+    /// No GUID in the checkpoint (an older mfde's), but `run.json`'s `fmu.guid`.
+    RunRecord(String),
+    /// Neither: a benchmark run, or an older mfde's run killed before it wrote
+    /// `run.json`.
+    None,
 }
 
 /// `run.json`.
@@ -247,6 +261,10 @@ struct RunCheckpoint {
     run: Checkpoint,
     /// Bytes of `history.csv` and `population.csv` at the checkpoint.
     tables: TableLengths,
+    /// The `guid` of the FMU's model description (FMU runs; checkpoints written before
+    /// it was recorded have none, and still load).
+    #[serde(default)]
+    fmu_guid: Option<String>,
 }
 
 /// [`RunCheckpoint`] as written, with the runner's checkpoint borrowed rather than
@@ -256,6 +274,8 @@ struct RunCheckpointOut<'c> {
     #[serde(flatten)]
     run: &'c Checkpoint,
     tables: TableLengths,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fmu_guid: Option<&'c str>,
 }
 
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
@@ -456,6 +476,24 @@ impl<'a> RunDirectory<'a> {
         Ok(read_checkpoint(dir)?.run)
     }
 
+    /// The GUID of the FMU the run in `dir` was made with, for a resume to compare with
+    /// the FMU it opens: as its checkpoint records it, else (a checkpoint written before
+    /// checkpoints recorded it) as its `run.json` does, if the run wrote one.
+    pub fn recorded_fmu_guid(dir: &Path) -> anyhow::Result<RecordedGuid> {
+        if let Some(guid) = read_checkpoint(dir)?.fmu_guid {
+            return Ok(RecordedGuid::Checkpoint(guid));
+        }
+        let record = std::fs::read_to_string(dir.join(files::RUN))
+            .ok()
+            .and_then(|text| serde_json::from_str::<serde_json::Value>(&text).ok());
+        Ok(
+            match record.as_ref().and_then(|r| r["fmu"]["guid"].as_str()) {
+                Some(guid) => RecordedGuid::RunRecord(guid.to_owned()),
+                None => RecordedGuid::None,
+            },
+        )
+    }
+
     /// The directory.
     pub fn path(&self) -> &Path {
         &self.dir
@@ -612,6 +650,7 @@ impl Observer for RunDirectory<'_> {
         let file = RunCheckpointOut {
             run: checkpoint,
             tables,
+            fmu_guid: self.info.fmu.as_ref().map(|fmu| fmu.guid.as_str()),
         };
         write_compact_json_atomically(&self.file(files::CHECKPOINT), &file)?;
         Ok(())
@@ -698,6 +737,48 @@ pub fn read_chosen_design(dir: &Path) -> anyhow::Result<ChosenDesign> {
     serde_json::from_str(&text)
         .with_context(|| format!("{} is not a trade-off record", path.display()))
         .with_context(hint)
+}
+
+/// Checks that the run in `dir` finished: its `run.json` says `finished`. A run
+/// stopped early (Ctrl-C, a TUI quit, `--stop-at`) has a `tradeoff.json` too, but of
+/// the population it stopped at, not of the run's last generation; the error says so,
+/// with the generation it stopped at and how to finish it (`--resume`).
+pub fn require_finished(dir: &Path) -> anyhow::Result<()> {
+    let path = dir.join(files::RUN);
+    let text = std::fs::read_to_string(&path).with_context(|| {
+        format!(
+            "cannot read {}: {} is not a finished run directory (a run writes {} when it ends; one killed before has none): finish it with `mfde optimize --resume {}`, or run it with `mfde optimize --out {}`",
+            path.display(),
+            dir.display(),
+            files::RUN,
+            dir.display(),
+            dir.display()
+        )
+    })?;
+    let record: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a run record", path.display()))?;
+    match record["outcome"].as_str() {
+        Some("finished") => Ok(()),
+        Some(outcome) => {
+            let done = record["generations_completed"].as_u64();
+            let total = record["config"]["generations"].as_u64();
+            let when = match (done, total) {
+                (Some(done), Some(total)) => {
+                    format!(" after generation {done} of {total}")
+                }
+                _ => String::new(),
+            };
+            anyhow::bail!(
+                "the run in {dir} is unfinished: it was {outcome}{when} ({path} says so), so its trade-off design is that of the population it stopped at, not the run's result; finish the run with `mfde optimize --resume {dir}` (or `mfde tui --resume {dir}`), then validate it",
+                dir = dir.display(),
+                path = path.display(),
+            )
+        }
+        None => anyhow::bail!(
+            "{} has no `outcome`: it is not the record of a run of this version of mfde",
+            path.display()
+        ),
+    }
 }
 
 /// Name-value pairs as a JSON object, in their order.

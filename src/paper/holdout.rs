@@ -17,7 +17,7 @@ use super::montecarlo::{
     self, DominanceRow, HORIZON, MonteCarlo, QUANTITIES, SummaryRow, summarise,
 };
 use crate::experiment::plots::{self, LinePanel, LineSeriesData, PALETTE, PlotError};
-use crate::experiment::run_dir::read_chosen_design;
+use crate::experiment::run_dir::{read_chosen_design, require_finished};
 use crate::experiment::table::{Cell, write_table};
 use crate::optim::statistics::{StandardError, standard_error};
 
@@ -48,9 +48,11 @@ pub struct TunedObjectives {
 }
 
 /// The trade-off design of the run directory `dir` (its `tradeoff.json`), labelled, and
-/// the objective values the run saw for it.
+/// the objective values the run saw for it. The run must have finished
+/// ([`require_finished`]): an unfinished run's trade-off design is refused.
 pub fn run_design(label: &str, dir: &Path) -> anyhow::Result<(Design, TunedObjectives)> {
     let chosen = read_chosen_design(dir)?;
+    require_finished(dir)?;
     Ok((
         Design {
             label: label.to_owned(),

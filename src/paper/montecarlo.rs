@@ -71,6 +71,12 @@ const fn concatenated<const N: usize>(
 /// Horizon of every road run, s (MODEL.md §3).
 pub const HORIZON: f64 = 5.0;
 
+/// The largest road seed, `i32::MAX` (`road_seed` is an FMI Integer). The road seeds
+/// the commands drive are 0 to this, one rule for all of them: the Monte Carlo's and
+/// the hold-out's roads (`--roads`, `--first-road`) and `mfde response --road
+/// random:SEED`.
+pub const MAX_ROAD_SEED: i32 = i32::MAX;
+
 /// Parameters the Monte Carlo sets itself; a design may not set them.
 pub const RESERVED: [&str; 2] = ["road_seed", "road_type"];
 
@@ -353,11 +359,11 @@ impl MonteCarloJobs {
             return Err(MonteCarloError::Empty("--roads must be at least 1"));
         }
         let last = u64::from(first_road) + u64::from(roads) - 1;
-        if last > i32::MAX as u64 {
+        if last > MAX_ROAD_SEED as u64 {
             return Err(MonteCarloError::RoadSeedRange {
                 first: first_road,
                 last,
-                max: i32::MAX,
+                max: MAX_ROAD_SEED,
             });
         }
         let names = first.names();

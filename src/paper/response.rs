@@ -7,6 +7,7 @@ use std::path::Path;
 use std::str::FromStr;
 
 use super::literature::{Design, LiteratureError};
+use super::montecarlo::MAX_ROAD_SEED;
 use crate::experiment::plots::{self, LinePanel, LineSeriesData, PALETTE, PlotError};
 use crate::experiment::pool::{
     Aggregate, FmuPool, Plan, PlanError, Probe, Settable, SettableKind, TimeSeries,
@@ -41,6 +42,18 @@ pub enum ResponseError {
     /// A road specification that is not `double-bump`, `random` or `random:SEED`.
     #[error("road `{0}` is not understood; use double-bump, random or random:SEED (e.g. random:7)")]
     BadRoad(String),
+    /// A `random:SEED` whose seed is a whole number outside the road seeds.
+    #[error(
+        "road `{road}`: the seed {seed} is outside the road seeds, 0 to {max} (`road_seed`, as for `mfde montecarlo` and `mfde holdout`); give one in that range, e.g. random:7"
+    )]
+    RoadSeedRange {
+        /// The text given.
+        road: String,
+        /// The seed asked for.
+        seed: i128,
+        /// The largest road seed.
+        max: i32,
+    },
     /// A `--design` that is not `name=value,...`.
     #[error("design `{spec}`: {problem}; write it as k_ss=60000,c_ss=2000,...")]
     BadDesign {
@@ -76,10 +89,17 @@ impl FromStr for Road {
         match text.split_once(':') {
             None if text == "double-bump" => Ok(Road::DoubleBump),
             None if text == "random" => Ok(Road::Random { seed: 1 }),
-            Some(("random", seed)) => seed
-                .parse()
-                .map(|seed| Road::Random { seed })
-                .map_err(|_| bad()),
+            Some(("random", seed)) => {
+                let seed: i128 = seed.parse().map_err(|_| bad())?;
+                match i32::try_from(seed) {
+                    Ok(seed) if (0..=MAX_ROAD_SEED).contains(&seed) => Ok(Road::Random { seed }),
+                    _ => Err(ResponseError::RoadSeedRange {
+                        road: text.to_owned(),
+                        seed,
+                        max: MAX_ROAD_SEED,
+                    }),
+                }
+            }
             _ => Err(bad()),
         }
     }
@@ -348,6 +368,25 @@ mod tests {
         for bad in ["bump", "random:x", "double-bump:3", ""] {
             let message = bad.parse::<Road>().unwrap_err().to_string();
             assert!(message.contains("random:SEED"), "{bad}: {message}");
+        }
+    }
+
+    /// The road seeds of `random:SEED` are the Monte Carlo's, 0 to `i32::MAX`; before,
+    /// any `i32` was taken, `random:-1` included.
+    #[test]
+    fn a_random_road_seed_outside_the_road_seeds_is_refused_naming_the_range() {
+        for (text, seed) in [("random:0", 0), ("random:2147483647", i32::MAX)] {
+            assert_eq!(text.parse::<Road>().unwrap(), Road::Random { seed });
+        }
+        for (bad, seed) in [
+            ("random:-1", "-1"),
+            ("random:2147483648", "2147483648"),
+            ("random:-99999999999", "-99999999999"),
+        ] {
+            let message = bad.parse::<Road>().unwrap_err().to_string();
+            for needle in [bad, seed, "0 to 2147483647", "road_seed"] {
+                assert!(message.contains(needle), "{needle} in {message}");
+            }
         }
     }
 

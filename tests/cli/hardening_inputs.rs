@@ -191,3 +191,207 @@ fn optimizer_settings_out_of_range_are_refused_before_the_run() {
         assert!(!out.exists(), "{to}: nothing is written");
     }
 }
+
+/// `--threads` beyond the cap (1024; 0 is all cores) is refused by every command that
+/// takes it, by one parser, before anything is written. Before, `--threads 1000000`
+/// made a million FMU instances up front.
+#[test]
+fn an_absurd_thread_count_is_refused_by_every_command_before_anything_is_written() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("run");
+    finished_run(&out);
+    let before = contents(&out);
+    let out_text = out.to_str().expect("utf-8");
+    let designs = mfde_test_support::workspace_root().join("data/literature_points.csv");
+    let designs = designs.to_str().expect("utf-8");
+    for args in [
+        &["optimize", "--preset", "paper-acc-v1"][..],
+        &["optimize", "--problem", "zdt1"],
+        &["optimize", "--resume", out_text],
+        &["tui", "--preset", "paper-acc-v1"],
+        &["montecarlo", "--designs", designs, "--roads", "2"],
+        &["holdout", "--literature", "F", "--roads", "2"],
+        &["paper", "--quick"],
+        &["bench-suite", "--seeds", "1", "--problems", "zdt1"],
+    ] {
+        let mut args = args.to_vec();
+        args.extend(["--threads", "1000000"]);
+        if args[0] != "optimize" || args[1] != "--resume" {
+            args.extend(["--out", out_text]);
+        }
+        let stderr = assert_refused(
+            command(&args),
+            &["--threads", "1000000", "1024", "0 (all cores)"],
+        );
+        assert_eq!(contents(&out), before, "{args:?} changed the run: {stderr}");
+    }
+}
+
+/// An `--eval-timeout` outside 0.001 to 1e6 s is refused with the true reason and the
+/// range. Before, `1e300` (a Duration overflow) was called "not a positive number".
+#[test]
+fn an_eval_timeout_out_of_range_is_refused_with_the_reason_and_the_range() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("run");
+    let out_text = out.to_str().expect("utf-8");
+    for (value, why) in [
+        ("1e300", "too long"),
+        ("inf", "too long"),
+        ("nan", "NaN"),
+        ("0", "more than 0"),
+        ("-1", "more than 0"),
+        ("1e-12", "too short"),
+    ] {
+        let timeout = format!("--eval-timeout={value}");
+        let stderr = assert_refused(
+            command(&[
+                "optimize",
+                "--problem",
+                "zdt1",
+                "--isolate",
+                &timeout,
+                "--out",
+                out_text,
+            ]),
+            &[
+                value,
+                why,
+                "from 0.001 to 1000000 seconds",
+                "--eval-timeout",
+            ],
+        );
+        assert!(!stderr.contains("positive number"), "{stderr}");
+        assert!(!out.exists(), "{value}: nothing is written");
+    }
+}
+
+/// `mfde response --road random:SEED` takes the road seeds of the Monte Carlo and the
+/// hold-out, 0 to 2^31 - 1. Before, `random:-1` ran.
+#[test]
+fn a_response_road_seed_outside_the_road_seeds_is_refused_naming_the_range() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("response");
+    let out_text = out.to_str().expect("utf-8");
+    for road in ["random:-1", "random:2147483648"] {
+        assert_refused(
+            command(&[
+                "response", "--point", "F", "--road", road, "--out", out_text,
+            ]),
+            &[road, "0 to 2147483647", "road_seed"],
+        );
+        assert!(!out.exists(), "{road}: nothing is written");
+    }
+}
+
+/// `mfde tui` without a terminal fails before it touches the run directory: a new
+/// run would remove the earlier run's files first. Before, they were gone when the
+/// terminal could not be taken.
+#[test]
+fn tui_without_a_terminal_fails_and_leaves_the_run_directory_as_it_was() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("run");
+    finished_run(&out);
+    let before = contents(&out);
+    let out_text = out.to_str().expect("utf-8");
+    for args in [
+        &["tui", "--preset", "paper-acc-v1", "--out", out_text][..],
+        &["tui", "--resume", out_text],
+    ] {
+        // `output()`: standard input is /dev/null, standard output a pipe.
+        let stderr = assert_refused(
+            command(args),
+            &[
+                "needs a terminal",
+                "standard input and standard output",
+                "mfde optimize",
+            ],
+        );
+        assert_eq!(contents(&out), before, "{args:?} changed the run: {stderr}");
+    }
+}
+
+/// The oscillator FMU with another GUID (its model description's and the one its
+/// binary accepts): another FMU with the same variables, as a rebuilt FMU whose model
+/// description changed is.
+fn oscillator_with_guid(dir: &Path, name: &str, guid: &str) -> PathBuf {
+    use mfde_test_support::testfmu::{GUID, Recipe, XML, build_fmu};
+    let define = format!("-DGUID=\"{guid}\"");
+    build_fmu(
+        dir,
+        name,
+        Recipe {
+            xml: Some(XML.replace(GUID, guid)),
+            cflags: &[&define],
+            ..Recipe::default()
+        },
+    )
+}
+
+/// A resume opens the FMU and compares its GUID with the one the checkpoint records
+/// (for an older checkpoint without one, `run.json`'s; with neither, the check is
+/// skipped with a note). Before, a resume with another FMU went on with it.
+#[test]
+fn a_resume_with_an_fmu_of_another_guid_is_refused_naming_both() {
+    use mfde_test_support::testfmu::{Experiment, GUID, oscillator};
+    let dir = tempfile::tempdir().expect("temp dir");
+    let original = oscillator(dir.path());
+    let other_guid = "{8c4e810f-3df3-4a00-8276-176fa3c9f0ff}";
+    let other = oscillator_with_guid(dir.path(), "Other", other_guid);
+    let config = Experiment {
+        fmu: &original,
+        stop_time: 1.0,
+        step: 0.01,
+        design: &[("k", 0.5, 2.0)],
+        objectives: &[("x", "peak"), ("v", "max")],
+        population: 8,
+        generations: 4,
+    }
+    .write(&dir.path().join("config.toml"));
+    let out = dir.path().join("run");
+    let out_text = out.to_str().expect("utf-8");
+    let config_text = config.to_str().expect("utf-8");
+    let other_text = other.to_str().expect("utf-8");
+    run_ok(&[
+        "optimize",
+        "--config",
+        config_text,
+        "--stop-at",
+        "2",
+        "--quiet",
+        "--out",
+        out_text,
+    ]);
+    let checkpoint = out.join("checkpoint.json");
+    assert_eq!(json(&checkpoint)["fmu_guid"], GUID);
+    let before = contents(&out);
+    let resume_other = [
+        "optimize", "--resume", out_text, "--fmu", other_text, "--quiet",
+    ];
+    let stderr = assert_refused(
+        command(&resume_other),
+        &[
+            GUID,
+            other_guid,
+            "checkpoint.json",
+            "original FMU",
+            "new run",
+        ],
+    );
+    assert_eq!(contents(&out), before, "{stderr}");
+
+    // A checkpoint of an older mfde, without the GUID: run.json's is compared.
+    let mut old = json(&checkpoint);
+    old.as_object_mut().expect("an object").remove("fmu_guid");
+    std::fs::write(&checkpoint, old.to_string()).expect("write");
+    assert_refused(command(&resume_other), &[GUID, other_guid, "run.json"]);
+    // Without run.json either, the resume goes on, saying the check was skipped.
+    std::fs::remove_file(out.join("run.json")).expect("remove run.json");
+    let resumed = run_ok(&["optimize", "--resume", out_text, "--quiet"]);
+    let stderr = String::from_utf8_lossy(&resumed.stderr);
+    assert!(
+        stderr.contains("records no FMU GUID") && stderr.contains("skipped"),
+        "{stderr}"
+    );
+    assert_eq!(json(out.join("run.json"))["outcome"], "finished");
+    assert_eq!(json(&checkpoint)["fmu_guid"], GUID);
+}

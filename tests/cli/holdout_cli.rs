@@ -231,3 +231,57 @@ fn bad_holdout_input_fails_naming_the_problem_and_the_fix() {
         "nothing is written on bad input"
     );
 }
+
+/// A run stopped early (here `--stop-at`) has a `tradeoff.json` of the population it
+/// stopped at: `mfde holdout` refuses it, saying it is unfinished, where it stopped and
+/// how to finish it; once resumed to its end, the hold-out takes it. Before, the
+/// unfinished run's design was validated as if it were the run's result.
+#[test]
+fn an_unfinished_run_is_refused_until_it_is_resumed_to_its_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("stopped");
+    let run_text = run.to_str().unwrap();
+    succeed(&[
+        "optimize",
+        "--preset",
+        "paper-acc-v1",
+        "--generations",
+        "3",
+        "--population",
+        "8",
+        "--stop-at",
+        "1",
+        "--quiet",
+        "--out",
+        run_text,
+    ]);
+    assert!(run.join("tradeoff.json").exists());
+    let out = dir.path().join("out");
+    let out_text = out.to_str().unwrap();
+    let given = format!("s={run_text}");
+    let args = [
+        "--run",
+        &given,
+        "--literature",
+        "",
+        "--roads",
+        "2",
+        "--out",
+        out_text,
+    ];
+    refuse(
+        &args,
+        &[
+            "unfinished",
+            "stopped after generation 1 of 3",
+            &format!("mfde optimize --resume {run_text}"),
+            "--run s=",
+        ],
+    );
+    assert!(!out.exists(), "nothing is written");
+    succeed(&["optimize", "--resume", run_text, "--quiet"]);
+    let mut holdout = vec!["holdout"];
+    holdout.extend(args);
+    succeed(&holdout);
+    assert!(out.join("holdout.csv").exists());
+}
