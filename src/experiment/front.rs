@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 
-use super::run_dir::{files, read_chosen_design};
+use super::run_dir::{files, read_chosen_design, read_run_record, run_record_if_any};
 use crate::optim::problem::negate_maximized;
 
 /// One objective of a front.
@@ -247,9 +247,7 @@ impl Front {
 /// longer run (a resumed run cannot change its --generations or --population), from the
 /// run's own configuration, or with relaxed limits in it.
 fn infeasible_advice(dir: &Path) -> String {
-    let record: Option<serde_json::Value> = std::fs::read_to_string(dir.join(files::RUN))
-        .ok()
-        .and_then(|text| serde_json::from_str(&text).ok());
+    let record = run_record_if_any(dir);
     let generations = record
         .as_ref()
         .and_then(|r| r.pointer("/config/generations"))
@@ -318,11 +316,7 @@ fn infeasible_advice(dir: &Path) -> String {
 
 /// The objectives named `names`, with the sense and unit `run.json` gives them.
 fn objectives_of_run(dir: &Path, names: Vec<String>) -> anyhow::Result<Vec<FrontObjective>> {
-    let path = dir.join(files::RUN);
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
-    let record: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not a run record", path.display()))?;
+    let record = read_run_record(dir, |path| format!("cannot read {}", path.display()))?;
     let specified = record
         .pointer("/problem_spec/objectives")
         .and_then(serde_json::Value::as_array);

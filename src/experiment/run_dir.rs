@@ -483,9 +483,7 @@ impl<'a> RunDirectory<'a> {
         if let Some(guid) = read_checkpoint(dir)?.fmu_guid {
             return Ok(RecordedGuid::Checkpoint(guid));
         }
-        let record = std::fs::read_to_string(dir.join(files::RUN))
-            .ok()
-            .and_then(|text| serde_json::from_str::<serde_json::Value>(&text).ok());
+        let record = run_record_if_any(dir);
         Ok(
             match record.as_ref().and_then(|r| r["fmu"]["guid"].as_str()) {
                 Some(guid) => RecordedGuid::RunRecord(guid.to_owned()),
@@ -739,13 +737,31 @@ pub fn read_chosen_design(dir: &Path) -> anyhow::Result<ChosenDesign> {
         .with_context(hint)
 }
 
+/// The run record (`run.json`) of the run in `dir`, parsed: an error with
+/// `unreadable(path)` if it cannot be read, or saying it is not a run record.
+pub fn read_run_record(
+    dir: &Path,
+    unreadable: impl FnOnce(&Path) -> String,
+) -> anyhow::Result<serde_json::Value> {
+    let path = dir.join(files::RUN);
+    let text = std::fs::read_to_string(&path).with_context(|| unreadable(&path))?;
+    serde_json::from_str(&text).with_context(|| format!("{} is not a run record", path.display()))
+}
+
+/// The run record of the run in `dir`, if it has one that parses (a run killed before
+/// its end has none).
+pub fn run_record_if_any(dir: &Path) -> Option<serde_json::Value> {
+    let text = std::fs::read_to_string(dir.join(files::RUN)).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
 /// Checks that the run in `dir` finished: its `run.json` says `finished`. A run
 /// stopped early (Ctrl-C, a TUI quit, `--stop-at`) has a `tradeoff.json` too, but of
 /// the population it stopped at, not of the run's last generation; the error says so,
 /// with the generation it stopped at and how to finish it (`--resume`).
 pub fn require_finished(dir: &Path) -> anyhow::Result<()> {
     let path = dir.join(files::RUN);
-    let text = std::fs::read_to_string(&path).with_context(|| {
+    let record = read_run_record(dir, |path| {
         format!(
             "cannot read {}: {} is not a finished run directory (a run writes {} when it ends; one killed before has none): finish it with `mfde optimize --resume {}`, or run it with `mfde optimize --out {}`",
             path.display(),
@@ -755,8 +771,6 @@ pub fn require_finished(dir: &Path) -> anyhow::Result<()> {
             dir.display()
         )
     })?;
-    let record: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not a run record", path.display()))?;
     match record["outcome"].as_str() {
         Some("finished") => Ok(()),
         Some(outcome) => {

@@ -224,10 +224,10 @@ pub fn run_response(fmu: &Fmu, designs: &[Design], road: Road) -> Result<Respons
     })
 }
 
-/// One design's `signals` every [`STEP`] from `start_time` to `stop_time`, on `road` set on top of
-/// `base` (an evaluation plan's fixed values, its road seed for one; `road = None`
-/// keeps that road). The TUI's design panel simulates through here, as
-/// [`run_response`] does.
+/// One design's `signals` every [`STEP`] over `interval` (`start_time`, `stop_time`), on
+/// `road` set on top of `base` (an evaluation plan's fixed values, its road seed for
+/// one; `road = None` keeps that road). The TUI's design panel simulates through here,
+/// as [`run_response`] does.
 pub fn simulate_design(
     fmu: &Fmu,
     base: &[(Settable, f64)],
