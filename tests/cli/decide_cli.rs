@@ -263,6 +263,19 @@ fn a_closed_pipe_is_not_an_error() {
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
 
+/// `mfde decide RUN` on a run with no feasible design: refused with the message naming
+/// that and every one of `needles`, and advising a new, longer run rather than
+/// `--resume`. Returns the message.
+fn refused_as_infeasible(run: &str, needles: &[&str]) -> String {
+    let mut command = Command::new(super::MFDE);
+    command.args(["decide", run]);
+    let mut all = vec!["no feasible non-dominated design"];
+    all.extend(needles);
+    let message = super::assert_refused(command, &all);
+    assert!(!message.contains("optimize --resume"), "{message}");
+    message
+}
+
 /// The command of the advice in `message` (the text between "`mfde " and the next "`"),
 /// as arguments, with `NEW_DIR` replaced by `out`.
 fn advised_command(message: &str, out: &Path) -> Vec<String> {
@@ -302,19 +315,13 @@ fn an_infeasible_benchmark_run_is_advised_a_command_that_runs() {
         "--out",
         out_text,
     ]);
-    let message = {
-        let mut command = Command::new(super::MFDE);
-        command.args(["decide", out_text]);
-        super::assert_refused(
-            command,
-            &[
-                "no feasible non-dominated design",
-                "`mfde optimize --problem zdt1 --improve-on DESIGN --generations 8 --out NEW_DIR`",
-                "baseline.json",
-            ],
-        )
-    };
-    assert!(!message.contains("optimize --resume"), "{message}");
+    let message = refused_as_infeasible(
+        out_text,
+        &[
+            "`mfde optimize --problem zdt1 --improve-on DESIGN --generations 8 --out NEW_DIR`",
+            "baseline.json",
+        ],
+    );
     // The advice runs: a new, longer run (with the run's --improve-on again).
     let new = dir.path().join("longer");
     let mut advised = advised_command(&message, &new);
@@ -352,19 +359,10 @@ fn an_infeasible_vehicle_run_is_advised_a_command_that_runs() {
         "--out",
         out_text,
     ]);
-    let message = {
-        let mut command = Command::new(super::MFDE);
-        command.args(["decide", out_text]);
-        super::assert_refused(
-            command,
-            &[
-                "no feasible non-dominated design",
-                "[[constraint]]",
-                "--generations 4 --out NEW_DIR",
-            ],
-        )
-    };
-    assert!(!message.contains("optimize --resume"), "{message}");
+    let message = refused_as_infeasible(
+        out_text,
+        &["[[constraint]]", "--generations 4 --out NEW_DIR"],
+    );
     // The advice runs: a new, longer run from the run's own configuration.
     let new = dir.path().join("longer");
     let mut advised = advised_command(&message, &new);

@@ -26,6 +26,36 @@ pub(super) fn run_ok(args: &[&str]) -> Output {
     output
 }
 
+/// A short run of `preset` into `out` (population 8, 2 generations), which must succeed.
+pub(super) fn short_run(preset: &str, out: &Path) -> Output {
+    let out = out.to_str().expect("utf-8 path");
+    run_ok(&[
+        "optimize",
+        "--preset",
+        preset,
+        "--generations",
+        "2",
+        "--population",
+        "8",
+        "--quiet",
+        "--out",
+        out,
+    ])
+}
+
+/// Reads a run's standard error up to its first progress line (10 %): the run is under
+/// way, its handlers installed, and the next generation's evaluations start now.
+pub(super) fn wait_for_progress(stderr: &mut impl BufRead) {
+    let mut line = String::new();
+    while !line.starts_with("generation") {
+        line.clear();
+        assert!(
+            stderr.read_line(&mut line).expect("read") > 0,
+            "mfde ended early"
+        );
+    }
+}
+
 fn small_run(preset: &str, out: &Path, extra: &[&str]) -> Output {
     let out = out.to_str().expect("utf-8 path");
     let mut args = vec!["optimize", "--preset", preset, "--generations", "5"];
@@ -607,15 +637,7 @@ fn stop_signal_writes_results_and_a_checkpoint_and_exits_130(signal: &str) {
         .spawn()
         .expect("spawn");
     let mut stderr = BufReader::new(child.stderr.take().expect("piped"));
-    let mut line = String::new();
-    // The first progress line (10%) means the run is under way, handler installed.
-    while !line.starts_with("generation") {
-        line.clear();
-        assert!(
-            stderr.read_line(&mut line).expect("read") > 0,
-            "mfde ended early"
-        );
-    }
+    wait_for_progress(&mut stderr);
     let killed = Command::new("kill")
         .args([signal, &child.id().to_string()])
         .status()

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use super::assert_refused;
-use super::experiment_optimize::{json, mfde, run_ok};
+use super::experiment_optimize::{json, mfde, run_ok, short_run};
 
 /// 2^63: one more than TOML's largest integer.
 const SEED_TOO_LARGE: &str = "9223372036854775808";
@@ -16,18 +16,7 @@ const SEED_MAX: &str = "9223372036854775807";
 
 /// A finished FMU run in `out` (small: population 8, 2 generations).
 fn finished_run(out: &Path) {
-    run_ok(&[
-        "optimize",
-        "--preset",
-        "paper-acc-v1",
-        "--generations",
-        "2",
-        "--population",
-        "8",
-        "--quiet",
-        "--out",
-        out.to_str().expect("utf-8"),
-    ]);
+    short_run("paper-acc-v1", out);
     assert_eq!(json(out.join("run.json"))["outcome"], "finished");
 }
 

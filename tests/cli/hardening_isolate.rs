@@ -11,6 +11,8 @@ use mfde::experiment::isolate::{IsolatedPool, WorkerCommand};
 use mfde::experiment::pool::{Aggregate, Evaluator, FmuPool, Plan, Probe, Settable};
 use mfde::fmi::Fmu;
 use std::path::Path;
+
+use super::experiment_optimize::{mfde, run_ok, wait_for_progress};
 use std::time::Duration;
 
 fn plan(fmu: &Path) -> Plan {
@@ -172,12 +174,11 @@ fn optimize_with_isolate_gives_the_in_process_front() {
     let dir = tempfile::tempdir().unwrap();
     let run = |name: &str, extra: &[&str]| {
         let out = dir.path().join(name);
-        let output = std::process::Command::new(env!("CARGO_BIN_EXE_mfde"))
+        let output = mfde()
             .args(["optimize", "--preset", "paper-acc-v1", "--generations", "3"])
             .args(["--population", "8", "--threads", "2", "--quiet", "--out"])
             .arg(&out)
             .args(extra)
-            .env("MFDE_FMU", common::vehicle_fmu())
             .output()
             .expect("mfde runs");
         assert!(
@@ -254,11 +255,10 @@ fn without_last_column(path: &Path) -> Vec<Vec<String>> {
 /// evaluations that the resumed run kept.
 #[test]
 fn a_ctrl_c_to_the_process_group_stops_an_isolated_run_as_without_isolate() {
-    use std::io::BufRead;
     use std::os::unix::process::CommandExt;
     let dir = tempfile::tempdir().unwrap();
     let run = |out: &Path| {
-        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_mfde"));
+        let mut command = mfde();
         command
             .args(["optimize", "--preset", "paper-5obj-robust", "--seed", "3"])
             .args([
@@ -270,8 +270,7 @@ fn a_ctrl_c_to_the_process_group_stops_an_isolated_run_as_without_isolate() {
                 "2",
             ])
             .args(["--isolate", "--checkpoint-every", "0", "--out"])
-            .arg(out)
-            .env("MFDE_FMU", common::vehicle_fmu());
+            .arg(out);
         command
     };
     let full = dir.path().join("full");
@@ -291,16 +290,9 @@ fn a_ctrl_c_to_the_process_group_stops_an_isolated_run_as_without_isolate() {
         .expect("spawn");
     let group = child.id();
     let mut stderr = std::io::BufReader::new(child.stderr.take().expect("piped"));
-    let mut line = String::new();
-    // The first progress line (10 %): the next generation's evaluations start now, and
-    // take tens of milliseconds; the signal comes in the middle of them.
-    while !line.starts_with("generation") {
-        line.clear();
-        assert!(
-            stderr.read_line(&mut line).expect("read") > 0,
-            "mfde ended early"
-        );
-    }
+    // The next generation's evaluations take tens of milliseconds; the signal comes in
+    // the middle of them.
+    wait_for_progress(&mut stderr);
     std::thread::sleep(Duration::from_millis(10));
     let signalled = std::process::Command::new("kill")
         .args(["-INT", "--", &format!("-{group}")])
@@ -320,18 +312,8 @@ fn a_ctrl_c_to_the_process_group_stops_an_isolated_run_as_without_isolate() {
         "{stopped}"
     );
 
-    let output = std::process::Command::new(env!("CARGO_BIN_EXE_mfde"))
-        .args(["optimize", "--resume"])
-        .arg(&interrupted)
-        .arg("--quiet")
-        .env("MFDE_FMU", common::vehicle_fmu())
-        .output()
-        .expect("mfde runs");
-    assert!(
-        output.status.success(),
-        "{}",
-        common::testfmu::stderr(&output)
-    );
+    let interrupted_text = interrupted.to_str().expect("utf-8");
+    run_ok(&["optimize", "--resume", interrupted_text, "--quiet"]);
     let resumed: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(interrupted.join("run.json")).unwrap())
             .unwrap();

@@ -8,6 +8,7 @@ use std::process::Command;
 
 use mfde::paper::holdout::STANDARD_ERROR_HEADER;
 
+use super::experiment_optimize::short_run;
 use super::paper_cli::{Row, VALUES_HEADER, assert_header, assert_valid_svg, number, succeed};
 
 const FILES: [&str; 8] = [
@@ -20,22 +21,6 @@ const FILES: [&str; 8] = [
     "paired_standard_error.csv",
     "holdout.svg",
 ];
-
-/// A short run of `preset` into `out`.
-fn short_run(preset: &str, out: &Path) {
-    succeed(&[
-        "optimize",
-        "--preset",
-        preset,
-        "--generations",
-        "2",
-        "--population",
-        "8",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-}
 
 /// The hold-out of the two runs under `dir` plus F and F' on roads 1001..=1040; returns
 /// stdout.
