@@ -21,7 +21,7 @@ use nalgebra::Complex;
 
 use super::dynamics::{DOF, STATES, SystemMatrix};
 use super::eigenvalues::eigenvalues;
-use super::simd::InstructionSet;
+use super::simd::{InstructionSet, Kind};
 use super::undamped::{Request, Undamped};
 
 /// Number of 2x2 blocks of the real modal form.
@@ -60,12 +60,16 @@ pub(crate) struct Decomposition {
 /// `masses` is the diagonal of `M`, with `K` and `C` symmetric.
 pub(crate) fn decompose(a: &SystemMatrix, masses: &[f64; DOF]) -> Option<Decomposition> {
     let pencil = Pencil::new(a, masses);
-    undamped_estimates(&pencil)
-        .and_then(|(undamped, estimates)| {
-            let refined = (&undamped, InstructionSet::widest());
-            verified_basis(a, &pencil, &estimates, Some(refined))
-        })
-        .or_else(|| verified_basis(a, &pencil, &qr_estimates(a)?, None))
+    // Early returns, not `and_then` and `or_else`: each of those moved the 1.7 kB
+    // result once more (a tenth of a new design's setup went to such copies).
+    if let Some((undamped, estimates)) = undamped_estimates(&pencil) {
+        let refined = (&undamped, InstructionSet::widest());
+        let decomposition = verified_basis(a, &pencil, &estimates, Some(refined));
+        if decomposition.is_some() {
+            return decomposition;
+        }
+    }
+    verified_basis(a, &pencil, &qr_estimates(a)?, None)
 }
 
 /// The undamped modes ([`Undamped`]) and their estimates.
@@ -322,46 +326,98 @@ fn verified_basis(
 
 /// `w^-1` by Gauss-Jordan elimination in place with partial pivoting (row
 /// interchanges, undone on the columns at the end), or `None` if `w` is singular.
+/// With AVX2 the same operations run four lanes an instruction, the same numbers bit
+/// for bit (no multiply and add is fused into one).
 fn inverse(w: &SystemMatrix) -> Option<SystemMatrix> {
-    let mut rows: [[f64; STATES]; STATES] =
-        std::array::from_fn(|i| std::array::from_fn(|j| w[(i, j)]));
-    let mut pivots = [0; STATES];
-    for k in 0..STATES {
-        let mut pivot_row = k;
-        for i in k + 1..STATES {
-            if rows[i][k].abs() > rows[pivot_row][k].abs() {
-                pivot_row = i;
+    inverse_with(w, InstructionSet::widest())
+}
+
+/// [`inverse`] with the instruction set `set`.
+fn inverse_with(w: &SystemMatrix, set: InstructionSet) -> Option<SystemMatrix> {
+    match set.kind() {
+        Kind::Baseline => gauss_jordan(w),
+        // SAFETY: holding an `InstructionSet` of a wider kind guarantees the CPU has
+        // AVX2 and FMA (every wider set includes them).
+        #[cfg(target_arch = "x86_64")]
+        Kind::Avx2Fma | Kind::Avx512 => {
+            #[allow(unsafe_code)]
+            unsafe {
+                gauss_jordan_avx2(w)
             }
         }
-        rows.swap(k, pivot_row);
-        pivots[k] = pivot_row;
-        let pivot = rows[k][k];
+    }
+}
+
+/// [`gauss_jordan`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn gauss_jordan_avx2(w: &SystemMatrix) -> Option<SystemMatrix> {
+    gauss_jordan(w)
+}
+
+/// The elimination of [`inverse`]. The rows are padded to a whole number of 4-lane
+/// vectors and aligned to them, so that no vector store splits across cache lines
+/// (a load of a split store is not forwarded and waits for the cache), and they are
+/// interchanged by index, not moved.
+#[inline(always)]
+fn gauss_jordan(w: &SystemMatrix) -> Option<SystemMatrix> {
+    const WIDTH: usize = STATES.div_ceil(4) * 4;
+    #[derive(Clone, Copy)]
+    #[repr(align(32))]
+    struct Row([f64; WIDTH]);
+    let mut rows: [Row; STATES] = std::array::from_fn(|i| {
+        Row(std::array::from_fn(|j| {
+            if j < STATES { w[(i, j)] } else { 0.0 }
+        }))
+    });
+    // `order[k]` is the row in place `k`.
+    let mut order: [usize; STATES] = std::array::from_fn(|k| k);
+    let mut pivots = [0; STATES];
+    for k in 0..STATES {
+        // The largest `|entry|` of column `k` on or below the diagonal, the first of
+        // equals, with the best so far held, not reloaded (a load at the index just
+        // chosen would wait for the choice at every candidate).
+        let (mut pivot_place, mut largest) = (k, rows[order[k]].0[k].abs());
+        for place in k + 1..STATES {
+            let size = rows[order[place]].0[k].abs();
+            if size > largest {
+                (pivot_place, largest) = (place, size);
+            }
+        }
+        order.swap(k, pivot_place);
+        pivots[k] = pivot_place;
+        let pivot_row = order[k];
+        let pivot = rows[pivot_row].0[k];
         if pivot == 0.0 || !pivot.is_finite() {
             return None;
         }
         let scale = 1.0 / pivot;
-        rows[k][k] = 1.0;
-        let pivot_line = rows[k].map(|v| v * scale);
-        rows[k] = pivot_line;
+        // Entry `k` is replaced by 1 in the pivot row and by 0 in the others, then
+        // scaled or reduced with the rest of its row, by a bit mask in the registers: a
+        // store of the one entry would stall the next load of its row (a store is not
+        // forwarded to a wider load), and a branch on `j == k` would not vectorise.
+        let others: [u64; WIDTH] = std::array::from_fn(|j| if j == k { 0 } else { u64::MAX });
+        let entries = |row: &Row, at_k: f64| -> [f64; WIDTH] {
+            std::array::from_fn(|j| {
+                f64::from_bits(row.0[j].to_bits() & others[j] | at_k.to_bits() & !others[j])
+            })
+        };
+        let pivot_line = Row(entries(&rows[pivot_row], 1.0).map(|v| v * scale));
+        rows[pivot_row] = pivot_line;
         for (i, line) in rows.iter_mut().enumerate() {
-            if i != k {
-                let factor = line[k];
-                line[k] = 0.0;
-                for (value, pivot_value) in line.iter_mut().zip(&pivot_line) {
-                    *value -= factor * pivot_value;
-                }
+            if i != pivot_row {
+                let factor = line.0[k];
+                let reduced = entries(line, 0.0);
+                line.0 = std::array::from_fn(|j| reduced[j] - factor * pivot_line.0[j]);
             }
         }
     }
     // The row interchanges of `w` are column interchanges of its inverse, in reverse.
+    let mut columns: [usize; STATES] = std::array::from_fn(|j| j);
     for k in (0..STATES).rev() {
-        if pivots[k] != k {
-            for line in &mut rows {
-                line.swap(k, pivots[k]);
-            }
-        }
+        columns.swap(k, pivots[k]);
     }
-    Some(SystemMatrix::from_fn(|i, j| rows[i][j]))
+    Some(SystemMatrix::from_fn(|i, j| rows[order[i]].0[columns[j]]))
 }
 
 /// The eigenvector of `A` (unit norm) for the eigenvalue near `estimate`, and the
@@ -706,6 +762,40 @@ mod tests {
         let mut infinite = w;
         infinite[(0, 0)] = f64::INFINITY;
         assert!(inverse(&infinite).is_none());
+    }
+
+    #[test]
+    fn the_inverse_has_the_same_bits_with_every_instruction_set() {
+        // The mode matrices of the design box's kind of vehicle and dense matrices with
+        // every pivot order, zeros and signed zeros among the entries.
+        let mut matrices: Vec<SystemMatrix> = [Parameters::default(), overdamped_seat()]
+            .iter()
+            .map(|params| {
+                let mechanics = MechanicalMatrices::new(params);
+                let (a, _) = mechanics.state_space();
+                decompose(&a, &mechanics.masses())
+                    .expect("a modal basis")
+                    .modes
+            })
+            .collect();
+        for seed in 0..64_usize {
+            matrices.push(SystemMatrix::from_fn(|i, j| {
+                let n = (seed * 131 + i * 17 + j * 29) % 23;
+                match n {
+                    0 => 0.0,
+                    1 => -0.0,
+                    _ => (n as f64 - 11.5) / (1.0 + ((seed + i + 2 * j) % 5) as f64),
+                }
+            }));
+        }
+        for w in &matrices {
+            let baseline = inverse_with(w, InstructionSet::available()[0]);
+            for set in InstructionSet::available() {
+                let other = inverse_with(w, set);
+                let bits = |m: &Option<SystemMatrix>| m.map(|m| m.map(f64::to_bits));
+                assert_eq!(bits(&other), bits(&baseline), "{set:?} on {w}");
+            }
+        }
     }
 
     #[test]

@@ -357,25 +357,30 @@ impl Dynamics {
         let modal = ModalStep::new((&a, &b, &mechanics.masses()), &outputs, p.h_internal);
         let seat = outputs.signal_rows().row(0).transpose().into();
         let measures = MeasureMaps::new((&a, &b, &seat), p, modal.as_ref());
-        Ok(Box::new(Dynamics {
-            key: p.dynamics_key(),
-            fused: fused_step(modal.as_ref(), &measures),
-            measures,
-            recurrence: match modal {
-                Some(modal) => Recurrence::Modal(modal),
-                None => Recurrence::Dense(Discretisation::new(&a, &b, p.h_internal)),
+        // Written straight into its allocation: `Box::new` built the 6 kB on the stack
+        // and copied it.
+        Ok(Box::write(
+            Box::new_uninit(),
+            Dynamics {
+                key: p.dynamics_key(),
+                fused: fused_step(modal.as_ref(), &measures),
+                measures,
+                recurrence: match modal {
+                    Some(modal) => Recurrence::Modal(modal),
+                    None => Recurrence::Dense(Discretisation::new(&a, &b, p.h_internal)),
+                },
+                seat,
+                weighting_row: weighting_output_row(),
+                static_loads: static_wheel_loads(p),
+                a,
+                b,
+                outputs,
+                // Allocated at the first fractional step: most runs never take one, and
+                // reserving the cache for each new design cost an allocation of 4
+                // discretisations (10 KiB) and its release.
+                fractional: Vec::new(),
             },
-            seat,
-            weighting_row: weighting_output_row(),
-            static_loads: static_wheel_loads(p),
-            a,
-            b,
-            outputs,
-            // Allocated at the first fractional step: most runs never take one, and
-            // reserving the cache for each new design cost an allocation of 4
-            // discretisations (10 KiB) and its release.
-            fractional: Vec::new(),
-        }))
+        ))
     }
 
     /// The modal recurrence, when it is the one in use.
