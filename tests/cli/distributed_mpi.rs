@@ -17,7 +17,7 @@ mod with_mpi {
     use mfde_test_support as common;
 
     use crate::MFDE;
-    use crate::hardening_kill::check_every_file;
+    use crate::hardening_kill::{check_every_file, check_finished_files};
 
     const RANKS: &str = "3";
 
@@ -204,7 +204,7 @@ mod with_mpi {
             killed.to_str().unwrap(),
             "--quiet",
         ]));
-        check_every_file(&killed);
+        check_finished_files(&killed);
         for file in ["front.csv", "population.csv"] {
             assert_eq!(
                 read(reference.join(file)),

@@ -3,10 +3,12 @@
 //! uninterrupted run, and no file in the run directory is ever truncated or half-written:
 //! every file parses completely at every poll while the run is alive (the atomic
 //! writer's `.mfde-tmp*` files, which are renamed when complete, and the directory's lock file
-//! are the only exceptions). Also: what a killed run leaves outside its run directory
+//! are the only exceptions, and the growing tables' last row, which a live run may be
+//! appending: see [`check_files`]). Also: what a killed run leaves outside its run directory
 //! (its unpacked FMU) is removed by the next run, and a run directory in use by a live
 //! run is refused to a second one.
 
+use mfde::experiment::run_dir::files;
 use mfde_test_support as common;
 
 use rand::{Rng, SeedableRng};
@@ -54,9 +56,40 @@ fn finish(mut command: Command) {
     );
 }
 
-/// Parses every finished file of `dir` completely; returns the checkpoint's generation.
+/// The tables a run appends to at each checkpoint, and the key of their recorded length
+/// in `checkpoint.json`'s `tables`.
+const GROWING_TABLES: [(&str, &str); 3] = [
+    (files::HISTORY, "history"),
+    (files::POPULATION, "population"),
+    (files::EVALUATIONS, "evaluations"),
+];
+
+/// Parses every finished file of `dir` of a live or killed run ([`check_files`] with
+/// the growing tables' last row allowed to be cut); returns the checkpoint's generation.
 pub fn check_every_file(dir: &Path) -> Option<usize> {
+    check_files(dir, true)
+}
+
+/// [`check_every_file`] for a run that has finished: no row may be cut.
+pub fn check_finished_files(dir: &Path) {
+    check_files(dir, false);
+}
+
+/// Parses every finished file of `dir` completely; returns the checkpoint's generation.
+///
+/// The growing tables are checked as far as a reader may rely on them: their whole rows.
+/// A live run appends a checkpoint's rows with one `write`, and a read at the same time
+/// can see part of it (Linux does not order a read of a regular file against a write),
+/// so the last row may be cut while the run is alive; `checkpoint.json` is replaced only
+/// after the append, and the lengths it records, which `--resume` cuts the tables back
+/// to, must end on a whole row of a table at least that long. With `cut_rows` false
+/// (a finished run) the whole table is checked.
+fn check_files(dir: &Path, cut_rows: bool) -> Option<usize> {
     let mut generation = None;
+    // Read first: the tables can only have grown past its lengths by the time they are.
+    let recorded: Option<serde_json::Value> = std::fs::read_to_string(dir.join(files::CHECKPOINT))
+        .ok()
+        .map(|text| serde_json::from_str(&text).expect("checkpoint.json parses"));
     for entry in std::fs::read_dir(dir).expect("the run directory exists") {
         let path = entry.unwrap().path();
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
@@ -79,6 +112,25 @@ pub fn check_every_file(dir: &Path) -> Option<usize> {
                 }
             }
             Some("csv") => {
+                let growing = GROWING_TABLES.iter().find(|(file, _)| *file == name);
+                let text = match growing {
+                    Some((_, key)) => {
+                        let length = recorded.as_ref().and_then(|c| c["tables"][key].as_u64());
+                        if let Some(length) = length.map(|l| l as usize) {
+                            assert!(text.len() >= length, "{name} is shorter than recorded");
+                            assert!(
+                                length == 0 || text.as_bytes()[length - 1] == b'\n',
+                                "{name}'s recorded length {length} is not at the end of a row"
+                            );
+                        }
+                        match text.rfind('\n') {
+                            Some(end) if cut_rows => &text[..=end],
+                            None if cut_rows => continue, // not even its header yet
+                            _ => &text[..],
+                        }
+                    }
+                    None => &text[..],
+                };
                 let mut reader = csv::Reader::from_reader(text.as_bytes());
                 let width = reader.headers().expect("a header").len();
                 for record in reader.records() {
@@ -135,7 +187,7 @@ fn a_run_killed_at_a_random_generation_resumes_to_the_uninterrupted_result() {
         let polls = run_and_kill(&out, kill_at);
         println!("killed at generation >= {kill_at} after {polls} polls of every file");
         finish(optimize(&["--resume", out.to_str().unwrap()]));
-        check_every_file(&out);
+        check_finished_files(&out);
         assert_eq!(
             std::fs::read_to_string(out.join("front.csv")).unwrap(),
             expected_front,
@@ -267,5 +319,5 @@ fn a_run_directory_in_use_is_refused_to_a_second_run() {
     let mut resume = optimize(&["--resume", out_text, "--stop-at", &stop]);
     resume.env("TMPDIR", &temp);
     finish(resume);
-    check_every_file(&out);
+    check_finished_files(&out);
 }
