@@ -34,6 +34,34 @@ fn contents(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
         .collect()
 }
 
+/// A finished run ([`finished_run`]) in `run` of a new temporary directory, and the
+/// bytes of its files, to show that a refused command leaves it exactly as it was.
+struct FinishedRun {
+    dir: tempfile::TempDir,
+    out: PathBuf,
+    before: BTreeMap<PathBuf, Vec<u8>>,
+}
+
+impl FinishedRun {
+    fn new() -> Self {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let out = dir.path().join("run");
+        finished_run(&out);
+        let before = contents(&out);
+        FinishedRun { dir, out, before }
+    }
+
+    fn out_text(&self) -> &str {
+        self.out.to_str().expect("utf-8")
+    }
+
+    /// Fails with `what` unless the run directory holds the files it was made with,
+    /// byte for byte.
+    fn assert_unchanged(&self, what: std::fmt::Arguments) {
+        assert_eq!(contents(&self.out), self.before, "{what}");
+    }
+}
+
 fn command(args: &[&str]) -> Command {
     let mut command = mfde();
     command.args(args);
@@ -42,11 +70,8 @@ fn command(args: &[&str]) -> Command {
 
 #[test]
 fn a_seed_toml_cannot_hold_is_refused_by_every_command_before_anything_is_written() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let out = dir.path().join("run");
-    finished_run(&out);
-    let before = contents(&out);
-    let out_text = out.to_str().expect("utf-8");
+    let run = FinishedRun::new();
+    let out_text = run.out_text();
     for args in [
         &["optimize", "--preset", "paper-5obj"][..],
         &["optimize", "--problem", "zdt1"],
@@ -56,10 +81,10 @@ fn a_seed_toml_cannot_hold_is_refused_by_every_command_before_anything_is_writte
         let mut args = args.to_vec();
         args.extend(["--seed", SEED_TOO_LARGE, "--out", out_text]);
         let stderr = assert_refused(command(&args), &[SEED_TOO_LARGE, SEED_MAX, "--seed"]);
-        assert_eq!(contents(&out), before, "{args:?} changed the run: {stderr}");
+        run.assert_unchanged(format_args!("{args:?} changed the run: {stderr}"));
     }
     // The largest seed runs, and its config.toml reads back.
-    let largest = dir.path().join("largest");
+    let largest = run.dir.path().join("largest");
     let largest_text = largest.to_str().expect("utf-8");
     let budget = ["--generations", "1", "--population", "4", "--quiet"];
     let mut args = vec!["optimize", "--preset", "paper-acc-v1", "--seed", SEED_MAX];
@@ -77,11 +102,8 @@ fn a_seed_toml_cannot_hold_is_refused_by_every_command_before_anything_is_writte
 
 #[test]
 fn an_event_file_that_cannot_be_created_leaves_the_previous_run_as_it_was() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let out = dir.path().join("run");
-    finished_run(&out);
-    let before = contents(&out);
-    let out_text = out.to_str().expect("utf-8");
+    let run = FinishedRun::new();
+    let out_text = run.out_text();
     let bad = "/proc/nope/ev.jsonl";
     for args in [
         &["optimize", "--preset", "paper-acc-v1", "--generations", "2"][..],
@@ -90,13 +112,13 @@ fn an_event_file_that_cannot_be_created_leaves_the_previous_run_as_it_was() {
         let mut args = args.to_vec();
         args.extend(["--events", bad, "--quiet", "--out", out_text]);
         assert_refused(command(&args), &["event file", bad]);
-        assert_eq!(contents(&out), before, "{args:?}");
+        run.assert_unchanged(format_args!("{args:?}"));
     }
     assert_refused(
         command(&["optimize", "--resume", out_text, "--events", bad]),
         &["event file", bad],
     );
-    assert_eq!(contents(&out), before, "--resume");
+    run.assert_unchanged(format_args!("--resume"));
 }
 
 #[test]
@@ -186,11 +208,8 @@ fn optimizer_settings_out_of_range_are_refused_before_the_run() {
 /// made a million FMU instances up front.
 #[test]
 fn an_absurd_thread_count_is_refused_by_every_command_before_anything_is_written() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let out = dir.path().join("run");
-    finished_run(&out);
-    let before = contents(&out);
-    let out_text = out.to_str().expect("utf-8");
+    let run = FinishedRun::new();
+    let out_text = run.out_text();
     let designs = mfde_test_support::workspace_root().join("data/literature_points.csv");
     let designs = designs.to_str().expect("utf-8");
     for args in [
@@ -212,7 +231,7 @@ fn an_absurd_thread_count_is_refused_by_every_command_before_anything_is_written
             command(&args),
             &["--threads", "1000000", "1024", "0 (all cores)"],
         );
-        assert_eq!(contents(&out), before, "{args:?} changed the run: {stderr}");
+        run.assert_unchanged(format_args!("{args:?} changed the run: {stderr}"));
     }
 }
 
@@ -277,11 +296,8 @@ fn a_response_road_seed_outside_the_road_seeds_is_refused_naming_the_range() {
 /// terminal could not be taken.
 #[test]
 fn tui_without_a_terminal_fails_and_leaves_the_run_directory_as_it_was() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let out = dir.path().join("run");
-    finished_run(&out);
-    let before = contents(&out);
-    let out_text = out.to_str().expect("utf-8");
+    let run = FinishedRun::new();
+    let out_text = run.out_text();
     for args in [
         &["tui", "--preset", "paper-acc-v1", "--out", out_text][..],
         &["tui", "--resume", out_text],
@@ -295,7 +311,7 @@ fn tui_without_a_terminal_fails_and_leaves_the_run_directory_as_it_was() {
                 "mfde optimize",
             ],
         );
-        assert_eq!(contents(&out), before, "{args:?} changed the run: {stderr}");
+        run.assert_unchanged(format_args!("{args:?} changed the run: {stderr}"));
     }
 }
 
