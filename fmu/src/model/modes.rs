@@ -61,7 +61,7 @@ pub(crate) struct Decomposition {
 pub(crate) fn decompose(a: &SystemMatrix, masses: &[f64; DOF]) -> Option<Decomposition> {
     let pencil = Pencil::new(a, masses);
     // Early returns, not `and_then` and `or_else`: each of those moved the 1.7 kB
-    // result once more (a tenth of a new design's setup went to such copies).
+    // result once more (moves of structures are about a tenth of a new design's setup).
     if let Some((undamped, estimates)) = undamped_estimates(&pencil) {
         let refined = (&undamped, InstructionSet::widest());
         let decomposition = verified_basis(a, &pencil, &estimates, Some(refined));
